@@ -1,0 +1,149 @@
+#include "run_command.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "dem/simulation.hpp"
+#include "dem/vtk.hpp"
+#include "run_report.hpp"
+#include "scene_file.hpp"
+
+namespace hopper {
+namespace {
+
+std::atomic<bool> interrupted{false};
+
+extern "C" void on_interrupt(int) { interrupted = true; }
+
+// Live progress on stderr: one rewritten line on a terminal, a plain line per second otherwise.
+class ConsoleProgress final : public dem::RunObserver {
+ public:
+  ConsoleProgress(bool show, std::string vtk_dir, double vtk_interval_s)
+      : show_(show), terminal_(isatty(STDERR_FILENO) == 1), vtk_dir_(std::move(vtk_dir)),
+        vtk_interval_s_(vtk_interval_s) {}
+
+  void on_progress(const dem::Progress& p) override {
+    if (!show_) return;
+    if (!terminal_ && p.wall_s - last_plain_line_s_ < 5) return;
+    last_plain_line_s_ = p.wall_s;
+    const double fraction = p.filled_mass_kg > 0 ? p.discharged_mass_kg / p.filled_mass_kg : 0;
+    std::string eta = "-";
+    if (p.phase == dem::Phase::discharge && fraction > 0.02) {
+      const double discharge_wall = p.wall_s - fill_wall_s_;
+      eta = std::to_string(static_cast<int>(discharge_wall * (1 - fraction) / fraction)) + " s";
+    } else if (p.phase == dem::Phase::fill) {
+      fill_wall_s_ = p.wall_s;
+    }
+    std::fprintf(stderr,
+                 "%s%-9s t=%7.3f s  left=%7lld  discharged=%8.5f kg (%5.1f%%)  %.3g particle-steps/s  "
+                 "ETA %s%s",
+                 terminal_ ? "\r" : "", dem::to_string(p.phase), p.time_s,
+                 static_cast<long long>(p.particles_left), p.discharged_mass_kg, 100 * fraction,
+                 p.particle_steps_per_s, eta.c_str(), terminal_ ? "   " : "\n");
+    std::fflush(stderr);
+  }
+
+  void on_frame(const dem::ParticleView& view) override {
+    if (vtk_dir_.empty()) return;
+    char name[64];
+    std::snprintf(name, sizeof name, "%s_%05d.vtk", dem::to_string(view.phase), frame_++);
+    dem::write_vtk_frame(std::filesystem::path(vtk_dir_) / name, view);
+  }
+
+  bool stop_requested() override { return interrupted.load(); }
+
+  void end_line() const {
+    if (show_ && terminal_) std::fputc('\n', stderr);
+  }
+
+ private:
+  bool show_;
+  bool terminal_;
+  std::string vtk_dir_;
+  double vtk_interval_s_;
+  double last_plain_line_s_ = -1e9;
+  double fill_wall_s_ = 0;
+  int frame_ = 0;
+};
+
+}  // namespace
+
+int run_command(const RunOptions& options) {
+  SceneFileResult file = read_scene_file(options.scene_path);
+  if (!file.scene) {
+    for (const std::string& error : file.errors) std::cerr << "error: " << error << '\n';
+    return 2;
+  }
+  dem::Scene scene = *file.scene;
+  for (const std::string& dir : {options.vtk_dir, options.output_dir}) {
+    if (dir.empty()) continue;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) {
+      std::cerr << "error: cannot create " << dir << ": " << ec.message() << '\n';
+      return 1;
+    }
+  }
+  // Frames were asked for on the command line but the scene sets no interval: 50 frames/s.
+  if (!options.vtk_dir.empty() && scene.output.vtk_interval_s == 0) scene.output.vtk_interval_s = 0.02;
+
+  std::signal(SIGINT, on_interrupt);
+  ConsoleProgress progress(!options.quiet, options.vtk_dir, scene.output.vtk_interval_s);
+  dem::RunResult result;
+  try {
+    dem::Simulation simulation(scene);
+    result = simulation.run(&progress);
+  } catch (const std::exception& e) {
+    progress.end_line();
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
+  }
+  progress.end_line();
+  const auto summary = run_summary_json(scene, result);
+
+  if (!options.output_dir.empty()) {
+    std::ofstream(std::filesystem::path(options.output_dir) / "summary.json") << summary.dump(2) << '\n';
+    std::ofstream csv(std::filesystem::path(options.output_dir) / "discharge.csv");
+    write_mass_csv(csv, result);
+  }
+  if (options.json) {
+    std::cout << summary.dump(2) << '\n';
+  } else {
+    auto number = [&summary](const char* key) {
+      return summary[key].is_null() ? std::string("n/a") : summary[key].dump();
+    };
+    std::cout << "scene              " << scene.name << '\n'
+              << "status             " << summary["status"].get<std::string>() << " ("
+              << summary["end_reason"].get<std::string>() << ")\n"
+              << "particles          " << result.particles << '\n'
+              << "time step          " << result.time_step_s << " s, " << (result.fill_steps + result.discharge_steps)
+              << " steps\n"
+              << "bulk density       " << number("bulk_density_kg_m3") << " kg/m^3\n"
+              << "discharge rate     " << number("discharge_rate_kg_s") << " kg/s (standard error "
+              << number("discharge_rate_standard_error_kg_s") << ")\n"
+              << "discharged         " << result.discharged_mass_kg << " kg of " << result.filled_mass_kg
+              << " kg in " << result.discharge_time_s << " s\n"
+              << "overlap (settled)  mean " << result.settled_mean_overlap_fraction << " d, max "
+              << result.settled_max_overlap_fraction << " d; run max " << result.max_overlap_fraction << " d\n"
+              << "wall time          " << result.wall_s << " s, " << result.particle_steps_per_s
+              << " particle-steps/s (discharge " << result.discharge_particle_steps_per_s << ")\n";
+    if (!result.message.empty()) std::cout << "message            " << result.message << '\n';
+  }
+  switch (result.status) {
+    case dem::RunStatus::completed:
+    case dem::RunStatus::jammed: return 0;
+    case dem::RunStatus::diverged:
+      std::cerr << "error: diverged: " << result.message << '\n';
+      return 3;
+    case dem::RunStatus::cancelled: return 130;
+  }
+  return 1;
+}
+
+}  // namespace hopper

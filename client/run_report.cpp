@@ -1,0 +1,53 @@
+#include "run_report.hpp"
+
+#include "analysis/discharge_rate.hpp"
+
+namespace hopper {
+
+nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunResult& r) {
+  nlohmann::ordered_json j;
+  j["scene"] = scene.name;
+  j["status"] = dem::to_string(r.status);
+  j["end_reason"] = dem::to_string(r.end_reason);
+  j["message"] = r.message;
+  j["particles"] = r.particles;
+  j["dt_s"] = r.time_step_s;
+  j["steps"] = r.fill_steps + r.discharge_steps;
+  j["fill_steps"] = r.fill_steps;
+  j["discharge_steps"] = r.discharge_steps;
+  j["neighbor_rebuilds"] = r.neighbor_rebuilds;
+  j["wall_s"] = r.wall_s;
+  j["particle_steps_per_s"] = r.particle_steps_per_s;
+  j["discharge_particle_steps_per_s"] = r.discharge_particle_steps_per_s;
+  j["fill_time_s"] = r.fill_time_s;
+  j["settled"] = r.settled;
+  j["filled_mass_kg"] = r.filled_mass_kg;
+  j["bulk_density_kg_m3"] = r.bulk_density_kg_m3 > 0 ? nlohmann::ordered_json(r.bulk_density_kg_m3)
+                                                     : nlohmann::ordered_json(nullptr);
+  j["settled_mean_overlap_fraction"] = r.settled_mean_overlap_fraction;
+  j["settled_max_overlap_fraction"] = r.settled_max_overlap_fraction;
+  j["max_overlap_fraction"] = r.max_overlap_fraction;
+  j["discharge_time_s"] = r.discharge_time_s;
+  j["discharged_mass_kg"] = r.discharged_mass_kg;
+  j["discharged_particles"] = r.discharged_particles;
+  const auto rate = analysis::discharge_rate(r.exit_times_s, r.exit_masses_kg,
+                                             scene.discharge.steady_window_start,
+                                             scene.discharge.steady_window_end);
+  j["discharge_rate_kg_s"] = rate ? nlohmann::ordered_json(rate->rate_kg_s) : nullptr;
+  j["discharge_rate_standard_error_kg_s"] =
+      rate ? nlohmann::ordered_json(rate->standard_error_kg_s) : nullptr;
+  j["rate_window_s"] = rate ? nlohmann::ordered_json::array({rate->window_start_s, rate->window_end_s})
+                            : nlohmann::ordered_json(nullptr);
+  j["rate_points"] = rate ? rate->points : 0;
+  return j;
+}
+
+void write_mass_csv(std::ostream& out, const dem::RunResult& r) {
+  out.precision(10);
+  out << "time_s,discharged_mass_kg,particles_left\n";
+  for (const dem::MassSample& s : r.samples) {
+    out << s.time_s << ',' << s.discharged_mass_kg << ',' << s.particles_left << '\n';
+  }
+}
+
+}  // namespace hopper

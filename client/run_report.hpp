@@ -1,0 +1,16 @@
+// The summary of one run as the stable JSON document of ARCHITECTURE.md ("Commands users see"),
+// and the M(t) CSV. docs/run-output.md documents every field.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "dem/scene.hpp"
+#include "dem/simulation.hpp"
+
+namespace hopper {
+
+nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunResult& result);
+void write_mass_csv(std::ostream& out, const dem::RunResult& result);
+
+}  // namespace hopper

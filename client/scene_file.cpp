@@ -1,0 +1,82 @@
+#include "scene_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace hopper {
+namespace {
+
+struct Flattened {
+  dem::RawScene values;
+  std::map<std::string, int> lines;  // 1-based line of each key
+  std::vector<std::string> errors;
+};
+
+void flatten(const YAML::Node& node, const std::string& prefix, const std::string& source,
+             Flattened& out) {
+  for (const auto& entry : node) {
+    const std::string name = entry.first.as<std::string>();
+    const std::string key = prefix.empty() ? name : prefix + "." + name;
+    const YAML::Node& value = entry.second;
+    const int line = entry.first.Mark().line + 1;
+    if (value.IsMap()) {
+      flatten(value, key, source, out);
+    } else if (value.IsScalar()) {
+      if (out.values.count(key)) {
+        out.errors.push_back(source + ":" + std::to_string(line) + ": " + key + ": given twice");
+      }
+      out.values[key] = value.Scalar();
+      out.lines[key] = line;
+    } else {
+      out.errors.push_back(source + ":" + std::to_string(line) + ": " + key +
+                           ": expected a single value or a mapping");
+    }
+  }
+}
+
+}  // namespace
+
+SceneFileResult read_scene_text(const std::string& yaml_text, const std::string& source) {
+  SceneFileResult result;
+  Flattened flat;
+  try {
+    const YAML::Node root = YAML::Load(yaml_text);
+    if (!root.IsMap()) {
+      result.errors.push_back(source + ": a scene file is a YAML mapping of keys");
+      return result;
+    }
+    flatten(root, "", source, flat);
+  } catch (const YAML::Exception& e) {
+    result.errors.push_back(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    return result;
+  }
+  result.errors = flat.errors;
+  dem::SceneParseResult parsed = dem::parse_scene(flat.values);
+  for (const dem::FieldError& error : parsed.errors) {
+    std::string located = source;
+    if (auto line = flat.lines.find(error.key); line != flat.lines.end()) {
+      located += ':';
+      located += std::to_string(line->second);
+    }
+    result.errors.push_back(located + ": " + error.key + ": " + error.message);
+  }
+  if (result.errors.empty()) result.scene = parsed.scene;
+  return result;
+}
+
+SceneFileResult read_scene_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) {
+    SceneFileResult result;
+    result.errors.push_back(path.string() + ": cannot be read");
+    return result;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return read_scene_text(text.str(), path.string());
+}
+
+}  // namespace hopper

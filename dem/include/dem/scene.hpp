@@ -1,0 +1,140 @@
+// A hopper scene: every input of one simulation, validated, in SI units.
+//
+// Front ends (the YAML reader of the client, later the protobuf converter of the server) flatten
+// their input into a RawScene: dotted keys ("hopper.outlet_width_m") mapped to scalar text. The
+// one schema below (scene_schema()) names every key with its unit, range and default; parse_scene
+// checks a RawScene against it once, reporting every problem at once, and returns a Scene that the
+// solver trusts without further checks.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace dem {
+
+enum class ContactModel { hertz_mindlin, linear_spring_dashpot };
+enum class ThicknessBoundary { periodic, walls };
+
+struct ParticleSpec {
+  std::int64_t count = 0;
+  double diameter_m = 0;
+  // Diameters are uniform in [d(1 - spread), d(1 + spread)]; 0 is mono-disperse.
+  double diameter_spread = 0;
+  double density_kg_m3 = 0;
+};
+
+// Properties of one kind of contact (particle-particle or particle-wall).
+struct ContactSpec {
+  double restitution = 0;       // coefficient of normal restitution, dimensionless
+  double friction = 0;          // Coulomb sliding friction coefficient, dimensionless
+  double rolling_friction = 0;  // constant-torque rolling resistance coefficient, dimensionless
+};
+
+struct MaterialSpec {
+  ContactModel contact_model = ContactModel::hertz_mindlin;
+  double youngs_modulus_pa = 0;  // Hertz-Mindlin; walls share the particles' elastic constants
+  double poisson_ratio = 0;
+  double normal_stiffness_n_m = 0;  // linear spring-dashpot; k_t = (2/7) k_n
+  ContactSpec particle_particle;
+  ContactSpec particle_wall;
+};
+
+// A vertical bin of width bin_width_m above two walls inclined at half_angle_deg from the
+// vertical, converging to a slot of width outlet_width_m at z = 0 spanning the thickness.
+struct HopperSpec {
+  double bin_width_m = 0;
+  double bin_height_m = 0;  // top of the side walls above the outlet plane z = 0
+  double outlet_width_m = 0;
+  double half_angle_deg = 0;  // 90 is a flat-bottomed bin
+  double thickness_m = 0;
+  ThicknessBoundary thickness_boundary = ThicknessBoundary::periodic;
+};
+
+struct FillSpec {
+  // Settled when the mean kinetic energy per particle is below this fraction of m g d.
+  double settle_kinetic_energy_ratio = 0;
+  double max_settle_time_s = 0;
+};
+
+struct DischargeSpec {
+  double removal_depth_m = 0;  // a particle whose centre is this far below z = 0 leaves
+  double end_mass_fraction = 0;
+  double max_time_s = 0;
+  double jam_time_s = 0;  // no particle left for this long while some remain: jammed
+  double steady_window_start = 0;  // fraction of the discharged mass where the rate fit starts
+  double steady_window_end = 0;
+};
+
+struct NumericsSpec {
+  // dt = time_step_fraction * reference time: the Rayleigh time (Hertz) or the contact time
+  // pi sqrt(m*/k_n) (linear), SPEC.md section 1.
+  double time_step_fraction = 0;
+  double neighbor_skin_m = 0;
+  std::int64_t health_check_interval_steps = 0;
+  double max_overlap_fraction = 0;  // of the smaller diameter of the pair
+};
+
+struct OutputSpec {
+  double sample_interval_s = 0;  // M(t) samples and progress reports
+  double vtk_interval_s = 0;     // 0: no particle frames
+};
+
+struct Scene {
+  std::string name;
+  std::int64_t seed = 1;
+  double gravity_m_s2 = 0;  // magnitude; gravity points along -z
+  ParticleSpec particles;
+  MaterialSpec material;
+  HopperSpec hopper;
+  FillSpec fill;
+  DischargeSpec discharge;
+  NumericsSpec numerics;
+  OutputSpec output;
+};
+
+// Unvalidated input: dotted key -> scalar text, as any front end flattens it.
+using RawScene = std::map<std::string, std::string>;
+
+struct FieldError {
+  std::string key;
+  std::string message;  // names the value and the allowed range
+};
+
+struct SceneParseResult {
+  std::optional<Scene> scene;
+  std::vector<FieldError> errors;  // empty exactly when scene is set
+};
+
+// Checks every key (unknown, missing, unparsable, out of range) and every cross-field rule
+// (outlet wider than a particle, bin capacity, time-step stability, periodic thickness) and
+// reports all problems at once.
+SceneParseResult parse_scene(const RawScene& raw);
+
+// One row of the schema: what a key means, its unit, range and default, for docs and messages.
+struct FieldDoc {
+  std::string key;
+  std::string unit;
+  std::string range;
+  std::string default_value;  // "required" when there is none
+  std::string description;
+};
+std::vector<FieldDoc> scene_field_docs();
+
+// The schema as a Markdown table (docs/scene.md is generated from it and checked by a test).
+std::string scene_schema_markdown();
+
+// Quantities derived from a validated scene that front ends report.
+double particle_mass_kg(const Scene& scene);  // of a particle of the nominal diameter
+// Time step of the scene, s (SPEC.md section 1).
+double time_step_s(const Scene& scene);
+// The largest time-step fraction the selector accepts for the scene's contact model.
+double max_time_step_fraction(ContactModel model);
+// How many particles the fill lattice can place in the bin.
+std::int64_t bin_capacity(const Scene& scene);
+
+}  // namespace dem

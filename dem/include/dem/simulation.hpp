@@ -1,0 +1,110 @@
+// Runs one hopper scene: fill, settle, open the gate, discharge (SPEC.md section 3).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dem/scene.hpp"
+
+namespace dem {
+
+enum class Phase { fill, discharge };
+enum class RunStatus { completed, jammed, diverged, cancelled };
+// Why a run that did not diverge ended.
+enum class EndReason { empty, mass_fraction, time_limit, flow_stopped, jammed, diverged, cancelled };
+
+const char* to_string(Phase phase);
+const char* to_string(RunStatus status);
+const char* to_string(EndReason reason);
+
+struct Progress {
+  Phase phase = Phase::fill;
+  double time_s = 0;  // simulated time since the start of the phase
+  std::int64_t step = 0;  // steps since the start of the run
+  std::int64_t particles_left = 0;
+  double discharged_mass_kg = 0;
+  double filled_mass_kg = 0;
+  double particle_steps_per_s = 0;  // measured over the last report interval
+  double wall_s = 0;
+};
+
+// A read-only view of the live particles, for frames.
+struct ParticleView {
+  Phase phase;
+  double time_s;
+  std::span<const double> x, y, z, vx, vy, vz, radius;
+  std::span<const std::int64_t> id;
+};
+
+// Observer of a run. Called on the solver's thread at each output sample interval; never per
+// step or per pair.
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  virtual void on_progress(const Progress&) {}
+  virtual void on_frame(const ParticleView&) {}
+  // Polled at each sample interval; returning true ends the run as cancelled.
+  virtual bool stop_requested() { return false; }
+};
+
+struct MassSample {
+  double time_s;  // since the gate opened
+  double discharged_mass_kg;
+  std::int64_t particles_left;
+};
+
+struct RunResult {
+  RunStatus status = RunStatus::completed;
+  EndReason end_reason = EndReason::empty;
+  std::string message;  // for diverged: the step, the particle and the quantity
+
+  std::int64_t particles = 0;
+  double time_step_s = 0;
+  std::int64_t fill_steps = 0;
+  std::int64_t discharge_steps = 0;
+  std::int64_t neighbor_rebuilds = 0;
+  double wall_s = 0;
+  double discharge_wall_s = 0;
+  // Particle-steps per wall second over the whole run and over the discharge alone.
+  double particle_steps_per_s = 0;
+  double discharge_particle_steps_per_s = 0;
+
+  double fill_time_s = 0;  // simulated settling time
+  bool settled = false;    // kinetic-energy threshold reached (else the fill hit its time limit)
+  double filled_mass_kg = 0;
+  // Bulk density in the bin before the gate opened, away from the walls; 0 if the bed is too
+  // shallow to measure.
+  double bulk_density_kg_m3 = 0;
+  // Overlaps of the settled bed as fractions of the smaller diameter of each pair.
+  double settled_mean_overlap_fraction = 0;
+  double settled_max_overlap_fraction = 0;
+  // Largest overlap seen at any step of the run, fraction of the smallest diameter.
+  double max_overlap_fraction = 0;
+
+  double discharge_time_s = 0;
+  double discharged_mass_kg = 0;
+  std::int64_t discharged_particles = 0;
+  // Each discharged particle: when it left (s since the gate opened) and its mass (kg).
+  std::vector<double> exit_times_s;
+  std::vector<double> exit_masses_kg;
+  std::vector<MassSample> samples;
+};
+
+class Simulation {
+ public:
+  explicit Simulation(const Scene& scene);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  RunResult run(RunObserver* observer = nullptr);
+
+ private:
+  struct Engine;
+  std::unique_ptr<Engine> engine_;
+};
+
+}  // namespace dem

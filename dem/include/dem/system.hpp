@@ -1,0 +1,129 @@
+// A system of spheres among static walls, advanced by velocity Verlet: the DEM engine under the
+// hopper simulation, usable alone for verification cases (a bounce, an impact, a slide).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dem/scene.hpp"
+#include "dem/vec3.hpp"
+
+namespace dem {
+
+// A wall segment in the xz-plane from (x0, z0) to (x1, z1), extruded along y: the hopper's side,
+// inclined and gate walls. Particles touch its face or, past its ends, its edge.
+struct SegmentWall {
+  double x0_m = 0, z0_m = 0, x1_m = 0, z1_m = 0;
+};
+
+// A plane y = y_m whose particles live on the side normal_y (+1 or -1) points to.
+struct PlaneWallY {
+  double y_m = 0;
+  double normal_y = 1;
+};
+
+struct Box {
+  Vec3 min_m, max_m;
+};
+
+struct SystemConfig {
+  ContactModel contact_model = ContactModel::hertz_mindlin;
+  double youngs_modulus_pa = 0;
+  double poisson_ratio = 0;
+  double normal_stiffness_n_m = 0;
+  ContactSpec particle_particle;
+  ContactSpec particle_wall;
+
+  double gravity_m_s2 = 0;  // along -z
+  double time_step_s = 0;
+  double neighbor_skin_m = 0;
+  // The domain the cell grid covers. A particle outside it is reported by check_health.
+  Box domain;
+  // Periodic along y over [domain.min.y, domain.max.y] when true.
+  bool periodic_y = false;
+  std::vector<SegmentWall> segment_walls;
+  std::vector<PlaneWallY> plane_walls;
+  // A particle whose centre falls below this height is removed and recorded as an exit.
+  double sink_z_m = -1e300;
+  // An overlap above this fraction of the smallest diameter present is reported by check_health.
+  double max_overlap_fraction = 0.05;
+};
+
+struct ParticleState {
+  Vec3 position_m, velocity_m_s, spin_rad_s;
+  Vec3 force_n, torque_n_m;  // from contacts at the last force evaluation (gravity excluded)
+  double radius_m = 0, mass_kg = 0;
+  std::int64_t id = 0;
+};
+
+struct Exit {
+  std::int64_t step = 0;  // the step during which the particle crossed the sink
+  std::int64_t id = 0;
+  double mass_kg = 0;
+};
+
+struct HealthIssue {
+  std::int64_t step = 0;
+  std::int64_t particle_id = 0;
+  std::string quantity;  // what failed, with its value and the limit
+};
+
+struct OverlapStatistics {
+  std::int64_t contacts = 0;
+  double mean_fraction = 0;  // overlap over the smaller diameter of the pair
+  double max_fraction = 0;
+};
+
+class ParticleSystem {
+ public:
+  explicit ParticleSystem(SystemConfig config);
+  ~ParticleSystem();
+  ParticleSystem(ParticleSystem&&) noexcept;
+  ParticleSystem& operator=(ParticleSystem&&) noexcept;
+
+  // Returns the particle's id (its insertion order).
+  std::int64_t add_particle(const Vec3& position_m, const Vec3& velocity_m_s, double radius_m,
+                            double density_kg_m3, const Vec3& spin_rad_s = {});
+  void advance(std::int64_t steps);
+
+  std::size_t size() const;
+  std::int64_t steps_taken() const;
+  std::int64_t neighbor_rebuilds() const;
+  const SystemConfig& config() const;
+  ParticleState particle(std::size_t index) const;
+  // Index order may change when particles leave; ids do not.
+  std::span<const double> x() const;
+  std::span<const double> y() const;
+  std::span<const double> z() const;
+  std::span<const double> vx() const;
+  std::span<const double> vy() const;
+  std::span<const double> vz() const;
+  std::span<const double> radius() const;
+  std::span<const std::int64_t> ids() const;
+
+  void set_segment_wall_enabled(std::size_t wall, bool enabled);
+
+  double kinetic_energy_j() const;  // translational + rotational
+  double potential_energy_j(double reference_z_m) const;
+  double total_mass_kg() const;
+
+  // Exits since the last take_exits().
+  std::vector<Exit> take_exits();
+
+  // NaN or infinite state, a particle outside the domain, or an overlap above
+  // config().max_overlap_fraction seen since the last check.
+  std::optional<HealthIssue> check_health();
+  // Largest overlap seen since construction, as a fraction of the smallest diameter present.
+  double max_overlap_fraction_seen() const;
+  OverlapStatistics overlap_statistics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dem

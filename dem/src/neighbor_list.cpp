@@ -1,0 +1,150 @@
+#include "neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dem {
+
+NeighborListBuilder::NeighborListBuilder(const SystemConfig& config, double max_radius_m)
+    : domain_(config.domain),
+      periodic_y_(config.periodic_y),
+      length_y_(config.domain.max_m.y - config.domain.min_m.y),
+      skin_(config.neighbor_skin_m) {
+  const double cutoff = 2 * max_radius_m + skin_;
+  const double extent[3] = {domain_.max_m.x - domain_.min_m.x, length_y_,
+                            domain_.max_m.z - domain_.min_m.z};
+  for (int a = 0; a < 3; ++a) {
+    cells_[a] = std::max<std::int32_t>(1, static_cast<std::int32_t>(extent[a] / cutoff));
+    // With fewer than three cells a periodic stencil would visit one cell twice.
+    if (a == 1 && periodic_y_ && cells_[a] < 3) cells_[a] = 1;
+    cell_size_[a] = extent[a] / cells_[a];
+  }
+  cell_start_.assign(static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2] + 1, 0);
+}
+
+std::int32_t NeighborListBuilder::cell_of(double x, double y, double z) const {
+  auto index = [](double offset, double size, std::int32_t count) {
+    const auto i = static_cast<std::int32_t>(std::floor(offset / size));
+    return std::clamp<std::int32_t>(i, 0, count - 1);
+  };
+  const std::int32_t ix = index(x - domain_.min_m.x, cell_size_[0], cells_[0]);
+  const std::int32_t iy = index(y - domain_.min_m.y, cell_size_[1], cells_[1]);
+  const std::int32_t iz = index(z - domain_.min_m.z, cell_size_[2], cells_[2]);
+  return (iz * cells_[1] + iy) * cells_[0] + ix;
+}
+
+void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
+                                const NeighborList& previous,
+                                const std::vector<std::int32_t>& old_to_new, NeighborList& list) {
+  const std::size_t n = p.size();
+  const std::size_t cell_count = cell_start_.size() - 1;
+
+  // Counting sort of particles into cells.
+  particle_cell_.resize(n);
+  std::fill(cell_start_.begin(), cell_start_.end(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    particle_cell_[i] = cell_of(p.x[i], p.y[i], p.z[i]);
+    ++cell_start_[particle_cell_[i] + 1];
+  }
+  for (std::size_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_particles_.resize(n);
+  {
+    std::vector<std::int32_t>& fill = new_to_old_;  // reused as a cursor per cell
+    fill.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      cell_particles_[fill[particle_cell_[i]]++] = static_cast<std::int32_t>(i);
+    }
+  }
+
+  list.offsets.resize(n + 1);
+  list.neighbors.clear();
+  list.image.clear();
+  const double half_length_y = 0.5 * length_y_;
+  for (std::size_t i = 0; i < n; ++i) {
+    list.offsets[i] = static_cast<std::int32_t>(list.neighbors.size());
+    const std::int32_t c = particle_cell_[i];
+    const std::int32_t cx = c % cells_[0];
+    const std::int32_t cy = (c / cells_[0]) % cells_[1];
+    const std::int32_t cz = c / (cells_[0] * cells_[1]);
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
+    const double reach_i = p.radius[i] + skin_;
+    for (std::int32_t oz = -1; oz <= 1; ++oz) {
+      const std::int32_t nz = cz + oz;
+      if (nz < 0 || nz >= cells_[2]) continue;
+      for (std::int32_t oy = (cells_[1] == 1 ? 0 : -1); oy <= (cells_[1] == 1 ? 0 : 1); ++oy) {
+        std::int32_t ny = cy + oy;
+        if (ny < 0 || ny >= cells_[1]) {
+          if (!periodic_y_) continue;
+          ny = (ny + cells_[1]) % cells_[1];
+        }
+        for (std::int32_t ox = -1; ox <= 1; ++ox) {
+          const std::int32_t nx = cx + ox;
+          if (nx < 0 || nx >= cells_[0]) continue;
+          const std::int32_t cell = (nz * cells_[1] + ny) * cells_[0] + nx;
+          for (std::int32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+            const std::int32_t j = cell_particles_[k];
+            if (j <= static_cast<std::int32_t>(i)) continue;
+            double dy = yi - p.y[j];
+            std::int8_t image = 0;
+            if (periodic_y_) {
+              if (dy > half_length_y) {
+                image = -1;
+              } else if (dy < -half_length_y) {
+                image = 1;
+              }
+              dy += image * length_y_;
+            }
+            const double dx = xi - p.x[j], dz = zi - p.z[j];
+            const double reach = reach_i + p.radius[j];
+            if (dx * dx + dy * dy + dz * dz < reach * reach) {
+              list.neighbors.push_back(j);
+              list.image.push_back(image);
+            }
+          }
+        }
+      }
+    }
+  }
+  list.offsets[n] = static_cast<std::int32_t>(list.neighbors.size());
+  list.spring.assign(list.neighbors.size(), Vec3{});
+
+  // Carry the springs of touching pairs over. Compaction keeps the order of particles, so a pair
+  // (i, j > i) stays under its smaller index.
+  new_to_old_.assign(n, -1);
+  if (!previous.offsets.empty()) {
+    for (std::size_t old_i = 0; old_i + 1 < previous.offsets.size(); ++old_i) {
+      const std::int32_t new_i = old_to_new.empty() ? static_cast<std::int32_t>(old_i)
+                                                    : old_to_new[old_i];
+      if (new_i < 0) continue;
+      const std::int32_t begin = list.offsets[new_i], end = list.offsets[new_i + 1];
+      for (std::int32_t k = previous.offsets[old_i]; k < previous.offsets[old_i + 1]; ++k) {
+        const Vec3& s = previous.spring[k];
+        if (s.x == 0 && s.y == 0 && s.z == 0) continue;
+        const std::int32_t old_j = previous.neighbors[k];
+        const std::int32_t new_j = old_to_new.empty() ? old_j : old_to_new[old_j];
+        if (new_j < 0) continue;
+        for (std::int32_t m = begin; m < end; ++m) {
+          if (list.neighbors[m] == new_j) {
+            list.spring[m] = s;
+            break;
+          }
+        }
+      }
+    }
+  }
+
+  list.wall_offsets.resize(n + 1);
+  list.walls.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    list.wall_offsets[i] = static_cast<std::int32_t>(list.walls.size());
+    const double reach = p.radius[i] + skin_;
+    for (std::size_t w = 0; w < walls.count(); ++w) {
+      if (walls.enabled(w) && walls.closest(w, p.x[i], p.y[i], p.z[i]).distance_m < reach) {
+        list.walls.push_back(static_cast<std::uint8_t>(w));
+      }
+    }
+  }
+  list.wall_offsets[n] = static_cast<std::int32_t>(list.walls.size());
+}
+
+}  // namespace dem

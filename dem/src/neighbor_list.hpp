@@ -1,0 +1,50 @@
+// Verlet neighbour lists built on a cell grid (SPEC.md section 1 performance rules): a half list
+// of particle pairs (j > i) within r_i + r_j + skin, and each particle's walls within r + skin.
+// Rebuilt only when a particle has moved half the skin or particles left; tangential springs of
+// pairs in contact are carried over to the new list.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "dem/system.hpp"
+#include "particle_store.hpp"
+#include "walls.hpp"
+
+namespace dem {
+
+struct NeighborList {
+  std::vector<std::int32_t> offsets;    // pairs of particle i are [offsets[i], offsets[i+1])
+  std::vector<std::int32_t> neighbors;  // j > i
+  std::vector<std::int8_t> image;       // periodic shift: dy = y_i - y_j + image * L_y
+  std::vector<Vec3> spring;             // tangential displacement of the pair, m
+
+  std::vector<std::int32_t> wall_offsets;
+  std::vector<std::uint8_t> walls;  // indices into Walls (segments first, then planes)
+};
+
+class NeighborListBuilder {
+ public:
+  NeighborListBuilder(const SystemConfig& config, double max_radius_m);
+
+  // Builds `list` for the particles' current positions and moves the contact springs of
+  // `previous` (built before the particles were renumbered by old_to_new) into it.
+  void build(const ParticleStore& particles, const Walls& walls, const NeighborList& previous,
+             const std::vector<std::int32_t>& old_to_new, NeighborList& list);
+
+ private:
+  std::int32_t cell_of(double x, double y, double z) const;
+
+  Box domain_;
+  bool periodic_y_;
+  double length_y_;
+  double skin_;
+  double cell_size_[3];
+  std::int32_t cells_[3];
+  std::vector<std::int32_t> cell_start_;
+  std::vector<std::int32_t> cell_particles_;
+  std::vector<std::int32_t> particle_cell_;
+  std::vector<std::int32_t> new_to_old_;
+};
+
+}  // namespace dem

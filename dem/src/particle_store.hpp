@@ -1,0 +1,77 @@
+// Structure-of-arrays particle storage: each quantity contiguous, so the integrator streams
+// through memory and the pair loop touches only what it reads.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "dem/vec3.hpp"
+
+namespace dem {
+
+struct ParticleStore {
+  std::vector<double> x, y, z;     // position, m
+  std::vector<double> vx, vy, vz;  // velocity, m/s
+  std::vector<double> wx, wy, wz;  // angular velocity, rad/s
+  std::vector<double> fx, fy, fz;  // contact force, N
+  std::vector<double> tx, ty, tz;  // contact torque, N m
+  std::vector<double> radius;      // m
+  std::vector<double> mass;        // kg
+  std::vector<double> inv_mass;    // 1/kg
+  std::vector<double> inv_inertia; // 1/(kg m^2), sphere I = m d^2 / 10
+  std::vector<std::int64_t> id;
+  // Positions when the neighbour list was last built, m.
+  std::vector<double> x_built, y_built, z_built;
+  // Tangential spring of each particle against each wall, m (walls_per_particle slots each).
+  std::vector<Vec3> wall_spring;
+  std::size_t walls_per_particle = 0;
+
+  std::size_t size() const { return x.size(); }
+
+  std::array<std::vector<double>*, 22> columns() {
+    return {&x,  &y,  &z,  &vx,     &vy,   &vz,       &wx,          &wy,      &wz,      &fx,      &fy,
+            &fz, &tx, &ty, &tz,     &radius, &mass,   &inv_mass,    &inv_inertia, &x_built, &y_built, &z_built};
+  }
+
+  void push(const Vec3& position, const Vec3& velocity, const Vec3& spin, double r, double m,
+            std::int64_t particle_id) {
+    x.push_back(position.x), y.push_back(position.y), z.push_back(position.z);
+    vx.push_back(velocity.x), vy.push_back(velocity.y), vz.push_back(velocity.z);
+    wx.push_back(spin.x), wy.push_back(spin.y), wz.push_back(spin.z);
+    fx.push_back(0), fy.push_back(0), fz.push_back(0);
+    tx.push_back(0), ty.push_back(0), tz.push_back(0);
+    radius.push_back(r);
+    mass.push_back(m);
+    inv_mass.push_back(1 / m);
+    inv_inertia.push_back(1 / (0.4 * m * r * r));
+    id.push_back(particle_id);
+    x_built.push_back(position.x), y_built.push_back(position.y), z_built.push_back(position.z);
+    wall_spring.resize(wall_spring.size() + walls_per_particle);
+  }
+
+  // Drops the particles whose keep flag is 0, keeping the order of the rest; old_to_new[i] is
+  // the new index of old particle i, or -1.
+  void compact(const std::vector<std::uint8_t>& keep, std::vector<std::int32_t>& old_to_new) {
+    const std::size_t n = size();
+    old_to_new.assign(n, -1);
+    std::size_t next = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!keep[i]) continue;
+      old_to_new[i] = static_cast<std::int32_t>(next);
+      if (next != i) {
+        for (auto* column : columns()) (*column)[next] = (*column)[i];
+        id[next] = id[i];
+        for (std::size_t w = 0; w < walls_per_particle; ++w) {
+          wall_spring[next * walls_per_particle + w] = wall_spring[i * walls_per_particle + w];
+        }
+      }
+      ++next;
+    }
+    for (auto* column : columns()) column->resize(next);
+    id.resize(next);
+    wall_spring.resize(next * walls_per_particle);
+  }
+};
+
+}  // namespace dem

@@ -1,0 +1,476 @@
+#include "dem/scene.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "fill.hpp"
+#include "time_step.hpp"
+
+namespace dem {
+namespace {
+
+// How a key's default is found when the key is absent.
+enum class Presence { required, defaulted, derived };
+
+using RealAccess = std::function<double&(Scene&)>;
+using IntegerAccess = std::function<std::int64_t&(Scene&)>;
+using EnumAccess = std::function<void(Scene&, int)>;
+using TextAccess = std::function<std::string&(Scene&)>;
+
+struct Bound {
+  double value;
+  bool inclusive;
+};
+
+struct Field {
+  std::string key;
+  std::string unit;
+  std::string description;
+  Presence presence = Presence::required;
+  std::string default_text;  // the default as it would be written, or how it is derived
+  std::optional<Bound> lower;
+  std::optional<Bound> upper;
+  std::vector<std::string> choices;  // enum spellings, in the enum's order
+  std::variant<RealAccess, IntegerAccess, EnumAccess, TextAccess> access;
+};
+
+std::string format_number(double value) {
+  std::ostringstream out;
+  out.precision(10);
+  out << value;
+  return out.str();
+}
+
+std::string range_text(const Field& field) {
+  if (!field.choices.empty()) {
+    std::string text = "one of ";
+    for (std::size_t i = 0; i < field.choices.size(); ++i) {
+      text += (i ? ", " : "") + field.choices[i];
+    }
+    return text;
+  }
+  if (!field.lower && !field.upper) return "any";
+  std::string text = field.lower ? (field.lower->inclusive ? "[" : "(") + format_number(field.lower->value)
+                                 : std::string("(-inf");
+  text += ", ";
+  text += field.upper ? format_number(field.upper->value) + (field.upper->inclusive ? "]" : ")")
+                      : std::string("inf)");
+  return text;
+}
+
+Field real(std::string key, std::string unit, std::optional<Bound> lower, std::optional<Bound> upper,
+           Presence presence, std::string default_text, RealAccess access,
+           std::string description) {
+  Field f;
+  f.key = std::move(key);
+  f.unit = std::move(unit);
+  f.lower = lower;
+  f.upper = upper;
+  f.presence = presence;
+  f.default_text = std::move(default_text);
+  f.access = std::move(access);
+  f.description = std::move(description);
+  return f;
+}
+
+Field integer(std::string key, double lower, double upper, Presence presence,
+              std::string default_text, IntegerAccess access, std::string description) {
+  Field f = real(std::move(key), "1", Bound{lower, true}, Bound{upper, true}, presence,
+                 std::move(default_text), nullptr, std::move(description));
+  f.access = std::move(access);
+  return f;
+}
+
+Field choice(std::string key, std::vector<std::string> choices, std::string default_text,
+             EnumAccess access, std::string description) {
+  Field f;
+  f.key = std::move(key);
+  f.unit = "-";
+  f.choices = std::move(choices);
+  f.presence = Presence::defaulted;
+  f.default_text = std::move(default_text);
+  f.access = std::move(access);
+  f.description = std::move(description);
+  return f;
+}
+
+constexpr Bound above(double v) { return {v, false}; }
+constexpr Bound at_least(double v) { return {v, true}; }
+constexpr Bound below(double v) { return {v, false}; }
+constexpr Bound at_most(double v) { return {v, true}; }
+
+// The largest particle count accepted: memory per particle is about 1 KiB with its neighbour
+// list, so this bounds one scene to a few GiB on the 24 GiB machines we run on.
+constexpr double kMaxParticles = 2e6;
+
+std::vector<Field> contact_fields(const std::string& prefix, const std::string& label,
+                                  ContactSpec MaterialSpec::*member, const std::string& e_default,
+                                  const std::string& mu_default) {
+  auto spec = [member](Scene& s) -> ContactSpec& { return s.material.*member; };
+  return {
+      real(prefix + "restitution", "1", above(0), at_most(1), Presence::defaulted, e_default,
+           [spec](Scene& s) -> double& { return spec(s).restitution; },
+           "Coefficient of normal restitution, " + label + "."),
+      real(prefix + "friction", "1", at_least(0), at_most(10), Presence::defaulted, mu_default,
+           [spec](Scene& s) -> double& { return spec(s).friction; },
+           "Coulomb sliding friction coefficient, " + label + "."),
+      real(prefix + "rolling_friction", "1", at_least(0), at_most(1), Presence::defaulted, "0",
+           [spec](Scene& s) -> double& { return spec(s).rolling_friction; },
+           "Constant-torque rolling resistance coefficient, " + label + "; 0 turns it off."),
+  };
+}
+
+const std::vector<Field>& schema() {
+  static const std::vector<Field> fields = [] {
+    std::vector<Field> f;
+    Field name;
+    name.key = "name";
+    name.unit = "-";
+    name.presence = Presence::defaulted;
+    name.default_text = "\"\"";
+    name.access = TextAccess([](Scene& s) -> std::string& { return s.name; });
+    name.description = "Free text naming the scene in reports.";
+    f.push_back(name);
+    f.push_back(integer("seed", 0, 9.007199254740992e15, Presence::defaulted, "1",
+                        [](Scene& s) -> std::int64_t& { return s.seed; },
+                        "Seed of the deterministic fill; the same seed gives the same run."));
+    f.push_back(real("gravity_m_s2", "m/s^2", above(0), at_most(1000), Presence::defaulted, "9.81",
+                     [](Scene& s) -> double& { return s.gravity_m_s2; },
+                     "Magnitude of gravity, pointing along -z."));
+
+    f.push_back(integer("particles.count", 1, kMaxParticles, Presence::required, "",
+                        [](Scene& s) -> std::int64_t& { return s.particles.count; },
+                        "Number of particles filled into the bin."));
+    f.push_back(real("particles.diameter_m", "m", above(0), at_most(1), Presence::required, "",
+                     [](Scene& s) -> double& { return s.particles.diameter_m; },
+                     "Nominal particle diameter d."));
+    f.push_back(real("particles.diameter_spread", "1", at_least(0), at_most(0.5),
+                     Presence::defaulted, "0",
+                     [](Scene& s) -> double& { return s.particles.diameter_spread; },
+                     "Diameters are uniform in [d(1-s), d(1+s)]; 0 is mono-disperse."));
+    f.push_back(real("particles.density_kg_m3", "kg/m^3", above(0), at_most(1e5),
+                     Presence::required, "",
+                     [](Scene& s) -> double& { return s.particles.density_kg_m3; },
+                     "Particle material density rho."));
+
+    f.push_back(choice("material.contact_model", {"hertz_mindlin", "linear_spring_dashpot"},
+                       "hertz_mindlin",
+                       [](Scene& s, int v) { s.material.contact_model = ContactModel(v); },
+                       "Normal/tangential contact law (SPEC.md section 1)."));
+    f.push_back(real("material.youngs_modulus_pa", "Pa", at_least(1e4), at_most(1e12),
+                     Presence::derived, "required for hertz_mindlin",
+                     [](Scene& s) -> double& { return s.material.youngs_modulus_pa; },
+                     "Young's modulus E of particles and walls (Hertz-Mindlin)."));
+    f.push_back(real("material.poisson_ratio", "1", at_least(0), below(0.5), Presence::defaulted,
+                     "0.3", [](Scene& s) -> double& { return s.material.poisson_ratio; },
+                     "Poisson's ratio of particles and walls (Hertz-Mindlin)."));
+    f.push_back(real("material.normal_stiffness_n_m", "N/m", above(0), at_most(1e12),
+                     Presence::derived, "required for linear_spring_dashpot",
+                     [](Scene& s) -> double& { return s.material.normal_stiffness_n_m; },
+                     "Normal spring constant k_n (linear); k_t = (2/7) k_n."));
+    for (auto& c : contact_fields("material.particle_particle.", "particle-particle",
+                                  &MaterialSpec::particle_particle, "0.94", "0.2")) {
+      f.push_back(std::move(c));
+    }
+    for (auto& c : contact_fields("material.particle_wall.", "particle-wall",
+                                  &MaterialSpec::particle_wall, "0.9", "0.2")) {
+      f.push_back(std::move(c));
+    }
+
+    f.push_back(real("hopper.bin_width_m", "m", above(0), at_most(10), Presence::required, "",
+                     [](Scene& s) -> double& { return s.hopper.bin_width_m; },
+                     "Width W of the vertical bin (side walls at x = +-W/2)."));
+    f.push_back(real("hopper.bin_height_m", "m", above(0), at_most(100), Presence::required, "",
+                     [](Scene& s) -> double& { return s.hopper.bin_height_m; },
+                     "Height of the top of the side walls above the outlet plane z = 0."));
+    f.push_back(real("hopper.outlet_width_m", "m", above(0), at_most(10), Presence::required, "",
+                     [](Scene& s) -> double& { return s.hopper.outlet_width_m; },
+                     "Width W_o of the slot outlet at z = 0; must exceed the largest diameter."));
+    f.push_back(real("hopper.half_angle_deg", "deg", above(0), at_most(90), Presence::required,
+                     "", [](Scene& s) -> double& { return s.hopper.half_angle_deg; },
+                     "Half-angle theta of the inclined walls from the vertical; 90 is flat."));
+    f.push_back(real("hopper.thickness_m", "m", above(0), at_most(10), Presence::required, "",
+                     [](Scene& s) -> double& { return s.hopper.thickness_m; },
+                     "Thickness T of the quasi-3-D hopper along y."));
+    f.push_back(choice("hopper.thickness_boundary", {"periodic", "walls"}, "periodic",
+                       [](Scene& s, int v) { s.hopper.thickness_boundary = ThicknessBoundary(v); },
+                       "Periodic along y, or frictional front/back walls at y = 0 and y = T."));
+
+    f.push_back(real("fill.settle_kinetic_energy_ratio", "1", above(0), at_most(1),
+                     Presence::defaulted, "1e-4",
+                     [](Scene& s) -> double& { return s.fill.settle_kinetic_energy_ratio; },
+                     "Fill ends when the mean kinetic energy per particle is below this times m g d."));
+    f.push_back(real("fill.max_settle_time_s", "s", above(0), at_most(1e4), Presence::defaulted,
+                     "2", [](Scene& s) -> double& { return s.fill.max_settle_time_s; },
+                     "Fill ends after this simulated time even if not settled."));
+
+    f.push_back(real("discharge.removal_depth_m", "m", above(0), at_most(100), Presence::derived,
+                     "2 d", [](Scene& s) -> double& { return s.discharge.removal_depth_m; },
+                     "A particle whose centre falls this far below z = 0 is counted and removed."));
+    f.push_back(real("discharge.end_mass_fraction", "1", above(0), at_most(1),
+                     Presence::defaulted, "1",
+                     [](Scene& s) -> double& { return s.discharge.end_mass_fraction; },
+                     "Discharge ends when this fraction of the filled mass has left."));
+    f.push_back(real("discharge.max_time_s", "s", above(0), at_most(1e5), Presence::defaulted,
+                     "30", [](Scene& s) -> double& { return s.discharge.max_time_s; },
+                     "Discharge ends after this simulated time."));
+    f.push_back(real("discharge.jam_time_s", "s", above(0), at_most(1e5), Presence::defaulted,
+                     "1", [](Scene& s) -> double& { return s.discharge.jam_time_s; },
+                     "No particle leaving for this long while some remain is a jam."));
+    f.push_back(real("discharge.steady_window_start", "1", at_least(0), below(1),
+                     Presence::defaulted, "0.2",
+                     [](Scene& s) -> double& { return s.discharge.steady_window_start; },
+                     "Start of the rate fit, as a fraction of the discharged mass."));
+    f.push_back(real("discharge.steady_window_end", "1", above(0), at_most(1),
+                     Presence::defaulted, "0.8",
+                     [](Scene& s) -> double& { return s.discharge.steady_window_end; },
+                     "End of the rate fit, as a fraction of the discharged mass."));
+
+    f.push_back(real("numerics.time_step_fraction", "1", above(0), std::nullopt,
+                     Presence::derived, "0.2 (hertz_mindlin), 0.05 (linear_spring_dashpot)",
+                     [](Scene& s) -> double& { return s.numerics.time_step_fraction; },
+                     "Time step as a fraction of the Rayleigh time (Hertz) or of the contact "
+                     "time pi sqrt(m*/k_n) (linear); at most 0.4 (Hertz) or 0.2 (linear)."));
+    f.push_back(real("numerics.neighbor_skin_m", "m", above(0), at_most(10), Presence::derived,
+                     "0.2 d", [](Scene& s) -> double& { return s.numerics.neighbor_skin_m; },
+                     "Verlet-list skin; lists are rebuilt when a particle moved half of it."));
+    f.push_back(integer("numerics.health_check_interval_steps", 1, 1e9, Presence::defaulted,
+                        "200",
+                        [](Scene& s) -> std::int64_t& {
+                          return s.numerics.health_check_interval_steps;
+                        },
+                        "Steps between checks for NaN, overlap, escape and energy growth."));
+    f.push_back(real("numerics.max_overlap_fraction", "1", above(0), at_most(1),
+                     Presence::defaulted, "0.05",
+                     [](Scene& s) -> double& { return s.numerics.max_overlap_fraction; },
+                     "An overlap above this fraction of the smaller diameter is divergence."));
+
+    f.push_back(real("output.sample_interval_s", "s", above(0), at_most(100), Presence::defaulted,
+                     "0.01", [](Scene& s) -> double& { return s.output.sample_interval_s; },
+                     "Interval of the M(t) samples and progress reports (simulated time)."));
+    f.push_back(real("output.vtk_interval_s", "s", at_least(0), at_most(100), Presence::defaulted,
+                     "0", [](Scene& s) -> double& { return s.output.vtk_interval_s; },
+                     "Interval of VTK particle frames (simulated time); 0 writes none."));
+    return f;
+  }();
+  return fields;
+}
+
+std::optional<double> parse_real(const std::string& text) {
+  double value = 0;
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(first, last, value);
+  if (ec != std::errc() || ptr != last || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+bool in_range(const Field& field, double value) {
+  if (field.lower && (field.lower->inclusive ? value < field.lower->value
+                                             : value <= field.lower->value)) {
+    return false;
+  }
+  if (field.upper && (field.upper->inclusive ? value > field.upper->value
+                                             : value >= field.upper->value)) {
+    return false;
+  }
+  return true;
+}
+
+// Reads one key into the scene; returns an error message or nothing.
+std::optional<std::string> assign(const Field& field, const std::string& text, Scene& scene) {
+  if (auto* access = std::get_if<TextAccess>(&field.access)) {
+    (*access)(scene) = text;
+    return std::nullopt;
+  }
+  if (auto* access = std::get_if<EnumAccess>(&field.access)) {
+    for (std::size_t i = 0; i < field.choices.size(); ++i) {
+      if (field.choices[i] == text) {
+        (*access)(scene, static_cast<int>(i));
+        return std::nullopt;
+      }
+    }
+    return "'" + text + "' is not " + range_text(field);
+  }
+  auto value = parse_real(text);
+  if (!value) return "'" + text + "' is not a finite number";
+  if (!in_range(field, *value)) {
+    return format_number(*value) + " is outside the allowed range " + range_text(field) +
+           (field.unit == "1" || field.unit == "-" ? "" : " " + field.unit);
+  }
+  if (auto* access = std::get_if<IntegerAccess>(&field.access)) {
+    if (*value != std::floor(*value)) return format_number(*value) + " is not a whole number";
+    (*access)(scene) = static_cast<std::int64_t>(*value);
+    return std::nullopt;
+  }
+  std::get<RealAccess>(field.access)(scene) = *value;
+  return std::nullopt;
+}
+
+void apply_default(const Field& field, Scene& scene) {
+  if (field.presence != Presence::defaulted) return;
+  if (!field.choices.empty()) {
+    assign(field, field.default_text, scene);
+  } else if (std::holds_alternative<TextAccess>(field.access)) {
+    std::get<TextAccess>(field.access)(scene).clear();
+  } else {
+    assign(field, field.default_text, scene);
+  }
+}
+
+// Rules that involve more than one key. Keys named in the messages are the ones to change.
+void check_cross_field(const Scene& s, const std::set<std::string>& given,
+                       std::vector<FieldError>& errors) {
+  const double d_max = s.particles.diameter_m * (1 + s.particles.diameter_spread);
+  const auto& h = s.hopper;
+  auto add = [&errors](std::string key, std::string message) {
+    errors.push_back({std::move(key), std::move(message)});
+  };
+  if (s.material.contact_model == ContactModel::hertz_mindlin &&
+      !given.count("material.youngs_modulus_pa")) {
+    add("material.youngs_modulus_pa", "missing: required when material.contact_model is "
+                                      "hertz_mindlin (range [10000, 1e+12] Pa)");
+  }
+  if (s.material.contact_model == ContactModel::linear_spring_dashpot &&
+      !given.count("material.normal_stiffness_n_m")) {
+    add("material.normal_stiffness_n_m", "missing: required when material.contact_model is "
+                                         "linear_spring_dashpot (range (0, 1e+12] N/m)");
+  }
+  if (h.outlet_width_m <= d_max) {
+    add("hopper.outlet_width_m", format_number(h.outlet_width_m) +
+                                     " m is not wider than the largest particle diameter " +
+                                     format_number(d_max) + " m");
+  }
+  if (h.outlet_width_m >= h.bin_width_m) {
+    add("hopper.outlet_width_m", format_number(h.outlet_width_m) +
+                                     " m must be narrower than hopper.bin_width_m = " +
+                                     format_number(h.bin_width_m) + " m");
+  }
+  if (h.bin_width_m < 3 * d_max) {
+    add("hopper.bin_width_m", format_number(h.bin_width_m) +
+                                  " m is narrower than three particle diameters (" +
+                                  format_number(3 * d_max) + " m)");
+  }
+  const double skin = s.numerics.neighbor_skin_m;
+  if (h.thickness_boundary == ThicknessBoundary::periodic && h.thickness_m < 2 * (d_max + skin)) {
+    add("hopper.thickness_m",
+        format_number(h.thickness_m) + " m is below 2 (d_max + numerics.neighbor_skin_m) = " +
+            format_number(2 * (d_max + skin)) +
+            " m: a particle would meet its own periodic image; use thickness_boundary: walls or a "
+            "larger thickness");
+  }
+  if (h.thickness_boundary == ThicknessBoundary::walls && h.thickness_m <= d_max) {
+    add("hopper.thickness_m", format_number(h.thickness_m) +
+                                  " m is not wider than the largest particle diameter " +
+                                  format_number(d_max) + " m");
+  }
+  if (s.discharge.steady_window_start >= s.discharge.steady_window_end) {
+    add("discharge.steady_window_start",
+        format_number(s.discharge.steady_window_start) +
+            " must be below discharge.steady_window_end = " +
+            format_number(s.discharge.steady_window_end));
+  }
+  const double max_fraction = max_time_step_fraction(s.material.contact_model);
+  if (s.numerics.time_step_fraction > max_fraction) {
+    add("numerics.time_step_fraction",
+        format_number(s.numerics.time_step_fraction) + " gives dt = " +
+            format_number(time_step_s(s)) + " s, above the stability limit " +
+            format_number(max_fraction * reference_time_s(s)) + " s (fraction at most " +
+            format_number(max_fraction) + " of the " +
+            (s.material.contact_model == ContactModel::hertz_mindlin ? "Rayleigh" : "contact") +
+            " time " + format_number(reference_time_s(s)) + " s)");
+  }
+  if (errors.empty()) {
+    const std::int64_t capacity = bin_capacity(s);
+    if (s.particles.count > capacity) {
+      add("particles.count",
+          std::to_string(s.particles.count) + " particles do not fit in the bin: the fill places at most " +
+              std::to_string(capacity) + " (raise hopper.bin_height_m or lower particles.count)");
+    }
+  }
+}
+
+}  // namespace
+
+SceneParseResult parse_scene(const RawScene& raw) {
+  SceneParseResult result;
+  Scene scene;
+  std::set<std::string> given;
+  std::set<std::string> known;
+  for (const Field& field : schema()) {
+    known.insert(field.key);
+    apply_default(field, scene);
+  }
+  for (const auto& [key, text] : raw) {
+    if (!known.count(key)) {
+      result.errors.push_back({key, "unknown key"});
+    }
+  }
+  for (const Field& field : schema()) {
+    auto it = raw.find(field.key);
+    if (it == raw.end()) {
+      if (field.presence == Presence::required) {
+        result.errors.push_back(
+            {field.key, "missing: required (" + range_text(field) +
+                            (field.unit == "1" || field.unit == "-" ? "" : " " + field.unit) +
+                            ")"});
+      }
+      continue;
+    }
+    given.insert(field.key);
+    if (auto message = assign(field, it->second, scene)) {
+      result.errors.push_back({field.key, *message});
+    }
+  }
+  if (!result.errors.empty()) return result;
+
+  const double d = scene.particles.diameter_m;
+  if (!given.count("discharge.removal_depth_m")) scene.discharge.removal_depth_m = 2 * d;
+  if (!given.count("numerics.neighbor_skin_m")) scene.numerics.neighbor_skin_m = 0.2 * d;
+  if (!given.count("numerics.time_step_fraction")) {
+    scene.numerics.time_step_fraction =
+        scene.material.contact_model == ContactModel::hertz_mindlin ? 0.2 : 0.05;
+  }
+  check_cross_field(scene, given, result.errors);
+  if (result.errors.empty()) result.scene = scene;
+  return result;
+}
+
+std::vector<FieldDoc> scene_field_docs() {
+  std::vector<FieldDoc> docs;
+  for (const Field& field : schema()) {
+    docs.push_back({field.key, field.unit, range_text(field),
+                    field.presence == Presence::required ? "required" : field.default_text,
+                    field.description});
+  }
+  return docs;
+}
+
+std::string scene_schema_markdown() {
+  std::string md = "| key | unit | range | default | meaning |\n|---|---|---|---|---|\n";
+  for (const FieldDoc& doc : scene_field_docs()) {
+    md += "| `" + doc.key + "` | " + doc.unit + " | " + doc.range + " | " + doc.default_value +
+          " | " + doc.description + " |\n";
+  }
+  return md;
+}
+
+double particle_mass_kg(const Scene& scene) {
+  const double d = scene.particles.diameter_m;
+  return scene.particles.density_kg_m3 * std::numbers::pi * d * d * d / 6;
+}
+
+double time_step_s(const Scene& scene) {
+  return scene.numerics.time_step_fraction * reference_time_s(scene);
+}
+
+double max_time_step_fraction(ContactModel model) {
+  return model == ContactModel::hertz_mindlin ? 0.4 : 0.2;
+}
+
+std::int64_t bin_capacity(const Scene& scene) { return FillLattice(scene).capacity(); }
+
+}  // namespace dem

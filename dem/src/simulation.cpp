@@ -1,0 +1,302 @@
+#include "dem/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "dem/system.hpp"
+#include "fill.hpp"
+#include "hopper_geometry.hpp"
+
+namespace dem {
+
+const char* to_string(Phase phase) { return phase == Phase::fill ? "fill" : "discharge"; }
+
+const char* to_string(RunStatus status) {
+  switch (status) {
+    case RunStatus::completed: return "completed";
+    case RunStatus::jammed: return "jammed";
+    case RunStatus::diverged: return "diverged";
+    case RunStatus::cancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+const char* to_string(EndReason reason) {
+  switch (reason) {
+    case EndReason::empty: return "empty";
+    case EndReason::mass_fraction: return "mass_fraction";
+    case EndReason::time_limit: return "time_limit";
+    case EndReason::flow_stopped: return "flow_stopped";
+    case EndReason::jammed: return "jammed";
+    case EndReason::diverged: return "diverged";
+    case EndReason::cancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+SystemConfig system_config(const Scene& s) {
+  SystemConfig c;
+  c.contact_model = s.material.contact_model;
+  c.youngs_modulus_pa = s.material.youngs_modulus_pa;
+  c.poisson_ratio = s.material.poisson_ratio;
+  c.normal_stiffness_n_m = s.material.normal_stiffness_n_m;
+  c.particle_particle = s.material.particle_particle;
+  c.particle_wall = s.material.particle_wall;
+  c.gravity_m_s2 = s.gravity_m_s2;
+  c.time_step_s = time_step_s(s);
+  c.neighbor_skin_m = s.numerics.neighbor_skin_m;
+  const double d_max = s.particles.diameter_m * (1 + s.particles.diameter_spread);
+  c.domain.min_m = {-0.5 * s.hopper.bin_width_m, 0, -s.discharge.removal_depth_m - d_max};
+  c.domain.max_m = {0.5 * s.hopper.bin_width_m, s.hopper.thickness_m, s.hopper.bin_height_m + d_max};
+  c.periodic_y = s.hopper.thickness_boundary == ThicknessBoundary::periodic;
+  c.segment_walls = HopperGeometry::segment_walls(s.hopper);
+  c.plane_walls = HopperGeometry::plane_walls(s.hopper);
+  c.sink_z_m = -s.discharge.removal_depth_m;
+  c.max_overlap_fraction = s.numerics.max_overlap_fraction;
+  return c;
+}
+
+}  // namespace
+
+struct Simulation::Engine {
+  Scene scene;
+  ParticleSystem system;
+  double dt;
+  std::int64_t sample_steps;
+  std::int64_t frame_steps;  // 0: no frames
+  double energy_limit_j = 0;
+  double energy_reference_z_m;
+
+  explicit Engine(const Scene& s)
+      : scene(s),
+        system(system_config(s)),
+        dt(time_step_s(s)),
+        sample_steps(std::max<std::int64_t>(1, std::llround(s.output.sample_interval_s / dt))),
+        frame_steps(s.output.vtk_interval_s > 0
+                        ? std::max<std::int64_t>(1, std::llround(s.output.vtk_interval_s / dt))
+                        : 0),
+        energy_reference_z_m(system.config().domain.min_m.z) {}
+
+  ParticleView view(Phase phase, double time_s) const {
+    return {phase,         time_s,        system.x(),      system.y(),  system.z(),
+            system.vx(),   system.vy(),   system.vz(),     system.radius(), system.ids()};
+  }
+
+  // Kinetic plus gravitational energy can only fall in a dissipative system (every contact law
+  // here dissipates or conserves); growth beyond integration noise is numerical blow-up.
+  std::optional<HealthIssue> check_energy() const {
+    const double energy = system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m);
+    if (energy <= energy_limit_j) return std::nullopt;
+    std::size_t fastest = 0;
+    double fastest_speed2 = -1;
+    for (std::size_t i = 0; i < system.size(); ++i) {
+      const double speed2 = system.vx()[i] * system.vx()[i] + system.vy()[i] * system.vy()[i] +
+                            system.vz()[i] * system.vz()[i];
+      if (speed2 > fastest_speed2) fastest_speed2 = speed2, fastest = i;
+    }
+    return HealthIssue{system.steps_taken(), system.ids()[fastest],
+                       "kinetic + potential energy " + std::to_string(energy) +
+                           " J exceeds the initial " + std::to_string(energy_limit_j / 1.05) +
+                           " J by more than 5% (fastest particle " +
+                           std::to_string(std::sqrt(fastest_speed2)) + " m/s)"};
+  }
+
+  double bulk_density_kg_m3() const {
+    const double d = scene.particles.diameter_m;
+    const double half_width = 0.5 * scene.hopper.bin_width_m - 3 * d;
+    const double z_low = HopperGeometry::transition_height_m(scene.hopper) + 3 * d;
+    double z_top = z_low;
+    for (double z : system.z()) z_top = std::max(z_top, z);
+    const double z_high = z_top - 4 * d;
+    if (half_width < d || z_high - z_low < 2 * d) return 0;
+    double solid_volume = 0;
+    for (std::size_t i = 0; i < system.size(); ++i) {
+      const double x = system.x()[i], z = system.z()[i], r = system.radius()[i];
+      if (std::abs(x) < half_width && z > z_low && z < z_high) {
+        solid_volume += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+      }
+    }
+    const double box_volume = 2 * half_width * (z_high - z_low) * scene.hopper.thickness_m;
+    return scene.particles.density_kg_m3 * solid_volume / box_volume;
+  }
+
+  // A stopped flow with a particle centred over the opening is an arch; without one, what is
+  // left is the heel that a flat or shallow hopper keeps.
+  bool particle_over_outlet() const {
+    const double half_outlet = 0.5 * scene.hopper.outlet_width_m;
+    for (std::size_t i = 0; i < system.size(); ++i) {
+      if (std::abs(system.x()[i]) < half_outlet - system.radius()[i] && system.z()[i] > 0) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  RunResult run(RunObserver* observer);
+};
+
+Simulation::Simulation(const Scene& scene) : engine_(std::make_unique<Engine>(scene)) {}
+Simulation::~Simulation() = default;
+
+RunResult Simulation::run(RunObserver* observer) { return engine_->run(observer); }
+
+RunResult Simulation::Engine::run(RunObserver* observer) {
+  RunResult result;
+  result.time_step_s = dt;
+  const auto run_start = Clock::now();
+
+  const FillLattice lattice(scene);
+  for (const PlacedParticle& p : lattice.place()) {
+    system.add_particle(p.position_m, {}, p.radius_m, scene.particles.density_kg_m3);
+  }
+  result.particles = static_cast<std::int64_t>(system.size());
+  result.filled_mass_kg = system.total_mass_kg();
+  energy_limit_j = 1.05 * system.potential_energy_j(energy_reference_z_m);
+
+  const double g = scene.gravity_m_s2;
+  const double d = scene.particles.diameter_m;
+  const double settle_energy_j =
+      scene.fill.settle_kinetic_energy_ratio * particle_mass_kg(scene) * g * d;
+  // Before the top layer could have fallen to the bottom, a low kinetic energy means nothing.
+  const double fall_height_m =
+      lattice.top_height_m(scene.particles.count) - HopperGeometry::transition_height_m(scene.hopper);
+  const double min_settle_time_s = std::sqrt(2 * std::max(fall_height_m, d) / g);
+  const std::int64_t health_steps = scene.numerics.health_check_interval_steps;
+
+  Phase phase = Phase::fill;
+  std::int64_t phase_start_step = 0;
+  std::int64_t particle_steps = 0;
+  std::int64_t discharge_particle_steps = 0;
+  Clock::time_point discharge_start;
+  double last_exit_time_s = 0;
+  std::int64_t next_health = health_steps;
+  std::int64_t next_sample = sample_steps;
+  std::int64_t next_frame = frame_steps;
+  auto last_report = Clock::now();
+  std::int64_t last_report_particle_steps = 0;
+
+  auto finish = [&](RunStatus status, EndReason reason) {
+    result.status = status;
+    result.end_reason = reason;
+    result.wall_s = seconds_since(run_start);
+    result.particle_steps_per_s = particle_steps / std::max(result.wall_s, 1e-9);
+    if (phase == Phase::discharge) {
+      result.discharge_wall_s = seconds_since(discharge_start);
+      result.discharge_particle_steps_per_s =
+          discharge_particle_steps / std::max(result.discharge_wall_s, 1e-9);
+      result.discharge_steps = system.steps_taken() - phase_start_step;
+      result.discharge_time_s = static_cast<double>(result.discharge_steps) * dt;
+    } else {
+      result.fill_steps = system.steps_taken();
+      result.fill_time_s = static_cast<double>(result.fill_steps) * dt;
+    }
+    result.neighbor_rebuilds = system.neighbor_rebuilds();
+    result.max_overlap_fraction = system.max_overlap_fraction_seen();
+    return result;
+  };
+
+  if (observer && frame_steps > 0) observer->on_frame(view(phase, 0));
+  while (true) {
+    const std::int64_t now = system.steps_taken();
+    std::int64_t target = std::min(next_health, next_sample);
+    if (frame_steps > 0) target = std::min(target, next_frame);
+    const auto live = static_cast<std::int64_t>(system.size());
+    system.advance(target - now);
+    particle_steps += live * (target - now);
+    if (phase == Phase::discharge) discharge_particle_steps += live * (target - now);
+    const double phase_time_s = static_cast<double>(target - phase_start_step) * dt;
+
+    for (const Exit& e : system.take_exits()) {
+      const double t = static_cast<double>(e.step - phase_start_step) * dt;
+      result.exit_times_s.push_back(t);
+      result.exit_masses_kg.push_back(e.mass_kg);
+      result.discharged_mass_kg += e.mass_kg;
+      last_exit_time_s = t;
+    }
+    result.discharged_particles = static_cast<std::int64_t>(result.exit_times_s.size());
+
+    if (target == next_health) {
+      next_health += health_steps;
+      auto issue = system.check_health();
+      if (!issue) issue = check_energy();
+      if (issue) {
+        result.message = "step " + std::to_string(issue->step) + ", particle " +
+                         std::to_string(issue->particle_id) + ": " + issue->quantity;
+        return finish(RunStatus::diverged, EndReason::diverged);
+      }
+    }
+    if (frame_steps > 0 && target == next_frame) {
+      next_frame += frame_steps;
+      if (observer) observer->on_frame(view(phase, phase_time_s));
+    }
+    if (target != next_sample) continue;
+    next_sample += sample_steps;
+
+    const auto left = static_cast<std::int64_t>(system.size());
+    if (phase == Phase::discharge) {
+      result.samples.push_back({phase_time_s, result.discharged_mass_kg, left});
+    }
+    if (observer) {
+      Progress progress;
+      progress.phase = phase;
+      progress.time_s = phase_time_s;
+      progress.step = target;
+      progress.particles_left = left;
+      progress.discharged_mass_kg = result.discharged_mass_kg;
+      progress.filled_mass_kg = result.filled_mass_kg;
+      progress.wall_s = seconds_since(run_start);
+      const double interval_s = seconds_since(last_report);
+      progress.particle_steps_per_s =
+          (particle_steps - last_report_particle_steps) / std::max(interval_s, 1e-9);
+      last_report = Clock::now();
+      last_report_particle_steps = particle_steps;
+      observer->on_progress(progress);
+      if (observer->stop_requested()) return finish(RunStatus::cancelled, EndReason::cancelled);
+    }
+
+    if (phase == Phase::fill) {
+      const double mean_kinetic_j = system.kinetic_energy_j() / static_cast<double>(left);
+      const bool settled = phase_time_s >= min_settle_time_s && mean_kinetic_j < settle_energy_j;
+      if (!settled && phase_time_s < scene.fill.max_settle_time_s) continue;
+      result.settled = settled;
+      result.fill_steps = target;
+      result.fill_time_s = phase_time_s;
+      result.bulk_density_kg_m3 = bulk_density_kg_m3();
+      const OverlapStatistics overlaps = system.overlap_statistics();
+      result.settled_mean_overlap_fraction = overlaps.mean_fraction;
+      result.settled_max_overlap_fraction = overlaps.max_fraction;
+      energy_limit_j = 1.05 * (system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m));
+      system.set_segment_wall_enabled(HopperGeometry::kGateWall, false);
+      phase = Phase::discharge;
+      phase_start_step = target;
+      discharge_start = Clock::now();
+      result.samples.push_back({0, 0, left});
+      continue;
+    }
+
+    if (left == 0) return finish(RunStatus::completed, EndReason::empty);
+    if (result.discharged_mass_kg >=
+        scene.discharge.end_mass_fraction * result.filled_mass_kg * (1 - 1e-12)) {
+      return finish(RunStatus::completed, EndReason::mass_fraction);
+    }
+    if (phase_time_s >= scene.discharge.max_time_s) {
+      return finish(RunStatus::completed, EndReason::time_limit);
+    }
+    if (phase_time_s - last_exit_time_s >= scene.discharge.jam_time_s) {
+      return particle_over_outlet() ? finish(RunStatus::jammed, EndReason::jammed)
+                                    : finish(RunStatus::completed, EndReason::flow_stopped);
+    }
+  }
+}
+
+}  // namespace dem

@@ -1,0 +1,331 @@
+#include "dem/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "dem/laws/hertz_mindlin.hpp"
+#include "dem/laws/linear_spring_dashpot.hpp"
+#include "dem/laws/rolling_resistance.hpp"
+#include "force_kernel.hpp"
+#include "neighbor_list.hpp"
+#include "particle_store.hpp"
+#include "walls.hpp"
+
+namespace dem {
+namespace {
+
+template <class Law, class Rolling>
+typename Law::Params law_params(const SystemConfig& c, const ContactSpec& spec) {
+  if constexpr (std::is_same_v<Law, HertzMindlin>) {
+    return HertzMindlin::Params::from_material(c.youngs_modulus_pa, c.poisson_ratio,
+                                               spec.restitution);
+  } else {
+    return LinearSpringDashpot::Params::from_material(c.normal_stiffness_n_m, spec.restitution);
+  }
+}
+
+template <class Law, class Rolling>
+std::unique_ptr<ForceKernel> make_kernel_for(const SystemConfig& c) {
+  auto params = [&c](const ContactSpec& spec) {
+    ContactParams<Law, Rolling> p;
+    p.law = law_params<Law, Rolling>(c, spec);
+    p.friction_coefficient = spec.friction;
+    if constexpr (Rolling::enabled) p.rolling.coefficient = spec.rolling_friction;
+    return p;
+  };
+  return std::make_unique<ContactForceKernel<Law, Rolling>>(params(c.particle_particle),
+                                                            params(c.particle_wall));
+}
+
+// The only place where the scene's model choices become types.
+std::unique_ptr<ForceKernel> make_kernel(const SystemConfig& c) {
+  const bool rolling = c.particle_particle.rolling_friction > 0 || c.particle_wall.rolling_friction > 0;
+  if (c.contact_model == ContactModel::hertz_mindlin) {
+    return rolling ? make_kernel_for<HertzMindlin, ConstantTorqueRolling>(c)
+                   : make_kernel_for<HertzMindlin, NoRollingResistance>(c);
+  }
+  return rolling ? make_kernel_for<LinearSpringDashpot, ConstantTorqueRolling>(c)
+                 : make_kernel_for<LinearSpringDashpot, NoRollingResistance>(c);
+}
+
+}  // namespace
+
+struct ParticleSystem::Impl {
+  SystemConfig config;
+  Walls walls;
+  std::unique_ptr<ForceKernel> kernel;
+  ParticleStore particles;
+  NeighborList list, previous_list;
+  std::unique_ptr<NeighborListBuilder> builder;
+  std::vector<std::uint8_t> keep;
+  std::vector<std::int32_t> old_to_new;
+  std::vector<Exit> exits;
+  OverlapMonitor monitor;
+  double max_radius = 0;
+  double min_radius = std::numeric_limits<double>::infinity();
+  double length_y = 0;
+  std::int64_t steps = 0;
+  std::int64_t rebuilds = 0;
+  std::int64_t next_id = 0;
+  bool forces_valid = false;
+  bool rebuild_pending = true;
+
+  explicit Impl(SystemConfig c)
+      : config(std::move(c)), walls(config), kernel(make_kernel(config)) {
+    particles.walls_per_particle = walls.count();
+    length_y = config.domain.max_m.y - config.domain.min_m.y;
+  }
+
+  void rebuild(bool particles_left) {
+    ParticleStore& p = particles;
+    if (particles_left) {
+      p.compact(keep, old_to_new);
+    } else {
+      old_to_new.clear();
+    }
+    if (config.periodic_y) {
+      const double y0 = config.domain.min_m.y;
+      for (double& y : p.y) y -= length_y * std::floor((y - y0) / length_y);
+    }
+    if (!builder) builder = std::make_unique<NeighborListBuilder>(config, max_radius);
+    std::swap(list, previous_list);
+    builder->build(p, walls, previous_list, old_to_new, list);
+    std::copy(p.x.begin(), p.x.end(), p.x_built.begin());
+    std::copy(p.y.begin(), p.y.end(), p.y_built.begin());
+    std::copy(p.z.begin(), p.z.end(), p.z_built.begin());
+    ++rebuilds;
+    rebuild_pending = false;
+  }
+
+  void compute_forces() {
+    kernel->compute(particles, list, walls, config.time_step_s, length_y, monitor);
+    forces_valid = true;
+  }
+
+  void half_kick(double half_dt) {
+    ParticleStore& p = particles;
+    const std::size_t n = p.size();
+    const double gravity_kick = config.gravity_m_s2 * half_dt;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = half_dt * p.inv_mass[i];
+      p.vx[i] += a * p.fx[i];
+      p.vy[i] += a * p.fy[i];
+      p.vz[i] += a * p.fz[i] - gravity_kick;
+      const double b = half_dt * p.inv_inertia[i];
+      p.wx[i] += b * p.tx[i];
+      p.wy[i] += b * p.ty[i];
+      p.wz[i] += b * p.tz[i];
+    }
+  }
+
+  // Moves the particles; returns whether the neighbour list must be rebuilt.
+  bool drift(double dt) {
+    ParticleStore& p = particles;
+    const std::size_t n = p.size();
+    double max_displacement2 = 0;
+    bool below_sink = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      p.x[i] += dt * p.vx[i];
+      p.y[i] += dt * p.vy[i];
+      p.z[i] += dt * p.vz[i];
+      const double dx = p.x[i] - p.x_built[i];
+      const double dy = p.y[i] - p.y_built[i];
+      const double dz = p.z[i] - p.z_built[i];
+      max_displacement2 = std::max(max_displacement2, dx * dx + dy * dy + dz * dz);
+      below_sink |= p.z[i] < config.sink_z_m;
+    }
+    if (below_sink) {
+      keep.assign(n, 1);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (p.z[i] < config.sink_z_m) {
+          keep[i] = 0;
+          exits.push_back({steps, p.id[i], p.mass[i]});
+        }
+      }
+      rebuild(true);
+      return false;
+    }
+    const double half_skin = 0.5 * config.neighbor_skin_m;
+    return max_displacement2 > half_skin * half_skin;
+  }
+
+  void step() {
+    const double dt = config.time_step_s;
+    half_kick(0.5 * dt);
+    if (drift(dt) || rebuild_pending) rebuild(false);
+    compute_forces();
+    half_kick(0.5 * dt);
+    ++steps;
+  }
+};
+
+ParticleSystem::ParticleSystem(SystemConfig config)
+    : impl_(std::make_unique<Impl>(std::move(config))) {}
+ParticleSystem::~ParticleSystem() = default;
+ParticleSystem::ParticleSystem(ParticleSystem&&) noexcept = default;
+ParticleSystem& ParticleSystem::operator=(ParticleSystem&&) noexcept = default;
+
+std::int64_t ParticleSystem::add_particle(const Vec3& position_m, const Vec3& velocity_m_s,
+                                          double radius_m, double density_kg_m3,
+                                          const Vec3& spin_rad_s) {
+  Impl& s = *impl_;
+  if (s.builder && radius_m > s.max_radius) s.builder.reset();
+  const double mass = density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * radius_m * radius_m * radius_m;
+  const std::int64_t id = s.next_id++;
+  s.particles.push(position_m, velocity_m_s, spin_rad_s, radius_m, mass, id);
+  s.max_radius = std::max(s.max_radius, radius_m);
+  s.min_radius = std::min(s.min_radius, radius_m);
+  s.monitor.alarm_overlap_m = s.config.max_overlap_fraction * 2 * s.min_radius;
+  s.rebuild_pending = true;
+  s.forces_valid = false;
+  return id;
+}
+
+void ParticleSystem::advance(std::int64_t steps) {
+  Impl& s = *impl_;
+  if (!s.forces_valid) {
+    if (s.rebuild_pending) s.rebuild(false);
+    s.compute_forces();
+  }
+  for (std::int64_t k = 0; k < steps; ++k) s.step();
+}
+
+std::size_t ParticleSystem::size() const { return impl_->particles.size(); }
+std::int64_t ParticleSystem::steps_taken() const { return impl_->steps; }
+std::int64_t ParticleSystem::neighbor_rebuilds() const { return impl_->rebuilds; }
+const SystemConfig& ParticleSystem::config() const { return impl_->config; }
+
+ParticleState ParticleSystem::particle(std::size_t i) const {
+  const ParticleStore& p = impl_->particles;
+  ParticleState s;
+  s.position_m = {p.x[i], p.y[i], p.z[i]};
+  s.velocity_m_s = {p.vx[i], p.vy[i], p.vz[i]};
+  s.spin_rad_s = {p.wx[i], p.wy[i], p.wz[i]};
+  s.force_n = {p.fx[i], p.fy[i], p.fz[i]};
+  s.torque_n_m = {p.tx[i], p.ty[i], p.tz[i]};
+  s.radius_m = p.radius[i];
+  s.mass_kg = p.mass[i];
+  s.id = p.id[i];
+  return s;
+}
+
+std::span<const double> ParticleSystem::x() const { return impl_->particles.x; }
+std::span<const double> ParticleSystem::y() const { return impl_->particles.y; }
+std::span<const double> ParticleSystem::z() const { return impl_->particles.z; }
+std::span<const double> ParticleSystem::vx() const { return impl_->particles.vx; }
+std::span<const double> ParticleSystem::vy() const { return impl_->particles.vy; }
+std::span<const double> ParticleSystem::vz() const { return impl_->particles.vz; }
+std::span<const double> ParticleSystem::radius() const { return impl_->particles.radius; }
+std::span<const std::int64_t> ParticleSystem::ids() const { return impl_->particles.id; }
+
+void ParticleSystem::set_segment_wall_enabled(std::size_t wall, bool enabled) {
+  Impl& s = *impl_;
+  s.walls.segment_enabled.at(wall) = enabled;
+  if (!enabled) {
+    const std::size_t stride = s.particles.walls_per_particle;
+    for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.wall_spring[i * stride + wall] = {};
+  }
+  s.rebuild_pending = true;
+  s.forces_valid = false;
+}
+
+double ParticleSystem::kinetic_energy_j() const {
+  const ParticleStore& p = impl_->particles;
+  double energy = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    energy += p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) +
+              (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]) / p.inv_inertia[i];
+  }
+  return 0.5 * energy;
+}
+
+double ParticleSystem::potential_energy_j(double reference_z_m) const {
+  const ParticleStore& p = impl_->particles;
+  double energy = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) energy += p.mass[i] * (p.z[i] - reference_z_m);
+  return energy * impl_->config.gravity_m_s2;
+}
+
+double ParticleSystem::total_mass_kg() const {
+  double mass = 0;
+  for (double m : impl_->particles.mass) mass += m;
+  return mass;
+}
+
+std::vector<Exit> ParticleSystem::take_exits() {
+  std::vector<Exit> taken;
+  taken.swap(impl_->exits);
+  impl_->exits.reserve(taken.capacity());
+  return taken;
+}
+
+std::optional<HealthIssue> ParticleSystem::check_health() {
+  Impl& s = *impl_;
+  const double max_overlap_fraction = s.config.max_overlap_fraction;
+  const ParticleStore& p = s.particles;
+  const Box& box = s.config.domain;
+  const double margin = 2 * s.max_radius;
+  auto issue = [&s](std::int64_t id, std::string quantity) {
+    return HealthIssue{s.steps, id, std::move(quantity)};
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (double value : {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i],
+                         p.wz[i]}) {
+      if (!std::isfinite(value)) return issue(p.id[i], "position, velocity or spin is not finite");
+    }
+    const bool outside_y = !s.config.periodic_y && (p.y[i] < box.min_m.y - margin ||
+                                                    p.y[i] > box.max_m.y + margin);
+    if (p.x[i] < box.min_m.x - margin || p.x[i] > box.max_m.x + margin || outside_y ||
+        p.z[i] > box.max_m.z + margin) {
+      return issue(p.id[i], "position (" + std::to_string(p.x[i]) + ", " + std::to_string(p.y[i]) +
+                                ", " + std::to_string(p.z[i]) + ") m is outside the domain");
+    }
+  }
+  OverlapMonitor& m = s.monitor;
+  const double smallest_diameter = 2 * s.min_radius;
+  if (m.alarmed) {
+    return issue(m.alarm_particle_id,
+                 "overlap " + std::to_string(m.alarm_overlap / smallest_diameter) +
+                     " of the diameter exceeds numerics.max_overlap_fraction = " +
+                     std::to_string(max_overlap_fraction));
+  }
+  return std::nullopt;
+}
+
+double ParticleSystem::max_overlap_fraction_seen() const {
+  return impl_->min_radius > 0 ? impl_->monitor.max_overlap_m / (2 * impl_->min_radius) : 0;
+}
+
+OverlapStatistics ParticleSystem::overlap_statistics() const {
+  const Impl& s = *impl_;
+  const ParticleStore& p = s.particles;
+  OverlapStatistics stats;
+  double sum = 0;
+  auto record = [&stats, &sum](double overlap, double smaller_diameter) {
+    const double fraction = overlap / smaller_diameter;
+    ++stats.contacts;
+    sum += fraction;
+    stats.max_fraction = std::max(stats.max_fraction, fraction);
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::int32_t k = s.list.offsets[i]; k < s.list.offsets[i + 1]; ++k) {
+      const std::int32_t j = s.list.neighbors[k];
+      const double dx = p.x[i] - p.x[j];
+      const double dy = p.y[i] - p.y[j] + s.list.image[k] * s.length_y;
+      const double dz = p.z[i] - p.z[j];
+      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (overlap > 0) record(overlap, 2 * std::min(p.radius[i], p.radius[j]));
+    }
+    for (std::int32_t k = s.list.wall_offsets[i]; k < s.list.wall_offsets[i + 1]; ++k) {
+      const double overlap =
+          p.radius[i] - s.walls.closest(s.list.walls[k], p.x[i], p.y[i], p.z[i]).distance_m;
+      if (overlap > 0) record(overlap, 2 * p.radius[i]);
+    }
+  }
+  if (stats.contacts > 0) stats.mean_fraction = sum / static_cast<double>(stats.contacts);
+  return stats;
+}
+
+}  // namespace dem

@@ -1,0 +1,67 @@
+// Static analytic walls: segments in the xz-plane extruded along y, and planes y = const.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "dem/system.hpp"
+
+namespace dem {
+
+struct WallContactPoint {
+  Vec3 normal;  // unit, from the wall to the particle centre
+  double distance_m;
+};
+
+struct Segment {
+  double x0, z0;        // start, m
+  double dx, dz;        // end minus start, m
+  double inv_length2;   // 1/m^2
+  double normal_x, normal_z;  // unit normal used when a centre lies exactly on the segment
+
+  explicit Segment(const SegmentWall& w)
+      : x0(w.x0_m), z0(w.z0_m), dx(w.x1_m - w.x0_m), dz(w.z1_m - w.z0_m) {
+    const double length2 = dx * dx + dz * dz;
+    inv_length2 = 1 / length2;
+    const double inv_length = 1 / std::sqrt(length2);
+    normal_x = -dz * inv_length;
+    normal_z = dx * inv_length;
+  }
+
+  // Closest point of the segment (its face, or an end as an edge) to a centre (x, z).
+  WallContactPoint closest(double x, double z) const {
+    const double px = x - x0, pz = z - z0;
+    double t = (px * dx + pz * dz) * inv_length2;
+    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    const double cx = px - t * dx, cz = pz - t * dz;
+    const double distance2 = cx * cx + cz * cz;
+    if (distance2 == 0) return {{normal_x, 0, normal_z}, 0};
+    const double distance = std::sqrt(distance2);
+    return {{cx / distance, 0, cz / distance}, distance};
+  }
+};
+
+struct Walls {
+  std::vector<Segment> segments;
+  std::vector<PlaneWallY> planes;
+  std::vector<bool> segment_enabled;
+
+  explicit Walls(const SystemConfig& config) {
+    for (const auto& w : config.segment_walls) segments.emplace_back(w);
+    planes = config.plane_walls;
+    segment_enabled.assign(segments.size(), true);
+  }
+
+  std::size_t count() const { return segments.size() + planes.size(); }
+
+  // Wall k (segments first, then planes) seen from a particle centre.
+  WallContactPoint closest(std::size_t k, double x, double y, double z) const {
+    if (k < segments.size()) return segments[k].closest(x, z);
+    const PlaneWallY& p = planes[k - segments.size()];
+    return {{0, p.normal_y, 0}, (y - p.y_m) * p.normal_y};
+  }
+
+  bool enabled(std::size_t k) const { return k >= segments.size() || segment_enabled[k]; }
+};
+
+}  // namespace dem
