@@ -21,13 +21,16 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+if(HOPPER_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+endif()
+
 add_subdirectory(dem)
 add_subdirectory(analysis)
 add_subdirectory(client)
 
 if(HOPPER_BUILD_TESTS)
-  find_package(GTest REQUIRED)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(HOPPER_BUILD_BENCH)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <string_view>
+#include <utility>
 
 #include "analysis/discharge_rate.hpp"
 #include "analysis/statistics.hpp"
@@ -47,9 +48,9 @@ struct WeightedData {
 };
 
 struct Evaluation {
-  Eigen::VectorXd weighted_residuals;   // sqrt(w) (observed - model)
-  Eigen::MatrixX2d weighted_jacobian;   // sqrt(w) d(model)/d(C, k)
-  double cost = 0;                      // sum of weighted_residuals squared
+  Eigen::VectorXd weighted_residuals;  // sqrt(w) (observed - model)
+  Eigen::MatrixX2d weighted_jacobian;  // sqrt(w) d(model)/d(C, k)
+  double cost = 0;                     // sum of weighted_residuals squared
 };
 
 // The law extended by zero flow for W_o <= k d. The extension is continuously differentiable, so
@@ -61,7 +62,8 @@ Evaluation evaluate(const Eigen::Vector2d& parameters, const WeightedData& data,
   const Eigen::Index n = data.rates_kg_s.size();
   Evaluation evaluation{Eigen::VectorXd(n), Eigen::MatrixX2d(n, 2), 0.0};
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double open_width_m = data.outlet_widths_m[i] - empty_annulus_coefficient * particle_diameter_m;
+    const double open_width_m =
+        data.outlet_widths_m[i] - empty_annulus_coefficient * particle_diameter_m;
     double model_kg_s = 0.0;
     double d_model_d_c = 0.0;
     double d_model_d_k = 0.0;
@@ -69,7 +71,8 @@ Evaluation evaluate(const Eigen::Vector2d& parameters, const WeightedData& data,
       const double root_width = std::sqrt(open_width_m);
       d_model_d_c = rate_prefactor_kg_s_m1_5 * open_width_m * root_width;
       model_kg_s = discharge_coefficient * d_model_d_c;
-      d_model_d_k = -1.5 * discharge_coefficient * rate_prefactor_kg_s_m1_5 * particle_diameter_m * root_width;
+      d_model_d_k = -1.5 * discharge_coefficient * rate_prefactor_kg_s_m1_5 * particle_diameter_m *
+                    root_width;
     }
     evaluation.weighted_residuals[i] = data.sqrt_weights[i] * (data.rates_kg_s[i] - model_kg_s);
     evaluation.weighted_jacobian(i, 0) = data.sqrt_weights[i] * d_model_d_c;
@@ -80,9 +83,11 @@ Evaluation evaluate(const Eigen::Vector2d& parameters, const WeightedData& data,
 }
 
 std::optional<std::string> setup_problem(const SlotBeverlooSetup& setup) {
-  const auto check = [](double value, std::string_view name, std::string_view unit) -> std::optional<std::string> {
+  const auto check = [](double value, std::string_view name,
+                        std::string_view unit) -> std::optional<std::string> {
     if (value > 0.0 && std::isfinite(value)) return std::nullopt;
-    return std::string(name) + " must be finite and > 0, got " + format_number(value) + " " + std::string(unit);
+    return std::string(name) + " must be finite and > 0, got " + format_number(value) + " " +
+           std::string(unit);
   };
   if (auto problem = check(setup.bulk_density_kg_m3, "bulk density", "kg/m^3")) return problem;
   if (auto problem = check(setup.gravity_m_s2, "gravity", "m/s^2")) return problem;
@@ -114,7 +119,8 @@ FittedParameter with_interval(double value, double variance, double t_quantile) 
 
 double beverloo_slot_rate_kg_s(double discharge_coefficient, double empty_annulus_coefficient,
                                double outlet_width_m, const SlotBeverlooSetup& setup) {
-  const double open_width_m = outlet_width_m - empty_annulus_coefficient * setup.particle_diameter_m;
+  const double open_width_m =
+      outlet_width_m - empty_annulus_coefficient * setup.particle_diameter_m;
   if (open_width_m <= 0.0) return 0.0;
   return discharge_coefficient * setup.bulk_density_kg_m3 * std::sqrt(setup.gravity_m_s2) *
          setup.slot_thickness_m * std::pow(open_width_m, 1.5);
@@ -154,12 +160,13 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
 
   const std::size_t distinct_widths = count_distinct_widths(data.outlet_widths_m);
   if (distinct_widths < fitted_parameter_count + 1) {
-    return refuse("needs at least 3 distinct outlet widths, got " + std::to_string(distinct_widths) +
-                  " (widths within " + format_number(same_width_relative_tolerance) +
-                  " relative count as one)");
+    return refuse("needs at least 3 distinct outlet widths, got " +
+                  std::to_string(distinct_widths) + " (widths within " +
+                  format_number(same_width_relative_tolerance) + " relative count as one)");
   }
 
   const double d_m = setup.particle_diameter_m;
+  // rho_b sqrt(g) T, in kg/(s m^1.5): the rate is C times this times (W_o - k d)^(3/2).
   const double rate_prefactor_kg_s_m1_5 =
       setup.bulk_density_kg_m3 * std::sqrt(setup.gravity_m_s2) * setup.slot_thickness_m;
 
@@ -171,7 +178,8 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
                std::span<const double>(linearised_rates.data(), n));
   if (!line || !(line->slope > 0.0)) {
     return refuse("the rate does not grow with the outlet width (slope of W^(2/3) against W_o is " +
-                  format_number(line ? line->slope : 0.0) + " (kg/s)^(2/3)/m), so the 3/2 law cannot fit");
+                  format_number(line ? line->slope : 0.0) +
+                  " (kg/s)^(2/3)/m), so the 3/2 law cannot fit");
   }
   Eigen::Vector2d parameters{std::pow(line->slope, 1.5) / rate_prefactor_kg_s_m1_5,
                              -line->intercept / (line->slope * d_m)};
@@ -181,9 +189,11 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
   Evaluation current = evaluate(parameters, data, rate_prefactor_kg_s_m1_5, d_m);
   double damping = 1e-3;
   bool converged = false;
-  for (int iteration = 0; iteration < max_iterations && !converged; ++iteration) {
-    const Eigen::Matrix2d normal = current.weighted_jacobian.transpose() * current.weighted_jacobian;
-    const Eigen::Vector2d gradient = current.weighted_jacobian.transpose() * current.weighted_residuals;
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
+    const Eigen::Matrix2d normal =
+        current.weighted_jacobian.transpose() * current.weighted_jacobian;
+    const Eigen::Vector2d gradient =
+        current.weighted_jacobian.transpose() * current.weighted_residuals;
     // The undamped step measures the distance to the minimum; a damped one is short by design.
     const Eigen::Vector2d gauss_newton_step = normal.ldlt().solve(gradient);
     if (!gauss_newton_step.allFinite()) break;
@@ -217,8 +227,8 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
     if (damping > max_damping) break;
   }
   if (!converged) {
-    return refuse("the least-squares iteration did not converge (last C = " + format_number(parameters[0]) +
-                  ", k = " + format_number(parameters[1]) + ")");
+    return refuse("the least-squares iteration did not converge (last C = " +
+                  format_number(parameters[0]) + ", k = " + format_number(parameters[1]) + ")");
   }
 
   const double discharge_coefficient = parameters[0];
@@ -228,8 +238,9 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
     if (width_m - empty_annulus_coefficient * d_m <= 0.0) {
       return refuse("the least-squares solution (C = " + format_number(discharge_coefficient) +
                     ", k = " + format_number(empty_annulus_coefficient) + ") puts point " +
-                    std::to_string(i) + " (W_o = " + format_number(width_m) + " m) at or below k d = " +
-                    format_number(empty_annulus_coefficient * d_m) + " m, outside the law's domain");
+                    std::to_string(i) + " (W_o = " + format_number(width_m) +
+                    " m) at or below k d = " + format_number(empty_annulus_coefficient * d_m) +
+                    " m, outside the law's domain");
     }
   }
 
@@ -246,7 +257,8 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
 
   BeverlooFit fit;
   fit.discharge_coefficient = with_interval(discharge_coefficient, covariance(0, 0), t_quantile);
-  fit.empty_annulus_coefficient = with_interval(empty_annulus_coefficient, covariance(1, 1), t_quantile);
+  fit.empty_annulus_coefficient =
+      with_interval(empty_annulus_coefficient, covariance(1, 1), t_quantile);
   fit.points = n;
   fit.degrees_of_freedom = degrees_of_freedom;
   fit.weighted = data.weighted;

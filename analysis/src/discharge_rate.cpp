@@ -13,7 +13,8 @@ bool has_three_distinct_values(std::span<const double> values) {
   std::array<double, 2> seen{};
   std::size_t distinct = 0;
   for (const double value : values) {
-    if (std::find(seen.begin(), seen.begin() + distinct, value) != seen.begin() + distinct) continue;
+    if (std::find(seen.begin(), seen.begin() + distinct, value) != seen.begin() + distinct)
+      continue;
     if (distinct == seen.size()) return true;
     seen[distinct++] = value;
   }
@@ -58,8 +59,8 @@ std::optional<LineFit> fit_line(std::span<const double> x, std::span<const doubl
 }
 
 std::optional<DischargeRate> discharge_rate(std::span<const double> times_s,
-                                            std::span<const double> masses_kg,
-                                            double window_start, double window_end) {
+                                            std::span<const double> masses_kg, double window_start,
+                                            double window_end) {
   if (times_s.size() != masses_kg.size()) {
     throw std::invalid_argument("discharge_rate: times_s and masses_kg must have the same length");
   }
@@ -86,8 +87,10 @@ std::optional<DischargeRate> discharge_rate(std::span<const double> times_s,
 
   const std::optional<LineFit> line = fit_line(window_times_s, window_masses_kg);
   if (!line) return std::nullopt;
-  const auto [earliest_s, latest_s] = std::minmax_element(window_times_s.begin(), window_times_s.end());
-  return DischargeRate{line->slope, line->slope_standard_error, *earliest_s, *latest_s, line->points};
+  const auto [earliest_s, latest_s] =
+      std::minmax_element(window_times_s.begin(), window_times_s.end());
+  return DischargeRate{line->slope, line->slope_standard_error, *earliest_s, *latest_s,
+                       line->points};
 }
 
 }  // namespace analysis

@@ -55,8 +55,10 @@ double log_beta(double a, double b) {
   const auto stirling_correction = [](double z) {
     const double inverse = 1.0 / z;
     const double inverse_squared = inverse * inverse;
-    return inverse * (1.0 / 12.0 - inverse_squared * (1.0 / 360.0 - inverse_squared *
-                                                          (1.0 / 1260.0 - inverse_squared / 1680.0)));
+    return inverse *
+           (1.0 / 12.0 -
+            inverse_squared *
+                (1.0 / 360.0 - inverse_squared * (1.0 / 1260.0 - inverse_squared / 1680.0)));
   };
   // lgamma(large + small) - lgamma(large), rearranged so that no two large terms cancel.
   const double log_gamma_ratio = (large - 0.5) * std::log1p(small / large) +

@@ -1,5 +1,3 @@
-#include "analysis/beverloo.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,10 +8,12 @@
 #include <utility>
 #include <vector>
 
+#include "analysis/beverloo.hpp"
+
 namespace {
 
-using analysis::BeverlooPoint;
 using analysis::beverloo_slot_rate_kg_s;
+using analysis::BeverlooPoint;
 using analysis::fit_beverloo_slot;
 using analysis::SlotBeverlooSetup;
 
@@ -110,7 +110,8 @@ Coverage coverage_over_noisy_sweeps(bool relative_noise_with_weights) {
   std::mt19937_64 engine(20240611);
   const std::vector<BeverlooPoint> truth = exact_points(true_c, true_k);
   double mean_rate_kg_s = 0.0;
-  for (const auto& point : truth) mean_rate_kg_s += point.rate_kg_s / static_cast<double>(truth.size());
+  for (const auto& point : truth)
+    mean_rate_kg_s += point.rate_kg_s / static_cast<double>(truth.size());
 
   int c_inside = 0;
   int k_inside = 0;
@@ -179,7 +180,8 @@ TEST(BeverlooFit, RefusesNonPositiveRates) {
 
 TEST(BeverlooFit, RefusesRatesThatFallWithWidth) {
   std::vector<BeverlooPoint> points = exact_points(true_c, true_k);
-  for (std::size_t i = 0; i < points.size(); ++i) points[i].rate_kg_s = 0.1 / static_cast<double>(i + 1);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    points[i].rate_kg_s = 0.1 / static_cast<double>(i + 1);
   expect_refused(points, "the rate does not grow with the outlet width");
 }
 
@@ -196,7 +198,8 @@ TEST(BeverlooFit, RefusesAnInvalidSetup) {
   no_gravity.gravity_m_s2 = 0.0;
   const auto outcome = fit_beverloo_slot(exact_points(true_c, true_k), no_gravity);
   EXPECT_FALSE(outcome.fit);
-  EXPECT_NE(outcome.error.find("gravity must be finite and > 0"), std::string::npos) << outcome.error;
+  EXPECT_NE(outcome.error.find("gravity must be finite and > 0"), std::string::npos)
+      << outcome.error;
 }
 
 TEST(BeverlooSlotRate, IsZeroWhereTheOutletIsNarrowerThanTheAnnulus) {
@@ -204,7 +207,8 @@ TEST(BeverlooSlotRate, IsZeroWhereTheOutletIsNarrowerThanTheAnnulus) {
   // 11.2 d outlet of the reference scene: 0.58 * 1500 * sqrt(9.81) * 5.6e-3 * (9.8 d)^1.5.
   const double open_width_m = 9.8 * setup.particle_diameter_m;
   EXPECT_NEAR(beverloo_slot_rate_kg_s(true_c, true_k, 11.2 * setup.particle_diameter_m, setup),
-              0.58 * 1500 * std::sqrt(9.81) * 5.6e-3 * open_width_m * std::sqrt(open_width_m), 1e-15);
+              0.58 * 1500 * std::sqrt(9.81) * 5.6e-3 * open_width_m * std::sqrt(open_width_m),
+              1e-15);
 }
 
 }  // namespace

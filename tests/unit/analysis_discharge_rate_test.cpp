@@ -1,10 +1,10 @@
-#include "analysis/discharge_rate.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 #include <vector>
+
+#include "analysis/discharge_rate.hpp"
 
 namespace {
 
@@ -119,7 +119,8 @@ TEST(DischargeRate, TooFewEventsInTheWindowGiveNothing) {
   const SyntheticDischarge events = slow_steady_slow();
   // The window 0.5 to 0.501 of 1234 particles spans counts 617 to 618.2: two events.
   EXPECT_FALSE(discharge_rate(events.times_s, events.masses_kg, 0.5, 0.501));
-  EXPECT_FALSE(discharge_rate(std::vector<double>{0.1, 0.2}, std::vector<double>{1e-5, 1e-5}, 0.0, 1.0));
+  EXPECT_FALSE(
+      discharge_rate(std::vector<double>{0.1, 0.2}, std::vector<double>{1e-5, 1e-5}, 0.0, 1.0));
   EXPECT_FALSE(discharge_rate(std::vector<double>{}, std::vector<double>{}, 0.2, 0.8));
 }
 

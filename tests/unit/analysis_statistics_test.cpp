@@ -1,5 +1,3 @@
-#include "analysis/statistics.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,6 +5,8 @@
 #include <initializer_list>
 #include <numbers>
 #include <stdexcept>
+
+#include "analysis/statistics.hpp"
 
 namespace {
 
@@ -18,7 +18,7 @@ TEST(StudentT, TwoSided95QuantilesMatchTables) {
     double degrees_of_freedom;
     double quantile;
   };
-  const Tabulated table[] = {{1, 12.7062}, {2, 4.3027}, {5, 2.5706},
+  const Tabulated table[] = {{1, 12.7062}, {2, 4.3027},  {5, 2.5706},
                              {10, 2.2281}, {30, 2.0423}, {1e6, 1.95996}};
   for (const auto& [degrees_of_freedom, quantile] : table) {
     EXPECT_NEAR(student_t_quantile(0.975, degrees_of_freedom) / quantile, 1.0, 1e-4)
@@ -33,7 +33,7 @@ TEST(StudentT, QuantilesMatchTenDigitValues) {
     double degrees_of_freedom;
     double quantile;
   };
-  const Reference references[] = {{0.975, 4, 2.776445105}, {0.995, 10, 3.169272673},
+  const Reference references[] = {{0.975, 4, 2.776445105},  {0.995, 10, 3.169272673},
                                   {0.975, 19, 2.093024054}, {0.95, 20, 1.724718243},
                                   {0.975, 39, 2.022690920}, {0.975, 40, 2.021075390},
                                   {0.975, 41, 2.019540970}};

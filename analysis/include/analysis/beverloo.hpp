@@ -19,7 +19,7 @@ namespace analysis {
 struct SlotBeverlooSetup {
   double bulk_density_kg_m3 = 0;
   double gravity_m_s2 = 0;
-  double slot_thickness_m = 0;  // T
+  double slot_thickness_m = 0;     // T
   double particle_diameter_m = 0;  // d
 };
 
@@ -40,14 +40,14 @@ struct FittedParameter {
 };
 
 struct BeverlooFit {
-  FittedParameter discharge_coefficient;  // C, dimensionless
+  FittedParameter discharge_coefficient;      // C, dimensionless
   FittedParameter empty_annulus_coefficient;  // k, dimensionless (multiples of d)
   // 1 - (residual sum of squares) / (total sum of squares about the mean), both weighted as the
   // fit was.
   double r_squared = 0;
   std::vector<double> residuals_kg_s;  // observed - fitted rate, in the order of the input points
   std::size_t points = 0;
-  std::size_t degrees_of_freedom = 0;  // points - 2
+  std::size_t degrees_of_freedom = 0;       // points - 2
   double sum_squared_residuals_kg2_s2 = 0;  // unweighted sum of residuals_kg_s squared
   // Whether points were weighted by 1/se^2. Either way the parameters' standard errors scale with
   // the observed scatter about the fit (the weights set the points' relative precision only),

@@ -17,7 +17,8 @@ namespace analysis {
 struct LineFit {
   double slope = 0;      // units of y per unit of x
   double intercept = 0;  // units of y: the fitted y at x = 0
-  double slope_standard_error = 0;  // sqrt((residual sum of squares / (n - 2)) / sum (x - mean x)^2)
+  // sqrt((residual sum of squares / (n - 2)) / sum (x - mean x)^2)
+  double slope_standard_error = 0;
   std::size_t points = 0;
 };
 
@@ -45,7 +46,7 @@ std::optional<LineFit> fit_line(std::span<const double> x, std::span<const doubl
 // Throws std::invalid_argument if the spans differ in length or unless
 // 0 <= window_start < window_end <= 1.
 std::optional<DischargeRate> discharge_rate(std::span<const double> times_s,
-                                            std::span<const double> masses_kg,
-                                            double window_start, double window_end);
+                                            std::span<const double> masses_kg, double window_start,
+                                            double window_end);
 
 }  // namespace analysis

@@ -3,6 +3,7 @@
 // Pure: the engine's pair and wall loops call it, and tests call it without an engine.
 #pragma once
 
+#include "dem/laws/contact_stiffness.hpp"
 #include "dem/laws/tangential_friction.hpp"
 #include "dem/vec3.hpp"
 

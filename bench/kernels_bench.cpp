@@ -1,0 +1,84 @@
+// Google Benchmarks of the pair-force kernel: one contact evaluated alone, and full steps of a
+// settled dense bed (pair loop, wall loop, integration and list maintenance together).
+#include <benchmark/benchmark.h>
+
+#include "dem/laws/contact.hpp"
+#include "dem/laws/hertz_mindlin.hpp"
+#include "dem/laws/linear_spring_dashpot.hpp"
+#include "dem/laws/rolling_resistance.hpp"
+#include "dem/system.hpp"
+#include "random.hpp"
+
+namespace {
+
+constexpr double kRadius = 1.12e-3;  // m, the base scene's particles
+constexpr double kDensity = 2500;    // kg/m^3
+
+template <class Law>
+typename Law::Params law_params() {
+  if constexpr (std::is_same_v<Law, dem::HertzMindlin>) {
+    return dem::HertzMindlin::Params::from_material(5e7, 0.3, 0.94);
+  } else {
+    return dem::LinearSpringDashpot::Params::from_material(2e3, 0.94);
+  }
+}
+
+template <class Law, class Rolling>
+void BM_EvaluateContact(benchmark::State& state) {
+  dem::ContactParams<Law, Rolling> params;
+  params.law = law_params<Law>();
+  params.friction_coefficient = 0.2;
+  if constexpr (Rolling::enabled) params.rolling.coefficient = 0.05;
+  dem::ContactGeometry g{{0.6, 0, 0.8}, 1e-5, kRadius, kRadius, kRadius / 2, 7e-6};
+  dem::ContactMotion m{{0.01, 0.002, -0.03}, {0, 0, 0.01}, {1, 2, 3}, {-1, 0, 2}};
+  dem::Vec3 spring{1e-7, 0, 0};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(g);
+    auto r = dem::evaluate_contact<Law, Rolling>(g, m, params, 5e-6, spring);
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_EvaluateContact<dem::HertzMindlin, dem::NoRollingResistance>);
+BENCHMARK(BM_EvaluateContact<dem::LinearSpringDashpot, dem::NoRollingResistance>);
+BENCHMARK(BM_EvaluateContact<dem::HertzMindlin, dem::ConstantTorqueRolling>);
+
+// A bed of the base scene's particles settled on a floor in a periodic slab 2.5 d thick; the
+// benchmark times steps of the settled bed and reports particle-steps per second.
+void BM_DenseBedStep(benchmark::State& state) {
+  const auto columns = static_cast<int>(state.range(0));
+  const double d = 2 * kRadius, spacing = 1.05 * d, width = columns * spacing;
+  dem::SystemConfig c;
+  c.youngs_modulus_pa = 5e7;
+  c.poisson_ratio = 0.3;
+  c.particle_particle = {0.94, 0.2, 0};
+  c.particle_wall = {0.9, 0.2, 0};
+  c.gravity_m_s2 = 9.81;
+  c.time_step_s = 1.7e-6;
+  c.neighbor_skin_m = 0.2 * d;
+  c.domain = {{-0.5 * width, 0, -d}, {0.5 * width, 2.5 * d, 60 * d}};
+  c.periodic_y = true;
+  c.segment_walls = {{-0.5 * width, 0, 0.5 * width, 0},
+                     {-0.5 * width, 0, -0.5 * width, 60 * d},
+                     {0.5 * width, 0, 0.5 * width, 60 * d}};
+  dem::ParticleSystem system(c);
+  dem::SplitMix64 random(7);
+  for (int layer = 0; layer < 40; ++layer) {
+    for (int column = 0; column < columns - 1; ++column) {
+      for (int row = 0; row < 2; ++row) {
+        system.add_particle({-0.5 * width + (column + 0.75) * spacing + 0.02 * d * random.symmetric(),
+                             (row + 0.5) * 1.25 * d, (layer + 0.6) * spacing},
+                            {}, kRadius, kDensity);
+      }
+    }
+  }
+  system.advance(60000);  // about 0.1 s: the bed falls and settles
+  for (auto _ : state) system.advance(100);
+  state.SetItemsProcessed(state.iterations() * 100 * static_cast<std::int64_t>(system.size()));
+  state.counters["particles"] = static_cast<double>(system.size());
+}
+BENCHMARK(BM_DenseBedStep)->Arg(56)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,18 @@
+# A small flat-bottomed hopper of the base case's particles: about 3 s of run time, for tests and a
+# first try. The regression tests record its discharge rate.
+name: small-flat
+seed: 1
+particles: {count: 1000, diameter_m: 2.24e-3, density_kg_m3: 2500}
+material:
+  contact_model: hertz_mindlin
+  youngs_modulus_pa: 5.0e7
+  particle_particle: {restitution: 0.94, friction: 0.2}
+  particle_wall: {restitution: 0.90, friction: 0.2}
+hopper:
+  bin_width_m: 0.0448       # 20 d
+  bin_height_m: 0.12
+  outlet_width_m: 0.01344   # 6 d
+  half_angle_deg: 90
+  thickness_m: 5.6e-3       # 2.5 d, periodic
+discharge:
+  end_mass_fraction: 0.7

@@ -1,0 +1,18 @@
+# The small hopper between frictional front and back walls instead of a periodic thickness.
+name: small-walls
+seed: 1
+particles: {count: 1000, diameter_m: 2.24e-3, density_kg_m3: 2500}
+material:
+  contact_model: hertz_mindlin
+  youngs_modulus_pa: 5.0e7
+  particle_particle: {restitution: 0.94, friction: 0.2}
+  particle_wall: {restitution: 0.90, friction: 0.2}
+hopper:
+  bin_width_m: 0.0448       # 20 d
+  bin_height_m: 0.12
+  outlet_width_m: 0.01344   # 6 d
+  half_angle_deg: 90
+  thickness_m: 6.72e-3      # 3 d
+  thickness_boundary: walls
+discharge:
+  end_mass_fraction: 0.7

@@ -1,0 +1,101 @@
+// Regression: small scenes run end to end, with recorded figures and tolerances from the
+// measured replicate scatter (bench/README.md, "Replicate scatter of small-flat").
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "analysis/beverloo.hpp"
+#include "analysis/discharge_rate.hpp"
+#include "dem/simulation.hpp"
+#include "scene_file.hpp"
+
+namespace {
+
+dem::Scene load(const std::string& name) {
+  const auto file = hopper::read_scene_file(std::string(HOPPER_SOURCE_DIR) + "/scenes/" + name);
+  EXPECT_TRUE(file.errors.empty()) << file.errors.front();
+  return *file.scene;
+}
+
+double rate_of(const dem::Scene& scene, const dem::RunResult& result) {
+  const auto rate = analysis::discharge_rate(result.exit_times_s, result.exit_masses_kg,
+                                             scene.discharge.steady_window_start,
+                                             scene.discharge.steady_window_end);
+  EXPECT_TRUE(rate.has_value());
+  return rate ? rate->rate_kg_s : 0;
+}
+
+// Seed 1 of small-flat gave 0.026096 kg/s when recorded (Release build, gcc 12). Six seeds gave
+// a mean of 0.02576 kg/s and a standard deviation of 0.00074 kg/s (2.9%): a build whose
+// floating-point operations differ in order follows another chaotic trajectory, so the rate is
+// held to three replicate standard deviations, 8.6%, not to its digits.
+TEST(DischargeRegression, SmallFlatRateMatchesRecordedValue) {
+  const dem::Scene scene = load("small-flat.yaml");
+  const dem::RunResult result = dem::Simulation(scene).run();
+  ASSERT_EQ(result.status, dem::RunStatus::completed) << result.message;
+  EXPECT_EQ(result.end_reason, dem::EndReason::mass_fraction);
+  EXPECT_TRUE(result.settled);
+  EXPECT_NEAR(rate_of(scene, result), 0.026096, 0.086 * 0.026096);
+  // The settled bed's bulk density, recorded 1559 kg/m^3 (six seeds: 1530-1571).
+  EXPECT_NEAR(result.bulk_density_kg_m3, 1559, 40);
+  // Overlaps stay small with the chosen softening (docs/stiffness.md): under 1% of d on average
+  // in the settled bed.
+  EXPECT_LT(result.settled_mean_overlap_fraction, 0.01);
+  EXPECT_LT(result.max_overlap_fraction, 0.05);
+}
+
+TEST(DischargeRegression, SameSeedReproducesBitForBit) {
+  dem::Scene scene = load("small-flat.yaml");
+  scene.particles.count = 300;
+  scene.discharge.end_mass_fraction = 0.3;
+  const dem::RunResult first = dem::Simulation(scene).run();
+  const dem::RunResult second = dem::Simulation(scene).run();
+  ASSERT_EQ(first.status, dem::RunStatus::completed) << first.message;
+  ASSERT_GT(first.exit_times_s.size(), 50u);
+  EXPECT_EQ(first.exit_times_s, second.exit_times_s);
+  EXPECT_EQ(first.exit_masses_kg, second.exit_masses_kg);
+  EXPECT_EQ(first.fill_steps, second.fill_steps);
+  EXPECT_EQ(first.bulk_density_kg_m3, second.bulk_density_kg_m3);
+
+  scene.seed = 2;
+  const dem::RunResult other_seed = dem::Simulation(scene).run();
+  EXPECT_NE(first.exit_times_s, other_seed.exit_times_s);
+}
+
+// SPEC.md section 4: the rate follows the 3/2 power of (W_o - k d). Five outlet widths from 5 d
+// to 9 d (4 d jams this small bin now and then). With a replicate scatter near 3% per point the
+// fit must explain at least 98% of the variance, leave no point more than 10% (about 3 standard
+// deviations) off the curve, and give a k in the range that published slot data span (0.5-3).
+TEST(DischargeRegression, RateFollowsThreeHalvesPowerOfOutletWidth) {
+  dem::Scene scene = load("small-flat.yaml");
+  const double d = scene.particles.diameter_m;
+  std::vector<analysis::BeverlooPoint> points;
+  double bulk_density_sum = 0;
+  for (const double widths_in_d : {5.0, 6.0, 7.0, 8.0, 9.0}) {
+    scene.hopper.outlet_width_m = widths_in_d * d;
+    const dem::RunResult result = dem::Simulation(scene).run();
+    ASSERT_EQ(result.status, dem::RunStatus::completed) << "W_o = " << widths_in_d << " d";
+    points.push_back({scene.hopper.outlet_width_m, rate_of(scene, result), std::nullopt});
+    bulk_density_sum += result.bulk_density_kg_m3;
+  }
+  const analysis::SlotBeverlooSetup setup{bulk_density_sum / points.size(), scene.gravity_m_s2,
+                                          scene.hopper.thickness_m, d};
+  const auto outcome = analysis::fit_beverloo_slot(points, setup);
+  ASSERT_TRUE(outcome.fit) << outcome.error;
+  const analysis::BeverlooFit& fit = *outcome.fit;
+  std::string report = "C = " + std::to_string(fit.discharge_coefficient.value) +
+                       ", k = " + std::to_string(fit.empty_annulus_coefficient.value) +
+                       ", R^2 = " + std::to_string(fit.r_squared);
+  RecordProperty("beverloo_fit", report);
+  std::cout << "[ fit      ] " << report << '\n';
+  EXPECT_GT(fit.r_squared, 0.98) << report;
+  EXPECT_GT(fit.empty_annulus_coefficient.value, 0.5) << report;
+  EXPECT_LT(fit.empty_annulus_coefficient.value, 3.0) << report;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_LT(std::abs(fit.residuals_kg_s[i]) / points[i].rate_kg_s, 0.10) << "point " << i;
+  }
+}
+
+}  // namespace
