@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace hopper {
@@ -12,27 +13,36 @@ namespace {
 struct Flattened {
   dem::RawScene values;
   std::map<std::string, int> lines;  // 1-based line of each key
+  std::set<std::string> seen;        // keys and sections met so far
+  std::set<std::string> malformed;   // present, but not a scalar (already reported)
   std::vector<std::string> errors;
 };
 
 void flatten(const YAML::Node& node, const std::string& prefix, const std::string& source,
              Flattened& out) {
   for (const auto& entry : node) {
-    const std::string name = entry.first.as<std::string>();
+    const int line = entry.first.Mark().line + 1;
+    const std::string where = source + ":" + std::to_string(line) + ": ";
+    if (!entry.first.IsScalar()) {
+      out.errors.push_back(where + "a key must be a plain name");
+      continue;
+    }
+    const std::string name = entry.first.Scalar();
     const std::string key = prefix.empty() ? name : prefix + "." + name;
     const YAML::Node& value = entry.second;
-    const int line = entry.first.Mark().line + 1;
+    // A key (or a whole section) given twice would otherwise be merged or overwritten silently.
+    if (!out.seen.insert(key).second) {
+      out.errors.push_back(where + key + ": given twice");
+      continue;
+    }
     if (value.IsMap()) {
       flatten(value, key, source, out);
     } else if (value.IsScalar()) {
-      if (out.values.count(key)) {
-        out.errors.push_back(source + ":" + std::to_string(line) + ": " + key + ": given twice");
-      }
       out.values[key] = value.Scalar();
       out.lines[key] = line;
     } else {
-      out.errors.push_back(source + ":" + std::to_string(line) + ": " + key +
-                           ": expected a single value or a mapping");
+      out.errors.push_back(where + key + ": expected a single value or a mapping");
+      out.malformed.insert(key);
     }
   }
 }
@@ -56,6 +66,7 @@ SceneFileResult read_scene_text(const std::string& yaml_text, const std::string&
   result.errors = flat.errors;
   dem::SceneParseResult parsed = dem::parse_scene(flat.values);
   for (const dem::FieldError& error : parsed.errors) {
+    if (flat.malformed.count(error.key)) continue;  // reported above, not also as missing
     std::string located = source;
     if (auto line = flat.lines.find(error.key); line != flat.lines.end()) {
       located += ':';

@@ -1,10 +1,10 @@
 #include "dem/scene.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <numbers>
 #include <set>
-#include <sstream>
 
 #include "fill.hpp"
 #include "time_step.hpp"
@@ -37,11 +37,22 @@ struct Field {
   std::variant<RealAccess, IntegerAccess, EnumAccess, TextAccess> access;
 };
 
+// Bounds in messages are exact: whole numbers as integers, others as the shortest text that reads
+// back as the same double.
 std::string format_number(double value) {
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
+  if (value == std::floor(value) && std::abs(value) < 1e9) {
+    return std::to_string(static_cast<std::int64_t>(value));
+  }
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
+}
+
+// Quantities derived in a message (a limit, a time step) to four significant digits.
+std::string format_derived(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", value);
+  return buffer;
 }
 
 std::string range_text(const Field& field) {
@@ -295,17 +306,29 @@ std::optional<std::string> assign(const Field& field, const std::string& text, S
     }
     return "'" + text + "' is not " + range_text(field);
   }
-  auto value = parse_real(text);
-  if (!value) return "'" + text + "' is not a finite number";
-  if (!in_range(field, *value)) {
-    return format_number(*value) + " is outside the allowed range " + range_text(field) +
-           (field.unit == "1" || field.unit == "-" ? "" : " " + field.unit);
-  }
+  const std::string unit = field.unit == "1" || field.unit == "-" ? "" : " " + field.unit;
+  const std::string allowed = "allowed range " + range_text(field) + unit;
   if (auto* access = std::get_if<IntegerAccess>(&field.access)) {
-    if (*value != std::floor(*value)) return format_number(*value) + " is not a whole number";
-    (*access)(scene) = static_cast<std::int64_t>(*value);
+    // Read whole numbers exactly: through a double, 2^53 + 1 would pass as 2^53.
+    std::int64_t whole = 0;
+    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), whole);
+    if (ec != std::errc() || ptr != text.data() + text.size()) {
+      const auto value = parse_real(text);
+      if (!value) return "'" + text + "' is not a finite number; " + allowed;
+      if (*value != std::floor(*value)) return text + " is not a whole number; " + allowed;
+      if (std::abs(*value) > 9.007199254740992e15) return text + " is outside the " + allowed;
+      whole = static_cast<std::int64_t>(*value);
+    }
+    if (whole < static_cast<std::int64_t>(field.lower->value) ||
+        whole > static_cast<std::int64_t>(field.upper->value)) {
+      return text + " is outside the " + allowed;
+    }
+    (*access)(scene) = whole;
     return std::nullopt;
   }
+  const auto value = parse_real(text);
+  if (!value) return "'" + text + "' is not a finite number; " + allowed;
+  if (!in_range(field, *value)) return text + " is outside the " + allowed;
   std::get<RealAccess>(field.access)(scene) = *value;
   return std::nullopt;
 }
@@ -322,13 +345,22 @@ void apply_default(const Field& field, Scene& scene) {
 }
 
 // Rules that involve more than one key. Keys named in the messages are the ones to change.
+// A rule runs only when every key it reads is valid on its own: on a value that failed its own
+// check it would only repeat that error.
 void check_cross_field(const Scene& s, const std::set<std::string>& given,
-                       std::vector<FieldError>& errors) {
+                       const std::set<std::string>& failed, std::vector<FieldError>& errors) {
   const double d_max = s.particles.diameter_m * (1 + s.particles.diameter_spread);
   const auto& h = s.hopper;
   auto add = [&errors](std::string key, std::string message) {
     errors.push_back({std::move(key), std::move(message)});
   };
+  auto valid = [&failed](std::initializer_list<const char*> keys) {
+    for (const char* key : keys) {
+      if (failed.count(key)) return false;
+    }
+    return true;
+  };
+  const bool diameter_valid = valid({"particles.diameter_m", "particles.diameter_spread"});
   if (s.material.contact_model == ContactModel::hertz_mindlin &&
       !given.count("material.youngs_modulus_pa")) {
     add("material.youngs_modulus_pa", "missing: required when material.contact_model is "
@@ -339,49 +371,58 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
     add("material.normal_stiffness_n_m", "missing: required when material.contact_model is "
                                          "linear_spring_dashpot (range (0, 1e+12] N/m)");
   }
-  if (h.outlet_width_m <= d_max) {
+  if (diameter_valid && valid({"hopper.outlet_width_m"}) && h.outlet_width_m <= d_max) {
     add("hopper.outlet_width_m", format_number(h.outlet_width_m) +
                                      " m is not wider than the largest particle diameter " +
-                                     format_number(d_max) + " m");
+                                     format_derived(d_max) + " m");
   }
-  if (h.outlet_width_m >= h.bin_width_m) {
+  if (valid({"hopper.outlet_width_m", "hopper.bin_width_m"}) &&
+      h.outlet_width_m >= h.bin_width_m) {
     add("hopper.outlet_width_m", format_number(h.outlet_width_m) +
                                      " m must be narrower than hopper.bin_width_m = " +
                                      format_number(h.bin_width_m) + " m");
   }
-  if (h.bin_width_m < 3 * d_max) {
+  if (diameter_valid && valid({"hopper.bin_width_m"}) && h.bin_width_m < 3 * d_max) {
     add("hopper.bin_width_m", format_number(h.bin_width_m) +
                                   " m is narrower than three particle diameters (" +
-                                  format_number(3 * d_max) + " m)");
+                                  format_derived(3 * d_max) + " m)");
   }
   const double skin = s.numerics.neighbor_skin_m;
-  if (h.thickness_boundary == ThicknessBoundary::periodic && h.thickness_m < 2 * (d_max + skin)) {
+  const bool thickness_valid = diameter_valid && valid({"hopper.thickness_m",
+                                                        "hopper.thickness_boundary"});
+  if (thickness_valid && valid({"numerics.neighbor_skin_m"}) &&
+      h.thickness_boundary == ThicknessBoundary::periodic && h.thickness_m < 2 * (d_max + skin)) {
     add("hopper.thickness_m",
         format_number(h.thickness_m) + " m is below 2 (d_max + numerics.neighbor_skin_m) = " +
-            format_number(2 * (d_max + skin)) +
+            format_derived(2 * (d_max + skin)) +
             " m: a particle would meet its own periodic image; use thickness_boundary: walls or a "
             "larger thickness");
   }
-  if (h.thickness_boundary == ThicknessBoundary::walls && h.thickness_m <= d_max) {
+  if (thickness_valid && h.thickness_boundary == ThicknessBoundary::walls &&
+      h.thickness_m <= d_max) {
     add("hopper.thickness_m", format_number(h.thickness_m) +
                                   " m is not wider than the largest particle diameter " +
-                                  format_number(d_max) + " m");
+                                  format_derived(d_max) + " m");
   }
-  if (s.discharge.steady_window_start >= s.discharge.steady_window_end) {
+  if (valid({"discharge.steady_window_start", "discharge.steady_window_end"}) &&
+      s.discharge.steady_window_start >= s.discharge.steady_window_end) {
     add("discharge.steady_window_start",
         format_number(s.discharge.steady_window_start) +
             " must be below discharge.steady_window_end = " +
             format_number(s.discharge.steady_window_end));
   }
   const double max_fraction = max_time_step_fraction(s.material.contact_model);
-  if (s.numerics.time_step_fraction > max_fraction) {
+  const bool stiffness_given = s.material.contact_model == ContactModel::hertz_mindlin
+                                  ? given.count("material.youngs_modulus_pa") > 0
+                                  : given.count("material.normal_stiffness_n_m") > 0;
+  if (failed.empty() && stiffness_given && s.numerics.time_step_fraction > max_fraction) {
     add("numerics.time_step_fraction",
         format_number(s.numerics.time_step_fraction) + " gives dt = " +
-            format_number(time_step_s(s)) + " s, above the stability limit " +
-            format_number(max_fraction * reference_time_s(s)) + " s (fraction at most " +
+            format_derived(time_step_s(s)) + " s, above the stability limit " +
+            format_derived(max_fraction * reference_time_s(s)) + " s (fraction at most " +
             format_number(max_fraction) + " of the " +
             (s.material.contact_model == ContactModel::hertz_mindlin ? "Rayleigh" : "contact") +
-            " time " + format_number(reference_time_s(s)) + " s)");
+            " time " + format_derived(reference_time_s(s)) + " s)");
   }
   if (errors.empty()) {
     const std::int64_t capacity = bin_capacity(s);
@@ -425,7 +466,8 @@ SceneParseResult parse_scene(const RawScene& raw) {
       result.errors.push_back({field.key, *message});
     }
   }
-  if (!result.errors.empty()) return result;
+  std::set<std::string> failed;
+  for (const FieldError& error : result.errors) failed.insert(error.key);
 
   const double d = scene.particles.diameter_m;
   if (!given.count("discharge.removal_depth_m")) scene.discharge.removal_depth_m = 2 * d;
@@ -434,7 +476,7 @@ SceneParseResult parse_scene(const RawScene& raw) {
     scene.numerics.time_step_fraction =
         scene.material.contact_model == ContactModel::hertz_mindlin ? 0.2 : 0.05;
   }
-  check_cross_field(scene, given, result.errors);
+  check_cross_field(scene, given, failed, result.errors);
   if (result.errors.empty()) result.scene = scene;
   return result;
 }

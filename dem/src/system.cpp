@@ -231,6 +231,13 @@ void ParticleSystem::set_segment_wall_enabled(std::size_t wall, bool enabled) {
   s.forces_valid = false;
 }
 
+void ParticleSystem::set_velocity(std::size_t index, const Vec3& v) {
+  ParticleStore& p = impl_->particles;
+  p.vx.at(index) = v.x;
+  p.vy[index] = v.y;
+  p.vz[index] = v.z;
+}
+
 double ParticleSystem::kinetic_energy_j() const {
   const ParticleStore& p = impl_->particles;
   double energy = 0;

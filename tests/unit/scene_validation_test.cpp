@@ -119,9 +119,10 @@ std::optional<dem::Scene> scene_of(const Keys& keys) {
 }
 
 // Numbers as the messages write them.
+// Derived quantities in messages carry four significant digits.
 std::string number(double value) {
   std::ostringstream out;
-  out.precision(10);
+  out.precision(4);
   out << value;
   return out.str();
 }
@@ -272,7 +273,9 @@ TEST(SceneKeys, EmptyMappingReportsEveryRequiredKey) {
                                    HasSubstr("hopper.bin_height_m: missing"),
                                    HasSubstr("hopper.outlet_width_m: missing"),
                                    HasSubstr("hopper.half_angle_deg: missing"),
-                                   HasSubstr("hopper.thickness_m: missing")));
+                                   HasSubstr("hopper.thickness_m: missing"),
+                                   // The default contact model needs a Young's modulus too.
+                                   HasSubstr("material.youngs_modulus_pa: missing")));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -368,7 +371,7 @@ INSTANTIATE_TEST_SUITE_P(
         OutOfRange{"hopper.half_angle_deg", "-10", "-10 is outside the allowed range (0, 90] deg"},
         OutOfRange{"output.vtk_interval_s", "-1", "-1 is outside the allowed range [0, 100] s"},
         OutOfRange{"numerics.health_check_interval_steps", "0",
-                   "0 is outside the allowed range [1, 1000000000]"},
+                   "0 is outside the allowed range [1, 1e+09]"},
         // Exclusive lower bound hit exactly.
         OutOfRange{"particles.diameter_m", "0", "0 is outside the allowed range (0, 1] m"},
         OutOfRange{"hopper.half_angle_deg", "0", "0 is outside the allowed range (0, 90] deg"},

@@ -106,6 +106,8 @@ class ParticleSystem {
   std::span<const std::int64_t> ids() const;
 
   void set_segment_wall_enabled(std::size_t wall, bool enabled);
+  // For set-ups and tests: replaces a particle's velocity, m/s.
+  void set_velocity(std::size_t index, const Vec3& velocity_m_s);
 
   double kinetic_energy_j() const;  // translational + rotational
   double potential_energy_j(double reference_z_m) const;

@@ -1,0 +1,116 @@
+// The `hopper` command as a user runs it: a real process, its stdout, stderr and exit code.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class HopperCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("hopper-cli-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  Outcome run(const std::string& arguments) {
+    const auto out = dir_ / "stdout", err = dir_ / "stderr";
+    const std::string command = std::string(HOPPER_BINARY) + " " + arguments + " >" + out.string() +
+                                " 2>" + err.string() + " </dev/null";
+    const int status = std::system(command.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  }
+
+  std::filesystem::path write_scene(const std::string& yaml) {
+    const auto path = dir_ / "scene.yaml";
+    std::ofstream(path) << yaml;
+    return path;
+  }
+
+  std::filesystem::path dir_;
+};
+
+const char* kTinyScene = R"(name: tiny
+particles: {count: 150, diameter_m: 2.24e-3, density_kg_m3: 2500}
+material: {youngs_modulus_pa: 5.0e7}
+hopper: {bin_width_m: 0.03, bin_height_m: 0.05, outlet_width_m: 0.012, half_angle_deg: 60, thickness_m: 5.6e-3}
+discharge: {end_mass_fraction: 0.6}
+output: {sample_interval_s: 0.01}
+)";
+
+TEST_F(HopperCli, HelpOnEveryCommand) {
+  for (const char* command : {"--help", "run --help", "scene-keys --help"}) {
+    const Outcome o = run(command);
+    EXPECT_EQ(o.exit_code, 0) << command;
+    EXPECT_THAT(o.out, HasSubstr("Usage")) << command;
+  }
+}
+
+TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {
+  const Outcome o = run("run --json --vtk " + (dir_ / "frames").string() + " --out " +
+                        (dir_ / "out").string() + " " + write_scene(kTinyScene).string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const auto summary = nlohmann::json::parse(o.out);  // throws if anything else is on stdout
+  for (const char* key : {"status", "particles", "dt_s", "steps", "wall_s", "particle_steps_per_s",
+                          "bulk_density_kg_m3", "discharge_rate_kg_s",
+                          "discharge_rate_standard_error_kg_s"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  EXPECT_EQ(summary["status"], "completed");
+  EXPECT_EQ(summary["particles"], 150);
+  EXPECT_GT(summary["discharge_rate_kg_s"].get<double>(), 0);
+
+  // The files agree with the summary: the CSV ends at the discharged mass, frames exist.
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "out" / "summary.json")), summary);
+  const std::string csv = slurp(dir_ / "out" / "discharge.csv");
+  EXPECT_THAT(csv, HasSubstr("time_s,discharged_mass_kg,particles_left\n"));
+  std::size_t frames = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_ / "frames")) {
+    const std::string text = slurp(entry.path());
+    EXPECT_THAT(text, HasSubstr("DATASET POLYDATA"));
+    ++frames;
+  }
+  EXPECT_GT(frames, 2u);
+}
+
+TEST_F(HopperCli, InvalidSceneExitsTwoNamingEveryProblem) {
+  const Outcome o = run("run " + write_scene(R"(particles: {count: 150, diameter_m: 2.24e-3, density_kg_m3: 2500}
+material: {youngs_modulus_pa: 5.0e7, colour: red}
+hopper: {bin_width_m: 0.03, bin_height_m: 0.05, outlet_width_m: 0.001, half_angle_deg: 95, thickness_m: 5.6e-3}
+)").string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_THAT(o.err, HasSubstr("material.colour: unknown key"));
+  EXPECT_THAT(o.err, HasSubstr("hopper.half_angle_deg: 95 is outside the allowed range (0, 90] deg"));
+  EXPECT_TRUE(o.out.empty());
+}
+
+TEST_F(HopperCli, MissingFileIsAUsageError) {
+  const Outcome o = run("run " + (dir_ / "nope.yaml").string());
+  EXPECT_NE(o.exit_code, 0);
+  EXPECT_NE(o.exit_code, 2);
+  EXPECT_THAT(o.err, HasSubstr("nope.yaml"));
+}
+
+}  // namespace

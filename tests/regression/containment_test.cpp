@@ -1,0 +1,129 @@
+// Geometry: a filled hopper shaken hard keeps every particle inside its walls, and during
+// discharge particles leave only through the outlet slot (SPEC.md section 3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "dem/system.hpp"
+#include "fill.hpp"
+#include "hopper_geometry.hpp"
+#include "random.hpp"
+#include "scene_file.hpp"
+
+namespace {
+
+dem::Scene small_scene(double half_angle_deg, dem::ThicknessBoundary boundary) {
+  auto file = hopper::read_scene_file(std::string(HOPPER_SOURCE_DIR) + "/scenes/small-flat.yaml");
+  dem::Scene scene = *file.scene;
+  scene.particles.count = 400;
+  scene.hopper.half_angle_deg = half_angle_deg;
+  scene.hopper.bin_height_m = 0.12;
+  scene.hopper.thickness_boundary = boundary;
+  if (boundary == dem::ThicknessBoundary::walls) scene.hopper.thickness_m = 3 * scene.particles.diameter_m;
+  return scene;
+}
+
+dem::ParticleSystem filled_system(const dem::Scene& scene) {
+  dem::SystemConfig c;
+  c.youngs_modulus_pa = scene.material.youngs_modulus_pa;
+  c.poisson_ratio = scene.material.poisson_ratio;
+  c.particle_particle = scene.material.particle_particle;
+  c.particle_wall = scene.material.particle_wall;
+  c.gravity_m_s2 = scene.gravity_m_s2;
+  c.time_step_s = dem::time_step_s(scene);
+  c.neighbor_skin_m = scene.numerics.neighbor_skin_m;
+  const double d = scene.particles.diameter_m;
+  c.domain = {{-0.5 * scene.hopper.bin_width_m, 0, -scene.discharge.removal_depth_m - d},
+              {0.5 * scene.hopper.bin_width_m, scene.hopper.thickness_m, scene.hopper.bin_height_m + d}};
+  c.periodic_y = scene.hopper.thickness_boundary == dem::ThicknessBoundary::periodic;
+  c.segment_walls = dem::HopperGeometry::segment_walls(scene.hopper);
+  c.plane_walls = dem::HopperGeometry::plane_walls(scene.hopper);
+  c.sink_z_m = -scene.discharge.removal_depth_m;
+  dem::ParticleSystem system(c);
+  for (const auto& p : dem::FillLattice(scene).place()) {
+    system.add_particle(p.position_m, {}, p.radius_m, scene.particles.density_kg_m3);
+  }
+  return system;
+}
+
+// Signed distance of a centre from the hopper's inside surface in the xz-plane: the smallest over
+// the side walls, the inclines and (when closed) the gate, positive inside.
+double clearance(const dem::Scene& scene, double x, double z, bool gate_closed) {
+  const double half_bin = 0.5 * scene.hopper.bin_width_m;
+  const double half_outlet = 0.5 * scene.hopper.outlet_width_m;
+  const double theta = scene.hopper.half_angle_deg * std::numbers::pi / 180;
+  double inside = half_bin - std::abs(x);
+  if (std::abs(x) > half_outlet || gate_closed) {
+    // The incline through (half_outlet, 0) at theta from the vertical; its inward normal points
+    // up and toward the axis. For theta = 90 this is the floor z = 0.
+    const double nx = -std::cos(theta), nz = std::sin(theta);
+    const double along = (std::abs(x) - half_outlet) * nx + z * nz;
+    inside = std::min(inside, std::abs(x) > half_outlet ? along : z);
+  }
+  return inside;
+}
+
+class Containment : public ::testing::TestWithParam<std::tuple<double, dem::ThicknessBoundary>> {};
+
+// Every 0.02 s all particles get random velocities of up to 1 m/s (about 2 sqrt(g H) for this
+// bin): far harder than any discharge. No centre may come closer to a wall than its radius less
+// the overlap the health check allows (5% of d).
+TEST_P(Containment, ShakenHopperKeepsEveryParticleInside) {
+  const auto [angle, boundary] = GetParam();
+  const dem::Scene scene = small_scene(angle, boundary);
+  dem::ParticleSystem system = filled_system(scene);
+  dem::SplitMix64 random(11);
+  const double dt = system.config().time_step_s;
+  const auto steps_between_kicks = static_cast<std::int64_t>(0.02 / dt);
+  const double tolerance = 0.05 * scene.particles.diameter_m;
+  for (int kick = 0; kick < 15; ++kick) {
+    for (std::int64_t round = 0; round < 4; ++round) {
+      system.advance(steps_between_kicks / 4);
+      ASSERT_FALSE(system.check_health().has_value()) << system.check_health()->quantity;
+      for (std::size_t i = 0; i < system.size(); ++i) {
+        const auto p = system.particle(i);
+        ASSERT_GT(clearance(scene, p.position_m.x, p.position_m.z, true), p.radius_m - tolerance)
+            << "particle " << p.id << " at x = " << p.position_m.x << ", z = " << p.position_m.z;
+        if (boundary == dem::ThicknessBoundary::walls) {
+          ASSERT_GT(p.position_m.y, p.radius_m - tolerance);
+          ASSERT_LT(p.position_m.y, scene.hopper.thickness_m - p.radius_m + tolerance);
+        }
+      }
+    }
+    for (std::size_t i = 0; i < system.size(); ++i) {
+      system.set_velocity(i, {random.symmetric(), random.symmetric(), random.symmetric()});
+    }
+  }
+  EXPECT_EQ(system.size(), static_cast<std::size_t>(scene.particles.count));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    FlatAndWedge, Containment,
+    ::testing::Values(std::make_tuple(90.0, dem::ThicknessBoundary::periodic),
+                      std::make_tuple(45.0, dem::ThicknessBoundary::periodic),
+                      std::make_tuple(45.0, dem::ThicknessBoundary::walls)));
+
+// With the gate open, a particle below the outlet plane must be inside the slot's shadow: it can
+// only have got there through the opening.
+TEST(Containment, ParticlesLeaveOnlyThroughTheOutlet) {
+  const dem::Scene scene = small_scene(60, dem::ThicknessBoundary::periodic);
+  dem::ParticleSystem system = filled_system(scene);
+  system.advance(static_cast<std::int64_t>(0.25 / system.config().time_step_s));
+  system.set_segment_wall_enabled(dem::HopperGeometry::kGateWall, false);
+  const double half_outlet = 0.5 * scene.hopper.outlet_width_m;
+  std::size_t exits = 0;
+  for (int round = 0; round < 300; ++round) {
+    system.advance(50);
+    exits += system.take_exits().size();
+    for (std::size_t i = 0; i < system.size(); ++i) {
+      const auto p = system.particle(i);
+      if (p.position_m.z < 0) {
+        ASSERT_LT(std::abs(p.position_m.x), half_outlet) << "particle " << p.id << " below the floor";
+      }
+    }
+  }
+  EXPECT_GT(exits, 20u);
+}
+
+}  // namespace
