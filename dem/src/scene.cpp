@@ -1,12 +1,12 @@
 #include "dem/scene.hpp"
 
 #include <charconv>
-#include <cstdio>
 #include <cmath>
 #include <numbers>
 #include <set>
 
 #include "fill.hpp"
+#include "format.hpp"
 #include "time_step.hpp"
 
 namespace dem {
@@ -46,13 +46,6 @@ std::string format_number(double value) {
   char buffer[32];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
   return ec == std::errc() ? std::string(buffer, end) : std::string("?");
-}
-
-// Quantities derived in a message (a limit, a time step) to four significant digits.
-std::string format_derived(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4g", value);
-  return buffer;
 }
 
 std::string range_text(const Field& field) {

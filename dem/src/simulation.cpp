@@ -7,6 +7,7 @@
 
 #include "dem/system.hpp"
 #include "fill.hpp"
+#include "format.hpp"
 #include "hopper_geometry.hpp"
 
 namespace dem {
@@ -105,10 +106,10 @@ struct Simulation::Engine {
       if (speed2 > fastest_speed2) fastest_speed2 = speed2, fastest = i;
     }
     return HealthIssue{system.steps_taken(), system.ids()[fastest],
-                       "kinetic + potential energy " + std::to_string(energy) +
-                           " J exceeds the initial " + std::to_string(energy_limit_j / 1.05) +
+                       "kinetic + potential energy " + format_derived(energy) +
+                           " J exceeds the initial " + format_derived(energy_limit_j / 1.05) +
                            " J by more than 5% (fastest particle " +
-                           std::to_string(std::sqrt(fastest_speed2)) + " m/s)"};
+                           format_derived(std::sqrt(fastest_speed2)) + " m/s)"};
   }
 
   double bulk_density_kg_m3() const {

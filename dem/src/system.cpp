@@ -9,6 +9,7 @@
 #include "dem/laws/linear_spring_dashpot.hpp"
 #include "dem/laws/rolling_resistance.hpp"
 #include "force_kernel.hpp"
+#include "format.hpp"
 #include "neighbor_list.hpp"
 #include "particle_store.hpp"
 #include "walls.hpp"
@@ -286,17 +287,17 @@ std::optional<HealthIssue> ParticleSystem::check_health() {
                                                     p.y[i] > box.max_m.y + margin);
     if (p.x[i] < box.min_m.x - margin || p.x[i] > box.max_m.x + margin || outside_y ||
         p.z[i] > box.max_m.z + margin) {
-      return issue(p.id[i], "position (" + std::to_string(p.x[i]) + ", " + std::to_string(p.y[i]) +
-                                ", " + std::to_string(p.z[i]) + ") m is outside the domain");
+      return issue(p.id[i], "position (" + format_derived(p.x[i]) + ", " + format_derived(p.y[i]) +
+                                ", " + format_derived(p.z[i]) + ") m is outside the domain");
     }
   }
   OverlapMonitor& m = s.monitor;
   const double smallest_diameter = 2 * s.min_radius;
   if (m.alarmed) {
     return issue(m.alarm_particle_id,
-                 "overlap " + std::to_string(m.alarm_overlap / smallest_diameter) +
+                 "overlap " + format_derived(m.alarm_overlap / smallest_diameter) +
                      " of the diameter exceeds numerics.max_overlap_fraction = " +
-                     std::to_string(max_overlap_fraction));
+                     format_derived(max_overlap_fraction));
   }
   return std::nullopt;
 }

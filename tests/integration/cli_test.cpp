@@ -106,6 +106,15 @@ hopper: {bin_width_m: 0.03, bin_height_m: 0.05, outlet_width_m: 0.001, half_angl
   EXPECT_TRUE(o.out.empty());
 }
 
+TEST_F(HopperCli, DivergedRunExitsThree) {
+  std::string scene = kTinyScene;
+  scene += "numerics: {max_overlap_fraction: 1.0e-4}\n";
+  const Outcome o = run("run --quiet " + write_scene(scene).string());
+  EXPECT_EQ(o.exit_code, 3);
+  EXPECT_THAT(o.out, HasSubstr("diverged"));
+  EXPECT_THAT(o.err, HasSubstr("exceeds numerics.max_overlap_fraction"));
+}
+
 TEST_F(HopperCli, MissingFileIsAUsageError) {
   const Outcome o = run("run " + (dir_ / "nope.yaml").string());
   EXPECT_NE(o.exit_code, 0);

@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 #include "verification_support.hpp"
@@ -144,5 +145,81 @@ INSTANTIATE_TEST_SUITE_P(BothModels, SlideToRoll,
                                                   ? "Hertz"
                                                   : "Linear");
                          });
+
+// A sphere released from rest on an inclined segment wall (the hopper's inclined walls are such
+// segments), the plane of motion being xz. With the slope angle theta and the friction
+// coefficient mu:
+//   mu >= (2/7) tan theta: it rolls without slipping, a = (5/7) g sin theta, omega R = v;
+//   mu <  (2/7) tan theta: it slides, a = g (sin theta - mu cos theta), and spins up at
+//                          dω/dt = (5/2) mu g cos theta / R.
+// Placed at its static overlap under m g cos theta, the sphere keeps F_n = m g cos theta; the
+// only transient is the tangential spring loading to the friction force (~1e-8 m of slip) and
+// its damped ringing (slip amplitude below 1e-4 m/s, 0.1% of the speed reached). The speed and
+// spin after 20 ms are asked to 0.5%, the rolling condition (slip / v) to 1e-3.
+struct InclineRun {
+  dem::Vec3 velocity, spin;
+  double elapsed_s = 0;
+  bool kept_contact = true;
+};
+
+InclineRun release_on_incline(double theta, double friction, double duration_s) {
+  const double dt = 0.02 * rayleigh_time();
+  dem::SystemConfig config = base_config(dem::ContactModel::hertz_mindlin, dt,
+                                         {{-0.01, -0.005, -0.01}, {0.01, 0.005, 0.01}});
+  config.gravity_m_s2 = kGravity;
+  config.particle_wall = {kWallRestitution, friction, 0.0};
+  const double c = std::cos(theta), s = std::sin(theta), half_length = 0.02;
+  config.segment_walls = {{-half_length * c, -half_length * s, half_length * c, half_length * s}};
+  dem::ParticleSystem system(config);
+  const double weight_normal = sphere_mass(kRadius) * kGravity * c;
+  const double overlap = std::pow(
+      weight_normal / (4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius)), 2.0 / 3.0);
+  const dem::Vec3 normal{-s, 0, c};  // from the slope to the sphere
+  system.add_particle((kRadius - overlap) * normal, {}, kRadius, kDensity);
+
+  InclineRun r;
+  const auto steps = static_cast<std::int64_t>(std::lround(duration_s / dt));
+  for (std::int64_t step = 0; step < steps; ++step) {
+    system.advance(1);
+    r.kept_contact = r.kept_contact && !is_zero(system.particle(0).force_n);
+  }
+  r.elapsed_s = static_cast<double>(steps) * dt;
+  r.velocity = system.particle(0).velocity_m_s;
+  r.spin = system.particle(0).spin_rad_s;
+  return r;
+}
+
+TEST(Incline, RollsWithoutSlippingAtFiveSeventhsGSinTheta) {
+  const double theta = std::numbers::pi / 6, friction = 0.5;  // (2/7) tan 30 deg = 0.165
+  const InclineRun r = release_on_incline(theta, friction, 0.02);
+  const dem::Vec3 down_slope{-std::cos(theta), 0, -std::sin(theta)};
+  const double speed = dem::dot(r.velocity, down_slope);
+  const double expected = 5.0 / 7.0 * kGravity * std::sin(theta) * r.elapsed_s;
+  EXPECT_TRUE(r.kept_contact);
+  EXPECT_NEAR(speed / expected, 1.0, 5e-3);
+  // Down the slope towards -x: the spin is about -y, omega R = v.
+  EXPECT_NEAR(-r.spin.y * kRadius / speed, 1.0, 1e-3);
+  // The velocity stays in the slope.
+  EXPECT_LT(std::abs(dem::dot(r.velocity, dem::Vec3{-std::sin(theta), 0, std::cos(theta)})),
+            1e-4 * speed);
+  std::printf("  rolling: v %.6g m/s vs %.6g (%+.3f%%), omega R / v %.6f\n", speed, expected,
+              100 * (speed / expected - 1), -r.spin.y * kRadius / speed);
+}
+
+TEST(Incline, SlidesWithCoulombFrictionBelowTheRollingThreshold) {
+  const double theta = std::numbers::pi / 6, friction = 0.1;
+  const InclineRun r = release_on_incline(theta, friction, 0.02);
+  const dem::Vec3 down_slope{-std::cos(theta), 0, -std::sin(theta)};
+  const double speed = dem::dot(r.velocity, down_slope);
+  const double expected_speed =
+      kGravity * (std::sin(theta) - friction * std::cos(theta)) * r.elapsed_s;
+  const double expected_spin = 2.5 * friction * kGravity * std::cos(theta) / kRadius * r.elapsed_s;
+  EXPECT_TRUE(r.kept_contact);
+  EXPECT_NEAR(speed / expected_speed, 1.0, 5e-3);
+  EXPECT_NEAR(-r.spin.y / expected_spin, 1.0, 5e-3);
+  std::printf("  sliding: v %.6g m/s vs %.6g (%+.3f%%), omega %.6g rad/s vs %.6g (%+.3f%%)\n",
+              speed, expected_speed, 100 * (speed / expected_speed - 1), -r.spin.y, expected_spin,
+              100 * (-r.spin.y / expected_spin - 1));
+}
 
 }  // namespace
