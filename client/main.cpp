@@ -23,7 +23,12 @@ int main(int argc, char** argv) {
   CLI::App* keys_cmd =
       app.add_subcommand("scene-keys", "Print every scene key with its unit, range and default");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version end here with 0; every usage error exits 64 (EX_USAGE).
+    return app.exit(e) == 0 ? 0 : 64;
+  }
   if (*run_cmd) return hopper::run_command(run);
   if (*keys_cmd) {
     std::cout << dem::scene_schema_markdown();

@@ -15,7 +15,7 @@ struct RunOptions {
 };
 
 // Exit codes (docs/cli.md): 0 completed or jammed, 1 I/O error, 2 invalid scene, 3 diverged,
-// 130 cancelled by SIGINT.
+// 130 cancelled by SIGINT. (Usage errors exit 64 from main.)
 int run_command(const RunOptions& options);
 
 }  // namespace hopper

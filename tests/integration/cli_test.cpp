@@ -117,9 +117,14 @@ TEST_F(HopperCli, DivergedRunExitsThree) {
 
 TEST_F(HopperCli, MissingFileIsAUsageError) {
   const Outcome o = run("run " + (dir_ / "nope.yaml").string());
-  EXPECT_NE(o.exit_code, 0);
-  EXPECT_NE(o.exit_code, 2);
+  EXPECT_EQ(o.exit_code, 64);
   EXPECT_THAT(o.err, HasSubstr("nope.yaml"));
+}
+
+TEST_F(HopperCli, UnknownFlagIsAUsageError) {
+  const Outcome o = run("run --bogus " + write_scene(kTinyScene).string());
+  EXPECT_EQ(o.exit_code, 64);
+  EXPECT_THAT(o.err, HasSubstr("--bogus"));
 }
 
 }  // namespace

@@ -13,11 +13,12 @@
 // measurement from e here:
 //   - gravity acting during the contact: from an RK4 integration of the same equations with g,
 //     -0.16% (linear) and -0.20% (Hertz) on e at e = 0.3, -0.05% at e = 0.6, < 0.01% at 0.9;
-//   - time discretisation. The engine evaluates the dashpot with the half-step velocity
-//     v(n+1/2) (as LAMMPS does), which is first order in dt for dissipative forces: the error on
-//     e is about -0.9% (linear) and -0.3% (Hertz) at e = 0.3 and dt = t_c/200, halving with dt
-//     (measured by DashpotRestitutionConvergesAtFirstOrder below). The apex test therefore uses
-//     dt = t_c/1000, where the discretisation error on e is below 0.2%.
+//   - time discretisation, first order in dt for this dissipative contact: the dashpot sees
+//     the half-step velocity v(n+1/2) (as in LAMMPS), and the linear dashpot force jumps to
+//     -c_n v where the contact opens and closes between two steps. Over impact phases the worst
+//     error on e at e = 0.3 and dt = t_c/200 is -1.0% (linear) and -0.4% (Hertz), halving with
+//     dt (BounceConvergence below). The apex test therefore uses dt = t_c/1000, where it is
+//     below 0.2% (linear) and 0.1% (Hertz).
 // Hence 1% on h1/h0 (the brief) and 0.5% on e itself.
 #include <gtest/gtest.h>
 

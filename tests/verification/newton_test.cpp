@@ -8,12 +8,14 @@
 // they are equal (not opposite), bitwise.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 
 #include "dem/laws/contact.hpp"
 #include "dem/laws/hertz_mindlin.hpp"
+#include "dem/laws/linear_spring_dashpot.hpp"
 #include "dem/laws/rolling_resistance.hpp"
 #include "random.hpp"
 #include "verification_support.hpp"
@@ -280,6 +282,23 @@ TEST(EvaluateContact, StickingSpringAndDashpotMatchMindlin) {
   EXPECT_NEAR(spring.y / (v_t.y * dt), 1.0, 1e-15);
   EXPECT_NEAR(r.force_on_i.y / (-(k_t * dt + c_t) * v_t.y), 1.0, 1e-12);
   EXPECT_EQ(r.force_on_i.z, 0);
+}
+
+// The linear law: F_n = k_n delta + c_n v_n with c_n = 2 zeta sqrt(m* k_n), k_t = (2/7) k_n,
+// c_t = 2 zeta sqrt(m* k_t) (SPEC.md section 1).
+TEST(EvaluateContact, LinearLawMatchesSpringDashpot) {
+  const double e = 0.5, m_star = 0.5 * sphere_mass(kRadius), overlap = 2e-5;
+  const auto law = dem::LinearSpringDashpot::Params::from_material(kLinearStiffness, e);
+  const dem::ContactStiffness k = dem::LinearSpringDashpot::evaluate(law, overlap, 0.5 * kRadius,
+                                                                     m_star);
+  const double zeta = damping_ratio(e);
+  EXPECT_NEAR(k.normal_elastic_force_n / (kLinearStiffness * overlap), 1.0, 1e-15);
+  EXPECT_NEAR(k.normal_damping_n_s_m / (2 * zeta * std::sqrt(m_star * kLinearStiffness)), 1.0,
+              1e-15);
+  EXPECT_NEAR(k.tangential_stiffness_n_m / (2.0 / 7.0 * kLinearStiffness), 1.0, 1e-15);
+  EXPECT_NEAR(k.tangential_damping_n_s_m / (2 * zeta * std::sqrt(m_star * 2.0 / 7.0 *
+                                                                  kLinearStiffness)),
+              1.0, 1e-15);
 }
 
 }  // namespace
