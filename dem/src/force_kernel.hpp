@@ -32,7 +32,8 @@ struct OverlapMonitor {
 class ForceKernel {
  public:
   virtual ~ForceKernel() = default;
-  // Overwrites the particles' contact forces and torques.
+  // Overwrites the particles' contact forces and torques; tangential springs advance by
+  // v_t * dt.
   virtual void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
                        double length_y, OverlapMonitor& monitor) const = 0;
 };

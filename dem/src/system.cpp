@@ -100,8 +100,11 @@ struct ParticleSystem::Impl {
     rebuild_pending = false;
   }
 
-  void compute_forces() {
-    kernel->compute(particles, list, walls, config.time_step_s, length_y, monitor);
+  // The tangential springs advance by v_t * spring_step_s: a step's dt after a drift, 0 when
+  // forces are only re-evaluated in place (after adding particles or changing walls), or each
+  // re-evaluation would stretch every spring once more.
+  void compute_forces(double spring_step_s) {
+    kernel->compute(particles, list, walls, spring_step_s, length_y, monitor);
     forces_valid = true;
   }
 
@@ -156,7 +159,7 @@ struct ParticleSystem::Impl {
     const double dt = config.time_step_s;
     half_kick(0.5 * dt);
     if (drift(dt) || rebuild_pending) rebuild(false);
-    compute_forces();
+    compute_forces(dt);
     half_kick(0.5 * dt);
     ++steps;
   }
@@ -188,7 +191,7 @@ void ParticleSystem::advance(std::int64_t steps) {
   Impl& s = *impl_;
   if (!s.forces_valid) {
     if (s.rebuild_pending) s.rebuild(false);
-    s.compute_forces();
+    s.compute_forces(0);
   }
   for (std::int64_t k = 0; k < steps; ++k) s.step();
 }

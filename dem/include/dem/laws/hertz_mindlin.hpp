@@ -22,13 +22,17 @@ struct HertzMindlin {
     double effective_youngs_modulus_pa = 0;
     double effective_shear_modulus_pa = 0;
     double damping_factor = 0;  // 2 sqrt(5/6) zeta, dimensionless
+    // c_t / c_n = sqrt(S_t / S_n) = sqrt(4 G* / E*): one square root per contact saved.
+    double tangential_damping_ratio = 0;
 
     static Params from_material(double youngs_modulus_pa, double poisson_ratio,
                                 double restitution) {
       const double shear_modulus_pa = youngs_modulus_pa / (2 * (1 + poisson_ratio));
-      return {youngs_modulus_pa / (2 * (1 - poisson_ratio * poisson_ratio)),
-              shear_modulus_pa / (2 * (2 - poisson_ratio)),
-              2 * std::sqrt(5.0 / 6.0) * damping_ratio_from_restitution(restitution)};
+      const double effective_youngs = youngs_modulus_pa / (2 * (1 - poisson_ratio * poisson_ratio));
+      const double effective_shear = shear_modulus_pa / (2 * (2 - poisson_ratio));
+      return {effective_youngs, effective_shear,
+              2 * std::sqrt(5.0 / 6.0) * damping_ratio_from_restitution(restitution),
+              std::sqrt(4 * effective_shear / effective_youngs)};
     }
   };
 
@@ -36,11 +40,10 @@ struct HertzMindlin {
                                    double effective_mass_kg) {
     const double contact_radius_m = std::sqrt(effective_radius_m * overlap_m);
     const double normal_stiffness = 2 * p.effective_youngs_modulus_pa * contact_radius_m;
-    const double tangential_stiffness = 8 * p.effective_shear_modulus_pa * contact_radius_m;
-    return {(2.0 / 3.0) * normal_stiffness * overlap_m,
-            p.damping_factor * std::sqrt(normal_stiffness * effective_mass_kg),
-            tangential_stiffness,
-            p.damping_factor * std::sqrt(tangential_stiffness * effective_mass_kg)};
+    const double normal_damping = p.damping_factor * std::sqrt(normal_stiffness * effective_mass_kg);
+    return {(2.0 / 3.0) * normal_stiffness * overlap_m, normal_damping,
+            8 * p.effective_shear_modulus_pa * contact_radius_m,
+            p.tangential_damping_ratio * normal_damping};
   }
 };
 

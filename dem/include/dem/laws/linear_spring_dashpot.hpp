@@ -27,10 +27,11 @@ struct LinearSpringDashpot {
 
   static ContactStiffness evaluate(const Params& p, double overlap_m,
                                    double /*effective_radius_m*/, double effective_mass_kg) {
-    return {p.normal_stiffness_n_m * overlap_m,
-            2 * p.damping_ratio * std::sqrt(p.normal_stiffness_n_m * effective_mass_kg),
-            p.tangential_stiffness_n_m,
-            2 * p.damping_ratio * std::sqrt(p.tangential_stiffness_n_m * effective_mass_kg)};
+    // c_t = c_n sqrt(k_t / k_n) = c_n sqrt(2/7).
+    const double normal_damping =
+        2 * p.damping_ratio * std::sqrt(p.normal_stiffness_n_m * effective_mass_kg);
+    return {p.normal_stiffness_n_m * overlap_m, normal_damping, p.tangential_stiffness_n_m,
+            std::sqrt(2.0 / 7.0) * normal_damping};
   }
 };
 
