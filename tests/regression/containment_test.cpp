@@ -18,7 +18,9 @@ dem::Scene small_scene(double half_angle_deg, dem::ThicknessBoundary boundary) {
   dem::Scene scene = *file.scene;
   scene.particles.count = 400;
   scene.hopper.half_angle_deg = half_angle_deg;
-  scene.hopper.bin_height_m = 0.12;
+  // Tall enough that the kicks below (up to 1 m/s, a rise of 5 cm) cannot throw a particle over
+  // the open top of the bin.
+  scene.hopper.bin_height_m = 0.25;
   scene.hopper.thickness_boundary = boundary;
   if (boundary == dem::ThicknessBoundary::walls) scene.hopper.thickness_m = 3 * scene.particles.diameter_m;
   return scene;
@@ -83,6 +85,7 @@ TEST_P(Containment, ShakenHopperKeepsEveryParticleInside) {
       ASSERT_FALSE(system.check_health().has_value()) << system.check_health()->quantity;
       for (std::size_t i = 0; i < system.size(); ++i) {
         const auto p = system.particle(i);
+        ASSERT_LT(p.position_m.z, scene.hopper.bin_height_m);
         ASSERT_GT(clearance(scene, p.position_m.x, p.position_m.z, true), p.radius_m - tolerance)
             << "particle " << p.id << " at x = " << p.position_m.x << ", z = " << p.position_m.z;
         if (boundary == dem::ThicknessBoundary::walls) {

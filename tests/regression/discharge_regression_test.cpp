@@ -27,19 +27,20 @@ double rate_of(const dem::Scene& scene, const dem::RunResult& result) {
   return rate ? rate->rate_kg_s : 0;
 }
 
-// Seed 1 of small-flat gave 0.026096 kg/s when recorded (Release build, gcc 12). Six seeds gave
-// a mean of 0.02576 kg/s and a standard deviation of 0.00074 kg/s (2.9%): a build whose
-// floating-point operations differ in order follows another chaotic trajectory, so the rate is
-// held to three replicate standard deviations, 8.6%, not to its digits.
+// Recorded for small-flat (Release build, gcc 12, commit "Fix: re-evaluating forces..."), seeds
+// 1-6: rate mean 0.025215 kg/s, standard deviation 0.000855 kg/s (3.4%); bulk density mean
+// 1544 kg/m^3, standard deviation 21 kg/m^3. A build whose floating-point operations differ in
+// order follows another chaotic trajectory, so seed 1 is held to the recorded distribution (three
+// standard deviations), not to its digits: a change of the physics that moves the rate by more
+// than about 10% fails.
 TEST(DischargeRegression, SmallFlatRateMatchesRecordedValue) {
   const dem::Scene scene = load("small-flat.yaml");
   const dem::RunResult result = dem::Simulation(scene).run();
   ASSERT_EQ(result.status, dem::RunStatus::completed) << result.message;
   EXPECT_EQ(result.end_reason, dem::EndReason::mass_fraction);
   EXPECT_TRUE(result.settled);
-  EXPECT_NEAR(rate_of(scene, result), 0.026096, 0.086 * 0.026096);
-  // The settled bed's bulk density, recorded 1559 kg/m^3 (six seeds: 1530-1571).
-  EXPECT_NEAR(result.bulk_density_kg_m3, 1559, 40);
+  EXPECT_NEAR(rate_of(scene, result), 0.025215, 3 * 0.000855);
+  EXPECT_NEAR(result.bulk_density_kg_m3, 1544, 3 * 21);
   // Overlaps stay small with the chosen softening (docs/stiffness.md): under 1% of d on average
   // in the settled bed.
   EXPECT_LT(result.settled_mean_overlap_fraction, 0.01);
