@@ -19,6 +19,12 @@ namespace {
 
 std::atomic<bool> interrupted{false};
 
+std::string significant(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.5g", value);
+  return buffer;
+}
+
 extern "C" void on_interrupt(int) { interrupted = true; }
 
 // Live progress on stderr: one rewritten line on a terminal, a plain line per second otherwise.
@@ -116,23 +122,26 @@ int run_command(const RunOptions& options) {
     std::cout << summary.dump(2) << '\n';
   } else {
     auto number = [&summary](const char* key) {
-      return summary[key].is_null() ? std::string("n/a") : summary[key].dump();
+      return summary[key].is_null() ? std::string("n/a") : significant(summary[key].get<double>());
     };
     std::cout << "scene              " << scene.name << '\n'
               << "status             " << summary["status"].get<std::string>() << " ("
               << summary["end_reason"].get<std::string>() << ")\n"
               << "particles          " << result.particles << '\n'
-              << "time step          " << result.time_step_s << " s, " << (result.fill_steps + result.discharge_steps)
-              << " steps\n"
+              << "time step          " << significant(result.time_step_s) << " s, "
+              << (result.fill_steps + result.discharge_steps) << " steps\n"
               << "bulk density       " << number("bulk_density_kg_m3") << " kg/m^3\n"
               << "discharge rate     " << number("discharge_rate_kg_s") << " kg/s (standard error "
-              << number("discharge_rate_standard_error_kg_s") << ")\n"
-              << "discharged         " << result.discharged_mass_kg << " kg of " << result.filled_mass_kg
-              << " kg in " << result.discharge_time_s << " s\n"
-              << "overlap (settled)  mean " << result.settled_mean_overlap_fraction << " d, max "
-              << result.settled_max_overlap_fraction << " d; run max " << result.max_overlap_fraction << " d\n"
-              << "wall time          " << result.wall_s << " s, " << result.particle_steps_per_s
-              << " particle-steps/s (discharge " << result.discharge_particle_steps_per_s << ")\n";
+              << number("discharge_rate_standard_error_kg_s") << " kg/s)\n"
+              << "discharged         " << significant(result.discharged_mass_kg) << " kg of "
+              << significant(result.filled_mass_kg) << " kg in "
+              << significant(result.discharge_time_s) << " s\n"
+              << "overlap / d        settled mean " << significant(result.settled_mean_overlap_fraction)
+              << ", settled max " << significant(result.settled_max_overlap_fraction)
+              << ", largest in run " << significant(result.max_overlap_fraction) << '\n'
+              << "wall time          " << significant(result.wall_s) << " s, "
+              << significant(result.particle_steps_per_s) << " particle-steps/s (discharge "
+              << significant(result.discharge_particle_steps_per_s) << ")\n";
     if (!result.message.empty()) std::cout << "message            " << result.message << '\n';
   }
   switch (result.status) {

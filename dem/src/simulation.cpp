@@ -240,6 +240,27 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       next_frame += frame_steps;
       if (observer) observer->on_frame(view(phase, phase_time_s));
     }
+    // The discharge's end conditions are checked at every stop of the loop (at most
+    // health_check_interval_steps apart), so a mass fraction is not overshot by a whole sample.
+    if (phase == Phase::discharge) {
+      const auto end = [&](RunStatus status, EndReason reason) {
+        result.samples.push_back({phase_time_s, result.discharged_mass_kg,
+                                  static_cast<std::int64_t>(system.size())});
+        return finish(status, reason);
+      };
+      if (system.size() == 0) return end(RunStatus::completed, EndReason::empty);
+      if (result.discharged_mass_kg >=
+          scene.discharge.end_mass_fraction * result.filled_mass_kg * (1 - 1e-12)) {
+        return end(RunStatus::completed, EndReason::mass_fraction);
+      }
+      if (phase_time_s >= scene.discharge.max_time_s) {
+        return end(RunStatus::completed, EndReason::time_limit);
+      }
+      if (phase_time_s - last_exit_time_s >= scene.discharge.jam_time_s) {
+        return particle_over_outlet() ? end(RunStatus::jammed, EndReason::jammed)
+                                      : end(RunStatus::completed, EndReason::flow_stopped);
+      }
+    }
     if (target != next_sample) continue;
     next_sample += sample_steps;
 
@@ -283,19 +304,6 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       discharge_start = Clock::now();
       result.samples.push_back({0, 0, left});
       continue;
-    }
-
-    if (left == 0) return finish(RunStatus::completed, EndReason::empty);
-    if (result.discharged_mass_kg >=
-        scene.discharge.end_mass_fraction * result.filled_mass_kg * (1 - 1e-12)) {
-      return finish(RunStatus::completed, EndReason::mass_fraction);
-    }
-    if (phase_time_s >= scene.discharge.max_time_s) {
-      return finish(RunStatus::completed, EndReason::time_limit);
-    }
-    if (phase_time_s - last_exit_time_s >= scene.discharge.jam_time_s) {
-      return particle_over_outlet() ? finish(RunStatus::jammed, EndReason::jammed)
-                                    : finish(RunStatus::completed, EndReason::flow_stopped);
     }
   }
 }

@@ -105,7 +105,11 @@ INSTANTIATE_TEST_SUITE_P(
     FlatAndWedge, Containment,
     ::testing::Values(std::make_tuple(90.0, dem::ThicknessBoundary::periodic),
                       std::make_tuple(45.0, dem::ThicknessBoundary::periodic),
-                      std::make_tuple(45.0, dem::ThicknessBoundary::walls)));
+                      std::make_tuple(45.0, dem::ThicknessBoundary::walls)),
+    [](const ::testing::TestParamInfo<Containment::ParamType>& info) {
+      return "HalfAngle" + std::to_string(static_cast<int>(std::get<0>(info.param))) +
+             (std::get<1>(info.param) == dem::ThicknessBoundary::periodic ? "Periodic" : "Walls");
+    });
 
 // With the gate open, a particle below the outlet plane must be inside the slot's shadow: it can
 // only have got there through the opening.

@@ -307,4 +307,19 @@ TEST(SceneDocs, SchemaTableListsEveryKeyOnce) {
   EXPECT_THAT(md, HasSubstr("| `material.poisson_ratio` | 1 | [0, 0.5) | 0.3 |"));
 }
 
+// Every scene the repository ships is valid and fits its bin.
+TEST(SceneFile, EveryShippedSceneIsValid) {
+  std::size_t scenes = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(HOPPER_SOURCE_DIR) + "/scenes")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const hopper::SceneFileResult result = hopper::read_scene_file(entry.path());
+    EXPECT_THAT(result.errors, IsEmpty());
+    EXPECT_TRUE(result.scene.has_value());
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 8u);
+}
+
 }  // namespace

@@ -131,11 +131,7 @@ TEST_P(ElasticGas, KineticEnergyIsConservedBetweenCollisions) {
 INSTANTIATE_TEST_SUITE_P(BothModels, ElasticGas,
                          ::testing::Values(dem::ContactModel::hertz_mindlin,
                                            dem::ContactModel::linear_spring_dashpot),
-                         [](const ::testing::TestParamInfo<dem::ContactModel>& info) {
-                           return std::string(info.param == dem::ContactModel::hertz_mindlin
-                                                  ? "Hertz"
-                                                  : "Linear");
-                         });
+                         contact_model_test_name);
 
 // The same gas with dissipation (e = 0.8) must lose energy: the sampling above would detect a
 // non-conservative scheme.

@@ -140,11 +140,7 @@ TEST_P(SlideToRoll, ReachesFiveSeventhsOfLaunchSpeed) {
 INSTANTIATE_TEST_SUITE_P(BothModels, SlideToRoll,
                          ::testing::Values(dem::ContactModel::hertz_mindlin,
                                            dem::ContactModel::linear_spring_dashpot),
-                         [](const ::testing::TestParamInfo<dem::ContactModel>& info) {
-                           return std::string(info.param == dem::ContactModel::hertz_mindlin
-                                                  ? "Hertz"
-                                                  : "Linear");
-                         });
+                         contact_model_test_name);
 
 // A sphere released from rest on an inclined segment wall (the hopper's inclined walls are such
 // segments), the plane of motion being xz. With the slope angle theta and the friction

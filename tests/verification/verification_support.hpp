@@ -6,6 +6,10 @@
 #include <cstddef>
 #include <numbers>
 
+#include <gtest/gtest.h>
+
+#include <string>
+
 #include "dem/scene.hpp"
 #include "dem/system.hpp"
 #include "dem/vec3.hpp"
@@ -136,6 +140,11 @@ inline dem::Vec3 total_momentum(const dem::ParticleSystem& s) {
     p += q.mass_kg * q.velocity_m_s;
   }
   return p;
+}
+
+// Names the instances of a test parameterised on the contact model.
+inline std::string contact_model_test_name(const ::testing::TestParamInfo<dem::ContactModel>& info) {
+  return info.param == dem::ContactModel::hertz_mindlin ? "Hertz" : "Linear";
 }
 
 inline double relative_error(double measured, double expected) {
