@@ -27,6 +27,22 @@ nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunR
   j["settled_mean_overlap_fraction"] = r.settled_mean_overlap_fraction;
   j["settled_max_overlap_fraction"] = r.settled_max_overlap_fraction;
   j["max_overlap_fraction"] = r.max_overlap_fraction;
+  nlohmann::ordered_json liquid = nullptr;
+  if (scene.liquid.wet) {
+    const auto& l = scene.liquid;
+    liquid = {{"surface_tension_n_m", l.surface_tension_n_m},
+              {"bond_number", l.bond_number},
+              {"contact_angle_deg", l.contact_angle_deg},
+              {"content", l.content},
+              {"volume_ratio", l.volume_ratio},
+              {"bridge_volume_m3", l.bridge_volume_m3(0.5 * scene.particles.diameter_m)},
+              {"rupture_distance_m", dem::bridge_rupture_distance_m(scene)},
+              {"viscosity_pa_s", l.viscosity_pa_s},
+              {"min_gap_m", l.min_gap_m},
+              {"bridges_at_gate_opening", r.bridges_at_gate_opening},
+              {"max_bridges", r.max_bridges}};
+  }
+  j["liquid"] = liquid;
   j["discharge_time_s"] = r.discharge_time_s;
   j["discharged_mass_kg"] = r.discharged_mass_kg;
   j["discharged_particles"] = r.discharged_particles;
@@ -44,9 +60,10 @@ nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunR
 
 void write_mass_csv(std::ostream& out, const dem::RunResult& r) {
   out.precision(10);
-  out << "time_s,discharged_mass_kg,particles_left\n";
+  out << "time_s,discharged_mass_kg,particles_left,bridges\n";
   for (const dem::MassSample& s : r.samples) {
-    out << s.time_s << ',' << s.discharged_mass_kg << ',' << s.particles_left << '\n';
+    out << s.time_s << ',' << s.discharged_mass_kg << ',' << s.particles_left << ',' << s.bridges
+        << '\n';
   }
 }
 

@@ -1,9 +1,12 @@
 // The pair and wall loops, written once and instantiated per combination of laws: the inner loop
-// carries no branch on the physics model and no virtual call.
+// carries no branch on the physics model and no virtual call. A dry instantiation (NoCohesion)
+// compiles to the loop without any bridge state.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
+#include "dem/laws/cohesion.hpp"
 #include "dem/laws/contact.hpp"
 #include "neighbor_list.hpp"
 #include "particle_store.hpp"
@@ -29,31 +32,41 @@ struct OverlapMonitor {
   }
 };
 
+struct PeriodicY {
+  double length_m = 0;
+  double half_length_m = std::numeric_limits<double>::infinity();  // infinite: not periodic
+};
+
 class ForceKernel {
  public:
   virtual ~ForceKernel() = default;
   // Overwrites the particles' contact forces and torques; tangential springs advance by
   // v_t * dt.
   virtual void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
-                       double length_y, OverlapMonitor& monitor) const = 0;
+                       const PeriodicY& periodic, OverlapMonitor& monitor) const = 0;
 };
 
-template <class Law, class Rolling>
+template <class Law, class Rolling, class Cohesion>
 class ContactForceKernel final : public ForceKernel {
  public:
   using Params = ContactParams<Law, Rolling>;
-  ContactForceKernel(Params particle_particle, Params particle_wall)
-      : particle_particle_(particle_particle), particle_wall_(particle_wall) {}
+  using CohesionParams = typename Cohesion::Params;
+
+  ContactForceKernel(Params particle_particle, Params particle_wall,
+                     CohesionParams cohesion_particle_particle, CohesionParams cohesion_particle_wall)
+      : particle_particle_(particle_particle),
+        particle_wall_(particle_wall),
+        cohesion_particle_particle_(cohesion_particle_particle),
+        cohesion_particle_wall_(cohesion_particle_wall) {}
 
   void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
-               double length_y, OverlapMonitor& monitor) const override {
+               const PeriodicY& periodic, OverlapMonitor& monitor) const override {
     const std::size_t n = p.size();
-    std::fill(p.fx.begin(), p.fx.end(), 0.0);
-    std::fill(p.fy.begin(), p.fy.end(), 0.0);
-    std::fill(p.fz.begin(), p.fz.end(), 0.0);
-    std::fill(p.tx.begin(), p.tx.end(), 0.0);
-    std::fill(p.ty.begin(), p.ty.end(), 0.0);
-    std::fill(p.tz.begin(), p.tz.end(), 0.0);
+    for (auto* column : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) {
+      std::fill(column->begin(), column->end(), 0.0);
+    }
+    [[maybe_unused]] double rupture_m = 0;
+    if constexpr (Cohesion::enabled) rupture_m = cohesion_particle_particle_.bridge.rupture_distance_m;
 
     for (std::size_t i = 0; i < n; ++i) {
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i], mi = p.mass[i];
@@ -63,60 +76,102 @@ class ContactForceKernel final : public ForceKernel {
       for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const std::int32_t j = list.neighbors[k];
         const double dx = xi - p.x[j];
-        const double dy = yi - p.y[j] + list.image[k] * length_y;
+        const double dy = nearest_image(yi - p.y[j], periodic.length_m, periodic.half_length_m);
         const double dz = zi - p.z[j];
         const double distance2 = dx * dx + dy * dy + dz * dz;
         const double rj = p.radius[j];
         const double contact_distance = ri + rj;
-        if (distance2 >= contact_distance * contact_distance) {
-          list.spring[k] = Vec3{};
-          continue;
+        const bool touching = distance2 < contact_distance * contact_distance;
+        if (!touching) list.spring[k] = Vec3{};
+        if constexpr (Cohesion::enabled) {
+          // A bridge forms at contact and lives until its gap exceeds the rupture distance.
+          if (!touching && !list.bridge[k]) continue;
+        } else {
+          if (!touching) continue;
         }
         const double distance = std::sqrt(distance2);
         const double inv_distance = 1 / distance;
-        ContactGeometry g;
-        g.normal = {dx * inv_distance, dy * inv_distance, dz * inv_distance};
-        g.overlap_m = contact_distance - distance;
-        g.lever_i_m = ri;
-        g.lever_j_m = rj;
-        g.effective_radius_m = ri * rj / contact_distance;
-        const double mj = p.mass[j];
-        g.effective_mass_kg = mi * mj / (mi + mj);
-        monitor.observe(g.overlap_m, p.id[i]);
-        const ContactMotion motion{vi, {p.vx[j], p.vy[j], p.vz[j]}, wi, {p.wx[j], p.wy[j], p.wz[j]}};
-        const ContactResult r =
-            evaluate_contact<Law, Rolling>(g, motion, particle_particle_, dt, list.spring[k]);
-        force_i += r.force_on_i;
-        torque_i += r.torque_on_i;
-        p.fx[j] -= r.force_on_i.x;
-        p.fy[j] -= r.force_on_i.y;
-        p.fz[j] -= r.force_on_i.z;
-        p.tx[j] += r.torque_on_j.x;
-        p.ty[j] += r.torque_on_j.y;
-        p.tz[j] += r.torque_on_j.z;
+        const Vec3 normal{dx * inv_distance, dy * inv_distance, dz * inv_distance};
+        const double effective_radius = ri * rj / contact_distance;
+        const Vec3 vj{p.vx[j], p.vy[j], p.vz[j]};
+        Vec3 force{}, torque_on_j{};
+        if (touching) {
+          ContactGeometry g;
+          g.normal = normal;
+          g.overlap_m = contact_distance - distance;
+          g.lever_i_m = ri;
+          g.lever_j_m = rj;
+          g.effective_radius_m = effective_radius;
+          const double mj = p.mass[j];
+          g.effective_mass_kg = mi * mj / (mi + mj);
+          monitor.observe(g.overlap_m, p.id[i]);
+          const ContactMotion motion{vi, vj, wi, {p.wx[j], p.wy[j], p.wz[j]}};
+          const ContactResult r =
+              evaluate_contact<Law, Rolling>(g, motion, particle_particle_, dt, list.spring[k]);
+          force = r.force_on_i;
+          torque_i += r.torque_on_i;
+          torque_on_j = r.torque_on_j;
+        }
+        if constexpr (Cohesion::enabled) {
+          const double gap = distance - contact_distance;
+          if (gap > rupture_m) {
+            list.bridge[k] = 0;
+          } else {
+            list.bridge[k] = 1;
+            // Mikami's R for unequal spheres is 2R* (R for equal ones).
+            force += Cohesion::normal_force_n(cohesion_particle_particle_, gap, 2 * effective_radius,
+                                              effective_radius, dot(vi - vj, normal)) *
+                     normal;
+          }
+        }
+        force_i += force;
+        p.fx[j] -= force.x;
+        p.fy[j] -= force.y;
+        p.fz[j] -= force.z;
+        p.tx[j] += torque_on_j.x;
+        p.ty[j] += torque_on_j.y;
+        p.tz[j] += torque_on_j.z;
       }
 
+      const std::size_t slots = i * p.walls_per_particle;
       for (std::int32_t k = list.wall_offsets[i]; k < list.wall_offsets[i + 1]; ++k) {
         const std::size_t w = list.walls[k];
-        Vec3& spring = p.wall_spring[i * p.walls_per_particle + w];
+        Vec3& spring = p.wall_spring[slots + w];
         const WallContactPoint c = walls.closest(w, xi, yi, zi);
-        if (c.distance_m >= ri) {
-          spring = Vec3{};
-          continue;
+        const bool touching = c.distance_m < ri;
+        if (!touching) spring = Vec3{};
+        if constexpr (Cohesion::enabled) {
+          if (!touching && !p.wall_bridge[slots + w]) continue;
+        } else {
+          if (!touching) continue;
         }
-        ContactGeometry g;
-        g.normal = c.normal;
-        g.overlap_m = ri - c.distance_m;
-        g.lever_i_m = ri;
-        g.lever_j_m = 0;
-        g.effective_radius_m = ri;
-        g.effective_mass_kg = mi;
-        monitor.observe(g.overlap_m, p.id[i]);
-        const ContactMotion motion{vi, {}, wi, {}};
-        const ContactResult r =
-            evaluate_contact<Law, Rolling>(g, motion, particle_wall_, dt, spring);
-        force_i += r.force_on_i;
-        torque_i += r.torque_on_i;
+        if (touching) {
+          ContactGeometry g;
+          g.normal = c.normal;
+          g.overlap_m = ri - c.distance_m;
+          g.lever_i_m = ri;
+          g.lever_j_m = 0;
+          g.effective_radius_m = ri;
+          g.effective_mass_kg = mi;
+          monitor.observe(g.overlap_m, p.id[i]);
+          const ContactMotion motion{vi, {}, wi, {}};
+          const ContactResult r =
+              evaluate_contact<Law, Rolling>(g, motion, particle_wall_, dt, spring);
+          force_i += r.force_on_i;
+          torque_i += r.torque_on_i;
+        }
+        if constexpr (Cohesion::enabled) {
+          const double gap = c.distance_m - ri;
+          std::uint8_t& bridge = p.wall_bridge[slots + w];
+          if (gap > cohesion_particle_wall_.bridge.rupture_distance_m) {
+            bridge = 0;
+          } else {
+            bridge = 1;
+            force_i += Cohesion::normal_force_n(cohesion_particle_wall_, gap, ri, ri,
+                                                dot(vi, c.normal)) *
+                       c.normal;
+          }
+        }
       }
 
       p.fx[i] += force_i.x;
@@ -131,6 +186,8 @@ class ContactForceKernel final : public ForceKernel {
  private:
   Params particle_particle_;
   Params particle_wall_;
+  [[no_unique_address]] CohesionParams cohesion_particle_particle_;
+  [[no_unique_address]] CohesionParams cohesion_particle_wall_;
 };
 
 }  // namespace dem

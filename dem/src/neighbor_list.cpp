@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace dem {
 
@@ -9,8 +10,8 @@ NeighborListBuilder::NeighborListBuilder(const SystemConfig& config, double max_
     : domain_(config.domain),
       periodic_y_(config.periodic_y),
       length_y_(config.domain.max_m.y - config.domain.min_m.y),
-      skin_(config.neighbor_skin_m) {
-  const double cutoff = 2 * max_radius_m + skin_;
+      reach_(config.liquid.rupture_distance_m() + config.neighbor_skin_m) {
+  const double cutoff = 2 * max_radius_m + reach_;
   const double extent[3] = {domain_.max_m.x - domain_.min_m.x, length_y_,
                             domain_.max_m.z - domain_.min_m.z};
   for (int a = 0; a < 3; ++a) {
@@ -58,8 +59,7 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
 
   list.offsets.resize(n + 1);
   list.neighbors.clear();
-  list.image.clear();
-  const double half_length_y = 0.5 * length_y_;
+  const double half_length_y = periodic_y_ ? 0.5 * length_y_ : std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
     list.offsets[i] = static_cast<std::int32_t>(list.neighbors.size());
     const std::int32_t c = particle_cell_[i];
@@ -67,7 +67,7 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
     const std::int32_t cy = (c / cells_[0]) % cells_[1];
     const std::int32_t cz = c / (cells_[0] * cells_[1]);
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
-    const double reach_i = p.radius[i] + skin_;
+    const double reach_i = p.radius[i] + reach_;
     for (std::int32_t oz = -1; oz <= 1; ++oz) {
       const std::int32_t nz = cz + oz;
       if (nz < 0 || nz >= cells_[2]) continue;
@@ -84,22 +84,10 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
           for (std::int32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
             const std::int32_t j = cell_particles_[k];
             if (j <= static_cast<std::int32_t>(i)) continue;
-            double dy = yi - p.y[j];
-            std::int8_t image = 0;
-            if (periodic_y_) {
-              if (dy > half_length_y) {
-                image = -1;
-              } else if (dy < -half_length_y) {
-                image = 1;
-              }
-              dy += image * length_y_;
-            }
+            const double dy = nearest_image(yi - p.y[j], length_y_, half_length_y);
             const double dx = xi - p.x[j], dz = zi - p.z[j];
             const double reach = reach_i + p.radius[j];
-            if (dx * dx + dy * dy + dz * dz < reach * reach) {
-              list.neighbors.push_back(j);
-              list.image.push_back(image);
-            }
+            if (dx * dx + dy * dy + dz * dz < reach * reach) list.neighbors.push_back(j);
           }
         }
       }
@@ -107,8 +95,9 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
   }
   list.offsets[n] = static_cast<std::int32_t>(list.neighbors.size());
   list.spring.assign(list.neighbors.size(), Vec3{});
+  list.bridge.assign(list.neighbors.size(), 0);
 
-  // Carry the springs of touching pairs over. Compaction keeps the order of particles, so a pair
+  // Carry the springs of touching pairs and the bridges over. Compaction keeps the order of particles, so a pair
   // (i, j > i) stays under its smaller index.
   new_to_old_.assign(n, -1);
   if (!previous.offsets.empty()) {
@@ -119,13 +108,15 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
       const std::int32_t begin = list.offsets[new_i], end = list.offsets[new_i + 1];
       for (std::int32_t k = previous.offsets[old_i]; k < previous.offsets[old_i + 1]; ++k) {
         const Vec3& s = previous.spring[k];
-        if (s.x == 0 && s.y == 0 && s.z == 0) continue;
+        const std::uint8_t bridge = previous.bridge[k];
+        if (s.x == 0 && s.y == 0 && s.z == 0 && !bridge) continue;
         const std::int32_t old_j = previous.neighbors[k];
         const std::int32_t new_j = old_to_new.empty() ? old_j : old_to_new[old_j];
         if (new_j < 0) continue;
         for (std::int32_t m = begin; m < end; ++m) {
           if (list.neighbors[m] == new_j) {
             list.spring[m] = s;
+            list.bridge[m] = bridge;
             break;
           }
         }
@@ -137,7 +128,7 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
   list.walls.clear();
   for (std::size_t i = 0; i < n; ++i) {
     list.wall_offsets[i] = static_cast<std::int32_t>(list.walls.size());
-    const double reach = p.radius[i] + skin_;
+    const double reach = p.radius[i] + reach_;
     for (std::size_t w = 0; w < walls.count(); ++w) {
       if (walls.enabled(w) && walls.closest(w, p.x[i], p.y[i], p.z[i]).distance_m < reach) {
         list.walls.push_back(static_cast<std::uint8_t>(w));

@@ -1,5 +1,6 @@
 // Verlet neighbour lists built on a cell grid (SPEC.md section 1 performance rules): a half list
-// of particle pairs (j > i) within r_i + r_j + skin, and each particle's walls within r + skin.
+// of particle pairs (j > i) within r_i + r_j + range + skin, and each particle's walls within
+// r + range + skin, where range is the bridge rupture distance of a wet scene and 0 when dry.
 // Rebuilt only when a particle has moved half the skin or particles left; tangential springs of
 // pairs in contact are carried over to the new list.
 #pragma once
@@ -16,8 +17,8 @@ namespace dem {
 struct NeighborList {
   std::vector<std::int32_t> offsets;    // pairs of particle i are [offsets[i], offsets[i+1])
   std::vector<std::int32_t> neighbors;  // j > i
-  std::vector<std::int8_t> image;       // periodic shift: dy = y_i - y_j + image * L_y
   std::vector<Vec3> spring;             // tangential displacement of the pair, m
+  std::vector<std::uint8_t> bridge;     // whether a liquid bridge joins the pair (wet scenes)
 
   std::vector<std::int32_t> wall_offsets;
   std::vector<std::uint8_t> walls;  // indices into Walls (segments first, then planes)
@@ -38,7 +39,7 @@ class NeighborListBuilder {
   Box domain_;
   bool periodic_y_;
   double length_y_;
-  double skin_;
+  double reach_;  // bridge range + skin beyond contact, m
   double cell_size_[3];
   std::int32_t cells_[3];
   std::vector<std::int32_t> cell_start_;

@@ -25,6 +25,8 @@ struct ParticleStore {
   std::vector<double> x_built, y_built, z_built;
   // Tangential spring of each particle against each wall, m (walls_per_particle slots each).
   std::vector<Vec3> wall_spring;
+  // Whether a liquid bridge joins the particle to each wall (same slots as wall_spring).
+  std::vector<std::uint8_t> wall_bridge;
   std::size_t walls_per_particle = 0;
 
   std::size_t size() const { return x.size(); }
@@ -48,6 +50,7 @@ struct ParticleStore {
     id.push_back(particle_id);
     x_built.push_back(position.x), y_built.push_back(position.y), z_built.push_back(position.z);
     wall_spring.resize(wall_spring.size() + walls_per_particle);
+    wall_bridge.resize(wall_bridge.size() + walls_per_particle);
   }
 
   // Drops the particles whose keep flag is 0, keeping the order of the rest; old_to_new[i] is
@@ -64,6 +67,7 @@ struct ParticleStore {
         id[next] = id[i];
         for (std::size_t w = 0; w < walls_per_particle; ++w) {
           wall_spring[next * walls_per_particle + w] = wall_spring[i * walls_per_particle + w];
+          wall_bridge[next * walls_per_particle + w] = wall_bridge[i * walls_per_particle + w];
         }
       }
       ++next;
@@ -71,6 +75,7 @@ struct ParticleStore {
     for (auto* column : columns()) column->resize(next);
     id.resize(next);
     wall_spring.resize(next * walls_per_particle);
+    wall_bridge.resize(next * walls_per_particle);
   }
 };
 

@@ -2,9 +2,12 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 
+#include "dem/laws/liquid_bridge.hpp"
+#include "dem/laws/squeeze_film.hpp"
 #include "fill.hpp"
 #include "format.hpp"
 #include "time_step.hpp"
@@ -92,7 +95,7 @@ Field choice(std::string key, std::vector<std::string> choices, std::string defa
              EnumAccess access, std::string description) {
   Field f;
   f.key = std::move(key);
-  f.unit = "-";
+  f.unit = std::string(1, '-');
   f.choices = std::move(choices);
   f.presence = Presence::defaulted;
   f.default_text = std::move(default_text);
@@ -132,7 +135,7 @@ const std::vector<Field>& schema() {
     std::vector<Field> f;
     Field name;
     name.key = "name";
-    name.unit = "-";
+    name.unit = std::string(1, '-');
     name.presence = Presence::defaulted;
     name.default_text = "\"\"";
     name.access = TextAccess([](Scene& s) -> std::string& { return s.name; });
@@ -252,6 +255,38 @@ const std::vector<Field>& schema() {
                      [](Scene& s) -> double& { return s.numerics.max_overlap_fraction; },
                      "An overlap above this fraction of the smaller diameter is divergence."));
 
+    f.push_back(real("liquid.surface_tension_n_m", "N/m", above(0), at_most(10), Presence::derived,
+                     "give it or liquid.bond_number",
+                     [](Scene& s) -> double& { return s.liquid.surface_tension_n_m; },
+                     "Surface tension gamma of the bridging liquid; any liquid.* key makes the "
+                     "scene wet."));
+    f.push_back(real("liquid.bond_number", "1", above(0), at_most(1e5), Presence::derived,
+                     "give it or liquid.surface_tension_n_m",
+                     [](Scene& s) -> double& { return s.liquid.bond_number; },
+                     "Bond number Bo = 3 gamma / (2 R^2 rho g) (eq. 8) at the nominal radius; "
+                     "gamma is derived from it."));
+    f.push_back(real("liquid.contact_angle_deg", "deg", at_least(0), below(90),
+                     Presence::defaulted, "0",
+                     [](Scene& s) -> double& { return s.liquid.contact_angle_deg; },
+                     "Contact angle beta of the liquid on the solid; above 40 a warning (outside "
+                     "the regression's small-angle fit)."));
+    f.push_back(real("liquid.content", "1", above(0), at_most(0.5), Presence::derived,
+                     "give it or liquid.volume_ratio",
+                     [](Scene& s) -> double& { return s.liquid.content; },
+                     "Volume of each bridge over the nominal particle volume, V/V_p."));
+    f.push_back(real("liquid.volume_ratio", "1", above(0), at_most(2), Presence::derived,
+                     "give it or liquid.content",
+                     [](Scene& s) -> double& { return s.liquid.volume_ratio; },
+                     "Volume of each bridge over the nominal radius cubed, V/R^3 = (4 pi/3) V/V_p; "
+                     "above 0.1 a warning (bridges would merge: not pendular)."));
+    f.push_back(real("liquid.viscosity_pa_s", "Pa s", at_least(0), at_most(1e3), Presence::derived,
+                     "required when wet",
+                     [](Scene& s) -> double& { return s.liquid.viscosity_pa_s; },
+                     "Viscosity eta of the squeeze film (eq. 6); 0 turns the film off."));
+    f.push_back(real("liquid.min_gap_m", "m", above(0), at_most(1), Presence::derived, "d/100",
+                     [](Scene& s) -> double& { return s.liquid.min_gap_m; },
+                     "Asperity height h_min flooring the squeeze film's gap."));
+
     f.push_back(real("output.sample_interval_s", "s", above(0), at_most(100), Presence::defaulted,
                      "0.01", [](Scene& s) -> double& { return s.output.sample_interval_s; },
                      "Interval of the M(t) samples and progress reports (simulated time)."));
@@ -338,6 +373,61 @@ void apply_default(const Field& field, Scene& scene) {
 }
 
 // Rules that involve more than one key. Keys named in the messages are the ones to change.
+// A wet scene (any liquid.* key given) needs gamma or Bo, V/V_p or V/R^3, and the viscosity;
+// each pair is completed from the one given, at the nominal radius.
+void resolve_liquid(Scene& s, const std::set<std::string>& given,
+                    const std::set<std::string>& failed, std::vector<FieldError>& errors,
+                    std::vector<FieldError>& warnings) {
+  LiquidSpec& liquid = s.liquid;
+  liquid.wet = false;
+  for (const std::string& key : given) {
+    if (key.rfind("liquid.", 0) == 0) liquid.wet = true;
+  }
+  if (!liquid.wet) return;
+  auto one_of = [&](const char* first, const char* second) {
+    const bool has_first = given.count(first) > 0, has_second = given.count(second) > 0;
+    if (has_first && has_second) {
+      errors.push_back({second, std::string("give ") + first + " or " + second + ", not both"});
+    } else if (!has_first && !has_second) {
+      errors.push_back({first, std::string("missing: a wet scene needs ") + first + " or " + second});
+    }
+    return has_first;
+  };
+  const double r = 0.5 * s.particles.diameter_m;
+  // gamma = Bo * (2 R^2 rho g / 3), eq. 8.
+  const double gamma_per_bond = 2 * r * r * s.particles.density_kg_m3 * s.gravity_m_s2 / 3;
+  if (one_of("liquid.surface_tension_n_m", "liquid.bond_number")) {
+    liquid.bond_number = liquid.surface_tension_n_m / gamma_per_bond;
+  } else {
+    liquid.surface_tension_n_m = liquid.bond_number * gamma_per_bond;
+  }
+  constexpr double kVolumeRatioPerContent = 4 * std::numbers::pi / 3;
+  if (one_of("liquid.content", "liquid.volume_ratio")) {
+    liquid.volume_ratio = kVolumeRatioPerContent * liquid.content;
+  } else {
+    liquid.content = liquid.volume_ratio / kVolumeRatioPerContent;
+  }
+  if (!given.count("liquid.viscosity_pa_s")) {
+    errors.push_back({"liquid.viscosity_pa_s",
+                      "missing: required when wet (range [0, 1000] Pa s; 0 turns the squeeze film "
+                      "off)"});
+  }
+  if (!given.count("liquid.min_gap_m")) liquid.min_gap_m = 0.01 * s.particles.diameter_m;
+  if (!failed.count("liquid.contact_angle_deg") && liquid.contact_angle_deg > 40) {
+    warnings.push_back({"liquid.contact_angle_deg",
+                        format_number(liquid.contact_angle_deg) +
+                            " deg is outside the small contact angles the Mikami regression was "
+                            "fitted for (we warn above 40 deg): the bridge force does not follow "
+                            "cos beta there"});
+  }
+  if (liquid.volume_ratio > 0.1) {
+    warnings.push_back({"liquid.volume_ratio",
+                        "V/R^3 = " + format_derived(liquid.volume_ratio) +
+                            " is above 0.1, where neighbouring bridges merge and the pendular "
+                            "model no longer holds"});
+  }
+}
+
 // A rule runs only when every key it reads is valid on its own: on a value that failed its own
 // check it would only repeat that error.
 void check_cross_field(const Scene& s, const std::set<std::string>& given,
@@ -380,16 +470,17 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
                                   " m is narrower than three particle diameters (" +
                                   format_derived(3 * d_max) + " m)");
   }
-  const double skin = s.numerics.neighbor_skin_m;
   const bool thickness_valid = diameter_valid && valid({"hopper.thickness_m",
                                                         "hopper.thickness_boundary"});
-  if (thickness_valid && valid({"numerics.neighbor_skin_m"}) &&
-      h.thickness_boundary == ThicknessBoundary::periodic && h.thickness_m < 2 * (d_max + skin)) {
+  // The pair loop takes the nearest periodic image; a second image must be out of reach.
+  const double reach = d_max + bridge_rupture_distance_m(s);
+  if (thickness_valid && h.thickness_boundary == ThicknessBoundary::periodic &&
+      h.thickness_m < 2 * reach) {
     add("hopper.thickness_m",
-        format_number(h.thickness_m) + " m is below 2 (d_max + numerics.neighbor_skin_m) = " +
-            format_derived(2 * (d_max + skin)) +
-            " m: a particle would meet its own periodic image; use thickness_boundary: walls or a "
-            "larger thickness");
+        format_number(h.thickness_m) + " m is below twice the interaction range 2 (d_max + " +
+            "bridge rupture distance) = " + format_derived(2 * reach) +
+            " m: a particle would meet two images of a neighbour; use thickness_boundary: walls or "
+            "a larger thickness");
   }
   if (thickness_valid && h.thickness_boundary == ThicknessBoundary::walls &&
       h.thickness_m <= d_max) {
@@ -416,6 +507,18 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
             format_number(max_fraction) + " of the " +
             (s.material.contact_model == ContactModel::hertz_mindlin ? "Rayleigh" : "contact") +
             " time " + format_derived(reference_time_s(s)) + " s)");
+  }
+  const double viscous_limit = viscous_time_step_limit_s(s);
+  if (failed.empty() && stiffness_given && s.liquid.wet && time_step_s(s) >= viscous_limit) {
+    add("numerics.time_step_fraction",
+        format_number(s.numerics.time_step_fraction) + " gives dt = " +
+            format_derived(time_step_s(s)) +
+            " s, not below the squeeze-film stability limit 2 m*/c = " +
+            format_derived(viscous_limit) + " s (c = 6 pi eta R*^2 / h_min with liquid.viscosity_pa_s = " +
+            format_number(s.liquid.viscosity_pa_s) + " and liquid.min_gap_m = " +
+            format_derived(s.liquid.min_gap_m) + "); use a fraction below " +
+            format_derived(viscous_limit / reference_time_s(s)) +
+            ", a larger min_gap_m or a smaller viscosity");
   }
   if (errors.empty()) {
     const std::int64_t capacity = bin_capacity(s);
@@ -469,6 +572,7 @@ SceneParseResult parse_scene(const RawScene& raw) {
     scene.numerics.time_step_fraction =
         scene.material.contact_model == ContactModel::hertz_mindlin ? 0.2 : 0.05;
   }
+  resolve_liquid(scene, given, failed, result.errors, result.warnings);
   check_cross_field(scene, given, failed, result.errors);
   if (result.errors.empty()) result.scene = scene;
   return result;
@@ -500,6 +604,25 @@ double particle_mass_kg(const Scene& scene) {
 
 double time_step_s(const Scene& scene) {
   return scene.numerics.time_step_fraction * reference_time_s(scene);
+}
+
+double bridge_rupture_distance_m(const Scene& scene) {
+  if (!scene.liquid.wet) return 0;
+  return rupture_distance_m(scene.liquid.bridge_volume_m3(0.5 * scene.particles.diameter_m),
+                            scene.liquid.contact_angle_deg * std::numbers::pi / 180);
+}
+
+double viscous_time_step_limit_s(const Scene& scene) {
+  if (!scene.liquid.wet || scene.liquid.viscosity_pa_s == 0) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const double r = 0.5 * scene.particles.diameter_m * (1 - scene.particles.diameter_spread);
+  const double m = scene.particles.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const SqueezeFilm::Params film{scene.liquid.viscosity_pa_s, scene.liquid.min_gap_m};
+  // Particle-particle: m* = m/2, R* = R/2. Particle-wall: m* = m, R* = R (the tighter one).
+  const double pair = 2 * (0.5 * m) / SqueezeFilm::damping_coefficient_n_s_m(film, 0.5 * r);
+  const double wall = 2 * m / SqueezeFilm::damping_coefficient_n_s_m(film, r);
+  return std::min(pair, wall);
 }
 
 double max_time_step_fraction(ContactModel model) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "dem/laws/liquid_bridge.hpp"
 #include "dem/system.hpp"
 #include "fill.hpp"
 #include "format.hpp"
@@ -53,6 +54,15 @@ SystemConfig system_config(const Scene& s) {
   c.normal_stiffness_n_m = s.material.normal_stiffness_n_m;
   c.particle_particle = s.material.particle_particle;
   c.particle_wall = s.material.particle_wall;
+  if (s.liquid.wet) {
+    const double nominal_radius = 0.5 * s.particles.diameter_m;
+    c.liquid.surface_tension_n_m = s.liquid.surface_tension_n_m;
+    c.liquid.contact_angle_rad = s.liquid.contact_angle_deg * std::numbers::pi / 180;
+    c.liquid.bridge_volume_m3 = s.liquid.bridge_volume_m3(nominal_radius);
+    c.liquid.reference_radius_m = nominal_radius;
+    c.liquid.viscosity_pa_s = s.liquid.viscosity_pa_s;
+    c.liquid.min_gap_m = s.liquid.min_gap_m;
+  }
   c.gravity_m_s2 = s.gravity_m_s2;
   c.time_step_s = time_step_s(s);
   c.neighbor_skin_m = s.numerics.neighbor_skin_m;
@@ -76,6 +86,7 @@ struct Simulation::Engine {
   std::int64_t sample_steps;
   std::int64_t frame_steps;  // 0: no frames
   double energy_limit_j = 0;
+  double cohesion_allowance_j = 0;
   double energy_reference_z_m;
 
   explicit Engine(const Scene& s)
@@ -94,7 +105,9 @@ struct Simulation::Engine {
   }
 
   // Kinetic plus gravitational energy can only fall in a dissipative system (every contact law
-  // here dissipates or conserves); growth beyond integration noise is numerical blow-up.
+  // here dissipates or conserves); growth beyond integration noise is numerical blow-up. A liquid
+  // bridge can add energy only while it pulls touching surfaces into overlap, at most its
+  // largest force over the largest allowed overlap per contact (cohesion_allowance_j).
   std::optional<HealthIssue> check_energy() const {
     const double energy = system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m);
     if (energy <= energy_limit_j) return std::nullopt;
@@ -107,8 +120,9 @@ struct Simulation::Engine {
     }
     return HealthIssue{system.steps_taken(), system.ids()[fastest],
                        "kinetic + potential energy " + format_derived(energy) +
-                           " J exceeds the initial " + format_derived(energy_limit_j / 1.05) +
-                           " J by more than 5% (fastest particle " +
+                           " J exceeds the limit " + format_derived(energy_limit_j) +
+                           " J, 105% of the phase's initial energy plus what bridges could add "
+                           "(fastest particle " +
                            format_derived(std::sqrt(fastest_speed2)) + " m/s)"};
   }
 
@@ -162,7 +176,24 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
   }
   result.particles = static_cast<std::int64_t>(system.size());
   result.filled_mass_kg = system.total_mass_kg();
-  energy_limit_j = 1.05 * system.potential_energy_j(energy_reference_z_m);
+  if (scene.liquid.wet) {
+    // The bridge force at contact (its largest), particle-particle or particle-wall, over the
+    // largest overlap the health check allows, for six contacts per particle (the coordination
+    // of a dense random packing).
+    const LiquidConfig& liquid = system.config().liquid;
+    const double r = 0.5 * scene.particles.diameter_m * (1 + scene.particles.diameter_spread);
+    const double volume_ratio = liquid.bridge_volume_m3 / std::pow(liquid.reference_radius_m, 3);
+    double largest_bridge_force = 0;
+    for (const auto& coefficients :
+         {MikamiCoefficients::sphere_sphere(volume_ratio, liquid.contact_angle_rad),
+          MikamiCoefficients::sphere_wall(volume_ratio, liquid.contact_angle_rad)}) {
+      const LiquidBridge::Params bridge{liquid.surface_tension_n_m, coefficients, 0};
+      largest_bridge_force = std::max(largest_bridge_force, LiquidBridge::force_n(bridge, 0, r));
+    }
+    cohesion_allowance_j = 6.0 * static_cast<double>(system.size()) * largest_bridge_force *
+                           scene.numerics.max_overlap_fraction * 2 * r;
+  }
+  energy_limit_j = 1.05 * system.potential_energy_j(energy_reference_z_m) + cohesion_allowance_j;
 
   const double g = scene.gravity_m_s2;
   const double d = scene.particles.diameter_m;
@@ -245,7 +276,7 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
     if (phase == Phase::discharge) {
       const auto end = [&](RunStatus status, EndReason reason) {
         result.samples.push_back({phase_time_s, result.discharged_mass_kg,
-                                  static_cast<std::int64_t>(system.size())});
+                                  static_cast<std::int64_t>(system.size()), system.bridge_count()});
         return finish(status, reason);
       };
       if (system.size() == 0) return end(RunStatus::completed, EndReason::empty);
@@ -265,8 +296,10 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
     next_sample += sample_steps;
 
     const auto left = static_cast<std::int64_t>(system.size());
+    const std::int64_t bridges = scene.liquid.wet ? system.bridge_count() : 0;
+    result.max_bridges = std::max(result.max_bridges, bridges);
     if (phase == Phase::discharge) {
-      result.samples.push_back({phase_time_s, result.discharged_mass_kg, left});
+      result.samples.push_back({phase_time_s, result.discharged_mass_kg, left, bridges});
     }
     if (observer) {
       Progress progress;
@@ -274,6 +307,7 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       progress.time_s = phase_time_s;
       progress.step = target;
       progress.particles_left = left;
+      progress.bridges = bridges;
       progress.discharged_mass_kg = result.discharged_mass_kg;
       progress.filled_mass_kg = result.filled_mass_kg;
       progress.wall_s = seconds_since(run_start);
@@ -297,12 +331,15 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       const OverlapStatistics overlaps = system.overlap_statistics();
       result.settled_mean_overlap_fraction = overlaps.mean_fraction;
       result.settled_max_overlap_fraction = overlaps.max_fraction;
-      energy_limit_j = 1.05 * (system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m));
+      energy_limit_j =
+          1.05 * (system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m)) +
+          cohesion_allowance_j;
+      result.bridges_at_gate_opening = system.bridge_count();
       system.set_segment_wall_enabled(HopperGeometry::kGateWall, false);
       phase = Phase::discharge;
       phase_start_step = target;
       discharge_start = Clock::now();
-      result.samples.push_back({0, 0, left});
+      result.samples.push_back({0, 0, left, bridges});
       continue;
     }
   }

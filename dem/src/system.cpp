@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 
+#include "dem/laws/cohesion.hpp"
 #include "dem/laws/hertz_mindlin.hpp"
 #include "dem/laws/linear_spring_dashpot.hpp"
 #include "dem/laws/rolling_resistance.hpp"
@@ -27,7 +28,23 @@ typename Law::Params law_params(const SystemConfig& c, const ContactSpec& spec) 
   }
 }
 
-template <class Law, class Rolling>
+template <class Cohesion>
+typename Cohesion::Params cohesion_params(const LiquidConfig& liquid, bool wall) {
+  typename Cohesion::Params p;
+  if constexpr (Cohesion::enabled) {
+    const double r = liquid.reference_radius_m;
+    const double volume_ratio = liquid.bridge_volume_m3 / (r * r * r);
+    p.bridge.surface_tension_n_m = liquid.surface_tension_n_m;
+    p.bridge.coefficients =
+        wall ? MikamiCoefficients::sphere_wall(volume_ratio, liquid.contact_angle_rad)
+             : MikamiCoefficients::sphere_sphere(volume_ratio, liquid.contact_angle_rad);
+    p.bridge.rupture_distance_m = liquid.rupture_distance_m();
+    p.film = {liquid.viscosity_pa_s, liquid.min_gap_m};
+  }
+  return p;
+}
+
+template <class Law, class Rolling, class Cohesion>
 std::unique_ptr<ForceKernel> make_kernel_for(const SystemConfig& c) {
   auto params = [&c](const ContactSpec& spec) {
     ContactParams<Law, Rolling> p;
@@ -36,19 +53,30 @@ std::unique_ptr<ForceKernel> make_kernel_for(const SystemConfig& c) {
     if constexpr (Rolling::enabled) p.rolling.coefficient = spec.rolling_friction;
     return p;
   };
-  return std::make_unique<ContactForceKernel<Law, Rolling>>(params(c.particle_particle),
-                                                            params(c.particle_wall));
+  return std::make_unique<ContactForceKernel<Law, Rolling, Cohesion>>(
+      params(c.particle_particle), params(c.particle_wall), cohesion_params<Cohesion>(c.liquid, false),
+      cohesion_params<Cohesion>(c.liquid, true));
+}
+
+template <class Law, class Rolling>
+std::unique_ptr<ForceKernel> make_kernel_with_cohesion(const SystemConfig& c) {
+  if (!c.liquid.wet()) return make_kernel_for<Law, Rolling, NoCohesion>(c);
+  return c.liquid.viscosity_pa_s > 0 ? make_kernel_for<Law, Rolling, PendularBridges<true>>(c)
+                                     : make_kernel_for<Law, Rolling, PendularBridges<false>>(c);
+}
+
+template <class Law>
+std::unique_ptr<ForceKernel> make_kernel_with_rolling(const SystemConfig& c) {
+  const bool rolling =
+      c.particle_particle.rolling_friction > 0 || c.particle_wall.rolling_friction > 0;
+  return rolling ? make_kernel_with_cohesion<Law, ConstantTorqueRolling>(c)
+                 : make_kernel_with_cohesion<Law, NoRollingResistance>(c);
 }
 
 // The only place where the scene's model choices become types.
 std::unique_ptr<ForceKernel> make_kernel(const SystemConfig& c) {
-  const bool rolling = c.particle_particle.rolling_friction > 0 || c.particle_wall.rolling_friction > 0;
-  if (c.contact_model == ContactModel::hertz_mindlin) {
-    return rolling ? make_kernel_for<HertzMindlin, ConstantTorqueRolling>(c)
-                   : make_kernel_for<HertzMindlin, NoRollingResistance>(c);
-  }
-  return rolling ? make_kernel_for<LinearSpringDashpot, ConstantTorqueRolling>(c)
-                 : make_kernel_for<LinearSpringDashpot, NoRollingResistance>(c);
+  return c.contact_model == ContactModel::hertz_mindlin ? make_kernel_with_rolling<HertzMindlin>(c)
+                                                        : make_kernel_with_rolling<LinearSpringDashpot>(c);
 }
 
 }  // namespace
@@ -67,6 +95,7 @@ struct ParticleSystem::Impl {
   double max_radius = 0;
   double min_radius = std::numeric_limits<double>::infinity();
   double length_y = 0;
+  PeriodicY periodic;
   std::int64_t steps = 0;
   std::int64_t rebuilds = 0;
   std::int64_t next_id = 0;
@@ -77,6 +106,7 @@ struct ParticleSystem::Impl {
       : config(std::move(c)), walls(config), kernel(make_kernel(config)) {
     particles.walls_per_particle = walls.count();
     length_y = config.domain.max_m.y - config.domain.min_m.y;
+    if (config.periodic_y) periodic = {length_y, 0.5 * length_y};
   }
 
   void rebuild(bool particles_left) {
@@ -104,7 +134,7 @@ struct ParticleSystem::Impl {
   // forces are only re-evaluated in place (after adding particles or changing walls), or each
   // re-evaluation would stretch every spring once more.
   void compute_forces(double spring_step_s) {
-    kernel->compute(particles, list, walls, spring_step_s, length_y, monitor);
+    kernel->compute(particles, list, walls, spring_step_s, periodic, monitor);
     forces_valid = true;
   }
 
@@ -229,7 +259,10 @@ void ParticleSystem::set_segment_wall_enabled(std::size_t wall, bool enabled) {
   s.walls.segment_enabled.at(wall) = enabled;
   if (!enabled) {
     const std::size_t stride = s.particles.walls_per_particle;
-    for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.wall_spring[i * stride + wall] = {};
+    for (std::size_t i = 0; i < s.particles.size(); ++i) {
+      s.particles.wall_spring[i * stride + wall] = {};
+      s.particles.wall_bridge[i * stride + wall] = 0;
+    }
   }
   s.rebuild_pending = true;
   s.forces_valid = false;
@@ -305,6 +338,17 @@ std::optional<HealthIssue> ParticleSystem::check_health() {
   return std::nullopt;
 }
 
+std::int64_t ParticleSystem::bridge_count() const {
+  std::int64_t bridges = 0;
+  for (std::uint8_t b : impl_->list.bridge) bridges += b;
+  for (std::uint8_t b : impl_->particles.wall_bridge) bridges += b;
+  return bridges;
+}
+
+double LiquidConfig::rupture_distance_m() const {
+  return wet() ? dem::rupture_distance_m(bridge_volume_m3, contact_angle_rad) : 0;
+}
+
 double ParticleSystem::max_overlap_fraction_seen() const {
   return impl_->min_radius > 0 ? impl_->monitor.max_overlap_m / (2 * impl_->min_radius) : 0;
 }
@@ -324,7 +368,7 @@ OverlapStatistics ParticleSystem::overlap_statistics() const {
     for (std::int32_t k = s.list.offsets[i]; k < s.list.offsets[i + 1]; ++k) {
       const std::int32_t j = s.list.neighbors[k];
       const double dx = p.x[i] - p.x[j];
-      const double dy = p.y[i] - p.y[j] + s.list.image[k] * s.length_y;
+      const double dy = nearest_image(p.y[i] - p.y[j], s.periodic.length_m, s.periodic.half_length_m);
       const double dz = p.z[i] - p.z[j];
       const double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
       if (overlap > 0) record(overlap, 2 * std::min(p.radius[i], p.radius[j]));

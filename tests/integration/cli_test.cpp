@@ -85,7 +85,7 @@ TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {
   // The files agree with the summary: the CSV ends at the discharged mass, frames exist.
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "out" / "summary.json")), summary);
   const std::string csv = slurp(dir_ / "out" / "discharge.csv");
-  EXPECT_THAT(csv, HasSubstr("time_s,discharged_mass_kg,particles_left\n"));
+  EXPECT_THAT(csv, HasSubstr("time_s,discharged_mass_kg,particles_left,bridges\n"));
   std::size_t frames = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir_ / "frames")) {
     const std::string text = slurp(entry.path());

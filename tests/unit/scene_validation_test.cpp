@@ -47,7 +47,7 @@ Keys minimal_hertz() {
       {"hopper.bin_height_m", "0.08"},
       {"hopper.outlet_width_m", "0.01"},
       {"hopper.half_angle_deg", "60"},
-      {"hopper.thickness_m", "0.005"},  // >= 2 (d + 0.2 d) = 0.0048
+      {"hopper.thickness_m", "0.005"},  // >= 2 d = 0.004, periodic
   };
 }
 
@@ -534,16 +534,20 @@ TEST(SceneCrossField, EachModelNeedsOnlyItsOwnStiffness) {
   EXPECT_THAT(errors_of(minimal_hertz()), IsEmpty());   // no normal stiffness
 }
 
-TEST(SceneCrossField, PeriodicThicknessBelowTwoDiametersPlusSkinRefused) {
-  // 2 (d + 0.2 d) = 0.0048 m.
-  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.thickness_m", "0.0047"}})),
-              ElementsAre(HasSubstr("hopper.thickness_m: 0.0047 m is below 2 (d_max + "
-                                    "numerics.neighbor_skin_m) = 0.0048 m")));
-  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.thickness_m", "0.0049"}})), IsEmpty());
-  // A given skin enters the limit: 2 (0.002 + 0.001) = 0.006 m.
-  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"numerics.neighbor_skin_m", "0.001"}})),
-              ElementsAre(HasSubstr("hopper.thickness_m: 0.005 m is below 2 (d_max + "
-                                    "numerics.neighbor_skin_m) = 0.006 m")));
+// The pair loop takes the nearest periodic image, so the thickness must be at least twice the
+// interaction range: 2 d when dry, 2 (d + h_rupture) when wet.
+TEST(SceneCrossField, PeriodicThicknessBelowTwiceTheInteractionRangeRefused) {
+  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.thickness_m", "0.0039"}})),
+              ElementsAre(HasSubstr("hopper.thickness_m: 0.0039 m is below twice the interaction "
+                                    "range 2 (d_max + bridge rupture distance) = 0.004 m")));
+  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.thickness_m", "0.004"}})), IsEmpty());
+  // Wet with V/R^3 = 0.1: h_rupture = 0.1^(1/3) R = 0.4642 mm, so 2 (2 + 0.4642) mm = 4.928 mm.
+  const Keys wet = with(minimal_hertz(), {{"liquid.bond_number", "1"},
+                                          {"liquid.volume_ratio", "0.1"},
+                                          {"liquid.viscosity_pa_s", "0"}});
+  EXPECT_THAT(errors_of(with(wet, {{"hopper.thickness_m", "0.0049"}})),
+              ElementsAre(HasSubstr("= 0.004928 m")));
+  EXPECT_THAT(errors_of(with(wet, {{"hopper.thickness_m", "0.005"}})), IsEmpty());
 }
 
 TEST(SceneCrossField, ThinThicknessAllowedBetweenWalls) {
@@ -640,7 +644,7 @@ TEST(SceneCrossField, MoreParticlesThanTheBinHoldsRefused) {
 TEST(SceneCrossField, SeveralCrossFieldErrorsReportedAtOnce) {
   const std::vector<std::string> errors =
       errors_of(with(minimal_hertz(), {{"hopper.outlet_width_m", "0.002"},
-                                       {"hopper.thickness_m", "0.004"},
+                                       {"hopper.thickness_m", "0.0035"},
                                        {"discharge.steady_window_start", "0.9"},
                                        {"numerics.time_step_fraction", "0.5"}}));
   EXPECT_THAT(errors, UnorderedElementsAre(HasSubstr("hopper.outlet_width_m: "),

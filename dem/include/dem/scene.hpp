@@ -79,6 +79,24 @@ struct NumericsSpec {
   double max_overlap_fraction = 0;  // of the smaller diameter of the pair
 };
 
+// Pendular liquid bridges between touching surfaces (SPEC.md section 2). A scene gives the
+// surface tension or the Bond number, and the liquid content as V/V_p or V/R^3; the others are
+// derived by parse_scene. Absent (wet = false): a dry scene, which runs the dry kernel.
+struct LiquidSpec {
+  bool wet = false;
+  double surface_tension_n_m = 0;  // gamma
+  double bond_number = 0;          // Bo = 3 gamma / (2 R^2 rho g), eq. 8, nominal R
+  double contact_angle_deg = 0;    // beta
+  double content = 0;              // bridge volume over particle volume V/V_p (nominal particle)
+  double volume_ratio = 0;         // V/R^3 = (4 pi / 3) V/V_p
+  double viscosity_pa_s = 0;       // 0: no squeeze film
+  double min_gap_m = 0;            // h_min of the squeeze film (asperity height)
+
+  double bridge_volume_m3(double nominal_radius_m) const {
+    return volume_ratio * nominal_radius_m * nominal_radius_m * nominal_radius_m;
+  }
+};
+
 struct OutputSpec {
   double sample_interval_s = 0;  // M(t) samples and progress reports
   double vtk_interval_s = 0;     // 0: no particle frames
@@ -94,6 +112,7 @@ struct Scene {
   FillSpec fill;
   DischargeSpec discharge;
   NumericsSpec numerics;
+  LiquidSpec liquid;
   OutputSpec output;
 };
 
@@ -107,7 +126,8 @@ struct FieldError {
 
 struct SceneParseResult {
   std::optional<Scene> scene;
-  std::vector<FieldError> errors;  // empty exactly when scene is set
+  std::vector<FieldError> errors;    // empty exactly when scene is set
+  std::vector<FieldError> warnings;  // valid, but outside a model's fitted range
 };
 
 // Checks every key (unknown, missing, unparsable, out of range) and every cross-field rule
@@ -132,6 +152,12 @@ std::string scene_schema_markdown();
 double particle_mass_kg(const Scene& scene);  // of a particle of the nominal diameter
 // Time step of the scene, s (SPEC.md section 1).
 double time_step_s(const Scene& scene);
+// Surface gap at which a liquid bridge ruptures, (1 + beta/2) V^(1/3) (eq. 5), m; 0 when dry.
+double bridge_rupture_distance_m(const Scene& scene);
+// The squeeze film's explicit stability limit 2 m*/c, c = 6 pi eta R*^2 / h_min, over
+// particle-particle and particle-wall pairs of the smallest particles (SPEC.md section 2
+// "Stability"), s; infinite for a dry or inviscid scene.
+double viscous_time_step_limit_s(const Scene& scene);
 // The largest time-step fraction the selector accepts for the scene's contact model.
 double max_time_step_fraction(ContactModel model);
 // How many particles the fill lattice can place in the bin.

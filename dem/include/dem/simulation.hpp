@@ -25,6 +25,7 @@ struct Progress {
   double time_s = 0;  // simulated time since the start of the phase
   std::int64_t step = 0;  // steps since the start of the run
   std::int64_t particles_left = 0;
+  std::int64_t bridges = 0;
   double discharged_mass_kg = 0;
   double filled_mass_kg = 0;
   double particle_steps_per_s = 0;  // measured over the last report interval
@@ -54,6 +55,7 @@ struct MassSample {
   double time_s;  // since the gate opened
   double discharged_mass_kg;
   std::int64_t particles_left;
+  std::int64_t bridges;  // live liquid bridges, particle-particle and particle-wall
 };
 
 struct RunResult {
@@ -83,6 +85,10 @@ struct RunResult {
   double settled_max_overlap_fraction = 0;
   // Largest overlap seen at any step of the run, fraction of the smallest diameter.
   double max_overlap_fraction = 0;
+
+  // Live liquid bridges (0 in a dry scene): when the gate opened, and the most at any sample.
+  std::int64_t bridges_at_gate_opening = 0;
+  std::int64_t max_bridges = 0;
 
   double discharge_time_s = 0;
   double discharged_mass_kg = 0;

@@ -30,6 +30,20 @@ struct Box {
   Vec3 min_m, max_m;
 };
 
+// Pendular liquid bridges between surfaces that have touched (SPEC.md section 2); dry when
+// surface_tension_n_m is 0.
+struct LiquidConfig {
+  double surface_tension_n_m = 0;
+  double contact_angle_rad = 0;
+  double bridge_volume_m3 = 0;
+  double reference_radius_m = 0;  // where the regression's V* = V/R^3 is evaluated
+  double viscosity_pa_s = 0;      // 0: no squeeze film
+  double min_gap_m = 0;           // h_min of the squeeze film
+
+  bool wet() const { return surface_tension_n_m > 0; }
+  double rupture_distance_m() const;  // 0 when dry
+};
+
 struct SystemConfig {
   ContactModel contact_model = ContactModel::hertz_mindlin;
   double youngs_modulus_pa = 0;
@@ -37,6 +51,7 @@ struct SystemConfig {
   double normal_stiffness_n_m = 0;
   ContactSpec particle_particle;
   ContactSpec particle_wall;
+  LiquidConfig liquid;
 
   double gravity_m_s2 = 0;  // along -z
   double time_step_s = 0;
@@ -122,6 +137,8 @@ class ParticleSystem {
   // Largest overlap seen since construction, as a fraction of the smallest diameter present.
   double max_overlap_fraction_seen() const;
   OverlapStatistics overlap_statistics() const;
+  // Live liquid bridges: particle-particle and particle-wall.
+  std::int64_t bridge_count() const;
 
  private:
   struct Impl;

@@ -1,0 +1,37 @@
+// Cohesion models, chosen at compile time: a dry scene compiles NoCohesion and its pair loop has
+// no bridge state, no extra range and no branch on cohesion; a wet scene compiles
+// PendularBridges<true> (bridge and squeeze film) or PendularBridges<false> (inviscid liquid).
+#pragma once
+
+#include "dem/laws/liquid_bridge.hpp"
+#include "dem/laws/squeeze_film.hpp"
+
+namespace dem {
+
+struct NoCohesion {
+  static constexpr bool enabled = false;
+  struct Params {};
+};
+
+template <bool Viscous>
+struct PendularBridges {
+  static constexpr bool enabled = true;
+  static constexpr bool viscous = Viscous;
+  struct Params {
+    LiquidBridge::Params bridge;
+    SqueezeFilm::Params film;
+  };
+
+  // Normal force on i along n (from j to i) of a live bridge at surface gap h, N: the attraction
+  // and, when viscous, the squeeze film.
+  static double normal_force_n(const Params& p, double gap_m, double bridge_radius_m,
+                               double effective_radius_m, double normal_speed_m_s) {
+    double force = -LiquidBridge::force_n(p.bridge, gap_m, bridge_radius_m);
+    if constexpr (Viscous) {
+      force += SqueezeFilm::normal_force_n(p.film, gap_m, effective_radius_m, normal_speed_m_s);
+    }
+    return force;
+  }
+};
+
+}  // namespace dem
