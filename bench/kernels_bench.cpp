@@ -2,6 +2,8 @@
 // settled dense bed (pair loop, wall loop, integration and list maintenance together).
 #include <benchmark/benchmark.h>
 
+#include <numbers>
+
 #include "dem/laws/contact.hpp"
 #include "dem/laws/hertz_mindlin.hpp"
 #include "dem/laws/linear_spring_dashpot.hpp"
@@ -44,9 +46,12 @@ BENCHMARK(BM_EvaluateContact<dem::LinearSpringDashpot, dem::NoRollingResistance>
 BENCHMARK(BM_EvaluateContact<dem::HertzMindlin, dem::ConstantTorqueRolling>);
 
 // A bed of the base scene's particles settled on a floor in a periodic slab 2.5 d thick; the
-// benchmark times steps of the settled bed and reports particle-steps per second.
+// benchmark times steps of the settled bed and reports particle-steps per second. Argument 1
+// wets it with water (gamma = 0.072 N/m, V/V_p = 0.01, eta = 1e-3 Pa s, h_min = d/100): the
+// wet/dry cost ratio at equal particle count, measured in one process.
 void BM_DenseBedStep(benchmark::State& state) {
   const auto columns = static_cast<int>(state.range(0));
+  const bool wet = state.range(1) != 0;
   const double d = 2 * kRadius, spacing = 1.05 * d, width = columns * spacing;
   dem::SystemConfig c;
   c.youngs_modulus_pa = 5e7;
@@ -58,6 +63,13 @@ void BM_DenseBedStep(benchmark::State& state) {
   c.neighbor_skin_m = 0.2 * d;
   c.domain = {{-0.5 * width, 0, -d}, {0.5 * width, 2.5 * d, 60 * d}};
   c.periodic_y = true;
+  if (wet) {
+    c.liquid.surface_tension_n_m = 0.072;
+    c.liquid.bridge_volume_m3 = 0.01 * 4.0 / 3.0 * std::numbers::pi * kRadius * kRadius * kRadius;
+    c.liquid.reference_radius_m = kRadius;
+    c.liquid.viscosity_pa_s = 1e-3;
+    c.liquid.min_gap_m = 0.01 * d;
+  }
   c.segment_walls = {{-0.5 * width, 0, 0.5 * width, 0},
                      {-0.5 * width, 0, -0.5 * width, 60 * d},
                      {0.5 * width, 0, 0.5 * width, 60 * d}};
@@ -76,8 +88,9 @@ void BM_DenseBedStep(benchmark::State& state) {
   for (auto _ : state) system.advance(100);
   state.SetItemsProcessed(state.iterations() * 100 * static_cast<std::int64_t>(system.size()));
   state.counters["particles"] = static_cast<double>(system.size());
+  state.counters["bridges"] = static_cast<double>(system.bridge_count());
 }
-BENCHMARK(BM_DenseBedStep)->Arg(56)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DenseBedStep)->ArgNames({"columns", "wet"})->Args({56, 0})->Args({56, 1})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -86,6 +86,7 @@ int run_command(const RunOptions& options) {
     for (const std::string& error : file.errors) std::cerr << "error: " << error << '\n';
     return 2;
   }
+  for (const std::string& warning : file.warnings) std::cerr << "warning: " << warning << '\n';
   dem::Scene scene = *file.scene;
   for (const std::string& dir : {options.vtk_dir, options.output_dir}) {
     if (dir.empty()) continue;

@@ -65,15 +65,19 @@ SceneFileResult read_scene_text(const std::string& yaml_text, const std::string&
   }
   result.errors = flat.errors;
   dem::SceneParseResult parsed = dem::parse_scene(flat.values);
+  auto located = [&](const dem::FieldError& problem) {
+    std::string text = source;
+    if (auto line = flat.lines.find(problem.key); line != flat.lines.end()) {
+      text += ':';
+      text += std::to_string(line->second);
+    }
+    return text + ": " + problem.key + ": " + problem.message;
+  };
   for (const dem::FieldError& error : parsed.errors) {
     if (flat.malformed.count(error.key)) continue;  // reported above, not also as missing
-    std::string located = source;
-    if (auto line = flat.lines.find(error.key); line != flat.lines.end()) {
-      located += ':';
-      located += std::to_string(line->second);
-    }
-    result.errors.push_back(located + ": " + error.key + ": " + error.message);
+    result.errors.push_back(located(error));
   }
+  for (const dem::FieldError& warning : parsed.warnings) result.warnings.push_back(located(warning));
   if (result.errors.empty()) result.scene = parsed.scene;
   return result;
 }

@@ -13,6 +13,8 @@ struct SceneFileResult {
   std::optional<dem::Scene> scene;
   // "file:line: key: message" for every problem, YAML syntax and schema alike.
   std::vector<std::string> errors;
+  // The same form, for a valid scene outside a model's fitted range.
+  std::vector<std::string> warnings;
 };
 
 SceneFileResult read_scene_file(const std::filesystem::path& path);

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <limits>
 
 #include "dem/laws/cohesion.hpp"
 #include "dem/laws/contact.hpp"
@@ -32,18 +31,13 @@ struct OverlapMonitor {
   }
 };
 
-struct PeriodicY {
-  double length_m = 0;
-  double half_length_m = std::numeric_limits<double>::infinity();  // infinite: not periodic
-};
-
 class ForceKernel {
  public:
   virtual ~ForceKernel() = default;
   // Overwrites the particles' contact forces and torques; tangential springs advance by
   // v_t * dt.
   virtual void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
-                       const PeriodicY& periodic, OverlapMonitor& monitor) const = 0;
+                       double periodic_length_y_m, OverlapMonitor& monitor) const = 0;
 };
 
 template <class Law, class Rolling, class Cohesion>
@@ -60,7 +54,7 @@ class ContactForceKernel final : public ForceKernel {
         cohesion_particle_wall_(cohesion_particle_wall) {}
 
   void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
-               const PeriodicY& periodic, OverlapMonitor& monitor) const override {
+               double periodic_length_y_m, OverlapMonitor& monitor) const override {
     const std::size_t n = p.size();
     for (auto* column : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) {
       std::fill(column->begin(), column->end(), 0.0);
@@ -76,7 +70,7 @@ class ContactForceKernel final : public ForceKernel {
       for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const std::int32_t j = list.neighbors[k];
         const double dx = xi - p.x[j];
-        const double dy = nearest_image(yi - p.y[j], periodic.length_m, periodic.half_length_m);
+        const double dy = yi - p.y[j] + list.image[k] * periodic_length_y_m;
         const double dz = zi - p.z[j];
         const double distance2 = dx * dx + dy * dy + dz * dz;
         const double rj = p.radius[j];

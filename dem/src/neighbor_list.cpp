@@ -36,7 +36,8 @@ std::int32_t NeighborListBuilder::cell_of(double x, double y, double z) const {
 
 void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
                                 const NeighborList& previous,
-                                const std::vector<std::int32_t>& old_to_new, NeighborList& list) {
+                                const std::vector<std::int32_t>& old_to_new,
+                                const std::vector<std::int8_t>& wrap_shift, NeighborList& list) {
   const std::size_t n = p.size();
   const std::size_t cell_count = cell_start_.size() - 1;
 
@@ -59,7 +60,10 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
 
   list.offsets.resize(n + 1);
   list.neighbors.clear();
+  list.image.clear();
   const double half_length_y = periodic_y_ ? 0.5 * length_y_ : std::numeric_limits<double>::infinity();
+  // One cell layer along a periodic y: every image of a candidate may be within reach.
+  const bool all_images = periodic_y_ && cells_[1] == 1;
   for (std::size_t i = 0; i < n; ++i) {
     list.offsets[i] = static_cast<std::int32_t>(list.neighbors.size());
     const std::int32_t c = particle_cell_[i];
@@ -84,10 +88,20 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
           for (std::int32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
             const std::int32_t j = cell_particles_[k];
             if (j <= static_cast<std::int32_t>(i)) continue;
-            const double dy = nearest_image(yi - p.y[j], length_y_, half_length_y);
             const double dx = xi - p.x[j], dz = zi - p.z[j];
             const double reach = reach_i + p.radius[j];
-            if (dx * dx + dy * dy + dz * dz < reach * reach) list.neighbors.push_back(j);
+            const double raw_dy = yi - p.y[j];
+            // With three or more cell layers only the nearest image can be within reach.
+            const std::int8_t nearest =
+                raw_dy > half_length_y ? -1 : (raw_dy < -half_length_y ? 1 : 0);
+            const std::int8_t first = all_images ? -1 : nearest, last = all_images ? 1 : nearest;
+            for (std::int8_t image = first; image <= last; ++image) {
+              const double dy = raw_dy + image * length_y_;
+              if (dx * dx + dy * dy + dz * dz < reach * reach) {
+                list.neighbors.push_back(j);
+                list.image.push_back(image);
+              }
+            }
           }
         }
       }
@@ -113,8 +127,10 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
         const std::int32_t old_j = previous.neighbors[k];
         const std::int32_t new_j = old_to_new.empty() ? old_j : old_to_new[old_j];
         if (new_j < 0) continue;
+        // The same geometric pair, seen after both particles were wrapped.
+        const int image = previous.image[k] + wrap_shift[new_i] - wrap_shift[new_j];
         for (std::int32_t m = begin; m < end; ++m) {
-          if (list.neighbors[m] == new_j) {
+          if (list.neighbors[m] == new_j && list.image[m] == image) {
             list.spring[m] = s;
             list.bridge[m] = bridge;
             break;

@@ -17,6 +17,9 @@ namespace dem {
 struct NeighborList {
   std::vector<std::int32_t> offsets;    // pairs of particle i are [offsets[i], offsets[i+1])
   std::vector<std::int32_t> neighbors;  // j > i
+  // Periodic image of j: dy = y_i - y_j + image * L_y. A thin periodic slab can hold two images
+  // of one neighbour within reach, each its own entry with its own spring and bridge.
+  std::vector<std::int8_t> image;
   std::vector<Vec3> spring;             // tangential displacement of the pair, m
   std::vector<std::uint8_t> bridge;     // whether a liquid bridge joins the pair (wet scenes)
 
@@ -28,10 +31,13 @@ class NeighborListBuilder {
  public:
   NeighborListBuilder(const SystemConfig& config, double max_radius_m);
 
-  // Builds `list` for the particles' current positions and moves the contact springs of
-  // `previous` (built before the particles were renumbered by old_to_new) into it.
+  // Builds `list` for the particles' current positions and moves the springs and bridges of
+  // `previous` into it. previous was built before the particles were renumbered by old_to_new
+  // (empty: unchanged) and before particle i (new index) was wrapped by wrap_shift[i] periods
+  // along y (y_new = y_old - wrap_shift * L_y).
   void build(const ParticleStore& particles, const Walls& walls, const NeighborList& previous,
-             const std::vector<std::int32_t>& old_to_new, NeighborList& list);
+             const std::vector<std::int32_t>& old_to_new, const std::vector<std::int8_t>& wrap_shift,
+             NeighborList& list);
 
  private:
   std::int32_t cell_of(double x, double y, double z) const;

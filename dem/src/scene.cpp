@@ -472,14 +472,14 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   }
   const bool thickness_valid = diameter_valid && valid({"hopper.thickness_m",
                                                         "hopper.thickness_boundary"});
-  // The pair loop takes the nearest periodic image; a second image must be out of reach.
+  // Neighbours' images are all seen; a particle's own image must stay out of its reach.
   const double reach = d_max + bridge_rupture_distance_m(s);
   if (thickness_valid && h.thickness_boundary == ThicknessBoundary::periodic &&
-      h.thickness_m < 2 * reach) {
+      h.thickness_m <= reach) {
     add("hopper.thickness_m",
-        format_number(h.thickness_m) + " m is below twice the interaction range 2 (d_max + " +
-            "bridge rupture distance) = " + format_derived(2 * reach) +
-            " m: a particle would meet two images of a neighbour; use thickness_boundary: walls or "
+        format_number(h.thickness_m) + " m is not above the interaction range d_max + bridge " +
+            "rupture distance = " + format_derived(reach) +
+            " m: a particle would touch its own periodic image; use thickness_boundary: walls or "
             "a larger thickness");
   }
   if (thickness_valid && h.thickness_boundary == ThicknessBoundary::walls &&

@@ -34,11 +34,11 @@ typename Cohesion::Params cohesion_params(const LiquidConfig& liquid, bool wall)
   if constexpr (Cohesion::enabled) {
     const double r = liquid.reference_radius_m;
     const double volume_ratio = liquid.bridge_volume_m3 / (r * r * r);
-    p.bridge.surface_tension_n_m = liquid.surface_tension_n_m;
-    p.bridge.coefficients =
+    p.bridge = LiquidBridge::Params(
+        liquid.surface_tension_n_m,
         wall ? MikamiCoefficients::sphere_wall(volume_ratio, liquid.contact_angle_rad)
-             : MikamiCoefficients::sphere_sphere(volume_ratio, liquid.contact_angle_rad);
-    p.bridge.rupture_distance_m = liquid.rupture_distance_m();
+             : MikamiCoefficients::sphere_sphere(volume_ratio, liquid.contact_angle_rad),
+        liquid.rupture_distance_m());
     p.film = {liquid.viscosity_pa_s, liquid.min_gap_m};
   }
   return p;
@@ -90,12 +90,13 @@ struct ParticleSystem::Impl {
   std::unique_ptr<NeighborListBuilder> builder;
   std::vector<std::uint8_t> keep;
   std::vector<std::int32_t> old_to_new;
+  std::vector<std::int8_t> wrap_shift;
   std::vector<Exit> exits;
   OverlapMonitor monitor;
   double max_radius = 0;
   double min_radius = std::numeric_limits<double>::infinity();
   double length_y = 0;
-  PeriodicY periodic;
+  double periodic_length_y = 0;  // 0 when y is not periodic: images are then all 0
   std::int64_t steps = 0;
   std::int64_t rebuilds = 0;
   std::int64_t next_id = 0;
@@ -106,7 +107,7 @@ struct ParticleSystem::Impl {
       : config(std::move(c)), walls(config), kernel(make_kernel(config)) {
     particles.walls_per_particle = walls.count();
     length_y = config.domain.max_m.y - config.domain.min_m.y;
-    if (config.periodic_y) periodic = {length_y, 0.5 * length_y};
+    if (config.periodic_y) periodic_length_y = length_y;
   }
 
   void rebuild(bool particles_left) {
@@ -116,13 +117,18 @@ struct ParticleSystem::Impl {
     } else {
       old_to_new.clear();
     }
+    wrap_shift.assign(p.size(), 0);
     if (config.periodic_y) {
       const double y0 = config.domain.min_m.y;
-      for (double& y : p.y) y -= length_y * std::floor((y - y0) / length_y);
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double periods = std::floor((p.y[i] - y0) / length_y);
+        p.y[i] -= length_y * periods;
+        wrap_shift[i] = static_cast<std::int8_t>(periods);
+      }
     }
     if (!builder) builder = std::make_unique<NeighborListBuilder>(config, max_radius);
     std::swap(list, previous_list);
-    builder->build(p, walls, previous_list, old_to_new, list);
+    builder->build(p, walls, previous_list, old_to_new, wrap_shift, list);
     std::copy(p.x.begin(), p.x.end(), p.x_built.begin());
     std::copy(p.y.begin(), p.y.end(), p.y_built.begin());
     std::copy(p.z.begin(), p.z.end(), p.z_built.begin());
@@ -134,7 +140,7 @@ struct ParticleSystem::Impl {
   // forces are only re-evaluated in place (after adding particles or changing walls), or each
   // re-evaluation would stretch every spring once more.
   void compute_forces(double spring_step_s) {
-    kernel->compute(particles, list, walls, spring_step_s, periodic, monitor);
+    kernel->compute(particles, list, walls, spring_step_s, periodic_length_y, monitor);
     forces_valid = true;
   }
 
@@ -368,7 +374,7 @@ OverlapStatistics ParticleSystem::overlap_statistics() const {
     for (std::int32_t k = s.list.offsets[i]; k < s.list.offsets[i + 1]; ++k) {
       const std::int32_t j = s.list.neighbors[k];
       const double dx = p.x[i] - p.x[j];
-      const double dy = nearest_image(p.y[i] - p.y[j], s.periodic.length_m, s.periodic.half_length_m);
+      const double dy = p.y[i] - p.y[j] + s.list.image[k] * s.periodic_length_y;
       const double dz = p.z[i] - p.z[j];
       const double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
       if (overlap > 0) record(overlap, 2 * std::min(p.radius[i], p.radius[j]));

@@ -8,14 +8,6 @@
 
 namespace dem {
 
-// The y-separation of the nearest periodic image, for separations within (-length, length):
-// without a periodic boundary pass an infinite half_length. Branch-free, so the pair loop has no
-// branch on periodicity.
-inline double nearest_image(double dy, double length, double half_length) {
-  return dy - length * static_cast<double>(dy > half_length) +
-         length * static_cast<double>(dy < -half_length);
-}
-
 struct WallContactPoint {
   Vec3 normal;  // unit, from the wall to the particle centre
   double distance_m;

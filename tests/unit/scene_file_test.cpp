@@ -238,8 +238,8 @@ TEST(SceneFile, CrossFieldErrorPointsAtTheNamedKey) {
               ElementsAre(StartsWith("test.yaml:12: hopper.outlet_width_m: 0.002 m is not wider")));
   EXPECT_THAT(errors_of(replace_line(3, "  count: 2000000")),
               ElementsAre(StartsWith("test.yaml:3: particles.count: 2000000 particles do not fit")));
-  EXPECT_THAT(errors_of(replace_line(14, "  thickness_m: 0.003")),
-              ElementsAre(StartsWith("test.yaml:14: hopper.thickness_m: 0.003 m is below")));
+  EXPECT_THAT(errors_of(replace_line(14, "  thickness_m: 0.001")),
+              ElementsAre(StartsWith("test.yaml:14: hopper.thickness_m: 0.001 m is not above")));
 }
 
 TEST(SceneFile, SeveralProblemsInOneFileAllReported) {

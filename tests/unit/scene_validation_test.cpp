@@ -47,7 +47,7 @@ Keys minimal_hertz() {
       {"hopper.bin_height_m", "0.08"},
       {"hopper.outlet_width_m", "0.01"},
       {"hopper.half_angle_deg", "60"},
-      {"hopper.thickness_m", "0.005"},  // >= 2 d = 0.004, periodic
+      {"hopper.thickness_m", "0.005"},  // periodic, 2.5 d
   };
 }
 
@@ -534,20 +534,20 @@ TEST(SceneCrossField, EachModelNeedsOnlyItsOwnStiffness) {
   EXPECT_THAT(errors_of(minimal_hertz()), IsEmpty());   // no normal stiffness
 }
 
-// The pair loop takes the nearest periodic image, so the thickness must be at least twice the
-// interaction range: 2 d when dry, 2 (d + h_rupture) when wet.
-TEST(SceneCrossField, PeriodicThicknessBelowTwiceTheInteractionRangeRefused) {
-  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.thickness_m", "0.0039"}})),
-              ElementsAre(HasSubstr("hopper.thickness_m: 0.0039 m is below twice the interaction "
-                                    "range 2 (d_max + bridge rupture distance) = 0.004 m")));
-  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.thickness_m", "0.004"}})), IsEmpty());
-  // Wet with V/R^3 = 0.1: h_rupture = 0.1^(1/3) R = 0.4642 mm, so 2 (2 + 0.4642) mm = 4.928 mm.
+// Every image of a neighbour is seen, so a periodic thickness need only keep a particle out of
+// reach of its own image: above d when dry, above d + h_rupture when wet.
+TEST(SceneCrossField, PeriodicThicknessWithinTheInteractionRangeRefused) {
+  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.thickness_m", "0.002"}})),
+              ElementsAre(HasSubstr("hopper.thickness_m: 0.002 m is not above the interaction "
+                                    "range d_max + bridge rupture distance = 0.002 m")));
+  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.thickness_m", "0.0021"}})), IsEmpty());
+  // Wet with V/R^3 = 0.1: h_rupture = 0.1^(1/3) R = 0.4642 mm, so d + h_rupture = 2.464 mm.
   const Keys wet = with(minimal_hertz(), {{"liquid.bond_number", "1"},
                                           {"liquid.volume_ratio", "0.1"},
                                           {"liquid.viscosity_pa_s", "0"}});
-  EXPECT_THAT(errors_of(with(wet, {{"hopper.thickness_m", "0.0049"}})),
-              ElementsAre(HasSubstr("= 0.004928 m")));
-  EXPECT_THAT(errors_of(with(wet, {{"hopper.thickness_m", "0.005"}})), IsEmpty());
+  EXPECT_THAT(errors_of(with(wet, {{"hopper.thickness_m", "0.0024"}})),
+              ElementsAre(HasSubstr("= 0.002464 m")));
+  EXPECT_THAT(errors_of(with(wet, {{"hopper.thickness_m", "0.0025"}})), IsEmpty());
 }
 
 TEST(SceneCrossField, ThinThicknessAllowedBetweenWalls) {
@@ -644,7 +644,7 @@ TEST(SceneCrossField, MoreParticlesThanTheBinHoldsRefused) {
 TEST(SceneCrossField, SeveralCrossFieldErrorsReportedAtOnce) {
   const std::vector<std::string> errors =
       errors_of(with(minimal_hertz(), {{"hopper.outlet_width_m", "0.002"},
-                                       {"hopper.thickness_m", "0.0035"},
+                                       {"hopper.thickness_m", "0.0019"},
                                        {"discharge.steady_window_start", "0.9"},
                                        {"numerics.time_step_fraction", "0.5"}}));
   EXPECT_THAT(errors, UnorderedElementsAre(HasSubstr("hopper.outlet_width_m: "),

@@ -51,14 +51,21 @@ struct LiquidBridge {
     // Evaluated at the scene's nominal radius: exact for mono-disperse scenes (docs/physics.md).
     MikamiCoefficients coefficients;
     double rupture_distance_m = 0;
+    double exp_b = 0;  // exp(B): touching surfaces (h <= 0) need no exponential per step
+
+    Params() = default;
+    Params(double surface_tension, MikamiCoefficients k, double rupture)
+        : surface_tension_n_m(surface_tension),
+          coefficients(k),
+          rupture_distance_m(rupture),
+          exp_b(std::exp(k.b)) {}
   };
 
   // Magnitude of the attraction at surface gap gap_m for bridge radius radius_m (2R* or R), N.
   static double force_n(const Params& p, double gap_m, double radius_m) {
-    const double gap = gap_m > 0 ? gap_m : 0;
     const MikamiCoefficients& k = p.coefficients;
-    return std::numbers::pi * p.surface_tension_n_m * radius_m *
-           (std::exp(k.a * gap / radius_m + k.b) + k.c);
+    const double shape = gap_m > 0 ? std::exp(k.a * gap_m / radius_m) * p.exp_b : p.exp_b;
+    return std::numbers::pi * p.surface_tension_n_m * radius_m * (shape + k.c);
   }
 };
 
