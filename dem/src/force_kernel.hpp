@@ -78,8 +78,9 @@ class ContactForceKernel final : public ForceKernel {
         const bool touching = distance2 < contact_distance * contact_distance;
         if (!touching) list.spring[k] = Vec3{};
         if constexpr (Cohesion::enabled) {
-          // A bridge forms at contact and lives until its gap exceeds the rupture distance.
-          if (!touching && !list.bridge[k]) continue;
+          // A bridge forms when the surfaces touch (h <= 0: exact tangency counts) and lives
+          // until its gap exceeds the rupture distance.
+          if (distance2 > contact_distance * contact_distance && !list.bridge[k]) continue;
         } else {
           if (!touching) continue;
         }
@@ -135,7 +136,7 @@ class ContactForceKernel final : public ForceKernel {
         const bool touching = c.distance_m < ri;
         if (!touching) spring = Vec3{};
         if constexpr (Cohesion::enabled) {
-          if (!touching && !p.wall_bridge[slots + w]) continue;
+          if (c.distance_m > ri && !p.wall_bridge[slots + w]) continue;
         } else {
           if (!touching) continue;
         }

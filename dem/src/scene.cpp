@@ -273,12 +273,12 @@ const std::vector<Field>& schema() {
     f.push_back(real("liquid.content", "1", above(0), at_most(0.5), Presence::derived,
                      "give it or liquid.volume_ratio",
                      [](Scene& s) -> double& { return s.liquid.content; },
-                     "Volume of each bridge over the nominal particle volume, V/V_p."));
+                     "Volume of each bridge over the nominal particle volume, V/V_p; above 0.05 (the "
+                     "study's range) a warning."));
     f.push_back(real("liquid.volume_ratio", "1", above(0), at_most(2), Presence::derived,
                      "give it or liquid.content",
                      [](Scene& s) -> double& { return s.liquid.volume_ratio; },
-                     "Volume of each bridge over the nominal radius cubed, V/R^3 = (4 pi/3) V/V_p; "
-                     "above 0.1 a warning (bridges would merge: not pendular)."));
+                     "Volume of each bridge over the nominal radius cubed, V/R^3 = (4 pi/3) V/V_p."));
     f.push_back(real("liquid.viscosity_pa_s", "Pa s", at_least(0), at_most(1e3), Presence::derived,
                      "required when wet",
                      [](Scene& s) -> double& { return s.liquid.viscosity_pa_s; },
@@ -420,11 +420,11 @@ void resolve_liquid(Scene& s, const std::set<std::string>& given,
                             "fitted for (we warn above 40 deg): the bridge force does not follow "
                             "cos beta there"});
   }
-  if (liquid.volume_ratio > 0.1) {
-    warnings.push_back({"liquid.volume_ratio",
-                        "V/R^3 = " + format_derived(liquid.volume_ratio) +
-                            " is above 0.1, where neighbouring bridges merge and the pendular "
-                            "model no longer holds"});
+  if (liquid.content > 0.05) {
+    warnings.push_back({"liquid.content",
+                        "V/V_p = " + format_derived(liquid.content) +
+                            " is above the study's 0.05: bridges of neighbours would merge and "
+                            "the pendular model may not hold"});
   }
 }
 
