@@ -513,7 +513,7 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
     add("numerics.time_step_fraction",
         format_number(s.numerics.time_step_fraction) + " gives dt = " +
             format_derived(time_step_s(s)) +
-            " s, not below the squeeze-film stability limit 2 m*/c = " +
+            " s, not below the squeeze-film limit m*/c = " +
             format_derived(viscous_limit) + " s (c = 6 pi eta R*^2 / h_min with liquid.viscosity_pa_s = " +
             format_number(s.liquid.viscosity_pa_s) + " and liquid.min_gap_m = " +
             format_derived(s.liquid.min_gap_m) + "); use a fraction below " +
@@ -620,8 +620,8 @@ double viscous_time_step_limit_s(const Scene& scene) {
   const double m = scene.particles.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   const SqueezeFilm::Params film{scene.liquid.viscosity_pa_s, scene.liquid.min_gap_m};
   // Particle-particle: m* = m/2, R* = R/2. Particle-wall: m* = m, R* = R (the tighter one).
-  const double pair = 2 * (0.5 * m) / SqueezeFilm::damping_coefficient_n_s_m(film, 0.5 * r);
-  const double wall = 2 * m / SqueezeFilm::damping_coefficient_n_s_m(film, r);
+  const double pair = 0.5 * m / SqueezeFilm::damping_coefficient_n_s_m(film, 0.5 * r);
+  const double wall = m / SqueezeFilm::damping_coefficient_n_s_m(film, r);
   return std::min(pair, wall);
 }
 

@@ -154,9 +154,11 @@ double particle_mass_kg(const Scene& scene);  // of a particle of the nominal di
 double time_step_s(const Scene& scene);
 // Surface gap at which a liquid bridge ruptures, (1 + beta/2) V^(1/3) (eq. 5), m; 0 when dry.
 double bridge_rupture_distance_m(const Scene& scene);
-// The squeeze film's explicit stability limit 2 m*/c, c = 6 pi eta R*^2 / h_min, over
-// particle-particle and particle-wall pairs of the smallest particles (SPEC.md section 2
-// "Stability"), s; infinite for a dry or inviscid scene.
+// The squeeze film's time-step limit m*/c, c = 6 pi eta R*^2 / h_min, over particle-particle and
+// particle-wall pairs of the smallest particles, s; infinite for a dry or inviscid scene. SPEC.md
+// section 2 gives the explicit stability bound 2 m*/c; above half of it the film's velocity
+// update overshoots (flips the approach speed's sign each step) and the measured discharge
+// depends on dt (docs/stability.md), so we refuse from m*/c.
 double viscous_time_step_limit_s(const Scene& scene);
 // The largest time-step fraction the selector accepts for the scene's contact model.
 double max_time_step_fraction(ContactModel model);

@@ -7,7 +7,8 @@
 // motion: it resists approach and separation alike. Acts only while a bridge exists; the
 // tangential viscous force is neglected, as in the study.
 // As a dashpot of coefficient c = 6 pi eta R*^2 / h_min it limits an explicit step to
-// dt < 2 m*/c (checked when the scene is validated).
+// dt < 2 m*/c, and to dt < m*/c for a response that does not overshoot (the bound the scene
+// validation enforces).
 #pragma once
 
 #include <numbers>
