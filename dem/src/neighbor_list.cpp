@@ -10,8 +10,9 @@ NeighborListBuilder::NeighborListBuilder(const SystemConfig& config, double max_
     : domain_(config.domain),
       periodic_y_(config.periodic_y),
       length_y_(config.domain.max_m.y - config.domain.min_m.y),
-      reach_(config.liquid.rupture_distance_m() + config.neighbor_skin_m) {
-  const double cutoff = 2 * max_radius_m + reach_;
+      skin_(config.neighbor_skin_m),
+      rupture_(config.liquid.rupture_distance_m()) {
+  const double cutoff = 2 * max_radius_m + rupture_ + skin_;
   const double extent[3] = {domain_.max_m.x - domain_.min_m.x, length_y_,
                             domain_.max_m.z - domain_.min_m.z};
   for (int a = 0; a < 3; ++a) {
@@ -32,6 +33,45 @@ std::int32_t NeighborListBuilder::cell_of(double x, double y, double z) const {
   const std::int32_t iy = index(y - domain_.min_m.y, cell_size_[1], cells_[1]);
   const std::int32_t iz = index(z - domain_.min_m.z, cell_size_[2], cells_[2]);
   return (iz * cells_[1] + iy) * cells_[0] + ix;
+}
+
+void NeighborListBuilder::collect_bridged_partners(const NeighborList& previous,
+                                                   const std::vector<std::int32_t>& old_to_new,
+                                                   const std::vector<std::int8_t>& wrap_shift,
+                                                   std::size_t n) {
+  bridged_offsets_.assign(n + 1, 0);
+  bridged_partner_.clear();
+  bridged_image_.clear();
+  if (rupture_ == 0 || previous.offsets.empty()) return;
+  auto renumbered = [&old_to_new](std::int32_t old_index) {
+    return old_to_new.empty() ? old_index : old_to_new[old_index];
+  };
+  for (int pass = 0; pass < 2; ++pass) {  // count per particle, then fill
+    std::vector<std::int32_t>& cursor = new_to_old_;
+    if (pass == 1) {
+      for (std::size_t i = 0; i < n; ++i) bridged_offsets_[i + 1] += bridged_offsets_[i];
+      cursor.assign(bridged_offsets_.begin(), bridged_offsets_.end() - 1);
+      bridged_partner_.resize(bridged_offsets_[n]);
+      bridged_image_.resize(bridged_offsets_[n]);
+    }
+    for (std::size_t old_i = 0; old_i + 1 < previous.offsets.size(); ++old_i) {
+      const std::int32_t new_i = renumbered(static_cast<std::int32_t>(old_i));
+      if (new_i < 0) continue;
+      for (std::int32_t k = previous.offsets[old_i]; k < previous.offsets[old_i + 1]; ++k) {
+        if (!previous.bridge[k]) continue;
+        const std::int32_t new_j = renumbered(previous.neighbors[k]);
+        if (new_j < 0) continue;
+        if (pass == 0) {
+          ++bridged_offsets_[new_i + 1];
+        } else {
+          const std::int32_t slot = cursor[new_i]++;
+          bridged_partner_[slot] = new_j;
+          bridged_image_[slot] = static_cast<std::int8_t>(previous.image[k] + wrap_shift[new_i] -
+                                                          wrap_shift[new_j]);
+        }
+      }
+    }
+  }
 }
 
 void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
@@ -58,6 +98,8 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
     }
   }
 
+  collect_bridged_partners(previous, old_to_new, wrap_shift, n);
+
   list.offsets.resize(n + 1);
   list.neighbors.clear();
   list.image.clear();
@@ -71,7 +113,8 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
     const std::int32_t cy = (c / cells_[0]) % cells_[1];
     const std::int32_t cz = c / (cells_[0] * cells_[1]);
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
-    const double reach_i = p.radius[i] + reach_;
+    const double reach_i = p.radius[i] + skin_;
+    const std::int32_t bridged_begin = bridged_offsets_[i], bridged_end = bridged_offsets_[i + 1];
     for (std::int32_t oz = -1; oz <= 1; ++oz) {
       const std::int32_t nz = cz + oz;
       if (nz < 0 || nz >= cells_[2]) continue;
@@ -97,7 +140,15 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
             const std::int8_t first = all_images ? -1 : nearest, last = all_images ? 1 : nearest;
             for (std::int8_t image = first; image <= last; ++image) {
               const double dy = raw_dy + image * length_y_;
-              if (dx * dx + dy * dy + dz * dz < reach * reach) {
+              const double distance2 = dx * dx + dy * dy + dz * dz;
+              bool listed = distance2 < reach * reach;
+              if (!listed && bridged_begin != bridged_end &&
+                  distance2 < (reach + rupture_) * (reach + rupture_)) {
+                for (std::int32_t b = bridged_begin; b < bridged_end; ++b) {
+                  listed |= bridged_partner_[b] == j && bridged_image_[b] == image;
+                }
+              }
+              if (listed) {
                 list.neighbors.push_back(j);
                 list.image.push_back(image);
               }
@@ -144,9 +195,12 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
   list.walls.clear();
   for (std::size_t i = 0; i < n; ++i) {
     list.wall_offsets[i] = static_cast<std::int32_t>(list.walls.size());
-    const double reach = p.radius[i] + reach_;
+    const double reach = p.radius[i] + skin_;
     for (std::size_t w = 0; w < walls.count(); ++w) {
-      if (walls.enabled(w) && walls.closest(w, p.x[i], p.y[i], p.z[i]).distance_m < reach) {
+      if (!walls.enabled(w)) continue;
+      const double distance = walls.closest(w, p.x[i], p.y[i], p.z[i]).distance_m;
+      const bool bridged = p.wall_bridge[i * p.walls_per_particle + w] != 0;
+      if (distance < reach || (bridged && distance < reach + rupture_)) {
         list.walls.push_back(static_cast<std::uint8_t>(w));
       }
     }

@@ -1,6 +1,9 @@
 // Verlet neighbour lists built on a cell grid (SPEC.md section 1 performance rules): a half list
-// of particle pairs (j > i) within r_i + r_j + range + skin, and each particle's walls within
-// r + range + skin, where range is the bridge rupture distance of a wet scene and 0 when dry.
+// of particle pairs (j > i) within r_i + r_j + skin, and each particle's walls within r + skin.
+// In a wet scene a pair (or wall) that a bridge joins stays listed up to the rupture distance
+// beyond that: a bridge forms only at contact, so the pairs that are not bridged need no more
+// reach than in a dry scene, and the wet list stays as short as the dry one plus the stretched
+// bridges.
 // Rebuilt only when a particle has moved half the skin or particles left; tangential springs of
 // pairs in contact are carried over to the new list.
 #pragma once
@@ -41,11 +44,20 @@ class NeighborListBuilder {
 
  private:
   std::int32_t cell_of(double x, double y, double z) const;
+  void collect_bridged_partners(const NeighborList& previous,
+                                const std::vector<std::int32_t>& old_to_new,
+                                const std::vector<std::int8_t>& wrap_shift, std::size_t n);
 
   Box domain_;
   bool periodic_y_;
   double length_y_;
-  double reach_;  // bridge range + skin beyond contact, m
+  double skin_;     // m
+  double rupture_;  // bridge rupture distance, 0 when dry, m
+  // Bridged partners (new indices) of each particle in `previous`: [bridged_offsets_[i],
+  // bridged_offsets_[i+1]) of bridged_partner_ and bridged_image_.
+  std::vector<std::int32_t> bridged_offsets_;
+  std::vector<std::int32_t> bridged_partner_;
+  std::vector<std::int8_t> bridged_image_;
   double cell_size_[3];
   std::int32_t cells_[3];
   std::vector<std::int32_t> cell_start_;
