@@ -47,10 +47,9 @@ void NeighborListBuilder::collect_bridged_partners(const NeighborList& previous,
     return old_to_new.empty() ? old_index : old_to_new[old_index];
   };
   for (int pass = 0; pass < 2; ++pass) {  // count per particle, then fill
-    std::vector<std::int32_t>& cursor = new_to_old_;
     if (pass == 1) {
       for (std::size_t i = 0; i < n; ++i) bridged_offsets_[i + 1] += bridged_offsets_[i];
-      cursor.assign(bridged_offsets_.begin(), bridged_offsets_.end() - 1);
+      cursor_.assign(bridged_offsets_.begin(), bridged_offsets_.end() - 1);
       bridged_partner_.resize(bridged_offsets_[n]);
       bridged_image_.resize(bridged_offsets_[n]);
     }
@@ -64,7 +63,7 @@ void NeighborListBuilder::collect_bridged_partners(const NeighborList& previous,
         if (pass == 0) {
           ++bridged_offsets_[new_i + 1];
         } else {
-          const std::int32_t slot = cursor[new_i]++;
+          const std::int32_t slot = cursor_[new_i]++;
           bridged_partner_[slot] = new_j;
           bridged_image_[slot] = static_cast<std::int8_t>(previous.image[k] + wrap_shift[new_i] -
                                                           wrap_shift[new_j]);
@@ -90,12 +89,9 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
   }
   for (std::size_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_particles_.resize(n);
-  {
-    std::vector<std::int32_t>& fill = new_to_old_;  // reused as a cursor per cell
-    fill.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) {
-      cell_particles_[fill[particle_cell_[i]]++] = static_cast<std::int32_t>(i);
-    }
+  cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_particles_[cursor_[particle_cell_[i]]++] = static_cast<std::int32_t>(i);
   }
 
   collect_bridged_partners(previous, old_to_new, wrap_shift, n);
@@ -164,7 +160,6 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
 
   // Carry the springs of touching pairs and the bridges over. Compaction keeps the order of particles, so a pair
   // (i, j > i) stays under its smaller index.
-  new_to_old_.assign(n, -1);
   if (!previous.offsets.empty()) {
     for (std::size_t old_i = 0; old_i + 1 < previous.offsets.size(); ++old_i) {
       const std::int32_t new_i = old_to_new.empty() ? static_cast<std::int32_t>(old_i)

@@ -63,7 +63,7 @@ class NeighborListBuilder {
   std::vector<std::int32_t> cell_start_;
   std::vector<std::int32_t> cell_particles_;
   std::vector<std::int32_t> particle_cell_;
-  std::vector<std::int32_t> new_to_old_;
+  std::vector<std::int32_t> cursor_;  // fill position per cell or per particle
 };
 
 }  // namespace dem

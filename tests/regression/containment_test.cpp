@@ -9,13 +9,12 @@
 #include "fill.hpp"
 #include "hopper_geometry.hpp"
 #include "random.hpp"
-#include "scene_file.hpp"
+#include "regression_support.hpp"
 
 namespace {
 
 dem::Scene small_scene(double half_angle_deg, dem::ThicknessBoundary boundary) {
-  auto file = hopper::read_scene_file(std::string(HOPPER_SOURCE_DIR) + "/scenes/small-flat.yaml");
-  dem::Scene scene = *file.scene;
+  dem::Scene scene = regression::shipped_scene("small-flat.yaml");
   scene.particles.count = 400;
   scene.hopper.half_angle_deg = half_angle_deg;
   // Tall enough that the kicks below (up to 1 m/s, a rise of 5 cm) cannot throw a particle over

@@ -7,25 +7,13 @@
 #include <string>
 
 #include "analysis/beverloo.hpp"
-#include "analysis/discharge_rate.hpp"
 #include "dem/simulation.hpp"
-#include "scene_file.hpp"
+#include "regression_support.hpp"
 
 namespace {
 
-dem::Scene load(const std::string& name) {
-  const auto file = hopper::read_scene_file(std::string(HOPPER_SOURCE_DIR) + "/scenes/" + name);
-  EXPECT_TRUE(file.errors.empty()) << file.errors.front();
-  return *file.scene;
-}
-
-double rate_of(const dem::Scene& scene, const dem::RunResult& result) {
-  const auto rate = analysis::discharge_rate(result.exit_times_s, result.exit_masses_kg,
-                                             scene.discharge.steady_window_start,
-                                             scene.discharge.steady_window_end);
-  EXPECT_TRUE(rate.has_value());
-  return rate ? rate->rate_kg_s : 0;
-}
+using regression::shipped_scene;
+using regression::steady_rate_kg_s;
 
 // Recorded for small-flat (Release build, gcc 12, commit "Fix: re-evaluating forces..."), seeds
 // 1-6: rate mean 0.025215 kg/s, standard deviation 0.000855 kg/s (3.4%); bulk density mean
@@ -34,12 +22,12 @@ double rate_of(const dem::Scene& scene, const dem::RunResult& result) {
 // standard deviations), not to its digits: a change of the physics that moves the rate by more
 // than about 10% fails.
 TEST(DischargeRegression, SmallFlatRateMatchesRecordedValue) {
-  const dem::Scene scene = load("small-flat.yaml");
+  const dem::Scene scene = shipped_scene("small-flat.yaml");
   const dem::RunResult result = dem::Simulation(scene).run();
   ASSERT_EQ(result.status, dem::RunStatus::completed) << result.message;
   EXPECT_EQ(result.end_reason, dem::EndReason::mass_fraction);
   EXPECT_TRUE(result.settled);
-  EXPECT_NEAR(rate_of(scene, result), 0.025215, 3 * 0.000855);
+  EXPECT_NEAR(steady_rate_kg_s(scene, result), 0.025215, 3 * 0.000855);
   EXPECT_NEAR(result.bulk_density_kg_m3, 1544, 3 * 21);
   // Overlaps stay small with the chosen softening (docs/stiffness.md): under 1% of d on average
   // in the settled bed.
@@ -48,7 +36,7 @@ TEST(DischargeRegression, SmallFlatRateMatchesRecordedValue) {
 }
 
 TEST(DischargeRegression, SameSeedReproducesBitForBit) {
-  dem::Scene scene = load("small-flat.yaml");
+  dem::Scene scene = shipped_scene("small-flat.yaml");
   scene.particles.count = 300;
   scene.discharge.end_mass_fraction = 0.3;
   const dem::RunResult first = dem::Simulation(scene).run();
@@ -70,7 +58,7 @@ TEST(DischargeRegression, SameSeedReproducesBitForBit) {
 // fit must explain at least 98% of the variance, leave no point more than 10% (about 3 standard
 // deviations) off the curve, and give a k in the range that published slot data span (0.5-3).
 TEST(DischargeRegression, RateFollowsThreeHalvesPowerOfOutletWidth) {
-  dem::Scene scene = load("small-flat.yaml");
+  dem::Scene scene = shipped_scene("small-flat.yaml");
   const double d = scene.particles.diameter_m;
   std::vector<analysis::BeverlooPoint> points;
   double bulk_density_sum = 0;
@@ -78,7 +66,7 @@ TEST(DischargeRegression, RateFollowsThreeHalvesPowerOfOutletWidth) {
     scene.hopper.outlet_width_m = widths_in_d * d;
     const dem::RunResult result = dem::Simulation(scene).run();
     ASSERT_EQ(result.status, dem::RunStatus::completed) << "W_o = " << widths_in_d << " d";
-    points.push_back({scene.hopper.outlet_width_m, rate_of(scene, result), std::nullopt});
+    points.push_back({scene.hopper.outlet_width_m, steady_rate_kg_s(scene, result), std::nullopt});
     bulk_density_sum += result.bulk_density_kg_m3;
   }
   const analysis::SlotBeverlooSetup setup{bulk_density_sum / points.size(), scene.gravity_m_s2,

@@ -8,7 +8,7 @@
 
 #include "dem/simulation.hpp"
 #include "dem/system.hpp"
-#include "scene_file.hpp"
+#include "regression_support.hpp"
 
 namespace {
 
@@ -77,8 +77,7 @@ TEST(Health, GentleContactIsHealthy) {
 }
 
 TEST(Health, SimulationStopsAsDivergedNamingStepParticleAndQuantity) {
-  auto file = hopper::read_scene_file(std::string(HOPPER_SOURCE_DIR) + "/scenes/small-flat.yaml");
-  dem::Scene scene = *file.scene;
+  dem::Scene scene = regression::shipped_scene("small-flat.yaml");
   scene.particles.count = 200;
   // The settling bed's ordinary overlaps (about 0.1% of d) exceed this threshold.
   scene.numerics.max_overlap_fraction = 1e-4;

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "analysis/discharge_rate.hpp"
 #include "dem/simulation.hpp"
+#include "regression_support.hpp"
 #include "scene_file.hpp"
 
 namespace {
@@ -36,14 +36,6 @@ dem::Scene small_hopper(const std::string& liquid_yaml, double outlet_diameters,
   return *file.scene;
 }
 
-double rate_kg_s(const dem::Scene& scene, const dem::RunResult& result) {
-  const auto rate = analysis::discharge_rate(result.exit_times_s, result.exit_masses_kg,
-                                             scene.discharge.steady_window_start,
-                                             scene.discharge.steady_window_end);
-  EXPECT_TRUE(rate.has_value());
-  return rate ? rate->rate_kg_s : 0;
-}
-
 // Mean rate over seeds 1 and 2, discharging 40% of the fill (before any cohesive arch forms).
 double mean_rate(const std::string& liquid_yaml) {
   double sum = 0;
@@ -51,7 +43,7 @@ double mean_rate(const std::string& liquid_yaml) {
     const dem::Scene scene = small_hopper(liquid_yaml, 8, 0.4, seed);
     const dem::RunResult result = dem::Simulation(scene).run();
     EXPECT_EQ(result.status, dem::RunStatus::completed) << liquid_yaml << " seed " << seed;
-    sum += rate_kg_s(scene, result);
+    sum += regression::steady_rate_kg_s(scene, result);
   }
   return sum / 2;
 }
