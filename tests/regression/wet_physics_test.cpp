@@ -90,8 +90,9 @@ double heel_angle_deg(const dem::Scene& scene, const dem::RunResult& result) {
 }
 
 TEST(WetPhysics, WetHeelStandsSteeperThanDry) {
-  const dem::Scene dry = small_hopper("", 10, 1.0, 1);
-  const dem::Scene wet = small_hopper(water_like(3, 0.01), 10, 1.0, 1);
+  // A 12 d outlet: at 10 d a Bo = 3 bed sometimes arches instead (seed- and build-dependent).
+  const dem::Scene dry = small_hopper("", 12, 1.0, 1);
+  const dem::Scene wet = small_hopper(water_like(3, 0.01), 12, 1.0, 1);
   const dem::RunResult dry_result = dem::Simulation(dry).run();
   const dem::RunResult wet_result = dem::Simulation(wet).run();
   ASSERT_EQ(dry_result.end_reason, dem::EndReason::flow_stopped);
@@ -99,7 +100,8 @@ TEST(WetPhysics, WetHeelStandsSteeperThanDry) {
   const double dry_angle = heel_angle_deg(dry, dry_result);
   const double wet_angle = heel_angle_deg(wet, wet_result);
   std::cout << "[ heel     ] dry " << dry_angle << " deg, wet (Bo 3) " << wet_angle << " deg\n";
-  // Recorded: about 6 deg dry (smooth spheres, mu = 0.2, no rolling resistance) and 55 deg wet.
+  // Recorded: a few degrees dry (smooth spheres, mu = 0.2, no rolling resistance) and 66 deg wet
+  // (seeds 1-3: 66, 65, 67 deg).
   EXPECT_GT(wet_angle, dry_angle + 20);
 }
 
