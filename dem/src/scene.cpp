@@ -20,7 +20,11 @@ enum class Presence { required, defaulted, derived };
 
 using RealAccess = std::function<double&(Scene&)>;
 using IntegerAccess = std::function<std::int64_t&(Scene&)>;
-using EnumAccess = std::function<void(Scene&, int)>;
+// An enum key reads and writes the enumerator's position in the field's choices.
+struct EnumAccess {
+  std::function<void(Scene&, int)> set;
+  std::function<int(const Scene&)> get;
+};
 using TextAccess = std::function<std::string&(Scene&)>;
 
 struct Bound {
@@ -165,7 +169,8 @@ const std::vector<Field>& schema() {
 
     f.push_back(choice("material.contact_model", {"hertz_mindlin", "linear_spring_dashpot"},
                        "hertz_mindlin",
-                       [](Scene& s, int v) { s.material.contact_model = ContactModel(v); },
+                       {[](Scene& s, int v) { s.material.contact_model = ContactModel(v); },
+                        [](const Scene& s) { return int(s.material.contact_model); }},
                        "Normal/tangential contact law (SPEC.md section 1)."));
     f.push_back(real("material.youngs_modulus_pa", "Pa", at_least(1e4), at_most(1e12),
                      Presence::derived, "required for hertz_mindlin",
@@ -203,7 +208,8 @@ const std::vector<Field>& schema() {
                      [](Scene& s) -> double& { return s.hopper.thickness_m; },
                      "Thickness T of the quasi-3-D hopper along y."));
     f.push_back(choice("hopper.thickness_boundary", {"periodic", "walls"}, "periodic",
-                       [](Scene& s, int v) { s.hopper.thickness_boundary = ThicknessBoundary(v); },
+                       {[](Scene& s, int v) { s.hopper.thickness_boundary = ThicknessBoundary(v); },
+                        [](const Scene& s) { return int(s.hopper.thickness_boundary); }},
                        "Periodic along y, or frictional front/back walls at y = 0 and y = T."));
 
     f.push_back(real("fill.settle_kinetic_energy_ratio", "1", above(0), at_most(1),
@@ -328,7 +334,7 @@ std::optional<std::string> assign(const Field& field, const std::string& text, S
   if (auto* access = std::get_if<EnumAccess>(&field.access)) {
     for (std::size_t i = 0; i < field.choices.size(); ++i) {
       if (field.choices[i] == text) {
-        (*access)(scene, static_cast<int>(i));
+        access->set(scene, static_cast<int>(i));
         return std::nullopt;
       }
     }
@@ -576,6 +582,32 @@ SceneParseResult parse_scene(const RawScene& raw) {
   check_cross_field(scene, given, failed, result.errors);
   if (result.errors.empty()) result.scene = scene;
   return result;
+}
+
+std::string canonical_scene_text(const Scene& scene) {
+  Scene copy = scene;  // the accessors hand out references into a mutable scene
+  std::string text;
+  for (const Field& field : schema()) {
+    if (field.key == "name") continue;
+    if (field.key.rfind("liquid.", 0) == 0 && !scene.liquid.wet) continue;
+    std::string value;
+    if (const auto* access = std::get_if<EnumAccess>(&field.access)) {
+      value = field.choices.at(static_cast<std::size_t>(access->get(scene)));
+    } else if (const auto* access = std::get_if<IntegerAccess>(&field.access)) {
+      value = std::to_string((*access)(copy));
+    } else if (const auto* access = std::get_if<RealAccess>(&field.access)) {
+      char buffer[32];
+      const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, (*access)(copy));
+      value.assign(buffer, end);
+    } else {
+      value = std::get<TextAccess>(field.access)(copy);
+    }
+    text += field.key;
+    text += '=';
+    text += value;
+    text += '\n';
+  }
+  return text;
 }
 
 std::vector<FieldDoc> scene_field_docs() {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -679,3 +680,46 @@ TEST(SceneCrossField, FieldErrorDoesNotHideIndependentCrossFieldError) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Canonical text: the job store's content key
+
+std::string canonical(const Keys& keys) { return dem::canonical_scene_text(*scene_of(keys)); }
+
+TEST(SceneCanonicalText, DefaultsWrittenOutEqualLeavingThemOut) {
+  EXPECT_EQ(canonical(minimal_hertz()),
+            canonical(with(minimal_hertz(), {{"particles.diameter_spread", "0"},
+                                             {"material.particle_particle.restitution", "0.94"},
+                                             {"numerics.neighbor_skin_m", "0.0004"}})));
+}
+
+TEST(SceneCanonicalText, NameIsNotPartOfTheKey) {
+  EXPECT_EQ(canonical(minimal_hertz()), canonical(with(minimal_hertz(), {{"name", "label"}})));
+}
+
+TEST(SceneCanonicalText, AnyChangedValueChangesTheText) {
+  const std::string base = canonical(minimal_hertz());
+  EXPECT_NE(base, canonical(with(minimal_hertz(), {{"seed", "2"}})));
+  EXPECT_NE(base, canonical(with(minimal_hertz(), {{"hopper.outlet_width_m", "0.0100000001"}})));
+  EXPECT_NE(base, canonical(with(minimal_hertz(), {{"hopper.thickness_boundary", "walls"}})));
+}
+
+TEST(SceneCanonicalText, DryTextHasEveryNonLiquidKeyOnceAndWetTextEveryKey) {
+  const Keys wet_keys = with(minimal_hertz(), {{"liquid.bond_number", "1"},
+                                               {"liquid.volume_ratio", "0.01"},
+                                               {"liquid.viscosity_pa_s", "0"}});
+  const std::string dry = canonical(minimal_hertz());
+  const std::string wet = canonical(wet_keys);
+  for (const dem::FieldDoc& doc : dem::scene_field_docs()) {
+    if (doc.key == "name") continue;
+    const bool liquid = doc.key.rfind("liquid.", 0) == 0;
+    EXPECT_EQ(dry.find(doc.key + "=") != std::string::npos, !liquid) << doc.key;
+    EXPECT_NE(wet.find(doc.key + "="), std::string::npos) << doc.key;
+  }
+  // Derived values are resolved: the surface tension of Bo = 1 appears although not given.
+  const dem::Scene scene = *scene_of(wet_keys);
+  char gamma[32];
+  const auto end = std::to_chars(gamma, gamma + sizeof gamma, scene.liquid.surface_tension_n_m).ptr;
+  EXPECT_NE(wet.find("liquid.surface_tension_n_m=" + std::string(gamma, end) + "\n"),
+            std::string::npos);
+}

@@ -135,6 +135,12 @@ struct SceneParseResult {
 // reports all problems at once.
 SceneParseResult parse_scene(const RawScene& raw);
 
+// Every key of the resolved scene, defaults and derived values included, as "key=value" lines in
+// schema order, numbers in their shortest exact form; liquid keys only when wet. The name is left
+// out: two scenes that differ only in their label are the same physics. Equal texts mean equal
+// runs, so the job store keys jobs and cached results by a hash of this text.
+std::string canonical_scene_text(const Scene& scene);
+
 // One row of the schema: what a key means, its unit, range and default, for docs and messages.
 struct FieldDoc {
   std::string key;
