@@ -1,0 +1,203 @@
+#include "wire/sweep_expansion.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "wire/scene_codec.hpp"
+#include "wire/scene_hash.hpp"
+
+namespace wire {
+namespace {
+
+constexpr std::size_t kMaxAxes = 8;
+constexpr std::size_t kMaxValuesPerAxis = 1000;
+constexpr std::size_t kMaxReportedErrors = 20;
+
+// A key an axis replaces, and the alternative key it removes so that the scene gives one of the
+// two (the schema refuses both).
+const std::map<std::string, std::string>& alternatives() {
+  static const std::map<std::string, std::string> table = {
+      {"hopper.outlet_width_m", ""},
+      {"hopper.half_angle_deg", ""},
+      {"liquid.bond_number", "liquid.surface_tension_n_m"},
+      {"liquid.surface_tension_n_m", "liquid.bond_number"},
+      {"liquid.content", "liquid.volume_ratio"},
+      {"liquid.volume_ratio", "liquid.content"},
+      {"seed", ""},
+  };
+  return table;
+}
+
+std::string value_text(const std::string& key, double value) {
+  if (key == "seed") return std::to_string(static_cast<std::int64_t>(value));
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, end);
+}
+
+void apply(dem::RawScene& keys, const std::string& key, double value) {
+  if (key == "liquid.bond_number" && value == 0) {
+    // Bo = 0 is the dry limit: no liquid at all, so the dry kernel runs.
+    std::erase_if(keys, [](const auto& entry) { return entry.first.rfind("liquid.", 0) == 0; });
+    return;
+  }
+  if (const std::string& other = alternatives().at(key); !other.empty()) keys.erase(other);
+  keys[key] = value_text(key, value);
+}
+
+std::string describe(const std::vector<std::pair<std::string, double>>& parameters) {
+  if (parameters.empty()) return "the base scene";
+  std::string text = "job (";
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    if (i) text += ", ";
+    text += parameters[i].first + " = " + value_text(parameters[i].first, parameters[i].second);
+  }
+  return text + ")";
+}
+
+// Checks the axes themselves; returns the number of jobs they expand to (0 on an error).
+std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& limits,
+                       SweepExpansion& out) {
+  const auto& axes = spec.axes();
+  if (static_cast<std::size_t>(axes.size()) > kMaxAxes) {
+    out.errors.push_back({"axes", std::to_string(axes.size()) + " axes; at most " +
+                                      std::to_string(kMaxAxes) + " are allowed"});
+    return 0;
+  }
+  std::set<std::string> seen;
+  for (int a = 0; a < axes.size(); ++a) {
+    const auto& axis = axes[a];
+    const std::string where = "axes[" + std::to_string(a) + "]";
+    if (!alternatives().count(axis.key())) {
+      std::string allowed;
+      for (const std::string& key : sweep_axis_keys()) allowed += (allowed.empty() ? "" : ", ") + key;
+      out.errors.push_back({where + ".key", "'" + axis.key() + "' cannot be varied; one of " + allowed});
+      continue;
+    }
+    if (!seen.insert(axis.key()).second) {
+      out.errors.push_back({where + ".key", axis.key() + " is varied by two axes"});
+    }
+    const auto count = static_cast<std::size_t>(axis.values_size());
+    if (count == 0 || count > kMaxValuesPerAxis) {
+      out.errors.push_back({where + ".values", std::to_string(count) + " values for " + axis.key() +
+                                                   "; allowed 1 to " +
+                                                   std::to_string(kMaxValuesPerAxis)});
+    }
+    for (int v = 0; v < axis.values_size(); ++v) {
+      const double value = axis.values(v);
+      const bool whole = value == std::floor(value) && std::abs(value) <= 9.007199254740992e15;
+      if (!std::isfinite(value) || (axis.key() == "seed" && !whole)) {
+        out.errors.push_back({where + ".values[" + std::to_string(v) + "]",
+                              value_text("", value) + " is not a valid " + axis.key()});
+      }
+    }
+  }
+  if (!out.errors.empty()) return 0;
+
+  const bool list = spec.combination() == hopper::v1::LIST;
+  double jobs = 1;
+  for (const auto& axis : axes) {
+    if (list) {
+      if (axis.values_size() != axes[0].values_size()) {
+        out.errors.push_back({"axes", "a list sweep needs axes of equal length; " +
+                                          axes[0].key() + " has " +
+                                          std::to_string(axes[0].values_size()) + " values, " +
+                                          axis.key() + " " + std::to_string(axis.values_size())});
+        return 0;
+      }
+      jobs = axis.values_size();
+    } else {
+      jobs *= axis.values_size();
+    }
+  }
+  if (jobs > static_cast<double>(limits.max_jobs)) {
+    out.errors.push_back({"axes", "the sweep expands to " + value_text("", jobs) +
+                                      " jobs; this server accepts at most " +
+                                      std::to_string(limits.max_jobs)});
+    out.over_limit = true;
+    return 0;
+  }
+  return static_cast<std::size_t>(jobs);
+}
+
+}  // namespace
+
+const std::vector<std::string>& sweep_axis_keys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k;
+    for (const auto& [key, other] : alternatives()) k.push_back(key);
+    return k;
+  }();
+  return keys;
+}
+
+SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits& limits) {
+  SweepExpansion out;
+  const std::size_t job_count = check_axes(spec, limits, out);
+  if (job_count == 0) return out;
+
+  const dem::RawScene base = scene_to_keys(spec.base());
+  const bool list = spec.combination() == hopper::v1::LIST;
+  std::set<std::pair<std::string, std::string>> reported;
+  std::size_t suppressed_errors = 0;
+  auto report = [&](std::vector<dem::FieldError>& into, const dem::FieldError& problem,
+                    const std::string& job) {
+    if (!reported.insert({problem.key, problem.message}).second) return;
+    if (into.size() >= kMaxReportedErrors) {
+      if (&into == &out.errors) ++suppressed_errors;
+      return;
+    }
+    into.push_back({problem.key, job + ": " + problem.message});
+  };
+
+  for (std::size_t index = 0; index < job_count; ++index) {
+    ExpandedJob job;
+    job.index = static_cast<int>(index);
+    dem::RawScene keys = base;
+    // Grid order: the last axis varies fastest.
+    std::size_t rest = index;
+    std::vector<int> position(spec.axes_size());
+    for (int a = spec.axes_size() - 1; a >= 0; --a) {
+      const int size = spec.axes(a).values_size();
+      position[a] = list ? static_cast<int>(index) : static_cast<int>(rest % size);
+      rest /= size;
+    }
+    for (int a = 0; a < spec.axes_size(); ++a) {
+      const auto& axis = spec.axes(a);
+      const double value = axis.values(position[a]);
+      job.parameters.emplace_back(axis.key(), value);
+      apply(keys, axis.key(), value);
+    }
+    const std::string name = describe(job.parameters);
+    dem::SceneParseResult parsed = dem::parse_scene(keys);
+    for (const dem::FieldError& error : parsed.errors) report(out.errors, error, name);
+    for (const dem::FieldError& warning : parsed.warnings) report(out.warnings, warning, name);
+    if (!parsed.scene) continue;
+    if (parsed.scene->particles.count > limits.max_particles) {
+      report(out.errors,
+             {"particles.count", std::to_string(parsed.scene->particles.count) +
+                                     " particles; this server accepts at most " +
+                                     std::to_string(limits.max_particles) + " per scene"},
+             name);
+      out.over_limit = true;
+      continue;
+    }
+    if (!out.errors.empty()) continue;
+    for (const dem::FieldError& error : scene_from_keys(keys, job.scene)) {
+      report(out.errors, error, name);
+    }
+    job.resolved = *parsed.scene;
+    job.scene_hash = scene_hash(job.resolved);
+    out.jobs.push_back(std::move(job));
+  }
+  if (suppressed_errors > 0) {
+    out.errors.push_back({"axes", "and " + std::to_string(suppressed_errors) + " more problems"});
+  }
+  if (!out.errors.empty()) out.jobs.clear();
+  return out;
+}
+
+}  // namespace wire

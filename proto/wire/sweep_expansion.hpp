@@ -1,0 +1,44 @@
+// A sweep (a base scene and the axes to vary) expanded into its jobs, each validated by the
+// solver's schema. The client calls it to check a sweep before submitting it, the server to
+// accept it: the same code gives the same messages on both sides.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dem/scene.hpp"
+#include "hopper/v1/service.pb.h"
+
+namespace wire {
+
+struct ExpandedJob {
+  int index = 0;                                          // position in the expansion
+  std::vector<std::pair<std::string, double>> parameters;  // axis key -> value, in axis order
+  hopper::v1::Scene scene;  // the base with this job's values
+  dem::Scene resolved;
+  std::string scene_hash;
+};
+
+struct SweepLimits {
+  std::size_t max_jobs = 10000;
+  std::int64_t max_particles = 2000000;  // per scene
+};
+
+struct SweepExpansion {
+  std::vector<ExpandedJob> jobs;  // empty when there are errors
+  // The key is the sweep field or scene key at fault; each distinct problem appears once, naming
+  // the first job (by its parameters) that has it.
+  std::vector<dem::FieldError> errors;
+  std::vector<dem::FieldError> warnings;
+  bool over_limit = false;  // an error is a limit of SweepLimits, not an invalid value
+};
+
+// The scene keys an axis may vary.
+const std::vector<std::string>& sweep_axis_keys();
+
+SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits& limits);
+
+}  // namespace wire

@@ -1,0 +1,797 @@
+#include "job_store.hpp"
+
+#include <openssl/evp.h>
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+#include <random>
+
+#include "sqlite.hpp"
+
+namespace server {
+namespace {
+
+using hopper::v1::Event;
+using hopper::v1::Job;
+using hopper::v1::Sweep;
+namespace v1 = hopper::v1;
+
+// Forward-only migrations: entry i takes the schema from version i to i + 1. A released entry is
+// never edited; a change of schema is a new entry.
+std::vector<std::string> migrations() {
+  std::string transitions;
+  for (const Transition& t : kJobTransitions) {
+    transitions += "INSERT INTO job_transitions VALUES ('" + std::string(state_name(t.from)) +
+                   "', '" + state_name(t.to) + "');\n";
+  }
+  std::string states;
+  for (JobState s : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
+    states += "INSERT INTO job_states VALUES ('" + std::string(state_name(s)) + "');\n";
+  }
+  return {
+      R"sql(
+CREATE TABLE job_states(name TEXT PRIMARY KEY) WITHOUT ROWID;
+CREATE TABLE job_transitions(
+  from_state TEXT NOT NULL REFERENCES job_states(name),
+  to_state TEXT NOT NULL REFERENCES job_states(name),
+  PRIMARY KEY (from_state, to_state)) WITHOUT ROWID;
+CREATE TABLE sweeps(
+  id INTEGER PRIMARY KEY,
+  request_id TEXT NOT NULL UNIQUE,
+  spec_hash TEXT NOT NULL,
+  name TEXT NOT NULL,
+  spec BLOB NOT NULL,
+  job_count INTEGER NOT NULL CHECK (job_count > 0),
+  created_at REAL NOT NULL,
+  cancel_requested INTEGER NOT NULL DEFAULT 0 CHECK (cancel_requested IN (0, 1)));
+CREATE TABLE jobs(
+  id INTEGER PRIMARY KEY,
+  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
+  job_index INTEGER NOT NULL,
+  parameters BLOB NOT NULL,
+  scene BLOB NOT NULL,
+  scene_hash TEXT NOT NULL,
+  state TEXT NOT NULL REFERENCES job_states(name),
+  attempts INTEGER NOT NULL DEFAULT 0 CHECK (attempts >= 0),
+  lease_id TEXT,
+  lease_expires_at REAL,
+  worker TEXT NOT NULL DEFAULT '',
+  worker_host TEXT NOT NULL DEFAULT '',
+  solver_version TEXT NOT NULL DEFAULT '',
+  cancel_requested INTEGER NOT NULL DEFAULT 0 CHECK (cancel_requested IN (0, 1)),
+  last_error TEXT NOT NULL DEFAULT '',
+  phase TEXT NOT NULL DEFAULT '',
+  discharged_fraction REAL NOT NULL DEFAULT 0,
+  last_sample_wall_s REAL,
+  samples_stored INTEGER NOT NULL DEFAULT 0,
+  from_cache INTEGER NOT NULL DEFAULT 0,
+  created_at REAL NOT NULL,
+  updated_at REAL NOT NULL,
+  UNIQUE (sweep_id, job_index),
+  CHECK ((state = 'running') = (lease_id IS NOT NULL AND lease_expires_at IS NOT NULL)));
+CREATE INDEX jobs_queue ON jobs(state, sweep_id, job_index);
+CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
+CREATE TABLE results(
+  job_id INTEGER PRIMARY KEY REFERENCES jobs(id),
+  source_job_id INTEGER NOT NULL REFERENCES jobs(id),
+  scene_hash TEXT NOT NULL,
+  solver_version TEXT NOT NULL,
+  worker_host TEXT NOT NULL,
+  attempt INTEGER NOT NULL,
+  started_at REAL NOT NULL,
+  finished_at REAL NOT NULL,
+  summary BLOB NOT NULL);
+CREATE INDEX results_by_scene ON results(scene_hash, solver_version);
+CREATE TABLE events(
+  cursor INTEGER PRIMARY KEY AUTOINCREMENT,
+  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
+  job_id INTEGER NOT NULL REFERENCES jobs(id),
+  payload BLOB NOT NULL);
+CREATE INDEX events_by_sweep ON events(sweep_id, cursor);
+CREATE TRIGGER jobs_state_machine BEFORE UPDATE OF state ON jobs
+  WHEN OLD.state <> NEW.state AND NOT EXISTS (
+    SELECT 1 FROM job_transitions WHERE from_state = OLD.state AND to_state = NEW.state)
+  BEGIN SELECT RAISE(ABORT, 'illegal job state transition'); END;
+CREATE TRIGGER jobs_inserted_queued_or_cached BEFORE INSERT ON jobs
+  WHEN NEW.state NOT IN ('queued', 'succeeded')
+  BEGIN SELECT RAISE(ABORT, 'a new job is queued or reuses a result'); END;
+)sql" + states + transitions,
+  };
+}
+
+std::string sha256_hex(const std::string& bytes) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr);
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string hex;
+  for (unsigned int i = 0; i < length; ++i) {
+    hex += kHex[digest[i] >> 4];
+    hex += kHex[digest[i] & 0xf];
+  }
+  return hex;
+}
+
+std::string deterministic_bytes(const google::protobuf::Message& message) {
+  std::string bytes;
+  google::protobuf::io::StringOutputStream stream(&bytes);
+  google::protobuf::io::CodedOutputStream coded(&stream);
+  coded.SetSerializationDeterministic(true);
+  message.SerializeToCodedStream(&coded);
+  coded.Trim();
+  return bytes;
+}
+
+JobState state_from_name(const std::string& name) {
+  for (JobState s : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
+    if (name == state_name(s)) return s;
+  }
+  throw StoreError(StoreError::Code::internal, "unknown job state '" + name + "' in the database");
+}
+
+constexpr const char* kJobColumns =
+    "id, sweep_id, job_index, parameters, state, attempts, scene_hash, worker, last_error, "
+    "discharged_fraction, phase, created_at, updated_at, cancel_requested, from_cache";
+
+Job job_from_row(const sqlite::Statement& row) {
+  Job job;
+  job.ParseFromString(row.text(3));  // the parameters, stored as a Job holding only them
+  job.set_job_id(row.integer(0));
+  job.set_sweep_id(row.integer(1));
+  job.set_index(static_cast<int>(row.integer(2)));
+  job.set_state(state_from_name(row.text(4)));
+  job.set_attempts(static_cast<int>(row.integer(5)));
+  job.set_scene_hash(row.text(6));
+  job.set_worker(row.text(7));
+  job.set_last_error(row.text(8));
+  job.set_discharged_fraction(row.real(9));
+  job.set_phase(row.text(10));
+  job.set_created_at(row.real(11));
+  job.set_updated_at(row.real(12));
+  job.set_cancel_requested(row.integer(13) != 0);
+  job.set_from_cache(row.integer(14) != 0);
+  return job;
+}
+
+std::string random_lease_id() {
+  static thread_local std::mt19937_64 generator{std::random_device{}()};
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string id;
+  for (int word = 0; word < 2; ++word) {
+    std::uint64_t bits = generator();
+    for (int i = 0; i < 16; ++i, bits >>= 4) id += kHex[bits & 0xf];
+  }
+  return id;
+}
+
+// What the store knows of the job a lease names.
+struct LeasedJob {
+  std::int64_t sweep_id = 0;
+  int attempts = 0;
+  bool cancel_requested = false;
+  std::string worker;
+  std::string scene_hash;
+};
+
+}  // namespace
+
+bool is_terminal(JobState state) {
+  return state == v1::SUCCEEDED || state == v1::FAILED || state == v1::CANCELLED ||
+         state == v1::DEAD;
+}
+
+const char* state_name(JobState state) {
+  switch (state) {
+    case v1::QUEUED: return "queued";
+    case v1::RUNNING: return "running";
+    case v1::SUCCEEDED: return "succeeded";
+    case v1::FAILED: return "failed";
+    case v1::CANCELLED: return "cancelled";
+    case v1::DEAD: return "dead";
+    default: return "unspecified";
+  }
+}
+
+int job_store_schema_version() { return static_cast<int>(migrations().size()); }
+
+struct JobStore::Impl {
+  StoreOptions options;
+  sqlite::Database db;
+  std::mutex mutex;
+
+  explicit Impl(const StoreOptions& o) : options(o), db(o.path) {}
+
+  void append_event(std::int64_t sweep_id, std::int64_t job_id, Event event, double now) {
+    event.set_sweep_id(sweep_id);
+    event.set_job_id(job_id);
+    event.set_at(now);
+    db.prepare("INSERT INTO events(sweep_id, job_id, payload) VALUES (?, ?, ?)")
+        .bind(sweep_id, job_id, event.SerializeAsString())
+        .run();
+  }
+
+  // The one place a job changes state (the trigger checks the transition), with its event. A
+  // running job holds a lease (lease_id, expires_at); every other state holds none.
+  struct NewLease {
+    std::string id;
+    double expires_at;
+  };
+  void move(std::int64_t job_id, std::int64_t sweep_id, JobState from, JobState to, int attempt,
+            const std::string& worker, const std::string& error, double now,
+            const std::optional<NewLease>& lease = std::nullopt) {
+    sqlite::Statement& update = db.prepare(
+        "UPDATE jobs SET state = ?, last_error = CASE WHEN ? = '' THEN last_error ELSE ? END, "
+        "lease_id = ?, lease_expires_at = ?, updated_at = ? WHERE id = ? AND state = ?");
+    if (lease) {
+      update.bind(state_name(to), error, error, lease->id, lease->expires_at, now, job_id,
+                  state_name(from));
+    } else {
+      update.bind(state_name(to), error, error, std::nullopt, std::nullopt, now, job_id,
+                  state_name(from));
+    }
+    update.run();
+    if (db.changes() != 1) {
+      throw StoreError(StoreError::Code::internal, "job " + std::to_string(job_id) +
+                                                       " was not " + state_name(from));
+    }
+    Event event;
+    auto* transition = event.mutable_transition();
+    transition->set_from(from);
+    transition->set_to(to);
+    transition->set_attempt(attempt);
+    transition->set_worker(worker);
+    transition->set_error(error);
+    append_event(sweep_id, job_id, std::move(event), now);
+  }
+
+  // The job a lease names, if the lease is its current one.
+  LeasedJob check_lease(const v1::Lease& lease) {
+    sqlite::Statement& row = db.prepare(
+        "SELECT sweep_id, state, lease_id, attempts, cancel_requested, worker, scene_hash "
+        "FROM jobs WHERE id = ?");
+    row.bind(lease.job_id());
+    if (!row.step()) {
+      throw StoreError(StoreError::Code::not_found, "no job " + std::to_string(lease.job_id()));
+    }
+    const JobState state = state_from_name(row.text(1));
+    if (state != v1::RUNNING || row.text(2) != lease.lease_id()) {
+      throw StoreError(StoreError::Code::failed_precondition,
+                       "lease " + lease.lease_id() + " is not the current lease of job " +
+                           std::to_string(lease.job_id()) + " (the job is " + state_name(state) +
+                           (state == v1::RUNNING ? " under another lease)" : ")"));
+    }
+    LeasedJob job{row.integer(0), static_cast<int>(row.integer(3)), row.integer(4) != 0,
+                  row.text(5), row.text(6)};
+    row.reset();
+    return job;
+  }
+
+  int expire(double now) {
+    struct Expired {
+      std::int64_t id, sweep_id;
+      int attempts;
+      bool cancel;
+      std::string worker;
+    };
+    std::vector<Expired> expired;
+    sqlite::Statement& rows = db.prepare(
+        "SELECT id, sweep_id, attempts, cancel_requested, worker FROM jobs "
+        "WHERE state = 'running' AND lease_expires_at < ?");
+    rows.bind(now);
+    while (rows.step()) {
+      expired.push_back({rows.integer(0), rows.integer(1), static_cast<int>(rows.integer(2)),
+                         rows.integer(3) != 0, rows.text(4)});
+    }
+    for (const Expired& job : expired) {
+      const std::string error = "the lease of worker " + job.worker + " expired (attempt " +
+                                std::to_string(job.attempts) + ")";
+      JobState to = v1::QUEUED;
+      if (job.cancel) {
+        to = v1::CANCELLED;
+      } else if (job.attempts >= options.max_attempts) {
+        to = v1::DEAD;
+      }
+      move(job.id, job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
+    }
+    return static_cast<int>(expired.size());
+  }
+
+  Sweep sweep(std::int64_t sweep_id) {
+    sqlite::Statement& row = db.prepare(
+        "SELECT name, request_id, created_at, job_count, cancel_requested, spec FROM sweeps "
+        "WHERE id = ?");
+    row.bind(sweep_id);
+    if (!row.step()) {
+      throw StoreError(StoreError::Code::not_found, "no sweep " + std::to_string(sweep_id));
+    }
+    Sweep s;
+    s.set_sweep_id(sweep_id);
+    s.set_name(row.text(0));
+    s.set_request_id(row.text(1));
+    s.set_created_at(row.real(2));
+    s.set_jobs(static_cast<int>(row.integer(3)));
+    s.set_cancel_requested(row.integer(4) != 0);
+    s.mutable_spec()->ParseFromString(row.text(5));
+    row.reset();
+    sqlite::Statement& counts =
+        db.prepare("SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ? GROUP BY state");
+    counts.bind(sweep_id);
+    int terminal = 0;
+    std::map<int, int> by_state;
+    while (counts.step()) {
+      const JobState state = state_from_name(counts.text(0));
+      by_state[state] = static_cast<int>(counts.integer(1));
+      if (is_terminal(state)) terminal += static_cast<int>(counts.integer(1));
+    }
+    for (const auto& [state, jobs] : by_state) {
+      auto* count = s.add_counts();
+      count->set_state(static_cast<JobState>(state));
+      count->set_jobs(jobs);
+    }
+    s.set_finished(terminal == s.jobs());
+    return s;
+  }
+
+  Job job(std::int64_t job_id) {
+    sqlite::Statement& row =
+        db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
+    row.bind(job_id);
+    if (!row.step()) {
+      throw StoreError(StoreError::Code::not_found, "no job " + std::to_string(job_id));
+    }
+    Job j = job_from_row(row);
+    row.reset();
+    return j;
+  }
+
+  void cancel_queued_or_flag(std::int64_t job_id, std::int64_t sweep_id, JobState state,
+                             int attempts, double now) {
+    if (state == v1::QUEUED) {
+      move(job_id, sweep_id, v1::QUEUED, v1::CANCELLED, attempts, "", "cancelled by a client", now);
+    } else if (state == v1::RUNNING) {
+      db.prepare("UPDATE jobs SET cancel_requested = 1, updated_at = ? WHERE id = ?")
+          .bind(now, job_id)
+          .run();
+    }
+  }
+};
+
+JobStore::JobStore(const StoreOptions& options) : impl_(std::make_unique<Impl>(options)) {
+  auto& db = impl_->db;
+  db.execute("PRAGMA busy_timeout = " + std::to_string(options.busy_timeout_ms));
+  db.execute("PRAGMA journal_mode = WAL");
+  db.execute(options.durability == Durability::full ? "PRAGMA synchronous = FULL"
+                                                     : "PRAGMA synchronous = NORMAL");
+  db.execute("PRAGMA foreign_keys = ON");
+  const auto all = migrations();
+  sqlite::Transaction transaction(db);
+  sqlite::Statement& version_row = db.prepare("PRAGMA user_version");
+  version_row.step();
+  const auto version = static_cast<std::size_t>(version_row.integer(0));
+  version_row.reset();
+  if (version > all.size()) {
+    throw std::runtime_error(options.path + " has schema version " + std::to_string(version) +
+                             ", newer than this hopper-server's " + std::to_string(all.size()) +
+                             "; run a newer hopper-server");
+  }
+  if (version == 0) {
+    sqlite::Statement& tables = db.prepare("SELECT COUNT(*) FROM sqlite_schema");
+    tables.step();
+    const bool empty = tables.integer(0) == 0;
+    tables.reset();
+    if (!empty) {
+      throw std::runtime_error(options.path + " is an SQLite database, but not a hopper job store");
+    }
+  }
+  for (std::size_t v = version; v < all.size(); ++v) db.execute(all[v]);
+  db.execute("PRAGMA user_version = " + std::to_string(all.size()));
+  transaction.commit();
+}
+
+JobStore::~JobStore() = default;
+
+const StoreOptions& JobStore::options() const { return impl_->options; }
+
+SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::SweepSpec& spec,
+                                     const std::vector<wire::ExpandedJob>& jobs, bool force,
+                                     double now) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  const std::string spec_bytes = deterministic_bytes(spec);
+  const std::string spec_hash = sha256_hex(spec_bytes + (force ? "\1" : "\0"));
+  sqlite::Transaction transaction(db);
+  sqlite::Statement& existing =
+      db.prepare("SELECT id, spec_hash, job_count FROM sweeps WHERE request_id = ?");
+  existing.bind(request_id);
+  if (existing.step()) {
+    if (existing.text(1) != spec_hash) {
+      throw StoreError(StoreError::Code::already_exists,
+                       "request id '" + request_id + "' was used for sweep " +
+                           std::to_string(existing.integer(0)) + " with a different sweep");
+    }
+    SubmitOutcome outcome{existing.integer(0), static_cast<int>(existing.integer(2)), 0, true};
+    existing.reset();
+    sqlite::Statement& cached =
+        db.prepare("SELECT COUNT(*) FROM jobs WHERE sweep_id = ? AND from_cache = 1");
+    cached.bind(outcome.sweep_id);
+    cached.step();
+    outcome.from_cache = static_cast<int>(cached.integer(0));
+    return outcome;
+  }
+  db.prepare(
+        "INSERT INTO sweeps(request_id, spec_hash, name, spec, job_count, created_at) "
+        "VALUES (?, ?, ?, ?, ?, ?)")
+      .bind(request_id, spec_hash, spec.name(), spec_bytes, static_cast<int>(jobs.size()), now)
+      .run();
+  SubmitOutcome outcome;
+  outcome.sweep_id = db.last_insert_rowid();
+  outcome.jobs = static_cast<int>(jobs.size());
+  for (const wire::ExpandedJob& expanded : jobs) {
+    Job parameters;
+    for (const auto& [key, value] : expanded.parameters) {
+      auto* p = parameters.add_parameters();
+      p->set_key(key);
+      p->set_value(value);
+    }
+    std::optional<std::int64_t> source;
+    if (!force) {
+      sqlite::Statement& hit = db.prepare(
+          "SELECT job_id FROM results WHERE scene_hash = ? AND solver_version = ? "
+          "AND job_id = source_job_id ORDER BY job_id LIMIT 1");
+      hit.bind(expanded.scene_hash, impl_->options.solver_version);
+      if (hit.step()) source = hit.integer(0);
+      hit.reset();
+    }
+    db.prepare(
+          "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, state, "
+          "from_cache, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)")
+        .bind(outcome.sweep_id, expanded.index, parameters.SerializeAsString(),
+              expanded.scene.SerializeAsString(), expanded.scene_hash,
+              source ? "succeeded" : "queued", source.has_value(), now, now)
+        .run();
+    const std::int64_t job_id = db.last_insert_rowid();
+    if (source) {
+      db.prepare(
+            "INSERT INTO results(job_id, source_job_id, scene_hash, solver_version, worker_host, "
+            "attempt, started_at, finished_at, summary) SELECT ?, source_job_id, scene_hash, "
+            "solver_version, worker_host, attempt, started_at, finished_at, summary FROM results "
+            "WHERE job_id = ?")
+          .bind(job_id, *source)
+          .run();
+      ++outcome.from_cache;
+    }
+    Event event;
+    auto* transition = event.mutable_transition();
+    transition->set_from(v1::JOB_STATE_UNSPECIFIED);
+    transition->set_to(source ? v1::SUCCEEDED : v1::QUEUED);
+    if (source) transition->set_error("reused the result of job " + std::to_string(*source));
+    impl_->append_event(outcome.sweep_id, job_id, std::move(event), now);
+  }
+  transaction.commit();
+  return outcome;
+}
+
+Sweep JobStore::get_sweep(std::int64_t sweep_id) {
+  std::lock_guard lock(impl_->mutex);
+  sqlite::Transaction transaction(impl_->db);
+  Sweep s = impl_->sweep(sweep_id);
+  transaction.commit();
+  return s;
+}
+
+std::vector<Sweep> JobStore::list_sweeps(int limit) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  std::vector<std::int64_t> ids;
+  sqlite::Statement& rows = db.prepare("SELECT id FROM sweeps ORDER BY id DESC LIMIT ?");
+  rows.bind(limit);
+  while (rows.step()) ids.push_back(rows.integer(0));
+  std::vector<Sweep> sweeps;
+  for (std::int64_t id : ids) sweeps.push_back(impl_->sweep(id));
+  transaction.commit();
+  return sweeps;
+}
+
+std::vector<Job> JobStore::list_jobs(std::int64_t sweep_id) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  impl_->sweep(sweep_id);  // not_found
+  std::vector<Job> jobs;
+  sqlite::Statement& rows = db.prepare(std::string("SELECT ") + kJobColumns +
+                                       " FROM jobs WHERE sweep_id = ? ORDER BY job_index");
+  rows.bind(sweep_id);
+  while (rows.step()) jobs.push_back(job_from_row(rows));
+  transaction.commit();
+  return jobs;
+}
+
+Job JobStore::get_job(std::int64_t job_id) {
+  std::lock_guard lock(impl_->mutex);
+  sqlite::Transaction transaction(impl_->db);
+  Job j = impl_->job(job_id);
+  transaction.commit();
+  return j;
+}
+
+std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  impl_->sweep(sweep_id);  // not_found
+  std::vector<v1::JobResult> out;
+  sqlite::Statement& rows = db.prepare(
+      std::string("SELECT ") + kJobColumns +
+      ", r.source_job_id, r.scene_hash, r.solver_version, r.worker_host, r.attempt, "
+      "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL "
+      "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id WHERE sweep_id = ? "
+      "ORDER BY job_index");
+  rows.bind(sweep_id);
+  while (rows.step()) {
+    v1::JobResult entry;
+    *entry.mutable_job() = job_from_row(rows);
+    if (rows.integer(23) != 0) {
+      v1::Result* result = entry.mutable_result();
+      result->set_job_id(entry.job().job_id());
+      result->set_source_job_id(rows.integer(15));
+      result->set_scene_hash(rows.text(16));
+      result->set_solver_version(rows.text(17));
+      result->set_worker_host(rows.text(18));
+      result->set_attempt(static_cast<int>(rows.integer(19)));
+      result->set_started_at(rows.real(20));
+      result->set_finished_at(rows.real(21));
+      result->mutable_summary()->ParseFromString(rows.text(22));
+    }
+    out.push_back(std::move(entry));
+  }
+  transaction.commit();
+  return out;
+}
+
+std::vector<Event> JobStore::events_after(std::int64_t sweep_id, std::int64_t after_cursor,
+                                          int limit) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  impl_->sweep(sweep_id);  // not_found
+  std::vector<Event> events;
+  sqlite::Statement& rows = db.prepare(
+      "SELECT cursor, payload FROM events WHERE sweep_id = ? AND cursor > ? ORDER BY cursor "
+      "LIMIT ?");
+  rows.bind(sweep_id, after_cursor, limit);
+  while (rows.step()) {
+    Event event;
+    event.ParseFromString(rows.text(1));
+    event.set_cursor(rows.integer(0));
+    events.push_back(std::move(event));
+  }
+  transaction.commit();
+  return events;
+}
+
+std::int64_t JobStore::last_cursor() {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  sqlite::Statement& row = db.prepare("SELECT COALESCE(MAX(cursor), 0) FROM events");
+  row.bind();
+  row.step();
+  const std::int64_t cursor = row.integer(0);
+  transaction.commit();
+  return cursor;
+}
+
+Sweep JobStore::cancel_sweep(std::int64_t sweep_id, double now) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  impl_->sweep(sweep_id);  // not_found
+  db.prepare("UPDATE sweeps SET cancel_requested = 1 WHERE id = ?").bind(sweep_id).run();
+  struct Open {
+    std::int64_t id;
+    JobState state;
+    int attempts;
+  };
+  std::vector<Open> open;
+  sqlite::Statement& rows = db.prepare(
+      "SELECT id, state, attempts FROM jobs WHERE sweep_id = ? AND state IN ('queued', 'running')");
+  rows.bind(sweep_id);
+  while (rows.step()) {
+    open.push_back({rows.integer(0), state_from_name(rows.text(1)), static_cast<int>(rows.integer(2))});
+  }
+  for (const Open& job : open) {
+    impl_->cancel_queued_or_flag(job.id, sweep_id, job.state, job.attempts, now);
+  }
+  Sweep s = impl_->sweep(sweep_id);
+  transaction.commit();
+  return s;
+}
+
+Job JobStore::cancel_job(std::int64_t job_id, double now) {
+  std::lock_guard lock(impl_->mutex);
+  sqlite::Transaction transaction(impl_->db);
+  const Job before = impl_->job(job_id);
+  impl_->cancel_queued_or_flag(job_id, before.sweep_id(), before.state(), before.attempts(), now);
+  Job after = impl_->job(job_id);
+  transaction.commit();
+  return after;
+}
+
+std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
+                                                const std::string& host,
+                                                const std::string& solver_version, double now) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  impl_->expire(now);
+  // Fair share: the sweep with the fewest running jobs goes first, the oldest on a tie.
+  sqlite::Statement& pick = db.prepare(
+      "WITH waiting AS (SELECT DISTINCT sweep_id FROM jobs WHERE state = 'queued') "
+      "SELECT w.sweep_id FROM waiting w ORDER BY (SELECT COUNT(*) FROM jobs r "
+      "WHERE r.sweep_id = w.sweep_id AND r.state = 'running'), w.sweep_id LIMIT 1");
+  pick.bind();
+  if (!pick.step()) {
+    pick.reset();
+    transaction.commit();  // keep the expiries
+    return std::nullopt;
+  }
+  const std::int64_t sweep_id = pick.integer(0);
+  pick.reset();
+  sqlite::Statement& job = db.prepare(
+      "SELECT id, attempts, scene FROM jobs WHERE sweep_id = ? AND state = 'queued' "
+      "ORDER BY job_index LIMIT 1");
+  job.bind(sweep_id);
+  job.step();
+  GrantedLease granted;
+  const std::int64_t job_id = job.integer(0);
+  granted.attempt = static_cast<int>(job.integer(1)) + 1;
+  granted.scene.ParseFromString(job.text(2));
+  job.reset();
+  granted.lease.set_job_id(job_id);
+  granted.lease.set_lease_id(random_lease_id());
+  db.prepare(
+        "UPDATE jobs SET attempts = ?, worker = ?, worker_host = ?, solver_version = ?, "
+        "phase = '', discharged_fraction = 0, last_sample_wall_s = NULL WHERE id = ?")
+      .bind(granted.attempt, worker_id, host, solver_version, job_id)
+      .run();
+  impl_->move(job_id, sweep_id, v1::QUEUED, v1::RUNNING, granted.attempt, worker_id, "", now,
+              Impl::NewLease{granted.lease.lease_id(), now + impl_->options.lease_duration_s});
+  transaction.commit();
+  return granted;
+}
+
+HeartbeatOutcome JobStore::heartbeat(const v1::Lease& lease, const v1::MetricSample& progress,
+                                     double now) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  const LeasedJob job = impl_->check_lease(lease);
+  const double fraction =
+      progress.filled_mass_kg() > 0 ? progress.discharged_mass_kg() / progress.filled_mass_kg() : 0;
+  db.prepare(
+        "UPDATE jobs SET lease_expires_at = ?, phase = ?, discharged_fraction = ?, updated_at = ? "
+        "WHERE id = ?")
+      .bind(now + impl_->options.lease_duration_s, progress.phase(), fraction, now, lease.job_id())
+      .run();
+  transaction.commit();
+  return {job.cancel_requested};
+}
+
+int JobStore::store_samples(const v1::Lease& lease, const std::vector<v1::MetricSample>& samples,
+                            double now) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  const LeasedJob job = impl_->check_lease(lease);
+  sqlite::Statement& state =
+      db.prepare("SELECT last_sample_wall_s, samples_stored FROM jobs WHERE id = ?");
+  state.bind(lease.job_id());
+  state.step();
+  std::optional<double> last_wall = state.optional_real(0);
+  int stored = static_cast<int>(state.integer(1));
+  state.reset();
+  int kept = 0;
+  for (const v1::MetricSample& sample : samples) {
+    if (stored >= impl_->options.max_samples_per_job) break;
+    if (last_wall && sample.wall_s() < *last_wall + impl_->options.min_sample_interval_s) continue;
+    Event event;
+    *event.mutable_sample() = sample;
+    impl_->append_event(job.sweep_id, lease.job_id(), std::move(event), now);
+    last_wall = sample.wall_s();
+    ++stored;
+    ++kept;
+  }
+  db.prepare("UPDATE jobs SET last_sample_wall_s = ?, samples_stored = ? WHERE id = ?")
+      .bind(last_wall, stored, lease.job_id())
+      .run();
+  transaction.commit();
+  return kept;
+}
+
+JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summary,
+                            const std::string& worker_host, double started_at, double now) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  const LeasedJob job = impl_->check_lease(lease);
+  JobState to = v1::SUCCEEDED;
+  std::string error;
+  if (summary.status() == "diverged") {
+    to = v1::FAILED;
+    error = "diverged: " + summary.message();
+  } else if (summary.status() == "cancelled") {
+    to = v1::CANCELLED;
+    error = "cancelled by a client";
+  }
+  if (to == v1::SUCCEEDED) {
+    sqlite::Statement& version = db.prepare("SELECT solver_version FROM jobs WHERE id = ?");
+    version.bind(lease.job_id());
+    version.step();
+    const std::string solver_version = version.text(0);
+    version.reset();
+    db.prepare(
+          "INSERT INTO results(job_id, source_job_id, scene_hash, solver_version, worker_host, "
+          "attempt, started_at, finished_at, summary) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)")
+        .bind(lease.job_id(), lease.job_id(), job.scene_hash, solver_version, worker_host,
+              job.attempts, started_at, now, summary.SerializeAsString())
+        .run();
+  }
+  impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
+  transaction.commit();
+  return to;
+}
+
+JobState JobStore::fail(const v1::Lease& lease, const std::string& error, bool retryable,
+                        double now) {
+  std::lock_guard lock(impl_->mutex);
+  sqlite::Transaction transaction(impl_->db);
+  const LeasedJob job = impl_->check_lease(lease);
+  JobState to = v1::FAILED;
+  if (job.cancel_requested) {
+    to = v1::CANCELLED;
+  } else if (retryable) {
+    to = job.attempts >= impl_->options.max_attempts ? v1::DEAD : v1::QUEUED;
+  }
+  impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
+  transaction.commit();
+  return to;
+}
+
+JobState JobStore::release(const v1::Lease& lease, double now) {
+  std::lock_guard lock(impl_->mutex);
+  auto& db = impl_->db;
+  sqlite::Transaction transaction(db);
+  const LeasedJob job = impl_->check_lease(lease);
+  const JobState to = job.cancel_requested ? v1::CANCELLED : v1::QUEUED;
+  impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker,
+              "handed back by worker " + job.worker, now);
+  if (to == v1::QUEUED) {
+    db.prepare("UPDATE jobs SET attempts = attempts - 1 WHERE id = ?").bind(lease.job_id()).run();
+  }
+  transaction.commit();
+  return to;
+}
+
+int JobStore::expire_leases(double now) {
+  std::lock_guard lock(impl_->mutex);
+  sqlite::Transaction transaction(impl_->db);
+  const int changed = impl_->expire(now);
+  transaction.commit();
+  return changed;
+}
+
+std::string JobStore::integrity_check() {
+  std::lock_guard lock(impl_->mutex);
+  sqlite::Statement& row = impl_->db.prepare("PRAGMA integrity_check");
+  row.bind();
+  std::string report;
+  while (row.step()) {
+    if (!report.empty()) report += '\n';
+    report += row.text(0);
+  }
+  return report;
+}
+
+}  // namespace server
