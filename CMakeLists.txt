@@ -35,6 +35,7 @@ add_subdirectory(dem)
 add_subdirectory(analysis)
 add_subdirectory(proto)
 add_subdirectory(server)
+add_subdirectory(worker)
 add_subdirectory(client)
 
 if(HOPPER_BUILD_TESTS)

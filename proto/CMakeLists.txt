@@ -30,6 +30,6 @@ target_include_directories(hopper_proto_generated SYSTEM PUBLIC ${generated_dir}
 target_compile_options(hopper_proto_generated PRIVATE -w)
 target_link_libraries(hopper_proto_generated PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
-add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp)
+add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp wire/rpc.cpp)
 target_include_directories(hopper_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopper_proto PUBLIC hopper_proto_generated hopper_dem PRIVATE OpenSSL::Crypto)

@@ -131,8 +131,9 @@ JobState state_from_name(const std::string& name) {
 }
 
 constexpr const char* kJobColumns =
-    "id, sweep_id, job_index, parameters, state, attempts, scene_hash, worker, last_error, "
-    "discharged_fraction, phase, created_at, updated_at, cancel_requested, from_cache";
+    "jobs.id, jobs.sweep_id, jobs.job_index, jobs.parameters, jobs.state, jobs.attempts, "
+    "jobs.scene_hash, jobs.worker, jobs.last_error, jobs.discharged_fraction, jobs.phase, "
+    "jobs.created_at, jobs.updated_at, jobs.cancel_requested, jobs.from_cache";
 
 Job job_from_row(const sqlite::Statement& row) {
   Job job;
@@ -199,6 +200,20 @@ struct JobStore::Impl {
   StoreOptions options;
   sqlite::Database db;
   std::mutex mutex;
+  std::vector<TransitionRecord> uncommitted;  // transitions of the open transaction
+
+  // Begins a method's transaction; pair with commit().
+  sqlite::Transaction begin() {
+    uncommitted.clear();
+    return sqlite::Transaction(db);
+  }
+  void commit(sqlite::Transaction& transaction) {
+    transaction.commit();
+    if (options.on_transition) {
+      for (const TransitionRecord& record : uncommitted) options.on_transition(record);
+    }
+    uncommitted.clear();
+  }
 
   explicit Impl(const StoreOptions& o) : options(o), db(o.path) {}
 
@@ -207,7 +222,7 @@ struct JobStore::Impl {
     event.set_job_id(job_id);
     event.set_at(now);
     db.prepare("INSERT INTO events(sweep_id, job_id, payload) VALUES (?, ?, ?)")
-        .bind(sweep_id, job_id, event.SerializeAsString())
+        .bind(sweep_id, job_id, sqlite::Blob{event.SerializeAsString()})
         .run();
   }
 
@@ -243,6 +258,7 @@ struct JobStore::Impl {
     transition->set_worker(worker);
     transition->set_error(error);
     append_event(sweep_id, job_id, std::move(event), now);
+    uncommitted.push_back({job_id, sweep_id, from, to, attempt, worker, error});
   }
 
   // The job a lease names, if the lease is its current one.
@@ -400,7 +416,7 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
   auto& db = impl_->db;
   const std::string spec_bytes = deterministic_bytes(spec);
   const std::string spec_hash = sha256_hex(spec_bytes + (force ? "\1" : "\0"));
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   sqlite::Statement& existing =
       db.prepare("SELECT id, spec_hash, job_count FROM sweeps WHERE request_id = ?");
   existing.bind(request_id);
@@ -422,7 +438,7 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
   db.prepare(
         "INSERT INTO sweeps(request_id, spec_hash, name, spec, job_count, created_at) "
         "VALUES (?, ?, ?, ?, ?, ?)")
-      .bind(request_id, spec_hash, spec.name(), spec_bytes, static_cast<int>(jobs.size()), now)
+      .bind(request_id, spec_hash, spec.name(), sqlite::Blob{spec_bytes}, static_cast<int>(jobs.size()), now)
       .run();
   SubmitOutcome outcome;
   outcome.sweep_id = db.last_insert_rowid();
@@ -446,8 +462,8 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
     db.prepare(
           "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, state, "
           "from_cache, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)")
-        .bind(outcome.sweep_id, expanded.index, parameters.SerializeAsString(),
-              expanded.scene.SerializeAsString(), expanded.scene_hash,
+        .bind(outcome.sweep_id, expanded.index, sqlite::Blob{parameters.SerializeAsString()},
+              sqlite::Blob{expanded.scene.SerializeAsString()}, expanded.scene_hash,
               source ? "succeeded" : "queued", source.has_value(), now, now)
         .run();
     const std::int64_t job_id = db.last_insert_rowid();
@@ -468,65 +484,65 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
     if (source) transition->set_error("reused the result of job " + std::to_string(*source));
     impl_->append_event(outcome.sweep_id, job_id, std::move(event), now);
   }
-  transaction.commit();
+  impl_->commit(transaction);
   return outcome;
 }
 
 Sweep JobStore::get_sweep(std::int64_t sweep_id) {
   std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction(impl_->db);
+  sqlite::Transaction transaction = impl_->begin();
   Sweep s = impl_->sweep(sweep_id);
-  transaction.commit();
+  impl_->commit(transaction);
   return s;
 }
 
 std::vector<Sweep> JobStore::list_sweeps(int limit) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   std::vector<std::int64_t> ids;
   sqlite::Statement& rows = db.prepare("SELECT id FROM sweeps ORDER BY id DESC LIMIT ?");
   rows.bind(limit);
   while (rows.step()) ids.push_back(rows.integer(0));
   std::vector<Sweep> sweeps;
   for (std::int64_t id : ids) sweeps.push_back(impl_->sweep(id));
-  transaction.commit();
+  impl_->commit(transaction);
   return sweeps;
 }
 
 std::vector<Job> JobStore::list_jobs(std::int64_t sweep_id) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   impl_->sweep(sweep_id);  // not_found
   std::vector<Job> jobs;
   sqlite::Statement& rows = db.prepare(std::string("SELECT ") + kJobColumns +
                                        " FROM jobs WHERE sweep_id = ? ORDER BY job_index");
   rows.bind(sweep_id);
   while (rows.step()) jobs.push_back(job_from_row(rows));
-  transaction.commit();
+  impl_->commit(transaction);
   return jobs;
 }
 
 Job JobStore::get_job(std::int64_t job_id) {
   std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction(impl_->db);
+  sqlite::Transaction transaction = impl_->begin();
   Job j = impl_->job(job_id);
-  transaction.commit();
+  impl_->commit(transaction);
   return j;
 }
 
 std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   impl_->sweep(sweep_id);  // not_found
   std::vector<v1::JobResult> out;
   sqlite::Statement& rows = db.prepare(
       std::string("SELECT ") + kJobColumns +
       ", r.source_job_id, r.scene_hash, r.solver_version, r.worker_host, r.attempt, "
       "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL "
-      "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id WHERE sweep_id = ? "
+      "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id WHERE jobs.sweep_id = ? "
       "ORDER BY job_index");
   rows.bind(sweep_id);
   while (rows.step()) {
@@ -546,7 +562,7 @@ std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id) {
     }
     out.push_back(std::move(entry));
   }
-  transaction.commit();
+  impl_->commit(transaction);
   return out;
 }
 
@@ -554,7 +570,7 @@ std::vector<Event> JobStore::events_after(std::int64_t sweep_id, std::int64_t af
                                           int limit) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   impl_->sweep(sweep_id);  // not_found
   std::vector<Event> events;
   sqlite::Statement& rows = db.prepare(
@@ -567,26 +583,26 @@ std::vector<Event> JobStore::events_after(std::int64_t sweep_id, std::int64_t af
     event.set_cursor(rows.integer(0));
     events.push_back(std::move(event));
   }
-  transaction.commit();
+  impl_->commit(transaction);
   return events;
 }
 
 std::int64_t JobStore::last_cursor() {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   sqlite::Statement& row = db.prepare("SELECT COALESCE(MAX(cursor), 0) FROM events");
   row.bind();
   row.step();
   const std::int64_t cursor = row.integer(0);
-  transaction.commit();
+  impl_->commit(transaction);
   return cursor;
 }
 
 Sweep JobStore::cancel_sweep(std::int64_t sweep_id, double now) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   impl_->sweep(sweep_id);  // not_found
   db.prepare("UPDATE sweeps SET cancel_requested = 1 WHERE id = ?").bind(sweep_id).run();
   struct Open {
@@ -605,17 +621,17 @@ Sweep JobStore::cancel_sweep(std::int64_t sweep_id, double now) {
     impl_->cancel_queued_or_flag(job.id, sweep_id, job.state, job.attempts, now);
   }
   Sweep s = impl_->sweep(sweep_id);
-  transaction.commit();
+  impl_->commit(transaction);
   return s;
 }
 
 Job JobStore::cancel_job(std::int64_t job_id, double now) {
   std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction(impl_->db);
+  sqlite::Transaction transaction = impl_->begin();
   const Job before = impl_->job(job_id);
   impl_->cancel_queued_or_flag(job_id, before.sweep_id(), before.state(), before.attempts(), now);
   Job after = impl_->job(job_id);
-  transaction.commit();
+  impl_->commit(transaction);
   return after;
 }
 
@@ -624,7 +640,7 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
                                                 const std::string& solver_version, double now) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   impl_->expire(now);
   // Fair share: the sweep with the fewest running jobs goes first, the oldest on a tie.
   sqlite::Statement& pick = db.prepare(
@@ -634,7 +650,7 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
   pick.bind();
   if (!pick.step()) {
     pick.reset();
-    transaction.commit();  // keep the expiries
+    impl_->commit(transaction);  // keep the expiries
     return std::nullopt;
   }
   const std::int64_t sweep_id = pick.integer(0);
@@ -658,7 +674,7 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
       .run();
   impl_->move(job_id, sweep_id, v1::QUEUED, v1::RUNNING, granted.attempt, worker_id, "", now,
               Impl::NewLease{granted.lease.lease_id(), now + impl_->options.lease_duration_s});
-  transaction.commit();
+  impl_->commit(transaction);
   return granted;
 }
 
@@ -666,7 +682,7 @@ HeartbeatOutcome JobStore::heartbeat(const v1::Lease& lease, const v1::MetricSam
                                      double now) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   const LeasedJob job = impl_->check_lease(lease);
   const double fraction =
       progress.filled_mass_kg() > 0 ? progress.discharged_mass_kg() / progress.filled_mass_kg() : 0;
@@ -675,7 +691,7 @@ HeartbeatOutcome JobStore::heartbeat(const v1::Lease& lease, const v1::MetricSam
         "WHERE id = ?")
       .bind(now + impl_->options.lease_duration_s, progress.phase(), fraction, now, lease.job_id())
       .run();
-  transaction.commit();
+  impl_->commit(transaction);
   return {job.cancel_requested};
 }
 
@@ -683,7 +699,7 @@ int JobStore::store_samples(const v1::Lease& lease, const std::vector<v1::Metric
                             double now) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   const LeasedJob job = impl_->check_lease(lease);
   sqlite::Statement& state =
       db.prepare("SELECT last_sample_wall_s, samples_stored FROM jobs WHERE id = ?");
@@ -706,7 +722,7 @@ int JobStore::store_samples(const v1::Lease& lease, const std::vector<v1::Metric
   db.prepare("UPDATE jobs SET last_sample_wall_s = ?, samples_stored = ? WHERE id = ?")
       .bind(last_wall, stored, lease.job_id())
       .run();
-  transaction.commit();
+  impl_->commit(transaction);
   return kept;
 }
 
@@ -714,7 +730,7 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
                             const std::string& worker_host, double started_at, double now) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   const LeasedJob job = impl_->check_lease(lease);
   JobState to = v1::SUCCEEDED;
   std::string error;
@@ -735,18 +751,18 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
           "INSERT INTO results(job_id, source_job_id, scene_hash, solver_version, worker_host, "
           "attempt, started_at, finished_at, summary) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)")
         .bind(lease.job_id(), lease.job_id(), job.scene_hash, solver_version, worker_host,
-              job.attempts, started_at, now, summary.SerializeAsString())
+              job.attempts, started_at, now, sqlite::Blob{summary.SerializeAsString()})
         .run();
   }
   impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
-  transaction.commit();
+  impl_->commit(transaction);
   return to;
 }
 
 JobState JobStore::fail(const v1::Lease& lease, const std::string& error, bool retryable,
                         double now) {
   std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction(impl_->db);
+  sqlite::Transaction transaction = impl_->begin();
   const LeasedJob job = impl_->check_lease(lease);
   JobState to = v1::FAILED;
   if (job.cancel_requested) {
@@ -755,14 +771,14 @@ JobState JobStore::fail(const v1::Lease& lease, const std::string& error, bool r
     to = job.attempts >= impl_->options.max_attempts ? v1::DEAD : v1::QUEUED;
   }
   impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
-  transaction.commit();
+  impl_->commit(transaction);
   return to;
 }
 
 JobState JobStore::release(const v1::Lease& lease, double now) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction(db);
+  sqlite::Transaction transaction = impl_->begin();
   const LeasedJob job = impl_->check_lease(lease);
   const JobState to = job.cancel_requested ? v1::CANCELLED : v1::QUEUED;
   impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker,
@@ -770,15 +786,15 @@ JobState JobStore::release(const v1::Lease& lease, double now) {
   if (to == v1::QUEUED) {
     db.prepare("UPDATE jobs SET attempts = attempts - 1 WHERE id = ?").bind(lease.job_id()).run();
   }
-  transaction.commit();
+  impl_->commit(transaction);
   return to;
 }
 
 int JobStore::expire_leases(double now) {
   std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction(impl_->db);
+  sqlite::Transaction transaction = impl_->begin();
   const int changed = impl_->expire(now);
-  transaction.commit();
+  impl_->commit(transaction);
   return changed;
 }
 

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -55,6 +56,17 @@ enum class Durability {
   normal,  // synchronous=NORMAL: a commit survives a crash of the process, not of the machine
 };
 
+// One change of a job's state, as the operations log reports it.
+struct TransitionRecord {
+  std::int64_t job_id = 0;
+  std::int64_t sweep_id = 0;
+  JobState from = hopper::v1::JOB_STATE_UNSPECIFIED;
+  JobState to = hopper::v1::JOB_STATE_UNSPECIFIED;
+  int attempt = 0;
+  std::string worker;
+  std::string error;
+};
+
 struct StoreOptions {
   std::string path;
   Durability durability = Durability::full;
@@ -64,6 +76,9 @@ struct StoreOptions {
   int max_samples_per_job = 2000;    // stored progress samples; the M(t) curve is kept whole
   int busy_timeout_ms = 5000;
   std::string solver_version;      // results of other versions are not reused
+  // Called after each committed transaction, once per transition it made (never for one that
+  // rolled back).
+  std::function<void(const TransitionRecord&)> on_transition;
 };
 
 struct SubmitOutcome {

@@ -27,7 +27,10 @@ void Statement::bind_one(int index, std::int64_t value) {
 }
 void Statement::bind_one(int index, double value) { sqlite3_bind_double(statement_, index, value); }
 void Statement::bind_one(int index, std::string_view value) {
-  sqlite3_bind_blob64(statement_, index, value.data(), value.size(), SQLITE_TRANSIENT);
+  sqlite3_bind_text64(statement_, index, value.data(), value.size(), SQLITE_TRANSIENT, SQLITE_UTF8);
+}
+void Statement::bind_one(int index, Blob value) {
+  sqlite3_bind_blob64(statement_, index, value.bytes.data(), value.bytes.size(), SQLITE_TRANSIENT);
 }
 void Statement::bind_one(int index, std::nullopt_t) { sqlite3_bind_null(statement_, index); }
 void Statement::bind_one(int index, const std::optional<double>& value) {
@@ -97,9 +100,13 @@ void Database::execute(const std::string& sql) {
 }
 
 Statement& Database::prepare(const std::string& sql) {
-  auto& slot = statements_[sql];
-  if (!slot) slot = std::make_unique<Statement>(db_, sql);
-  return *slot;
+  auto found = statements_.find(sql);
+  if (found == statements_.end()) {
+    // Prepared before it is cached, so that SQL that fails to prepare leaves no entry behind.
+    auto statement = std::make_unique<Statement>(db_, sql);
+    found = statements_.emplace(sql, std::move(statement)).first;
+  }
+  return *found->second;
 }
 
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }

@@ -23,6 +23,12 @@ class Error : public std::runtime_error {
   int code_;
 };
 
+// Bytes bound as a BLOB (serialized messages); every other string binds as TEXT, so that it
+// compares equal to SQL text literals.
+struct Blob {
+  std::string_view bytes;
+};
+
 class Statement {
  public:
   Statement(sqlite3* db, const std::string& sql);
@@ -56,6 +62,7 @@ class Statement {
   void bind_one(int index, std::string_view value);
   void bind_one(int index, const std::string& value) { bind_one(index, std::string_view(value)); }
   void bind_one(int index, const char* value) { bind_one(index, std::string_view(value)); }
+  void bind_one(int index, Blob value);
   void bind_one(int index, std::nullopt_t);
   void bind_one(int index, const std::optional<double>& value);
 

@@ -18,6 +18,8 @@ hopper_test_suite(verification_tests verification)
 hopper_test_suite(regression_tests regression)
 hopper_test_suite(integration_tests integration)
 if(TARGET integration_tests)
-  target_compile_definitions(integration_tests PRIVATE HOPPER_BINARY="$<TARGET_FILE:hopper>")
-  add_dependencies(integration_tests hopper)
+  target_compile_definitions(integration_tests PRIVATE HOPPER_BINARY="$<TARGET_FILE:hopper>"
+    HOPPER_SERVER_BINARY="$<TARGET_FILE:hopper-server>"
+    HOPPER_WORKER_BINARY="$<TARGET_FILE:hopper-worker>")
+  add_dependencies(integration_tests hopper hopper-server hopper-worker)
 endif()

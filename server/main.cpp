@@ -1,0 +1,211 @@
+// hopper-server: the job queue (SQLite) behind the client and worker gRPC services.
+// docs/service.md describes the flags, the tokens file, TLS and the exit codes.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "job_store.hpp"
+#include "service.hpp"
+#include "tokens.hpp"
+#include "wire/clock.hpp"
+#include "wire/rpc.hpp"
+
+#ifndef HOPPER_VERSION
+#error "HOPPER_VERSION must be defined by the build"
+#endif
+
+namespace {
+
+constexpr int kExitConfig = 2;
+constexpr int kExitUsage = 64;
+
+struct Flags {
+  std::string db;
+  std::string listen = "127.0.0.1:50051";
+  std::string tokens;
+  std::string tls_cert;
+  std::string tls_key;
+  bool insecure = false;
+  std::string log_level = "info";
+  double lease_s = 30;
+  int max_attempts = 3;
+  std::size_t max_sweep_jobs = 10000;
+  std::int64_t max_particles = 500000;
+  int max_message_bytes = 16 << 20;
+  std::string durability = "full";
+  double sample_interval_s = 1;
+  int max_samples_per_job = 2000;
+  std::string port_file;
+};
+
+std::shared_ptr<grpc::ServerCredentials> credentials(const Flags& flags) {
+  if (flags.tls_cert.empty()) return grpc::InsecureServerCredentials();
+  grpc::SslServerCredentialsOptions ssl;
+  ssl.pem_key_cert_pairs.push_back({wire::read_file(flags.tls_key), wire::read_file(flags.tls_cert)});
+  return grpc::SslServerCredentials(ssl);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hopper-server: queues hopper scenes in SQLite and serves them to workers over gRPC"};
+  Flags flags;
+  app.add_option("--db", flags.db, "SQLite file of the job store (created if absent)")->required();
+  app.add_option("--listen", flags.listen, "HOST:PORT to listen on; port 0 picks a free one")
+      ->capture_default_str();
+  app.add_option("--tokens", flags.tokens, "file of 'ROLE TOKEN' lines, ROLE client or worker")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-cert", flags.tls_cert, "PEM certificate chain; enables TLS")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", flags.tls_key, "PEM private key of --tls-cert")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--insecure", flags.insecure,
+               "allow plain TCP on a non-loopback address (tokens travel in clear text)");
+  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error or off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
+      ->capture_default_str();
+  app.add_option("--lease-s", flags.lease_s, "seconds a lease lasts without a heartbeat")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
+  app.add_option("--max-attempts", flags.max_attempts, "leases of a job before it is dead")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--max-sweep-jobs", flags.max_sweep_jobs, "jobs one sweep may expand to")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--max-particles", flags.max_particles, "particles one scene may have")
+      ->check(CLI::Range(1, 2000000))
+      ->capture_default_str();
+  app.add_option("--max-message-bytes", flags.max_message_bytes, "largest request accepted")
+      ->check(CLI::Range(1 << 16, 1 << 30))
+      ->capture_default_str();
+  app.add_option("--durability", flags.durability,
+                 "full: a commit survives power loss; normal: it survives a crash of the process")
+      ->check(CLI::IsMember({"full", "normal"}))
+      ->capture_default_str();
+  app.add_option("--sample-interval-s", flags.sample_interval_s,
+                 "worker wall seconds between stored progress samples of a job")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  app.add_option("--max-samples-per-job", flags.max_samples_per_job,
+                 "progress samples stored per job (the final M(t) curve is kept whole)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  app.add_option("--port-file", flags.port_file, "write the port listened on to this file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  }
+  spdlog::set_level(spdlog::level::from_str(flags.log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ server: %v");
+
+  if (flags.tls_cert.empty() != flags.tls_key.empty()) {
+    std::cerr << "hopper-server: --tls-cert and --tls-key go together\n";
+    return kExitUsage;
+  }
+  if (flags.tls_cert.empty() && !flags.insecure && !wire::is_loopback_address(flags.listen)) {
+    std::cerr << "hopper-server: refusing to listen on " << flags.listen
+              << " without TLS: tokens would cross the network in clear text. Give --tls-cert "
+                 "and --tls-key, or --insecure to accept that.\n";
+    return kExitConfig;
+  }
+
+  // Signals are taken by one thread with sigwait, so that shutdown runs as ordinary code.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  std::unique_ptr<server::JobStore> store;
+  std::optional<server::TokenTable> tokens;
+  try {
+    tokens = server::TokenTable::load(flags.tokens);
+    server::StoreOptions options;
+    options.path = flags.db;
+    options.durability =
+        flags.durability == "full" ? server::Durability::full : server::Durability::normal;
+    options.max_attempts = flags.max_attempts;
+    options.lease_duration_s = flags.lease_s;
+    options.min_sample_interval_s = flags.sample_interval_s;
+    options.max_samples_per_job = flags.max_samples_per_job;
+    options.solver_version = HOPPER_VERSION;
+    options.on_transition = [](const server::TransitionRecord& t) {
+      spdlog::info("job {} (sweep {}): {} -> {}, worker '{}', attempt {}{}{}", t.job_id, t.sweep_id,
+                   server::state_name(t.from), server::state_name(t.to), t.worker, t.attempt,
+                   t.error.empty() ? "" : ": ", t.error);
+    };
+    store = std::make_unique<server::JobStore>(options);
+  } catch (const std::exception& e) {
+    std::cerr << "hopper-server: " << e.what() << '\n';
+    return kExitConfig;
+  }
+
+  wire::SweepLimits limits;
+  limits.max_jobs = flags.max_sweep_jobs;
+  limits.max_particles = flags.max_particles;
+  server::Services services(*store, std::move(*tokens), limits);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  try {
+    builder.AddListeningPort(flags.listen, credentials(flags), &port);
+  } catch (const std::exception& e) {
+    std::cerr << "hopper-server: " << e.what() << '\n';
+    return kExitConfig;
+  }
+  builder.SetMaxReceiveMessageSize(flags.max_message_bytes);
+  builder.RegisterService(services.client_service());
+  builder.RegisterService(services.worker_service());
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    std::cerr << "hopper-server: cannot listen on " << flags.listen << '\n';
+    return 1;
+  }
+  server->GetHealthCheckService()->SetServingStatus(true);
+  spdlog::info("listening on {} (port {}), database {}, {} durability, solver {}", flags.listen,
+               port, flags.db, flags.durability, HOPPER_VERSION);
+  if (!flags.port_file.empty()) std::ofstream(flags.port_file) << port << '\n';
+
+  // Expired leases go back to the queue even when no worker asks for work.
+  std::atomic<bool> stopping{false};
+  std::thread reaper([&] {
+    while (!stopping) {
+      try {
+        if (store->expire_leases(wire::now_s()) > 0) services.changes().notify();
+      } catch (const std::exception& e) {
+        spdlog::error("lease expiry: {}", e.what());
+      }
+      for (int i = 0; i < 10 && !stopping; ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    }
+  });
+
+  int signal_number = 0;
+  sigwait(&signals, &signal_number);
+  spdlog::info("{}: shutting down; running jobs stay leased and go on after a restart",
+               signal_number == SIGTERM ? "SIGTERM" : "SIGINT");
+  server->GetHealthCheckService()->SetServingStatus(false);
+  services.begin_shutdown();
+  stopping = true;
+  reaper.join();
+  // In-flight calls finish (each is one transaction); calls still open after the deadline are
+  // cancelled, and their transactions roll back.
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  server->Wait();
+  spdlog::info("stopped");
+  return 0;
+}

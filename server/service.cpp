@@ -1,0 +1,374 @@
+#include "service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <set>
+
+#include "wire/clock.hpp"
+
+namespace server {
+namespace {
+
+namespace v1 = hopper::v1;
+using grpc::ServerContext;
+using grpc::Status;
+using grpc::StatusCode;
+
+constexpr std::size_t kMaxIdLength = 128;
+constexpr std::size_t kMaxNameLength = 200;
+constexpr std::size_t kMaxTextLength = 64 * 1024;
+constexpr int kMaxSamplesPerReport = 1000;
+constexpr int kWatchBatch = 500;
+
+Status invalid(const std::string& message) { return {StatusCode::INVALID_ARGUMENT, message}; }
+
+Status from_store_error(const StoreError& error) {
+  switch (error.code()) {
+    case StoreError::Code::not_found: return {StatusCode::NOT_FOUND, error.what()};
+    case StoreError::Code::failed_precondition:
+      return {StatusCode::FAILED_PRECONDITION, error.what()};
+    case StoreError::Code::already_exists: return {StatusCode::ALREADY_EXISTS, error.what()};
+    case StoreError::Code::internal: break;
+  }
+  return {StatusCode::INTERNAL, error.what()};
+}
+
+// Runs a store call, turning its refusals into statuses; any other failure (the disk, SQLite) is
+// INTERNAL and logged, and the transaction has rolled back.
+template <typename Body>
+Status guarded(const char* method, Body&& body) {
+  try {
+    return body();
+  } catch (const StoreError& error) {
+    return from_store_error(error);
+  } catch (const std::exception& error) {
+    spdlog::error("{}: {}", method, error.what());
+    return {StatusCode::INTERNAL, std::string(method) + ": " + error.what()};
+  }
+}
+
+Status check_id(std::int64_t id, const char* field) {
+  if (id <= 0) return invalid(std::string(field) + ": " + std::to_string(id) + " is not an id (> 0)");
+  return Status::OK;
+}
+
+Status check_text(const std::string& text, const char* field, std::size_t min, std::size_t max) {
+  if (text.size() < min || text.size() > max) {
+    return invalid(std::string(field) + ": " + std::to_string(text.size()) +
+                   " bytes; allowed " + std::to_string(min) + " to " + std::to_string(max));
+  }
+  return Status::OK;
+}
+
+Status check_lease(const v1::Lease& lease) {
+  if (Status s = check_id(lease.job_id(), "lease.job_id"); !s.ok()) return s;
+  return check_text(lease.lease_id(), "lease.lease_id", 1, kMaxIdLength);
+}
+
+std::string join_errors(const std::vector<dem::FieldError>& errors) {
+  std::string text;
+  for (const dem::FieldError& e : errors) {
+    if (!text.empty()) text += "; ";
+    text += e.key + ": " + e.message;
+  }
+  return text;
+}
+
+}  // namespace
+
+void ChangeSignal::notify() {
+  {
+    std::lock_guard lock(mutex_);
+    ++changes_;
+  }
+  changed_.notify_all();
+}
+
+std::uint64_t ChangeSignal::wait(std::uint64_t seen, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  changed_.wait_for(lock, timeout, [&] { return changes_ != seen; });
+  return changes_;
+}
+
+std::uint64_t ChangeSignal::current() {
+  std::lock_guard lock(mutex_);
+  return changes_;
+}
+
+struct Services::State {
+  State(JobStore& s, TokenTable t, wire::SweepLimits l) : store(s), tokens(std::move(t)), limits(l) {}
+  JobStore& store;
+  TokenTable tokens;
+  wire::SweepLimits limits;
+  ChangeSignal changes;
+  std::atomic<bool> shutting_down{false};
+
+  Status unavailable_if_stopping() const {
+    if (shutting_down) return {StatusCode::UNAVAILABLE, "the server is shutting down"};
+    return Status::OK;
+  }
+};
+
+class Services::Client final : public v1::HopperService::Service {
+ public:
+  explicit Client(State& state) : s_(state) {}
+
+  Status SubmitSweep(ServerContext* context, const v1::SubmitSweepRequest* request,
+                     v1::SubmitSweepResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status u = s_.unavailable_if_stopping(); !u.ok()) return u;
+    if (Status c = check_text(request->request_id(), "request_id", 1, kMaxIdLength); !c.ok()) return c;
+    if (Status c = check_text(request->sweep().name(), "sweep.name", 0, kMaxNameLength); !c.ok()) {
+      return c;
+    }
+    const wire::SweepExpansion expansion = wire::expand_sweep(request->sweep(), s_.limits);
+    if (!expansion.errors.empty()) {
+      return {expansion.over_limit ? StatusCode::RESOURCE_EXHAUSTED : StatusCode::INVALID_ARGUMENT,
+              join_errors(expansion.errors)};
+    }
+    return guarded("SubmitSweep", [&] {
+      const SubmitOutcome outcome = s_.store.submit_sweep(
+          request->request_id(), request->sweep(), expansion.jobs, request->force(), wire::now_s());
+      response->set_sweep_id(outcome.sweep_id);
+      response->set_jobs(outcome.jobs);
+      response->set_from_cache(outcome.from_cache);
+      response->set_already_submitted(outcome.already_submitted);
+      if (!outcome.already_submitted) {
+        spdlog::info("sweep {} accepted: {} jobs ({} from cache), request {}", outcome.sweep_id,
+                     outcome.jobs, outcome.from_cache, request->request_id());
+        s_.changes.notify();
+      }
+      return Status::OK;
+    });
+  }
+
+  Status GetSweep(ServerContext* context, const v1::GetSweepRequest* request,
+                  v1::Sweep* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
+    return guarded("GetSweep", [&] {
+      *response = s_.store.get_sweep(request->sweep_id());
+      return Status::OK;
+    });
+  }
+
+  Status ListSweeps(ServerContext* context, const v1::ListSweepsRequest* request,
+                    v1::ListSweepsResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (request->limit() < 0 || request->limit() > 1000) {
+      return invalid("limit: " + std::to_string(request->limit()) + "; allowed 0 to 1000");
+    }
+    return guarded("ListSweeps", [&] {
+      for (auto& sweep : s_.store.list_sweeps(request->limit() == 0 ? 100 : request->limit())) {
+        *response->add_sweeps() = std::move(sweep);
+      }
+      return Status::OK;
+    });
+  }
+
+  Status ListJobs(ServerContext* context, const v1::ListJobsRequest* request,
+                  v1::ListJobsResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
+    return guarded("ListJobs", [&] {
+      for (auto& job : s_.store.list_jobs(request->sweep_id())) *response->add_jobs() = std::move(job);
+      return Status::OK;
+    });
+  }
+
+  Status WatchSweep(ServerContext* context, const v1::WatchSweepRequest* request,
+                    grpc::ServerWriter<v1::Event>* writer) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
+    if (request->after_cursor() < 0) return invalid("after_cursor: negative");
+    std::int64_t cursor = request->after_cursor();
+    return guarded("WatchSweep", [&]() -> Status {
+      while (true) {
+        const std::uint64_t seen = s_.changes.current();
+        const auto events = s_.store.events_after(request->sweep_id(), cursor, kWatchBatch);
+        for (const v1::Event& event : events) {
+          if (!writer->Write(event)) return {StatusCode::CANCELLED, "the watcher went away"};
+          cursor = event.cursor();
+        }
+        if (!events.empty()) continue;
+        // Nothing new: done if the sweep is finished (its last event was written above, since
+        // a job's final transition is stored before the sweep counts it as finished).
+        if (s_.store.get_sweep(request->sweep_id()).finished() &&
+            s_.store.events_after(request->sweep_id(), cursor, 1).empty()) {
+          return Status::OK;
+        }
+        if (s_.shutting_down) return {StatusCode::UNAVAILABLE, "the server is shutting down"};
+        if (context->IsCancelled()) return {StatusCode::CANCELLED, "the watcher went away"};
+        s_.changes.wait(seen, std::chrono::milliseconds(500));
+      }
+    });
+  }
+
+  Status CancelSweep(ServerContext* context, const v1::CancelSweepRequest* request,
+                     v1::Sweep* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
+    return guarded("CancelSweep", [&] {
+      *response = s_.store.cancel_sweep(request->sweep_id(), wire::now_s());
+      spdlog::info("sweep {} cancel requested", request->sweep_id());
+      s_.changes.notify();
+      return Status::OK;
+    });
+  }
+
+  Status CancelJob(ServerContext* context, const v1::CancelJobRequest* request,
+                   v1::Job* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->job_id(), "job_id"); !c.ok()) return c;
+    return guarded("CancelJob", [&] {
+      *response = s_.store.cancel_job(request->job_id(), wire::now_s());
+      s_.changes.notify();
+      return Status::OK;
+    });
+  }
+
+  Status GetResults(ServerContext* context, const v1::GetResultsRequest* request,
+                    v1::GetResultsResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
+    return guarded("GetResults", [&] {
+      for (auto& r : s_.store.results(request->sweep_id())) *response->add_results() = std::move(r);
+      return Status::OK;
+    });
+  }
+
+ private:
+  State& s_;
+};
+
+class Services::Worker final : public v1::WorkerService::Service {
+ public:
+  explicit Worker(State& state) : s_(state) {}
+
+  Status LeaseJob(ServerContext* context, const v1::LeaseJobRequest* request,
+                  v1::LeaseJobResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    if (Status u = s_.unavailable_if_stopping(); !u.ok()) return u;
+    if (Status c = check_text(request->worker_id(), "worker_id", 1, kMaxIdLength); !c.ok()) return c;
+    if (Status c = check_text(request->host(), "host", 0, kMaxNameLength); !c.ok()) return c;
+    if (Status c = check_text(request->solver_version(), "solver_version", 0, kMaxNameLength);
+        !c.ok()) {
+      return c;
+    }
+    if (request->free_slots() < 1 || request->free_slots() > 1024) {
+      return invalid("free_slots: " + std::to_string(request->free_slots()) + "; allowed 1 to 1024");
+    }
+    return guarded("LeaseJob", [&] {
+      auto granted = s_.store.lease_job(request->worker_id(), request->host(),
+                                        request->solver_version(), wire::now_s());
+      response->set_granted(granted.has_value());
+      if (granted) {
+        *response->mutable_lease() = granted->lease;
+        response->set_attempt(granted->attempt);
+        *response->mutable_scene() = std::move(granted->scene);
+        response->set_lease_duration_s(s_.store.options().lease_duration_s);
+        s_.changes.notify();
+      }
+      return Status::OK;
+    });
+  }
+
+  Status Heartbeat(ServerContext* context, const v1::HeartbeatRequest* request,
+                   v1::HeartbeatResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    if (Status c = check_lease(request->lease()); !c.ok()) return c;
+    return guarded("Heartbeat", [&] {
+      const HeartbeatOutcome outcome =
+          s_.store.heartbeat(request->lease(), request->progress(), wire::now_s());
+      response->set_cancel_requested(outcome.cancel_requested);
+      response->set_lease_duration_s(s_.store.options().lease_duration_s);
+      return Status::OK;
+    });
+  }
+
+  Status ReportMetrics(ServerContext* context, const v1::ReportMetricsRequest* request,
+                       v1::ReportMetricsResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    if (Status c = check_lease(request->lease()); !c.ok()) return c;
+    if (request->samples_size() > kMaxSamplesPerReport) {
+      return {StatusCode::RESOURCE_EXHAUSTED,
+              "samples: " + std::to_string(request->samples_size()) + "; at most " +
+                  std::to_string(kMaxSamplesPerReport) + " per report"};
+    }
+    return guarded("ReportMetrics", [&] {
+      const std::vector<v1::MetricSample> samples(request->samples().begin(),
+                                                  request->samples().end());
+      response->set_stored(s_.store.store_samples(request->lease(), samples, wire::now_s()));
+      if (response->stored() > 0) s_.changes.notify();
+      return Status::OK;
+    });
+  }
+
+  Status CompleteJob(ServerContext* context, const v1::CompleteJobRequest* request,
+                     v1::JobStateResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    if (Status c = check_lease(request->lease()); !c.ok()) return c;
+    static const std::set<std::string> kStatuses = {"completed", "jammed", "diverged", "cancelled"};
+    if (!kStatuses.count(request->summary().status())) {
+      return invalid("summary.status: '" + request->summary().status() +
+                     "' is not completed, jammed, diverged or cancelled");
+    }
+    if (Status c = check_text(request->summary().message(), "summary.message", 0, kMaxTextLength);
+        !c.ok()) {
+      return c;
+    }
+    return guarded("CompleteJob", [&] {
+      response->set_state(s_.store.complete(request->lease(), request->summary(),
+                                            request->worker_host(), request->started_at(),
+                                            wire::now_s()));
+      s_.changes.notify();
+      return Status::OK;
+    });
+  }
+
+  Status FailJob(ServerContext* context, const v1::FailJobRequest* request,
+                 v1::JobStateResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    if (Status c = check_lease(request->lease()); !c.ok()) return c;
+    if (Status c = check_text(request->error(), "error", 1, kMaxTextLength); !c.ok()) return c;
+    return guarded("FailJob", [&] {
+      response->set_state(
+          s_.store.fail(request->lease(), request->error(), request->retryable(), wire::now_s()));
+      s_.changes.notify();
+      return Status::OK;
+    });
+  }
+
+  Status ReleaseJob(ServerContext* context, const v1::ReleaseJobRequest* request,
+                    v1::JobStateResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    if (Status c = check_lease(request->lease()); !c.ok()) return c;
+    return guarded("ReleaseJob", [&] {
+      response->set_state(s_.store.release(request->lease(), wire::now_s()));
+      s_.changes.notify();
+      return Status::OK;
+    });
+  }
+
+ private:
+  State& s_;
+};
+
+Services::Services(JobStore& store, TokenTable tokens, wire::SweepLimits limits)
+    : state_(std::make_unique<State>(store, std::move(tokens), limits)),
+      client_(std::make_unique<Client>(*state_)),
+      worker_(std::make_unique<Worker>(*state_)) {}
+
+Services::~Services() = default;
+
+grpc::Service* Services::client_service() { return client_.get(); }
+grpc::Service* Services::worker_service() { return worker_.get(); }
+ChangeSignal& Services::changes() { return state_->changes; }
+
+void Services::begin_shutdown() {
+  state_->shutting_down = true;
+  state_->changes.notify();
+}
+
+}  // namespace server

@@ -1,0 +1,255 @@
+// Real hopper-server and hopper-worker processes on loopback, with a real SQLite file in a temp
+// dir, and typed gRPC stubs to drive them.
+#pragma once
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hopper/v1/service.grpc.pb.h"
+#include "wire/rpc.hpp"
+#include "wire/scene_codec.hpp"
+
+extern char** environ;
+
+namespace service_test {
+
+namespace v1 = hopper::v1;
+using namespace std::chrono_literals;
+
+inline const std::string kClientToken = "client-token-0123456789";
+inline const std::string kWorkerToken = "worker-token-0123456789";
+
+inline std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Polls a condition until it holds or the timeout passes.
+inline bool eventually(const std::function<bool()>& condition, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (condition()) return true;
+    std::this_thread::sleep_for(50ms);
+  }
+  return condition();
+}
+
+// A child process with its output in files; killed (SIGKILL) if still running at destruction.
+class Process {
+ public:
+  Process(std::vector<std::string> args, const std::filesystem::path& log) : log_(log) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Process() {
+    if (running()) {
+      kill(pid_, SIGKILL);
+      wait_exit(10s);
+    }
+  }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  pid_t pid() const { return pid_; }
+  void signal(int number) const { kill(pid_, number); }
+  bool running() {
+    if (pid_ <= 0 || exited_) return false;
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      exited_ = true;
+      status_ = status;
+      return false;
+    }
+    return true;
+  }
+  // The exit code (128 + signal for a killed process), or -1 on timeout.
+  int wait_exit(std::chrono::milliseconds timeout) {
+    if (!eventually([&] { return !running(); }, timeout)) return -1;
+    if (WIFEXITED(status_)) return WEXITSTATUS(status_);
+    return WIFSIGNALED(status_) ? 128 + WTERMSIG(status_) : -1;
+  }
+  std::string log() const { return slurp(log_); }
+
+ private:
+  std::filesystem::path log_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  int status_ = 0;
+};
+
+// A context for a call with a token and a deadline.
+inline std::unique_ptr<grpc::ClientContext> call(const std::string& token = kClientToken,
+                                                 std::chrono::milliseconds deadline = 10s) {
+  auto context = std::make_unique<grpc::ClientContext>();
+  wire::prepare_call(*context, token, deadline);
+  return context;
+}
+
+// A temp dir with a tokens file, a server on a free port, and workers on demand.
+class ServiceFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("hopper-service-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    std::ofstream(dir_ / "tokens") << "# role token\nclient " << kClientToken << "\nworker "
+                                   << kWorkerToken << "\n";
+    std::ofstream(dir_ / "client.token") << kClientToken << "\n";
+    std::ofstream(dir_ / "worker.token") << kWorkerToken << "\n";
+  }
+  void TearDown() override {
+    workers_.clear();
+    server_.reset();
+    if (!HasFailure()) std::filesystem::remove_all(dir_);
+  }
+
+  // Starts (or restarts, on the same file and port) the server and waits until it listens.
+  void start_server(std::vector<std::string> extra = {}) {
+    std::filesystem::remove(dir_ / "port");
+    std::vector<std::string> args = {HOPPER_SERVER_BINARY, "--db", (dir_ / "jobs.db").string(),
+                                     "--listen", "127.0.0.1:" + std::to_string(port_),
+                                     "--tokens", (dir_ / "tokens").string(),
+                                     "--port-file", (dir_ / "port").string(),
+                                     "--log-level", "debug"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    server_ = std::make_unique<Process>(args, dir_ / "server.log");
+    ASSERT_TRUE(eventually([&] { return !slurp(dir_ / "port").empty() || !server_->running(); }, 20s))
+        << server_->log();
+    ASSERT_TRUE(server_->running()) << server_->log();
+    port_ = std::stoi(slurp(dir_ / "port"));
+    const std::string address = "127.0.0.1:" + std::to_string(port_);
+    channel_ = wire::make_channel({address, "", ""});
+    client_ = v1::HopperService::NewStub(channel_);
+    worker_stub_ = v1::WorkerService::NewStub(channel_);
+  }
+
+  Process& start_worker(std::vector<std::string> extra = {}) {
+    const std::string n = std::to_string(workers_.size());
+    std::string id = "w";
+    id += n;
+    std::string log = "worker";
+    log += n;
+    log += ".log";
+    std::vector<std::string> args = {HOPPER_WORKER_BINARY, "--server", address(), "--token-file",
+                                     (dir_ / "worker.token").string(), "--worker-id", id,
+                                     "--idle-poll-s", "0.1", "--sample-interval-s", "0.1",
+                                     "--log-level", "debug"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    workers_.push_back(std::make_unique<Process>(args, dir_ / log));
+    return *workers_.back();
+  }
+
+  std::string address() const {
+    std::string text = "127.0.0.1:";
+    text += std::to_string(port_);
+    return text;
+  }
+
+  v1::SubmitSweepResponse submit(const v1::SweepSpec& spec, const std::string& request_id,
+                                 bool force = false) {
+    v1::SubmitSweepRequest request;
+    request.set_request_id(request_id);
+    *request.mutable_sweep() = spec;
+    request.set_force(force);
+    v1::SubmitSweepResponse response;
+    const grpc::Status status = client_->SubmitSweep(call().get(), request, &response);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return response;
+  }
+
+  v1::Sweep sweep(std::int64_t id) {
+    v1::GetSweepRequest request;
+    request.set_sweep_id(id);
+    v1::Sweep response;
+    const grpc::Status status = client_->GetSweep(call().get(), request, &response);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return response;
+  }
+
+  std::vector<v1::JobResult> results(std::int64_t id) {
+    v1::GetResultsRequest request;
+    request.set_sweep_id(id);
+    v1::GetResultsResponse response;
+    const grpc::Status status = client_->GetResults(call().get(), request, &response);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return {response.results().begin(), response.results().end()};
+  }
+
+  bool finished_within(std::int64_t id, std::chrono::milliseconds timeout) {
+    return eventually([&] { return sweep(id).finished(); }, timeout);
+  }
+
+  int count(const v1::Sweep& s, v1::JobState state) {
+    for (const auto& c : s.counts()) {
+      if (c.state() == state) return c.jobs();
+    }
+    return 0;
+  }
+
+  std::filesystem::path dir_;
+  int port_ = 0;
+  std::unique_ptr<Process> server_;
+  std::vector<std::unique_ptr<Process>> workers_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::HopperService::Stub> client_;
+  std::unique_ptr<v1::WorkerService::Stub> worker_stub_;
+};
+
+// A scene that runs in well under a second: 120 particles through a flat 5 d slot.
+inline v1::Scene tiny_scene() {
+  v1::Scene scene;
+  const dem::RawScene keys = {
+      {"name", "tiny"},
+      {"particles.count", "120"},
+      {"particles.diameter_m", "0.002"},
+      {"particles.density_kg_m3", "2500"},
+      {"material.youngs_modulus_pa", "5e7"},
+      {"hopper.bin_width_m", "0.02"},
+      {"hopper.bin_height_m", "0.06"},
+      {"hopper.outlet_width_m", "0.01"},
+      {"hopper.half_angle_deg", "90"},
+      {"hopper.thickness_m", "0.005"},
+      {"fill.max_settle_time_s", "0.5"},
+      {"discharge.end_mass_fraction", "0.6"},
+  };
+  EXPECT_TRUE(wire::scene_from_keys(keys, scene).empty());
+  return scene;
+}
+
+// A sweep of the tiny scene over seeds: `jobs` jobs.
+inline v1::SweepSpec seed_sweep(int jobs, const v1::Scene& base = tiny_scene()) {
+  v1::SweepSpec spec;
+  spec.set_name("seeds");
+  *spec.mutable_base() = base;
+  auto* axis = spec.add_axes();
+  axis->set_key("seed");
+  for (int s = 1; s <= jobs; ++s) axis->add_values(s);
+  return spec;
+}
+
+}  // namespace service_test

@@ -1,0 +1,304 @@
+// The job service with real processes: hopper-server on a SQLite file in a temp dir, real
+// hopper-worker processes, the test as the client. The promise under test: every accepted job ends
+// in exactly one terminal state with exactly one result, whatever crashes.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <map>
+#include <set>
+
+#include "service_support.hpp"
+
+namespace service_test {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Every event of a sweep from the cursor until the server ends the stream.
+std::vector<v1::Event> watch(v1::HopperService::Stub& stub, std::int64_t sweep_id,
+                             std::int64_t after_cursor, grpc::Status* status = nullptr,
+                             std::chrono::milliseconds deadline = 120s) {
+  auto context = call(kClientToken, deadline);
+  v1::WatchSweepRequest request;
+  request.set_sweep_id(sweep_id);
+  request.set_after_cursor(after_cursor);
+  auto reader = stub.WatchSweep(context.get(), request);
+  std::vector<v1::Event> events;
+  v1::Event event;
+  while (reader->Read(&event)) events.push_back(event);
+  const grpc::Status finished = reader->Finish();
+  if (status) *status = finished;
+  return events;
+}
+
+// Transitions of each job, in the order the stream gave them.
+std::map<std::int64_t, std::vector<v1::JobTransition>> transitions_by_job(
+    const std::vector<v1::Event>& events) {
+  std::map<std::int64_t, std::vector<v1::JobTransition>> by_job;
+  for (const v1::Event& e : events) {
+    if (e.has_transition()) by_job[e.job_id()].push_back(e.transition());
+  }
+  return by_job;
+}
+
+int terminal_transitions(const std::vector<v1::JobTransition>& transitions) {
+  int terminal = 0;
+  for (const auto& t : transitions) {
+    terminal += t.to() == v1::SUCCEEDED || t.to() == v1::FAILED || t.to() == v1::CANCELLED ||
+                t.to() == v1::DEAD;
+  }
+  return terminal;
+}
+
+// The scene of about 1.5 s of solver time, long enough to be caught running.
+v1::Scene slow_scene() {
+  v1::Scene scene = tiny_scene();
+  scene.mutable_particles()->set_count(500);
+  scene.mutable_hopper()->set_bin_width_m(0.04);
+  scene.mutable_hopper()->set_bin_height_m(0.08);
+  scene.mutable_discharge()->set_end_mass_fraction(0.9);
+  return scene;
+}
+
+std::optional<v1::Job> job_at(v1::HopperService::Stub& stub, std::int64_t sweep_id, int index) {
+  v1::ListJobsRequest request;
+  request.set_sweep_id(sweep_id);
+  v1::ListJobsResponse response;
+  if (!stub.ListJobs(call().get(), request, &response).ok()) return std::nullopt;
+  for (const auto& job : response.jobs()) {
+    if (job.index() == index) return job;
+  }
+  return std::nullopt;
+}
+
+TEST_F(ServiceFixture, SweepOnTwoWorkersSucceedsWithOneResultPerJobStreamedInOrder) {
+  start_server();
+  start_worker();
+  start_worker();
+  const auto submitted = submit(seed_sweep(6), "two-workers");
+  ASSERT_EQ(submitted.jobs(), 6);
+  std::vector<v1::Event> events;
+  grpc::Status status;
+  std::thread watcher([&] { events = watch(*client_, submitted.sweep_id(), 0, &status); });
+  watcher.join();  // the stream ends by itself when the sweep finishes
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_TRUE(sweep(submitted.sweep_id()).finished());
+
+  const auto all = results(submitted.sweep_id());
+  ASSERT_EQ(all.size(), 6u);
+  for (const auto& r : all) {
+    EXPECT_EQ(r.job().state(), v1::SUCCEEDED) << r.job().last_error();
+    ASSERT_TRUE(r.has_result());
+    EXPECT_EQ(r.result().summary().status(), "completed");
+    EXPECT_GT(r.result().summary().discharge_rate_kg_s(), 0);
+    EXPECT_FALSE(r.result().summary().curve().empty());
+    EXPECT_EQ(r.result().attempt(), 1);
+    EXPECT_EQ(r.result().scene_hash(), r.job().scene_hash());
+  }
+
+  for (std::size_t i = 1; i < events.size(); ++i) {
+    EXPECT_GT(events[i].cursor(), events[i - 1].cursor());
+  }
+  // Each job: created queued, leased, succeeded, in that order, its samples between the last two.
+  const auto by_job = transitions_by_job(events);
+  ASSERT_EQ(by_job.size(), 6u);
+  for (const auto& [job, t] : by_job) {
+    ASSERT_EQ(t.size(), 3u) << "job " << job;
+    EXPECT_EQ(t[0].to(), v1::QUEUED);
+    EXPECT_EQ(t[1].to(), v1::RUNNING);
+    EXPECT_EQ(t[2].to(), v1::SUCCEEDED);
+  }
+  std::map<std::int64_t, int> phase;  // 0 before running, 1 running, 2 done
+  int samples = 0;
+  for (const v1::Event& e : events) {
+    if (e.has_transition()) {
+      phase[e.job_id()] = e.transition().to() == v1::RUNNING ? 1 : (e.transition().to() == v1::QUEUED ? 0 : 2);
+    } else {
+      ++samples;
+      EXPECT_EQ(phase[e.job_id()], 1) << "a sample outside its job's run";
+    }
+  }
+  EXPECT_GT(samples, 0);
+}
+
+TEST_F(ServiceFixture, EveryRefusalHasItsStatusAndNothingIsStored) {
+  start_server({"--max-sweep-jobs", "10", "--max-particles", "1000"});
+  v1::SubmitSweepRequest request;
+  request.set_request_id("refusals");
+  *request.mutable_sweep() = seed_sweep(2);
+  v1::SubmitSweepResponse response;
+
+  // Tokens: none, unknown, wrong role on either service.
+  {
+    grpc::ClientContext context;
+    EXPECT_EQ(client_->SubmitSweep(&context, request, &response).error_code(),
+              grpc::StatusCode::UNAUTHENTICATED);
+  }
+  EXPECT_EQ(client_->SubmitSweep(call("not-a-token-at-all").get(), request, &response).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(client_->SubmitSweep(call(kWorkerToken).get(), request, &response).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  {
+    v1::LeaseJobRequest lease;
+    lease.set_worker_id("w");
+    lease.set_free_slots(1);
+    v1::LeaseJobResponse granted;
+    EXPECT_EQ(worker_stub_->LeaseJob(call(kClientToken).get(), lease, &granted).error_code(),
+              grpc::StatusCode::PERMISSION_DENIED);
+  }
+
+  // A bad scene names the field.
+  v1::SubmitSweepRequest bad = request;
+  bad.mutable_sweep()->mutable_base()->mutable_hopper()->set_outlet_width_m(-1);
+  grpc::Status status = client_->SubmitSweep(call().get(), bad, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("hopper.outlet_width_m"));
+
+  // Limits name the limit.
+  v1::SubmitSweepRequest large = request;
+  *large.mutable_sweep() = seed_sweep(11);
+  status = client_->SubmitSweep(call().get(), large, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), HasSubstr("at most 10"));
+  v1::SubmitSweepRequest heavy = request;
+  heavy.mutable_sweep()->mutable_base()->mutable_particles()->set_count(1001);
+  heavy.mutable_sweep()->mutable_base()->mutable_hopper()->set_bin_height_m(1);
+  status = client_->SubmitSweep(call().get(), heavy, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), HasSubstr("at most 1000"));
+
+  // Unknown ids.
+  v1::GetSweepRequest get;
+  get.set_sweep_id(42);
+  v1::Sweep found;
+  EXPECT_EQ(client_->GetSweep(call().get(), get, &found).error_code(), grpc::StatusCode::NOT_FOUND);
+  v1::CancelJobRequest cancel;
+  cancel.set_job_id(42);
+  v1::Job job;
+  EXPECT_EQ(client_->CancelJob(call().get(), cancel, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+  get.set_sweep_id(0);
+  EXPECT_EQ(client_->GetSweep(call().get(), get, &found).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+
+  v1::ListSweepsRequest list;
+  v1::ListSweepsResponse sweeps;
+  ASSERT_TRUE(client_->ListSweeps(call().get(), list, &sweeps).ok());
+  EXPECT_EQ(sweeps.sweeps_size(), 0) << "a refused submission stored something";
+}
+
+TEST_F(ServiceFixture, NonLoopbackListenWithoutTlsIsRefused) {
+  Process server({HOPPER_SERVER_BINARY, "--db", (dir_ / "jobs.db").string(), "--listen",
+                  "0.0.0.0:0", "--tokens", (dir_ / "tokens").string()},
+                 dir_ / "server.log");
+  EXPECT_EQ(server.wait_exit(10s), 2);
+  EXPECT_THAT(server.log(), HasSubstr("without TLS"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "jobs.db"));
+}
+
+TEST_F(ServiceFixture, ResubmissionIsIdempotentAndReusesResultsUnlessForced) {
+  start_server();
+  start_worker();
+  const auto first = submit(seed_sweep(2), "first");
+  ASSERT_TRUE(finished_within(first.sweep_id(), 60s));
+
+  const auto again = submit(seed_sweep(2), "first");
+  EXPECT_TRUE(again.already_submitted());
+  EXPECT_EQ(again.sweep_id(), first.sweep_id());
+  v1::SubmitSweepRequest other;
+  other.set_request_id("first");
+  *other.mutable_sweep() = seed_sweep(3);
+  v1::SubmitSweepResponse refused;
+  EXPECT_EQ(client_->SubmitSweep(call().get(), other, &refused).error_code(),
+            grpc::StatusCode::ALREADY_EXISTS);
+
+  // An equal scene under another name and request id: the result is reused at once.
+  v1::Scene renamed = tiny_scene();
+  renamed.set_name("renamed");
+  const auto cached = submit(seed_sweep(2, renamed), "second");
+  EXPECT_EQ(cached.from_cache(), 2);
+  EXPECT_TRUE(sweep(cached.sweep_id()).finished());
+  const auto reused = results(cached.sweep_id());
+  const auto original = results(first.sweep_id());
+  ASSERT_EQ(reused.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_TRUE(reused[i].job().from_cache());
+    EXPECT_EQ(reused[i].result().source_job_id(), original[i].job().job_id());
+    EXPECT_EQ(reused[i].result().summary().discharge_rate_kg_s(),
+              original[i].result().summary().discharge_rate_kg_s());
+  }
+
+  const auto forced = submit(seed_sweep(2), "third", /*force=*/true);
+  EXPECT_EQ(forced.from_cache(), 0);
+  ASSERT_TRUE(finished_within(forced.sweep_id(), 60s));
+  for (const auto& r : results(forced.sweep_id())) {
+    EXPECT_EQ(r.result().source_job_id(), r.job().job_id());
+  }
+}
+
+TEST_F(ServiceFixture, DivergingSceneFailsAtOnceWithoutRetry) {
+  start_server();
+  start_worker();
+  v1::Scene diverging = tiny_scene();
+  // The settling bed's ordinary overlaps (about 0.1% of d) exceed this threshold.
+  diverging.mutable_numerics()->set_max_overlap_fraction(1e-4);
+  const auto submitted = submit(seed_sweep(1, diverging), "diverging");
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s));
+  const auto r = results(submitted.sweep_id());
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].job().state(), v1::FAILED);
+  EXPECT_EQ(r[0].job().attempts(), 1);
+  EXPECT_THAT(r[0].job().last_error(), HasSubstr("overlap"));
+  EXPECT_FALSE(r[0].has_result());
+}
+
+TEST_F(ServiceFixture, KilledWorkersJobIsLeasedAgainAndFinishesOnce) {
+  start_server({"--lease-s", "1.5"});
+  Process& doomed = start_worker();
+  const auto submitted = submit(seed_sweep(1, slow_scene()), "kill-worker");
+  ASSERT_TRUE(eventually([&] {
+    auto job = job_at(*client_, submitted.sweep_id(), 0);
+    return job && job->state() == v1::RUNNING;
+  }, 30s));
+  doomed.signal(SIGKILL);
+  EXPECT_EQ(doomed.wait_exit(5s), 128 + SIGKILL);
+  start_worker();
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s));
+  const auto r = results(submitted.sweep_id());
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].job().state(), v1::SUCCEEDED);
+  EXPECT_EQ(r[0].job().attempts(), 2);
+  EXPECT_EQ(r[0].result().attempt(), 2);
+  const auto t = transitions_by_job(watch(*client_, submitted.sweep_id(), 0))[r[0].job().job_id()];
+  EXPECT_EQ(terminal_transitions(t), 1);
+}
+
+TEST_F(ServiceFixture, StoppedWorkersLateReportIsRefusedAndTheCurrentResultKept) {
+  start_server({"--lease-s", "1"});
+  Process& frozen = start_worker();
+  const auto submitted = submit(seed_sweep(1, slow_scene()), "sigstop");
+  ASSERT_TRUE(eventually([&] {
+    auto job = job_at(*client_, submitted.sweep_id(), 0);
+    return job && job->state() == v1::RUNNING;
+  }, 30s));
+  frozen.signal(SIGSTOP);
+  start_worker();
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s));
+  const auto before = results(submitted.sweep_id());
+  ASSERT_EQ(before.size(), 1u);
+  ASSERT_EQ(before[0].result().attempt(), 2);
+  frozen.signal(SIGCONT);
+  // The thawed worker finishes its run and reports with the stale lease: refused.
+  ASSERT_TRUE(eventually([&] {
+    return frozen.log().find("not the current lease") != std::string::npos;
+  }, 30s)) << frozen.log();
+  const auto after = results(submitted.sweep_id());
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_EQ(after[0].result().attempt(), 2);
+  EXPECT_EQ(after[0].result().finished_at(), before[0].result().finished_at());
+  EXPECT_EQ(after[0].result().summary().SerializeAsString(),
+            before[0].result().summary().SerializeAsString());
+}
+
+}  // namespace
+}  // namespace service_test

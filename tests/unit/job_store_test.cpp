@@ -1,0 +1,1099 @@
+// The SQLite job store (server/job_store.hpp): submission and its idempotency, leases and their
+// expiry, the job state machine (enforced by the database itself), cancellation, fair leasing,
+// result reuse, sample downsampling, and reopening a file. Every test works on a fresh file in a
+// temporary directory; time is passed explicitly, so lease expiry needs no sleeping.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "hopper/v1/service.pb.h"
+#include "job_store.hpp"
+#include "wire/scene_codec.hpp"
+#include "wire/sweep_expansion.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace v1 = hopper::v1;
+using server::JobStore;
+using server::StoreError;
+using server::StoreOptions;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::IsEmpty;
+using ::testing::SizeIs;
+
+constexpr double kT0 = 1'700'000'000;  // a Unix time to start the tests' clocks at
+
+dem::RawScene minimal_keys() {
+  return {
+      {"particles.count", "100"},
+      {"particles.diameter_m", "0.002"},
+      {"particles.density_kg_m3", "2500"},
+      {"material.youngs_modulus_pa", "5e7"},
+      {"hopper.bin_width_m", "0.04"},
+      {"hopper.bin_height_m", "0.08"},
+      {"hopper.outlet_width_m", "0.01"},
+      {"hopper.half_angle_deg", "60"},
+      {"hopper.thickness_m", "0.005"},
+  };
+}
+
+// A sweep of `jobs` outlet widths (0.006, 0.007, ... m) on the minimal scene; no axis for one job.
+v1::SweepSpec sweep_spec(int jobs, const std::string& name = "sweep") {
+  v1::SweepSpec spec;
+  spec.set_name(name);
+  EXPECT_THAT(wire::scene_from_keys(minimal_keys(), *spec.mutable_base()), IsEmpty());
+  if (jobs > 1) {
+    v1::Axis* axis = spec.add_axes();
+    axis->set_key("hopper.outlet_width_m");
+    for (int i = 0; i < jobs; ++i) axis->add_values(0.006 + 0.001 * i);
+  }
+  return spec;
+}
+
+std::vector<wire::ExpandedJob> expand(const v1::SweepSpec& spec) {
+  wire::SweepExpansion out = wire::expand_sweep(spec, {});
+  EXPECT_THAT(out.errors, IsEmpty());
+  return out.jobs;
+}
+
+v1::RunSummary summary(const std::string& status = "completed") {
+  v1::RunSummary s;
+  s.set_status(status);
+  s.set_end_reason(status == "completed" ? "mass_fraction" : "");
+  s.set_message(status == "diverged" ? "step 12: particle 3 velocity" : "");
+  s.set_particles(100);
+  s.set_steps(123456);
+  s.set_discharge_rate_kg_s(0.0123);
+  v1::CurvePoint* point = s.add_curve();
+  point->set_time_s(0.5);
+  point->set_discharged_mass_kg(0.001);
+  return s;
+}
+
+v1::MetricSample progress(const std::string& phase, double wall_s) {
+  v1::MetricSample sample;
+  sample.set_phase(phase);
+  sample.set_wall_s(wall_s);
+  sample.set_discharged_mass_kg(0.5);
+  sample.set_filled_mass_kg(2);
+  return sample;
+}
+
+// The code of the StoreError that f throws, or nothing if it throws none.
+std::optional<StoreError::Code> store_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const StoreError& error) {
+    return error.code();
+  }
+  return std::nullopt;
+}
+
+// The message of the std::runtime_error that f throws ("" if none).
+std::string runtime_error_message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::runtime_error& error) {
+    return error.what();
+  }
+  return "";
+}
+
+std::vector<v1::JobState> states_of(const std::vector<v1::Job>& jobs) {
+  std::vector<v1::JobState> states;
+  for (const v1::Job& job : jobs) states.push_back(job.state());
+  return states;
+}
+
+// Opens a file with SQLite directly, past the store, to look at it or to tamper with it.
+class RawDb {
+ public:
+  explicit RawDb(const fs::path& path) {
+    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) {
+      ADD_FAILURE() << "sqlite3_open " << path << ": " << sqlite3_errmsg(db_);
+    }
+  }
+  ~RawDb() { sqlite3_close(db_); }
+  RawDb(const RawDb&) = delete;
+  RawDb& operator=(const RawDb&) = delete;
+
+  // The error message of the statements, or "" when they succeed.
+  std::string exec(const std::string& sql) {
+    char* message = nullptr;
+    const int code = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &message);
+    std::string text = code == SQLITE_OK ? "" : (message ? message : sqlite3_errstr(code));
+    sqlite3_free(message);
+    return text;
+  }
+  // The first column of the first row, as text.
+  std::string scalar(const std::string& sql) {
+    std::string value;
+    sqlite3_exec(
+        db_, sql.c_str(),
+        [](void* out, int, char** columns, char**) {
+          *static_cast<std::string*>(out) = columns[0] ? columns[0] : "";
+          return 1;  // one row is enough
+        },
+        &value, nullptr);
+    return value;
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+class JobStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static std::atomic<int> counter{0};
+    std::random_device random;
+    dir_ = fs::temp_directory_path() /
+           ("hopper_job_store_test_" + std::to_string(::getpid()) + "_" +
+            std::to_string(counter++) + "_" + std::to_string(random()));
+    ASSERT_TRUE(fs::create_directories(dir_));
+    path_ = dir_ / "jobs.sqlite";
+    options_.path = path_.string();
+    options_.durability = server::Durability::normal;  // no fsync needed to test logic
+    options_.max_attempts = 3;
+    options_.lease_duration_s = 30;
+    options_.min_sample_interval_s = 1;
+    options_.max_samples_per_job = 2000;
+    options_.solver_version = "v1";
+  }
+  void TearDown() override {
+    store_.reset();
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+  }
+
+  JobStore& open() {
+    store_.reset();
+    store_ = std::make_unique<JobStore>(options_);
+    return *store_;
+  }
+  JobStore& store() {
+    if (!store_) open();
+    return *store_;
+  }
+
+  server::SubmitOutcome submit(const std::string& request_id, const v1::SweepSpec& spec,
+                               double now = kT0, bool force = false) {
+    return store().submit_sweep(request_id, spec, expand(spec), force, now);
+  }
+
+  // Leases the next job as worker w on host h with the store's solver version.
+  std::optional<server::GrantedLease> lease(const std::string& worker, double now) {
+    return store().lease_job(worker, "host-" + worker, options_.solver_version, now);
+  }
+
+  v1::Job only_job(std::int64_t sweep_id) {
+    const std::vector<v1::Job> jobs = store().list_jobs(sweep_id);
+    EXPECT_THAT(jobs, SizeIs(1));
+    return jobs.empty() ? v1::Job() : jobs[0];
+  }
+
+  fs::path dir_;
+  fs::path path_;
+  StoreOptions options_;
+  std::unique_ptr<JobStore> store_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Submission
+
+TEST_F(JobStoreTest, SubmitStoresTheSweepAndItsJobsQueued) {
+  const v1::SweepSpec spec = sweep_spec(3, "three outlets");
+  const std::vector<wire::ExpandedJob> expanded = expand(spec);
+  const server::SubmitOutcome outcome = store().submit_sweep("req-1", spec, expanded, false, kT0);
+  EXPECT_GT(outcome.sweep_id, 0);
+  EXPECT_EQ(outcome.jobs, 3);
+  EXPECT_EQ(outcome.from_cache, 0);
+  EXPECT_FALSE(outcome.already_submitted);
+
+  const v1::Sweep sweep = store().get_sweep(outcome.sweep_id);
+  EXPECT_EQ(sweep.sweep_id(), outcome.sweep_id);
+  EXPECT_EQ(sweep.name(), "three outlets");
+  EXPECT_EQ(sweep.request_id(), "req-1");
+  EXPECT_EQ(sweep.created_at(), kT0);
+  EXPECT_EQ(sweep.jobs(), 3);
+  ASSERT_THAT(sweep.counts(), SizeIs(1));
+  EXPECT_EQ(sweep.counts(0).state(), v1::QUEUED);
+  EXPECT_EQ(sweep.counts(0).jobs(), 3);
+  EXPECT_FALSE(sweep.finished());
+  EXPECT_FALSE(sweep.cancel_requested());
+  EXPECT_EQ(sweep.spec().SerializeAsString(), spec.SerializeAsString());
+
+  const std::vector<v1::Job> jobs = store().list_jobs(outcome.sweep_id);
+  ASSERT_THAT(jobs, SizeIs(3));
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE("job " + std::to_string(i));
+    const v1::Job& job = jobs[i];
+    EXPECT_EQ(job.index(), i);
+    EXPECT_EQ(job.sweep_id(), outcome.sweep_id);
+    EXPECT_EQ(job.state(), v1::QUEUED);
+    EXPECT_EQ(job.attempts(), 0);
+    EXPECT_EQ(job.scene_hash(), expanded[i].scene_hash);
+    ASSERT_THAT(job.parameters(), SizeIs(1));
+    EXPECT_EQ(job.parameters(0).key(), "hopper.outlet_width_m");
+    EXPECT_EQ(job.parameters(0).value(), expanded[i].parameters[0].second);
+    EXPECT_EQ(job.worker(), "");
+    EXPECT_EQ(job.created_at(), kT0);
+    EXPECT_FALSE(job.from_cache());
+    EXPECT_FALSE(job.cancel_requested());
+    EXPECT_EQ(store().get_job(job.job_id()).SerializeAsString(), job.SerializeAsString());
+  }
+  EXPECT_LT(jobs[0].job_id(), jobs[1].job_id());
+  EXPECT_LT(jobs[1].job_id(), jobs[2].job_id());
+}
+
+TEST_F(JobStoreTest, SubmitRecordsOneCreationEventPerJob) {
+  const server::SubmitOutcome outcome = submit("req-1", sweep_spec(3));
+  const std::vector<v1::Job> jobs = store().list_jobs(outcome.sweep_id);
+  const std::vector<v1::Event> events = store().events_after(outcome.sweep_id, 0, 1000);
+  ASSERT_THAT(events, SizeIs(3));
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE("event " + std::to_string(i));
+    const v1::Event& event = events[i];
+    EXPECT_EQ(event.sweep_id(), outcome.sweep_id);
+    EXPECT_EQ(event.job_id(), jobs[i].job_id());
+    EXPECT_EQ(event.at(), kT0);
+    ASSERT_TRUE(event.has_transition());
+    EXPECT_EQ(event.transition().from(), v1::JOB_STATE_UNSPECIFIED);
+    EXPECT_EQ(event.transition().to(), v1::QUEUED);
+    if (i > 0) {
+      EXPECT_GT(event.cursor(), events[i - 1].cursor());
+    }
+  }
+  EXPECT_GT(events[0].cursor(), 0);
+  EXPECT_EQ(store().last_cursor(), events.back().cursor());
+  // Resuming after a cursor gives only the later events; a limit cuts the list.
+  EXPECT_THAT(store().events_after(outcome.sweep_id, events[0].cursor(), 1000), SizeIs(2));
+  EXPECT_THAT(store().events_after(outcome.sweep_id, events.back().cursor(), 1000), IsEmpty());
+  EXPECT_THAT(store().events_after(outcome.sweep_id, 0, 2), SizeIs(2));
+}
+
+// Events belong to their sweep: a watch of one sweep sees none of another's.
+TEST_F(JobStoreTest, EventsAreKeptPerSweep) {
+  const auto a = submit("a", sweep_spec(2));
+  const auto b = submit("b", sweep_spec(3));
+  EXPECT_THAT(store().events_after(a.sweep_id, 0, 1000), SizeIs(2));
+  const std::vector<v1::Event> events_b = store().events_after(b.sweep_id, 0, 1000);
+  ASSERT_THAT(events_b, SizeIs(3));
+  for (const v1::Event& event : events_b) EXPECT_EQ(event.sweep_id(), b.sweep_id);
+}
+
+TEST_F(JobStoreTest, ListSweepsIsNewestFirst) {
+  const auto a = submit("a", sweep_spec(1, "first"));
+  const auto b = submit("b", sweep_spec(2, "second"), kT0 + 1);
+  const std::vector<v1::Sweep> sweeps = store().list_sweeps(100);
+  ASSERT_THAT(sweeps, SizeIs(2));
+  EXPECT_EQ(sweeps[0].sweep_id(), b.sweep_id);
+  EXPECT_EQ(sweeps[1].sweep_id(), a.sweep_id);
+  EXPECT_THAT(store().list_sweeps(1), SizeIs(1));
+}
+
+// The same request id with the same sweep is a retry of the client: the sweep stored before.
+TEST_F(JobStoreTest, ResubmittingTheSameRequestReturnsTheStoredSweep) {
+  const auto first = submit("req-1", sweep_spec(3));
+  const std::int64_t cursor = store().last_cursor();
+  const auto again = submit("req-1", sweep_spec(3), kT0 + 60);
+  EXPECT_EQ(again.sweep_id, first.sweep_id);
+  EXPECT_EQ(again.jobs, 3);
+  EXPECT_EQ(again.from_cache, 0);
+  EXPECT_TRUE(again.already_submitted);
+  EXPECT_THAT(store().list_sweeps(100), SizeIs(1));
+  EXPECT_THAT(store().list_jobs(first.sweep_id), SizeIs(3));
+  EXPECT_EQ(store().last_cursor(), cursor);
+  EXPECT_EQ(store().get_sweep(first.sweep_id).created_at(), kT0);
+}
+
+// The same request id with another sweep is a client bug: refused, and nothing stored.
+TEST_F(JobStoreTest, ReusingARequestIdForAnotherSweepIsAlreadyExists) {
+  const auto first = submit("req-1", sweep_spec(3));
+  const std::int64_t cursor = store().last_cursor();
+  EXPECT_EQ(store_error([&] { submit("req-1", sweep_spec(2)); }), StoreError::Code::already_exists);
+  EXPECT_EQ(store_error([&] { submit("req-1", sweep_spec(3, "renamed")); }),
+            StoreError::Code::already_exists);
+  EXPECT_THAT(store().list_sweeps(100), SizeIs(1));
+  EXPECT_THAT(store().list_jobs(first.sweep_id), SizeIs(3));
+  EXPECT_EQ(store().last_cursor(), cursor);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Leases
+
+TEST_F(JobStoreTest, LeaseHeartbeatCompleteStoresOneResult) {
+  const v1::SweepSpec spec = sweep_spec(1);
+  const auto outcome = submit("req-1", spec);
+  const v1::Job queued = only_job(outcome.sweep_id);
+
+  const auto granted = lease("w1", kT0 + 10);
+  ASSERT_TRUE(granted);
+  EXPECT_EQ(granted->attempt, 1);
+  EXPECT_EQ(granted->lease.job_id(), queued.job_id());
+  EXPECT_FALSE(granted->lease.lease_id().empty());
+  EXPECT_EQ(granted->scene.SerializeAsString(), expand(spec)[0].scene.SerializeAsString());
+  EXPECT_FALSE(lease("w2", kT0 + 10)) << "the only job is already leased";
+
+  v1::Job running = store().get_job(queued.job_id());
+  EXPECT_EQ(running.state(), v1::RUNNING);
+  EXPECT_EQ(running.attempts(), 1);
+  EXPECT_EQ(running.worker(), "w1");
+
+  const server::HeartbeatOutcome beat =
+      store().heartbeat(granted->lease, progress("discharge", 5), kT0 + 20);
+  EXPECT_FALSE(beat.cancel_requested);
+  running = store().get_job(queued.job_id());
+  EXPECT_EQ(running.phase(), "discharge");
+  EXPECT_EQ(running.discharged_fraction(), 0.25);  // 0.5 kg of 2 kg
+  EXPECT_EQ(running.updated_at(), kT0 + 20);
+
+  const v1::RunSummary result_summary = summary();
+  EXPECT_EQ(store().complete(granted->lease, result_summary, "host-w1", kT0 + 10, kT0 + 100),
+            v1::SUCCEEDED);
+  EXPECT_EQ(store().get_job(queued.job_id()).state(), v1::SUCCEEDED);
+
+  const std::vector<v1::JobResult> results = store().results(outcome.sweep_id);
+  ASSERT_THAT(results, SizeIs(1));
+  EXPECT_EQ(results[0].job().state(), v1::SUCCEEDED);
+  ASSERT_TRUE(results[0].has_result());
+  const v1::Result& result = results[0].result();
+  EXPECT_EQ(result.job_id(), queued.job_id());
+  EXPECT_EQ(result.source_job_id(), queued.job_id());
+  EXPECT_EQ(result.scene_hash(), queued.scene_hash());
+  EXPECT_EQ(result.solver_version(), "v1");
+  EXPECT_EQ(result.worker_host(), "host-w1");
+  EXPECT_EQ(result.attempt(), 1);
+  EXPECT_EQ(result.started_at(), kT0 + 10);
+  EXPECT_EQ(result.finished_at(), kT0 + 100);
+  EXPECT_EQ(result.summary().SerializeAsString(), result_summary.SerializeAsString());
+
+  // The lease ended with the job: a second report is refused and changes nothing.
+  EXPECT_EQ(store_error([&] {
+              store().complete(granted->lease, summary("jammed"), "other", kT0, kT0 + 200);
+            }),
+            StoreError::Code::failed_precondition);
+  EXPECT_EQ(store_error([&] { store().heartbeat(granted->lease, progress("fill", 1), kT0 + 200); }),
+            StoreError::Code::failed_precondition);
+  const std::vector<v1::JobResult> after = store().results(outcome.sweep_id);
+  ASSERT_THAT(after, SizeIs(1));
+  EXPECT_EQ(after[0].result().SerializeAsString(), result.SerializeAsString());
+
+  const v1::Sweep sweep = store().get_sweep(outcome.sweep_id);
+  EXPECT_TRUE(sweep.finished());
+  ASSERT_THAT(sweep.counts(), SizeIs(1));
+  EXPECT_EQ(sweep.counts(0).state(), v1::SUCCEEDED);
+}
+
+// The job's history: created, leased by w1 (attempt 1), succeeded.
+TEST_F(JobStoreTest, TransitionsAreRecordedAsEvents) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0 + 1);
+  ASSERT_TRUE(granted);
+  store().complete(granted->lease, summary(), "host-w1", kT0 + 1, kT0 + 2);
+  const std::vector<v1::Event> events = store().events_after(outcome.sweep_id, 0, 1000);
+  ASSERT_THAT(events, SizeIs(3));
+  EXPECT_EQ(events[1].transition().from(), v1::QUEUED);
+  EXPECT_EQ(events[1].transition().to(), v1::RUNNING);
+  EXPECT_EQ(events[1].transition().attempt(), 1);
+  EXPECT_EQ(events[1].transition().worker(), "w1");
+  EXPECT_EQ(events[1].at(), kT0 + 1);
+  EXPECT_EQ(events[2].transition().from(), v1::RUNNING);
+  EXPECT_EQ(events[2].transition().to(), v1::SUCCEEDED);
+  EXPECT_EQ(events[2].at(), kT0 + 2);
+}
+
+TEST_F(JobStoreTest, LeaseWithNothingQueuedIsNotGranted) {
+  EXPECT_FALSE(lease("w1", kT0));
+  submit("req-1", sweep_spec(1));
+  EXPECT_TRUE(lease("w1", kT0));
+  EXPECT_FALSE(lease("w1", kT0));
+}
+
+// A lease not renewed for lease_duration_s expires: the job is queued again and the next lease is
+// a second attempt. The first worker, if it was only slow, must not overwrite the second's work.
+TEST_F(JobStoreTest, ExpiredLeaseIsRequeuedAndTheStaleLeaseIsRefused) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto first = lease("w1", kT0);
+  ASSERT_TRUE(first);
+  const std::int64_t job_id = first->lease.job_id();
+
+  EXPECT_EQ(store().expire_leases(kT0 + options_.lease_duration_s), 0);  // exactly at the limit
+  EXPECT_EQ(store().get_job(job_id).state(), v1::RUNNING);
+  EXPECT_EQ(store().expire_leases(kT0 + options_.lease_duration_s + 1), 1);
+  v1::Job job = store().get_job(job_id);
+  EXPECT_EQ(job.state(), v1::QUEUED);
+  EXPECT_EQ(job.attempts(), 1);
+  EXPECT_THAT(job.last_error(), HasSubstr("lease"));
+
+  const auto second = lease("w2", kT0 + options_.lease_duration_s + 2);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->attempt, 2);
+  EXPECT_EQ(second->lease.job_id(), job_id);
+  EXPECT_NE(second->lease.lease_id(), first->lease.lease_id());
+
+  EXPECT_EQ(store_error([&] { store().heartbeat(first->lease, progress("fill", 1), kT0 + 40); }),
+            StoreError::Code::failed_precondition);
+  EXPECT_EQ(store_error([&] {
+              store().complete(first->lease, summary("jammed"), "host-w1", kT0, kT0 + 41);
+            }),
+            StoreError::Code::failed_precondition);
+  EXPECT_EQ(store_error([&] { store().fail(first->lease, "late", false, kT0 + 41); }),
+            StoreError::Code::failed_precondition);
+  EXPECT_EQ(store_error([&] { store().release(first->lease, kT0 + 41); }),
+            StoreError::Code::failed_precondition);
+  EXPECT_EQ(store_error([&] { store().store_samples(first->lease, {progress("fill", 1)}, kT0 + 41); }),
+            StoreError::Code::failed_precondition);
+  job = store().get_job(job_id);
+  EXPECT_EQ(job.state(), v1::RUNNING);
+  EXPECT_EQ(job.worker(), "w2");
+
+  EXPECT_EQ(store().complete(second->lease, summary(), "host-w2", kT0 + 32, kT0 + 50),
+            v1::SUCCEEDED);
+  EXPECT_EQ(store_error([&] {
+              store().complete(first->lease, summary("jammed"), "host-w1", kT0, kT0 + 51);
+            }),
+            StoreError::Code::failed_precondition);
+  const std::vector<v1::JobResult> results = store().results(outcome.sweep_id);
+  ASSERT_THAT(results, SizeIs(1));
+  EXPECT_EQ(results[0].result().worker_host(), "host-w2");
+  EXPECT_EQ(results[0].result().attempt(), 2);
+  EXPECT_EQ(results[0].result().summary().status(), "completed");
+}
+
+// A heartbeat renews the lease for lease_duration_s from the heartbeat.
+TEST_F(JobStoreTest, HeartbeatRenewsTheLease) {
+  submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().heartbeat(granted->lease, progress("fill", 1), kT0 + 25);
+  EXPECT_EQ(store().expire_leases(kT0 + 31), 0);
+  EXPECT_EQ(store().expire_leases(kT0 + 25 + options_.lease_duration_s + 1), 1);
+}
+
+// Leasing returns expired leases to the queue first, so a dead worker's job is picked up
+// without a separate expiry pass.
+TEST_F(JobStoreTest, LeaseJobExpiresStaleLeasesFirst) {
+  submit("req-1", sweep_spec(1));
+  const auto first = lease("w1", kT0);
+  ASSERT_TRUE(first);
+  EXPECT_FALSE(lease("w2", kT0 + 10));
+  const auto second = lease("w2", kT0 + options_.lease_duration_s + 1);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->attempt, 2);
+  EXPECT_EQ(second->lease.job_id(), first->lease.job_id());
+}
+
+TEST_F(JobStoreTest, JobIsDeadAfterMaxAttemptsLeaseExpiries) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  double now = kT0;
+  for (int attempt = 1; attempt <= options_.max_attempts; ++attempt) {
+    SCOPED_TRACE("attempt " + std::to_string(attempt));
+    std::string worker = "w";
+    worker += std::to_string(attempt);
+    const auto granted = lease(worker, now);
+    ASSERT_TRUE(granted);
+    EXPECT_EQ(granted->attempt, attempt);
+    now += options_.lease_duration_s + 1;
+    EXPECT_EQ(store().expire_leases(now), 1);
+  }
+  const v1::Job job = only_job(outcome.sweep_id);
+  EXPECT_EQ(job.state(), v1::DEAD);
+  EXPECT_EQ(job.attempts(), options_.max_attempts);
+  EXPECT_THAT(job.last_error(), HasSubstr("lease"));
+  EXPECT_THAT(job.last_error(), HasSubstr("w3"));
+  EXPECT_FALSE(lease("w4", now));
+  EXPECT_TRUE(store().get_sweep(outcome.sweep_id).finished());
+}
+
+// Job.last_error is the latest failure; a new lease (which moves with an empty error) is meant to
+// keep it (job_store.cpp, move(): "CASE WHEN ? = '' THEN last_error ELSE ? END"), so a client
+// watching a job on its second attempt still sees why the first one failed.
+TEST_F(JobStoreTest, LastErrorSurvivesTheNextLease) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  ASSERT_TRUE(lease("w1", kT0));
+  ASSERT_EQ(store().expire_leases(kT0 + options_.lease_duration_s + 1), 1);
+  const std::string error = only_job(outcome.sweep_id).last_error();
+  ASSERT_THAT(error, HasSubstr("lease"));
+  ASSERT_TRUE(lease("w2", kT0 + options_.lease_duration_s + 2));
+  const v1::Job job = only_job(outcome.sweep_id);
+  EXPECT_EQ(job.state(), v1::RUNNING);
+  EXPECT_EQ(job.last_error(), error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Failures
+
+TEST_F(JobStoreTest, RetryableFailureRequeuesUntilMaxAttemptsThenDead) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  for (int attempt = 1; attempt <= options_.max_attempts; ++attempt) {
+    SCOPED_TRACE("attempt " + std::to_string(attempt));
+    const auto granted = lease("w1", kT0 + attempt);
+    ASSERT_TRUE(granted);
+    EXPECT_EQ(granted->attempt, attempt);
+    const v1::JobState expected = attempt < options_.max_attempts ? v1::QUEUED : v1::DEAD;
+    EXPECT_EQ(store().fail(granted->lease, "worker out of memory " + std::to_string(attempt), true,
+                           kT0 + attempt + 0.5),
+              expected);
+    EXPECT_EQ(only_job(outcome.sweep_id).state(), expected);
+  }
+  const v1::Job job = only_job(outcome.sweep_id);
+  EXPECT_EQ(job.last_error(), "worker out of memory 3");
+  EXPECT_EQ(job.attempts(), 3);
+  EXPECT_FALSE(lease("w1", kT0 + 10));
+  EXPECT_FALSE(store().results(outcome.sweep_id)[0].has_result());
+}
+
+TEST_F(JobStoreTest, NonRetryableFailureFailsAtOnce) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  EXPECT_EQ(store().fail(granted->lease, "scene is unstable", false, kT0 + 1), v1::FAILED);
+  const v1::Job job = only_job(outcome.sweep_id);
+  EXPECT_EQ(job.state(), v1::FAILED);
+  EXPECT_EQ(job.attempts(), 1);
+  EXPECT_EQ(job.last_error(), "scene is unstable");
+  EXPECT_FALSE(lease("w1", kT0 + 2));
+}
+
+// A diverged run is an answer, not a result: the job fails and no result is stored (so it is
+// never reused).
+TEST_F(JobStoreTest, DivergedSummaryFailsTheJobWithoutAResult) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  EXPECT_EQ(store().complete(granted->lease, summary("diverged"), "host-w1", kT0, kT0 + 1),
+            v1::FAILED);
+  const std::vector<v1::JobResult> results = store().results(outcome.sweep_id);
+  ASSERT_THAT(results, SizeIs(1));
+  EXPECT_EQ(results[0].job().state(), v1::FAILED);
+  EXPECT_FALSE(results[0].has_result());
+  EXPECT_THAT(results[0].job().last_error(), HasSubstr("diverged"));
+  EXPECT_THAT(results[0].job().last_error(), HasSubstr("step 12: particle 3 velocity"));
+
+  // And an equal scene submitted later runs again rather than reusing nothing.
+  const auto again = submit("req-2", sweep_spec(1));
+  EXPECT_EQ(again.from_cache, 0);
+  EXPECT_EQ(only_job(again.sweep_id).state(), v1::QUEUED);
+}
+
+TEST_F(JobStoreTest, JammedSummarySucceeds) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  EXPECT_EQ(store().complete(granted->lease, summary("jammed"), "host-w1", kT0, kT0 + 1),
+            v1::SUCCEEDED);
+  EXPECT_TRUE(store().results(outcome.sweep_id)[0].has_result());
+}
+
+// A worker shutting down hands its job back; that attempt does not count.
+TEST_F(JobStoreTest, ReleaseRequeuesWithoutCountingTheAttempt) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto first = lease("w1", kT0);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->attempt, 1);
+  EXPECT_EQ(store().release(first->lease, kT0 + 1), v1::QUEUED);
+  v1::Job job = only_job(outcome.sweep_id);
+  EXPECT_EQ(job.state(), v1::QUEUED);
+  EXPECT_EQ(job.attempts(), 0);
+
+  const auto second = lease("w2", kT0 + 2);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->attempt, 1);
+  // Released jobs never die of releases: max_attempts + 1 releases still leave it queued.
+  ASSERT_EQ(store().release(second->lease, kT0 + 3), v1::QUEUED);
+  for (int i = 0; i < options_.max_attempts; ++i) {
+    const auto again = lease("w3", kT0 + 4 + i);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->attempt, 1);
+    EXPECT_EQ(store().release(again->lease, kT0 + 4.5 + i), v1::QUEUED);
+  }
+  // The old lease is no longer valid.
+  EXPECT_EQ(store_error([&] { store().release(first->lease, kT0 + 10); }),
+            StoreError::Code::failed_precondition);
+}
+
+// A release after a counted failure keeps that failure's count.
+TEST_F(JobStoreTest, ReleaseOfASecondAttemptLeasesTheSecondAttemptAgain) {
+  submit("req-1", sweep_spec(1));
+  const auto first = lease("w1", kT0);
+  ASSERT_TRUE(first);
+  ASSERT_EQ(store().fail(first->lease, "transient", true, kT0 + 1), v1::QUEUED);
+  const auto second = lease("w1", kT0 + 2);
+  ASSERT_TRUE(second);
+  ASSERT_EQ(second->attempt, 2);
+  ASSERT_EQ(store().release(second->lease, kT0 + 3), v1::QUEUED);
+  const auto third = lease("w2", kT0 + 4);
+  ASSERT_TRUE(third);
+  EXPECT_EQ(third->attempt, 2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cancellation
+
+TEST_F(JobStoreTest, CancelSweepCancelsQueuedJobsAtOnce) {
+  const auto outcome = submit("req-1", sweep_spec(3));
+  const v1::Sweep sweep = store().cancel_sweep(outcome.sweep_id, kT0 + 1);
+  EXPECT_TRUE(sweep.cancel_requested());
+  EXPECT_TRUE(sweep.finished());
+  ASSERT_THAT(sweep.counts(), SizeIs(1));
+  EXPECT_EQ(sweep.counts(0).state(), v1::CANCELLED);
+  EXPECT_EQ(sweep.counts(0).jobs(), 3);
+  EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)),
+              ElementsAre(v1::CANCELLED, v1::CANCELLED, v1::CANCELLED));
+  EXPECT_FALSE(lease("w1", kT0 + 2));
+  // Cancelling again changes nothing.
+  EXPECT_TRUE(store().cancel_sweep(outcome.sweep_id, kT0 + 3).finished());
+}
+
+// A running job is cancelled when its worker next heartbeats: the heartbeat tells it, and the
+// worker reports the run cancelled.
+TEST_F(JobStoreTest, CancelSweepFlagsARunningJobUntilItsWorkerReports) {
+  const auto outcome = submit("req-1", sweep_spec(2));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+
+  const v1::Sweep sweep = store().cancel_sweep(outcome.sweep_id, kT0 + 1);
+  EXPECT_FALSE(sweep.finished());
+  std::vector<v1::Job> jobs = store().list_jobs(outcome.sweep_id);
+  EXPECT_THAT(states_of(jobs), ElementsAre(v1::RUNNING, v1::CANCELLED));
+  EXPECT_TRUE(jobs[0].cancel_requested());
+
+  EXPECT_TRUE(store().heartbeat(granted->lease, progress("discharge", 3), kT0 + 2).cancel_requested);
+  EXPECT_EQ(store().complete(granted->lease, summary("cancelled"), "host-w1", kT0, kT0 + 3),
+            v1::CANCELLED);
+  jobs = store().list_jobs(outcome.sweep_id);
+  EXPECT_THAT(states_of(jobs), ElementsAre(v1::CANCELLED, v1::CANCELLED));
+  EXPECT_FALSE(store().results(outcome.sweep_id)[0].has_result());
+  EXPECT_TRUE(store().get_sweep(outcome.sweep_id).finished());
+}
+
+// A worker may instead report the cancelled run as a failure (even a retryable one): it is
+// cancelled, not retried.
+TEST_F(JobStoreTest, FailureOfACancelRequestedJobCancelsIt) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().cancel_sweep(outcome.sweep_id, kT0 + 1);
+  EXPECT_EQ(store().fail(granted->lease, "stopped", true, kT0 + 2), v1::CANCELLED);
+  EXPECT_EQ(only_job(outcome.sweep_id).state(), v1::CANCELLED);
+  EXPECT_FALSE(lease("w1", kT0 + 3));
+}
+
+// A cancel-requested job whose worker vanished is cancelled when its lease expires, not retried.
+TEST_F(JobStoreTest, LeaseExpiryOfACancelRequestedJobCancelsIt) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  ASSERT_TRUE(lease("w1", kT0));
+  store().cancel_sweep(outcome.sweep_id, kT0 + 1);
+  EXPECT_EQ(store().expire_leases(kT0 + options_.lease_duration_s + 1), 1);
+  EXPECT_EQ(only_job(outcome.sweep_id).state(), v1::CANCELLED);
+  EXPECT_FALSE(lease("w2", kT0 + options_.lease_duration_s + 2));
+  EXPECT_TRUE(store().get_sweep(outcome.sweep_id).finished());
+}
+
+TEST_F(JobStoreTest, ReleaseOfACancelRequestedJobCancelsIt) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().cancel_job(granted->lease.job_id(), kT0 + 1);
+  EXPECT_EQ(store().release(granted->lease, kT0 + 2), v1::CANCELLED);
+  EXPECT_EQ(only_job(outcome.sweep_id).state(), v1::CANCELLED);
+}
+
+TEST_F(JobStoreTest, CancelJobCancelsOneQueuedJobAndFlagsARunningOne) {
+  const auto outcome = submit("req-1", sweep_spec(3));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  const std::vector<v1::Job> jobs = store().list_jobs(outcome.sweep_id);
+
+  const v1::Job cancelled = store().cancel_job(jobs[1].job_id(), kT0 + 1);
+  EXPECT_EQ(cancelled.state(), v1::CANCELLED);
+  const v1::Job flagged = store().cancel_job(jobs[0].job_id(), kT0 + 1);
+  EXPECT_EQ(flagged.state(), v1::RUNNING);
+  EXPECT_TRUE(flagged.cancel_requested());
+  EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)),
+              ElementsAre(v1::RUNNING, v1::CANCELLED, v1::QUEUED));
+  EXPECT_FALSE(store().get_sweep(outcome.sweep_id).cancel_requested());
+  EXPECT_TRUE(store().heartbeat(granted->lease, progress("fill", 1), kT0 + 2).cancel_requested);
+
+  // A terminal job stays as it is.
+  EXPECT_EQ(store().cancel_job(jobs[1].job_id(), kT0 + 3).state(), v1::CANCELLED);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fairness
+
+// A large sweep submitted first must not starve a small one behind it: the next lease goes to the
+// sweep with the fewest running jobs.
+TEST_F(JobStoreTest, LeasesGoToTheSweepWithTheFewestRunningJobs) {
+  const auto a = submit("a", sweep_spec(5, "big"));
+  const auto b = submit("b", sweep_spec(1, "small"), kT0 + 1);
+  const auto first = lease("w1", kT0 + 2);
+  const auto second = lease("w2", kT0 + 2);
+  ASSERT_TRUE(first && second);
+  EXPECT_EQ(store().get_job(first->lease.job_id()).sweep_id(), a.sweep_id);  // oldest on a tie
+  EXPECT_EQ(store().get_job(first->lease.job_id()).index(), 0);
+  EXPECT_EQ(store().get_job(second->lease.job_id()).sweep_id(), b.sweep_id);
+  // B has nothing left queued: the rest come from A, in index order.
+  const auto third = lease("w3", kT0 + 2);
+  ASSERT_TRUE(third);
+  EXPECT_EQ(store().get_job(third->lease.job_id()).sweep_id(), a.sweep_id);
+  EXPECT_EQ(store().get_job(third->lease.job_id()).index(), 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Result reuse
+
+TEST_F(JobStoreTest, EqualSceneAfterASuccessReusesTheResult) {
+  const auto first = submit("req-1", sweep_spec(1, "first"));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  const v1::RunSummary result_summary = summary();
+  ASSERT_EQ(store().complete(granted->lease, result_summary, "host-w1", kT0, kT0 + 100),
+            v1::SUCCEEDED);
+  const std::int64_t original = granted->lease.job_id();
+
+  // A different name: the same physics, so the same scene hash.
+  const auto second = submit("req-2", sweep_spec(1, "second"), kT0 + 200);
+  EXPECT_NE(second.sweep_id, first.sweep_id);
+  EXPECT_EQ(second.jobs, 1);
+  EXPECT_EQ(second.from_cache, 1);
+  EXPECT_FALSE(second.already_submitted);
+  const v1::Job job = only_job(second.sweep_id);
+  EXPECT_EQ(job.state(), v1::SUCCEEDED);
+  EXPECT_TRUE(job.from_cache());
+  EXPECT_EQ(job.attempts(), 0);
+  EXPECT_TRUE(store().get_sweep(second.sweep_id).finished());
+
+  const std::vector<v1::JobResult> results = store().results(second.sweep_id);
+  ASSERT_THAT(results, SizeIs(1));
+  ASSERT_TRUE(results[0].has_result());
+  const v1::Result& result = results[0].result();
+  EXPECT_EQ(result.job_id(), job.job_id());
+  EXPECT_EQ(result.source_job_id(), original);
+  EXPECT_EQ(result.worker_host(), "host-w1");
+  EXPECT_EQ(result.attempt(), 1);
+  EXPECT_EQ(result.finished_at(), kT0 + 100);
+  EXPECT_EQ(result.summary().SerializeAsString(), result_summary.SerializeAsString());
+
+  const std::vector<v1::Event> events = store().events_after(second.sweep_id, 0, 1000);
+  ASSERT_THAT(events, SizeIs(1));
+  EXPECT_EQ(events[0].transition().from(), v1::JOB_STATE_UNSPECIFIED);
+  EXPECT_EQ(events[0].transition().to(), v1::SUCCEEDED);
+  EXPECT_THAT(events[0].transition().error(), HasSubstr(std::to_string(original)));
+  EXPECT_FALSE(lease("w2", kT0 + 201));
+
+  // Resubmitting the cached sweep's request reports its cached jobs again.
+  const auto again = submit("req-2", sweep_spec(1, "second"), kT0 + 300);
+  EXPECT_TRUE(again.already_submitted);
+  EXPECT_EQ(again.from_cache, 1);
+}
+
+TEST_F(JobStoreTest, ForceRunsAnEqualSceneAgain) {
+  submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().complete(granted->lease, summary(), "host-w1", kT0, kT0 + 1);
+
+  const auto forced = submit("req-2", sweep_spec(1), kT0 + 2, /*force=*/true);
+  EXPECT_EQ(forced.from_cache, 0);
+  const v1::Job job = only_job(forced.sweep_id);
+  EXPECT_EQ(job.state(), v1::QUEUED);
+  EXPECT_FALSE(job.from_cache());
+}
+
+// Only some jobs of a sweep may be cached: those are succeeded, the others queued.
+TEST_F(JobStoreTest, SweepReusesOnlyTheScenesThatSucceeded) {
+  const auto first = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().complete(granted->lease, summary(), "host-w1", kT0, kT0 + 1);
+
+  // The single-job sweep ran the base's 0.01 m outlet; this one adds a 0.008 m outlet before it.
+  v1::SweepSpec spec = sweep_spec(1);
+  v1::Axis* axis = spec.add_axes();
+  axis->set_key("hopper.outlet_width_m");
+  axis->add_values(0.008);
+  axis->add_values(0.01);
+  const auto second = submit("req-2", spec, kT0 + 2);
+  EXPECT_EQ(second.from_cache, 1);
+  EXPECT_THAT(states_of(store().list_jobs(second.sweep_id)), ElementsAre(v1::QUEUED, v1::SUCCEEDED));
+  EXPECT_EQ(store().results(second.sweep_id)[1].result().source_job_id(),
+            only_job(first.sweep_id).job_id());
+}
+
+// A result of another solver version is not reused: the solver may have changed its answer.
+TEST_F(JobStoreTest, ResultOfAnotherSolverVersionIsNotReused) {
+  submit("req-1", sweep_spec(1));
+  const auto granted = store().lease_job("w1", "host-w1", "v0", kT0);
+  ASSERT_TRUE(granted);
+  store().complete(granted->lease, summary(), "host-w1", kT0, kT0 + 1);
+  const auto second = submit("req-2", sweep_spec(1), kT0 + 2);
+  EXPECT_EQ(second.from_cache, 0);
+  EXPECT_EQ(only_job(second.sweep_id).state(), v1::QUEUED);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Progress samples
+
+// The rule of store_samples: a sample is kept when it is the job's first, or when its wall time is
+// at least min_sample_interval_s after the last kept one; at most max_samples_per_job are kept.
+std::vector<double> expected_kept(const std::vector<double>& wall, double interval, int cap) {
+  std::vector<double> kept;
+  std::optional<double> last;
+  for (double w : wall) {
+    if (static_cast<int>(kept.size()) >= cap) break;
+    if (last && w < *last + interval) continue;
+    kept.push_back(w);
+    last = w;
+  }
+  return kept;
+}
+
+std::vector<v1::MetricSample> samples_every_tenth_second(double until_s) {
+  std::vector<v1::MetricSample> samples;
+  for (int i = 0; i <= static_cast<int>(until_s * 10 + 0.5); ++i) {
+    v1::MetricSample sample = progress("discharge", i / 10.0);  // exact tenths: 1.0, 2.0, ...
+    sample.set_step(100 * i);
+    samples.push_back(sample);
+  }
+  return samples;
+}
+
+std::vector<double> sample_walls(const std::vector<v1::Event>& events) {
+  std::vector<double> walls;
+  for (const v1::Event& event : events) {
+    if (event.has_sample()) walls.push_back(event.sample().wall_s());
+  }
+  return walls;
+}
+
+TEST_F(JobStoreTest, SamplesAreDownsampledToTheMinimumInterval) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  const std::int64_t before = store().last_cursor();
+  const std::vector<v1::MetricSample> samples = samples_every_tenth_second(5.0);
+  ASSERT_THAT(samples, SizeIs(51));
+  std::vector<double> walls;
+  for (const auto& s : samples) walls.push_back(s.wall_s());
+  const std::vector<double> expected = expected_kept(walls, 1.0, 2000);
+  ASSERT_EQ(expected, (std::vector<double>{0, 1, 2, 3, 4, 5}));
+
+  EXPECT_EQ(store().store_samples(granted->lease, samples, kT0 + 1), 6);
+  const std::vector<v1::Event> events = store().events_after(outcome.sweep_id, before, 1000);
+  EXPECT_EQ(sample_walls(events), expected);
+  ASSERT_THAT(events, SizeIs(6));
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    EXPECT_EQ(events[i].job_id(), granted->lease.job_id());
+    EXPECT_EQ(events[i].sample().step(), static_cast<std::int64_t>(1000 * i));
+    if (i) {
+      EXPECT_GT(events[i].cursor(), events[i - 1].cursor());
+    }
+  }
+
+  // The interval counts from the last kept sample across calls: 5.5 is too soon, 6.0 is not.
+  EXPECT_EQ(store().store_samples(granted->lease, {progress("discharge", 5.5)}, kT0 + 2), 0);
+  EXPECT_EQ(store().store_samples(granted->lease, {progress("discharge", 6.0)}, kT0 + 3), 1);
+}
+
+TEST_F(JobStoreTest, SamplesAreCappedPerJob) {
+  options_.max_samples_per_job = 4;
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  const std::int64_t before = store().last_cursor();
+  EXPECT_EQ(store().store_samples(granted->lease, samples_every_tenth_second(5.0), kT0 + 1), 4);
+  EXPECT_EQ(store().store_samples(granted->lease, {progress("discharge", 100)}, kT0 + 2), 0);
+  EXPECT_EQ(sample_walls(store().events_after(outcome.sweep_id, before, 1000)),
+            (std::vector<double>{0, 1, 2, 3}));
+}
+
+// An interval of 0 keeps every sample (still within the cap).
+TEST_F(JobStoreTest, ZeroIntervalKeepsEverySample) {
+  options_.min_sample_interval_s = 0;
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  const std::int64_t before = store().last_cursor();
+  EXPECT_EQ(store().store_samples(granted->lease, samples_every_tenth_second(0.5), kT0 + 1), 6);
+  EXPECT_THAT(sample_walls(store().events_after(outcome.sweep_id, before, 1000)), SizeIs(6));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The database itself
+
+// The state machine is enforced by a trigger, so even SQL written past the store cannot move a
+// job along a transition that kJobTransitions does not list.
+TEST_F(JobStoreTest, DatabaseRefusesAnIllegalStateTransition) {
+  const auto outcome = submit("req-1", sweep_spec(2));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().complete(granted->lease, summary(), "host-w1", kT0, kT0 + 1);
+  store_.reset();
+
+  RawDb raw(path_);
+  ASSERT_EQ(raw.scalar("SELECT COUNT(*) FROM jobs WHERE state = 'succeeded'"), "1");
+  EXPECT_THAT(raw.exec("UPDATE jobs SET state = 'queued' WHERE state = 'succeeded'"),
+              HasSubstr("illegal job state transition"));
+  EXPECT_THAT(raw.exec("UPDATE jobs SET state = 'dead' WHERE state = 'queued'"),
+              HasSubstr("illegal job state transition"));
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM jobs WHERE state = 'succeeded'"), "1");
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM jobs WHERE state = 'queued'"), "1");
+  // A listed transition is allowed.
+  EXPECT_EQ(raw.exec("UPDATE jobs SET state = 'cancelled' WHERE state = 'queued'"), "");
+  (void)outcome;
+}
+
+// A job is born queued (or succeeded from the cache); never running.
+TEST_F(JobStoreTest, DatabaseRefusesInsertingARunningJob) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  store_.reset();
+  RawDb raw(path_);
+  const std::string error = raw.exec(
+      "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, state, lease_id, "
+      "lease_expires_at, created_at, updated_at) VALUES (" +
+      std::to_string(outcome.sweep_id) + ", 7, x'', x'', 'h', 'running', 'lease', 1, 0, 0)");
+  EXPECT_THAT(error, HasSubstr("a new job is queued or reuses a result"));
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM jobs"), "1");
+}
+
+TEST_F(JobStoreTest, ReopenedStoreHasEverything) {
+  const auto outcome = submit("req-1", sweep_spec(3));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().complete(granted->lease, summary(), "host-w1", kT0, kT0 + 1);
+  const auto running = lease("w2", kT0 + 2);
+  ASSERT_TRUE(running);
+  const std::int64_t cursor = store().last_cursor();
+  const std::string jobs_before = [&] {
+    std::string text;
+    for (const v1::Job& job : store().list_jobs(outcome.sweep_id)) text += job.SerializeAsString();
+    return text;
+  }();
+  store_.reset();
+
+  open();
+  EXPECT_EQ(store().integrity_check(), "ok");
+  EXPECT_EQ(store().last_cursor(), cursor);
+  std::string jobs_after;
+  for (const v1::Job& job : store().list_jobs(outcome.sweep_id)) jobs_after += job.SerializeAsString();
+  EXPECT_EQ(jobs_after, jobs_before);
+  EXPECT_TRUE(store().results(outcome.sweep_id)[0].has_result());
+  EXPECT_EQ(store().get_sweep(outcome.sweep_id).request_id(), "req-1");
+  // The lease granted before the restart is still the job's lease.
+  EXPECT_FALSE(store().heartbeat(running->lease, progress("fill", 1), kT0 + 3).cancel_requested);
+  // And the idempotency key too.
+  EXPECT_TRUE(submit("req-1", sweep_spec(3)).already_submitted);
+  store_.reset();
+
+  RawDb raw(path_);
+  EXPECT_EQ(raw.scalar("PRAGMA user_version"), std::to_string(server::job_store_schema_version()));
+}
+
+TEST_F(JobStoreTest, NewStoreIsIntactAndAtTheCurrentSchemaVersion) {
+  EXPECT_GE(server::job_store_schema_version(), 1);
+  EXPECT_EQ(store().integrity_check(), "ok");
+  store_.reset();
+  RawDb raw(path_);
+  EXPECT_EQ(raw.scalar("PRAGMA user_version"), std::to_string(server::job_store_schema_version()));
+}
+
+// A file written by a newer hopper-server is refused rather than misread.
+TEST_F(JobStoreTest, NewerSchemaVersionIsRefused) {
+  open();
+  store_.reset();
+  {
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec("PRAGMA user_version = " +
+                       std::to_string(server::job_store_schema_version() + 1)),
+              "");
+  }
+  EXPECT_THAT(runtime_error_message([&] { open(); }), HasSubstr("newer"));
+}
+
+// Another program's SQLite file is not taken for an empty job store.
+TEST_F(JobStoreTest, ForeignSqliteFileIsRefused) {
+  {
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec("CREATE TABLE notes(text TEXT); INSERT INTO notes VALUES ('mine');"), "");
+  }
+  EXPECT_THAT(runtime_error_message([&] { open(); }), HasSubstr("not a hopper job store"));
+  RawDb raw(path_);
+  EXPECT_EQ(raw.scalar("SELECT text FROM notes"), "mine");
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema"), "1");
+}
+
+// Refusing a foreign file must leave it as it was: the store switches a file to WAL journal mode
+// when it opens it, and doing that to another program's database before refusing it changes that
+// program's file (and leaves -wal and -shm files beside it).
+TEST_F(JobStoreTest, RefusedForeignFileKeepsItsJournalMode) {
+  {
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec("CREATE TABLE notes(text TEXT)"), "");
+    ASSERT_EQ(raw.scalar("PRAGMA journal_mode"), "delete");
+  }
+  EXPECT_THAT(runtime_error_message([&] { open(); }), HasSubstr("not a hopper job store"));
+  RawDb raw(path_);
+  EXPECT_EQ(raw.scalar("PRAGMA journal_mode"), "delete");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Unknown ids
+
+TEST_F(JobStoreTest, UnknownIdsAreNotFound) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const std::int64_t no_sweep = outcome.sweep_id + 100;
+  const std::int64_t no_job = only_job(outcome.sweep_id).job_id() + 100;
+  EXPECT_EQ(store_error([&] { store().get_sweep(no_sweep); }), StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().list_jobs(no_sweep); }), StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().results(no_sweep); }), StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().events_after(no_sweep, 0, 10); }), StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().cancel_sweep(no_sweep, kT0); }), StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().get_job(no_job); }), StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().cancel_job(no_job, kT0); }), StoreError::Code::not_found);
+  v1::Lease unknown;
+  unknown.set_job_id(no_job);
+  unknown.set_lease_id("0123456789abcdef0123456789abcdef");
+  EXPECT_EQ(store_error([&] { store().heartbeat(unknown, progress("fill", 1), kT0); }),
+            StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().complete(unknown, summary(), "h", kT0, kT0); }),
+            StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().fail(unknown, "e", true, kT0); }),
+            StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().release(unknown, kT0); }), StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().store_samples(unknown, {}, kT0); }),
+            StoreError::Code::not_found);
+  // The store still works after the refusals (each rolled its transaction back).
+  EXPECT_TRUE(lease("w1", kT0));
+}
+
+// A lease id that is not the job's (a forged or mistyped one) is refused for a known job.
+TEST_F(JobStoreTest, WrongLeaseIdOfAKnownJobIsFailedPrecondition) {
+  submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  v1::Lease wrong = granted->lease;
+  wrong.set_lease_id("not-the-lease");
+  EXPECT_EQ(store_error([&] { store().heartbeat(wrong, progress("fill", 1), kT0 + 1); }),
+            StoreError::Code::failed_precondition);
+  EXPECT_EQ(store_error([&] { store().complete(wrong, summary(), "h", kT0, kT0 + 1); }),
+            StoreError::Code::failed_precondition);
+  EXPECT_EQ(store().get_job(granted->lease.job_id()).state(), v1::RUNNING);
+}
+
+}  // namespace

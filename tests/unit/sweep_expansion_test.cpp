@@ -1,0 +1,487 @@
+// Sweep expansion (proto/wire/sweep_expansion.hpp): a base scene and its axes become the jobs, in
+// a fixed order, each validated by the solver's schema; the axes themselves, the server's limits
+// and the alternative keys (Bond number or surface tension, content or volume ratio) are checked,
+// and each distinct problem is reported once. Also the scene hash that keys jobs and results.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <ostream>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <openssl/evp.h>
+
+#include "dem/scene.hpp"
+#include "hopper/v1/service.pb.h"
+#include "wire/scene_codec.hpp"
+#include "wire/scene_hash.hpp"
+#include "wire/sweep_expansion.hpp"
+
+// gtest prints a FieldError as "key: message" (found by argument-dependent lookup).
+namespace dem {
+[[maybe_unused]] static void PrintTo(const FieldError& error, std::ostream* out) {
+  *out << error.key << ": " << error.message;
+}
+}  // namespace dem
+
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::IsEmpty;
+using ::testing::SizeIs;
+using ::testing::StartsWith;
+
+using Parameters = std::vector<std::pair<std::string, double>>;
+
+dem::RawScene minimal_keys() {
+  return {
+      {"particles.count", "100"},
+      {"particles.diameter_m", "0.002"},
+      {"particles.density_kg_m3", "2500"},
+      {"material.youngs_modulus_pa", "5e7"},
+      {"hopper.bin_width_m", "0.04"},
+      {"hopper.bin_height_m", "0.08"},
+      {"hopper.outlet_width_m", "0.01"},
+      {"hopper.half_angle_deg", "60"},
+      {"hopper.thickness_m", "0.005"},
+  };
+}
+
+dem::RawScene wet_keys() {
+  dem::RawScene keys = minimal_keys();
+  keys["liquid.bond_number"] = "1";
+  keys["liquid.volume_ratio"] = "0.01";
+  keys["liquid.viscosity_pa_s"] = "0";
+  return keys;
+}
+
+hopper::v1::Scene scene_of(const dem::RawScene& keys) {
+  hopper::v1::Scene scene;
+  EXPECT_THAT(wire::scene_from_keys(keys, scene), IsEmpty());
+  return scene;
+}
+
+hopper::v1::Axis axis(const std::string& key, const std::vector<double>& values) {
+  hopper::v1::Axis a;
+  a.set_key(key);
+  for (double v : values) a.add_values(v);
+  return a;
+}
+
+hopper::v1::SweepSpec spec_of(const dem::RawScene& base, const std::vector<hopper::v1::Axis>& axes,
+                              hopper::v1::Combination combination = hopper::v1::GRID) {
+  hopper::v1::SweepSpec spec;
+  spec.set_name("test sweep");
+  *spec.mutable_base() = scene_of(base);
+  for (const hopper::v1::Axis& a : axes) *spec.add_axes() = a;
+  spec.set_combination(combination);
+  return spec;
+}
+
+wire::SweepExpansion expand(const hopper::v1::SweepSpec& spec, wire::SweepLimits limits = {}) {
+  return wire::expand_sweep(spec, limits);
+}
+
+std::vector<std::string> keys_of(const std::vector<dem::FieldError>& errors) {
+  std::vector<std::string> keys;
+  for (const dem::FieldError& error : errors) keys.push_back(error.key);
+  return keys;
+}
+
+bool has_liquid_key(const hopper::v1::Scene& scene) {
+  for (const auto& [key, text] : wire::scene_to_keys(scene)) {
+    if (key.rfind("liquid.", 0) == 0) return true;
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Combinations
+
+// GRID: every combination, the last axis varying fastest, each job carrying its values in axis
+// order, a scene with them and that scene resolved and hashed.
+TEST(SweepExpansionGrid, TwoByThreeGivesSixJobsLastAxisFastest) {
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008, 0.012}),
+                                      axis("hopper.half_angle_deg", {30, 45, 60})}));
+  ASSERT_THAT(out.errors, IsEmpty());
+  EXPECT_FALSE(out.over_limit);
+  ASSERT_THAT(out.jobs, SizeIs(6));
+  const std::vector<std::pair<double, double>> expected = {
+      {0.008, 30}, {0.008, 45}, {0.008, 60}, {0.012, 30}, {0.012, 45}, {0.012, 60}};
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    SCOPED_TRACE("job " + std::to_string(i));
+    const wire::ExpandedJob& job = out.jobs[i];
+    const auto [outlet, angle] = expected[i];
+    EXPECT_EQ(job.index, static_cast<int>(i));
+    EXPECT_EQ(job.parameters,
+              (Parameters{{"hopper.outlet_width_m", outlet}, {"hopper.half_angle_deg", angle}}));
+    EXPECT_EQ(job.scene.hopper().outlet_width_m(), outlet);
+    EXPECT_EQ(job.scene.hopper().half_angle_deg(), angle);
+    EXPECT_EQ(job.resolved.hopper.outlet_width_m, outlet);
+    EXPECT_EQ(job.resolved.hopper.half_angle_deg, angle);
+    // The rest of the base is carried unchanged.
+    EXPECT_EQ(job.scene.particles().count(), 100);
+    EXPECT_EQ(job.resolved.hopper.bin_width_m, 0.04);
+    EXPECT_EQ(job.scene_hash, wire::scene_hash(job.resolved));
+  }
+}
+
+// UNSPECIFIED is documented as GRID.
+TEST(SweepExpansionGrid, UnspecifiedCombinationIsAGrid) {
+  const wire::SweepExpansion out = expand(
+      spec_of(minimal_keys(),
+              {axis("hopper.outlet_width_m", {0.008, 0.012}), axis("hopper.half_angle_deg", {30, 45})},
+              hopper::v1::COMBINATION_UNSPECIFIED));
+  ASSERT_THAT(out.errors, IsEmpty());
+  EXPECT_THAT(out.jobs, SizeIs(4));
+}
+
+// No axes: one job, the base itself, with no parameters.
+TEST(SweepExpansionGrid, NoAxesGivesTheBaseAsOneJob) {
+  const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {}));
+  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.jobs, SizeIs(1));
+  EXPECT_THAT(out.jobs[0].parameters, IsEmpty());
+  EXPECT_EQ(out.jobs[0].scene.SerializeAsString(), scene_of(minimal_keys()).SerializeAsString());
+}
+
+// LIST zips the axes: job i takes the i-th value of every axis.
+TEST(SweepExpansionList, ListZipsTheAxes) {
+  const wire::SweepExpansion out = expand(
+      spec_of(minimal_keys(),
+              {axis("hopper.outlet_width_m", {0.008, 0.01, 0.012}),
+               axis("hopper.half_angle_deg", {30, 45, 60})},
+              hopper::v1::LIST));
+  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.jobs, SizeIs(3));
+  EXPECT_EQ(out.jobs[0].parameters,
+            (Parameters{{"hopper.outlet_width_m", 0.008}, {"hopper.half_angle_deg", 30}}));
+  EXPECT_EQ(out.jobs[1].parameters,
+            (Parameters{{"hopper.outlet_width_m", 0.01}, {"hopper.half_angle_deg", 45}}));
+  EXPECT_EQ(out.jobs[2].parameters,
+            (Parameters{{"hopper.outlet_width_m", 0.012}, {"hopper.half_angle_deg", 60}}));
+  EXPECT_EQ(out.jobs[2].resolved.hopper.outlet_width_m, 0.012);
+  EXPECT_EQ(out.jobs[2].resolved.hopper.half_angle_deg, 60);
+}
+
+TEST(SweepExpansionList, UnequalLengthsAreRefusedNamingBothAxes) {
+  const wire::SweepExpansion out = expand(
+      spec_of(minimal_keys(),
+              {axis("hopper.outlet_width_m", {0.008, 0.01, 0.012}),
+               axis("hopper.half_angle_deg", {30, 45})},
+              hopper::v1::LIST));
+  EXPECT_THAT(out.jobs, IsEmpty());
+  EXPECT_FALSE(out.over_limit);
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "axes");
+  EXPECT_THAT(out.errors[0].message, HasSubstr("hopper.outlet_width_m has 3"));
+  EXPECT_THAT(out.errors[0].message, HasSubstr("hopper.half_angle_deg 2"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The axes themselves
+
+TEST(SweepExpansionAxes, FractionalSeedIsRefused) {
+  const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis("seed", {1, 1.5, 2})}));
+  EXPECT_THAT(out.jobs, IsEmpty());
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "axes[0].values[1]");
+  EXPECT_THAT(out.errors[0].message, HasSubstr("1.5"));
+  EXPECT_THAT(out.errors[0].message, HasSubstr("seed"));
+}
+
+TEST(SweepExpansionAxes, WholeSeedsGiveDistinctScenes) {
+  const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis("seed", {1, 2, 9e15})}));
+  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.jobs, SizeIs(3));
+  EXPECT_EQ(out.jobs[0].scene.seed(), 1);
+  EXPECT_EQ(out.jobs[2].resolved.seed, 9000000000000000);
+  EXPECT_NE(out.jobs[0].scene_hash, out.jobs[1].scene_hash);
+}
+
+TEST(SweepExpansionAxes, UnknownAxisKeyIsRefusedListingTheAllowedKeys) {
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(), {axis("particles.count", {100, 200})}));
+  EXPECT_THAT(out.jobs, IsEmpty());
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "axes[0].key");
+  EXPECT_THAT(out.errors[0].message, HasSubstr("'particles.count'"));
+  ASSERT_THAT(wire::sweep_axis_keys(), SizeIs(7));
+  for (const std::string& key : wire::sweep_axis_keys()) {
+    EXPECT_THAT(out.errors[0].message, HasSubstr(key));
+  }
+}
+
+// The documented set of axis keys (service.proto, Axis.key).
+TEST(SweepExpansionAxes, AxisKeysAreTheDocumentedOnes) {
+  const std::vector<std::string>& keys = wire::sweep_axis_keys();
+  EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()),
+            (std::set<std::string>{"hopper.outlet_width_m", "hopper.half_angle_deg",
+                                   "liquid.bond_number", "liquid.surface_tension_n_m",
+                                   "liquid.content", "liquid.volume_ratio", "seed"}));
+}
+
+TEST(SweepExpansionAxes, KeyVariedTwiceIsRefused) {
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008}),
+                                      axis("hopper.outlet_width_m", {0.01})}));
+  EXPECT_THAT(out.jobs, IsEmpty());
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "axes[1].key");
+  EXPECT_THAT(out.errors[0].message, HasSubstr("hopper.outlet_width_m"));
+}
+
+TEST(SweepExpansionAxes, AxisWithoutValuesIsRefused) {
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {})}));
+  EXPECT_THAT(out.jobs, IsEmpty());
+  EXPECT_THAT(keys_of(out.errors), ElementsAre("axes[0].values"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Limits of the server
+
+TEST(SweepExpansionLimits, MoreThanMaxJobsIsRefusedAsOverLimit) {
+  const hopper::v1::SweepSpec spec =
+      spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008, 0.012}),
+                               axis("hopper.half_angle_deg", {30, 45, 60})});
+  wire::SweepLimits limits;
+  limits.max_jobs = 5;
+  const wire::SweepExpansion out = expand(spec, limits);
+  EXPECT_TRUE(out.over_limit);
+  EXPECT_THAT(out.jobs, IsEmpty());
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "axes");
+  EXPECT_THAT(out.errors[0].message, HasSubstr("6 jobs"));
+  EXPECT_THAT(out.errors[0].message, HasSubstr("at most 5"));
+
+  limits.max_jobs = 6;  // exactly at the limit is allowed
+  const wire::SweepExpansion at_limit = expand(spec, limits);
+  EXPECT_THAT(at_limit.errors, IsEmpty());
+  EXPECT_FALSE(at_limit.over_limit);
+  EXPECT_THAT(at_limit.jobs, SizeIs(6));
+}
+
+TEST(SweepExpansionLimits, MoreParticlesThanMaxParticlesIsRefusedAsOverLimit) {
+  wire::SweepLimits limits;
+  limits.max_particles = 50;  // the base has 100, a valid count for the schema
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008, 0.012})}), limits);
+  EXPECT_TRUE(out.over_limit);
+  EXPECT_THAT(out.jobs, IsEmpty());
+  ASSERT_THAT(out.errors, SizeIs(1));  // the same problem in both jobs, reported once
+  EXPECT_EQ(out.errors[0].key, "particles.count");
+  EXPECT_THAT(out.errors[0].message, HasSubstr("at most 50"));
+
+  limits.max_particles = 100;
+  EXPECT_THAT(expand(spec_of(minimal_keys(), {}), limits).errors, IsEmpty());
+}
+
+// An invalid value is not a limit: the client must fix the sweep, not ask another server.
+TEST(SweepExpansionLimits, InvalidValueIsNotOverLimit) {
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.001})}));
+  EXPECT_THAT(out.errors, SizeIs(1));
+  EXPECT_FALSE(out.over_limit);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Alternative keys
+
+// The base gives the surface tension; a Bond number axis replaces it rather than giving both
+// (which the schema refuses).
+TEST(SweepExpansionLiquid, BondAxisReplacesTheBaseSurfaceTension) {
+  dem::RawScene base = wet_keys();
+  base.erase("liquid.bond_number");
+  base["liquid.surface_tension_n_m"] = "0.05";
+  ASSERT_THAT(dem::parse_scene(base).errors, IsEmpty());
+
+  const wire::SweepExpansion out = expand(spec_of(base, {axis("liquid.bond_number", {1, 2})}));
+  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.jobs, SizeIs(2));
+  for (std::size_t i = 0; i < 2; ++i) {
+    const wire::ExpandedJob& job = out.jobs[i];
+    EXPECT_FALSE(job.scene.liquid().has_surface_tension_n_m());
+    EXPECT_EQ(job.scene.liquid().bond_number(), i + 1.0);
+    EXPECT_TRUE(job.resolved.liquid.wet);
+    EXPECT_EQ(job.resolved.liquid.bond_number, i + 1.0);
+  }
+  EXPECT_NE(out.jobs[0].scene_hash, out.jobs[1].scene_hash);
+}
+
+// And the other way round: a surface tension axis replaces the base's Bond number.
+TEST(SweepExpansionLiquid, SurfaceTensionAxisReplacesTheBaseBondNumber) {
+  const wire::SweepExpansion out =
+      expand(spec_of(wet_keys(), {axis("liquid.surface_tension_n_m", {0.01, 0.02})}));
+  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.jobs, SizeIs(2));
+  EXPECT_FALSE(out.jobs[0].scene.liquid().has_bond_number());
+  EXPECT_EQ(out.jobs[1].resolved.liquid.surface_tension_n_m, 0.02);
+}
+
+// Bo = 0 is the dry limit: every liquid key goes, so the job runs the dry kernel.
+TEST(SweepExpansionLiquid, BondNumberZeroMakesTheJobDry) {
+  const wire::SweepExpansion out = expand(spec_of(wet_keys(), {axis("liquid.bond_number", {0, 1})}));
+  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.jobs, SizeIs(2));
+  EXPECT_FALSE(out.jobs[0].resolved.liquid.wet);
+  EXPECT_FALSE(has_liquid_key(out.jobs[0].scene));
+  EXPECT_EQ(out.jobs[0].parameters, (Parameters{{"liquid.bond_number", 0}}));
+  // Equal to the dry base scene, so it shares its hash (and so its cached result).
+  const dem::SceneParseResult dry = dem::parse_scene(minimal_keys());
+  ASSERT_TRUE(dry.scene);
+  EXPECT_EQ(out.jobs[0].scene_hash, wire::scene_hash(*dry.scene));
+  EXPECT_TRUE(out.jobs[1].resolved.liquid.wet);
+  EXPECT_EQ(out.jobs[1].resolved.liquid.bond_number, 1);
+}
+
+// A Bo = 0 job is dry whatever else varies: a liquid content axis must not bring back one liquid
+// key (a wet scene without a surface tension or viscosity), whichever order the axes come in.
+// The proto documents "a Bond number of 0 makes the job dry (every liquid key removed)".
+TEST(SweepExpansionLiquid, BondNumberZeroIsDryWhateverTheAxisOrder) {
+  const hopper::v1::Axis bond = axis("liquid.bond_number", {0, 1});
+  const hopper::v1::Axis content = axis("liquid.content", {0.001, 0.002});
+  for (const bool bond_first : {false, true}) {
+    SCOPED_TRACE(bond_first ? "bond axis first" : "content axis first");
+    const wire::SweepExpansion out =
+        expand(spec_of(wet_keys(), bond_first ? std::vector{bond, content}
+                                              : std::vector{content, bond}));
+    EXPECT_THAT(out.errors, IsEmpty());
+    ASSERT_THAT(out.jobs, SizeIs(4));
+    for (const wire::ExpandedJob& job : out.jobs) {
+      double bo = -1;
+      for (const auto& [key, value] : job.parameters) {
+        if (key == "liquid.bond_number") bo = value;
+      }
+      EXPECT_EQ(job.resolved.liquid.wet, bo != 0) << "job " << job.index;
+    }
+  }
+}
+
+TEST(SweepExpansionLiquid, ContentAxisReplacesTheBaseVolumeRatio) {
+  const wire::SweepExpansion out =
+      expand(spec_of(wet_keys(), {axis("liquid.content", {0.001, 0.002})}));
+  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.jobs, SizeIs(2));
+  for (const wire::ExpandedJob& job : out.jobs) {
+    EXPECT_FALSE(job.scene.liquid().has_volume_ratio());
+    EXPECT_TRUE(job.resolved.liquid.wet);
+  }
+  EXPECT_EQ(out.jobs[0].resolved.liquid.content, 0.001);
+  EXPECT_EQ(out.jobs[1].resolved.liquid.content, 0.002);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reporting
+
+// An outlet narrower than a particle, on one axis value of a 2 x 2 grid: two jobs have it, but it
+// is reported once, naming the first of them by its parameters; the sweep gives no jobs.
+TEST(SweepExpansionErrors, InvalidAxisValueIsReportedOnceNamingTheJob) {
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.01, 0.001}),
+                                      axis("hopper.half_angle_deg", {30, 60})}));
+  EXPECT_THAT(out.jobs, IsEmpty());
+  EXPECT_FALSE(out.over_limit);
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "hopper.outlet_width_m");
+  EXPECT_THAT(out.errors[0].message,
+              StartsWith("job (hopper.outlet_width_m = 0.001, hopper.half_angle_deg = 30): "));
+  EXPECT_THAT(out.errors[0].message, HasSubstr("not wider than the largest particle diameter"));
+}
+
+// A problem of the base is the same in every job: once, not once per job.
+TEST(SweepExpansionErrors, BaseErrorIsReportedOnceNotPerJob) {
+  dem::RawScene base = minimal_keys();
+  base.erase("particles.density_kg_m3");
+  const wire::SweepExpansion out =
+      expand(spec_of(base, {axis("hopper.outlet_width_m", {0.008, 0.01, 0.012}),
+                            axis("hopper.half_angle_deg", {30, 60})}));
+  EXPECT_THAT(out.jobs, IsEmpty());
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "particles.density_kg_m3");
+  EXPECT_THAT(out.errors[0].message,
+              StartsWith("job (hopper.outlet_width_m = 0.008, hopper.half_angle_deg = 30): "
+                         "missing"));
+}
+
+TEST(SweepExpansionErrors, ErrorOfASweepWithoutAxesNamesTheBaseScene) {
+  dem::RawScene base = minimal_keys();
+  base["hopper.half_angle_deg"] = "91";
+  const wire::SweepExpansion out = expand(spec_of(base, {}));
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "hopper.half_angle_deg");
+  EXPECT_THAT(out.errors[0].message, StartsWith("the base scene: "));
+}
+
+// Warnings (valid but outside a model's fitted range) do not stop the sweep.
+TEST(SweepExpansionErrors, WarningsAreReportedOnceAndKeepTheJobs) {
+  const wire::SweepExpansion out =
+      expand(spec_of(wet_keys(), {axis("liquid.content", {0.06}),
+                                  axis("hopper.half_angle_deg", {30, 60})}));
+  ASSERT_THAT(out.errors, IsEmpty());
+  EXPECT_THAT(out.jobs, SizeIs(2));
+  EXPECT_THAT(keys_of(out.warnings), ElementsAre("liquid.content"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scene hashes
+
+TEST(SweepExpansionHash, IsSixtyFourLowerCaseHexCharacters) {
+  const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {}));
+  ASSERT_THAT(out.jobs, SizeIs(1));
+  const std::string& hash = out.jobs[0].scene_hash;
+  ASSERT_EQ(hash.size(), 64u);
+  for (char c : hash) EXPECT_TRUE(std::isdigit(c) || (c >= 'a' && c <= 'f')) << hash;
+}
+
+// The name is a label, not physics; a default given explicitly is the same scene.
+TEST(SweepExpansionHash, EqualResolvedScenesHaveEqualHashes) {
+  dem::RawScene named = minimal_keys();
+  named["name"] = "first";
+  dem::RawScene renamed = minimal_keys();
+  renamed["name"] = "second";
+  renamed["gravity_m_s2"] = "9.81";  // the default
+  renamed["seed"] = "1";             // the default
+  const wire::SweepExpansion a = expand(spec_of(named, {}));
+  const wire::SweepExpansion b = expand(spec_of(renamed, {}));
+  ASSERT_THAT(a.jobs, SizeIs(1));
+  ASSERT_THAT(b.jobs, SizeIs(1));
+  EXPECT_EQ(a.jobs[0].scene_hash, b.jobs[0].scene_hash);
+  EXPECT_EQ(wire::scene_hash(a.jobs[0].resolved), wire::scene_hash(b.jobs[0].resolved));
+}
+
+TEST(SweepExpansionHash, DifferentValueGivesADifferentHash) {
+  const wire::SweepExpansion out = expand(
+      spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.01, 0.010000000000000002})}));
+  ASSERT_THAT(out.jobs, SizeIs(2));
+  EXPECT_NE(out.jobs[0].scene_hash, out.jobs[1].scene_hash);
+
+  dem::Scene scene = out.jobs[0].resolved;
+  const std::string before = wire::scene_hash(scene);
+  scene.particles.density_kg_m3 = 2501;
+  EXPECT_NE(wire::scene_hash(scene), before);
+}
+
+// SHA-256 of the canonical text (the documented definition, service.proto Job.scene_hash), so
+// that another program computing it independently finds the same cached results.
+TEST(SweepExpansionHash, IsTheSha256OfTheCanonicalText) {
+  const dem::Scene scene = *dem::parse_scene(minimal_keys()).scene;
+  const std::string text = dem::canonical_scene_text(scene);
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  ASSERT_EQ(EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr), 1);
+  std::string hex;
+  for (unsigned int i = 0; i < length; ++i) {
+    static constexpr char kHex[] = "0123456789abcdef";
+    hex += kHex[digest[i] >> 4];
+    hex += kHex[digest[i] & 0xf];
+  }
+  EXPECT_EQ(wire::scene_hash(scene), hex);
+}
+
+}  // namespace

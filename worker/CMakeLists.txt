@@ -1,0 +1,7 @@
+add_library(hopper_worker_lib lease_loop.cpp run_summary.cpp)
+target_include_directories(hopper_worker_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hopper_worker_lib PUBLIC hopper_proto hopper_dem PRIVATE hopper_analysis spdlog::spdlog)
+
+add_executable(hopper-worker main.cpp)
+target_link_libraries(hopper-worker PRIVATE hopper_worker_lib spdlog::spdlog CLI11::CLI11)
+target_compile_definitions(hopper-worker PRIVATE HOPPER_VERSION="${PROJECT_VERSION}")

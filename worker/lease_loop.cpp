@@ -1,0 +1,294 @@
+#include "lease_loop.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "dem/simulation.hpp"
+#include "run_summary.hpp"
+#include "wire/clock.hpp"
+#include "wire/scene_codec.hpp"
+
+namespace worker {
+namespace {
+
+namespace v1 = hopper::v1;
+using Clock = std::chrono::steady_clock;
+
+constexpr auto kCallDeadline = std::chrono::seconds(10);
+
+bool lease_lost(const grpc::Status& status) {
+  return status.error_code() == grpc::StatusCode::FAILED_PRECONDITION ||
+         status.error_code() == grpc::StatusCode::NOT_FOUND;
+}
+
+// Worth retrying: the server is away, restarting or overloaded.
+bool transient(const grpc::Status& status) {
+  switch (status.error_code()) {
+    case grpc::StatusCode::UNAVAILABLE:
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+    case grpc::StatusCode::INTERNAL:
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+    case grpc::StatusCode::ABORTED:
+      return true;
+    default:
+      return false;
+  }
+}
+
+v1::MetricSample to_sample(const dem::Progress& p) {
+  v1::MetricSample s;
+  s.set_phase(dem::to_string(p.phase));
+  s.set_time_s(p.time_s);
+  s.set_step(p.step);
+  s.set_discharged_mass_kg(p.discharged_mass_kg);
+  s.set_filled_mass_kg(p.filled_mass_kg);
+  s.set_particles_left(p.particles_left);
+  s.set_bridges(p.bridges);
+  s.set_particle_steps_per_s(p.particle_steps_per_s);
+  s.set_wall_s(p.wall_s);
+  return s;
+}
+
+}  // namespace
+
+// One leased job: the solver's thread writes progress, the slot's thread reads it and reports.
+struct Worker::Job final : dem::RunObserver {
+  double sample_interval_s;
+  std::atomic<bool> cancel_requested{false};  // by a client, through a heartbeat
+  std::atomic<bool> handing_back{false};      // the worker is shutting down
+  std::atomic<bool> abandoned{false};         // the lease is lost
+  std::mutex mutex;
+  std::vector<v1::MetricSample> unsent;
+  v1::MetricSample latest;
+  double last_queued_wall_s = -1e300;
+
+  explicit Job(double interval) : sample_interval_s(interval) {}
+
+  void on_progress(const dem::Progress& progress) override {
+    std::lock_guard lock(mutex);
+    latest = to_sample(progress);
+    if (progress.wall_s - last_queued_wall_s >= sample_interval_s) {
+      unsent.push_back(latest);
+      last_queued_wall_s = progress.wall_s;
+    }
+  }
+  bool stop_requested() override { return cancel_requested || handing_back || abandoned; }
+
+  std::vector<v1::MetricSample> take_unsent() {
+    std::lock_guard lock(mutex);
+    std::vector<v1::MetricSample> out;
+    out.swap(unsent);
+    return out;
+  }
+  v1::MetricSample progress() {
+    std::lock_guard lock(mutex);
+    return latest;
+  }
+};
+
+Worker::Worker(WorkerOptions options)
+    : options_(std::move(options)),
+      stub_(v1::WorkerService::NewStub(wire::make_channel(options_.channel))) {}
+
+Worker::~Worker() = default;
+
+void Worker::stop_leasing() {
+  stop_leasing_ = true;
+  wake_.notify_all();
+}
+
+void Worker::hand_back_now() {
+  hand_back_ = true;
+  stop_leasing();
+}
+
+bool Worker::sleep_unless_stopping(double seconds) {
+  std::unique_lock lock(mutex_);
+  return !wake_.wait_for(lock, std::chrono::duration<double>(seconds),
+                         [&] { return stop_leasing_.load(); });
+}
+
+void Worker::run() {
+  std::vector<std::thread> slots;
+  for (int slot = 0; slot < options_.slots; ++slot) {
+    slots.emplace_back([this, slot] { slot_loop(slot); });
+  }
+  for (std::thread& t : slots) t.join();
+}
+
+void Worker::slot_loop(int slot) {
+  double backoff_s = 0.2;
+  while (!stop_leasing_) {
+    v1::LeaseJobRequest request;
+    request.set_worker_id(options_.worker_id);
+    request.set_host(options_.host);
+    request.set_free_slots(1);
+    request.set_solver_version(options_.solver_version);
+    v1::LeaseJobResponse response;
+    grpc::ClientContext context;
+    wire::prepare_call(context, options_.token, kCallDeadline);
+    const grpc::Status status = stub_->LeaseJob(&context, request, &response);
+    if (!status.ok()) {
+      if (!transient(status)) {
+        spdlog::error("slot {}: lease refused: {} ({}); stopping this worker", slot,
+                      status.error_message(), static_cast<int>(status.error_code()));
+        stop_leasing();
+        return;
+      }
+      spdlog::warn("slot {}: server unavailable ({}); retrying in {:.1f} s", slot,
+                   status.error_message(), backoff_s);
+      sleep_unless_stopping(backoff_s);
+      backoff_s = std::min(2 * backoff_s, 5.0);
+      continue;
+    }
+    backoff_s = 0.2;
+    if (!response.granted()) {
+      sleep_unless_stopping(options_.idle_poll_s);
+      continue;
+    }
+    run_job(response);
+  }
+}
+
+void Worker::run_job(const v1::LeaseJobResponse& granted) {
+  const v1::Lease& lease = granted.lease();
+  const std::int64_t job_id = lease.job_id();
+  const double started_at = wire::now_s();
+  spdlog::info("job {}: leased, attempt {}", job_id, granted.attempt());
+
+  // Calls that report on the job; a transient failure is retried with backoff until give_up_s.
+  auto report = [&](const char* what, auto&& call, double give_up_s) -> grpc::Status {
+    double backoff_s = 0.2;
+    const auto give_up = Clock::now() + std::chrono::duration<double>(give_up_s);
+    while (true) {
+      grpc::ClientContext context;
+      wire::prepare_call(context, options_.token, kCallDeadline);
+      const grpc::Status status = call(context);
+      if (status.ok() || !transient(status) || Clock::now() > give_up) {
+        if (!status.ok()) {
+          spdlog::warn("job {}: {} failed: {}", job_id, what, status.error_message());
+        }
+        return status;
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(backoff_s));
+      backoff_s = std::min(2 * backoff_s, 5.0);
+    }
+  };
+  auto fail = [&](const std::string& error, bool retryable) {
+    v1::FailJobRequest request;
+    *request.mutable_lease() = lease;
+    request.set_error(error);
+    request.set_retryable(retryable);
+    v1::JobStateResponse response;
+    report("FailJob", [&](grpc::ClientContext& c) { return stub_->FailJob(&c, request, &response); },
+           options_.report_give_up_s);
+  };
+
+  const dem::SceneParseResult parsed = wire::parse_wire_scene(granted.scene());
+  if (!parsed.scene) {
+    std::string error = "the scene is invalid for solver " + options_.solver_version + ":";
+    for (const dem::FieldError& e : parsed.errors) error += " " + e.key + ": " + e.message + ";";
+    spdlog::error("job {}: {}", job_id, error);
+    fail(error, false);
+    return;
+  }
+  const dem::Scene scene = *parsed.scene;
+
+  Job job(options_.sample_interval_s);
+  std::optional<dem::RunResult> result;
+  std::string solver_error;
+  std::atomic<bool> solver_done{false};
+  std::thread solver([&] {
+    try {
+      dem::Simulation simulation(scene);
+      result = simulation.run(&job);
+    } catch (const std::exception& e) {
+      solver_error = e.what();
+    }
+    solver_done = true;
+  });
+
+  const double heartbeat_s = std::clamp(granted.lease_duration_s() / 3, 0.2, 10.0);
+  auto next_heartbeat = Clock::now() + std::chrono::duration<double>(heartbeat_s);
+  auto next_report = Clock::now() + std::chrono::duration<double>(options_.sample_interval_s);
+  auto send_samples = [&] {
+    std::vector<v1::MetricSample> samples = job.take_unsent();
+    if (samples.empty()) return;
+    v1::ReportMetricsRequest request;
+    *request.mutable_lease() = lease;
+    for (auto& s : samples) *request.add_samples() = std::move(s);
+    v1::ReportMetricsResponse response;
+    grpc::ClientContext context;
+    wire::prepare_call(context, options_.token, kCallDeadline);
+    const grpc::Status status = stub_->ReportMetrics(&context, request, &response);
+    if (lease_lost(status)) job.abandoned = true;
+  };
+  while (!solver_done) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (hand_back_) job.handing_back = true;
+    const auto now = Clock::now();
+    if (now >= next_heartbeat) {
+      v1::HeartbeatRequest request;
+      *request.mutable_lease() = lease;
+      *request.mutable_progress() = job.progress();
+      v1::HeartbeatResponse response;
+      grpc::ClientContext context;
+      wire::prepare_call(context, options_.token, kCallDeadline);
+      const grpc::Status status = stub_->Heartbeat(&context, request, &response);
+      if (status.ok()) {
+        if (response.cancel_requested() && !job.cancel_requested) {
+          spdlog::info("job {}: cancellation requested; stopping", job_id);
+          job.cancel_requested = true;
+        }
+        next_heartbeat = now + std::chrono::duration<double>(heartbeat_s);
+      } else if (lease_lost(status)) {
+        spdlog::warn("job {}: lease lost ({}); abandoning the run", job_id, status.error_message());
+        job.abandoned = true;
+      } else {
+        // The server is away: the job goes on while the lease may still be valid there.
+        next_heartbeat = now + std::chrono::duration<double>(std::min(heartbeat_s, 1.0));
+      }
+    }
+    if (now >= next_report && !job.abandoned) {
+      send_samples();
+      next_report = now + std::chrono::duration<double>(options_.sample_interval_s);
+    }
+  }
+  solver.join();
+  if (job.abandoned) return;
+  send_samples();
+
+  if (!solver_error.empty()) {
+    spdlog::error("job {}: solver failed: {}", job_id, solver_error);
+    fail("solver failed: " + solver_error, true);
+    return;
+  }
+  if (result->status == dem::RunStatus::cancelled && !job.cancel_requested) {
+    v1::ReleaseJobRequest request;
+    *request.mutable_lease() = lease;
+    v1::JobStateResponse response;
+    report("ReleaseJob",
+           [&](grpc::ClientContext& c) { return stub_->ReleaseJob(&c, request, &response); }, 5);
+    spdlog::info("job {}: handed back", job_id);
+    return;
+  }
+  v1::CompleteJobRequest request;
+  *request.mutable_lease() = lease;
+  *request.mutable_summary() = run_summary(scene, *result);
+  request.set_worker_host(options_.host);
+  request.set_started_at(started_at);
+  v1::JobStateResponse response;
+  const grpc::Status status = report(
+      "CompleteJob", [&](grpc::ClientContext& c) { return stub_->CompleteJob(&c, request, &response); },
+      options_.report_give_up_s);
+  if (status.ok()) {
+    spdlog::info("job {}: reported {} ({}), job now {}", job_id, request.summary().status(),
+                 request.summary().end_reason(), v1::JobState_Name(response.state()));
+  }
+}
+
+}  // namespace worker

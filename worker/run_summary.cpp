@@ -1,0 +1,45 @@
+#include "run_summary.hpp"
+
+#include "analysis/discharge_rate.hpp"
+
+namespace worker {
+
+hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult& r) {
+  hopper::v1::RunSummary s;
+  s.set_status(dem::to_string(r.status));
+  s.set_end_reason(dem::to_string(r.end_reason));
+  s.set_message(r.message);
+  s.set_particles(r.particles);
+  s.set_dt_s(r.time_step_s);
+  s.set_steps(r.fill_steps + r.discharge_steps);
+  s.set_wall_s(r.wall_s);
+  s.set_particle_steps_per_s(r.particle_steps_per_s);
+  s.set_bulk_density_kg_m3(r.bulk_density_kg_m3);
+  const auto rate = analysis::discharge_rate(r.exit_times_s, r.exit_masses_kg,
+                                             scene.discharge.steady_window_start,
+                                             scene.discharge.steady_window_end);
+  if (rate) {
+    s.set_discharge_rate_kg_s(rate->rate_kg_s);
+    s.set_discharge_rate_standard_error_kg_s(rate->standard_error_kg_s);
+  }
+  s.set_filled_mass_kg(r.filled_mass_kg);
+  s.set_discharged_mass_kg(r.discharged_mass_kg);
+  s.set_discharged_particles(r.discharged_particles);
+  s.set_discharge_time_s(r.discharge_time_s);
+  s.set_max_overlap_fraction(r.max_overlap_fraction);
+  s.set_max_bridges(r.max_bridges);
+  if (scene.liquid.wet) {
+    s.set_bond_number(scene.liquid.bond_number);
+    s.set_surface_tension_n_m(scene.liquid.surface_tension_n_m);
+  }
+  for (const dem::MassSample& sample : r.samples) {
+    auto* point = s.add_curve();
+    point->set_time_s(sample.time_s);
+    point->set_discharged_mass_kg(sample.discharged_mass_kg);
+    point->set_particles_left(sample.particles_left);
+    point->set_bridges(sample.bridges);
+  }
+  return s;
+}
+
+}  // namespace worker
