@@ -9,10 +9,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <optional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -110,7 +113,7 @@ inline std::unique_ptr<grpc::ClientContext> call(const std::string& token = kCli
 
 // A temp dir with a tokens file, a server on a free port, and workers on demand.
 class ServiceFixture : public ::testing::Test {
- protected:
+ public:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
            ("hopper-service-" + std::to_string(::getpid()) + "-" +
@@ -250,6 +253,63 @@ inline v1::SweepSpec seed_sweep(int jobs, const v1::Scene& base = tiny_scene()) 
   axis->set_key("seed");
   for (int s = 1; s <= jobs; ++s) axis->add_values(s);
   return spec;
+}
+
+// Every event of a sweep from the cursor until the server ends the stream.
+inline std::vector<v1::Event> watch(v1::HopperService::Stub& stub, std::int64_t sweep_id,
+                             std::int64_t after_cursor, grpc::Status* status = nullptr,
+                             std::chrono::milliseconds deadline = 120s) {
+  auto context = call(kClientToken, deadline);
+  v1::WatchSweepRequest request;
+  request.set_sweep_id(sweep_id);
+  request.set_after_cursor(after_cursor);
+  auto reader = stub.WatchSweep(context.get(), request);
+  std::vector<v1::Event> events;
+  v1::Event event;
+  while (reader->Read(&event)) events.push_back(event);
+  const grpc::Status finished = reader->Finish();
+  if (status) *status = finished;
+  return events;
+}
+
+// Transitions of each job, in the order the stream gave them.
+inline std::map<std::int64_t, std::vector<v1::JobTransition>> transitions_by_job(
+    const std::vector<v1::Event>& events) {
+  std::map<std::int64_t, std::vector<v1::JobTransition>> by_job;
+  for (const v1::Event& e : events) {
+    if (e.has_transition()) by_job[e.job_id()].push_back(e.transition());
+  }
+  return by_job;
+}
+
+inline int terminal_transitions(const std::vector<v1::JobTransition>& transitions) {
+  int terminal = 0;
+  for (const auto& t : transitions) {
+    terminal += t.to() == v1::SUCCEEDED || t.to() == v1::FAILED || t.to() == v1::CANCELLED ||
+                t.to() == v1::DEAD;
+  }
+  return terminal;
+}
+
+// A scene of about 1.5 s of solver time (500 particles), long enough to be caught running.
+inline v1::Scene slow_scene(int particles = 500) {
+  v1::Scene scene = tiny_scene();
+  scene.mutable_particles()->set_count(particles);
+  scene.mutable_hopper()->set_bin_width_m(0.04);
+  scene.mutable_hopper()->set_bin_height_m(0.08 * std::max(1.0, particles / 500.0));
+  scene.mutable_discharge()->set_end_mass_fraction(0.9);
+  return scene;
+}
+
+inline std::optional<v1::Job> job_at(v1::HopperService::Stub& stub, std::int64_t sweep_id, int index) {
+  v1::ListJobsRequest request;
+  request.set_sweep_id(sweep_id);
+  v1::ListJobsResponse response;
+  if (!stub.ListJobs(call().get(), request, &response).ok()) return std::nullopt;
+  for (const auto& job : response.jobs()) {
+    if (job.index() == index) return job;
+  }
+  return std::nullopt;
 }
 
 }  // namespace service_test

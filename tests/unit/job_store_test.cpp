@@ -55,7 +55,7 @@ dem::RawScene minimal_keys() {
 v1::SweepSpec sweep_spec(int jobs, const std::string& name = "sweep") {
   v1::SweepSpec spec;
   spec.set_name(name);
-  EXPECT_THAT(wire::scene_from_keys(minimal_keys(), *spec.mutable_base()), IsEmpty());
+  EXPECT_TRUE(wire::scene_from_keys(minimal_keys(), *spec.mutable_base()).empty());
   if (jobs > 1) {
     v1::Axis* axis = spec.add_axes();
     axis->set_key("hopper.outlet_width_m");
@@ -66,7 +66,7 @@ v1::SweepSpec sweep_spec(int jobs, const std::string& name = "sweep") {
 
 std::vector<wire::ExpandedJob> expand(const v1::SweepSpec& spec) {
   wire::SweepExpansion out = wire::expand_sweep(spec, {});
-  EXPECT_THAT(out.errors, IsEmpty());
+  for (const dem::FieldError& error : out.errors) ADD_FAILURE() << error.key << ": " << error.message;
   return out.jobs;
 }
 
@@ -213,6 +213,23 @@ class JobStoreTest : public ::testing::Test {
 };
 
 // ---------------------------------------------------------------------------------------------
+// The state machine's table
+
+// Terminal states have no way out, and every state but QUEUED is reached only from another.
+TEST(JobStoreStateMachine, TerminalStatesHaveNoOutgoingTransition) {
+  for (v1::JobState state : {v1::QUEUED, v1::RUNNING}) EXPECT_FALSE(server::is_terminal(state));
+  for (v1::JobState state : {v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
+    EXPECT_TRUE(server::is_terminal(state));
+  }
+  for (const server::Transition& t : server::kJobTransitions) {
+    EXPECT_FALSE(server::is_terminal(t.from)) << server::state_name(t.from);
+    EXPECT_NE(t.from, t.to);
+  }
+  EXPECT_STREQ(server::state_name(v1::QUEUED), "queued");
+  EXPECT_STREQ(server::state_name(v1::DEAD), "dead");
+}
+
+// ---------------------------------------------------------------------------------------------
 // Submission
 
 TEST_F(JobStoreTest, SubmitStoresTheSweepAndItsJobsQueued) {
@@ -304,6 +321,23 @@ TEST_F(JobStoreTest, ListSweepsIsNewestFirst) {
   EXPECT_EQ(sweeps[0].sweep_id(), b.sweep_id);
   EXPECT_EQ(sweeps[1].sweep_id(), a.sweep_id);
   EXPECT_THAT(store().list_sweeps(1), SizeIs(1));
+}
+
+// A sweep is stored with all its jobs or not at all: a failure on the second job's insert (here
+// two jobs with the same index) rolls back the sweep and the first job.
+TEST_F(JobStoreTest, FailedSubmissionStoresNothing) {
+  const v1::SweepSpec spec = sweep_spec(2);
+  std::vector<wire::ExpandedJob> jobs = expand(spec);
+  ASSERT_THAT(jobs, SizeIs(2));
+  jobs[1].index = jobs[0].index;
+  EXPECT_THROW(store().submit_sweep("req-1", spec, jobs, false, kT0), std::runtime_error);
+  EXPECT_THAT(store().list_sweeps(100), IsEmpty());
+  EXPECT_EQ(store().last_cursor(), 0);
+  EXPECT_FALSE(lease("w1", kT0));
+  // The request id was not taken by the failed attempt.
+  const auto retry = submit("req-1", spec);
+  EXPECT_FALSE(retry.already_submitted);
+  EXPECT_THAT(store().list_jobs(retry.sweep_id), SizeIs(2));
 }
 
 // The same request id with the same sweep is a retry of the client: the sweep stored before.
@@ -727,7 +761,14 @@ TEST_F(JobStoreTest, CancelJobCancelsOneQueuedJobAndFlagsARunningOne) {
   EXPECT_TRUE(flagged.cancel_requested());
   EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)),
               ElementsAre(v1::RUNNING, v1::CANCELLED, v1::QUEUED));
-  EXPECT_FALSE(store().get_sweep(outcome.sweep_id).cancel_requested());
+  const v1::Sweep sweep = store().get_sweep(outcome.sweep_id);
+  EXPECT_FALSE(sweep.cancel_requested());
+  // One count per state present, in the enum's order.
+  ASSERT_THAT(sweep.counts(), SizeIs(3));
+  EXPECT_EQ(sweep.counts(0).state(), v1::QUEUED);
+  EXPECT_EQ(sweep.counts(1).state(), v1::RUNNING);
+  EXPECT_EQ(sweep.counts(2).state(), v1::CANCELLED);
+  for (const v1::StateCount& count : sweep.counts()) EXPECT_EQ(count.jobs(), 1);
   EXPECT_TRUE(store().heartbeat(granted->lease, progress("fill", 1), kT0 + 2).cancel_requested);
 
   // A terminal job stays as it is.

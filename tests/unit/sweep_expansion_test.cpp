@@ -20,13 +20,6 @@
 #include "wire/scene_hash.hpp"
 #include "wire/sweep_expansion.hpp"
 
-// gtest prints a FieldError as "key: message" (found by argument-dependent lookup).
-namespace dem {
-[[maybe_unused]] static void PrintTo(const FieldError& error, std::ostream* out) {
-  *out << error.key << ": " << error.message;
-}
-}  // namespace dem
-
 namespace {
 
 using ::testing::ElementsAre;
@@ -59,9 +52,17 @@ dem::RawScene wet_keys() {
   return keys;
 }
 
+// "key: message" lines, to show in a failure (gtest would print a FieldError as raw bytes).
+std::string text_of(const std::vector<dem::FieldError>& errors) {
+  std::string text;
+  for (const dem::FieldError& error : errors) text += error.key + ": " + error.message + "\n";
+  return text;
+}
+
 hopper::v1::Scene scene_of(const dem::RawScene& keys) {
   hopper::v1::Scene scene;
-  EXPECT_THAT(wire::scene_from_keys(keys, scene), IsEmpty());
+  const std::vector<dem::FieldError> errors = wire::scene_from_keys(keys, scene);
+  EXPECT_THAT(errors, IsEmpty()) << text_of(errors);
   return scene;
 }
 
@@ -108,7 +109,7 @@ TEST(SweepExpansionGrid, TwoByThreeGivesSixJobsLastAxisFastest) {
   const wire::SweepExpansion out =
       expand(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008, 0.012}),
                                       axis("hopper.half_angle_deg", {30, 45, 60})}));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   EXPECT_FALSE(out.over_limit);
   ASSERT_THAT(out.jobs, SizeIs(6));
   const std::vector<std::pair<double, double>> expected = {
@@ -137,14 +138,14 @@ TEST(SweepExpansionGrid, UnspecifiedCombinationIsAGrid) {
       spec_of(minimal_keys(),
               {axis("hopper.outlet_width_m", {0.008, 0.012}), axis("hopper.half_angle_deg", {30, 45})},
               hopper::v1::COMBINATION_UNSPECIFIED));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   EXPECT_THAT(out.jobs, SizeIs(4));
 }
 
 // No axes: one job, the base itself, with no parameters.
 TEST(SweepExpansionGrid, NoAxesGivesTheBaseAsOneJob) {
   const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {}));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(1));
   EXPECT_THAT(out.jobs[0].parameters, IsEmpty());
   EXPECT_EQ(out.jobs[0].scene.SerializeAsString(), scene_of(minimal_keys()).SerializeAsString());
@@ -157,7 +158,7 @@ TEST(SweepExpansionList, ListZipsTheAxes) {
               {axis("hopper.outlet_width_m", {0.008, 0.01, 0.012}),
                axis("hopper.half_angle_deg", {30, 45, 60})},
               hopper::v1::LIST));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(3));
   EXPECT_EQ(out.jobs[0].parameters,
             (Parameters{{"hopper.outlet_width_m", 0.008}, {"hopper.half_angle_deg", 30}}));
@@ -197,7 +198,7 @@ TEST(SweepExpansionAxes, FractionalSeedIsRefused) {
 
 TEST(SweepExpansionAxes, WholeSeedsGiveDistinctScenes) {
   const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis("seed", {1, 2, 9e15})}));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(3));
   EXPECT_EQ(out.jobs[0].scene.seed(), 1);
   EXPECT_EQ(out.jobs[2].resolved.seed, 9000000000000000);
@@ -262,7 +263,7 @@ TEST(SweepExpansionLimits, MoreThanMaxJobsIsRefusedAsOverLimit) {
 
   limits.max_jobs = 6;  // exactly at the limit is allowed
   const wire::SweepExpansion at_limit = expand(spec, limits);
-  EXPECT_THAT(at_limit.errors, IsEmpty());
+  EXPECT_THAT(at_limit.errors, IsEmpty()) << text_of(at_limit.errors);
   EXPECT_FALSE(at_limit.over_limit);
   EXPECT_THAT(at_limit.jobs, SizeIs(6));
 }
@@ -279,7 +280,9 @@ TEST(SweepExpansionLimits, MoreParticlesThanMaxParticlesIsRefusedAsOverLimit) {
   EXPECT_THAT(out.errors[0].message, HasSubstr("at most 50"));
 
   limits.max_particles = 100;
-  EXPECT_THAT(expand(spec_of(minimal_keys(), {}), limits).errors, IsEmpty());
+  const wire::SweepExpansion at_limit = expand(spec_of(minimal_keys(), {}), limits);
+  EXPECT_THAT(at_limit.errors, IsEmpty()) << text_of(at_limit.errors);
+  EXPECT_FALSE(at_limit.over_limit);
 }
 
 // An invalid value is not a limit: the client must fix the sweep, not ask another server.
@@ -299,10 +302,11 @@ TEST(SweepExpansionLiquid, BondAxisReplacesTheBaseSurfaceTension) {
   dem::RawScene base = wet_keys();
   base.erase("liquid.bond_number");
   base["liquid.surface_tension_n_m"] = "0.05";
-  ASSERT_THAT(dem::parse_scene(base).errors, IsEmpty());
+  const dem::SceneParseResult parsed = dem::parse_scene(base);
+  ASSERT_THAT(parsed.errors, IsEmpty()) << text_of(parsed.errors);
 
   const wire::SweepExpansion out = expand(spec_of(base, {axis("liquid.bond_number", {1, 2})}));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(2));
   for (std::size_t i = 0; i < 2; ++i) {
     const wire::ExpandedJob& job = out.jobs[i];
@@ -318,7 +322,7 @@ TEST(SweepExpansionLiquid, BondAxisReplacesTheBaseSurfaceTension) {
 TEST(SweepExpansionLiquid, SurfaceTensionAxisReplacesTheBaseBondNumber) {
   const wire::SweepExpansion out =
       expand(spec_of(wet_keys(), {axis("liquid.surface_tension_n_m", {0.01, 0.02})}));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(2));
   EXPECT_FALSE(out.jobs[0].scene.liquid().has_bond_number());
   EXPECT_EQ(out.jobs[1].resolved.liquid.surface_tension_n_m, 0.02);
@@ -327,7 +331,7 @@ TEST(SweepExpansionLiquid, SurfaceTensionAxisReplacesTheBaseBondNumber) {
 // Bo = 0 is the dry limit: every liquid key goes, so the job runs the dry kernel.
 TEST(SweepExpansionLiquid, BondNumberZeroMakesTheJobDry) {
   const wire::SweepExpansion out = expand(spec_of(wet_keys(), {axis("liquid.bond_number", {0, 1})}));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(2));
   EXPECT_FALSE(out.jobs[0].resolved.liquid.wet);
   EXPECT_FALSE(has_liquid_key(out.jobs[0].scene));
@@ -351,7 +355,7 @@ TEST(SweepExpansionLiquid, BondNumberZeroIsDryWhateverTheAxisOrder) {
     const wire::SweepExpansion out =
         expand(spec_of(wet_keys(), bond_first ? std::vector{bond, content}
                                               : std::vector{content, bond}));
-    EXPECT_THAT(out.errors, IsEmpty());
+    EXPECT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
     ASSERT_THAT(out.jobs, SizeIs(4));
     for (const wire::ExpandedJob& job : out.jobs) {
       double bo = -1;
@@ -366,7 +370,7 @@ TEST(SweepExpansionLiquid, BondNumberZeroIsDryWhateverTheAxisOrder) {
 TEST(SweepExpansionLiquid, ContentAxisReplacesTheBaseVolumeRatio) {
   const wire::SweepExpansion out =
       expand(spec_of(wet_keys(), {axis("liquid.content", {0.001, 0.002})}));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(2));
   for (const wire::ExpandedJob& job : out.jobs) {
     EXPECT_FALSE(job.scene.liquid().has_volume_ratio());
@@ -423,7 +427,7 @@ TEST(SweepExpansionErrors, WarningsAreReportedOnceAndKeepTheJobs) {
   const wire::SweepExpansion out =
       expand(spec_of(wet_keys(), {axis("liquid.content", {0.06}),
                                   axis("hopper.half_angle_deg", {30, 60})}));
-  ASSERT_THAT(out.errors, IsEmpty());
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   EXPECT_THAT(out.jobs, SizeIs(2));
   EXPECT_THAT(keys_of(out.warnings), ElementsAre("liquid.content"));
 }

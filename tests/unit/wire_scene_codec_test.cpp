@@ -19,13 +19,6 @@
 #include "hopper/v1/scene.pb.h"
 #include "wire/scene_codec.hpp"
 
-// gtest prints a FieldError as "key: message" (found by argument-dependent lookup).
-namespace dem {
-[[maybe_unused]] static void PrintTo(const FieldError& error, std::ostream* out) {
-  *out << error.key << ": " << error.message;
-}
-}  // namespace dem
-
 namespace {
 
 using ::testing::ElementsAre;
@@ -47,6 +40,13 @@ dem::RawScene minimal_keys() {
       {"hopper.half_angle_deg", "60"},
       {"hopper.thickness_m", "0.005"},
   };
+}
+
+// "key: message" lines, to show in a failure (gtest would print a FieldError as raw bytes).
+std::string text_of(const std::vector<dem::FieldError>& errors) {
+  std::string text;
+  for (const dem::FieldError& error : errors) text += error.key + ": " + error.message + "\n";
+  return text;
 }
 
 std::vector<std::string> keys_of(const std::vector<dem::FieldError>& errors) {
@@ -87,7 +87,7 @@ std::optional<double> read_double(const std::string& text) {
 hopper::v1::Scene scene_of(const dem::RawScene& keys) {
   hopper::v1::Scene scene;
   const std::vector<dem::FieldError> errors = wire::scene_from_keys(keys, scene);
-  EXPECT_THAT(errors, IsEmpty());
+  EXPECT_THAT(errors, IsEmpty()) << text_of(errors);
   return scene;
 }
 
@@ -204,12 +204,12 @@ TEST(WireSceneRoundTrip, ResolvedSceneIsUnchangedByTheWire) {
     keys[key] = text;
   }
   const dem::SceneParseResult direct = dem::parse_scene(keys);
-  ASSERT_THAT(direct.errors, IsEmpty());
+  ASSERT_THAT(direct.errors, IsEmpty()) << text_of(direct.errors);
 
   const dem::RawScene back = wire::scene_to_keys(scene_of(keys));
   EXPECT_EQ(key_set(back), key_set(keys));
   const dem::SceneParseResult wired = dem::parse_scene(back);
-  ASSERT_THAT(wired.errors, IsEmpty());
+  ASSERT_THAT(wired.errors, IsEmpty()) << text_of(wired.errors);
   EXPECT_EQ(dem::canonical_scene_text(*wired.scene), dem::canonical_scene_text(*direct.scene));
   EXPECT_EQ(wired.scene->name, "round trip");  // not in the canonical text, but still carried
 }
@@ -225,7 +225,8 @@ TEST(WireSceneRoundTrip, SceneToKeysToSceneGivesAnEqualMessage) {
   scene.mutable_liquid()->set_bond_number(2500);
 
   hopper::v1::Scene back;
-  EXPECT_THAT(wire::scene_from_keys(wire::scene_to_keys(scene), back), IsEmpty());
+  const std::vector<dem::FieldError> errors = wire::scene_from_keys(wire::scene_to_keys(scene), back);
+  EXPECT_THAT(errors, IsEmpty()) << text_of(errors);
   EXPECT_EQ(back.SerializeAsString(), scene.SerializeAsString());
 }
 
@@ -261,7 +262,7 @@ TEST(WireSceneUnset, EmptySubMessageGivesNoKeysAndTheDefaultsApply) {
   EXPECT_EQ(key_set(wire::scene_to_keys(scene)), key_set(minimal_keys()));
 
   const dem::SceneParseResult parsed = wire::parse_wire_scene(scene);
-  ASSERT_THAT(parsed.errors, IsEmpty());
+  ASSERT_THAT(parsed.errors, IsEmpty()) << text_of(parsed.errors);
   EXPECT_FALSE(parsed.scene->liquid.wet);
   EXPECT_EQ(parsed.scene->seed, 1);
   EXPECT_EQ(parsed.scene->gravity_m_s2, 9.81);
@@ -363,7 +364,7 @@ TEST(WireSceneValidation, MissingRequiredFieldIsReported) {
 
 TEST(WireSceneValidation, ValidSceneParses) {
   const dem::SceneParseResult wired = wire::parse_wire_scene(scene_of(minimal_keys()));
-  ASSERT_THAT(wired.errors, IsEmpty());
+  ASSERT_THAT(wired.errors, IsEmpty()) << text_of(wired.errors);
   EXPECT_EQ(wired.scene->particles.count, 100);
   EXPECT_EQ(wired.scene->hopper.outlet_width_m, 0.01);
 }

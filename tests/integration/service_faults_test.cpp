@@ -1,0 +1,182 @@
+// Faults of the job service with real processes: the server killed mid-sweep, a worker that
+// always crashes, cancellation, a watcher that reconnects, graceful shutdown of either side.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include "service_support.hpp"
+
+namespace service_test {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string integrity_check(const std::filesystem::path& db) {
+  sqlite3* handle = nullptr;
+  if (sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(handle);
+    return "cannot open";
+  }
+  std::string report;
+  sqlite3_exec(
+      handle, "PRAGMA integrity_check",
+      [](void* out, int, char** values, char**) {
+        *static_cast<std::string*>(out) += values[0] ? values[0] : "";
+        return 0;
+      },
+      &report, nullptr);
+  sqlite3_close(handle);
+  return report;
+}
+
+// Each job of the sweep: succeeded, one terminal transition in the log, one result of its own.
+void expect_each_job_succeeded_once(ServiceFixture& fixture, v1::HopperService::Stub& stub,
+                                    std::int64_t sweep_id, std::size_t jobs) {
+  const auto all = fixture.results(sweep_id);
+  ASSERT_EQ(all.size(), jobs);
+  const auto by_job = transitions_by_job(watch(stub, sweep_id, 0));
+  for (const auto& r : all) {
+    EXPECT_EQ(r.job().state(), v1::SUCCEEDED) << "job " << r.job().job_id() << ": "
+                                               << r.job().last_error();
+    EXPECT_TRUE(r.has_result());
+    EXPECT_EQ(terminal_transitions(by_job.at(r.job().job_id())), 1) << "job " << r.job().job_id();
+  }
+}
+
+class ServiceFaults : public ServiceFixture {};
+
+TEST_F(ServiceFaults, ServerKilledRepeatedlyMidSweepLosesAndDuplicatesNothing) {
+  start_server({"--lease-s", "3"});
+  start_worker();
+  start_worker();
+  const auto submitted = submit(seed_sweep(8, slow_scene(300)), "kill-server");
+  ASSERT_EQ(submitted.jobs(), 8);
+  for (int kill = 0; kill < 3; ++kill) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(600 + 400 * kill));
+    server_->signal(SIGKILL);
+    ASSERT_EQ(server_->wait_exit(5s), 128 + SIGKILL);
+    EXPECT_EQ(integrity_check(dir_ / "jobs.db"), "ok");
+    start_server({"--lease-s", "3"});
+  }
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 120s)) << server_->log();
+  expect_each_job_succeeded_once(*this, *client_, submitted.sweep_id(), 8);
+  server_->signal(SIGTERM);
+  EXPECT_EQ(server_->wait_exit(10s), 0);
+  EXPECT_EQ(integrity_check(dir_ / "jobs.db"), "ok");
+}
+
+TEST_F(ServiceFaults, JobWhoseWorkerAlwaysCrashesEndsDeadWhileTheRestComplete) {
+  start_server({"--lease-s", "1", "--max-attempts", "2"});
+  Process* worker = &start_worker();
+  const auto submitted = submit(seed_sweep(3, slow_scene()), "crashing");
+  int killed_attempts = 0;
+  ASSERT_TRUE(eventually([&] {
+    const auto job = job_at(*client_, submitted.sweep_id(), 0);
+    if (!job) return false;
+    if (job->state() == v1::RUNNING && job->attempts() > killed_attempts) {
+      // The worker dies whenever it runs job 0; a fresh one takes its place.
+      worker->signal(SIGKILL);
+      worker->wait_exit(5s);
+      killed_attempts = job->attempts();
+      worker = &start_worker();
+    }
+    return job->state() == v1::DEAD;
+  }, 90s));
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s));
+  const auto all = results(submitted.sweep_id());
+  EXPECT_EQ(all[0].job().state(), v1::DEAD);
+  EXPECT_EQ(all[0].job().attempts(), 2);
+  EXPECT_THAT(all[0].job().last_error(), HasSubstr("expired"));
+  EXPECT_FALSE(all[0].has_result());
+  for (int i = 1; i < 3; ++i) EXPECT_EQ(all[i].job().state(), v1::SUCCEEDED);
+}
+
+TEST_F(ServiceFaults, CancelledSweepEndsQueuedJobsAtOnceAndRunningOnesWithinSeconds) {
+  start_server({"--lease-s", "3"});
+  Process& worker = start_worker();
+  const auto submitted = submit(seed_sweep(3, slow_scene(800)), "cancel");
+  ASSERT_TRUE(eventually([&] {
+    const auto job = job_at(*client_, submitted.sweep_id(), 0);
+    return job && job->state() == v1::RUNNING;
+  }, 30s));
+  v1::CancelSweepRequest request;
+  request.set_sweep_id(submitted.sweep_id());
+  v1::Sweep after;
+  ASSERT_TRUE(client_->CancelSweep(call().get(), request, &after).ok());
+  EXPECT_EQ(count(after, v1::CANCELLED), 2);
+  EXPECT_EQ(count(after, v1::RUNNING), 1);
+  const auto cancelled_at = std::chrono::steady_clock::now();
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 10s));
+  EXPECT_LT(std::chrono::steady_clock::now() - cancelled_at, 5s);
+  EXPECT_EQ(count(sweep(submitted.sweep_id()), v1::CANCELLED), 3);
+  for (const auto& r : results(submitted.sweep_id())) EXPECT_FALSE(r.has_result());
+  EXPECT_THAT(worker.log(), HasSubstr("cancellation requested"));
+}
+
+TEST_F(ServiceFaults, WatcherThatReconnectsWithItsCursorMissesNothingAndSeesNothingTwice) {
+  start_server();
+  start_worker();
+  const auto submitted = submit(seed_sweep(4), "watch-resume");
+  // First connection: a few events, then the watcher goes away.
+  std::vector<v1::Event> seen;
+  {
+    auto context = call(kClientToken, 60s);
+    v1::WatchSweepRequest request;
+    request.set_sweep_id(submitted.sweep_id());
+    auto reader = client_->WatchSweep(context.get(), request);
+    v1::Event event;
+    while (seen.size() < 6 && reader->Read(&event)) seen.push_back(event);
+    context->TryCancel();
+    reader->Finish();
+  }
+  ASSERT_EQ(seen.size(), 6u);
+  const auto rest = watch(*client_, submitted.sweep_id(), seen.back().cursor());
+  seen.insert(seen.end(), rest.begin(), rest.end());
+  const auto whole = watch(*client_, submitted.sweep_id(), 0);
+  ASSERT_EQ(seen.size(), whole.size());
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    EXPECT_EQ(seen[i].cursor(), whole[i].cursor());
+    EXPECT_EQ(seen[i].SerializeAsString(), whole[i].SerializeAsString());
+  }
+}
+
+TEST_F(ServiceFaults, ServerSigtermExitsCleanlyAndRunningJobsGoOnAfterRestart) {
+  start_server();
+  start_worker();
+  const auto submitted = submit(seed_sweep(1, slow_scene(800)), "sigterm-server");
+  ASSERT_TRUE(eventually([&] {
+    const auto job = job_at(*client_, submitted.sweep_id(), 0);
+    return job && job->state() == v1::RUNNING;
+  }, 30s));
+  server_->signal(SIGTERM);
+  EXPECT_EQ(server_->wait_exit(10s), 0) << server_->log();
+  EXPECT_THAT(server_->log(), HasSubstr("shutting down"));
+  start_server();
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s));
+  const auto all = results(submitted.sweep_id());
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].job().state(), v1::SUCCEEDED);
+  EXPECT_EQ(all[0].job().attempts(), 1) << "the job should have kept its lease across the restart";
+}
+
+TEST_F(ServiceFaults, WorkerSigtermHandsItsJobBackWithoutCountingTheAttempt) {
+  start_server();
+  Process& leaving = start_worker({"--grace-s", "0.2"});
+  const auto submitted = submit(seed_sweep(1, slow_scene(800)), "sigterm-worker");
+  ASSERT_TRUE(eventually([&] {
+    const auto job = job_at(*client_, submitted.sweep_id(), 0);
+    return job && job->state() == v1::RUNNING;
+  }, 30s));
+  leaving.signal(SIGTERM);
+  EXPECT_EQ(leaving.wait_exit(10s), 0) << leaving.log();
+  const auto job = job_at(*client_, submitted.sweep_id(), 0);
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->state(), v1::QUEUED);
+  EXPECT_EQ(job->attempts(), 0);
+  start_worker();
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s));
+  EXPECT_EQ(results(submitted.sweep_id())[0].result().attempt(), 1);
+}
+
+}  // namespace
+}  // namespace service_test
