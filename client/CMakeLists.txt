@@ -1,6 +1,8 @@
-add_library(hopper_client_lib scene_file.cpp run_report.cpp run_command.cpp)
+add_library(hopper_client_lib scene_file.cpp run_report.cpp run_command.cpp sweep_file.cpp
+  service_commands.cpp)
 target_include_directories(hopper_client_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hopper_client_lib PUBLIC hopper_dem hopper_analysis yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(hopper_client_lib PUBLIC hopper_dem hopper_analysis hopper_proto yaml-cpp
+  nlohmann_json::nlohmann_json)
 
 add_executable(hopper main.cpp)
 target_link_libraries(hopper PRIVATE hopper_client_lib CLI11::CLI11)

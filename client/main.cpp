@@ -1,9 +1,29 @@
-// hopper: the command-line client. For now `run` (one scene in-process) and `scene-keys`.
+// hopper: the command-line client. `run` and `scene-keys` work alone; the other commands talk to
+// a hopper-server (docs/cli.md).
 #include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "dem/scene.hpp"
 #include "run_command.hpp"
+#include "service_commands.hpp"
+
+namespace {
+
+// --server, --token-file and TLS, on every command that talks to a server.
+void add_connection(CLI::App* command, hopper::Connection& connection) {
+  command->add_option("--server", connection.channel.address, "HOST:PORT of the hopper-server")
+      ->envname("HOPPER_SERVER");
+  command->add_option("--token-file", connection.token_file, "file holding a client token")
+      ->envname("HOPPER_TOKEN_FILE")
+      ->check(CLI::ExistingFile);
+  command->add_option("--tls-ca", connection.channel.tls_ca_file,
+                      "PEM roots to verify the server's certificate; enables TLS")
+      ->check(CLI::ExistingFile);
+  command->add_option("--tls-server-name", connection.channel.tls_server_name,
+                      "name to check in the server's certificate, if not the --server host");
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"hopper: wet, cohesive granular discharge from a rectangular hopper by DEM"};
@@ -23,6 +43,40 @@ int main(int argc, char** argv) {
   CLI::App* keys_cmd =
       app.add_subcommand("scene-keys", "Print every scene key with its unit, range and default");
 
+  hopper::Connection connection;
+  hopper::SubmitOptions submit;
+  CLI::App* submit_cmd =
+      app.add_subcommand("submit", "Validate a sweep file, submit it and print the sweep id");
+  submit_cmd->add_option("sweep", submit.sweep_path, "Sweep file (YAML); see docs/sweeps.md")
+      ->required()
+      ->check(CLI::ExistingFile);
+  submit_cmd->add_flag("--json", submit.json, R"(Print {"sweep_id": ..., "jobs": N} only)");
+  submit_cmd->add_flag("--force", submit.force, "Run every job even if its scene has a result");
+  submit_cmd->add_option("--request-id", submit.request_id,
+                         "Idempotency key: submitting again with it returns the same sweep");
+  add_connection(submit_cmd, connection);
+
+  std::int64_t sweep_id = 0;
+  auto add_sweep_id = [&](CLI::App* command) {
+    command->add_option("id", sweep_id, "Sweep id")->required()->check(CLI::PositiveNumber);
+    add_connection(command, connection);
+  };
+  CLI::App* watch_cmd = app.add_subcommand(
+      "watch", "Follow a sweep's job states and progress until it ends (exit 4 if a job failed)");
+  add_sweep_id(watch_cmd);
+  std::string format = "table";
+  CLI::App* results_cmd = app.add_subcommand("results", "One row per job: parameters, state, rate");
+  add_sweep_id(results_cmd);
+  results_cmd->add_option("--format", format, "table, csv or json")
+      ->check(CLI::IsMember({"table", "csv", "json"}))
+      ->capture_default_str();
+  CLI::App* cancel_cmd = app.add_subcommand("cancel", "Cancel a sweep's queued and running jobs");
+  add_sweep_id(cancel_cmd);
+  CLI::App* jobs_cmd = app.add_subcommand("jobs", "List a sweep's jobs and their states");
+  add_sweep_id(jobs_cmd);
+  CLI::App* sweeps_cmd = app.add_subcommand("sweeps", "List the server's sweeps, newest first");
+  add_connection(sweeps_cmd, connection);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -34,5 +88,16 @@ int main(int argc, char** argv) {
     std::cout << dem::scene_schema_markdown();
     return 0;
   }
+  if (*submit_cmd) return hopper::submit_command(connection, submit);
+  if (*watch_cmd) return hopper::watch_command(connection, sweep_id);
+  if (*results_cmd) {
+    const auto f = format == "csv"    ? hopper::ResultsFormat::csv
+                   : format == "json" ? hopper::ResultsFormat::json
+                                      : hopper::ResultsFormat::table;
+    return hopper::results_command(connection, sweep_id, f);
+  }
+  if (*cancel_cmd) return hopper::cancel_command(connection, sweep_id);
+  if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
+  if (*sweeps_cmd) return hopper::sweeps_command(connection);
   return 1;
 }

@@ -49,22 +49,37 @@ void flatten(const YAML::Node& node, const std::string& prefix, const std::strin
 
 }  // namespace
 
-SceneFileResult read_scene_text(const std::string& yaml_text, const std::string& source) {
-  SceneFileResult result;
+SceneKeys read_scene_keys(const std::string& yaml_text, const std::string& source) {
+  SceneKeys out;
   Flattened flat;
   try {
     const YAML::Node root = YAML::Load(yaml_text);
     if (!root.IsMap()) {
-      result.errors.push_back(source + ": a scene file is a YAML mapping of keys");
-      return result;
+      out.errors.push_back(source + ": a scene file is a YAML mapping of keys");
+      return out;
     }
     flatten(root, "", source, flat);
   } catch (const YAML::Exception& e) {
-    result.errors.push_back(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    out.errors.push_back(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    return out;
+  }
+  out.read = true;
+  out.keys = std::move(flat.values);
+  out.lines = std::move(flat.lines);
+  out.malformed = std::move(flat.malformed);
+  out.errors = std::move(flat.errors);
+  return out;
+}
+
+SceneFileResult read_scene_text(const std::string& yaml_text, const std::string& source) {
+  SceneFileResult result;
+  SceneKeys flat = read_scene_keys(yaml_text, source);
+  if (!flat.read) {
+    result.errors = flat.errors;
     return result;
   }
   result.errors = flat.errors;
-  dem::SceneParseResult parsed = dem::parse_scene(flat.values);
+  dem::SceneParseResult parsed = dem::parse_scene(flat.keys);
   auto located = [&](const dem::FieldError& problem) {
     std::string text = source;
     if (auto line = flat.lines.find(problem.key); line != flat.lines.end()) {
@@ -82,16 +97,22 @@ SceneFileResult read_scene_text(const std::string& yaml_text, const std::string&
   return result;
 }
 
-SceneFileResult read_scene_file(const std::filesystem::path& path) {
+std::optional<std::string> read_text_file(const std::filesystem::path& path) {
   std::ifstream in(path);
-  if (!in) {
+  if (!in) return std::nullopt;
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+SceneFileResult read_scene_file(const std::filesystem::path& path) {
+  const auto text = read_text_file(path);
+  if (!text) {
     SceneFileResult result;
     result.errors.push_back(path.string() + ": cannot be read");
     return result;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return read_scene_text(text.str(), path.string());
+  return read_scene_text(*text, path.string());
 }
 
 }  // namespace hopper

@@ -1,0 +1,348 @@
+#include "service_commands.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "hopper/v1/service.grpc.pb.h"
+#include "sweep_file.hpp"
+
+namespace hopper {
+namespace {
+
+namespace v1 = hopper::v1;
+using namespace std::chrono_literals;
+
+constexpr auto kCallDeadline = 30s;
+constexpr int kExitRpc = 1;
+constexpr int kExitInvalid = 2;
+
+struct Client {
+  std::string token;
+  std::unique_ptr<v1::HopperService::Stub> stub;
+
+  std::unique_ptr<grpc::ClientContext> context(std::chrono::milliseconds deadline = kCallDeadline) const {
+    auto c = std::make_unique<grpc::ClientContext>();
+    wire::prepare_call(*c, token, deadline);
+    return c;
+  }
+};
+
+std::optional<Client> connect(const Connection& connection) {
+  if (connection.channel.address.empty()) {
+    std::cerr << "error: no server: give --server HOST:PORT or set HOPPER_SERVER\n";
+    return std::nullopt;
+  }
+  if (connection.token_file.empty()) {
+    std::cerr << "error: no token: give --token-file FILE or set HOPPER_TOKEN_FILE\n";
+    return std::nullopt;
+  }
+  try {
+    Client client;
+    client.token = wire::read_token_file(connection.token_file);
+    client.stub = v1::HopperService::NewStub(wire::make_channel(connection.channel));
+    return client;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return std::nullopt;
+  }
+}
+
+int report(const grpc::Status& status, const char* what) {
+  std::cerr << "error: " << what << ": " << status.error_message() << " (gRPC status "
+            << status.error_code() << ")\n";
+  return kExitRpc;
+}
+
+std::string random_request_id() {
+  std::random_device device;
+  char id[40];
+  std::snprintf(id, sizeof id, "%08x%08x%08x%08x", device(), device(), device(), device());
+  return id;
+}
+
+std::string significant(double value, int digits = 4) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+  return buffer;
+}
+
+std::string parameters_text(const v1::Job& job) {
+  std::string text;
+  for (const auto& p : job.parameters()) {
+    if (!text.empty()) text += ", ";
+    text += p.key() + "=" + significant(p.value(), 6);
+  }
+  return text;
+}
+
+const char* state_text(v1::JobState state) {
+  switch (state) {
+    case v1::QUEUED: return "queued";
+    case v1::RUNNING: return "running";
+    case v1::SUCCEEDED: return "succeeded";
+    case v1::FAILED: return "failed";
+    case v1::CANCELLED: return "cancelled";
+    case v1::DEAD: return "dead";
+    default: return "-";
+  }
+}
+
+std::string counts_text(const v1::Sweep& sweep) {
+  std::string text;
+  for (const auto& c : sweep.counts()) {
+    if (!text.empty()) text += ", ";
+    text += std::to_string(c.jobs()) + " " + state_text(c.state());
+  }
+  return text;
+}
+
+bool all_succeeded(const v1::Sweep& sweep) {
+  for (const auto& c : sweep.counts()) {
+    if (c.state() != v1::SUCCEEDED && c.jobs() > 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int submit_command(const Connection& connection, const SubmitOptions& options) {
+  const SweepFileResult file = read_sweep_file(options.sweep_path);
+  for (const std::string& w : file.warnings) std::cerr << "warning: " << w << '\n';
+  if (!file.spec) {
+    for (const std::string& e : file.errors) std::cerr << "error: " << e << '\n';
+    return kExitInvalid;
+  }
+  auto client = connect(connection);
+  if (!client) return kExitRpc;
+  v1::SubmitSweepRequest request;
+  request.set_request_id(options.request_id.empty() ? random_request_id() : options.request_id);
+  *request.mutable_sweep() = *file.spec;
+  request.set_force(options.force);
+  v1::SubmitSweepResponse response;
+  grpc::Status status;
+  // The request id makes a retry safe: a submission that reached the server is not doubled.
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    status = client->stub->SubmitSweep(client->context().get(), request, &response);
+    if (status.error_code() != grpc::StatusCode::UNAVAILABLE) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500 << attempt));
+  }
+  if (!status.ok()) return report(status, "submit");
+  if (options.json) {
+    nlohmann::ordered_json j = {{"sweep_id", response.sweep_id()},
+                                {"jobs", response.jobs()},
+                                {"from_cache", response.from_cache()},
+                                {"request_id", request.request_id()}};
+    std::cout << j.dump() << '\n';
+  } else {
+    std::cout << "sweep " << response.sweep_id() << ": " << response.jobs() << " jobs";
+    if (response.from_cache() > 0) std::cout << " (" << response.from_cache() << " reuse earlier results)";
+    std::cout << (response.already_submitted() ? ", submitted before" : "") << '\n';
+  }
+  return 0;
+}
+
+int watch_command(const Connection& connection, std::int64_t sweep_id) {
+  auto client = connect(connection);
+  if (!client) return kExitRpc;
+  std::map<std::int64_t, v1::Job> jobs;
+  {
+    v1::ListJobsRequest request;
+    request.set_sweep_id(sweep_id);
+    v1::ListJobsResponse response;
+    const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
+    if (!status.ok()) return report(status, "watch");
+    for (const auto& job : response.jobs()) jobs[job.job_id()] = job;
+  }
+  std::int64_t cursor = 0;
+  auto failing_since = std::chrono::steady_clock::now();
+  while (true) {
+    v1::WatchSweepRequest request;
+    request.set_sweep_id(sweep_id);
+    request.set_after_cursor(cursor);
+    auto context = client->context(std::chrono::hours(24 * 7));
+    auto reader = client->stub->WatchSweep(context.get(), request);
+    v1::Event event;
+    while (reader->Read(&event)) {
+      cursor = event.cursor();
+      failing_since = std::chrono::steady_clock::now();
+      const v1::Job& job = jobs[event.job_id()];
+      const std::string label = "job " + std::to_string(event.job_id()) + " [" + parameters_text(job) + "]";
+      if (event.has_transition()) {
+        const auto& t = event.transition();
+        std::cout << label << ": " << state_text(t.from()) << " -> " << state_text(t.to());
+        if (!t.worker().empty()) std::cout << " (" << t.worker() << ", attempt " << t.attempt() << ")";
+        if (!t.error().empty()) std::cout << ": " << t.error();
+        std::cout << '\n';
+      } else if (event.has_sample()) {
+        const auto& s = event.sample();
+        const double fraction = s.filled_mass_kg() > 0 ? s.discharged_mass_kg() / s.filled_mass_kg() : 0;
+        std::cout << label << ": " << s.phase() << " t=" << significant(s.time_s()) << " s, "
+                  << significant(100 * fraction, 3) << "% discharged, "
+                  << significant(s.particle_steps_per_s(), 3) << " particle-steps/s\n";
+      }
+      std::cout.flush();
+    }
+    const grpc::Status status = reader->Finish();
+    if (status.ok()) break;
+    const bool retry = status.error_code() == grpc::StatusCode::UNAVAILABLE ||
+                       status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
+    if (!retry || std::chrono::steady_clock::now() - failing_since > 5min) {
+      return report(status, "watch");
+    }
+    std::cerr << "watch: " << status.error_message() << "; reconnecting from event " << cursor << '\n';
+    std::this_thread::sleep_for(1s);
+  }
+  v1::GetSweepRequest request;
+  request.set_sweep_id(sweep_id);
+  v1::Sweep sweep;
+  const grpc::Status status = client->stub->GetSweep(client->context().get(), request, &sweep);
+  if (!status.ok()) return report(status, "watch");
+  std::cout << "sweep " << sweep_id << " finished: " << counts_text(sweep) << '\n';
+  return all_succeeded(sweep) ? 0 : kExitWatchedFailure;
+}
+
+int results_command(const Connection& connection, std::int64_t sweep_id, ResultsFormat format) {
+  auto client = connect(connection);
+  if (!client) return kExitRpc;
+  v1::GetResultsRequest request;
+  request.set_sweep_id(sweep_id);
+  v1::GetResultsResponse response;
+  const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
+  if (!status.ok()) return report(status, "results");
+
+  std::vector<std::string> axis_keys;
+  if (!response.results().empty()) {
+    for (const auto& p : response.results(0).job().parameters()) axis_keys.push_back(p.key());
+  }
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  for (const auto& r : response.results()) {
+    const v1::Job& job = r.job();
+    const v1::RunSummary& s = r.result().summary();
+    nlohmann::ordered_json row;
+    row["job_id"] = job.job_id();
+    row["index"] = job.index();
+    for (const auto& p : job.parameters()) row[p.key()] = p.value();
+    row["state"] = state_text(job.state());
+    const bool has = r.has_result();
+    auto optional_number = [&](bool present, double value) {
+      return present ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
+    };
+    row["status"] = has ? nlohmann::ordered_json(s.status()) : nlohmann::ordered_json(nullptr);
+    row["discharge_rate_kg_s"] = optional_number(has && s.has_discharge_rate_kg_s(), s.discharge_rate_kg_s());
+    row["discharge_rate_standard_error_kg_s"] = optional_number(
+        has && s.has_discharge_rate_standard_error_kg_s(), s.discharge_rate_standard_error_kg_s());
+    row["bulk_density_kg_m3"] = optional_number(has && s.bulk_density_kg_m3() > 0, s.bulk_density_kg_m3());
+    row["bond_number"] = optional_number(has, s.bond_number());
+    row["wall_s"] = optional_number(has, s.wall_s());
+    row["attempts"] = job.attempts();
+    row["from_cache"] = job.from_cache();
+    row["scene_hash"] = job.scene_hash();
+    row["error"] = job.last_error();
+    rows.push_back(std::move(row));
+  }
+  if (format == ResultsFormat::json) {
+    std::cout << rows.dump(2) << '\n';
+    return 0;
+  }
+  std::vector<std::string> columns = {"job_id", "index"};
+  columns.insert(columns.end(), axis_keys.begin(), axis_keys.end());
+  for (const char* c : {"state", "status", "discharge_rate_kg_s", "discharge_rate_standard_error_kg_s",
+                        "bulk_density_kg_m3", "bond_number", "wall_s", "attempts", "scene_hash"}) {
+    columns.push_back(c);
+  }
+  auto cell = [&](const nlohmann::ordered_json& row, const std::string& column) -> std::string {
+    const auto& v = row[column];
+    if (v.is_null()) return format == ResultsFormat::csv ? "" : "-";
+    if (v.is_string()) {
+      const std::string text = v.get<std::string>();
+      return format == ResultsFormat::table && column == "scene_hash" ? text.substr(0, 12) : text;
+    }
+    if (v.is_number_float()) {
+      return format == ResultsFormat::csv ? nlohmann::json(v.get<double>()).dump()
+                                          : significant(v.get<double>());
+    }
+    return v.dump();
+  };
+  if (format == ResultsFormat::csv) {
+    for (std::size_t c = 0; c < columns.size(); ++c) std::cout << (c ? "," : "") << columns[c];
+    std::cout << '\n';
+    for (const auto& row : rows) {
+      for (std::size_t c = 0; c < columns.size(); ++c) std::cout << (c ? "," : "") << cell(row, columns[c]);
+      std::cout << '\n';
+    }
+    return 0;
+  }
+  std::vector<std::size_t> width(columns.size());
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    width[c] = columns[c].size();
+    for (const auto& row : rows) width[c] = std::max(width[c], cell(row, columns[c]).size());
+  }
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    std::cout << (c ? "  " : "") << columns[c] << std::string(width[c] - columns[c].size(), ' ');
+  }
+  std::cout << '\n';
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const std::string text = cell(row, columns[c]);
+      std::cout << (c ? "  " : "") << text << std::string(width[c] - text.size(), ' ');
+    }
+    std::cout << '\n';
+  }
+  return 0;
+}
+
+int cancel_command(const Connection& connection, std::int64_t sweep_id) {
+  auto client = connect(connection);
+  if (!client) return kExitRpc;
+  v1::CancelSweepRequest request;
+  request.set_sweep_id(sweep_id);
+  v1::Sweep sweep;
+  const grpc::Status status = client->stub->CancelSweep(client->context().get(), request, &sweep);
+  if (!status.ok()) return report(status, "cancel");
+  std::cout << "sweep " << sweep_id << ": cancel requested; " << counts_text(sweep)
+            << " (running jobs stop at their next heartbeat)\n";
+  return 0;
+}
+
+int sweeps_command(const Connection& connection) {
+  auto client = connect(connection);
+  if (!client) return kExitRpc;
+  v1::ListSweepsRequest request;
+  v1::ListSweepsResponse response;
+  const grpc::Status status = client->stub->ListSweeps(client->context().get(), request, &response);
+  if (!status.ok()) return report(status, "sweeps");
+  for (const auto& s : response.sweeps()) {
+    std::cout << s.sweep_id() << "  " << (s.name().empty() ? "-" : s.name()) << "  " << s.jobs()
+              << " jobs: " << counts_text(s) << (s.finished() ? "" : " (in progress)") << '\n';
+  }
+  return 0;
+}
+
+int jobs_command(const Connection& connection, std::int64_t sweep_id) {
+  auto client = connect(connection);
+  if (!client) return kExitRpc;
+  v1::ListJobsRequest request;
+  request.set_sweep_id(sweep_id);
+  v1::ListJobsResponse response;
+  const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
+  if (!status.ok()) return report(status, "jobs");
+  for (const auto& j : response.jobs()) {
+    std::cout << j.job_id() << "  [" << parameters_text(j) << "]  " << state_text(j.state())
+              << "  attempts " << j.attempts();
+    if (j.state() == v1::RUNNING) {
+      std::cout << "  " << j.worker() << " " << j.phase() << " "
+                << significant(100 * j.discharged_fraction(), 3) << "%";
+    }
+    if (!j.last_error().empty()) std::cout << "  " << j.last_error();
+    std::cout << '\n';
+  }
+  return 0;
+}
+
+}  // namespace hopper

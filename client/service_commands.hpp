@@ -1,0 +1,37 @@
+// The client's commands against a hopper-server: submit, watch, results, cancel, sweeps, jobs.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "wire/rpc.hpp"
+
+namespace hopper {
+
+struct Connection {
+  wire::ChannelOptions channel;  // --server (HOPPER_SERVER), --tls-ca, --tls-server-name
+  std::string token_file;        // --token-file (HOPPER_TOKEN_FILE)
+};
+
+// Exit codes (docs/cli.md): 0 success; 1 the server could not be reached or refused the call;
+// 2 an invalid sweep file; 4 (watch) the sweep ended with a job that did not succeed.
+inline constexpr int kExitWatchedFailure = 4;
+
+struct SubmitOptions {
+  std::string sweep_path;
+  bool json = false;
+  bool force = false;        // rerun jobs whose scene already has a result
+  std::string request_id;    // empty: a fresh random id (retries of this call reuse it)
+};
+int submit_command(const Connection& connection, const SubmitOptions& options);
+
+int watch_command(const Connection& connection, std::int64_t sweep_id);
+
+enum class ResultsFormat { table, csv, json };
+int results_command(const Connection& connection, std::int64_t sweep_id, ResultsFormat format);
+
+int cancel_command(const Connection& connection, std::int64_t sweep_id);
+int sweeps_command(const Connection& connection);
+int jobs_command(const Connection& connection, std::int64_t sweep_id);
+
+}  // namespace hopper

@@ -1,0 +1,117 @@
+#include "sweep_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+
+#include "scene_file.hpp"
+#include "wire/scene_codec.hpp"
+
+namespace hopper {
+namespace {
+
+std::string at(const std::string& source, const YAML::Node& node) {
+  return source + ":" + std::to_string(node.Mark().line + 1) + ": ";
+}
+
+}  // namespace
+
+SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::SweepLimits& limits) {
+  SweepFileResult result;
+  const std::string source = path.string();
+  const auto text = read_text_file(path);
+  if (!text) {
+    result.errors.push_back(source + ": cannot be read");
+    return result;
+  }
+  hopper::v1::SweepSpec spec;
+  YAML::Node root;
+  try {
+    root = YAML::Load(*text);
+  } catch (const YAML::Exception& e) {
+    result.errors.push_back(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    return result;
+  }
+  if (!root.IsMap()) {
+    result.errors.push_back(source + ": a sweep file is a YAML mapping (name, scene, combination, axes)");
+    return result;
+  }
+  std::set<std::string> seen;
+  std::filesystem::path scene_path;
+  for (const auto& entry : root) {
+    const std::string key = entry.first.as<std::string>();
+    const YAML::Node& value = entry.second;
+    if (!seen.insert(key).second) {
+      result.errors.push_back(at(source, entry.first) + key + ": given twice");
+      continue;
+    }
+    if (key == "name" && value.IsScalar()) {
+      spec.set_name(value.Scalar());
+    } else if (key == "scene" && value.IsScalar()) {
+      scene_path = path.parent_path() / value.Scalar();
+    } else if (key == "combination" && value.IsScalar()) {
+      if (value.Scalar() == "grid") {
+        spec.set_combination(hopper::v1::GRID);
+      } else if (value.Scalar() == "list") {
+        spec.set_combination(hopper::v1::LIST);
+      } else {
+        result.errors.push_back(at(source, value) + "combination: '" + value.Scalar() +
+                                "' is not grid or list");
+      }
+    } else if (key == "axes" && value.IsMap()) {
+      for (const auto& axis_entry : value) {
+        auto* axis = spec.add_axes();
+        axis->set_key(axis_entry.first.as<std::string>());
+        const YAML::Node& values = axis_entry.second;
+        if (!values.IsSequence()) {
+          result.errors.push_back(at(source, values) + "axes." + axis->key() +
+                                  ": expected a list of values, e.g. [0.008, 0.010]");
+          continue;
+        }
+        for (const auto& v : values) {
+          try {
+            axis->add_values(v.as<double>());
+          } catch (const YAML::Exception&) {
+            result.errors.push_back(at(source, v) + "axes." + axis->key() + ": '" +
+                                    (v.IsScalar() ? v.Scalar() : std::string("?")) +
+                                    "' is not a number");
+          }
+        }
+      }
+    } else if (key == "name" || key == "scene" || key == "combination" || key == "axes") {
+      result.errors.push_back(at(source, value) + key + ": wrong kind of value (see docs/sweeps.md)");
+    } else {
+      result.errors.push_back(at(source, entry.first) + key +
+                              ": unknown key (name, scene, combination, axes)");
+    }
+  }
+  if (scene_path.empty()) result.errors.push_back(source + ": scene: missing (the base scene file)");
+  if (!result.errors.empty()) return result;
+
+  const auto scene_text = read_text_file(scene_path);
+  if (!scene_text) {
+    result.errors.push_back(source + ": scene: " + scene_path.string() + " cannot be read");
+    return result;
+  }
+  const SceneKeys base = read_scene_keys(*scene_text, scene_path.string());
+  result.errors = base.errors;
+  for (const dem::FieldError& e : wire::scene_from_keys(base.keys, *spec.mutable_base())) {
+    result.errors.push_back(scene_path.string() + ": " + e.key + ": " + e.message);
+  }
+  if (!result.errors.empty()) return result;
+
+  const wire::SweepExpansion expansion = wire::expand_sweep(spec, limits);
+  for (const dem::FieldError& e : expansion.errors) {
+    result.errors.push_back(source + ": " + e.key + ": " + e.message);
+  }
+  for (const dem::FieldError& w : expansion.warnings) {
+    result.warnings.push_back(source + ": " + w.key + ": " + w.message);
+  }
+  if (result.errors.empty()) {
+    result.jobs = expansion.jobs.size();
+    result.spec = std::move(spec);
+  }
+  return result;
+}
+
+}  // namespace hopper
