@@ -1,3 +1,8 @@
 add_executable(bench_kernels kernels_bench.cpp)
 target_link_libraries(bench_kernels PRIVATE hopper_dem benchmark::benchmark)
 target_include_directories(bench_kernels PRIVATE ${PROJECT_SOURCE_DIR}/dem/src)
+
+add_executable(bench_service service_bench.cpp)
+target_link_libraries(bench_service PRIVATE hopper_proto)
+target_compile_definitions(bench_service PRIVATE HOPPER_SERVER_BINARY="$<TARGET_FILE:hopper-server>")
+add_dependencies(bench_service hopper-server)

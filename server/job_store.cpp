@@ -376,30 +376,40 @@ struct JobStore::Impl {
 JobStore::JobStore(const StoreOptions& options) : impl_(std::make_unique<Impl>(options)) {
   auto& db = impl_->db;
   db.execute("PRAGMA busy_timeout = " + std::to_string(options.busy_timeout_ms));
+  const auto all = migrations();
+  // Checked before anything is written, so that a refused file is left exactly as it was (the
+  // journal mode below is stored in the file).
+  const auto check_version = [&] {
+    sqlite::Statement& version_row = db.prepare("PRAGMA user_version");
+    version_row.bind();
+    version_row.step();
+    const auto version = static_cast<std::size_t>(version_row.integer(0));
+    version_row.reset();
+    if (version > all.size()) {
+      throw std::runtime_error(options.path + " has schema version " + std::to_string(version) +
+                               ", newer than this hopper-server's " + std::to_string(all.size()) +
+                               "; run a newer hopper-server");
+    }
+    if (version == 0) {
+      sqlite::Statement& tables = db.prepare("SELECT COUNT(*) FROM sqlite_schema");
+      tables.bind();
+      tables.step();
+      const bool empty = tables.integer(0) == 0;
+      tables.reset();
+      if (!empty) {
+        throw std::runtime_error(options.path +
+                                 " is an SQLite database, but not a hopper job store");
+      }
+    }
+    return version;
+  };
+  check_version();
   db.execute("PRAGMA journal_mode = WAL");
   db.execute(options.durability == Durability::full ? "PRAGMA synchronous = FULL"
                                                      : "PRAGMA synchronous = NORMAL");
   db.execute("PRAGMA foreign_keys = ON");
-  const auto all = migrations();
   sqlite::Transaction transaction(db);
-  sqlite::Statement& version_row = db.prepare("PRAGMA user_version");
-  version_row.step();
-  const auto version = static_cast<std::size_t>(version_row.integer(0));
-  version_row.reset();
-  if (version > all.size()) {
-    throw std::runtime_error(options.path + " has schema version " + std::to_string(version) +
-                             ", newer than this hopper-server's " + std::to_string(all.size()) +
-                             "; run a newer hopper-server");
-  }
-  if (version == 0) {
-    sqlite::Statement& tables = db.prepare("SELECT COUNT(*) FROM sqlite_schema");
-    tables.step();
-    const bool empty = tables.integer(0) == 0;
-    tables.reset();
-    if (!empty) {
-      throw std::runtime_error(options.path + " is an SQLite database, but not a hopper job store");
-    }
-  }
+  const std::size_t version = check_version();  // again, under the write lock
   for (std::size_t v = version; v < all.size(); ++v) db.execute(all[v]);
   db.execute("PRAGMA user_version = " + std::to_string(all.size()));
   transaction.commit();
@@ -669,7 +679,8 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
   granted.lease.set_lease_id(random_lease_id());
   db.prepare(
         "UPDATE jobs SET attempts = ?, worker = ?, worker_host = ?, solver_version = ?, "
-        "phase = '', discharged_fraction = 0, last_sample_wall_s = NULL WHERE id = ?")
+        "phase = '', discharged_fraction = 0, last_sample_wall_s = NULL, samples_stored = 0 "
+        "WHERE id = ?")
       .bind(granted.attempt, worker_id, host, solver_version, job_id)
       .run();
   impl_->move(job_id, sweep_id, v1::QUEUED, v1::RUNNING, granted.attempt, worker_id, "", now,

@@ -39,13 +39,18 @@ std::string value_text(const std::string& key, double value) {
 }
 
 void apply(dem::RawScene& keys, const std::string& key, double value) {
-  if (key == "liquid.bond_number" && value == 0) {
-    // Bo = 0 is the dry limit: no liquid at all, so the dry kernel runs.
-    std::erase_if(keys, [](const auto& entry) { return entry.first.rfind("liquid.", 0) == 0; });
-    return;
-  }
   if (const std::string& other = alternatives().at(key); !other.empty()) keys.erase(other);
   keys[key] = value_text(key, value);
+}
+
+// Bo = 0 is the dry limit: no liquid at all, so the dry kernel runs. Applied after every axis, so
+// that a later liquid axis cannot bring one liquid key back.
+void dry_if_no_bond(dem::RawScene& keys, const std::vector<std::pair<std::string, double>>& parameters) {
+  for (const auto& [key, value] : parameters) {
+    if (key == "liquid.bond_number" && value == 0) {
+      std::erase_if(keys, [](const auto& entry) { return entry.first.rfind("liquid.", 0) == 0; });
+    }
+  }
 }
 
 std::string describe(const std::vector<std::pair<std::string, double>>& parameters) {
@@ -171,6 +176,7 @@ SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits
       job.parameters.emplace_back(axis.key(), value);
       apply(keys, axis.key(), value);
     }
+    dry_if_no_bond(keys, job.parameters);
     const std::string name = describe(job.parameters);
     dem::SceneParseResult parsed = dem::parse_scene(keys);
     for (const dem::FieldError& error : parsed.errors) report(out.errors, error, name);

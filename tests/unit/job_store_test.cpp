@@ -23,6 +23,15 @@
 #include "wire/scene_codec.hpp"
 #include "wire/sweep_expansion.hpp"
 
+// gtest's own protobuf printer trips GCC 12's -Wrestrict false positive; this one prints the same.
+namespace hopper::v1 {
+template <typename Message>
+  requires std::is_base_of_v<google::protobuf::Message, Message>
+void PrintTo(const Message& message, std::ostream* os) {
+  *os << message.ShortDebugString();
+}
+}  // namespace hopper::v1
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -161,9 +170,13 @@ class JobStoreTest : public ::testing::Test {
   void SetUp() override {
     static std::atomic<int> counter{0};
     std::random_device random;
-    dir_ = fs::temp_directory_path() /
-           ("hopper_job_store_test_" + std::to_string(::getpid()) + "_" +
-            std::to_string(counter++) + "_" + std::to_string(random()));
+    std::string name = "hopper_job_store_test_";
+    for (const auto part : {static_cast<unsigned>(::getpid()), static_cast<unsigned>(counter++),
+                            random()}) {
+      name += std::to_string(part);
+      name += '_';
+    }
+    dir_ = fs::temp_directory_path() / name;
     ASSERT_TRUE(fs::create_directories(dir_));
     path_ = dir_ / "jobs.sqlite";
     options_.path = path_.string();

@@ -312,7 +312,8 @@ TEST(SceneFile, EveryShippedSceneIsValid) {
   std::size_t scenes = 0;
   for (const auto& entry :
        std::filesystem::directory_iterator(std::string(HOPPER_SOURCE_DIR) + "/scenes")) {
-    if (entry.path().extension() != ".yaml") continue;
+    const std::string name = entry.path().filename().string();
+    if (entry.path().extension() != ".yaml" || name.ends_with(".sweep.yaml")) continue;
     SCOPED_TRACE(entry.path().string());
     const hopper::SceneFileResult result = hopper::read_scene_file(entry.path());
     EXPECT_THAT(result.errors, IsEmpty());

@@ -1,0 +1,234 @@
+// Throughput of the job service with trivial jobs: a real hopper-server on loopback and a SQLite
+// file in a temp dir, N fake workers (threads) that lease and complete jobs without running the
+// solver, then the same workers streaming metric samples. Prints one table row per durability.
+//
+//   bench_service [--workers 16] [--jobs 4000] [--samples-per-report 100] [--reports 200]
+#include <grpcpp/grpcpp.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hopper/v1/service.grpc.pb.h"
+#include "wire/rpc.hpp"
+#include "wire/scene_codec.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace v1 = hopper::v1;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+const std::string kClient = "bench-client-token-0001";
+const std::string kWorker = "bench-worker-token-0001";
+
+struct Server {
+  pid_t pid = -1;
+  int port = 0;
+  ~Server() {
+    if (pid > 0) {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+void start_server(Server& server, const std::filesystem::path& dir, const std::string& durability) {
+  const auto port_file = dir / "port";
+  std::vector<std::string> args = {HOPPER_SERVER_BINARY, "--db", (dir / "jobs.db").string(),
+                                   "--listen", "127.0.0.1:0", "--tokens", (dir / "tokens").string(),
+                                   "--port-file", port_file.string(), "--log-level", "warn",
+                                   "--durability", durability, "--sample-interval-s", "0",
+                                   "--max-samples-per-job", "1000000"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn(&server.pid, argv[0], nullptr, nullptr, argv.data(), environ);
+  for (int i = 0; i < 200 && server.port == 0; ++i) {
+    std::this_thread::sleep_for(50ms);
+    std::ifstream in(port_file);
+    in >> server.port;
+  }
+}
+
+v1::SweepSpec trivial_sweep(int jobs) {
+  v1::SweepSpec spec;
+  const dem::RawScene keys = {
+      {"particles.count", "10"},          {"particles.diameter_m", "0.002"},
+      {"particles.density_kg_m3", "2500"}, {"material.youngs_modulus_pa", "5e7"},
+      {"hopper.bin_width_m", "0.02"},      {"hopper.bin_height_m", "0.06"},
+      {"hopper.outlet_width_m", "0.01"},   {"hopper.half_angle_deg", "90"},
+      {"hopper.thickness_m", "0.005"}};
+  wire::scene_from_keys(keys, *spec.mutable_base());
+  auto* axis = spec.add_axes();
+  axis->set_key("seed");
+  for (int s = 1; s <= jobs; ++s) axis->add_values(s);
+  return spec;
+}
+
+std::unique_ptr<grpc::ClientContext> context(const std::string& token) {
+  auto c = std::make_unique<grpc::ClientContext>();
+  wire::prepare_call(*c, token, 30s);
+  return c;
+}
+
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  return values[static_cast<std::size_t>(p * (values.size() - 1))];
+}
+
+struct Figures {
+  double cycles_per_s = 0;
+  double lease_p50_ms = 0, lease_p99_ms = 0;
+  double samples_per_s = 0;
+  int cycles = 0;
+};
+
+Figures measure(const std::string& durability, int workers, int jobs, int samples_per_report,
+                int reports_per_worker) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("hopper-bench-" + std::to_string(getpid()) + "-" + durability);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
+  Figures figures;
+  {
+    Server server;
+    start_server(server, dir, durability);
+    if (server.port == 0) {
+      std::fprintf(stderr, "bench_service: the server did not start\n");
+      return figures;
+    }
+    auto channel = wire::make_channel({"127.0.0.1:" + std::to_string(server.port), "", ""});
+    auto client = v1::HopperService::NewStub(channel);
+    // Sweeps of at most 1000 jobs (the largest axis), all queued before the workers start.
+    v1::SubmitSweepRequest submit;
+    v1::SubmitSweepResponse submitted;
+    for (int first = 0; first < jobs; first += 1000) {
+      submit.set_request_id("bench-" + std::to_string(first));
+      *submit.mutable_sweep() = trivial_sweep(std::min(1000, jobs - first));
+      if (const grpc::Status status = client->SubmitSweep(context(kClient).get(), submit, &submitted);
+          !status.ok()) {
+        std::fprintf(stderr, "bench_service: submit failed: %s\n", status.error_message().c_str());
+        return figures;
+      }
+    }
+
+    std::mutex mutex;
+    std::vector<double> lease_ms;
+    std::atomic<int> cycles{0};
+    v1::RunSummary summary;
+    summary.set_status("completed");
+    const auto start = Clock::now();
+    std::vector<std::thread> threads;
+    for (int w = 0; w < workers; ++w) {
+      threads.emplace_back([&, w] {
+        auto stub = v1::WorkerService::NewStub(channel);
+        std::vector<double> mine;
+        while (true) {
+          v1::LeaseJobRequest lease;
+          lease.set_worker_id("bench-" + std::to_string(w));
+          lease.set_free_slots(1);
+          v1::LeaseJobResponse granted;
+          const auto t0 = Clock::now();
+          if (!stub->LeaseJob(context(kWorker).get(), lease, &granted).ok() || !granted.granted()) break;
+          mine.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+          v1::CompleteJobRequest complete;
+          *complete.mutable_lease() = granted.lease();
+          *complete.mutable_summary() = summary;
+          v1::JobStateResponse state;
+          if (stub->CompleteJob(context(kWorker).get(), complete, &state).ok()) ++cycles;
+        }
+        std::lock_guard lock(mutex);
+        lease_ms.insert(lease_ms.end(), mine.begin(), mine.end());
+      });
+    }
+    for (auto& t : threads) t.join();
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    figures.cycles = cycles;
+    figures.cycles_per_s = cycles / elapsed;
+    figures.lease_p50_ms = percentile(lease_ms, 0.5);
+    figures.lease_p99_ms = percentile(lease_ms, 0.99);
+
+    // Metric ingestion: each fake worker holds a lease on a fresh job and streams samples.
+    v1::SubmitSweepRequest more = submit;
+    more.set_request_id("bench-samples");
+    *more.mutable_sweep() = trivial_sweep(workers);
+    more.set_force(true);
+    client->SubmitSweep(context(kClient).get(), more, &submitted);
+    std::atomic<long> stored{0};
+    threads.clear();
+    const auto samples_start = Clock::now();
+    for (int w = 0; w < workers; ++w) {
+      threads.emplace_back([&, w] {
+        auto stub = v1::WorkerService::NewStub(channel);
+        v1::LeaseJobRequest lease;
+        lease.set_worker_id("sampler-" + std::to_string(w));
+        lease.set_free_slots(1);
+        v1::LeaseJobResponse granted;
+        if (!stub->LeaseJob(context(kWorker).get(), lease, &granted).ok() || !granted.granted()) return;
+        double wall = 0;
+        for (int r = 0; r < reports_per_worker; ++r) {
+          v1::ReportMetricsRequest report;
+          *report.mutable_lease() = granted.lease();
+          for (int s = 0; s < samples_per_report; ++s) {
+            auto* sample = report.add_samples();
+            sample->set_phase("discharge");
+            sample->set_wall_s(wall += 0.01);
+            sample->set_discharged_mass_kg(wall * 1e-3);
+          }
+          v1::ReportMetricsResponse response;
+          if (stub->ReportMetrics(context(kWorker).get(), report, &response).ok()) {
+            stored += response.stored();
+          }
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    figures.samples_per_s =
+        stored / std::chrono::duration<double>(Clock::now() - samples_start).count();
+  }
+  std::filesystem::remove_all(dir);
+  return figures;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int workers = 16, jobs = 4000, samples_per_report = 100, reports = 200;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    const int value = std::atoi(argv[i + 1]);
+    if (flag == "--workers") workers = value;
+    else if (flag == "--jobs") jobs = value;
+    else if (flag == "--samples-per-report") samples_per_report = value;
+    else if (flag == "--reports") reports = value;
+    else {
+      std::fprintf(stderr, "usage: bench_service [--workers N] [--jobs N] [--samples-per-report N] [--reports N]\n");
+      return 64;
+    }
+  }
+  std::printf("| durability | workers | jobs | lease+complete cycles/s | lease p50 ms | lease p99 ms | samples stored/s |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const char* durability : {"full", "normal"}) {
+    const Figures f = measure(durability, workers, jobs, samples_per_report, reports);
+    std::printf("| %s | %d | %d | %.0f | %.2f | %.2f | %.0f |\n", durability, workers, f.cycles,
+                f.cycles_per_s, f.lease_p50_ms, f.lease_p99_ms, f.samples_per_s);
+    std::fflush(stdout);
+  }
+  return 0;
+}

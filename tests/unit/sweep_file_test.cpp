@@ -1,0 +1,89 @@
+// Sweep files: the YAML front of SweepSpec, checked by the server's own expansion.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sweep_file.hpp"
+
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::IsEmpty;
+
+class SweepFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("hopper-sweep-file-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    std::filesystem::copy_file(std::string(HOPPER_SOURCE_DIR) + "/scenes/small-flat.yaml",
+                               dir_ / "base.yaml");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  hopper::SweepFileResult read(const std::string& yaml) {
+    std::ofstream(dir_ / "s.sweep.yaml") << yaml;
+    return hopper::read_sweep_file(dir_ / "s.sweep.yaml");
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(SweepFile, GridAxesInFileOrderExpandToTheirProduct) {
+  const auto result = read(
+      "name: w\nscene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.0112, 0.01344]\n"
+      "  seed: [1, 2, 3]\n");
+  ASSERT_THAT(result.errors, IsEmpty());
+  EXPECT_EQ(result.jobs, 6u);
+  ASSERT_EQ(result.spec->axes_size(), 2);
+  EXPECT_EQ(result.spec->axes(0).key(), "hopper.outlet_width_m");
+  EXPECT_EQ(result.spec->name(), "w");
+  EXPECT_DOUBLE_EQ(result.spec->base().hopper().outlet_width_m(), 0.01344);  // from base.yaml
+}
+
+TEST_F(SweepFile, ListCombinationZipsTheAxes) {
+  const auto result = read(
+      "scene: base.yaml\ncombination: list\naxes:\n  hopper.outlet_width_m: [0.0112, 0.01344]\n"
+      "  seed: [1, 2]\n");
+  ASSERT_THAT(result.errors, IsEmpty());
+  EXPECT_EQ(result.jobs, 2u);
+}
+
+TEST_F(SweepFile, ProblemsNameTheLineAndTheKey) {
+  EXPECT_THAT(read("scene: base.yaml\ncolour: red\n").errors,
+              ElementsAre(HasSubstr("s.sweep.yaml:2: colour: unknown key")));
+  EXPECT_THAT(read("scene: base.yaml\ncombination: diagonal\n").errors,
+              ElementsAre(HasSubstr(":2: combination: 'diagonal' is not grid or list")));
+  EXPECT_THAT(read("scene: base.yaml\naxes:\n  seed: [1, two]\n").errors,
+              ElementsAre(HasSubstr(":3: axes.seed: 'two' is not a number")));
+  EXPECT_THAT(read("axes:\n  seed: [1]\n").errors, ElementsAre(HasSubstr("scene: missing")));
+  EXPECT_THAT(read("scene: nowhere.yaml\n").errors, ElementsAre(HasSubstr("cannot be read")));
+}
+
+TEST_F(SweepFile, InvalidJobIsRefusedWithTheServersMessage) {
+  const auto result = read("scene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.001]\n");
+  EXPECT_FALSE(result.spec.has_value());
+  ASSERT_EQ(result.errors.size(), 1u);
+  EXPECT_THAT(result.errors[0], HasSubstr("hopper.outlet_width_m: job (hopper.outlet_width_m = 0.001)"));
+}
+
+TEST(ShippedSweeps, EverySweepFileIsValid) {
+  std::size_t sweeps = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(HOPPER_SOURCE_DIR) + "/scenes")) {
+    if (!entry.path().filename().string().ends_with(".sweep.yaml")) continue;
+    SCOPED_TRACE(entry.path().string());
+    const auto result = hopper::read_sweep_file(entry.path());
+    EXPECT_THAT(result.errors, IsEmpty());
+    EXPECT_GT(result.jobs, 0u);
+    ++sweeps;
+  }
+  EXPECT_GE(sweeps, 1u);
+}
+
+}  // namespace
