@@ -6,7 +6,6 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <thread>
 
 #include "hopper/v1/service.grpc.pb.h"
@@ -57,13 +56,6 @@ int report(const grpc::Status& status, const char* what) {
   std::cerr << "error: " << what << ": " << status.error_message() << " (gRPC status "
             << status.error_code() << ")\n";
   return kExitRpc;
-}
-
-std::string random_request_id() {
-  std::random_device device;
-  char id[40];
-  std::snprintf(id, sizeof id, "%08x%08x%08x%08x", device(), device(), device(), device());
-  return id;
 }
 
 std::string significant(double value, int digits = 4) {
@@ -121,7 +113,7 @@ int submit_command(const Connection& connection, const SubmitOptions& options) {
   auto client = connect(connection);
   if (!client) return kExitRpc;
   v1::SubmitSweepRequest request;
-  request.set_request_id(options.request_id.empty() ? random_request_id() : options.request_id);
+  request.set_request_id(options.request_id.empty() ? wire::random_id() : options.request_id);
   *request.mutable_sweep() = *file.spec;
   request.set_force(options.force);
   v1::SubmitSweepResponse response;

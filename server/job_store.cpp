@@ -1,13 +1,15 @@
 #include "job_store.hpp"
 
-#include <openssl/evp.h>
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include <algorithm>
 #include <map>
 #include <mutex>
-#include <random>
 
 #include "sqlite.hpp"
+#include "wire/rpc.hpp"
+#include "wire/scene_hash.hpp"
 
 namespace server {
 namespace {
@@ -100,19 +102,6 @@ CREATE TRIGGER jobs_inserted_queued_or_cached BEFORE INSERT ON jobs
   };
 }
 
-std::string sha256_hex(const std::string& bytes) {
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr);
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string hex;
-  for (unsigned int i = 0; i < length; ++i) {
-    hex += kHex[digest[i] >> 4];
-    hex += kHex[digest[i] & 0xf];
-  }
-  return hex;
-}
-
 std::string deterministic_bytes(const google::protobuf::Message& message) {
   std::string bytes;
   google::protobuf::io::StringOutputStream stream(&bytes);
@@ -153,17 +142,6 @@ Job job_from_row(const sqlite::Statement& row) {
   job.set_cancel_requested(row.integer(13) != 0);
   job.set_from_cache(row.integer(14) != 0);
   return job;
-}
-
-std::string random_lease_id() {
-  static thread_local std::mt19937_64 generator{std::random_device{}()};
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string id;
-  for (int word = 0; word < 2; ++word) {
-    std::uint64_t bits = generator();
-    for (int i = 0; i < 16; ++i, bits >>= 4) id += kHex[bits & 0xf];
-  }
-  return id;
 }
 
 // What the store knows of the job a lease names.
@@ -425,7 +403,7 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
   const std::string spec_bytes = deterministic_bytes(spec);
-  const std::string spec_hash = sha256_hex(spec_bytes + (force ? "\1" : "\0"));
+  const std::string spec_hash = wire::sha256_hex(spec_bytes + (force ? "\1" : "\0"));
   sqlite::Transaction transaction = impl_->begin();
   sqlite::Statement& existing =
       db.prepare("SELECT id, spec_hash, job_count FROM sweeps WHERE request_id = ?");
@@ -676,7 +654,7 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
   granted.scene.ParseFromString(job.text(2));
   job.reset();
   granted.lease.set_job_id(job_id);
-  granted.lease.set_lease_id(random_lease_id());
+  granted.lease.set_lease_id(wire::random_id());
   db.prepare(
         "UPDATE jobs SET attempts = ?, worker = ?, worker_host = ?, solver_version = ?, "
         "phase = '', discharged_fraction = 0, last_sample_wall_s = NULL, samples_stored = 0 "

@@ -30,6 +30,9 @@ void prepare_call(grpc::ClientContext& context, const std::string& token,
 // True for an address whose host is a loopback name or address (localhost, 127.x.x.x, ::1).
 bool is_loopback_address(const std::string& address);
 
+// 128 random bits as 32 hex characters: lease ids, request ids.
+std::string random_id();
+
 // Reads a whole file; throws std::runtime_error naming it.
 std::string read_file(const std::filesystem::path& path);
 

@@ -6,12 +6,11 @@
 
 namespace wire {
 
-std::string scene_hash(const dem::Scene& scene) {
-  const std::string text = dem::canonical_scene_text(scene);
+std::string sha256_hex(std::string_view bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
-  if (EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr) != 1) {
-    throw std::runtime_error("SHA-256 of the scene failed");
+  if (EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr) != 1) {
+    throw std::runtime_error("SHA-256 failed");
   }
   static constexpr char kHex[] = "0123456789abcdef";
   std::string hex;
@@ -21,6 +20,10 @@ std::string scene_hash(const dem::Scene& scene) {
     hex += kHex[digest[i] & 0xf];
   }
   return hex;
+}
+
+std::string scene_hash(const dem::Scene& scene) {
+  return sha256_hex(dem::canonical_scene_text(scene));
 }
 
 }  // namespace wire

@@ -4,6 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include <map>
 #include <set>
@@ -241,6 +245,109 @@ TEST_F(ServiceFixture, StoppedWorkersLateReportIsRefusedAndTheCurrentResultKept)
   EXPECT_EQ(after[0].result().finished_at(), before[0].result().finished_at());
   EXPECT_EQ(after[0].result().summary().SerializeAsString(),
             before[0].result().summary().SerializeAsString());
+}
+
+struct CliOutcome {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+CliOutcome hopper_cli(const std::filesystem::path& dir, const std::string& arguments) {
+  const auto out = dir / "cli.out", err = dir / "cli.err";
+  const std::string command = std::string(HOPPER_BINARY) + " " + arguments + " >" + out.string() +
+                              " 2>" + err.string() + " </dev/null";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
+  start_server();
+  start_worker();
+  std::ofstream(dir_ / "base.yaml") << "name: tiny\nparticles: {count: 120, diameter_m: 0.002, "
+                                       "density_kg_m3: 2500}\nmaterial: {youngs_modulus_pa: 5e7}\n"
+                                       "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, "
+                                       "outlet_width_m: 0.01, half_angle_deg: 90, thickness_m: 0.005}\n"
+                                       "fill: {max_settle_time_s: 0.5}\n"
+                                       "discharge: {end_mass_fraction: 0.6}\n";
+  std::ofstream(dir_ / "s.sweep.yaml") << "name: cli\nscene: base.yaml\naxes:\n"
+                                          "  hopper.outlet_width_m: [0.009, 0.01]\n  seed: [1, 2]\n";
+  const std::string connection =
+      " --server " + address() + " --token-file " + (dir_ / "client.token").string();
+
+  const CliOutcome submitted = hopper_cli(dir_, "submit --json " + (dir_ / "s.sweep.yaml").string() + connection);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const auto reply = nlohmann::json::parse(submitted.out);
+  EXPECT_EQ(reply["jobs"], 4);
+  const std::string id = std::to_string(reply["sweep_id"].get<std::int64_t>());
+
+  const CliOutcome watched = hopper_cli(dir_, "watch " + id + connection);
+  EXPECT_EQ(watched.exit_code, 0) << watched.err;
+  EXPECT_THAT(watched.out, HasSubstr("finished: 4 succeeded"));
+  EXPECT_THAT(watched.out, HasSubstr("[hopper.outlet_width_m=0.009, seed=2]: running -> succeeded"));
+
+  const CliOutcome csv = hopper_cli(dir_, "results " + id + " --format csv" + connection);
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  std::istringstream lines(csv.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_THAT(line, HasSubstr("job_id,index,hopper.outlet_width_m,seed,state,status,discharge_rate_kg_s"));
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    EXPECT_THAT(line, HasSubstr(",succeeded,completed,"));
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4);
+
+  // Refusals: an invalid sweep never reaches the server; a wrong token is the server's refusal.
+  std::ofstream(dir_ / "bad.sweep.yaml") << "scene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.001]\n";
+  const CliOutcome invalid = hopper_cli(dir_, "submit " + (dir_ / "bad.sweep.yaml").string() + connection);
+  EXPECT_EQ(invalid.exit_code, 2);
+  EXPECT_THAT(invalid.err, HasSubstr("hopper.outlet_width_m"));
+  const CliOutcome denied = hopper_cli(dir_, "results " + id + " --server " + address() +
+                                                 " --token-file " + (dir_ / "worker.token").string());
+  EXPECT_EQ(denied.exit_code, 1);
+  EXPECT_THAT(denied.err, HasSubstr("worker token"));
+}
+
+// A private CA and a server certificate for localhost, made with the openssl command.
+bool make_certificates(const std::filesystem::path& dir) {
+  const std::string d = dir.string();
+  const std::string script =
+      "cd " + d + " && openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=test-ca "
+      "-keyout ca.key -out ca.crt && openssl req -newkey rsa:2048 -nodes -subj /CN=localhost "
+      "-keyout server.key -out server.csr && printf 'subjectAltName=DNS:localhost' > san && "
+      "openssl x509 -req -in server.csr -CA ca.crt -CAkey ca.key -CAcreateserial -days 2 "
+      "-extfile san -out server.crt";
+  return std::system((script + " >openssl.log 2>&1").c_str()) == 0;
+}
+
+TEST_F(ServiceFixture, TlsServerServesVerifyingClientsAndRefusesPlainOnes) {
+  ASSERT_TRUE(make_certificates(dir_)) << slurp(dir_ / "openssl.log");
+  start_server({"--tls-cert", (dir_ / "server.crt").string(), "--tls-key",
+                (dir_ / "server.key").string()});
+  const auto tls = wire::make_channel({address(), (dir_ / "ca.crt").string(), "localhost"});
+  auto client = v1::HopperService::NewStub(tls);
+  v1::ListSweepsRequest list;
+  v1::ListSweepsResponse sweeps;
+  const grpc::Status verified = client->ListSweeps(call().get(), list, &sweeps);
+  EXPECT_TRUE(verified.ok()) << verified.error_message();
+
+  // client_ (from the fixture) speaks plain TCP to the same port: no connection.
+  const grpc::Status plain = client_->ListSweeps(call(kClientToken, 3s).get(), list, &sweeps);
+  EXPECT_EQ(plain.error_code(), grpc::StatusCode::UNAVAILABLE);
+
+  start_worker({"--tls-ca", (dir_ / "ca.crt").string(), "--tls-server-name", "localhost"});
+  v1::SubmitSweepRequest submit;
+  submit.set_request_id("tls");
+  *submit.mutable_sweep() = seed_sweep(1);
+  v1::SubmitSweepResponse submitted;
+  ASSERT_TRUE(client->SubmitSweep(call().get(), submit, &submitted).ok());
+  ASSERT_TRUE(eventually([&] {
+    v1::GetSweepRequest get;
+    get.set_sweep_id(submitted.sweep_id());
+    v1::Sweep sweep;
+    return client->GetSweep(call().get(), get, &sweep).ok() && sweep.finished();
+  }, 60s));
 }
 
 }  // namespace
