@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "dem/scene.hpp"
+#include "demo_command.hpp"
 #include "run_command.hpp"
 #include "service_commands.hpp"
 
@@ -77,6 +78,18 @@ int main(int argc, char** argv) {
   CLI::App* sweeps_cmd = app.add_subcommand("sweeps", "List the server's sweeps, newest first");
   add_connection(sweeps_cmd, connection);
 
+  hopper::DemoOptions demo;
+  CLI::App* demo_cmd = app.add_subcommand(
+      "demo", "Start a local server and workers, run the default sweep, print the results");
+  demo_cmd->add_option("--dir", demo.directory, "Database, tokens and logs (kept afterwards)")
+      ->capture_default_str();
+  demo_cmd->add_option("--sweep", demo.sweep_path, "Sweep file to run")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  demo_cmd->add_option("--workers", demo.workers, "Worker processes; 0 is one per core")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -99,5 +112,6 @@ int main(int argc, char** argv) {
   if (*cancel_cmd) return hopper::cancel_command(connection, sweep_id);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
   if (*sweeps_cmd) return hopper::sweeps_command(connection);
+  if (*demo_cmd) return hopper::demo_command(demo);
   return 1;
 }

@@ -103,7 +103,8 @@ bool all_succeeded(const v1::Sweep& sweep) {
 
 }  // namespace
 
-int submit_command(const Connection& connection, const SubmitOptions& options) {
+int submit_command(const Connection& connection, const SubmitOptions& options,
+                   std::int64_t* sweep_id) {
   const SweepFileResult file = read_sweep_file(options.sweep_path);
   for (const std::string& w : file.warnings) std::cerr << "warning: " << w << '\n';
   if (!file.spec) {
@@ -125,6 +126,7 @@ int submit_command(const Connection& connection, const SubmitOptions& options) {
     std::this_thread::sleep_for(std::chrono::milliseconds(500 << attempt));
   }
   if (!status.ok()) return report(status, "submit");
+  if (sweep_id) *sweep_id = response.sweep_id();
   if (options.json) {
     nlohmann::ordered_json j = {{"sweep_id", response.sweep_id()},
                                 {"jobs", response.jobs()},

@@ -23,7 +23,9 @@ struct SubmitOptions {
   bool force = false;        // rerun jobs whose scene already has a result
   std::string request_id;    // empty: a fresh random id (retries of this call reuse it)
 };
-int submit_command(const Connection& connection, const SubmitOptions& options);
+// Sets *sweep_id (when given) to the submitted sweep's id.
+int submit_command(const Connection& connection, const SubmitOptions& options,
+                   std::int64_t* sweep_id = nullptr);
 
 int watch_command(const Connection& connection, std::int64_t sweep_id);
 

@@ -2,11 +2,8 @@
 // dir, and typed gRPC stubs to drive them.
 #pragma once
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,11 +19,10 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "hopper/v1/service.grpc.pb.h"
 #include "wire/rpc.hpp"
 #include "wire/scene_codec.hpp"
-
-extern char** environ;
 
 namespace service_test {
 
@@ -51,57 +47,7 @@ inline bool eventually(const std::function<bool()>& condition, std::chrono::mill
   return condition();
 }
 
-// A child process with its output in files; killed (SIGKILL) if still running at destruction.
-class Process {
- public:
-  Process(std::vector<std::string> args, const std::filesystem::path& log) : log_(log) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Process() {
-    if (running()) {
-      kill(pid_, SIGKILL);
-      wait_exit(10s);
-    }
-  }
-  Process(const Process&) = delete;
-  Process& operator=(const Process&) = delete;
-
-  pid_t pid() const { return pid_; }
-  void signal(int number) const { kill(pid_, number); }
-  bool running() {
-    if (pid_ <= 0 || exited_) return false;
-    int status = 0;
-    if (waitpid(pid_, &status, WNOHANG) == pid_) {
-      exited_ = true;
-      status_ = status;
-      return false;
-    }
-    return true;
-  }
-  // The exit code (128 + signal for a killed process), or -1 on timeout.
-  int wait_exit(std::chrono::milliseconds timeout) {
-    if (!eventually([&] { return !running(); }, timeout)) return -1;
-    if (WIFEXITED(status_)) return WEXITSTATUS(status_);
-    return WIFSIGNALED(status_) ? 128 + WTERMSIG(status_) : -1;
-  }
-  std::string log() const { return slurp(log_); }
-
- private:
-  std::filesystem::path log_;
-  pid_t pid_ = -1;
-  bool exited_ = false;
-  int status_ = 0;
-};
+using Process = hopper::ChildProcess;
 
 // A context for a call with a token and a deadline.
 inline std::unique_ptr<grpc::ClientContext> call(const std::string& token = kClientToken,
