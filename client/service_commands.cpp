@@ -10,6 +10,7 @@
 
 #include "hopper/v1/service.grpc.pb.h"
 #include "sweep_file.hpp"
+#include "watch_display.hpp"
 
 namespace hopper {
 namespace {
@@ -64,32 +65,11 @@ std::string significant(double value, int digits = 4) {
   return buffer;
 }
 
-std::string parameters_text(const v1::Job& job) {
-  std::string text;
-  for (const auto& p : job.parameters()) {
-    if (!text.empty()) text += ", ";
-    text += p.key() + "=" + significant(p.value(), 6);
-  }
-  return text;
-}
-
-const char* state_text(v1::JobState state) {
-  switch (state) {
-    case v1::QUEUED: return "queued";
-    case v1::RUNNING: return "running";
-    case v1::SUCCEEDED: return "succeeded";
-    case v1::FAILED: return "failed";
-    case v1::CANCELLED: return "cancelled";
-    case v1::DEAD: return "dead";
-    default: return "-";
-  }
-}
-
 std::string counts_text(const v1::Sweep& sweep) {
   std::string text;
   for (const auto& c : sweep.counts()) {
     if (!text.empty()) text += ", ";
-    text += std::to_string(c.jobs()) + " " + state_text(c.state());
+    text += std::to_string(c.jobs()) + " " + job_state_text(c.state());
   }
   return text;
 }
@@ -153,6 +133,7 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
     if (!status.ok()) return report(status, "watch");
     for (const auto& job : response.jobs()) jobs[job.job_id()] = job;
   }
+  WatchDisplay display(jobs, isatty(STDOUT_FILENO) == 1, std::cout);
   std::int64_t cursor = 0;
   auto failing_since = std::chrono::steady_clock::now();
   while (true) {
@@ -165,22 +146,7 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
     while (reader->Read(&event)) {
       cursor = event.cursor();
       failing_since = std::chrono::steady_clock::now();
-      const v1::Job& job = jobs[event.job_id()];
-      const std::string label = "job " + std::to_string(event.job_id()) + " [" + parameters_text(job) + "]";
-      if (event.has_transition()) {
-        const auto& t = event.transition();
-        std::cout << label << ": " << state_text(t.from()) << " -> " << state_text(t.to());
-        if (!t.worker().empty()) std::cout << " (" << t.worker() << ", attempt " << t.attempt() << ")";
-        if (!t.error().empty()) std::cout << ": " << t.error();
-        std::cout << '\n';
-      } else if (event.has_sample()) {
-        const auto& s = event.sample();
-        const double fraction = s.filled_mass_kg() > 0 ? s.discharged_mass_kg() / s.filled_mass_kg() : 0;
-        std::cout << label << ": " << s.phase() << " t=" << significant(s.time_s()) << " s, "
-                  << significant(100 * fraction, 3) << "% discharged, "
-                  << significant(s.particle_steps_per_s(), 3) << " particle-steps/s\n";
-      }
-      std::cout.flush();
+      display.on_event(event);
     }
     const grpc::Status status = reader->Finish();
     if (status.ok()) break;
@@ -197,6 +163,7 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
   v1::Sweep sweep;
   const grpc::Status status = client->stub->GetSweep(client->context().get(), request, &sweep);
   if (!status.ok()) return report(status, "watch");
+  display.finish();
   std::cout << "sweep " << sweep_id << " finished: " << counts_text(sweep) << '\n';
   return all_succeeded(sweep) ? 0 : kExitWatchedFailure;
 }
@@ -222,7 +189,7 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     row["job_id"] = job.job_id();
     row["index"] = job.index();
     for (const auto& p : job.parameters()) row[p.key()] = p.value();
-    row["state"] = state_text(job.state());
+    row["state"] = job_state_text(job.state());
     const bool has = r.has_result();
     auto optional_number = [&](bool present, double value) {
       return present ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
@@ -327,7 +294,7 @@ int jobs_command(const Connection& connection, std::int64_t sweep_id) {
   const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
   if (!status.ok()) return report(status, "jobs");
   for (const auto& j : response.jobs()) {
-    std::cout << j.job_id() << "  [" << parameters_text(j) << "]  " << state_text(j.state())
+    std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  " << job_state_text(j.state())
               << "  attempts " << j.attempts();
     if (j.state() == v1::RUNNING) {
       std::cout << "  " << j.worker() << " " << j.phase() << " "

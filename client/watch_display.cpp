@@ -1,0 +1,187 @@
+#include "watch_display.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace hopper {
+namespace {
+
+namespace v1 = hopper::v1;
+
+std::string significant(double value, int digits) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+  return buffer;
+}
+
+bool terminal_state(v1::JobState s) {
+  return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::DEAD;
+}
+
+double discharged_fraction(const v1::MetricSample& s) {
+  return s.filled_mass_kg() > 0 ? s.discharged_mass_kg() / s.filled_mass_kg() : 0;
+}
+
+std::string duration_text(double seconds) {
+  const int s = static_cast<int>(seconds + 0.5);
+  char buffer[32];
+  if (s >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%dh%02dm", s / 3600, (s % 3600) / 60);
+  } else if (s >= 60) {
+    std::snprintf(buffer, sizeof buffer, "%dm%02ds", s / 60, s % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%ds", s);
+  }
+  return buffer;
+}
+
+}  // namespace
+
+const char* job_state_text(v1::JobState state) {
+  switch (state) {
+    case v1::QUEUED: return "queued";
+    case v1::RUNNING: return "running";
+    case v1::SUCCEEDED: return "succeeded";
+    case v1::FAILED: return "failed";
+    case v1::CANCELLED: return "cancelled";
+    case v1::DEAD: return "dead";
+    default: return "-";
+  }
+}
+
+std::string job_parameters_text(const v1::Job& job) {
+  std::string text;
+  for (const auto& p : job.parameters()) {
+    if (!text.empty()) text += ", ";
+    text += p.key();
+    text += '=';
+    text += significant(p.value(), 6);
+  }
+  return text;
+}
+
+WatchDisplay::WatchDisplay(std::map<std::int64_t, v1::Job> jobs, bool terminal, std::ostream& out)
+    : jobs_(std::move(jobs)), terminal_(terminal), out_(out) {
+  for (const auto& [id, job] : jobs_) live_[id].state = v1::QUEUED;
+}
+
+std::string WatchDisplay::label(std::int64_t job_id) const {
+  const auto job = jobs_.find(job_id);
+  std::string text = "job ";
+  text += std::to_string(job_id);
+  text += " [";
+  if (job != jobs_.end()) text += job_parameters_text(job->second);
+  text += ']';
+  return text;
+}
+
+void WatchDisplay::print_plain(const v1::Event& event) {
+  out_ << label(event.job_id()) << ": ";
+  if (event.has_transition()) {
+    const auto& t = event.transition();
+    out_ << job_state_text(t.from()) << " -> " << job_state_text(t.to());
+    if (!t.worker().empty()) out_ << " (" << t.worker() << ", attempt " << t.attempt() << ")";
+    if (!t.error().empty()) out_ << ": " << t.error();
+  } else {
+    const auto& s = event.sample();
+    out_ << s.phase() << " t=" << significant(s.time_s(), 4) << " s, "
+         << significant(100 * discharged_fraction(s), 3) << "% discharged, "
+         << significant(s.particle_steps_per_s(), 3) << " particle-steps/s";
+  }
+  out_ << '\n';
+}
+
+void WatchDisplay::on_event(const v1::Event& event) {
+  latest_event_at_ = std::max(latest_event_at_, event.at());
+  Live& live = live_[event.job_id()];
+  bool permanent_line = !terminal_;
+  if (event.has_transition()) {
+    const auto& t = event.transition();
+    if (t.to() == v1::RUNNING) {
+      live.running_since = event.at();
+      live.worker = t.worker();
+      live.sample.Clear();
+    }
+    if (terminal_state(t.to())) {
+      if (t.from() == v1::RUNNING) {
+        finished_wall_s_ += event.at() - live.running_since;
+        ++finished_runs_;
+      }
+      permanent_line = true;
+    }
+    live.state = t.to();
+  } else {
+    live.sample = event.sample();
+  }
+  if (!terminal_) {
+    print_plain(event);
+    out_.flush();
+    return;
+  }
+  if (permanent_line) {
+    if (drawn_lines_ > 0) out_ << "\x1b[" << drawn_lines_ << "F\x1b[J";
+    drawn_lines_ = 0;
+    print_plain(event);
+  }
+  redraw(permanent_line);
+}
+
+std::string WatchDisplay::overall_line() const {
+  std::map<v1::JobState, int> counts;
+  for (const auto& [id, live] : live_) ++counts[live.state];
+  const int total = static_cast<int>(live_.size());
+  int done = 0;
+  for (const auto& [state, n] : counts) {
+    if (terminal_state(state)) done += n;
+  }
+  constexpr int kBarWidth = 30;
+  const int filled = total > 0 ? kBarWidth * done / total : 0;
+  std::string line(1, '[');
+  line.append(static_cast<std::size_t>(filled), '#');
+  line.append(static_cast<std::size_t>(kBarWidth - filled), '.');
+  line += "] ";
+  line += std::to_string(done);
+  line += '/';
+  line += std::to_string(total);
+  line += " done";
+  for (const auto& [state, n] : counts) {
+    line += ", ";
+    line += std::to_string(n);
+    line += ' ';
+    line += job_state_text(state);
+  }
+  const int running = counts.count(v1::RUNNING) ? counts.at(v1::RUNNING) : 0;
+  if (finished_runs_ > 0 && done < total) {
+    // Remaining jobs at the mean run time so far, shared among the jobs running now.
+    const double mean_s = finished_wall_s_ / finished_runs_;
+    const double eta_s = mean_s * (total - done) / std::max(1, running);
+    line += ", ETA ";
+    line += duration_text(eta_s);
+  }
+  return line;
+}
+
+void WatchDisplay::redraw(bool force) {
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_draw_ < std::chrono::milliseconds(200)) return;
+  last_draw_ = now;
+  if (drawn_lines_ > 0) out_ << "\x1b[" << drawn_lines_ << "F\x1b[J";
+  drawn_lines_ = 0;
+  for (const auto& [id, live] : live_) {
+    if (live.state != v1::RUNNING) continue;
+    out_ << "  " << label(id) << "  " << live.worker << "  "
+         << (live.sample.phase().empty() ? "starting" : live.sample.phase()) << "  "
+         << significant(100 * discharged_fraction(live.sample), 3) << "%  "
+         << significant(live.sample.particle_steps_per_s(), 3) << " p-s/s\n";
+    ++drawn_lines_;
+  }
+  out_ << overall_line() << '\n';
+  ++drawn_lines_;
+  out_.flush();
+}
+
+void WatchDisplay::finish() {
+  if (terminal_) redraw(true);
+}
+
+}  // namespace hopper
