@@ -1,6 +1,9 @@
 add_library(hopper_analysis
   src/discharge_rate.cpp
   src/beverloo.cpp
+  src/modified_beverloo.cpp
+  src/critical_angle.cpp
+  src/sweep_fit.cpp
   src/statistics.cpp)
 target_include_directories(hopper_analysis PUBLIC include)
 target_link_libraries(hopper_analysis PRIVATE Eigen3::Eigen)

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "fit_command.hpp"
 #include "service_commands.hpp"
 #include "wire/rpc.hpp"
 
@@ -110,6 +111,8 @@ int demo_command(const DemoOptions& options) {
   if (code == 0 || code == kExitWatchedFailure) {
     std::cout << '\n';
     results_command(connection, sweep_id, ResultsFormat::table);
+    std::cout << '\n';
+    fit_command(connection, sweep_id, FitOptions{});
   }
   for (auto& w : worker_processes) w->signal(SIGTERM);
   for (auto& w : worker_processes) w->wait_exit(std::chrono::seconds(40));
@@ -119,7 +122,7 @@ int demo_command(const DemoOptions& options) {
             << server_program->string() << " --db " << (dir / "jobs.db").string()
             << " --tokens " << (dir / "tokens").string() << " &\n  hopper results " << sweep_id
             << " --server 127.0.0.1:50051 --token-file " << (dir / "client.token").string()
-            << '\n';
+            << "   (or fit, plot)\n";
   return code;
 }
 

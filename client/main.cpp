@@ -5,6 +5,7 @@
 
 #include "dem/scene.hpp"
 #include "demo_command.hpp"
+#include "fit_command.hpp"
 #include "run_command.hpp"
 #include "service_commands.hpp"
 
@@ -71,6 +72,18 @@ int main(int argc, char** argv) {
   results_cmd->add_option("--format", format, "table, csv or json")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();
+  hopper::FitOptions fit;
+  CLI::App* fit_cmd = app.add_subcommand(
+      "fit", "Beverloo C and k per Bond number, C(Bo) and the critical half-angle of a sweep");
+  add_sweep_id(fit_cmd);
+  fit_cmd->add_flag("--json", fit.json, "Print the fits as JSON");
+  fit_cmd->add_option("--form", fit.form, "C(Bo) form: best (by AIC), linear, exponential, power_law")
+      ->check(CLI::IsMember({"best", "linear", "exponential", "power_law"}))
+      ->capture_default_str();
+  fit_cmd->add_option("--angle-threshold", fit.angle_threshold,
+                      "Fraction above the high-angle plateau that marks the critical angle")
+      ->check(CLI::Range(0.001, 10.0))
+      ->capture_default_str();
   CLI::App* cancel_cmd = app.add_subcommand("cancel", "Cancel a sweep's queued and running jobs");
   add_sweep_id(cancel_cmd);
   CLI::App* jobs_cmd = app.add_subcommand("jobs", "List a sweep's jobs and their states");
@@ -110,6 +123,7 @@ int main(int argc, char** argv) {
     return hopper::results_command(connection, sweep_id, f);
   }
   if (*cancel_cmd) return hopper::cancel_command(connection, sweep_id);
+  if (*fit_cmd) return hopper::fit_command(connection, sweep_id, fit);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
   if (*sweeps_cmd) return hopper::sweeps_command(connection);
   if (*demo_cmd) return hopper::demo_command(demo);

@@ -18,46 +18,8 @@ namespace {
 namespace v1 = hopper::v1;
 using namespace std::chrono_literals;
 
-constexpr auto kCallDeadline = 30s;
 constexpr int kExitRpc = 1;
 constexpr int kExitInvalid = 2;
-
-struct Client {
-  std::string token;
-  std::unique_ptr<v1::HopperService::Stub> stub;
-
-  std::unique_ptr<grpc::ClientContext> context(std::chrono::milliseconds deadline = kCallDeadline) const {
-    auto c = std::make_unique<grpc::ClientContext>();
-    wire::prepare_call(*c, token, deadline);
-    return c;
-  }
-};
-
-std::optional<Client> connect(const Connection& connection) {
-  if (connection.channel.address.empty()) {
-    std::cerr << "error: no server: give --server HOST:PORT or set HOPPER_SERVER\n";
-    return std::nullopt;
-  }
-  if (connection.token_file.empty()) {
-    std::cerr << "error: no token: give --token-file FILE or set HOPPER_TOKEN_FILE\n";
-    return std::nullopt;
-  }
-  try {
-    Client client;
-    client.token = wire::read_token_file(connection.token_file);
-    client.stub = v1::HopperService::NewStub(wire::make_channel(connection.channel));
-    return client;
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << '\n';
-    return std::nullopt;
-  }
-}
-
-int report(const grpc::Status& status, const char* what) {
-  std::cerr << "error: " << what << ": " << status.error_message() << " (gRPC status "
-            << status.error_code() << ")\n";
-  return kExitRpc;
-}
 
 std::string significant(double value, int digits = 4) {
   char buffer[32];
@@ -83,6 +45,38 @@ bool all_succeeded(const v1::Sweep& sweep) {
 
 }  // namespace
 
+std::unique_ptr<grpc::ClientContext> ServiceClient::context(std::chrono::milliseconds deadline) const {
+  auto c = std::make_unique<grpc::ClientContext>();
+  wire::prepare_call(*c, token, deadline);
+  return c;
+}
+
+std::optional<ServiceClient> connect_client(const Connection& connection) {
+  if (connection.channel.address.empty()) {
+    std::cerr << "error: no server: give --server HOST:PORT or set HOPPER_SERVER\n";
+    return std::nullopt;
+  }
+  if (connection.token_file.empty()) {
+    std::cerr << "error: no token: give --token-file FILE or set HOPPER_TOKEN_FILE\n";
+    return std::nullopt;
+  }
+  try {
+    ServiceClient client;
+    client.token = wire::read_token_file(connection.token_file);
+    client.stub = v1::HopperService::NewStub(wire::make_channel(connection.channel));
+    return client;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return std::nullopt;
+  }
+}
+
+int report_rpc_error(const grpc::Status& status, const char* what) {
+  std::cerr << "error: " << what << ": " << status.error_message() << " (gRPC status "
+            << status.error_code() << ")\n";
+  return kExitRpc;
+}
+
 int submit_command(const Connection& connection, const SubmitOptions& options,
                    std::int64_t* sweep_id) {
   const SweepFileResult file = read_sweep_file(options.sweep_path);
@@ -91,7 +85,7 @@ int submit_command(const Connection& connection, const SubmitOptions& options,
     for (const std::string& e : file.errors) std::cerr << "error: " << e << '\n';
     return kExitInvalid;
   }
-  auto client = connect(connection);
+  auto client = connect_client(connection);
   if (!client) return kExitRpc;
   v1::SubmitSweepRequest request;
   request.set_request_id(options.request_id.empty() ? wire::random_id() : options.request_id);
@@ -105,7 +99,7 @@ int submit_command(const Connection& connection, const SubmitOptions& options,
     if (status.error_code() != grpc::StatusCode::UNAVAILABLE) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(500 << attempt));
   }
-  if (!status.ok()) return report(status, "submit");
+  if (!status.ok()) return report_rpc_error(status, "submit");
   if (sweep_id) *sweep_id = response.sweep_id();
   if (options.json) {
     nlohmann::ordered_json j = {{"sweep_id", response.sweep_id()},
@@ -122,7 +116,7 @@ int submit_command(const Connection& connection, const SubmitOptions& options,
 }
 
 int watch_command(const Connection& connection, std::int64_t sweep_id) {
-  auto client = connect(connection);
+  auto client = connect_client(connection);
   if (!client) return kExitRpc;
   std::map<std::int64_t, v1::Job> jobs;
   {
@@ -130,7 +124,7 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
     request.set_sweep_id(sweep_id);
     v1::ListJobsResponse response;
     const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
-    if (!status.ok()) return report(status, "watch");
+    if (!status.ok()) return report_rpc_error(status, "watch");
     for (const auto& job : response.jobs()) jobs[job.job_id()] = job;
   }
   WatchDisplay display(jobs, isatty(STDOUT_FILENO) == 1, std::cout);
@@ -153,7 +147,7 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
     const bool retry = status.error_code() == grpc::StatusCode::UNAVAILABLE ||
                        status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
     if (!retry || std::chrono::steady_clock::now() - failing_since > 5min) {
-      return report(status, "watch");
+      return report_rpc_error(status, "watch");
     }
     std::cerr << "watch: " << status.error_message() << "; reconnecting from event " << cursor << '\n';
     std::this_thread::sleep_for(1s);
@@ -162,20 +156,20 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
   request.set_sweep_id(sweep_id);
   v1::Sweep sweep;
   const grpc::Status status = client->stub->GetSweep(client->context().get(), request, &sweep);
-  if (!status.ok()) return report(status, "watch");
+  if (!status.ok()) return report_rpc_error(status, "watch");
   display.finish();
   std::cout << "sweep " << sweep_id << " finished: " << counts_text(sweep) << '\n';
   return all_succeeded(sweep) ? 0 : kExitWatchedFailure;
 }
 
 int results_command(const Connection& connection, std::int64_t sweep_id, ResultsFormat format) {
-  auto client = connect(connection);
+  auto client = connect_client(connection);
   if (!client) return kExitRpc;
   v1::GetResultsRequest request;
   request.set_sweep_id(sweep_id);
   v1::GetResultsResponse response;
   const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
-  if (!status.ok()) return report(status, "results");
+  if (!status.ok()) return report_rpc_error(status, "results");
 
   std::vector<std::string> axis_keys;
   if (!response.results().empty()) {
@@ -259,25 +253,25 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
 }
 
 int cancel_command(const Connection& connection, std::int64_t sweep_id) {
-  auto client = connect(connection);
+  auto client = connect_client(connection);
   if (!client) return kExitRpc;
   v1::CancelSweepRequest request;
   request.set_sweep_id(sweep_id);
   v1::Sweep sweep;
   const grpc::Status status = client->stub->CancelSweep(client->context().get(), request, &sweep);
-  if (!status.ok()) return report(status, "cancel");
+  if (!status.ok()) return report_rpc_error(status, "cancel");
   std::cout << "sweep " << sweep_id << ": cancel requested; " << counts_text(sweep)
             << " (running jobs stop at their next heartbeat)\n";
   return 0;
 }
 
 int sweeps_command(const Connection& connection) {
-  auto client = connect(connection);
+  auto client = connect_client(connection);
   if (!client) return kExitRpc;
   v1::ListSweepsRequest request;
   v1::ListSweepsResponse response;
   const grpc::Status status = client->stub->ListSweeps(client->context().get(), request, &response);
-  if (!status.ok()) return report(status, "sweeps");
+  if (!status.ok()) return report_rpc_error(status, "sweeps");
   for (const auto& s : response.sweeps()) {
     std::cout << s.sweep_id() << "  " << (s.name().empty() ? "-" : s.name()) << "  " << s.jobs()
               << " jobs: " << counts_text(s) << (s.finished() ? "" : " (in progress)") << '\n';
@@ -286,13 +280,13 @@ int sweeps_command(const Connection& connection) {
 }
 
 int jobs_command(const Connection& connection, std::int64_t sweep_id) {
-  auto client = connect(connection);
+  auto client = connect_client(connection);
   if (!client) return kExitRpc;
   v1::ListJobsRequest request;
   request.set_sweep_id(sweep_id);
   v1::ListJobsResponse response;
   const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
-  if (!status.ok()) return report(status, "jobs");
+  if (!status.ok()) return report_rpc_error(status, "jobs");
   for (const auto& j : response.jobs()) {
     std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  " << job_state_text(j.state())
               << "  attempts " << j.attempts();

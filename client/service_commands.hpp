@@ -1,9 +1,13 @@
 // The client's commands against a hopper-server: submit, watch, results, cancel, sweeps, jobs.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 
+#include "hopper/v1/service.grpc.pb.h"
 #include "wire/rpc.hpp"
 
 namespace hopper {
@@ -12,6 +16,19 @@ struct Connection {
   wire::ChannelOptions channel;  // --server (HOPPER_SERVER), --tls-ca, --tls-server-name
   std::string token_file;        // --token-file (HOPPER_TOKEN_FILE)
 };
+
+// A connected client-service stub with the caller's token.
+struct ServiceClient {
+  std::string token;
+  std::unique_ptr<hopper::v1::HopperService::Stub> stub;
+  // A call context carrying the token and a deadline.
+  std::unique_ptr<grpc::ClientContext> context(
+      std::chrono::milliseconds deadline = std::chrono::seconds(30)) const;
+};
+// Prints why on stderr and returns nothing when the server or token is missing or unreadable.
+std::optional<ServiceClient> connect_client(const Connection& connection);
+// Prints a refused or failed call on stderr; returns the exit code 1.
+int report_rpc_error(const grpc::Status& status, const char* what);
 
 // Exit codes (docs/cli.md): 0 success; 1 the server could not be reached or refused the call;
 // 2 an invalid sweep file; 4 (watch) the sweep ended with a job that did not succeed.

@@ -529,13 +529,14 @@ std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id) {
   sqlite::Statement& rows = db.prepare(
       std::string("SELECT ") + kJobColumns +
       ", r.source_job_id, r.scene_hash, r.solver_version, r.worker_host, r.attempt, "
-      "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL "
+      "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL, jobs.scene "
       "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id WHERE jobs.sweep_id = ? "
       "ORDER BY job_index");
   rows.bind(sweep_id);
   while (rows.step()) {
     v1::JobResult entry;
     *entry.mutable_job() = job_from_row(rows);
+    entry.mutable_scene()->ParseFromString(rows.text(24));
     if (rows.integer(23) != 0) {
       v1::Result* result = entry.mutable_result();
       result->set_job_id(entry.job().job_id());

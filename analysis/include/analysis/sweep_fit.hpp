@@ -1,0 +1,68 @@
+// The fits of a whole sweep (SPEC.md section 4), from its runs: the Beverloo slot law per Bond
+// number, the modified Beverloo C(Bo), and the critical half-angle per Bond number. One
+// implementation, used by the client's `hopper fit` and `hopper demo`.
+//
+// Replicates (runs that differ only in their seed) are averaged first: a point's rate is the mean
+// over its replicates, and its standard error the replicates' standard deviation over sqrt(n)
+// when there are at least two (the honest uncertainty, see discharge_rate.hpp); single runs carry
+// none, and a group whose points do not all carry one is fitted unweighted.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "analysis/beverloo.hpp"
+#include "analysis/critical_angle.hpp"
+#include "analysis/modified_beverloo.hpp"
+
+namespace analysis {
+
+// One finished run of a sweep, with the quantities of its scene the fits need.
+struct SweepRun {
+  double bond_number = 0;  // 0 for a dry run
+  double outlet_width_m = 0;
+  double half_angle_deg = 0;
+  double rate_kg_s = 0;
+  double bulk_density_kg_m3 = 0;
+  double particle_diameter_m = 0;
+  double slot_thickness_m = 0;  // the hopper thickness T
+  double gravity_m_s2 = 0;
+};
+
+// Runs of one Bond number and one half-angle: the outlet-width series.
+struct OutletSeriesFit {
+  double bond_number = 0;
+  double half_angle_deg = 0;
+  std::vector<BeverlooPoint> points;  // replicate means, by outlet width
+  std::vector<int> replicates;        // runs averaged into each point
+  SlotBeverlooSetup setup;            // bulk density: the mean over the series' runs
+  BeverlooFitOutcome beverloo;        // C and k both fitted
+  // C with k held at the cohesionless value (the modified Beverloo's first stage); set when a
+  // cohesionless k exists at this half-angle.
+  std::optional<DischargeCoefficientFitOutcome> coefficient_at_dry_k;
+};
+
+// Runs of one Bond number and one outlet width: the half-angle series.
+struct AngleSeriesFit {
+  double bond_number = 0;
+  double outlet_width_m = 0;
+  CriticalAngleOutcome critical_angle;
+};
+
+struct SweepFit {
+  std::vector<OutletSeriesFit> outlet_series;  // series with at least 3 outlet widths
+  std::vector<AngleSeriesFit> angle_series;    // series with at least 4 half-angles
+  // The cohesionless k held fixed for C(Bo): from the series of the smallest Bond number (0 when
+  // the sweep has dry runs) at the same half-angle.
+  std::optional<double> dry_empty_annulus_coefficient;
+  std::optional<CoefficientBondFitOutcome> coefficient_vs_bond;  // set with 3 or more Bo values
+  std::vector<std::string> notes;  // what could not be fitted from this sweep, and why
+};
+
+SweepFit fit_sweep(std::span<const SweepRun> runs,
+                   std::optional<CoefficientBondForm> forced_form = std::nullopt,
+                   const CriticalAngleOptions& angle_options = {});
+
+}  // namespace analysis

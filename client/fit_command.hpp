@@ -1,0 +1,29 @@
+// `hopper fit ID`: the Beverloo fits, C(Bo) and the critical angle of a sweep's results, by
+// analysis::fit_sweep (docs/cli.md).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analysis/sweep_fit.hpp"
+#include "service_commands.hpp"
+
+namespace hopper {
+
+struct FitOptions {
+  bool json = false;
+  std::string form = "best";     // best (by AIC), linear, exponential or power_law
+  double angle_threshold = 0.1;  // fraction above the high-angle plateau that marks theta_c
+};
+
+// Exit 3 when the sweep has no series that any fit applies to.
+inline constexpr int kExitNothingToFit = 3;
+
+// The succeeded runs of a sweep's results, with the scene quantities the fits need.
+std::optional<std::vector<analysis::SweepRun>> sweep_runs(
+    const hopper::v1::GetResultsResponse& response, std::string* error);
+
+int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options);
+
+}  // namespace hopper
