@@ -298,20 +298,20 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
                                        "fill: {max_settle_time_s: 0.5}\n"
                                        "discharge: {end_mass_fraction: 0.6}\n";
   std::ofstream(dir_ / "s.sweep.yaml") << "name: cli\nscene: base.yaml\naxes:\n"
-                                          "  hopper.outlet_width_m: [0.009, 0.01]\n  seed: [1, 2]\n";
+                                          "  hopper.outlet_width_m: [0.008, 0.01, 0.012]\n  seed: [1, 2]\n";
   const std::string connection =
       " --server " + address() + " --token-file " + (dir_ / "client.token").string();
 
   const CliOutcome submitted = hopper_cli(dir_, "submit --json " + (dir_ / "s.sweep.yaml").string() + connection);
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
   const auto reply = nlohmann::json::parse(submitted.out);
-  EXPECT_EQ(reply["jobs"], 4);
+  EXPECT_EQ(reply["jobs"], 6);
   const std::string id = std::to_string(reply["sweep_id"].get<std::int64_t>());
 
   const CliOutcome watched = hopper_cli(dir_, "watch " + id + connection);
   EXPECT_EQ(watched.exit_code, 0) << watched.err;
-  EXPECT_THAT(watched.out, HasSubstr("finished: 4 succeeded"));
-  EXPECT_THAT(watched.out, HasSubstr("[hopper.outlet_width_m=0.009, seed=2]: running -> succeeded"));
+  EXPECT_THAT(watched.out, HasSubstr("finished: 6 succeeded"));
+  EXPECT_THAT(watched.out, HasSubstr("[hopper.outlet_width_m=0.008, seed=2]: running -> succeeded"));
 
   const CliOutcome csv = hopper_cli(dir_, "results " + id + " --format csv" + connection);
   ASSERT_EQ(csv.exit_code, 0) << csv.err;
@@ -324,7 +324,18 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
     EXPECT_THAT(line, HasSubstr(",succeeded,completed,"));
     ++rows;
   }
-  EXPECT_EQ(rows, 4);
+  EXPECT_EQ(rows, 6);
+
+  // The fit sees one dry outlet series of three widths, two replicates each.
+  const CliOutcome fitted = hopper_cli(dir_, "fit --json " + id + connection);
+  ASSERT_EQ(fitted.exit_code, 0) << fitted.err;
+  const auto fit = nlohmann::json::parse(fitted.out);
+  EXPECT_EQ(fit["runs"], 6);
+  ASSERT_EQ(fit["beverloo"].size(), 1u);
+  EXPECT_EQ(fit["beverloo"][0]["bond_number"], 0.0);
+  ASSERT_EQ(fit["beverloo"][0]["points"].size(), 3u);
+  for (const auto& point : fit["beverloo"][0]["points"]) EXPECT_EQ(point["replicates"], 2);
+  EXPECT_TRUE(fit["beverloo"][0].contains("C") || fit["beverloo"][0].contains("error"));
 
   // Refusals: an invalid sweep never reaches the server; a wrong token is the server's refusal.
   std::ofstream(dir_ / "bad.sweep.yaml") << "scene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.001]\n";
