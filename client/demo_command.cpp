@@ -13,6 +13,7 @@
 
 #include "child_process.hpp"
 #include "fit_command.hpp"
+#include "plot_command.hpp"
 #include "service_commands.hpp"
 #include "wire/rpc.hpp"
 
@@ -113,6 +114,8 @@ int demo_command(const DemoOptions& options) {
     results_command(connection, sweep_id, ResultsFormat::table);
     std::cout << '\n';
     fit_command(connection, sweep_id, FitOptions{});
+    std::cout << '\n';
+    plot_command(connection, sweep_id, (dir / "plots").string());
   }
   for (auto& w : worker_processes) w->signal(SIGTERM);
   for (auto& w : worker_processes) w->wait_exit(std::chrono::seconds(40));

@@ -6,6 +6,7 @@
 #include "dem/scene.hpp"
 #include "demo_command.hpp"
 #include "fit_command.hpp"
+#include "plot_command.hpp"
 #include "run_command.hpp"
 #include "service_commands.hpp"
 
@@ -84,6 +85,11 @@ int main(int argc, char** argv) {
                       "Fraction above the high-angle plateau that marks the critical angle")
       ->check(CLI::Range(0.001, 10.0))
       ->capture_default_str();
+  std::string plot_dir = "plots";
+  CLI::App* plot_cmd = app.add_subcommand(
+      "plot", "Write the sweep's figures as SVG (PNG too where rsvg-convert is installed)");
+  add_sweep_id(plot_cmd);
+  plot_cmd->add_option("--out", plot_dir, "Directory for the figures")->capture_default_str();
   CLI::App* cancel_cmd = app.add_subcommand("cancel", "Cancel a sweep's queued and running jobs");
   add_sweep_id(cancel_cmd);
   CLI::App* jobs_cmd = app.add_subcommand("jobs", "List a sweep's jobs and their states");
@@ -124,6 +130,7 @@ int main(int argc, char** argv) {
   }
   if (*cancel_cmd) return hopper::cancel_command(connection, sweep_id);
   if (*fit_cmd) return hopper::fit_command(connection, sweep_id, fit);
+  if (*plot_cmd) return hopper::plot_command(connection, sweep_id, plot_dir);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
   if (*sweeps_cmd) return hopper::sweeps_command(connection);
   if (*demo_cmd) return hopper::demo_command(demo);

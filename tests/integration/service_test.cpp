@@ -337,6 +337,22 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   for (const auto& point : fit["beverloo"][0]["points"]) EXPECT_EQ(point["replicates"], 2);
   EXPECT_TRUE(fit["beverloo"][0].contains("C") || fit["beverloo"][0].contains("error"));
 
+  // Figures: M(t) with one line per run; the rate against the outlet width with one marker per
+  // width (three) plus the legend's.
+  const CliOutcome plotted = hopper_cli(dir_, "plot " + id + " --out " + (dir_ / "plots").string() + connection);
+  ASSERT_EQ(plotted.exit_code, 0) << plotted.err;
+  const std::string curves = slurp(dir_ / "plots" / "discharge-curves.svg");
+  auto occurrences = [](const std::string& text, const std::string& what) {
+    int n = 0;
+    for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_GE(occurrences(curves, "<polyline"), 6);
+  EXPECT_THAT(curves, HasSubstr("discharged mass M (kg)"));
+  const std::string rates = slurp(dir_ / "plots" / "rate-vs-outlet-width.svg");
+  EXPECT_THAT(rates, HasSubstr("outlet width W_o (m)"));
+  EXPECT_GE(occurrences(rates, "<circle"), 3);
+
   // Refusals: an invalid sweep never reaches the server; a wrong token is the server's refusal.
   std::ofstream(dir_ / "bad.sweep.yaml") << "scene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.001]\n";
   const CliOutcome invalid = hopper_cli(dir_, "submit " + (dir_ / "bad.sweep.yaml").string() + connection);

@@ -1,0 +1,206 @@
+#include "plot_command.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include "analysis/sweep_fit.hpp"
+#include "fit_command.hpp"
+#include "svg_plot.hpp"
+
+namespace hopper {
+namespace {
+
+namespace v1 = hopper::v1;
+namespace fs = std::filesystem;
+
+std::string short_number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", value);
+  return buffer;
+}
+
+std::string bond_label(double bond) { return bond == 0 ? "dry" : "Bo = " + short_number(bond); }
+
+// Axis values in a legend's few characters: "Bo 3.5, W_o 0.0112, seed 2".
+std::string short_parameters(const v1::Job& job) {
+  static const std::map<std::string, std::string> symbols = {
+      {"liquid.bond_number", "Bo"},        {"liquid.surface_tension_n_m", "gamma"},
+      {"liquid.content", "V/Vp"},          {"liquid.volume_ratio", "V/R^3"},
+      {"hopper.outlet_width_m", "W_o"},    {"hopper.half_angle_deg", "theta"},
+      {"seed", "seed"}};
+  std::string text;
+  for (const auto& p : job.parameters()) {
+    if (!text.empty()) text += ", ";
+    const auto symbol = symbols.find(p.key());
+    text += symbol == symbols.end() ? p.key() : symbol->second;
+    text += ' ';
+    text += short_number(p.value());
+  }
+  return text;
+}
+
+// A fitted curve drawn as a line of many points over [low, high].
+template <typename Law>
+plot::Series curve(std::string label, double low, double high, Law law) {
+  plot::Series s;
+  s.label = std::move(label);
+  constexpr int kPoints = 100;
+  for (int i = 0; i <= kPoints; ++i) {
+    const double x = low + (high - low) * i / kPoints;
+    s.x.push_back(x);
+    s.y.push_back(law(x));
+  }
+  return s;
+}
+
+plot::Figure discharge_curves(const v1::GetResultsResponse& response) {
+  plot::Figure figure;
+  figure.title = "Discharged mass M(t)";
+  figure.x_label = "time since the gate opened t (s)";
+  figure.y_label = "discharged mass M (kg)";
+  figure.y_from_zero = true;
+  for (const auto& r : response.results()) {
+    if (!r.has_result()) continue;
+    plot::Series s;
+    s.label = short_parameters(r.job());
+    for (const auto& point : r.result().summary().curve()) {
+      s.x.push_back(point.time_s());
+      s.y.push_back(point.discharged_mass_kg());
+    }
+    figure.series.push_back(std::move(s));
+  }
+  return figure;
+}
+
+plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
+  plot::Figure figure;
+  figure.title = "Discharge rate vs outlet width, Beverloo fit per Bond number";
+  figure.x_label = "outlet width W_o (m)";
+  figure.y_label = "discharge rate W (kg/s)";
+  figure.y_from_zero = true;
+  for (const auto& series : fit.outlet_series) {
+    plot::Series data;
+    data.label = bond_label(series.bond_number) + " (runs)";
+    data.style = plot::Series::Style::markers;
+    for (const auto& p : series.points) {
+      data.x.push_back(p.outlet_width_m);
+      data.y.push_back(p.rate_kg_s);
+      data.y_error.push_back(p.rate_standard_error_kg_s.value_or(0));
+    }
+    figure.series.push_back(std::move(data));
+    if (const auto& f = series.beverloo.fit) {
+      const double c = f->discharge_coefficient.value, k = f->empty_annulus_coefficient.value;
+      const double low = std::max(k * series.setup.particle_diameter_m, 0.9 * series.points.front().outlet_width_m);
+      figure.series.push_back(curve(bond_label(series.bond_number) + ": C = " + short_number(c) +
+                                        ", k = " + short_number(k),
+                                    low, 1.05 * series.points.back().outlet_width_m,
+                                    [&](double w) {
+                                      return analysis::beverloo_slot_rate_kg_s(c, k, w, series.setup);
+                                    }));
+    }
+  }
+  return figure;
+}
+
+std::optional<plot::Figure> coefficient_vs_bond(const analysis::SweepFit& fit) {
+  plot::Figure figure;
+  figure.title = "Discharge coefficient C vs Bond number (k held at the dry value)";
+  figure.x_label = "Bond number Bo";
+  figure.y_label = "discharge coefficient C (bars: 95% CI)";
+  plot::Series data;
+  data.label = "C per Bond number";
+  data.style = plot::Series::Style::markers;
+  for (const auto& series : fit.outlet_series) {
+    if (!series.coefficient_at_dry_k || !series.coefficient_at_dry_k->fit) continue;
+    const auto& c = series.coefficient_at_dry_k->fit->discharge_coefficient;
+    data.x.push_back(series.bond_number);
+    data.y.push_back(c.value);
+    data.y_error.push_back(c.ci95_upper - c.value);
+  }
+  if (data.x.size() < 2) return std::nullopt;
+  const double high = data.x.back();
+  figure.series.push_back(std::move(data));
+  if (fit.coefficient_vs_bond && fit.coefficient_vs_bond->selected) {
+    const auto& candidate = fit.coefficient_vs_bond->candidates[*fit.coefficient_vs_bond->selected];
+    const auto& f = *candidate.fit;
+    figure.series.push_back(curve(std::string(analysis::to_string(candidate.form)) + " fit", 0, high,
+                                  [&](double bond) {
+                                    return analysis::coefficient_at_bond(
+                                        candidate.form, f.dry_coefficient.value,
+                                        f.bond_parameter.value, bond);
+                                  }));
+  }
+  return figure;
+}
+
+std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
+  if (fit.angle_series.empty()) return std::nullopt;
+  plot::Figure figure;
+  figure.title = "Discharge rate vs hopper half-angle, critical angle per Bond number";
+  figure.x_label = "half-angle theta (degrees)";
+  figure.y_label = "discharge rate W (kg/s)";
+  figure.y_from_zero = true;
+  for (const auto& series : fit.angle_series) {
+    const auto& e = series.critical_angle.estimate;
+    if (!e) continue;
+    plot::Series data;
+    data.label = bond_label(series.bond_number);
+    data.style = plot::Series::Style::line_and_markers;
+    for (const auto& a : e->angles) {
+      data.x.push_back(a.half_angle_deg);
+      data.y.push_back(a.mean_rate_kg_s);
+    }
+    figure.series.push_back(std::move(data));
+    figure.markers.push_back({e->critical_angle_deg, "theta_c " + short_number(e->critical_angle_deg) +
+                                                         " (" + bond_label(series.bond_number) + ")"});
+  }
+  if (figure.series.empty()) return std::nullopt;
+  return figure;
+}
+
+}  // namespace
+
+int plot_command(const Connection& connection, std::int64_t sweep_id, const std::string& out_dir) {
+  auto client = connect_client(connection);
+  if (!client) return 1;
+  v1::GetResultsRequest request;
+  request.set_sweep_id(sweep_id);
+  v1::GetResultsResponse response;
+  const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
+  if (!status.ok()) return report_rpc_error(status, "plot");
+  std::string error;
+  const auto runs = sweep_runs(response, &error);
+  if (!runs) {
+    std::cerr << "error: " << error << '\n';
+    return 1;
+  }
+  const analysis::SweepFit fit = analysis::fit_sweep(*runs);
+
+  std::vector<std::pair<std::string, plot::Figure>> figures = {
+      {"discharge-curves", discharge_curves(response)}};
+  if (!fit.outlet_series.empty()) figures.emplace_back("rate-vs-outlet-width", rate_vs_outlet(fit));
+  if (auto f = coefficient_vs_bond(fit)) figures.emplace_back("coefficient-vs-bond", std::move(*f));
+  if (auto f = rate_vs_angle(fit)) figures.emplace_back("rate-vs-half-angle", std::move(*f));
+  int written = 0;
+  bool png_note_shown = false;
+  for (const auto& [name, figure] : figures) {
+    const fs::path svg = fs::path(out_dir) / (name + ".svg");
+    if (!plot::write_svg(figure, svg, &error)) {
+      std::cerr << "error: " << error << '\n';
+      return 1;
+    }
+    ++written;
+    std::string note;
+    const bool png = plot::write_png_if_possible(svg, &note);
+    std::cout << "wrote " << svg.string() << (png ? " (and .png)" : "") << '\n';
+    if (!png && !png_note_shown) {
+      std::cout << "  " << note << '\n';
+      png_note_shown = true;
+    }
+  }
+  return written > 0 ? 0 : 1;
+}
+
+}  // namespace hopper
