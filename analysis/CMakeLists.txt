@@ -5,5 +5,5 @@ add_library(hopper_analysis
   src/critical_angle.cpp
   src/sweep_fit.cpp
   src/statistics.cpp)
-target_include_directories(hopper_analysis PUBLIC include)
+target_include_directories(hopper_analysis PUBLIC include PRIVATE src)
 target_link_libraries(hopper_analysis PRIVATE Eigen3::Eigen)

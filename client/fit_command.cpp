@@ -185,49 +185,49 @@ void print_text(const analysis::SweepFit& fit, std::size_t runs, std::ostream& o
 
 }  // namespace
 
-std::optional<std::vector<analysis::SweepRun>> sweep_runs(const v1::GetResultsResponse& response,
-                                                          std::string* error) {
-  std::vector<analysis::SweepRun> runs;
-  for (const auto& r : response.results()) {
+std::optional<SweepResults> fetch_sweep_results(const Connection& connection,
+                                                std::int64_t sweep_id, const char* command) {
+  auto client = connect_client(connection);
+  if (!client) return std::nullopt;
+  v1::GetResultsRequest request;
+  request.set_sweep_id(sweep_id);
+  SweepResults results;
+  const grpc::Status status =
+      client->stub->GetResults(client->context().get(), request, &results.response);
+  if (!status.ok()) {
+    report_rpc_error(status, command);
+    return std::nullopt;
+  }
+  for (const auto& r : results.response.results()) {
     if (!r.has_result() || !r.result().summary().has_discharge_rate_kg_s()) continue;
     const dem::SceneParseResult parsed = wire::parse_wire_scene(r.scene());
     if (!parsed.scene) {
-      *error = "job " + std::to_string(r.job().job_id()) + ": its scene is not valid for this client";
+      std::cerr << "error: job " << r.job().job_id() << ": its scene is not valid for this client\n";
       return std::nullopt;
     }
     const dem::Scene& s = *parsed.scene;
     const auto& summary = r.result().summary();
-    runs.push_back({s.liquid.wet ? s.liquid.bond_number : 0.0, s.hopper.outlet_width_m,
-                    s.hopper.half_angle_deg, summary.discharge_rate_kg_s(),
-                    summary.bulk_density_kg_m3(), s.particles.diameter_m, s.hopper.thickness_m,
-                    s.gravity_m_s2});
+    results.runs.push_back({s.liquid.wet ? s.liquid.bond_number : 0.0, s.hopper.outlet_width_m,
+                            s.hopper.half_angle_deg, summary.discharge_rate_kg_s(),
+                            summary.bulk_density_kg_m3(), s.particles.diameter_m,
+                            s.hopper.thickness_m, s.gravity_m_s2});
   }
-  return runs;
+  return results;
 }
 
 int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options) {
-  auto client = connect_client(connection);
-  if (!client) return 1;
-  v1::GetResultsRequest request;
-  request.set_sweep_id(sweep_id);
-  v1::GetResultsResponse response;
-  const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
-  if (!status.ok()) return report_rpc_error(status, "fit");
-  std::string error;
-  const auto runs = sweep_runs(response, &error);
-  if (!runs) {
-    std::cerr << "error: " << error << '\n';
-    return 1;
-  }
+  const auto results = fetch_sweep_results(connection, sweep_id, "fit");
+  if (!results) return 1;
+  const std::vector<analysis::SweepRun>& runs = results->runs;
   std::optional<analysis::CoefficientBondForm> form;
   if (options.form != "best") form = analysis::parse_coefficient_bond_form(options.form);
   analysis::CriticalAngleOptions angle_options;
   angle_options.threshold_fraction = options.angle_threshold;
-  const analysis::SweepFit fit = analysis::fit_sweep(*runs, form, angle_options);
+  const analysis::SweepFit fit = analysis::fit_sweep(runs, form, angle_options);
   if (options.json) {
-    std::cout << to_json(fit, runs->size()).dump(2) << '\n';
+    std::cout << to_json(fit, runs.size()).dump(2) << '\n';
   } else {
-    print_text(fit, runs->size(), std::cout);
+    print_text(fit, runs.size(), std::cout);
   }
   const bool fitted_anything = !fit.outlet_series.empty() || !fit.angle_series.empty();
   return fitted_anything ? 0 : kExitNothingToFit;

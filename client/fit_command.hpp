@@ -20,9 +20,14 @@ struct FitOptions {
 // Exit 3 when the sweep has no series that any fit applies to.
 inline constexpr int kExitNothingToFit = 3;
 
-// The succeeded runs of a sweep's results, with the scene quantities the fits need.
-std::optional<std::vector<analysis::SweepRun>> sweep_runs(
-    const hopper::v1::GetResultsResponse& response, std::string* error);
+// A sweep's results, and its succeeded runs with the scene quantities the fits need.
+struct SweepResults {
+  hopper::v1::GetResultsResponse response;
+  std::vector<analysis::SweepRun> runs;
+};
+// Prints why on stderr and returns nothing if the results cannot be fetched or read.
+std::optional<SweepResults> fetch_sweep_results(const Connection& connection,
+                                                std::int64_t sweep_id, const char* command);
 
 int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options);
 

@@ -163,23 +163,13 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
 }  // namespace
 
 int plot_command(const Connection& connection, std::int64_t sweep_id, const std::string& out_dir) {
-  auto client = connect_client(connection);
-  if (!client) return 1;
-  v1::GetResultsRequest request;
-  request.set_sweep_id(sweep_id);
-  v1::GetResultsResponse response;
-  const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
-  if (!status.ok()) return report_rpc_error(status, "plot");
+  const auto results = fetch_sweep_results(connection, sweep_id, "plot");
+  if (!results) return 1;
+  const analysis::SweepFit fit = analysis::fit_sweep(results->runs);
   std::string error;
-  const auto runs = sweep_runs(response, &error);
-  if (!runs) {
-    std::cerr << "error: " << error << '\n';
-    return 1;
-  }
-  const analysis::SweepFit fit = analysis::fit_sweep(*runs);
 
   std::vector<std::pair<std::string, plot::Figure>> figures = {
-      {"discharge-curves", discharge_curves(response)}};
+      {"discharge-curves", discharge_curves(results->response)}};
   if (!fit.outlet_series.empty()) figures.emplace_back("rate-vs-outlet-width", rate_vs_outlet(fit));
   if (auto f = coefficient_vs_bond(fit)) figures.emplace_back("coefficient-vs-bond", std::move(*f));
   if (auto f = rate_vs_angle(fit)) figures.emplace_back("rate-vs-half-angle", std::move(*f));

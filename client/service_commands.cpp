@@ -11,6 +11,7 @@
 #include "hopper/v1/service.grpc.pb.h"
 #include "sweep_file.hpp"
 #include "watch_display.hpp"
+#include "wire/job_state.hpp"
 
 namespace hopper {
 namespace {
@@ -31,7 +32,7 @@ std::string counts_text(const v1::Sweep& sweep) {
   std::string text;
   for (const auto& c : sweep.counts()) {
     if (!text.empty()) text += ", ";
-    text += std::to_string(c.jobs()) + " " + job_state_text(c.state());
+    text += std::to_string(c.jobs()) + " " + wire::job_state_name(c.state());
   }
   return text;
 }
@@ -183,7 +184,7 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     row["job_id"] = job.job_id();
     row["index"] = job.index();
     for (const auto& p : job.parameters()) row[p.key()] = p.value();
-    row["state"] = job_state_text(job.state());
+    row["state"] = wire::job_state_name(job.state());
     const bool has = r.has_result();
     auto optional_number = [&](bool present, double value) {
       return present ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
@@ -288,7 +289,7 @@ int jobs_command(const Connection& connection, std::int64_t sweep_id) {
   const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
   if (!status.ok()) return report_rpc_error(status, "jobs");
   for (const auto& j : response.jobs()) {
-    std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  " << job_state_text(j.state())
+    std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  " << wire::job_state_name(j.state())
               << "  attempts " << j.attempts();
     if (j.state() == v1::RUNNING) {
       std::cout << "  " << j.worker() << " " << j.phase() << " "

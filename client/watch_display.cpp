@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "wire/job_state.hpp"
+
 namespace hopper {
 namespace {
 
@@ -12,10 +14,6 @@ std::string significant(double value, int digits) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
   return buffer;
-}
-
-bool terminal_state(v1::JobState s) {
-  return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::DEAD;
 }
 
 double discharged_fraction(const v1::MetricSample& s) {
@@ -36,18 +34,6 @@ std::string duration_text(double seconds) {
 }
 
 }  // namespace
-
-const char* job_state_text(v1::JobState state) {
-  switch (state) {
-    case v1::QUEUED: return "queued";
-    case v1::RUNNING: return "running";
-    case v1::SUCCEEDED: return "succeeded";
-    case v1::FAILED: return "failed";
-    case v1::CANCELLED: return "cancelled";
-    case v1::DEAD: return "dead";
-    default: return "-";
-  }
-}
 
 std::string job_parameters_text(const v1::Job& job) {
   std::string text;
@@ -79,7 +65,7 @@ void WatchDisplay::print_plain(const v1::Event& event) {
   out_ << label(event.job_id()) << ": ";
   if (event.has_transition()) {
     const auto& t = event.transition();
-    out_ << job_state_text(t.from()) << " -> " << job_state_text(t.to());
+    out_ << wire::job_state_name(t.from()) << " -> " << wire::job_state_name(t.to());
     if (!t.worker().empty()) out_ << " (" << t.worker() << ", attempt " << t.attempt() << ")";
     if (!t.error().empty()) out_ << ": " << t.error();
   } else {
@@ -102,7 +88,7 @@ void WatchDisplay::on_event(const v1::Event& event) {
       live.worker = t.worker();
       live.sample.Clear();
     }
-    if (terminal_state(t.to())) {
+    if (wire::is_terminal(t.to())) {
       if (t.from() == v1::RUNNING) {
         finished_wall_s_ += event.at() - live.running_since;
         ++finished_runs_;
@@ -132,7 +118,7 @@ std::string WatchDisplay::overall_line() const {
   const int total = static_cast<int>(live_.size());
   int done = 0;
   for (const auto& [state, n] : counts) {
-    if (terminal_state(state)) done += n;
+    if (wire::is_terminal(state)) done += n;
   }
   constexpr int kBarWidth = 30;
   const int filled = total > 0 ? kBarWidth * done / total : 0;
@@ -148,7 +134,7 @@ std::string WatchDisplay::overall_line() const {
     line += ", ";
     line += std::to_string(n);
     line += ' ';
-    line += job_state_text(state);
+    line += wire::job_state_name(state);
   }
   const int running = counts.count(v1::RUNNING) ? counts.at(v1::RUNNING) : 0;
   if (finished_runs_ > 0 && done < total) {

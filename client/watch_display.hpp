@@ -44,7 +44,6 @@ class WatchDisplay {
   double latest_event_at_ = 0;
 };
 
-const char* job_state_text(hopper::v1::JobState state);
 std::string job_parameters_text(const hopper::v1::Job& job);
 
 }  // namespace hopper

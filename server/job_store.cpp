@@ -24,12 +24,12 @@ namespace v1 = hopper::v1;
 std::vector<std::string> migrations() {
   std::string transitions;
   for (const Transition& t : kJobTransitions) {
-    transitions += "INSERT INTO job_transitions VALUES ('" + std::string(state_name(t.from)) +
-                   "', '" + state_name(t.to) + "');\n";
+    transitions += "INSERT INTO job_transitions VALUES ('" + std::string(job_state_name(t.from)) +
+                   "', '" + job_state_name(t.to) + "');\n";
   }
   std::string states;
   for (JobState s : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
-    states += "INSERT INTO job_states VALUES ('" + std::string(state_name(s)) + "');\n";
+    states += "INSERT INTO job_states VALUES ('" + std::string(job_state_name(s)) + "');\n";
   }
   return {
       R"sql(
@@ -114,7 +114,7 @@ std::string deterministic_bytes(const google::protobuf::Message& message) {
 
 JobState state_from_name(const std::string& name) {
   for (JobState s : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
-    if (name == state_name(s)) return s;
+    if (name == job_state_name(s)) return s;
   }
   throw StoreError(StoreError::Code::internal, "unknown job state '" + name + "' in the database");
 }
@@ -154,23 +154,6 @@ struct LeasedJob {
 };
 
 }  // namespace
-
-bool is_terminal(JobState state) {
-  return state == v1::SUCCEEDED || state == v1::FAILED || state == v1::CANCELLED ||
-         state == v1::DEAD;
-}
-
-const char* state_name(JobState state) {
-  switch (state) {
-    case v1::QUEUED: return "queued";
-    case v1::RUNNING: return "running";
-    case v1::SUCCEEDED: return "succeeded";
-    case v1::FAILED: return "failed";
-    case v1::CANCELLED: return "cancelled";
-    case v1::DEAD: return "dead";
-    default: return "unspecified";
-  }
-}
 
 int job_store_schema_version() { return static_cast<int>(migrations().size()); }
 
@@ -217,16 +200,16 @@ struct JobStore::Impl {
         "UPDATE jobs SET state = ?, last_error = CASE WHEN ? = '' THEN last_error ELSE ? END, "
         "lease_id = ?, lease_expires_at = ?, updated_at = ? WHERE id = ? AND state = ?");
     if (lease) {
-      update.bind(state_name(to), error, error, lease->id, lease->expires_at, now, job_id,
-                  state_name(from));
+      update.bind(job_state_name(to), error, error, lease->id, lease->expires_at, now, job_id,
+                  job_state_name(from));
     } else {
-      update.bind(state_name(to), error, error, std::nullopt, std::nullopt, now, job_id,
-                  state_name(from));
+      update.bind(job_state_name(to), error, error, std::nullopt, std::nullopt, now, job_id,
+                  job_state_name(from));
     }
     update.run();
     if (db.changes() != 1) {
       throw StoreError(StoreError::Code::internal, "job " + std::to_string(job_id) +
-                                                       " was not " + state_name(from));
+                                                       " was not " + job_state_name(from));
     }
     Event event;
     auto* transition = event.mutable_transition();
@@ -252,7 +235,7 @@ struct JobStore::Impl {
     if (state != v1::RUNNING || row.text(2) != lease.lease_id()) {
       throw StoreError(StoreError::Code::failed_precondition,
                        "lease " + lease.lease_id() + " is not the current lease of job " +
-                           std::to_string(lease.job_id()) + " (the job is " + state_name(state) +
+                           std::to_string(lease.job_id()) + " (the job is " + job_state_name(state) +
                            (state == v1::RUNNING ? " under another lease)" : ")"));
     }
     LeasedJob job{row.integer(0), static_cast<int>(row.integer(3)), row.integer(4) != 0,

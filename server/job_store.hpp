@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "hopper/v1/service.pb.h"
+#include "wire/job_state.hpp"
 #include "wire/sweep_expansion.hpp"
 
 namespace server {
@@ -37,8 +38,8 @@ inline constexpr Transition kJobTransitions[] = {
     {hopper::v1::RUNNING, hopper::v1::FAILED},     {hopper::v1::RUNNING, hopper::v1::CANCELLED},
     {hopper::v1::RUNNING, hopper::v1::DEAD},
 };
-bool is_terminal(JobState state);
-const char* state_name(JobState state);  // "queued", "running", ...
+using wire::is_terminal;
+using wire::job_state_name;
 
 // A refusal the service turns into a gRPC status of the same name.
 class StoreError : public std::runtime_error {

@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
     options.solver_version = HOPPER_VERSION;
     options.on_transition = [](const server::TransitionRecord& t) {
       spdlog::info("job {} (sweep {}): {} -> {}, worker '{}', attempt {}{}{}", t.job_id, t.sweep_id,
-                   server::state_name(t.from), server::state_name(t.to), t.worker, t.attempt,
+                   server::job_state_name(t.from), server::job_state_name(t.to), t.worker, t.attempt,
                    t.error.empty() ? "" : ": ", t.error);
     };
     store = std::make_unique<server::JobStore>(options);

@@ -1,4 +1,5 @@
 #include "analysis/beverloo.hpp"
+#include "message_number.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -27,13 +28,6 @@ constexpr int max_iterations = 200;
 // Levenberg-Marquardt damping: past this the step is pure, vanishing gradient descent and no
 // further progress is possible.
 constexpr double max_damping = 1e15;
-
-std::string format_number(double value) {
-  std::ostringstream out;
-  out.precision(6);
-  out << value;
-  return out.str();
-}
 
 BeverlooFitOutcome refuse(std::string_view reason) {
   return BeverlooFitOutcome{std::nullopt, "Beverloo fit refused: " + std::string(reason)};

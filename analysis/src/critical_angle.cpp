@@ -1,4 +1,5 @@
 #include "analysis/critical_angle.hpp"
+#include "message_number.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,13 +14,6 @@ constexpr std::size_t min_distinct_angles = 4;
 constexpr std::size_t min_plateau_angles = 2;
 // Runs whose angles differ by less than this (degrees) are replicates of one angle.
 constexpr double same_angle_tolerance_deg = 1e-9;
-
-std::string format_number(double value) {
-  std::ostringstream out;
-  out.precision(6);
-  out << value;
-  return out.str();
-}
 
 CriticalAngleOutcome refuse(std::string_view reason) {
   return CriticalAngleOutcome{std::nullopt,

@@ -1,4 +1,5 @@
 #include "analysis/modified_beverloo.hpp"
+#include "message_number.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -26,13 +27,6 @@ constexpr int max_iterations = 200;
 // Levenberg-Marquardt damping: past this the step is pure, vanishing gradient descent and no
 // further progress is possible.
 constexpr double max_damping = 1e15;
-
-std::string format_number(double value) {
-  std::ostringstream out;
-  out.precision(6);
-  out << value;
-  return out.str();
-}
 
 bool finite_positive(double value) { return value > 0.0 && std::isfinite(value); }
 

@@ -235,11 +235,11 @@ TEST(JobStoreStateMachine, TerminalStatesHaveNoOutgoingTransition) {
     EXPECT_TRUE(server::is_terminal(state));
   }
   for (const server::Transition& t : server::kJobTransitions) {
-    EXPECT_FALSE(server::is_terminal(t.from)) << server::state_name(t.from);
+    EXPECT_FALSE(server::is_terminal(t.from)) << server::job_state_name(t.from);
     EXPECT_NE(t.from, t.to);
   }
-  EXPECT_STREQ(server::state_name(v1::QUEUED), "queued");
-  EXPECT_STREQ(server::state_name(v1::DEAD), "dead");
+  EXPECT_STREQ(server::job_state_name(v1::QUEUED), "queued");
+  EXPECT_STREQ(server::job_state_name(v1::DEAD), "dead");
 }
 
 // ---------------------------------------------------------------------------------------------
