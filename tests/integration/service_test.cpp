@@ -319,9 +319,22 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   std::string line;
   std::getline(lines, line);
   EXPECT_THAT(line, HasSubstr("job_id,index,hopper.outlet_width_m,seed,state,status,discharge_rate_kg_s"));
+  // The CSV and the JSON carry the same numbers, digit for digit.
+  const CliOutcome json = hopper_cli(dir_, "results " + id + " --format json" + connection);
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const auto json_rows = nlohmann::json::parse(json.out);
+  ASSERT_EQ(json_rows.size(), 6u);
   int rows = 0;
   while (std::getline(lines, line)) {
     EXPECT_THAT(line, HasSubstr(",succeeded,completed,"));
+    std::vector<std::string> cells;
+    std::istringstream cell_stream(line);
+    for (std::string cell; std::getline(cell_stream, cell, ',');) cells.push_back(cell);
+    ASSERT_GE(cells.size(), 7u);
+    const auto& row = json_rows[static_cast<std::size_t>(rows)];
+    EXPECT_EQ(std::stoll(cells[0]), row["job_id"].get<std::int64_t>());
+    EXPECT_EQ(std::stod(cells[2]), row["hopper.outlet_width_m"].get<double>());
+    EXPECT_EQ(std::stod(cells[6]), row["discharge_rate_kg_s"].get<double>());
     ++rows;
   }
   EXPECT_EQ(rows, 6);
