@@ -53,6 +53,11 @@ int demo_command(const DemoOptions& options) {
     std::cerr << "error: hopper-server and hopper-worker not found beside this hopper\n";
     return 1;
   }
+  if (!fs::exists(options.sweep_path)) {
+    std::cerr << "error: " << options.sweep_path
+              << " not found: run hopper demo from the repository's root, or give --sweep FILE\n";
+    return 2;
+  }
   const fs::path dir = options.directory;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -121,11 +126,13 @@ int demo_command(const DemoOptions& options) {
   for (auto& w : worker_processes) w->wait_exit(std::chrono::seconds(40));
   server.signal(SIGTERM);
   server.wait_exit(std::chrono::seconds(15));
-  std::cout << "\nThe database stays in " << dir.string() << ". To query it again:\n  "
-            << server_program->string() << " --db " << (dir / "jobs.db").string()
-            << " --tokens " << (dir / "tokens").string() << " &\n  hopper results " << sweep_id
-            << " --server 127.0.0.1:50051 --token-file " << (dir / "client.token").string()
-            << "   (or fit, plot)\n";
+  if (sweep_id > 0) {
+    std::cout << "\nThe database stays in " << dir.string() << ". To query it again:\n  "
+              << server_program->string() << " --db " << (dir / "jobs.db").string()
+              << " --tokens " << (dir / "tokens").string() << " &\n  hopper results " << sweep_id
+              << " --server 127.0.0.1:50051 --token-file " << (dir / "client.token").string()
+              << "   (or fit, plot)\n";
+  }
   return code;
 }
 
