@@ -16,6 +16,7 @@
 #include "tokens.hpp"
 #include "wire/clock.hpp"
 #include "wire/rpc.hpp"
+#include "wire/signals.hpp"
 
 #ifndef HOPPER_VERSION
 #error "HOPPER_VERSION must be defined by the build"
@@ -120,12 +121,7 @@ int main(int argc, char** argv) {
     return kExitConfig;
   }
 
-  // Signals are taken by one thread with sigwait, so that shutdown runs as ordinary code.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  sigset_t signals = wire::block_termination_signals();
 
   std::unique_ptr<server::JobStore> store;
   std::optional<server::TokenTable> tokens;

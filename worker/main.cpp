@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "lease_loop.hpp"
+#include "wire/signals.hpp"
 
 #ifndef HOPPER_VERSION
 #error "HOPPER_VERSION must be defined by the build"
@@ -82,11 +83,7 @@ int main(int argc, char** argv) {
     return kExitConfig;
   }
 
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  sigset_t signals = wire::block_termination_signals();
 
   worker::Worker worker(options);
   std::thread signal_thread([&] {

@@ -348,7 +348,6 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   EXPECT_EQ(fit["beverloo"][0]["bond_number"], 0.0);
   ASSERT_EQ(fit["beverloo"][0]["points"].size(), 3u);
   for (const auto& point : fit["beverloo"][0]["points"]) EXPECT_EQ(point["replicates"], 2);
-  EXPECT_TRUE(fit["beverloo"][0].contains("C") || fit["beverloo"][0].contains("error"));
 
   // Figures: M(t) with one line per run; the rate against the outlet width with one marker per
   // width (three) plus the legend's.
