@@ -1,5 +1,5 @@
-// `hopper fit ID`: the Beverloo fits, C(Bo) and the critical angle of a sweep's results, by
-// analysis::fit_sweep (docs/cli.md).
+// `hopper fit ID`: the Beverloo fits, C(Bo) and the critical angle of a sweep's results, as the
+// server's GetFit computes them (analysis::fit_sweep; docs/cli.md).
 #pragma once
 
 #include <optional>
@@ -20,7 +20,8 @@ struct FitOptions {
 // Exit 3 when the sweep has no series that any fit applies to.
 inline constexpr int kExitNothingToFit = 3;
 
-// A sweep's results, and its succeeded runs with the scene quantities the fits need.
+// A sweep's results, and its succeeded runs with the scene quantities the fits need (for the
+// figures, which draw the fitted curves from the runs themselves).
 struct SweepResults {
   hopper::v1::GetResultsResponse response;
   std::vector<analysis::SweepRun> runs;

@@ -1,6 +1,6 @@
 # The wire contract: C++ code generated from hopper/v1/*.proto, and the converters every program
-# shares (scene proto <-> dem scene keys, sweep expansion, scene hashes).
-set(proto_files hopper/v1/scene.proto hopper/v1/service.proto)
+# shares (scene proto <-> dem scene keys, sweep expansion, scene hashes, fits on the wire).
+set(proto_files hopper/v1/scene.proto hopper/v1/fit.proto hopper/v1/service.proto)
 set(generated_dir ${CMAKE_CURRENT_BINARY_DIR})
 set(generated_sources)
 foreach(proto ${proto_files})
@@ -30,6 +30,7 @@ target_include_directories(hopper_proto_generated SYSTEM PUBLIC ${generated_dir}
 target_compile_options(hopper_proto_generated PRIVATE -w)
 target_link_libraries(hopper_proto_generated PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
-add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp wire/rpc.cpp)
+add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp wire/rpc.cpp
+  wire/fit_codec.cpp)
 target_include_directories(hopper_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hopper_proto PUBLIC hopper_proto_generated hopper_dem PRIVATE OpenSSL::Crypto)
+target_link_libraries(hopper_proto PUBLIC hopper_proto_generated hopper_dem hopper_analysis PRIVATE OpenSSL::Crypto)

@@ -3,9 +3,12 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cstdio>
+#include <optional>
 #include <set>
 
 #include "wire/clock.hpp"
+#include "wire/fit_codec.hpp"
 
 namespace server {
 namespace {
@@ -234,6 +237,38 @@ class Services::Client final : public v1::HopperService::Service {
     if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
     return guarded("GetResults", [&] {
       for (auto& r : s_.store.results(request->sweep_id())) *response->add_results() = std::move(r);
+      return Status::OK;
+    });
+  }
+
+  Status GetFit(ServerContext* context, const v1::GetFitRequest* request,
+                v1::SweepFit* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
+    std::optional<analysis::CoefficientBondForm> form;
+    if (!request->form().empty() && request->form() != "best") {
+      form = analysis::parse_coefficient_bond_form(request->form());
+      if (!form) {
+        return invalid("form: \"" + request->form().substr(0, kMaxNameLength) +
+                       "\"; allowed best, linear, exponential or power_law");
+      }
+    }
+    analysis::CriticalAngleOptions angle_options;
+    if (request->has_angle_threshold_fraction()) {
+      const double fraction = request->angle_threshold_fraction();
+      if (!(fraction >= 0.001 && fraction <= 10)) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%g", fraction);
+        return invalid(std::string("angle_threshold_fraction: ") + text + "; allowed 0.001 to 10");
+      }
+      angle_options.threshold_fraction = fraction;
+    }
+    return guarded("GetFit", [&] {
+      v1::GetResultsResponse results;
+      for (auto& r : s_.store.results(request->sweep_id())) *results.add_results() = std::move(r);
+      const wire::SweepRuns runs = wire::sweep_runs(results);
+      if (!runs.error.empty()) return Status(StatusCode::INTERNAL, runs.error);
+      *response = wire::to_proto(analysis::fit_sweep(runs.runs, form, angle_options), runs.runs.size());
       return Status::OK;
     });
   }

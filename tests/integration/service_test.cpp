@@ -129,6 +129,19 @@ TEST_F(ServiceFixture, EveryRefusalHasItsStatusAndNothingIsStored) {
   get.set_sweep_id(0);
   EXPECT_EQ(client_->GetSweep(call().get(), get, &found).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
+  v1::GetFitRequest fit_request;
+  fit_request.set_sweep_id(42);
+  v1::SweepFit fit;
+  EXPECT_EQ(client_->GetFit(call().get(), fit_request, &fit).error_code(), grpc::StatusCode::NOT_FOUND);
+  fit_request.set_form("cubic");
+  status = client_->GetFit(call().get(), fit_request, &fit);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("form: \"cubic\""));
+  fit_request.set_form("best");
+  fit_request.set_angle_threshold_fraction(0);
+  status = client_->GetFit(call().get(), fit_request, &fit);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("angle_threshold_fraction: 0; allowed 0.001 to 10"));
 
   v1::ListSweepsRequest list;
   v1::ListSweepsResponse sweeps;

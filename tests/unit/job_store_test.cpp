@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "minimal_scene.hpp"
 #include "hopper/v1/service.pb.h"
 #include "job_store.hpp"
 #include "wire/scene_codec.hpp"
@@ -46,19 +47,7 @@ using ::testing::SizeIs;
 
 constexpr double kT0 = 1'700'000'000;  // a Unix time to start the tests' clocks at
 
-dem::RawScene minimal_keys() {
-  return {
-      {"particles.count", "100"},
-      {"particles.diameter_m", "0.002"},
-      {"particles.density_kg_m3", "2500"},
-      {"material.youngs_modulus_pa", "5e7"},
-      {"hopper.bin_width_m", "0.04"},
-      {"hopper.bin_height_m", "0.08"},
-      {"hopper.outlet_width_m", "0.01"},
-      {"hopper.half_angle_deg", "60"},
-      {"hopper.thickness_m", "0.005"},
-  };
-}
+dem::RawScene minimal_keys() { return hopper_test::minimal_scene_keys(); }
 
 // A sweep of `jobs` outlet widths (0.006, 0.007, ... m) on the minimal scene; no axis for one job.
 v1::SweepSpec sweep_spec(int jobs, const std::string& name = "sweep") {

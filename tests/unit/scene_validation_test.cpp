@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "minimal_scene.hpp"
 #include "dem/scene.hpp"
 #include "scene_file.hpp"
 
@@ -37,20 +38,7 @@ using Keys = std::map<std::string, std::string>;
 
 constexpr double kD = 0.002;  // particle diameter of the test scenes, m
 
-// Only the keys without a default, plus the Young's modulus Hertz-Mindlin needs.
-Keys minimal_hertz() {
-  return {
-      {"particles.count", "100"},
-      {"particles.diameter_m", "0.002"},
-      {"particles.density_kg_m3", "2500"},
-      {"material.youngs_modulus_pa", "5e7"},
-      {"hopper.bin_width_m", "0.04"},
-      {"hopper.bin_height_m", "0.08"},
-      {"hopper.outlet_width_m", "0.01"},
-      {"hopper.half_angle_deg", "60"},
-      {"hopper.thickness_m", "0.005"},  // periodic, 2.5 d
-  };
-}
+Keys minimal_hertz() { return hopper_test::minimal_scene_keys(); }
 
 Keys minimal_linear() {
   Keys keys = minimal_hertz();

@@ -14,6 +14,7 @@
 
 #include <openssl/evp.h>
 
+#include "minimal_scene.hpp"
 #include "dem/scene.hpp"
 #include "hopper/v1/service.pb.h"
 #include "wire/scene_codec.hpp"
@@ -30,19 +31,7 @@ using ::testing::StartsWith;
 
 using Parameters = std::vector<std::pair<std::string, double>>;
 
-dem::RawScene minimal_keys() {
-  return {
-      {"particles.count", "100"},
-      {"particles.diameter_m", "0.002"},
-      {"particles.density_kg_m3", "2500"},
-      {"material.youngs_modulus_pa", "5e7"},
-      {"hopper.bin_width_m", "0.04"},
-      {"hopper.bin_height_m", "0.08"},
-      {"hopper.outlet_width_m", "0.01"},
-      {"hopper.half_angle_deg", "60"},
-      {"hopper.thickness_m", "0.005"},
-  };
-}
+dem::RawScene minimal_keys() { return hopper_test::minimal_scene_keys(); }
 
 dem::RawScene wet_keys() {
   dem::RawScene keys = minimal_keys();

@@ -15,6 +15,7 @@
 
 #include <google/protobuf/descriptor.h>
 
+#include "minimal_scene.hpp"
 #include "dem/scene.hpp"
 #include "hopper/v1/scene.pb.h"
 #include "wire/scene_codec.hpp"
@@ -28,19 +29,7 @@ using ::testing::SizeIs;
 using google::protobuf::FieldDescriptor;
 
 // Only the keys without a default, plus the Young's modulus Hertz-Mindlin needs.
-dem::RawScene minimal_keys() {
-  return {
-      {"particles.count", "100"},
-      {"particles.diameter_m", "0.002"},
-      {"particles.density_kg_m3", "2500"},
-      {"material.youngs_modulus_pa", "5e7"},
-      {"hopper.bin_width_m", "0.04"},
-      {"hopper.bin_height_m", "0.08"},
-      {"hopper.outlet_width_m", "0.01"},
-      {"hopper.half_angle_deg", "60"},
-      {"hopper.thickness_m", "0.005"},
-  };
-}
+dem::RawScene minimal_keys() { return hopper_test::minimal_scene_keys(); }
 
 // "key: message" lines, to show in a failure (gtest would print a FieldError as raw bytes).
 std::string text_of(const std::vector<dem::FieldError>& errors) {

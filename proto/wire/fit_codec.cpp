@@ -1,0 +1,116 @@
+#include "wire/fit_codec.hpp"
+
+#include "wire/scene_codec.hpp"
+
+namespace wire {
+namespace {
+
+namespace v1 = hopper::v1;
+
+void set_parameter(const analysis::FittedParameter& from, v1::FittedParameter* to) {
+  to->set_value(from.value);
+  to->set_standard_error(from.standard_error);
+  to->set_ci95_lower(from.ci95_lower);
+  to->set_ci95_upper(from.ci95_upper);
+}
+
+void set_outlet_series(const analysis::OutletSeriesFit& from, v1::OutletSeries* to) {
+  to->set_bond_number(from.bond_number);
+  to->set_half_angle_deg(from.half_angle_deg);
+  to->set_bulk_density_kg_m3(from.setup.bulk_density_kg_m3);
+  const auto& fit = from.beverloo.fit;
+  for (std::size_t i = 0; i < from.points.size(); ++i) {
+    v1::OutletPoint* point = to->add_points();
+    point->set_outlet_width_m(from.points[i].outlet_width_m);
+    point->set_rate_kg_s(from.points[i].rate_kg_s);
+    if (const auto& se = from.points[i].rate_standard_error_kg_s) point->set_rate_standard_error_kg_s(*se);
+    point->set_replicates(from.replicates[i]);
+    if (fit) point->set_residual_kg_s(fit->residuals_kg_s[i]);
+  }
+  if (fit) {
+    v1::BeverlooFit* beverloo = to->mutable_beverloo();
+    set_parameter(fit->discharge_coefficient, beverloo->mutable_discharge_coefficient());
+    set_parameter(fit->empty_annulus_coefficient, beverloo->mutable_empty_annulus_coefficient());
+    beverloo->set_r_squared(fit->r_squared);
+    beverloo->set_weighted(fit->weighted);
+  } else {
+    to->set_beverloo_error(from.beverloo.error);
+  }
+  if (from.coefficient_at_dry_k) {
+    if (const auto& c = from.coefficient_at_dry_k->fit) {
+      set_parameter(c->discharge_coefficient, to->mutable_coefficient_at_dry_k());
+    } else {
+      to->set_coefficient_at_dry_k_error(from.coefficient_at_dry_k->error);
+    }
+  }
+}
+
+void set_coefficient_vs_bond(const analysis::CoefficientBondFitOutcome& from,
+                             v1::CoefficientVsBond* to) {
+  for (const auto& candidate : from.candidates) {
+    v1::CoefficientBondCandidate* c = to->add_candidates();
+    c->set_form(std::string(analysis::to_string(candidate.form)));
+    c->set_bond_parameter_name(std::string(analysis::bond_parameter_symbol(candidate.form)));
+    if (candidate.fit) {
+      set_parameter(candidate.fit->dry_coefficient, c->mutable_dry_coefficient());
+      set_parameter(candidate.fit->bond_parameter, c->mutable_bond_parameter());
+      c->set_aic(candidate.fit->aic);
+      for (double r : candidate.fit->residuals) c->add_residuals(r);
+    } else {
+      c->set_error(candidate.error);
+    }
+  }
+  if (from.selected) to->set_selected(static_cast<std::int32_t>(*from.selected));
+  to->set_selected_by_aic(from.selected_by_aic);
+  to->set_error(from.error);
+}
+
+void set_angle_series(const analysis::AngleSeriesFit& from, v1::AngleSeries* to) {
+  to->set_bond_number(from.bond_number);
+  to->set_outlet_width_m(from.outlet_width_m);
+  if (const auto& e = from.critical_angle.estimate) {
+    to->set_critical_angle_deg(e->critical_angle_deg);
+    to->set_plateau_rate_kg_s(e->plateau_rate_kg_s);
+    to->set_threshold_rate_kg_s(e->threshold_rate_kg_s);
+    to->set_plateau_angles(static_cast<std::int32_t>(e->plateau_angle_count));
+  } else {
+    to->set_error(from.critical_angle.error);
+  }
+}
+
+}  // namespace
+
+SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
+  SweepRuns out;
+  for (const auto& r : results.results()) {
+    if (!r.has_result() || !r.result().summary().has_discharge_rate_kg_s()) continue;
+    const dem::SceneParseResult parsed = parse_wire_scene(r.scene());
+    if (!parsed.scene) {
+      out.runs.clear();
+      out.error = "job " + std::to_string(r.job().job_id()) + ": its scene is not valid: " +
+                  (parsed.errors.empty() ? std::string("no reason given")
+                                         : parsed.errors.front().key + ": " + parsed.errors.front().message);
+      return out;
+    }
+    const dem::Scene& s = *parsed.scene;
+    const auto& summary = r.result().summary();
+    out.runs.push_back({s.liquid.wet ? s.liquid.bond_number : 0.0, s.hopper.outlet_width_m,
+                        s.hopper.half_angle_deg, summary.discharge_rate_kg_s(),
+                        summary.bulk_density_kg_m3(), s.particles.diameter_m, s.hopper.thickness_m,
+                        s.gravity_m_s2});
+  }
+  return out;
+}
+
+v1::SweepFit to_proto(const analysis::SweepFit& fit, std::size_t runs) {
+  v1::SweepFit out;
+  out.set_runs(static_cast<std::int32_t>(runs));
+  for (const auto& s : fit.outlet_series) set_outlet_series(s, out.add_beverloo());
+  if (fit.dry_empty_annulus_coefficient) out.set_dry_k(*fit.dry_empty_annulus_coefficient);
+  if (fit.coefficient_vs_bond) set_coefficient_vs_bond(*fit.coefficient_vs_bond, out.mutable_coefficient_vs_bond());
+  for (const auto& s : fit.angle_series) set_angle_series(s, out.add_critical_angle());
+  for (const auto& note : fit.notes) out.add_notes(note);
+  return out;
+}
+
+}  // namespace wire
