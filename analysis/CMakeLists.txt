@@ -1,5 +1,6 @@
 add_library(hopper_analysis
   src/discharge_rate.cpp
+  src/levenberg_marquardt.cpp
   src/beverloo.cpp
   src/modified_beverloo.cpp
   src/critical_angle.cpp

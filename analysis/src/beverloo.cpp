@@ -1,4 +1,5 @@
 #include "analysis/beverloo.hpp"
+#include "levenberg_marquardt.hpp"
 #include "message_number.hpp"
 
 #include <Eigen/Dense>
@@ -20,14 +21,6 @@ constexpr double same_width_relative_tolerance = 1e-9;
 // Converged when the Gauss-Newton step changes C (relative) and k (in diameters, absolute for
 // |k| < 1) by less than this: the test that ends fits of near-exact data.
 constexpr double step_tolerance = 1e-10;
-// Or when that step would move the parameters by less than this many standard errors. Noisy data
-// need this test: along the valley of strongly correlated C and k the cost is too flat for double
-// precision to locate its minimum to 1e-10, but there the remaining step is statistically nil.
-constexpr double step_in_standard_errors_tolerance = 1e-6;
-constexpr int max_iterations = 200;
-// Levenberg-Marquardt damping: past this the step is pure, vanishing gradient descent and no
-// further progress is possible.
-constexpr double max_damping = 1e15;
 
 BeverlooFitOutcome refuse(std::string_view reason) {
   return BeverlooFitOutcome{std::nullopt, "Beverloo fit refused: " + std::string(reason)};
@@ -41,39 +34,26 @@ struct WeightedData {
   bool weighted = false;
 };
 
-struct Evaluation {
-  Eigen::VectorXd weighted_residuals;  // sqrt(w) (observed - model)
-  Eigen::MatrixX2d weighted_jacobian;  // sqrt(w) d(model)/d(C, k)
-  double cost = 0;                     // sum of weighted_residuals squared
-};
-
 // The law extended by zero flow for W_o <= k d. The extension is continuously differentiable, so
 // the iteration may wander there and come back; a solution that stays there is refused later.
-Evaluation evaluate(const Eigen::Vector2d& parameters, const WeightedData& data,
-                    double rate_prefactor_kg_s_m1_5, double particle_diameter_m) {
-  const double discharge_coefficient = parameters[0];
-  const double empty_annulus_coefficient = parameters[1];
-  const Eigen::Index n = data.rates_kg_s.size();
-  Evaluation evaluation{Eigen::VectorXd(n), Eigen::MatrixX2d(n, 2), 0.0};
-  for (Eigen::Index i = 0; i < n; ++i) {
+TwoParameterModel slot_rate_model(const Eigen::VectorXd& outlet_widths_m,
+                                  double rate_prefactor_kg_s_m1_5, double particle_diameter_m) {
+  return [&outlet_widths_m, rate_prefactor_kg_s_m1_5, particle_diameter_m](
+             const Eigen::Vector2d& parameters, Eigen::Index point) {
+    const double discharge_coefficient = parameters[0];
+    const double empty_annulus_coefficient = parameters[1];
     const double open_width_m =
-        data.outlet_widths_m[i] - empty_annulus_coefficient * particle_diameter_m;
-    double model_kg_s = 0.0;
-    double d_model_d_c = 0.0;
-    double d_model_d_k = 0.0;
+        outlet_widths_m[point] - empty_annulus_coefficient * particle_diameter_m;
+    TwoParameterModelPoint rate_kg_s;
     if (open_width_m > 0.0) {
       const double root_width = std::sqrt(open_width_m);
-      d_model_d_c = rate_prefactor_kg_s_m1_5 * open_width_m * root_width;
-      model_kg_s = discharge_coefficient * d_model_d_c;
-      d_model_d_k = -1.5 * discharge_coefficient * rate_prefactor_kg_s_m1_5 * particle_diameter_m *
-                    root_width;
+      const double d_rate_d_c = rate_prefactor_kg_s_m1_5 * open_width_m * root_width;
+      rate_kg_s.value = discharge_coefficient * d_rate_d_c;
+      rate_kg_s.gradient = {d_rate_d_c, -1.5 * discharge_coefficient * rate_prefactor_kg_s_m1_5 *
+                                            particle_diameter_m * root_width};
     }
-    evaluation.weighted_residuals[i] = data.sqrt_weights[i] * (data.rates_kg_s[i] - model_kg_s);
-    evaluation.weighted_jacobian(i, 0) = data.sqrt_weights[i] * d_model_d_c;
-    evaluation.weighted_jacobian(i, 1) = data.sqrt_weights[i] * d_model_d_k;
-  }
-  evaluation.cost = evaluation.weighted_residuals.squaredNorm();
-  return evaluation;
+    return rate_kg_s;
+  };
 }
 
 std::optional<std::string> setup_problem(const SlotBeverlooSetup& setup) {
@@ -175,58 +155,27 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
                   format_number(line ? line->slope : 0.0) +
                   " (kg/s)^(2/3)/m), so the 3/2 law cannot fit");
   }
-  Eigen::Vector2d parameters{std::pow(line->slope, 1.5) / rate_prefactor_kg_s_m1_5,
-                             -line->intercept / (line->slope * d_m)};
+  const Eigen::Vector2d starting_parameters{std::pow(line->slope, 1.5) / rate_prefactor_kg_s_m1_5,
+                                            -line->intercept / (line->slope * d_m)};
 
-  // Levenberg-Marquardt with Marquardt's diagonal scaling, which makes the damping indifferent to
-  // the very different scales of dW/dC and dW/dk.
-  Evaluation current = evaluate(parameters, data, rate_prefactor_kg_s_m1_5, d_m);
-  double damping = 1e-3;
-  bool converged = false;
-  for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    const Eigen::Matrix2d normal =
-        current.weighted_jacobian.transpose() * current.weighted_jacobian;
-    const Eigen::Vector2d gradient =
-        current.weighted_jacobian.transpose() * current.weighted_residuals;
-    // The undamped step measures the distance to the minimum; a damped one is short by design.
-    const Eigen::Vector2d gauss_newton_step = normal.ldlt().solve(gradient);
-    if (!gauss_newton_step.allFinite()) break;
-    const bool step_negligible =
-        std::abs(gauss_newton_step[0]) <= step_tolerance * std::abs(parameters[0]) &&
-        std::abs(gauss_newton_step[1]) <= step_tolerance * std::max(1.0, std::abs(parameters[1]));
-    // step' H step is the cost the step would remove; divided by the residual variance
-    // cost / (n - 2) it is the step's squared length in standard errors.
-    const bool step_within_noise =
-        gauss_newton_step.dot(gradient) * static_cast<double>(n - fitted_parameter_count) <=
-        step_in_standard_errors_tolerance * step_in_standard_errors_tolerance * current.cost;
-    if (step_negligible || step_within_noise) {
-      converged = true;
-      break;
-    }
-    while (damping <= max_damping) {
-      Eigen::Matrix2d damped = normal;
-      damped.diagonal() += damping * normal.diagonal();
-      const Eigen::Vector2d trial_parameters = parameters + damped.ldlt().solve(gradient);
-      if (trial_parameters.allFinite()) {
-        Evaluation trial = evaluate(trial_parameters, data, rate_prefactor_kg_s_m1_5, d_m);
-        if (trial.cost <= current.cost) {
-          parameters = trial_parameters;
-          current = std::move(trial);
-          damping = std::max(damping * 0.1, 1e-12);
-          break;
-        }
-      }
-      damping *= 10.0;
-    }
-    if (damping > max_damping) break;
-  }
-  if (!converged) {
+  const auto step_is_negligible = [](const Eigen::Vector2d& gauss_newton_step,
+                                     const WeightedLeastSquaresState& state) {
+    return std::abs(gauss_newton_step[0]) <= step_tolerance * std::abs(state.parameters[0]) &&
+           std::abs(gauss_newton_step[1]) <=
+               step_tolerance * std::max(1.0, std::abs(state.parameters[1]));
+  };
+  const TwoParameterMinimum minimum = minimise_weighted_least_squares(
+      slot_rate_model(data.outlet_widths_m, rate_prefactor_kg_s_m1_5, d_m), data.rates_kg_s,
+      data.sqrt_weights, starting_parameters, step_is_negligible);
+  const WeightedLeastSquaresState& solution = minimum.state;
+  if (!minimum.converged) {
     return refuse("the least-squares iteration did not converge (last C = " +
-                  format_number(parameters[0]) + ", k = " + format_number(parameters[1]) + ")");
+                  format_number(solution.parameters[0]) +
+                  ", k = " + format_number(solution.parameters[1]) + ")");
   }
 
-  const double discharge_coefficient = parameters[0];
-  const double empty_annulus_coefficient = parameters[1];
+  const double discharge_coefficient = solution.parameters[0];
+  const double empty_annulus_coefficient = solution.parameters[1];
   for (std::size_t i = 0; i < n; ++i) {
     const double width_m = data.outlet_widths_m[static_cast<Eigen::Index>(i)];
     if (width_m - empty_annulus_coefficient * d_m <= 0.0) {
@@ -238,15 +187,11 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
     }
   }
 
-  const Eigen::Matrix2d normal = current.weighted_jacobian.transpose() * current.weighted_jacobian;
-  // C and k are strongly correlated, but only a (near-)singular normal matrix means the data
-  // cannot separate them at all.
-  if (!(normal.determinant() > 1e-12 * normal(0, 0) * normal(1, 1))) {
+  if (!minimum.covariance) {
     return refuse("C and k cannot be separated by these outlet widths (singular normal matrix)");
   }
+  const Eigen::Matrix2d& covariance = *minimum.covariance;
   const std::size_t degrees_of_freedom = n - fitted_parameter_count;
-  const double residual_variance = current.cost / static_cast<double>(degrees_of_freedom);
-  const Eigen::Matrix2d covariance = residual_variance * normal.inverse();
   const double t_quantile = student_t_quantile(0.975, static_cast<double>(degrees_of_freedom));
 
   BeverlooFit fit;
@@ -259,14 +204,14 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
   fit.residuals_kg_s.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto index = static_cast<Eigen::Index>(i);
-    fit.residuals_kg_s[i] = current.weighted_residuals[index] / data.sqrt_weights[index];
+    fit.residuals_kg_s[i] = solution.weighted_residuals[index] / data.sqrt_weights[index];
     fit.sum_squared_residuals_kg2_s2 += fit.residuals_kg_s[i] * fit.residuals_kg_s[i];
   }
   const Eigen::VectorXd weights = data.sqrt_weights.array().square();
   const double weighted_mean_rate_kg_s = weights.dot(data.rates_kg_s) / weights.sum();
   const double total_sum_of_squares =
       weights.dot((data.rates_kg_s.array() - weighted_mean_rate_kg_s).square().matrix());
-  fit.r_squared = 1.0 - current.cost / total_sum_of_squares;
+  fit.r_squared = 1.0 - solution.cost / total_sum_of_squares;
   return BeverlooFitOutcome{std::move(fit), ""};
 }
 

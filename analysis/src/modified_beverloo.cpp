@@ -1,4 +1,5 @@
 #include "analysis/modified_beverloo.hpp"
+#include "levenberg_marquardt.hpp"
 #include "message_number.hpp"
 
 #include <Eigen/Dense>
@@ -17,16 +18,9 @@ constexpr std::size_t bond_form_parameter_count = 2;  // C0 and a, Bo_c or n
 // Bond numbers closer than this times max(1, |Bo|) are one Bo: they constrain the form's shape no
 // more than one. (Bo = 0 is a common value, so a purely relative tolerance would not do.)
 constexpr double same_bond_tolerance = 1e-9;
-// Converged when the Levenberg-Marquardt step would change the fitted curve by less than this
-// fraction of its length (the test that ends fits of near-exact data), ...
+// Converged when the Gauss-Newton step would change the fitted curve by less than this fraction
+// of its length: the test that ends fits of near-exact data.
 constexpr double step_tolerance = 1e-10;
-// ... or move the parameters by less than this many standard errors (the test that ends fits of
-// noisy data, whose cost is too flat near its minimum for double precision to resolve further).
-constexpr double step_in_standard_errors_tolerance = 1e-6;
-constexpr int max_iterations = 200;
-// Levenberg-Marquardt damping: past this the step is pure, vanishing gradient descent and no
-// further progress is possible.
-constexpr double max_damping = 1e15;
 
 bool finite_positive(double value) { return value > 0.0 && std::isfinite(value); }
 
@@ -59,13 +53,8 @@ std::optional<std::string> setup_problem(const SlotBeverlooSetup& setup) {
 
 // The form as fitted: C(Bo) and its derivatives with respect to the two fitted parameters. The
 // exponential is fitted in the decay rate 1/Bo_c rather than Bo_c.
-struct ModelValue {
-  double coefficient = 0;
-  Eigen::RowVector2d gradient;
-};
-
-ModelValue evaluate_form(CoefficientBondForm form, const Eigen::Vector2d& parameters,
-                         double bond_number) {
+TwoParameterModelPoint evaluate_form(CoefficientBondForm form, const Eigen::Vector2d& parameters,
+                                     double bond_number) {
   const double dry_coefficient = parameters[0];
   switch (form) {
     case CoefficientBondForm::linear: {
@@ -90,28 +79,6 @@ struct BondData {
   Eigen::VectorXd sqrt_weights;  // 1/se, or 1 for an unweighted fit
   bool weighted = false;
 };
-
-struct Evaluation {
-  Eigen::VectorXd weighted_residuals;  // sqrt(w) (observed - model)
-  Eigen::MatrixX2d weighted_jacobian;  // sqrt(w) d(model)/d(parameters)
-  Eigen::VectorXd weighted_model;      // sqrt(w) model
-  double cost = 0;                     // sum of weighted_residuals squared
-};
-
-Evaluation evaluate(CoefficientBondForm form, const Eigen::Vector2d& parameters,
-                    const BondData& data) {
-  const Eigen::Index n = data.coefficients.size();
-  Evaluation evaluation{Eigen::VectorXd(n), Eigen::MatrixX2d(n, 2), Eigen::VectorXd(n), 0.0};
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const ModelValue model = evaluate_form(form, parameters, data.bond_numbers[i]);
-    const double sqrt_weight = data.sqrt_weights[i];
-    evaluation.weighted_residuals[i] = sqrt_weight * (data.coefficients[i] - model.coefficient);
-    evaluation.weighted_jacobian.row(i) = sqrt_weight * model.gradient;
-    evaluation.weighted_model[i] = sqrt_weight * model.coefficient;
-  }
-  evaluation.cost = evaluation.weighted_residuals.squaredNorm();
-  return evaluation;
-}
 
 // Weighted least-squares line y = intercept + slope x, as (intercept, slope).
 Eigen::Vector2d weighted_line(const Eigen::VectorXd& x, const Eigen::VectorXd& y,
@@ -180,56 +147,19 @@ std::optional<std::string> common_problem(std::span<const BondCoefficient> point
   return std::nullopt;
 }
 
-struct Minimum {
-  Eigen::Vector2d parameters;
-  Evaluation evaluation;
-  int iterations = 0;
-};
-
-// Levenberg-Marquardt with Marquardt's diagonal scaling, as in beverloo.cpp; std::nullopt if it
-// does not converge.
-std::optional<Minimum> minimise(CoefficientBondForm form, Eigen::Vector2d parameters,
-                                const BondData& data) {
-  const double degrees_of_freedom =
-      static_cast<double>(data.coefficients.size()) - bond_form_parameter_count;
-  Evaluation current = evaluate(form, parameters, data);
-  double damping = 1e-3;
-  for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    const Eigen::Matrix2d normal =
-        current.weighted_jacobian.transpose() * current.weighted_jacobian;
-    const Eigen::Vector2d gradient =
-        current.weighted_jacobian.transpose() * current.weighted_residuals;
-    // The undamped step measures the distance to the minimum; a damped one is short by design.
-    const Eigen::Vector2d gauss_newton_step = normal.ldlt().solve(gradient);
-    if (!gauss_newton_step.allFinite()) return std::nullopt;
-    const bool step_negligible = (current.weighted_jacobian * gauss_newton_step).norm() <=
-                                 step_tolerance * current.weighted_model.norm();
-    // step' H step is the cost the step would remove; divided by the residual variance
-    // cost / (n - 2) it is the step's squared length in standard errors.
-    const bool step_within_noise =
-        gauss_newton_step.dot(gradient) * degrees_of_freedom <=
-        step_in_standard_errors_tolerance * step_in_standard_errors_tolerance * current.cost;
-    if (step_negligible || step_within_noise) {
-      return Minimum{parameters, std::move(current), iteration};
-    }
-    while (damping <= max_damping) {
-      Eigen::Matrix2d damped = normal;
-      damped.diagonal() += damping * normal.diagonal();
-      const Eigen::Vector2d trial_parameters = parameters + damped.ldlt().solve(gradient);
-      if (trial_parameters.allFinite()) {
-        Evaluation trial = evaluate(form, trial_parameters, data);
-        if (trial.cost <= current.cost) {
-          parameters = trial_parameters;
-          current = std::move(trial);
-          damping = std::max(damping * 0.1, 1e-12);
-          break;
-        }
-      }
-      damping *= 10.0;
-    }
-    if (damping > max_damping) return std::nullopt;
-  }
-  return std::nullopt;
+// Levenberg-Marquardt on C itself, from the form's starting point.
+TwoParameterMinimum minimise(CoefficientBondForm form, const Eigen::Vector2d& start,
+                             const BondData& data) {
+  const auto form_at_point = [form, &data](const Eigen::Vector2d& parameters, Eigen::Index point) {
+    return evaluate_form(form, parameters, data.bond_numbers[point]);
+  };
+  const auto step_is_negligible = [](const Eigen::Vector2d& gauss_newton_step,
+                                     const WeightedLeastSquaresState& state) {
+    return (state.weighted_jacobian * gauss_newton_step).norm() <=
+           step_tolerance * state.weighted_model.norm();
+  };
+  return minimise_weighted_least_squares(form_at_point, data.coefficients, data.sqrt_weights, start,
+                                         step_is_negligible);
 }
 
 CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data) {
@@ -241,30 +171,27 @@ CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data
   };
   const Eigen::Vector2d start = starting_parameters(form, data);
   if (!start.allFinite()) return refuse("no starting point could be derived from the data");
-  const std::optional<Minimum> minimum = minimise(form, start, data);
-  if (!minimum) {
+  const TwoParameterMinimum minimum = minimise(form, start, data);
+  if (!minimum.converged) {
     return refuse("the least-squares iteration did not converge (started from C0 = " +
                   format_number(start[0]) + ", " + std::string(bond_parameter_symbol(form)) +
                   (form == CoefficientBondForm::exponential ? " = 1/" : " = ") +
                   format_number(start[1]) + ")");
   }
-  const Eigen::Vector2d& parameters = minimum->parameters;
+  const WeightedLeastSquaresState& solution = minimum.state;
+  const Eigen::Vector2d& parameters = solution.parameters;
   if (form == CoefficientBondForm::exponential && !(parameters[1] > 0.0)) {
     return refuse("C does not decay with Bo: the best decay rate 1/Bo_c is " +
                   format_number(parameters[1]) + " <= 0");
   }
-  const Evaluation& evaluation = minimum->evaluation;
-  const Eigen::Matrix2d normal =
-      evaluation.weighted_jacobian.transpose() * evaluation.weighted_jacobian;
-  if (!(normal.determinant() > 1e-12 * normal(0, 0) * normal(1, 1))) {
+  if (!minimum.covariance) {
     return refuse("C0 and " + std::string(bond_parameter_symbol(form)) +
                   " cannot be separated by these Bond numbers (singular normal matrix)");
   }
 
   const std::size_t n = static_cast<std::size_t>(data.coefficients.size());
   const std::size_t degrees_of_freedom = n - bond_form_parameter_count;
-  const double residual_variance = evaluation.cost / static_cast<double>(degrees_of_freedom);
-  const Eigen::Matrix2d covariance = residual_variance * normal.inverse();
+  const Eigen::Matrix2d& covariance = *minimum.covariance;
   const double t_quantile = student_t_quantile(0.975, static_cast<double>(degrees_of_freedom));
 
   CoefficientBondFit fit;
@@ -281,18 +208,18 @@ CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data
   fit.residuals.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto index = static_cast<Eigen::Index>(i);
-    fit.residuals[i] = evaluation.weighted_residuals[index] / data.sqrt_weights[index];
+    fit.residuals[i] = solution.weighted_residuals[index] / data.sqrt_weights[index];
     fit.sum_squared_residuals += fit.residuals[i] * fit.residuals[i];
   }
-  fit.weighted_sum_squared_residuals = evaluation.cost;
+  fit.weighted_sum_squared_residuals = solution.cost;
   const double points = static_cast<double>(n);
-  fit.aic = evaluation.cost > 0.0
-                ? points * std::log(evaluation.cost / points) + 2.0 * bond_form_parameter_count
+  fit.aic = solution.cost > 0.0
+                ? points * std::log(solution.cost / points) + 2.0 * bond_form_parameter_count
                 : -std::numeric_limits<double>::infinity();
   fit.points = n;
   fit.degrees_of_freedom = degrees_of_freedom;
   fit.weighted = data.weighted;
-  fit.iterations = minimum->iterations;
+  fit.iterations = minimum.iterations;
   candidate.fit = std::move(fit);
   return candidate;
 }
