@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "dem/laws/cohesion.hpp"
 #include "dem/laws/contact.hpp"
@@ -59,8 +60,7 @@ class ContactForceKernel final : public ForceKernel {
     for (auto* column : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) {
       std::fill(column->begin(), column->end(), 0.0);
     }
-    [[maybe_unused]] double rupture_m = 0;
-    if constexpr (Cohesion::enabled) rupture_m = cohesion_particle_particle_.bridge.rupture_distance_m;
+    if constexpr (Cohesion::enabled) stretched_bridges_.clear();
 
     for (std::size_t i = 0; i < n; ++i) {
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i], mi = p.mass[i];
@@ -75,57 +75,49 @@ class ContactForceKernel final : public ForceKernel {
         const double distance2 = dx * dx + dy * dy + dz * dz;
         const double rj = p.radius[j];
         const double contact_distance = ri + rj;
-        const bool touching = distance2 < contact_distance * contact_distance;
-        if (!touching) list.spring[k] = Vec3{};
-        if constexpr (Cohesion::enabled) {
-          // A bridge forms when the surfaces touch (h <= 0: exact tangency counts) and lives
-          // until its gap exceeds the rupture distance.
-          if (distance2 > contact_distance * contact_distance && !list.bridge[k]) continue;
-        } else {
-          if (!touching) continue;
+        if (distance2 >= contact_distance * contact_distance) {
+          list.spring[k] = Vec3{};
+          if constexpr (Cohesion::enabled) {
+            // A bridge forms when the surfaces touch (h <= 0: exact tangency counts) and lives
+            // until its gap exceeds the rupture distance; the gap's force is the second pass's.
+            if (distance2 == contact_distance * contact_distance || list.bridge[k]) {
+              stretched_bridges_.push_back({static_cast<std::int32_t>(i), k});
+            }
+          }
+          continue;
         }
         const double distance = std::sqrt(distance2);
         const double inv_distance = 1 / distance;
-        const Vec3 normal{dx * inv_distance, dy * inv_distance, dz * inv_distance};
-        const double effective_radius = ri * rj / contact_distance;
+        ContactGeometry g;
+        g.normal = {dx * inv_distance, dy * inv_distance, dz * inv_distance};
+        g.overlap_m = contact_distance - distance;
+        g.lever_i_m = ri;
+        g.lever_j_m = rj;
+        g.effective_radius_m = ri * rj / contact_distance;
+        const double mj = p.mass[j];
+        g.effective_mass_kg = mi * mj / (mi + mj);
+        monitor.observe(g.overlap_m, p.id[i]);
         const Vec3 vj{p.vx[j], p.vy[j], p.vz[j]};
-        Vec3 force{}, torque_on_j{};
-        if (touching) {
-          ContactGeometry g;
-          g.normal = normal;
-          g.overlap_m = contact_distance - distance;
-          g.lever_i_m = ri;
-          g.lever_j_m = rj;
-          g.effective_radius_m = effective_radius;
-          const double mj = p.mass[j];
-          g.effective_mass_kg = mi * mj / (mi + mj);
-          monitor.observe(g.overlap_m, p.id[i]);
-          const ContactMotion motion{vi, vj, wi, {p.wx[j], p.wy[j], p.wz[j]}};
-          const ContactResult r =
-              evaluate_contact<Law, Rolling>(g, motion, particle_particle_, dt, list.spring[k]);
-          force = r.force_on_i;
-          torque_i += r.torque_on_i;
-          torque_on_j = r.torque_on_j;
-        }
+        const ContactMotion motion{vi, vj, wi, {p.wx[j], p.wy[j], p.wz[j]}};
+        const ContactResult r =
+            evaluate_contact<Law, Rolling>(g, motion, particle_particle_, dt, list.spring[k]);
+        Vec3 force = r.force_on_i;
         if constexpr (Cohesion::enabled) {
-          const double gap = distance - contact_distance;
-          if (gap > rupture_m) {
-            list.bridge[k] = 0;
-          } else {
-            list.bridge[k] = 1;
-            // Mikami's R for unequal spheres is 2R* (R for equal ones).
-            force += Cohesion::normal_force_n(cohesion_particle_particle_, gap, 2 * effective_radius,
-                                              effective_radius, dot(vi - vj, normal)) *
-                     normal;
-          }
+          list.bridge[k] = 1;
+          // Mikami's R for unequal spheres is 2R* (R for equal ones).
+          force += Cohesion::touching_normal_force_n(cohesion_particle_particle_,
+                                                     2 * g.effective_radius_m, g.effective_radius_m,
+                                                     dot(vi - vj, g.normal)) *
+                   g.normal;
         }
         force_i += force;
+        torque_i += r.torque_on_i;
         p.fx[j] -= force.x;
         p.fy[j] -= force.y;
         p.fz[j] -= force.z;
-        p.tx[j] += torque_on_j.x;
-        p.ty[j] += torque_on_j.y;
-        p.tz[j] += torque_on_j.z;
+        p.tx[j] += r.torque_on_j.x;
+        p.ty[j] += r.torque_on_j.y;
+        p.tz[j] += r.torque_on_j.z;
       }
 
       const std::size_t slots = i * p.walls_per_particle;
@@ -176,9 +168,57 @@ class ContactForceKernel final : public ForceKernel {
       p.ty[i] += torque_i.y;
       p.tz[i] += torque_i.z;
     }
+    if constexpr (Cohesion::enabled) compute_stretched_bridges(p, list, periodic_length_y_m);
   }
 
  private:
+  // The second pass of a wet scene: the bridges whose surfaces do not touch. Kept out of the
+  // contact loop, whose register pressure it would raise (and whose live values the
+  // exponential's libm call would spill), so that the contacts cost what they cost dry.
+  void compute_stretched_bridges(ParticleStore& p, NeighborList& list,
+                                 double periodic_length_y_m) const {
+    const double rupture_m = cohesion_particle_particle_.bridge.rupture_distance_m;
+    for (const StretchedBridge& b : stretched_bridges_) {
+      const auto i = static_cast<std::size_t>(b.particle);
+      const std::int32_t j = list.neighbors[b.entry];
+      const double dx = p.x[i] - p.x[j];
+      const double dy = p.y[i] - p.y[j] + list.image[b.entry] * periodic_length_y_m;
+      const double dz = p.z[i] - p.z[j];
+      const double distance = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double ri = p.radius[i], rj = p.radius[j];
+      const double contact_distance = ri + rj;
+      const double gap = distance - contact_distance;
+      if (gap > rupture_m) {
+        list.bridge[b.entry] = 0;
+        continue;
+      }
+      list.bridge[b.entry] = 1;
+      const double inv_distance = 1 / distance;
+      const Vec3 normal{dx * inv_distance, dy * inv_distance, dz * inv_distance};
+      const double effective_radius = ri * rj / contact_distance;
+      const double normal_speed = (p.vx[i] - p.vx[j]) * normal.x + (p.vy[i] - p.vy[j]) * normal.y +
+                                  (p.vz[i] - p.vz[j]) * normal.z;
+      const Vec3 force = Cohesion::normal_force_n(cohesion_particle_particle_, gap,
+                                                  2 * effective_radius, effective_radius,
+                                                  normal_speed) *
+                         normal;
+      p.fx[i] += force.x;
+      p.fy[i] += force.y;
+      p.fz[i] += force.z;
+      p.fx[j] -= force.x;
+      p.fy[j] -= force.y;
+      p.fz[j] -= force.z;
+    }
+  }
+
+  struct StretchedBridge {
+    std::int32_t particle;  // i
+    std::int32_t entry;     // its pair's index in the neighbour list
+  };
+  // Scratch of compute(), refilled every step; its capacity is kept, so no step allocates once
+  // the bed's bridge count has been reached.
+  mutable std::vector<StretchedBridge> stretched_bridges_;
+
   Params particle_particle_;
   Params particle_wall_;
   [[no_unique_address]] CohesionParams cohesion_particle_particle_;

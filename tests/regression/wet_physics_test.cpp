@@ -3,8 +3,9 @@
 // than a dry one, and strong cohesion over a narrow outlet jams (reported jammed, not diverged).
 //
 // The scene: 600 particles of the base case in a 20 d flat-bottomed bin, 2.5 d periodic,
-// outlet 8 d. Measured replicate scatter of its rate: about 3-5% per run, so the mean of two
-// seeds carries about 2-3%; the steps tested below are 8% or more (bench/README.md, "Wet trends").
+// outlet 8 d. Measured replicate scatter of its rate: about 6% per run, as large as the steps
+// between neighbouring Bond numbers or contents, so the trends are tested as fitted slopes over
+// every replicate (see fitted_trend; bench/README.md, "Wet trends").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/statistics.hpp"
 #include "dem/simulation.hpp"
 #include "regression_support.hpp"
 #include "scene_file.hpp"
@@ -36,16 +38,53 @@ dem::Scene small_hopper(const std::string& liquid_yaml, double outlet_diameters,
   return *file.scene;
 }
 
-// Mean rate over seeds 1 and 2, discharging 40% of the fill (before any cohesive arch forms).
-double mean_rate(const std::string& liquid_yaml) {
-  double sum = 0;
-  for (std::int64_t seed : {1, 2}) {
+// Steady rates of seeds 1..seeds, discharging 40% of the fill (before any cohesive arch forms).
+std::vector<double> replicate_rates(const std::string& liquid_yaml, int seeds) {
+  std::vector<double> rates;
+  for (std::int64_t seed = 1; seed <= seeds; ++seed) {
     const dem::Scene scene = small_hopper(liquid_yaml, 8, 0.4, seed);
     const dem::RunResult result = dem::Simulation(scene).run();
     EXPECT_EQ(result.status, dem::RunStatus::completed) << liquid_yaml << " seed " << seed;
-    sum += regression::steady_rate_kg_s(scene, result);
+    rates.push_back(regression::steady_rate_kg_s(scene, result));
   }
-  return sum / 2;
+  return rates;
+}
+
+double mean(const std::vector<double>& values) {
+  double sum = 0;
+  for (double v : values) sum += v;
+  return sum / static_cast<double>(values.size());
+}
+
+// A trend in runs whose seed scatter (about 6% of the rate per run, measured: the same seeds
+// moved by up to 13% when only the order of the force sums changed) is as large as the steps
+// between neighbouring parameter values: adjacent means of a few seeds cannot be ordered
+// reliably. What replicates can show is the least-squares slope of every run's rate against the
+// parameter, with its standard error from the scatter about the line: the rate falls when the
+// slope is negative by more than Student's t(0.99, n - 2) standard errors (one-sided, 1%).
+struct Trend {
+  double slope = 0, standard_error = 0;
+  double t_threshold = 0;  // the slope must be below -t_threshold * standard_error
+};
+
+Trend fitted_trend(const std::vector<double>& parameter, const std::vector<double>& rate) {
+  const double n = static_cast<double>(parameter.size());
+  const double x_mean = mean(parameter), y_mean = mean(rate);
+  double sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < parameter.size(); ++i) {
+    sxx += (parameter[i] - x_mean) * (parameter[i] - x_mean);
+    sxy += (parameter[i] - x_mean) * (rate[i] - y_mean);
+  }
+  Trend t;
+  t.slope = sxy / sxx;
+  double residuals2 = 0;
+  for (std::size_t i = 0; i < parameter.size(); ++i) {
+    const double r = rate[i] - y_mean - t.slope * (parameter[i] - x_mean);
+    residuals2 += r * r;
+  }
+  t.standard_error = std::sqrt(residuals2 / (n - 2) / sxx);
+  t.t_threshold = analysis::student_t_quantile(0.99, n - 2);
+  return t;
 }
 
 std::string water_like(double bond_number, double content) {
@@ -55,29 +94,48 @@ std::string water_like(double bond_number, double content) {
 
 TEST(WetPhysics, RateFallsAsTheBondNumberRises) {
   const std::vector<double> bond_numbers{0, 1.5, 3, 4.5};
-  std::vector<double> rates;
-  for (double bo : bond_numbers) rates.push_back(mean_rate(bo == 0 ? "" : water_like(bo, 0.01)));
+  std::vector<double> parameter, rates, means;
   std::string report;
-  for (std::size_t i = 0; i < rates.size(); ++i) {
-    report += "Bo " + std::to_string(bond_numbers[i]) + ": " + std::to_string(rates[i]) + " kg/s; ";
+  for (double bo : bond_numbers) {
+    const std::vector<double> runs = replicate_rates(bo == 0 ? "" : water_like(bo, 0.01), 2);
+    for (double rate : runs) {
+      parameter.push_back(bo);
+      rates.push_back(rate);
+    }
+    means.push_back(mean(runs));
+    report += "Bo " + std::to_string(bo) + ": " + std::to_string(means.back()) + " kg/s; ";
   }
+  const Trend trend = fitted_trend(parameter, rates);
+  report += "slope " + std::to_string(trend.slope) + " +/- " + std::to_string(trend.standard_error) +
+            " kg/s per unit Bo";
   std::cout << "[ rates    ] " << report << '\n';
-  for (std::size_t i = 1; i < rates.size(); ++i) EXPECT_LT(rates[i], rates[i - 1]) << report;
-  // Recorded: 0.0398 (dry), 0.0370, 0.0324, 0.0296 kg/s: Bo = 4.5 discharges a quarter slower.
-  EXPECT_LT(rates.back(), 0.85 * rates.front()) << report;
+  EXPECT_LT(trend.slope, -trend.t_threshold * trend.standard_error) << report;
+  // Recorded: 0.0406 (dry), 0.0385, 0.0338, 0.0302 kg/s, slope -0.00238 +/- 0.00032 kg/s (7.5
+  // standard errors; the threshold is 3.1): Bo = 4.5 discharges a quarter slower, a step four
+  // times the two-seed scatter.
+  EXPECT_LT(means.back(), 0.85 * means.front()) << report;
 }
 
 TEST(WetPhysics, RateFallsAsTheLiquidContentRises) {
-  const std::vector<double> contents{0.001, 0.01, 0.03};
-  std::vector<double> rates;
-  for (double content : contents) rates.push_back(mean_rate(water_like(3, content)));
+  // Against log10(V/V_p): the contents span 1.7 decades. Four seeds, as the steps are smaller
+  // than the Bond number's. Recorded: means 0.0352, 0.0331, 0.0285 kg/s (19% over the range),
+  // slope -0.0038 +/- 0.0008 kg/s per decade (4.7 standard errors; the threshold is 2.8).
+  const std::vector<double> contents{0.001, 0.01, 0.05};
+  std::vector<double> parameter, rates;
   std::string report;
-  for (std::size_t i = 0; i < rates.size(); ++i) {
-    report += "V/V_p " + std::to_string(contents[i]) + ": " + std::to_string(rates[i]) + " kg/s; ";
+  for (double content : contents) {
+    const std::vector<double> runs = replicate_rates(water_like(3, content), 4);
+    for (double rate : runs) {
+      parameter.push_back(std::log10(content));
+      rates.push_back(rate);
+    }
+    report += "V/V_p " + std::to_string(content) + ": " + std::to_string(mean(runs)) + " kg/s; ";
   }
+  const Trend trend = fitted_trend(parameter, rates);
+  report += "slope " + std::to_string(trend.slope) + " +/- " + std::to_string(trend.standard_error) +
+            " kg/s per decade";
   std::cout << "[ rates    ] " << report << '\n';
-  // Recorded: 0.0356, 0.0324, 0.0299 kg/s.
-  for (std::size_t i = 1; i < rates.size(); ++i) EXPECT_LT(rates[i], rates[i - 1]) << report;
+  EXPECT_LT(trend.slope, -trend.t_threshold * trend.standard_error) << report;
 }
 
 // What a flat-bottomed bin keeps when the flow stops is two heaps in its corners, each a right

@@ -32,6 +32,17 @@ struct PendularBridges {
     }
     return force;
   }
+
+  // The same for touching or overlapping surfaces (h <= 0): the bridge at its contact value and
+  // the film at h_min, with no branch on the gap.
+  static double touching_normal_force_n(const Params& p, double bridge_radius_m,
+                                        double effective_radius_m, double normal_speed_m_s) {
+    double force = -LiquidBridge::contact_force_n(p.bridge, bridge_radius_m);
+    if constexpr (Viscous) {
+      force += SqueezeFilm::contact_force_n(p.film, effective_radius_m, normal_speed_m_s);
+    }
+    return force;
+  }
 };
 
 }  // namespace dem

@@ -63,9 +63,19 @@ struct LiquidBridge {
 
   // Magnitude of the attraction at surface gap gap_m for bridge radius radius_m (2R* or R), N.
   static double force_n(const Params& p, double gap_m, double radius_m) {
-    const MikamiCoefficients& k = p.coefficients;
-    const double shape = gap_m > 0 ? std::exp(k.a * gap_m / radius_m) * p.exp_b : p.exp_b;
-    return std::numbers::pi * p.surface_tension_n_m * radius_m * (shape + k.c);
+    if (gap_m <= 0) return contact_force_n(p, radius_m);
+    return attraction_n(p, std::exp(p.coefficients.a * gap_m / radius_m) * p.exp_b, radius_m);
+  }
+
+  // The same at touching or overlapping surfaces (h <= 0), N.
+  static double contact_force_n(const Params& p, double radius_m) {
+    return attraction_n(p, p.exp_b, radius_m);
+  }
+
+ private:
+  // pi gamma R [shape + C] with shape = exp(A h/R + B).
+  static double attraction_n(const Params& p, double shape, double radius_m) {
+    return std::numbers::pi * p.surface_tension_n_m * radius_m * (shape + p.coefficients.c);
   }
 };
 

@@ -23,9 +23,19 @@ struct SqueezeFilm {
 
   static double normal_force_n(const Params& p, double gap_m, double effective_radius_m,
                                double normal_speed_m_s) {
-    const double gap = gap_m > p.min_gap_m ? gap_m : p.min_gap_m;
+    return force_at_floored_gap_n(p, gap_m > p.min_gap_m ? gap_m : p.min_gap_m, effective_radius_m,
+                                  normal_speed_m_s);
+  }
+
+  // The same at touching or overlapping surfaces, whose gap is floored at h_min, N.
+  static double contact_force_n(const Params& p, double effective_radius_m, double normal_speed_m_s) {
+    return force_at_floored_gap_n(p, p.min_gap_m, effective_radius_m, normal_speed_m_s);
+  }
+
+  static double force_at_floored_gap_n(const Params& p, double floored_gap_m,
+                                       double effective_radius_m, double normal_speed_m_s) {
     return -6 * std::numbers::pi * p.viscosity_pa_s * effective_radius_m * effective_radius_m *
-           normal_speed_m_s / gap;
+           normal_speed_m_s / floored_gap_m;
   }
 
   static double damping_coefficient_n_s_m(const Params& p, double effective_radius_m) {
