@@ -1,12 +1,15 @@
-// Numerical stability of the wet-cohesion physics (SPEC.md sections 1-2, "Stability"): over the
-// range of each liquid parameter a scene either runs stably (not diverged: no NaN, energy bounded
-// by the solver's own check, every overlap below numerics.max_overlap_fraction) or is refused up
-// front with a message that gives the numbers. Measured outcomes are in docs/stability.md; rerun
-// with `build/release/tests/regression_tests --gtest_filter='WetStability*'`.
+// Numerical stability at the extremes (SPEC.md sections 1-2, "Stability"): over the range of
+// each liquid parameter and each dry knob a scene either runs stably (not diverged: no NaN,
+// energy bounded by the solver's own check, every overlap below numerics.max_overlap_fraction) or
+// is refused up front with a message that gives the numbers. Measured outcomes are in
+// docs/stability.md; rerun with
+// `build/release/tests/regression_tests --gtest_filter='WetStability*:DryStability*'`.
 //
-// Two parameterised tests over tables of cases:
+// Parameterised tests over tables of cases:
 //   WetStability/Scene.*      small hopper scenes (200 particles, short discharge) read through
 //                             the scene-file API, as a user's file would be;
+//   DryStability/Scene.*      the same scene dry, over the stiffness, restitution, friction, time
+//                             step, outlet and particle count;
 //   WetStability/BoundState.* two particles, or a particle and a floor, joined by a bridge in a
 //                             bare ParticleSystem: they settle into a bound state whose overlap
 //                             is the Hertz overlap under the bridge force (plus the weight).
@@ -170,7 +173,8 @@ Keys apply(const Changes& changes) {
   return keys;
 }
 
-enum class Expect { runs, refused };
+// runs: completed or jammed; jams: must end jammed; refused: by the scene validation.
+enum class Expect { runs, jams, refused };
 
 // A number the message must give, found after its label, to four significant digits.
 struct Number {
@@ -317,6 +321,55 @@ std::vector<SceneCase> scene_cases() {
   return c;
 }
 
+// The dry knobs over their ranges (the speed-accuracy issue's matrix). The base is the same
+// scene without liquid.
+std::vector<SceneCase> dry_scene_cases() {
+  const double t_r = rayleigh_time();
+  auto dry_case = [](std::string name, Changes changes, Expect expect, std::vector<std::string> parts = {},
+                     std::vector<Number> numbers = {}) {
+    changes.insert(changes.begin(), {dry(), ""});
+    return SceneCase{std::move(name), std::move(changes), expect, std::move(parts), std::move(numbers)};
+  };
+  std::vector<SceneCase> c;
+  // Real glass: dt is 0.2 of a Rayleigh time 1/sqrt(63e9 / 5e7) = 1/35.5 of the softened one,
+  // 0.244 us; 0.13 s of simulated time keeps the case to seconds.
+  c.push_back(dry_case("E_63GPa_real_glass",
+                       {{"material.youngs_modulus_pa", "6.3e10"},
+                        {"fill.max_settle_time_s", "0.08"},
+                        {"discharge.max_time_s", "0.05"}},
+                       Expect::runs));
+  // Heavy softening: the fill's impacts press 1 MPa beads 3% of d into each other (measured).
+  c.push_back(dry_case("E_1MPa_softened", {{"material.youngs_modulus_pa", "1e6"}}, Expect::runs));
+  for (const auto& [name, e] : std::vector<std::pair<std::string, std::string>>{
+           {"restitution_0_05", "0.05"}, {"restitution_0_99", "0.99"}}) {
+    c.push_back(dry_case(name,
+                         {{"material.particle_particle.restitution", e},
+                          {"material.particle_wall.restitution", e}},
+                         Expect::runs));
+  }
+  for (const auto& [name, mu] : std::vector<std::pair<std::string, std::string>>{
+           {"friction_0", "0"}, {"friction_1_5", "1.5"}}) {
+    c.push_back(dry_case(name,
+                         {{"material.particle_particle.friction", mu},
+                          {"material.particle_wall.friction", mu}},
+                         Expect::runs));
+  }
+  c.push_back(dry_case("fraction_0_40_hertz_cap", {{"numerics.time_step_fraction", "0.4"}}, Expect::runs));
+  c.push_back(dry_case("fraction_0_41_above_cap_refused", {{"numerics.time_step_fraction", "0.41"}},
+                       Expect::refused,
+                       {"numerics.time_step_fraction: 0.41 gives dt = ", "above the stability limit ",
+                        "(fraction at most 0.4 of the Rayleigh time "},
+                       {{"gives dt = ", 0.41 * t_r},
+                        {"above the stability limit ", 0.4 * t_r},
+                        {"of the Rayleigh time ", t_r}}));
+  // An outlet of 1.5 d: a three-particle arch closes it (Beverloo's k d is about 1.5 d).
+  c.push_back(dry_case("outlet_1_5d_jams", {{"hopper.outlet_width_m", "3.36e-3"}}, Expect::jams));
+  c.push_back(dry_case("single_particle", {{"particles.count", "1"}}, Expect::runs));
+  c.push_back(dry_case("count_above_limit_refused", {{"particles.count", "2000001"}}, Expect::refused,
+                       {"particles.count: 2000001 is outside the allowed range [1, 2000000]"}));
+  return c;
+}
+
 std::string joined(const std::vector<std::string>& lines) {
   std::string all;
   for (const std::string& line : lines) all += line + "\n";
@@ -364,8 +417,12 @@ TEST_P(Scene, RunsStablyOrIsRefusedWithTheNumbers) {
   const dem::Scene& scene = *file.scene;
   const dem::RunResult result = dem::Simulation(scene).run();
   EXPECT_NE(result.status, dem::RunStatus::diverged) << result.message;
-  EXPECT_TRUE(result.status == dem::RunStatus::completed || result.status == dem::RunStatus::jammed)
-      << dem::to_string(result.status) << ": " << result.message;
+  if (c.expect == Expect::jams) {
+    EXPECT_EQ(result.status, dem::RunStatus::jammed) << dem::to_string(result.status);
+  } else {
+    EXPECT_TRUE(result.status == dem::RunStatus::completed || result.status == dem::RunStatus::jammed)
+        << dem::to_string(result.status) << ": " << result.message;
+  }
   EXPECT_TRUE(std::isfinite(result.max_overlap_fraction));
   EXPECT_LT(result.max_overlap_fraction, scene.numerics.max_overlap_fraction);
   EXPECT_EQ(result.particles, scene.particles.count);
@@ -386,6 +443,11 @@ TEST_P(Scene, RunsStablyOrIsRefusedWithTheNumbers) {
 }
 
 INSTANTIATE_TEST_SUITE_P(WetStability, Scene, ::testing::ValuesIn(scene_cases()),
+                         [](const ::testing::TestParamInfo<SceneCase>& info) {
+                           return info.param.name;
+                         });
+
+INSTANTIATE_TEST_SUITE_P(DryStability, Scene, ::testing::ValuesIn(dry_scene_cases()),
                          [](const ::testing::TestParamInfo<SceneCase>& info) {
                            return info.param.name;
                          });
