@@ -442,15 +442,14 @@ TEST_P(Scene, RunsStablyOrIsRefusedWithTheNumbers) {
             << warnings << (warnings.empty() ? "\n" : "");
 }
 
-INSTANTIATE_TEST_SUITE_P(WetStability, Scene, ::testing::ValuesIn(scene_cases()),
-                         [](const ::testing::TestParamInfo<SceneCase>& info) {
-                           return info.param.name;
-                         });
+template <class Case>
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  return info.param.name;
+}
 
-INSTANTIATE_TEST_SUITE_P(DryStability, Scene, ::testing::ValuesIn(dry_scene_cases()),
-                         [](const ::testing::TestParamInfo<SceneCase>& info) {
-                           return info.param.name;
-                         });
+INSTANTIATE_TEST_SUITE_P(WetStability, Scene, ::testing::ValuesIn(scene_cases()), case_name<SceneCase>);
+
+INSTANTIATE_TEST_SUITE_P(DryStability, Scene, ::testing::ValuesIn(dry_scene_cases()), case_name<SceneCase>);
 
 // The limits the matrix straddles are where the table says: at the default fraction dt = 8.66
 // us; the squeeze-film limit at eta = 1 Pa s and h_min = d/200 is a fraction 0.1608 of t_R.
@@ -635,8 +634,6 @@ TEST_P(BoundState, SettlesAtTheHertzOverlapUnderTheBridge) {
 }
 
 INSTANTIATE_TEST_SUITE_P(WetStability, BoundState, ::testing::ValuesIn(bound_cases()),
-                         [](const ::testing::TestParamInfo<BoundCase>& info) {
-                           return info.param.name;
-                         });
+                         case_name<BoundCase>);
 
 }  // namespace
