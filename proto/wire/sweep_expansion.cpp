@@ -27,12 +27,23 @@ const std::map<std::string, std::string>& alternatives() {
       {"liquid.content", "liquid.volume_ratio"},
       {"liquid.volume_ratio", "liquid.content"},
       {"seed", ""},
+      // The numerical settings a speed-accuracy study varies (hopper tradeoff).
+      {"numerics.time_step_fraction", ""},
+      {"numerics.neighbor_skin_m", ""},
+      {"material.youngs_modulus_pa", ""},
+      {"material.normal_stiffness_n_m", ""},
+      {"hopper.thickness_m", ""},
+      {"particles.count", ""},
+      {"discharge.steady_window_start", ""},
+      {"discharge.steady_window_end", ""},
   };
   return table;
 }
 
+bool whole_number_key(const std::string& key) { return key == "seed" || key == "particles.count"; }
+
 std::string value_text(const std::string& key, double value) {
-  if (key == "seed") return std::to_string(static_cast<std::int64_t>(value));
+  if (whole_number_key(key)) return std::to_string(static_cast<std::int64_t>(value));
   char buffer[32];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
   return std::string(buffer, end);
@@ -94,7 +105,7 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
     for (int v = 0; v < axis.values_size(); ++v) {
       const double value = axis.values(v);
       const bool whole = value == std::floor(value) && std::abs(value) <= 9.007199254740992e15;
-      if (!std::isfinite(value) || (axis.key() == "seed" && !whole)) {
+      if (!std::isfinite(value) || (whole_number_key(axis.key()) && !whole)) {
         out.errors.push_back({where + ".values[" + std::to_string(v) + "]",
                               value_text("", value) + " is not a valid " + axis.key()});
       }

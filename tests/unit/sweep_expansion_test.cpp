@@ -196,12 +196,12 @@ TEST(SweepExpansionAxes, WholeSeedsGiveDistinctScenes) {
 
 TEST(SweepExpansionAxes, UnknownAxisKeyIsRefusedListingTheAllowedKeys) {
   const wire::SweepExpansion out =
-      expand(spec_of(minimal_keys(), {axis("particles.count", {100, 200})}));
+      expand(spec_of(minimal_keys(), {axis("particles.density_kg_m3", {2500, 2600})}));
   EXPECT_THAT(out.jobs, IsEmpty());
   ASSERT_THAT(out.errors, SizeIs(1));
   EXPECT_EQ(out.errors[0].key, "axes[0].key");
-  EXPECT_THAT(out.errors[0].message, HasSubstr("'particles.count'"));
-  ASSERT_THAT(wire::sweep_axis_keys(), SizeIs(7));
+  EXPECT_THAT(out.errors[0].message, HasSubstr("'particles.density_kg_m3'"));
+  ASSERT_THAT(wire::sweep_axis_keys(), SizeIs(15));
   for (const std::string& key : wire::sweep_axis_keys()) {
     EXPECT_THAT(out.errors[0].message, HasSubstr(key));
   }
@@ -213,7 +213,41 @@ TEST(SweepExpansionAxes, AxisKeysAreTheDocumentedOnes) {
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()),
             (std::set<std::string>{"hopper.outlet_width_m", "hopper.half_angle_deg",
                                    "liquid.bond_number", "liquid.surface_tension_n_m",
-                                   "liquid.content", "liquid.volume_ratio", "seed"}));
+                                   "liquid.content", "liquid.volume_ratio", "seed",
+                                   "numerics.time_step_fraction", "numerics.neighbor_skin_m",
+                                   "material.youngs_modulus_pa", "material.normal_stiffness_n_m",
+                                   "hopper.thickness_m", "particles.count",
+                                   "discharge.steady_window_start", "discharge.steady_window_end"}));
+}
+
+// The numerical settings of a speed-accuracy study are axes like any other, validated by the
+// solver's schema: a time-step fraction above the Hertz cap is refused naming the job.
+TEST(SweepExpansionAxes, NumericalSettingsAreAxesCheckedByTheSchema) {
+  const wire::SweepExpansion ok = expand(spec_of(
+      minimal_keys(), {axis("numerics.time_step_fraction", {0.1, 0.4}),
+                       axis("material.youngs_modulus_pa", {1e7, 6.3e10}), axis("particles.count", {50, 100})},
+      hopper::v1::LIST));
+  ASSERT_THAT(ok.errors, IsEmpty()) << text_of(ok.errors);
+  ASSERT_THAT(ok.jobs, SizeIs(2));
+  EXPECT_EQ(ok.jobs[1].resolved.numerics.time_step_fraction, 0.4);
+  EXPECT_EQ(ok.jobs[1].resolved.material.youngs_modulus_pa, 6.3e10);
+  EXPECT_EQ(ok.jobs[0].resolved.particles.count, 50);
+
+  const wire::SweepExpansion refused =
+      expand(spec_of(minimal_keys(), {axis("numerics.time_step_fraction", {0.2, 0.5})}));
+  EXPECT_THAT(refused.jobs, IsEmpty());
+  ASSERT_THAT(refused.errors, SizeIs(1));
+  EXPECT_EQ(refused.errors[0].key, "numerics.time_step_fraction");
+  EXPECT_THAT(refused.errors[0].message, HasSubstr("job (numerics.time_step_fraction = 0.5)"));
+  EXPECT_THAT(refused.errors[0].message, HasSubstr("fraction at most 0.4"));
+}
+
+TEST(SweepExpansionAxes, FractionalParticleCountIsRefused) {
+  const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis("particles.count", {100, 150.5})}));
+  EXPECT_THAT(out.jobs, IsEmpty());
+  ASSERT_THAT(out.errors, SizeIs(1));
+  EXPECT_EQ(out.errors[0].key, "axes[0].values[1]");
+  EXPECT_THAT(out.errors[0].message, HasSubstr("150.5 is not a valid particles.count"));
 }
 
 TEST(SweepExpansionAxes, KeyVariedTwiceIsRefused) {
