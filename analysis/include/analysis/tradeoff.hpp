@@ -1,0 +1,68 @@
+// The speed-accuracy trade of a study (SPEC.md section 5): runs of one scene under different
+// numerical settings (time-step fraction, stiffness, skin, domain size, ...), each setting with
+// replicate seeds. For each setting: what it costs, the discharge rate it gives with its
+// replicate confidence interval, and how far that rate is from the reference setting's; then
+// the Pareto front of cost against deviation, and the cheapest setting within a tolerance.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace analysis {
+
+// The numerical settings of one run: scene key -> value, in a fixed order (the seed excluded).
+using TradeoffSetting = std::vector<std::pair<std::string, double>>;
+
+struct TradeoffRun {
+  TradeoffSetting setting;
+  double rate_kg_s = 0;
+  double wall_s = 0;                // the run's wall time, s
+  double particle_steps_per_s = 0;  // its throughput, particle-steps per wall second
+};
+
+struct TradeoffOptions {
+  // The largest |deviation| from the reference that the recommendation accepts, as a fraction
+  // of the reference rate (0.02: 2%).
+  double tolerance = 0.02;
+  // Index into the report's settings (in order of first appearance) of the reference; by
+  // default the setting whose runs cost the most wall time, which in a study that includes a
+  // setting with every knob at its most accurate value is that setting.
+  std::optional<std::size_t> reference;
+};
+
+struct TradeoffSettingResult {
+  TradeoffSetting setting;
+  std::size_t replicates = 0;
+  double mean_rate_kg_s = 0;
+  // Half-width of the rate's 95% interval, t(0.975, n - 1) s / sqrt(n), kg/s; absent for one run.
+  std::optional<double> rate_ci95_half_width_kg_s;
+  double mean_wall_s = 0;  // mean over the replicates, s: the cost
+  double mean_particle_steps_per_s = 0;
+  double speedup = 0;    // the reference's mean wall time over this setting's
+  double deviation = 0;  // (rate - reference rate) / reference rate
+  // Half-width of the deviation's 95% interval from both settings' intervals (combined in
+  // quadrature) relative to the reference rate; absent when either setting has one run.
+  std::optional<double> deviation_ci95_half_width;
+  // |deviation| is inside that interval: the replicates cannot tell the rates apart.
+  bool within_noise = false;
+  // No other setting is at least as cheap and at least as close to the reference, and strictly
+  // better in one of the two.
+  bool pareto = false;
+};
+
+struct TradeoffReport {
+  std::vector<TradeoffSettingResult> settings;  // in order of first appearance in the runs
+  std::size_t reference = 0;
+  // The cheapest setting with |deviation| <= tolerance (the reference qualifies itself).
+  std::optional<std::size_t> recommended;
+  double tolerance = 0;
+  std::string error;  // set, and settings empty, when the runs cannot be reported
+};
+
+TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const TradeoffOptions& options = {});
+
+}  // namespace analysis

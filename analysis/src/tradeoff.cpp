@@ -1,0 +1,109 @@
+#include "analysis/tradeoff.hpp"
+
+#include <cmath>
+
+#include "analysis/statistics.hpp"
+#include "message_number.hpp"
+
+namespace analysis {
+namespace {
+
+TradeoffReport refuse(std::string error) {
+  TradeoffReport report;
+  report.error = std::move(error);
+  return report;
+}
+
+struct Group {
+  TradeoffSetting setting;
+  std::vector<const TradeoffRun*> runs;
+};
+
+TradeoffSettingResult summarise(const Group& group) {
+  TradeoffSettingResult r;
+  r.setting = group.setting;
+  r.replicates = group.runs.size();
+  const double n = static_cast<double>(r.replicates);
+  for (const TradeoffRun* run : group.runs) {
+    r.mean_rate_kg_s += run->rate_kg_s / n;
+    r.mean_wall_s += run->wall_s / n;
+    r.mean_particle_steps_per_s += run->particle_steps_per_s / n;
+  }
+  if (r.replicates >= 2) {
+    double squares = 0;
+    for (const TradeoffRun* run : group.runs) {
+      squares += (run->rate_kg_s - r.mean_rate_kg_s) * (run->rate_kg_s - r.mean_rate_kg_s);
+    }
+    const double standard_error = std::sqrt(squares / (n - 1) / n);
+    r.rate_ci95_half_width_kg_s = student_t_quantile(0.975, n - 1) * standard_error;
+  }
+  return r;
+}
+
+}  // namespace
+
+TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const TradeoffOptions& options) {
+  if (runs.empty()) return refuse("no runs to report");
+  if (!(options.tolerance >= 0 && std::isfinite(options.tolerance))) {
+    return refuse("the tolerance must be finite and >= 0, got " + format_number(options.tolerance));
+  }
+  std::vector<Group> groups;
+  for (const TradeoffRun& run : runs) {
+    if (!(run.rate_kg_s > 0 && std::isfinite(run.rate_kg_s)) || !(run.wall_s > 0)) {
+      return refuse("a run has rate " + format_number(run.rate_kg_s) + " kg/s and wall time " +
+                    format_number(run.wall_s) + " s; both must be > 0");
+    }
+    Group* group = nullptr;
+    for (Group& g : groups) {
+      if (g.setting == run.setting) group = &g;
+    }
+    if (!group) group = &groups.emplace_back(Group{run.setting, {}});
+    group->runs.push_back(&run);
+  }
+
+  TradeoffReport report;
+  report.tolerance = options.tolerance;
+  for (const Group& group : groups) report.settings.push_back(summarise(group));
+  auto& settings = report.settings;
+  if (options.reference) {
+    if (*options.reference >= settings.size()) {
+      return refuse("reference setting " + std::to_string(*options.reference) + " does not exist; the study has " +
+                    std::to_string(settings.size()) + " settings (0 to " + std::to_string(settings.size() - 1) + ")");
+    }
+    report.reference = *options.reference;
+  } else {
+    for (std::size_t i = 1; i < settings.size(); ++i) {
+      if (settings[i].mean_wall_s > settings[report.reference].mean_wall_s) report.reference = i;
+    }
+  }
+
+  const TradeoffSettingResult& reference = settings[report.reference];
+  for (TradeoffSettingResult& s : settings) {
+    s.speedup = reference.mean_wall_s / s.mean_wall_s;
+    s.deviation = (s.mean_rate_kg_s - reference.mean_rate_kg_s) / reference.mean_rate_kg_s;
+    if (s.rate_ci95_half_width_kg_s && reference.rate_ci95_half_width_kg_s) {
+      const double own = *s.rate_ci95_half_width_kg_s;
+      const double theirs = &s == &reference ? 0.0 : *reference.rate_ci95_half_width_kg_s;
+      s.deviation_ci95_half_width = std::hypot(own, theirs) / reference.mean_rate_kg_s;
+      s.within_noise = std::abs(s.deviation) <= *s.deviation_ci95_half_width;
+    }
+  }
+  for (TradeoffSettingResult& s : settings) {
+    s.pareto = true;
+    for (const TradeoffSettingResult& other : settings) {
+      const bool as_cheap = other.mean_wall_s <= s.mean_wall_s;
+      const bool as_close = std::abs(other.deviation) <= std::abs(s.deviation);
+      const bool better = other.mean_wall_s < s.mean_wall_s || std::abs(other.deviation) < std::abs(s.deviation);
+      if (&other != &s && as_cheap && as_close && better) s.pareto = false;
+    }
+  }
+  for (std::size_t i = 0; i < settings.size(); ++i) {
+    if (std::abs(settings[i].deviation) > options.tolerance) continue;
+    if (!report.recommended || settings[i].mean_wall_s < settings[*report.recommended].mean_wall_s) {
+      report.recommended = i;
+    }
+  }
+  return report;
+}
+
+}  // namespace analysis

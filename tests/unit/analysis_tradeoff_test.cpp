@@ -1,0 +1,110 @@
+// analysis::report_tradeoff on synthetic studies whose answers are known by construction.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analysis/statistics.hpp"
+#include "analysis/tradeoff.hpp"
+
+namespace {
+
+using ::testing::HasSubstr;
+
+analysis::TradeoffSetting fraction(double f) { return {{"numerics.time_step_fraction", f}}; }
+
+// Four settings of three replicates: a costly reference (10 s per run, rate 1.00 kg/s with a
+// standard deviation of 0.01), a close and cheaper one (5 s, +0.5%), a dominated one (6 s, -4%)
+// and a fast, biased one (2 s, -5%).
+std::vector<analysis::TradeoffRun> study() {
+  std::vector<analysis::TradeoffRun> runs;
+  auto add = [&runs](double f, double wall, double mean, double spread) {
+    for (double offset : {-spread, 0.0, spread}) runs.push_back({fraction(f), mean + offset, wall, 1e6 / wall});
+  };
+  add(0.05, 10, 1.00, 0.01);
+  add(0.1, 5, 1.005, 0.01);
+  add(0.15, 6, 0.96, 0.01);
+  add(0.4, 2, 0.95, 0.005);
+  return runs;
+}
+
+TEST(Tradeoff, EachSettingsMeansIntervalDeviationAndSpeedup) {
+  const std::vector<analysis::TradeoffRun> runs = study();
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
+  ASSERT_EQ(report.error, "");
+  ASSERT_EQ(report.settings.size(), 4u);
+  EXPECT_EQ(report.reference, 0u) << "the costliest setting is the default reference";
+  const double t = analysis::student_t_quantile(0.975, 2);
+  const auto& ref = report.settings[0];
+  EXPECT_EQ(ref.replicates, 3u);
+  EXPECT_NEAR(ref.mean_rate_kg_s, 1.00, 1e-12);
+  // Sample standard deviation of {0.99, 1.00, 1.01} is 0.01.
+  ASSERT_TRUE(ref.rate_ci95_half_width_kg_s.has_value());
+  EXPECT_NEAR(*ref.rate_ci95_half_width_kg_s, t * 0.01 / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(ref.deviation, 0.0);
+  EXPECT_EQ(ref.speedup, 1.0);
+  const auto& fast = report.settings[3];
+  EXPECT_NEAR(fast.deviation, -0.05, 1e-12);
+  EXPECT_NEAR(fast.speedup, 5.0, 1e-12);
+  EXPECT_NEAR(fast.mean_particle_steps_per_s, 5e5, 1e-6);
+  ASSERT_TRUE(fast.deviation_ci95_half_width.has_value());
+  EXPECT_NEAR(*fast.deviation_ci95_half_width,
+              std::hypot(t * 0.005 / std::sqrt(3.0), t * 0.01 / std::sqrt(3.0)) / 1.00, 1e-12);
+  EXPECT_FALSE(fast.within_noise) << "5% against an interval of 2.8%";
+  EXPECT_TRUE(report.settings[1].within_noise);
+}
+
+TEST(Tradeoff, ParetoFrontAndTheCheapestSettingWithinTheTolerance) {
+  const std::vector<analysis::TradeoffRun> runs = study();
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
+  EXPECT_TRUE(report.settings[0].pareto);   // the closest
+  EXPECT_TRUE(report.settings[1].pareto);   // close and cheaper
+  EXPECT_FALSE(report.settings[2].pareto);  // setting 1 is cheaper and closer
+  EXPECT_TRUE(report.settings[3].pareto);   // the cheapest
+  ASSERT_TRUE(report.recommended.has_value());
+  EXPECT_EQ(*report.recommended, 1u) << "2%: the 5 s setting at +0.5%";
+
+  analysis::TradeoffOptions loose;
+  loose.tolerance = 0.06;
+  const analysis::TradeoffReport report_loose = analysis::report_tradeoff(runs, loose);
+  ASSERT_TRUE(report_loose.recommended.has_value());
+  EXPECT_EQ(*report_loose.recommended, 3u) << "6%: the fast setting";
+
+  analysis::TradeoffOptions exact;
+  exact.tolerance = 0;
+  EXPECT_EQ(analysis::report_tradeoff(runs, exact).recommended, std::optional<std::size_t>(0));
+}
+
+TEST(Tradeoff, AnExplicitReferenceIsUsedAndOneOutsideTheStudyRefused) {
+  const std::vector<analysis::TradeoffRun> runs = study();
+  analysis::TradeoffOptions options;
+  options.reference = 1;
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs, options);
+  EXPECT_EQ(report.reference, 1u);
+  EXPECT_NEAR(report.settings[0].deviation, 1.00 / 1.005 - 1, 1e-12);
+  options.reference = 4;
+  const analysis::TradeoffReport refused = analysis::report_tradeoff(runs, options);
+  EXPECT_TRUE(refused.settings.empty());
+  EXPECT_THAT(refused.error, HasSubstr("reference setting 4 does not exist; the study has 4 settings"));
+}
+
+TEST(Tradeoff, SingleRunsHaveNoIntervalAndAreNeverWithinNoise) {
+  const std::vector<analysis::TradeoffRun> runs = {{fraction(0.1), 1.0, 4, 1e6}, {fraction(0.2), 1.001, 2, 2e6}};
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
+  ASSERT_EQ(report.settings.size(), 2u);
+  EXPECT_FALSE(report.settings[1].rate_ci95_half_width_kg_s.has_value());
+  EXPECT_FALSE(report.settings[1].deviation_ci95_half_width.has_value());
+  EXPECT_FALSE(report.settings[1].within_noise);
+  EXPECT_EQ(report.recommended, std::optional<std::size_t>(1));
+}
+
+TEST(Tradeoff, EmptyStudiesAndRunsWithoutARateAreRefused) {
+  EXPECT_THAT(analysis::report_tradeoff({}).error, HasSubstr("no runs"));
+  const std::vector<analysis::TradeoffRun> runs = {{fraction(0.1), 0.0, 4, 1e6}};
+  EXPECT_THAT(analysis::report_tradeoff(runs).error, HasSubstr("both must be > 0"));
+  analysis::TradeoffOptions negative;
+  negative.tolerance = -0.01;
+  EXPECT_THAT(analysis::report_tradeoff(study(), negative).error, HasSubstr("tolerance"));
+}
+
+}  // namespace
