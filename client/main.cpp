@@ -9,6 +9,7 @@
 #include "plot_command.hpp"
 #include "run_command.hpp"
 #include "service_commands.hpp"
+#include "tradeoff_command.hpp"
 
 namespace {
 
@@ -97,6 +98,36 @@ int main(int argc, char** argv) {
   CLI::App* sweeps_cmd = app.add_subcommand("sweeps", "List the server's sweeps, newest first");
   add_connection(sweeps_cmd, connection);
 
+  hopper::TradeoffOptions tradeoff;
+  CLI::App* tradeoff_cmd = app.add_subcommand(
+      "tradeoff", "Plan and submit a speed-accuracy study of a scene (docs/speed-accuracy.md)");
+  tradeoff_cmd->add_option("scene", tradeoff.scene_path, "Scene file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  tradeoff_cmd->add_option("--vary", tradeoff.vary,
+                           "KEY=V1,V2,...: a numerical setting and its values (repeatable); "
+                           "default: time-step fraction, stiffness and skin around the scene's");
+  tradeoff_cmd->add_option("--seeds", tradeoff.seeds, "Replicates of every setting (seeds 1..N)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  tradeoff_cmd->add_flag("--dry-run", tradeoff.dry_run, "Print the plan and submit nothing");
+  tradeoff_cmd->add_flag("--json", tradeoff.submit.json, R"(Print {"sweep_id": ..., "jobs": N} after the plan)");
+  tradeoff_cmd->add_flag("--force", tradeoff.submit.force, "Run every job even if its scene has a result");
+  add_connection(tradeoff_cmd, connection);
+  hopper::TradeoffReportOptions tradeoff_report;
+  std::size_t reference = 0;
+  CLI::App* tradeoff_report_cmd = app.add_subcommand(
+      "tradeoff-report",
+      "Per setting of a study: cost, rate with its interval, deviation, Pareto front, recommendation");
+  add_sweep_id(tradeoff_report_cmd);
+  tradeoff_report_cmd->add_option("--tolerance", tradeoff_report.tolerance,
+                                  "Largest |rate deviation| from the reference to recommend, as a fraction")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  CLI::Option* reference_option = tradeoff_report_cmd->add_option(
+      "--reference", reference, "Index of the reference setting (default: the costliest)");
+  tradeoff_report_cmd->add_flag("--json", tradeoff_report.json, "Print the report as JSON");
+
   hopper::DemoOptions demo;
   CLI::App* demo_cmd = app.add_subcommand(
       "demo", "Start a local server and workers, run the default sweep, print the results");
@@ -133,6 +164,11 @@ int main(int argc, char** argv) {
   if (*plot_cmd) return hopper::plot_command(connection, sweep_id, plot_dir);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
   if (*sweeps_cmd) return hopper::sweeps_command(connection);
+  if (*tradeoff_cmd) return hopper::tradeoff_command(connection, tradeoff);
+  if (*tradeoff_report_cmd) {
+    if (reference_option->count() > 0) tradeoff_report.reference = reference;
+    return hopper::tradeoff_report_command(connection, sweep_id, tradeoff_report);
+  }
   if (*demo_cmd) return hopper::demo_command(demo);
   return 1;
 }

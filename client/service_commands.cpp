@@ -86,11 +86,16 @@ int submit_command(const Connection& connection, const SubmitOptions& options,
     for (const std::string& e : file.errors) std::cerr << "error: " << e << '\n';
     return kExitInvalid;
   }
+  return submit_sweep_spec(connection, *file.spec, options, sweep_id);
+}
+
+int submit_sweep_spec(const Connection& connection, const v1::SweepSpec& spec,
+                      const SubmitOptions& options, std::int64_t* sweep_id) {
   auto client = connect_client(connection);
   if (!client) return kExitRpc;
   v1::SubmitSweepRequest request;
   request.set_request_id(options.request_id.empty() ? wire::random_id() : options.request_id);
-  *request.mutable_sweep() = *file.spec;
+  *request.mutable_sweep() = spec;
   request.set_force(options.force);
   v1::SubmitSweepResponse response;
   grpc::Status status;

@@ -43,6 +43,9 @@ struct SubmitOptions {
 // Sets *sweep_id (when given) to the submitted sweep's id.
 int submit_command(const Connection& connection, const SubmitOptions& options,
                    std::int64_t* sweep_id = nullptr);
+// The same for a sweep already read and checked (options.sweep_path unused).
+int submit_sweep_spec(const Connection& connection, const hopper::v1::SweepSpec& spec,
+                      const SubmitOptions& options, std::int64_t* sweep_id = nullptr);
 
 int watch_command(const Connection& connection, std::int64_t sweep_id);
 

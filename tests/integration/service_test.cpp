@@ -389,6 +389,63 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   EXPECT_THAT(denied.err, HasSubstr("worker token"));
 }
 
+// hopper tradeoff plans and submits a study, the worker runs it, hopper tradeoff-report reads it
+// back: three settings of the time-step fraction (the scene's 0.2, then 0.4, and 0.1 as the most
+// accurate), two seeds each.
+TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
+  start_server();
+  start_worker();
+  std::ofstream(dir_ / "base.yaml") << "name: tiny\nparticles: {count: 120, diameter_m: 0.002, "
+                                       "density_kg_m3: 2500}\nmaterial: {youngs_modulus_pa: 5e7}\n"
+                                       "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, "
+                                       "outlet_width_m: 0.01, half_angle_deg: 90, thickness_m: 0.005}\n"
+                                       "fill: {max_settle_time_s: 0.5}\n"
+                                       "discharge: {end_mass_fraction: 0.6}\n";
+  const std::string connection =
+      " --server " + address() + " --token-file " + (dir_ / "client.token").string();
+  const CliOutcome planned = hopper_cli(
+      dir_, "tradeoff " + (dir_ / "base.yaml").string() +
+                " --vary numerics.time_step_fraction=0.1,0.4 --seeds 2 --dry-run");
+  ASSERT_EQ(planned.exit_code, 0) << planned.err;
+  EXPECT_THAT(planned.out, HasSubstr("3 settings x 2 seeds = 6 jobs"));
+  EXPECT_THAT(planned.out, HasSubstr("2: time_step_fraction=0.1  (most accurate)"));
+
+  const CliOutcome submitted = hopper_cli(
+      dir_, "tradeoff " + (dir_ / "base.yaml").string() +
+                " --vary numerics.time_step_fraction=0.1,0.4 --seeds 2 --json" + connection);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string last_line = submitted.out.substr(submitted.out.rfind('{'));
+  const auto reply = nlohmann::json::parse(last_line);
+  EXPECT_EQ(reply["jobs"], 6);
+  const std::string id = std::to_string(reply["sweep_id"].get<std::int64_t>());
+  ASSERT_EQ(hopper_cli(dir_, "watch " + id + connection).exit_code, 0);
+
+  const CliOutcome reported = hopper_cli(dir_, "tradeoff-report " + id + " --json --tolerance 1" + connection);
+  ASSERT_EQ(reported.exit_code, 0) << reported.err;
+  const auto report = nlohmann::json::parse(reported.out);
+  ASSERT_EQ(report["settings"].size(), 3u);
+  std::vector<double> fractions;
+  for (const auto& s : report["settings"]) {
+    EXPECT_EQ(s["replicates"], 2);
+    EXPECT_GT(s["rate_kg_s"].get<double>(), 0);
+    EXPECT_FALSE(s["rate_ci95_half_width_kg_s"].is_null());
+    fractions.push_back(s["setting"]["numerics.time_step_fraction"].get<double>());
+  }
+  EXPECT_EQ(fractions, (std::vector<double>{0.2, 0.4, 0.1}));
+  // The smallest step runs four times the steps of the largest: it is the costliest, hence the
+  // reference, and the largest the cheapest, hence recommended when any deviation is tolerated.
+  EXPECT_EQ(report["reference"], 2);
+  EXPECT_EQ(report["settings"][2]["deviation"], 0.0);
+  EXPECT_EQ(report["recommended"], 1);
+  EXPECT_TRUE(report["settings"][1]["pareto"].get<bool>());
+  EXPECT_TRUE(report["settings"][2]["pareto"].get<bool>());
+
+  const CliOutcome table = hopper_cli(dir_, "tradeoff-report " + id + connection);
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_THAT(table.out, HasSubstr("[reference]"));
+  EXPECT_THAT(table.out, HasSubstr("Recommended (the cheapest within 2% of the reference)"));
+}
+
 // A private CA and a server certificate for localhost, made with the openssl command.
 bool make_certificates(const std::filesystem::path& dir) {
   const std::string d = dir.string();

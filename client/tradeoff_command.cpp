@@ -1,0 +1,340 @@
+#include "tradeoff_command.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "analysis/tradeoff.hpp"
+#include "hopper/v1/service.grpc.pb.h"
+#include "scene_file.hpp"
+#include "wire/scene_codec.hpp"
+#include "wire/sweep_expansion.hpp"
+
+namespace hopper {
+namespace {
+
+namespace v1 = hopper::v1;
+
+constexpr int kExitRpc = 1;
+constexpr int kExitInvalid = 2;
+constexpr int kExitNothingToReport = 3;  // as hopper fit's "nothing to fit"
+constexpr int kMaxSeeds = 100;
+
+// Which way a knob's value is more accurate, for the study's most accurate setting.
+enum class Accurate { smaller, larger, either };
+
+Accurate accurate_direction(const std::string& key) {
+  if (key == "numerics.time_step_fraction") return Accurate::smaller;
+  if (key == "material.youngs_modulus_pa" || key == "material.normal_stiffness_n_m" ||
+      key == "hopper.thickness_m" || key == "particles.count") {
+    return Accurate::larger;
+  }
+  return Accurate::either;  // the skin changes the cost only; the steady window is a choice
+}
+
+std::string number(double value, int digits = 4) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+  return buffer;
+}
+
+// The scene's resolved value of every key (dem::canonical_scene_text: "key=value" lines).
+std::map<std::string, double> resolved_values(const dem::Scene& scene) {
+  std::map<std::string, double> values;
+  std::istringstream lines(dem::canonical_scene_text(scene));
+  for (std::string line; std::getline(lines, line);) {
+    const auto equals = line.find('=');
+    if (equals == std::string::npos) continue;
+    double value = 0;
+    const char* first = line.data() + equals + 1;
+    const char* last = line.data() + line.size();
+    if (std::from_chars(first, last, value).ptr == last) values[line.substr(0, equals)] = value;
+  }
+  return values;
+}
+
+std::string short_key(const std::string& key) { return key.substr(key.rfind('.') + 1); }
+
+std::string setting_text(const analysis::TradeoffSetting& setting) {
+  std::string text;
+  for (const auto& [key, value] : setting) {
+    if (!text.empty()) text += ' ';
+    text += short_key(key);
+    text += '=';
+    text += number(value, 6);
+  }
+  return text;
+}
+
+}  // namespace
+
+const std::vector<std::string>& tradeoff_knob_keys() {
+  static const std::vector<std::string> keys = {
+      "numerics.time_step_fraction", "numerics.neighbor_skin_m",  "material.youngs_modulus_pa",
+      "material.normal_stiffness_n_m", "hopper.thickness_m",       "particles.count",
+      "discharge.steady_window_start", "discharge.steady_window_end"};
+  return keys;
+}
+
+std::optional<TradeoffKnob> parse_tradeoff_knob(const std::string& text, std::string& error) {
+  const auto equals = text.find('=');
+  const std::string key = text.substr(0, equals);
+  const auto& allowed = tradeoff_knob_keys();
+  if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+    error = "--vary " + text + ": '" + key + "' is not a numerical setting; one of";
+    for (const std::string& k : allowed) error += " " + k;
+    return std::nullopt;
+  }
+  TradeoffKnob knob{key, {}};
+  std::istringstream values(equals == std::string::npos ? "" : text.substr(equals + 1));
+  for (std::string item; std::getline(values, item, ',');) {
+    double value = 0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), value);
+    if (ec != std::errc() || end != item.data() + item.size() || item.empty()) {
+      error = "--vary " + text + ": '" + item + "' is not a number";
+      return std::nullopt;
+    }
+    knob.values.push_back(value);
+  }
+  if (knob.values.empty()) {
+    error = "--vary " + text + ": no values; write KEY=V1,V2,...";
+    return std::nullopt;
+  }
+  return knob;
+}
+
+TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> knobs, int seeds) {
+  TradeoffPlan plan;
+  plan.seeds = seeds;
+  const std::map<std::string, double> resolved = resolved_values(base);
+  const bool hertz = base.material.contact_model == dem::ContactModel::hertz_mindlin;
+  if (knobs.empty()) {
+    const double fraction = base.numerics.time_step_fraction;
+    const double cap = dem::max_time_step_fraction(base.material.contact_model);
+    const std::string stiffness = hertz ? "material.youngs_modulus_pa" : "material.normal_stiffness_n_m";
+    const double modulus = resolved.at(stiffness);
+    const double skin = base.numerics.neighbor_skin_m;
+    knobs = {{"numerics.time_step_fraction", {0.5 * fraction, fraction, std::min(2 * fraction, cap)}},
+             {stiffness, {0.2 * modulus, modulus, 5 * modulus}},
+             {"numerics.neighbor_skin_m", {0.5 * skin, skin, 2 * skin}}};
+  }
+  const std::string unused_stiffness = hertz ? "material.normal_stiffness_n_m" : "material.youngs_modulus_pa";
+  std::vector<double> own;
+  for (const TradeoffKnob& knob : knobs) {
+    const auto found = resolved.find(knob.key);
+    if (found == resolved.end() || knob.key == unused_stiffness) {
+      plan.errors.push_back("--vary " + knob.key + ": the scene's contact model does not use it (" +
+                            (hertz ? "hertz_mindlin takes material.youngs_modulus_pa"
+                                   : "linear_spring_dashpot takes material.normal_stiffness_n_m") +
+                            ")");
+      continue;
+    }
+    own.push_back(found->second);
+  }
+  if (!plan.errors.empty()) return plan;
+  plan.knobs = knobs;
+
+  auto add = [&plan](const std::vector<double>& setting) {
+    if (std::find(plan.settings.begin(), plan.settings.end(), setting) == plan.settings.end()) {
+      plan.settings.push_back(setting);
+    }
+  };
+  add(own);
+  std::vector<double> most_accurate = own;
+  for (std::size_t k = 0; k < knobs.size(); ++k) {
+    for (double value : knobs[k].values) {
+      std::vector<double> setting = own;
+      setting[k] = value;
+      add(setting);
+      const Accurate direction = accurate_direction(knobs[k].key);
+      if ((direction == Accurate::smaller && value < most_accurate[k]) ||
+          (direction == Accurate::larger && value > most_accurate[k])) {
+        most_accurate[k] = value;
+      }
+    }
+  }
+  if (most_accurate != own) {
+    std::erase(plan.settings, most_accurate);
+    plan.settings.push_back(most_accurate);
+  }
+  return plan;
+}
+
+v1::SweepSpec tradeoff_sweep(const TradeoffPlan& plan, const v1::Scene& base, const std::string& name) {
+  v1::SweepSpec spec;
+  spec.set_name(name);
+  *spec.mutable_base() = base;
+  spec.set_combination(v1::LIST);
+  for (std::size_t k = 0; k < plan.knobs.size(); ++k) {
+    v1::Axis* axis = spec.add_axes();
+    axis->set_key(plan.knobs[k].key);
+    for (const auto& setting : plan.settings) {
+      for (int seed = 1; seed <= plan.seeds; ++seed) axis->add_values(setting[k]);
+    }
+  }
+  v1::Axis* seeds = spec.add_axes();
+  seeds->set_key("seed");
+  for (std::size_t s = 0; s < plan.settings.size(); ++s) {
+    for (int seed = 1; seed <= plan.seeds; ++seed) seeds->add_values(seed);
+  }
+  return spec;
+}
+
+int tradeoff_command(const Connection& connection, const TradeoffOptions& options) {
+  if (options.seeds < 1 || options.seeds > kMaxSeeds) {
+    std::cerr << "error: --seeds " << options.seeds << ": allowed 1 to " << kMaxSeeds << '\n';
+    return kExitInvalid;
+  }
+  const auto text = read_text_file(options.scene_path);
+  if (!text) {
+    std::cerr << "error: " << options.scene_path << " cannot be read\n";
+    return kExitInvalid;
+  }
+  const SceneKeys keys = read_scene_keys(*text, options.scene_path);
+  const SceneFileResult scene = read_scene_text(*text, options.scene_path);
+  if (!scene.scene) {
+    for (const std::string& e : scene.errors) std::cerr << "error: " << e << '\n';
+    return kExitInvalid;
+  }
+  v1::Scene base;
+  for (const dem::FieldError& e : wire::scene_from_keys(keys.keys, base)) {
+    std::cerr << "error: " << options.scene_path << ": " << e.key << ": " << e.message << '\n';
+    return kExitInvalid;
+  }
+  std::vector<TradeoffKnob> knobs;
+  for (const std::string& vary : options.vary) {
+    std::string error;
+    auto knob = parse_tradeoff_knob(vary, error);
+    if (!knob) {
+      std::cerr << "error: " << error << '\n';
+      return kExitInvalid;
+    }
+    knobs.push_back(std::move(*knob));
+  }
+  const TradeoffPlan plan = plan_tradeoff(*scene.scene, std::move(knobs), options.seeds);
+  for (const std::string& e : plan.errors) std::cerr << "error: " << e << '\n';
+  if (!plan.errors.empty()) return kExitInvalid;
+
+  const std::string name = "tradeoff: " + (scene.scene->name.empty() ? options.scene_path : scene.scene->name);
+  const v1::SweepSpec spec = tradeoff_sweep(plan, base, name);
+  const wire::SweepExpansion expansion = wire::expand_sweep(spec, {});
+  for (const dem::FieldError& w : expansion.warnings) std::cerr << "warning: " << w.key << ": " << w.message << '\n';
+  for (const dem::FieldError& e : expansion.errors) std::cerr << "error: " << e.key << ": " << e.message << '\n';
+  if (!expansion.errors.empty()) return kExitInvalid;
+
+  std::cout << "Speed-accuracy study of " << options.scene_path << ": " << plan.settings.size()
+            << " settings x " << plan.seeds << " seeds = " << expansion.jobs.size() << " jobs\n";
+  for (std::size_t s = 0; s < plan.settings.size(); ++s) {
+    analysis::TradeoffSetting setting;
+    for (std::size_t k = 0; k < plan.knobs.size(); ++k) setting.emplace_back(plan.knobs[k].key, plan.settings[s][k]);
+    std::cout << "  " << s << ": " << setting_text(setting)
+              << (s == 0 ? "  (the scene's own)" : s + 1 == plan.settings.size() ? "  (most accurate)" : "")
+              << '\n';
+  }
+  if (options.dry_run) return 0;
+  std::int64_t sweep_id = 0;
+  const int submitted = submit_sweep_spec(connection, spec, options.submit, &sweep_id);
+  if (submitted == 0 && !options.submit.json) {
+    std::cout << "report with: hopper tradeoff-report " << sweep_id << '\n';
+  }
+  return submitted;
+}
+
+int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
+                            const TradeoffReportOptions& options) {
+  auto client = connect_client(connection);
+  if (!client) return kExitRpc;
+  v1::GetResultsRequest request;
+  request.set_sweep_id(sweep_id);
+  v1::GetResultsResponse response;
+  const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
+  if (!status.ok()) return report_rpc_error(status, "tradeoff-report");
+
+  std::vector<analysis::TradeoffRun> runs;
+  std::map<std::string, int> without_rate;  // setting text -> runs that gave no rate
+  for (const auto& r : response.results()) {
+    analysis::TradeoffSetting setting;
+    for (const auto& p : r.job().parameters()) {
+      if (p.key() != "seed") setting.emplace_back(p.key(), p.value());
+    }
+    const auto& summary = r.result().summary();
+    if (r.has_result() && summary.has_discharge_rate_kg_s()) {
+      runs.push_back({setting, summary.discharge_rate_kg_s(), summary.wall_s(), summary.particle_steps_per_s()});
+    } else {
+      ++without_rate[setting_text(setting)];
+    }
+  }
+  analysis::TradeoffOptions report_options;
+  report_options.tolerance = options.tolerance;
+  report_options.reference = options.reference;
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs, report_options);
+  if (!report.error.empty()) {
+    std::cerr << "error: sweep " << sweep_id << ": " << report.error << '\n';
+    return runs.empty() ? kExitNothingToReport : kExitInvalid;
+  }
+
+  if (options.json) {
+    nlohmann::ordered_json j;
+    j["sweep_id"] = sweep_id;
+    j["reference"] = report.reference;
+    j["tolerance"] = report.tolerance;
+    j["recommended"] = report.recommended ? nlohmann::ordered_json(*report.recommended) : nullptr;
+    j["settings"] = nlohmann::ordered_json::array();
+    for (const auto& s : report.settings) {
+      nlohmann::ordered_json setting = nlohmann::ordered_json::object();
+      for (const auto& [key, value] : s.setting) setting[key] = value;
+      auto optional = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nullptr; };
+      j["settings"].push_back({{"setting", setting},
+                               {"replicates", s.replicates},
+                               {"mean_wall_s", s.mean_wall_s},
+                               {"speedup", s.speedup},
+                               {"particle_steps_per_s", s.mean_particle_steps_per_s},
+                               {"rate_kg_s", s.mean_rate_kg_s},
+                               {"rate_ci95_half_width_kg_s", optional(s.rate_ci95_half_width_kg_s)},
+                               {"deviation", s.deviation},
+                               {"deviation_ci95_half_width", optional(s.deviation_ci95_half_width)},
+                               {"within_noise", s.within_noise},
+                               {"pareto", s.pareto}});
+    }
+    j["runs_without_rate"] = without_rate;
+    std::cout << j.dump(2) << '\n';
+    return 0;
+  }
+
+  std::cout << "Speed-accuracy study, sweep " << sweep_id << ": " << runs.size()
+            << " runs; deviation = rate / reference rate - 1; * = on the Pareto front (no setting is"
+               " both cheaper and closer)\n";
+  for (std::size_t i = 0; i < report.settings.size(); ++i) {
+    const auto& s = report.settings[i];
+    std::cout << (s.pareto ? "* " : "  ") << i << ": " << setting_text(s.setting) << '\n'
+              << "      " << s.replicates << " runs, " << number(s.mean_wall_s, 3) << " s each ("
+              << number(s.speedup, 3) << "x the reference's speed, " << number(s.mean_particle_steps_per_s, 3)
+              << " particle-steps/s), rate " << number(s.mean_rate_kg_s);
+    if (s.rate_ci95_half_width_kg_s) std::cout << " +/- " << number(*s.rate_ci95_half_width_kg_s, 2);
+    std::cout << " kg/s, deviation " << number(100 * s.deviation, 3) << "%";
+    if (s.deviation_ci95_half_width) {
+      std::cout << " +/- " << number(100 * *s.deviation_ci95_half_width, 2) << "% ("
+                << (s.within_noise ? "inside" : "outside") << " the replicate noise)";
+    }
+    std::cout << (i == report.reference ? "  [reference]" : "") << '\n';
+  }
+  for (const auto& [setting, count] : without_rate) {
+    std::cout << "  no rate from " << count << " run(s) of " << setting
+              << " (not finished, failed or jammed: see hopper jobs " << sweep_id << ")\n";
+  }
+  if (report.recommended) {
+    const auto& r = report.settings[*report.recommended];
+    std::cout << "Recommended (the cheapest within " << number(100 * report.tolerance, 3) << "% of the reference): "
+              << *report.recommended << ", " << number(r.speedup, 3) << "x the reference's speed at "
+              << number(100 * r.deviation, 3) << "% deviation\n";
+  } else {
+    std::cout << "No setting is within " << number(100 * report.tolerance, 3) << "% of the reference\n";
+  }
+  return 0;
+}
+
+}  // namespace hopper

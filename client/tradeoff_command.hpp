@@ -1,0 +1,67 @@
+// `hopper tradeoff SCENE` plans and submits a speed-accuracy study of one scene, and
+// `hopper tradeoff-report ID` reports it (analysis::report_tradeoff; docs/speed-accuracy.md).
+//
+// The plan varies one numerical setting at a time around the scene's own values, adds the
+// setting with every knob at its most accurate value (smallest time-step fraction, stiffest
+// particles, thickest slab, most particles), and runs every setting for seeds 1..N: a list
+// sweep whose jobs carry the knobs and the seed as parameters.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dem/scene.hpp"
+#include "hopper/v1/service.pb.h"
+#include "service_commands.hpp"
+
+namespace hopper {
+
+// One numerical setting varied by the study, with the values to try.
+struct TradeoffKnob {
+  std::string key;
+  std::vector<double> values;
+};
+
+struct TradeoffPlan {
+  std::vector<TradeoffKnob> knobs;
+  // Every setting, in order: the scene's own first, the most accurate last; each a value per knob.
+  std::vector<std::vector<double>> settings;
+  int seeds = 0;
+  std::vector<std::string> errors;  // "--vary ...: why" for a knob that cannot be varied
+};
+
+// The keys a study may vary: the numerical axes of docs/sweeps.md.
+const std::vector<std::string>& tradeoff_knob_keys();
+
+// "KEY=V1,V2,..." -> a knob, or an error naming the text, the key and what is allowed.
+std::optional<TradeoffKnob> parse_tradeoff_knob(const std::string& text, std::string& error);
+
+// Without knobs: the time-step fraction (half, the scene's, twice up to the model's cap), the
+// stiffness (a fifth, the scene's, five times) and the neighbour skin (half, the scene's, twice).
+TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> knobs, int seeds);
+
+// The plan as a list sweep on the base scene.
+hopper::v1::SweepSpec tradeoff_sweep(const TradeoffPlan& plan, const hopper::v1::Scene& base,
+                                     const std::string& name);
+
+struct TradeoffOptions {
+  std::string scene_path;
+  std::vector<std::string> vary;  // "KEY=V1,V2,..." each
+  int seeds = 3;
+  bool dry_run = false;  // print the plan, submit nothing
+  SubmitOptions submit;
+};
+int tradeoff_command(const Connection& connection, const TradeoffOptions& options);
+
+struct TradeoffReportOptions {
+  double tolerance = 0.02;
+  std::optional<std::size_t> reference;
+  bool json = false;
+};
+int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
+                            const TradeoffReportOptions& options);
+
+}  // namespace hopper
