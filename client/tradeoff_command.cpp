@@ -301,6 +301,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                                {"pareto", s.pareto}});
     }
     j["runs_without_rate"] = without_rate;
+    j["notes"] = report.notes;
     std::cout << j.dump(2) << '\n';
     return 0;
   }
@@ -326,6 +327,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     std::cout << "  no rate from " << count << " run(s) of " << setting
               << " (not finished, failed or jammed: see hopper jobs " << sweep_id << ")\n";
   }
+  for (const std::string& note : report.notes) std::cout << "note: " << note << '\n';
   if (report.recommended) {
     const auto& r = report.settings[*report.recommended];
     std::cout << "Recommended (the cheapest within " << number(100 * report.tolerance, 3) << "% of the reference): "

@@ -97,6 +97,14 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
       if (&other != &s && as_cheap && as_close && better) s.pareto = false;
     }
   }
+  if (!reference.deviation_ci95_half_width) {
+    report.notes.push_back("the reference has one run: no interval, so no deviation can be told from the noise");
+  } else if (*reference.deviation_ci95_half_width > options.tolerance) {
+    report.notes.push_back("the reference's own 95% interval, +/- " +
+                           format_number(100 * *reference.deviation_ci95_half_width) +
+                           "% of its rate, is wider than the tolerance " + format_number(100 * options.tolerance) +
+                           "%: deviations at the tolerance's level are not resolved; run more seeds");
+  }
   for (std::size_t i = 0; i < settings.size(); ++i) {
     if (std::abs(settings[i].deviation) > options.tolerance) continue;
     if (!report.recommended || settings[i].mean_wall_s < settings[*report.recommended].mean_wall_s) {

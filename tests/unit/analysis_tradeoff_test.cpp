@@ -70,6 +70,12 @@ TEST(Tradeoff, ParetoFrontAndTheCheapestSettingWithinTheTolerance) {
   ASSERT_TRUE(report_loose.recommended.has_value());
   EXPECT_EQ(*report_loose.recommended, 3u) << "6%: the fast setting";
 
+  // The reference's interval, t(0.975, 2) 0.01 / sqrt(3) = 2.5% of its rate, is wider than 2%.
+  ASSERT_EQ(report.notes.size(), 1u);
+  EXPECT_THAT(report.notes[0], HasSubstr("+/- 2.48"));
+  EXPECT_THAT(report.notes[0], HasSubstr("wider than the tolerance 2%"));
+  EXPECT_TRUE(report_loose.notes.empty());
+
   analysis::TradeoffOptions exact;
   exact.tolerance = 0;
   EXPECT_EQ(analysis::report_tradeoff(runs, exact).recommended, std::optional<std::size_t>(0));

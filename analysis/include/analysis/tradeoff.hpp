@@ -60,6 +60,9 @@ struct TradeoffReport {
   // The cheapest setting with |deviation| <= tolerance (the reference qualifies itself).
   std::optional<std::size_t> recommended;
   double tolerance = 0;
+  // What limits the reading, e.g. a reference whose own interval is wider than the tolerance (the
+  // study cannot then resolve deviations at that level: more seeds are needed).
+  std::vector<std::string> notes;
   std::string error;  // set, and settings empty, when the runs cannot be reported
 };
 
