@@ -98,17 +98,10 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
 
 std::optional<SweepResults> fetch_sweep_results(const Connection& connection,
                                                 std::int64_t sweep_id, const char* command) {
-  auto client = connect_client(connection);
-  if (!client) return std::nullopt;
-  v1::GetResultsRequest request;
-  request.set_sweep_id(sweep_id);
+  auto fetched = fetch_results(connection, sweep_id, command);
+  if (!fetched) return std::nullopt;
   SweepResults results;
-  const grpc::Status status =
-      client->stub->GetResults(client->context().get(), request, &results.response);
-  if (!status.ok()) {
-    report_rpc_error(status, command);
-    return std::nullopt;
-  }
+  results.response = std::move(*fetched);
   wire::SweepRuns runs = wire::sweep_runs(results.response);
   if (!runs.error.empty()) {
     std::cerr << "error: " << runs.error << '\n';

@@ -168,14 +168,25 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
   return all_succeeded(sweep) ? 0 : kExitWatchedFailure;
 }
 
-int results_command(const Connection& connection, std::int64_t sweep_id, ResultsFormat format) {
+std::optional<v1::GetResultsResponse> fetch_results(const Connection& connection,
+                                                    std::int64_t sweep_id, const char* command) {
   auto client = connect_client(connection);
-  if (!client) return kExitRpc;
+  if (!client) return std::nullopt;
   v1::GetResultsRequest request;
   request.set_sweep_id(sweep_id);
   v1::GetResultsResponse response;
   const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
-  if (!status.ok()) return report_rpc_error(status, "results");
+  if (!status.ok()) {
+    report_rpc_error(status, command);
+    return std::nullopt;
+  }
+  return response;
+}
+
+int results_command(const Connection& connection, std::int64_t sweep_id, ResultsFormat format) {
+  const auto fetched = fetch_results(connection, sweep_id, "results");
+  if (!fetched) return kExitRpc;
+  const v1::GetResultsResponse& response = *fetched;
 
   std::vector<std::string> axis_keys;
   if (!response.results().empty()) {

@@ -29,6 +29,9 @@ struct ServiceClient {
 std::optional<ServiceClient> connect_client(const Connection& connection);
 // Prints a refused or failed call on stderr; returns the exit code 1.
 int report_rpc_error(const grpc::Status& status, const char* what);
+// Every job result of a sweep; prints why (naming `command`) and returns nothing on failure.
+std::optional<hopper::v1::GetResultsResponse> fetch_results(const Connection& connection,
+                                                            std::int64_t sweep_id, const char* command);
 
 // Exit codes (docs/cli.md): 0 success; 1 the server could not be reached or refused the call;
 // 2 an invalid sweep file; 4 (watch) the sweep ended with a job that did not succeed.

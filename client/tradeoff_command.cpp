@@ -246,13 +246,9 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
 
 int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                             const TradeoffReportOptions& options) {
-  auto client = connect_client(connection);
-  if (!client) return kExitRpc;
-  v1::GetResultsRequest request;
-  request.set_sweep_id(sweep_id);
-  v1::GetResultsResponse response;
-  const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
-  if (!status.ok()) return report_rpc_error(status, "tradeoff-report");
+  const auto fetched = fetch_results(connection, sweep_id, "tradeoff-report");
+  if (!fetched) return kExitRpc;
+  const v1::GetResultsResponse& response = *fetched;
 
   std::vector<analysis::TradeoffRun> runs;
   std::map<std::string, int> without_rate;  // setting text -> runs that gave no rate

@@ -301,15 +301,19 @@ CliOutcome hopper_cli(const std::filesystem::path& dir, const std::string& argum
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
 
+// tiny_scene() as a scene file, for the CLI.
+void write_tiny_scene_file(const std::filesystem::path& path) {
+  std::ofstream(path) << "name: tiny\nparticles: {count: 120, diameter_m: 0.002, density_kg_m3: 2500}\n"
+                         "material: {youngs_modulus_pa: 5e7}\n"
+                         "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, outlet_width_m: 0.01, "
+                         "half_angle_deg: 90, thickness_m: 0.005}\n"
+                         "fill: {max_settle_time_s: 0.5}\ndischarge: {end_mass_fraction: 0.6}\n";
+}
+
 TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   start_server();
   start_worker();
-  std::ofstream(dir_ / "base.yaml") << "name: tiny\nparticles: {count: 120, diameter_m: 0.002, "
-                                       "density_kg_m3: 2500}\nmaterial: {youngs_modulus_pa: 5e7}\n"
-                                       "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, "
-                                       "outlet_width_m: 0.01, half_angle_deg: 90, thickness_m: 0.005}\n"
-                                       "fill: {max_settle_time_s: 0.5}\n"
-                                       "discharge: {end_mass_fraction: 0.6}\n";
+  write_tiny_scene_file(dir_ / "base.yaml");
   std::ofstream(dir_ / "s.sweep.yaml") << "name: cli\nscene: base.yaml\naxes:\n"
                                           "  hopper.outlet_width_m: [0.008, 0.01, 0.012]\n  seed: [1, 2]\n";
   const std::string connection =
@@ -395,12 +399,7 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
 TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
   start_server();
   start_worker();
-  std::ofstream(dir_ / "base.yaml") << "name: tiny\nparticles: {count: 120, diameter_m: 0.002, "
-                                       "density_kg_m3: 2500}\nmaterial: {youngs_modulus_pa: 5e7}\n"
-                                       "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, "
-                                       "outlet_width_m: 0.01, half_angle_deg: 90, thickness_m: 0.005}\n"
-                                       "fill: {max_settle_time_s: 0.5}\n"
-                                       "discharge: {end_mass_fraction: 0.6}\n";
+  write_tiny_scene_file(dir_ / "base.yaml");
   const std::string connection =
       " --server " + address() + " --token-file " + (dir_ / "client.token").string();
   const CliOutcome planned = hopper_cli(

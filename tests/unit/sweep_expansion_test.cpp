@@ -176,13 +176,15 @@ TEST(SweepExpansionList, UnequalLengthsAreRefusedNamingBothAxes) {
 // ---------------------------------------------------------------------------------------------
 // The axes themselves
 
-TEST(SweepExpansionAxes, FractionalSeedIsRefused) {
-  const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis("seed", {1, 1.5, 2})}));
-  EXPECT_THAT(out.jobs, IsEmpty());
-  ASSERT_THAT(out.errors, SizeIs(1));
-  EXPECT_EQ(out.errors[0].key, "axes[0].values[1]");
-  EXPECT_THAT(out.errors[0].message, HasSubstr("1.5"));
-  EXPECT_THAT(out.errors[0].message, HasSubstr("seed"));
+TEST(SweepExpansionAxes, FractionalSeedOrParticleCountIsRefused) {
+  for (const std::string key : {"seed", "particles.count"}) {
+    SCOPED_TRACE(key);
+    const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis(key, {100, 150.5, 200})}));
+    EXPECT_THAT(out.jobs, IsEmpty());
+    ASSERT_THAT(out.errors, SizeIs(1));
+    EXPECT_EQ(out.errors[0].key, "axes[0].values[1]");
+    EXPECT_THAT(out.errors[0].message, HasSubstr("150.5 is not a valid " + key));
+  }
 }
 
 TEST(SweepExpansionAxes, WholeSeedsGiveDistinctScenes) {
@@ -240,14 +242,6 @@ TEST(SweepExpansionAxes, NumericalSettingsAreAxesCheckedByTheSchema) {
   EXPECT_EQ(refused.errors[0].key, "numerics.time_step_fraction");
   EXPECT_THAT(refused.errors[0].message, HasSubstr("job (numerics.time_step_fraction = 0.5)"));
   EXPECT_THAT(refused.errors[0].message, HasSubstr("fraction at most 0.4"));
-}
-
-TEST(SweepExpansionAxes, FractionalParticleCountIsRefused) {
-  const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis("particles.count", {100, 150.5})}));
-  EXPECT_THAT(out.jobs, IsEmpty());
-  ASSERT_THAT(out.errors, SizeIs(1));
-  EXPECT_EQ(out.errors[0].key, "axes[0].values[1]");
-  EXPECT_THAT(out.errors[0].message, HasSubstr("150.5 is not a valid particles.count"));
 }
 
 TEST(SweepExpansionAxes, KeyVariedTwiceIsRefused) {
