@@ -26,6 +26,7 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -340,18 +341,15 @@ std::vector<SceneCase> dry_scene_cases() {
                        Expect::runs));
   // Heavy softening: the fill's impacts press 1 MPa beads 3% of d into each other (measured).
   c.push_back(dry_case("E_1MPa_softened", {{"material.youngs_modulus_pa", "1e6"}}, Expect::runs));
-  for (const auto& [name, e] : std::vector<std::pair<std::string, std::string>>{
-           {"restitution_0_05", "0.05"}, {"restitution_0_99", "0.99"}}) {
+  // Restitution and friction of both pairs (particle-particle and particle-wall) at their ends.
+  for (const auto& [name, property, value] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"restitution_0_05", "restitution", "0.05"},
+           {"restitution_0_99", "restitution", "0.99"},
+           {"friction_0", "friction", "0"},
+           {"friction_1_5", "friction", "1.5"}}) {
     c.push_back(dry_case(name,
-                         {{"material.particle_particle.restitution", e},
-                          {"material.particle_wall.restitution", e}},
-                         Expect::runs));
-  }
-  for (const auto& [name, mu] : std::vector<std::pair<std::string, std::string>>{
-           {"friction_0", "0"}, {"friction_1_5", "1.5"}}) {
-    c.push_back(dry_case(name,
-                         {{"material.particle_particle.friction", mu},
-                          {"material.particle_wall.friction", mu}},
+                         {{"material.particle_particle." + property, value},
+                          {"material.particle_wall." + property, value}},
                          Expect::runs));
   }
   c.push_back(dry_case("fraction_0_40_hertz_cap", {{"numerics.time_step_fraction", "0.4"}}, Expect::runs));
