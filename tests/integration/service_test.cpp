@@ -250,10 +250,12 @@ TEST_F(ServiceFixture, StoppedWorkersLateReportIsRefusedAndTheCurrentResultKept)
   ASSERT_EQ(before.size(), 1u);
   ASSERT_EQ(before[0].result().attempt(), 2);
   frozen.signal(SIGCONT);
-  // The thawed worker finishes its run and reports with the stale lease: refused.
+  // The thawed worker's next heartbeat or report presents the stale lease: refused. 90 s: once,
+  // under ASan with another heavy test beside it, 30 s were not enough (the worker had been
+  // stopped between its lease call and its first log line; see the closing note of that stop).
   ASSERT_TRUE(eventually([&] {
     return frozen.log().find("not the current lease") != std::string::npos;
-  }, 30s)) << frozen.log();
+  }, 90s)) << frozen.log();
   const auto after = results(submitted.sweep_id());
   ASSERT_EQ(after.size(), 1u);
   EXPECT_EQ(after[0].result().attempt(), 2);
