@@ -1,3 +1,4 @@
+#include "number_text.hpp"
 #include "fit_command.hpp"
 
 #include <cstdio>
@@ -12,14 +13,8 @@ namespace {
 
 namespace v1 = hopper::v1;
 
-std::string number(double value, int digits = 4) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
-}
-
 std::string with_interval(const v1::FittedParameter& p) {
-  return number(p.value()) + " [" + number(p.ci95_lower()) + ", " + number(p.ci95_upper()) + "]";
+  return significant(p.value()) + " [" + significant(p.ci95_lower()) + ", " + significant(p.ci95_upper()) + "]";
 }
 
 void print_text(const v1::SweepFit& fit, std::ostream& out) {
@@ -27,18 +22,18 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
   if (fit.beverloo_size() > 0) {
     out << "\nBeverloo slot law W = C rho_b sqrt(g) T (W_o - k d)^(3/2), C and k fitted, 95% CI:\n";
     for (const auto& s : fit.beverloo()) {
-      out << "  Bo = " << number(s.bond_number()) << ", half-angle " << number(s.half_angle_deg())
-          << " deg, " << s.points_size() << " widths, rho_b = " << number(s.bulk_density_kg_m3())
+      out << "  Bo = " << significant(s.bond_number()) << ", half-angle " << significant(s.half_angle_deg())
+          << " deg, " << s.points_size() << " widths, rho_b = " << significant(s.bulk_density_kg_m3())
           << " kg/m^3: ";
       if (s.has_beverloo()) {
         const auto& f = s.beverloo();
         out << "C = " << with_interval(f.discharge_coefficient())
             << ", k = " << with_interval(f.empty_annulus_coefficient()) << ", R^2 = "
-            << number(f.r_squared(), 5) << '\n';
+            << significant(f.r_squared(), 5) << '\n';
         for (const auto& point : s.points()) {
-          out << "      W_o = " << number(point.outlet_width_m()) << " m: W = "
-              << number(point.rate_kg_s()) << " kg/s (" << point.replicates()
-              << " runs), residual " << number(point.residual_kg_s(), 3) << " kg/s\n";
+          out << "      W_o = " << significant(point.outlet_width_m()) << " m: W = "
+              << significant(point.rate_kg_s()) << " kg/s (" << point.replicates()
+              << " runs), residual " << significant(point.residual_kg_s(), 3) << " kg/s\n";
         }
       } else {
         out << "not fitted: " << s.beverloo_error() << '\n';
@@ -46,14 +41,14 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     }
   }
   if (fit.has_dry_k()) {
-    out << "\nModified Beverloo: k held at the least cohesive series' " << number(fit.dry_k())
+    out << "\nModified Beverloo: k held at the least cohesive series' " << significant(fit.dry_k())
         << "; C per Bond number:\n";
     for (const auto& s : fit.beverloo()) {
       if (s.has_coefficient_at_dry_k()) {
-        out << "  Bo = " << number(s.bond_number())
+        out << "  Bo = " << significant(s.bond_number())
             << ": C = " << with_interval(s.coefficient_at_dry_k()) << '\n';
       } else if (!s.coefficient_at_dry_k_error().empty()) {
-        out << "  Bo = " << number(s.bond_number())
+        out << "  Bo = " << significant(s.bond_number())
             << ": not fitted: " << s.coefficient_at_dry_k_error() << '\n';
       }
     }
@@ -67,7 +62,7 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
       if (candidate.has_dry_coefficient()) {
         out << "C0 = " << with_interval(candidate.dry_coefficient()) << ", "
             << candidate.bond_parameter_name() << " = " << with_interval(candidate.bond_parameter())
-            << ", AIC = " << number(candidate.aic());
+            << ", AIC = " << significant(candidate.aic());
       } else {
         out << "not fitted: " << candidate.error();
       }
@@ -81,11 +76,11 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
   if (fit.critical_angle_size() > 0) {
     out << "\nCritical half-angle (rate above the high-angle plateau by the threshold):\n";
     for (const auto& s : fit.critical_angle()) {
-      out << "  Bo = " << number(s.bond_number()) << ", W_o = " << number(s.outlet_width_m()) << " m: ";
+      out << "  Bo = " << significant(s.bond_number()) << ", W_o = " << significant(s.outlet_width_m()) << " m: ";
       if (s.has_critical_angle_deg()) {
-        out << "theta_c = " << number(s.critical_angle_deg(), 3) << " deg (plateau "
-            << number(s.plateau_rate_kg_s()) << " kg/s over " << s.plateau_angles()
-            << " angles, threshold " << number(s.threshold_rate_kg_s()) << " kg/s)\n";
+        out << "theta_c = " << significant(s.critical_angle_deg(), 3) << " deg (plateau "
+            << significant(s.plateau_rate_kg_s()) << " kg/s over " << s.plateau_angles()
+            << " angles, threshold " << significant(s.threshold_rate_kg_s()) << " kg/s)\n";
       } else {
         out << "not estimated: " << s.error() << '\n';
       }

@@ -1,3 +1,4 @@
+#include "number_text.hpp"
 #include "service_commands.hpp"
 
 #include <unistd.h>
@@ -19,14 +20,6 @@ namespace {
 namespace v1 = hopper::v1;
 using namespace std::chrono_literals;
 
-constexpr int kExitRpc = 1;
-constexpr int kExitInvalid = 2;
-
-std::string significant(double value, int digits = 4) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
-}
 
 std::string counts_text(const v1::Sweep& sweep) {
   std::string text;

@@ -35,6 +35,8 @@ std::optional<hopper::v1::GetResultsResponse> fetch_results(const Connection& co
 
 // Exit codes (docs/cli.md): 0 success; 1 the server could not be reached or refused the call;
 // 2 an invalid sweep file; 4 (watch) the sweep ended with a job that did not succeed.
+inline constexpr int kExitRpc = 1;
+inline constexpr int kExitInvalid = 2;
 inline constexpr int kExitWatchedFailure = 4;
 
 struct SubmitOptions {

@@ -1,3 +1,4 @@
+#include "number_text.hpp"
 #include "tradeoff_command.hpp"
 
 #include <algorithm>
@@ -19,8 +20,6 @@ namespace {
 
 namespace v1 = hopper::v1;
 
-constexpr int kExitRpc = 1;
-constexpr int kExitInvalid = 2;
 constexpr int kExitNothingToReport = 3;  // as hopper fit's "nothing to fit"
 constexpr int kMaxSeeds = 100;
 
@@ -34,12 +33,6 @@ Accurate accurate_direction(const std::string& key) {
     return Accurate::larger;
   }
   return Accurate::either;  // the skin changes the cost only; the steady window is a choice
-}
-
-std::string number(double value, int digits = 4) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
 }
 
 // The scene's resolved value of every key (dem::canonical_scene_text: "key=value" lines).
@@ -65,7 +58,7 @@ std::string setting_text(const analysis::TradeoffSetting& setting) {
     if (!text.empty()) text += ' ';
     text += short_key(key);
     text += '=';
-    text += number(value, 6);
+    text += significant(value, 6);
   }
   return text;
 }
@@ -308,13 +301,13 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
     const auto& s = report.settings[i];
     std::cout << (s.pareto ? "* " : "  ") << i << ": " << setting_text(s.setting) << '\n'
-              << "      " << s.replicates << " runs, " << number(s.mean_wall_s, 3) << " s each ("
-              << number(s.speedup, 3) << "x the reference's speed, " << number(s.mean_particle_steps_per_s, 3)
-              << " particle-steps/s), rate " << number(s.mean_rate_kg_s);
-    if (s.rate_ci95_half_width_kg_s) std::cout << " +/- " << number(*s.rate_ci95_half_width_kg_s, 2);
-    std::cout << " kg/s, deviation " << number(100 * s.deviation, 3) << "%";
+              << "      " << s.replicates << " runs, " << significant(s.mean_wall_s, 3) << " s each ("
+              << significant(s.speedup, 3) << "x the reference's speed, " << significant(s.mean_particle_steps_per_s, 3)
+              << " particle-steps/s), rate " << significant(s.mean_rate_kg_s);
+    if (s.rate_ci95_half_width_kg_s) std::cout << " +/- " << significant(*s.rate_ci95_half_width_kg_s, 2);
+    std::cout << " kg/s, deviation " << significant(100 * s.deviation, 3) << "%";
     if (s.deviation_ci95_half_width) {
-      std::cout << " +/- " << number(100 * *s.deviation_ci95_half_width, 2) << "% ("
+      std::cout << " +/- " << significant(100 * *s.deviation_ci95_half_width, 2) << "% ("
                 << (s.within_noise ? "inside" : "outside") << " the replicate noise)";
     }
     std::cout << (i == report.reference ? "  [reference]" : "") << '\n';
@@ -326,11 +319,11 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   for (const std::string& note : report.notes) std::cout << "note: " << note << '\n';
   if (report.recommended) {
     const auto& r = report.settings[*report.recommended];
-    std::cout << "Recommended (the cheapest within " << number(100 * report.tolerance, 3) << "% of the reference): "
-              << *report.recommended << ", " << number(r.speedup, 3) << "x the reference's speed at "
-              << number(100 * r.deviation, 3) << "% deviation\n";
+    std::cout << "Recommended (the cheapest within " << significant(100 * report.tolerance, 3) << "% of the reference): "
+              << *report.recommended << ", " << significant(r.speedup, 3) << "x the reference's speed at "
+              << significant(100 * r.deviation, 3) << "% deviation\n";
   } else {
-    std::cout << "No setting is within " << number(100 * report.tolerance, 3) << "% of the reference\n";
+    std::cout << "No setting is within " << significant(100 * report.tolerance, 3) << "% of the reference\n";
   }
   return 0;
 }

@@ -1,3 +1,4 @@
+#include "number_text.hpp"
 #include "watch_display.hpp"
 
 #include <algorithm>
@@ -9,12 +10,6 @@ namespace hopper {
 namespace {
 
 namespace v1 = hopper::v1;
-
-std::string significant(double value, int digits) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
-}
 
 double discharged_fraction(const v1::MetricSample& s) {
   return s.filled_mass_kg() > 0 ? s.discharged_mass_kg() / s.filled_mass_kg() : 0;
