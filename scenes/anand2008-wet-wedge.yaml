@@ -14,7 +14,7 @@ material:
   particle_wall: {restitution: 0.90, friction: 0.2}
 hopper:
   bin_width_m: 0.12544      # 56 d
-  bin_height_m: 0.34       # tall enough for the fill above a 20-degree wedge
+  bin_height_m: 0.34        # room for a 20-degree wedge (0.14 m) and the bed above it
   outlet_width_m: 0.025088  # 11.2 d
   half_angle_deg: 30        # the angle sweep varies it
   thickness_m: 5.6e-3       # 2.5 d

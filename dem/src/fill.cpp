@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "hopper_geometry.hpp"
 #include "random.hpp"
@@ -23,13 +24,32 @@ FillLattice::FillLattice(const Scene& scene) : scene_(scene) {
   const double d_max = scene.particles.diameter_m * (1 + scene.particles.diameter_spread);
   spacing_m_ = kSpacing * d_max;
   jitter_m_ = kJitter * d_max;
+  // Clearance of a site from any wall: the largest radius, the jitter and 1% more. The jitter's
+  // component normal to an incline is at most sqrt(2) jitter = 0.028 d_max, inside the 0.03 d_max.
   const double margin = 0.5 * d_max + jitter_m_ + 0.01 * d_max;
-  x_start_m_ = -0.5 * h.bin_width_m + margin;
-  const double x_room = h.bin_width_m - 2 * margin;
-  columns_even_ = fitting(x_room, spacing_m_);
-  columns_odd_ = fitting(x_room - 0.5 * spacing_m_, spacing_m_);
-  z_start_m_ = HopperGeometry::transition_height_m(h) + margin;
-  layers_ = fitting(h.bin_height_m - margin - z_start_m_, spacing_m_);
+  const double x_start_m = -0.5 * h.bin_width_m + margin;
+  const double x_room_m = h.bin_width_m - 2 * margin;
+  const double z_transition_m = HopperGeometry::transition_height_m(h);
+  const double angle_rad = h.half_angle_deg * std::numbers::pi / 180;
+  const std::int64_t layers = fitting(h.bin_height_m - 2 * margin, spacing_m_);
+  for (std::int64_t layer = 0; layer < layers; ++layer) {
+    const double z = margin + static_cast<double>(layer) * spacing_m_;
+    // A site at height z in the wedge lies (w(z) - |x|) cos(theta) from the incline, where
+    // w(z) = W_o / 2 + z tan(theta) is the wedge's half-width there: the wedge insets the room
+    // on each side by the excess of the bin's half-width over w(z) - margin / cos(theta).
+    double inset_m = 0;
+    if (z < z_transition_m) {
+      const double wedge_half_room_m =
+          0.5 * h.outlet_width_m + z * std::tan(angle_rad) - margin / std::cos(angle_rad);
+      inset_m = std::max(0.0, 0.5 * x_room_m - wedge_half_room_m);
+    }
+    const double shift_m = layer % 2 == 1 ? 0.5 * spacing_m_ : 0;
+    const auto first = static_cast<std::int64_t>(
+        inset_m > 0 ? std::ceil((inset_m - shift_m) / spacing_m_) : 0);
+    const std::int64_t end = fitting(x_room_m - inset_m - shift_m, spacing_m_);
+    layers_.push_back({z, x_start_m + shift_m + static_cast<double>(first) * spacing_m_,
+                       std::max<std::int64_t>(0, end - first)});
+  }
   if (h.thickness_boundary == ThicknessBoundary::periodic) {
     rows_y_ = std::max<std::int64_t>(1, static_cast<std::int64_t>(h.thickness_m / spacing_m_));
     y_spacing_m_ = h.thickness_m / static_cast<double>(rows_y_);
@@ -43,15 +63,19 @@ FillLattice::FillLattice(const Scene& scene) : scene_(scene) {
 }
 
 std::int64_t FillLattice::capacity() const {
-  const std::int64_t odd_layers = layers_ / 2;
-  return rows_y_ * (columns_even_ * (layers_ - odd_layers) + columns_odd_ * odd_layers);
+  std::int64_t sites = 0;
+  for (const Layer& layer : layers_) sites += layer.columns * rows_y_;
+  return sites;
 }
 
 double FillLattice::top_height_m(std::int64_t count) const {
-  const std::int64_t per_two_layers = rows_y_ * (columns_even_ + columns_odd_);
-  std::int64_t layer = 2 * (count / std::max<std::int64_t>(1, per_two_layers));
-  if (count % per_two_layers > rows_y_ * columns_even_) ++layer;
-  return z_start_m_ + static_cast<double>(layer) * spacing_m_;
+  double top_m = layers_.empty() ? 0 : layers_.front().z_m;
+  for (const Layer& layer : layers_) {
+    if (count <= 0) break;
+    if (layer.columns > 0) top_m = layer.z_m;
+    count -= layer.columns * rows_y_;
+  }
+  return top_m;
 }
 
 std::vector<PlacedParticle> FillLattice::place() const {
@@ -61,17 +85,13 @@ std::vector<PlacedParticle> FillLattice::place() const {
   SplitMix64 random(static_cast<std::uint64_t>(scene_.seed));
   std::vector<PlacedParticle> placed;
   placed.reserve(static_cast<std::size_t>(count));
-  for (std::int64_t layer = 0; layer < layers_ && std::ssize(placed) < count; ++layer) {
-    const bool odd = layer % 2 == 1;
-    const std::int64_t columns = odd ? columns_odd_ : columns_even_;
-    const double x0 = x_start_m_ + (odd ? 0.5 * spacing_m_ : 0);
-    const double z = z_start_m_ + static_cast<double>(layer) * spacing_m_;
-    for (std::int64_t column = 0; column < columns && std::ssize(placed) < count; ++column) {
+  for (const Layer& layer : layers_) {
+    for (std::int64_t column = 0; column < layer.columns && std::ssize(placed) < count; ++column) {
       for (std::int64_t row = 0; row < rows_y_ && std::ssize(placed) < count; ++row) {
-        const Vec3 position{x0 + static_cast<double>(column) * spacing_m_ + jitter_m_ * random.symmetric(),
-                            y_start_m_ + static_cast<double>(row) * y_spacing_m_ +
-                                jitter_m_ * random.symmetric(),
-                            z + jitter_m_ * random.symmetric()};
+        const Vec3 position{
+            layer.x_first_m + static_cast<double>(column) * spacing_m_ + jitter_m_ * random.symmetric(),
+            y_start_m_ + static_cast<double>(row) * y_spacing_m_ + jitter_m_ * random.symmetric(),
+            layer.z_m + jitter_m_ * random.symmetric()};
         placed.push_back({position, radius * (1 + spread * random.symmetric())});
       }
     }

@@ -1,6 +1,8 @@
-// Deterministic, overlap-free placement of the particles in the bin before they settle
-// (SPEC.md section 3 "Fill"): a jittered lattice above the inclined walls, odd layers shifted by
-// half a spacing, filled from the bottom.
+// Deterministic, overlap-free placement of the particles in the hopper before they settle
+// (SPEC.md section 3 "Fill"): a jittered lattice from the closed gate up, odd layers shifted by
+// half a spacing, filled from the bottom. In a wedge the lattice fills the wedge too, so no
+// particle falls far onto an incline: a fall from the top of a steep wedge (0.14 m at 20 deg in
+// the study bin) hit the walls at ~1.7 m/s and overlapped beyond the health limit (docs/physics.md).
 #pragma once
 
 #include <cstdint>
@@ -27,12 +29,19 @@ class FillLattice {
   double top_height_m(std::int64_t count) const;
 
  private:
+  // One horizontal layer of sites: `columns` sites in x from x_first_m, each repeated over the
+  // rows in y.
+  struct Layer {
+    double z_m;
+    double x_first_m;
+    std::int64_t columns;
+  };
+
   Scene scene_;
   double spacing_m_;
   double jitter_m_;
-  double x_start_m_;
-  double z_start_m_;
-  std::int64_t columns_even_, columns_odd_, rows_y_, layers_;
+  std::vector<Layer> layers_;
+  std::int64_t rows_y_;
   double y_start_m_, y_spacing_m_;
 };
 

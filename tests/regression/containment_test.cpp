@@ -65,6 +65,39 @@ double clearance(const dem::Scene& scene, double x, double z, bool gate_closed) 
   return inside;
 }
 
+// The fill lattice, full to capacity, puts every centre at least its radius from every wall and
+// every pair apart, at every angle the study uses; in a wedge it starts at the gate, so no
+// particle falls the wedge's height onto an incline.
+TEST(Fill, EverySiteIsClearOfTheWallsAndOfTheOthers) {
+  for (const double angle : {20.0, 30.0, 45.0, 60.0, 75.0, 90.0}) {
+    for (const auto boundary : {dem::ThicknessBoundary::periodic, dem::ThicknessBoundary::walls}) {
+      dem::Scene scene = small_scene(angle, boundary);
+      scene.particles.count = dem::FillLattice(scene).capacity();
+      const auto placed = dem::FillLattice(scene).place();
+      ASSERT_EQ(std::ssize(placed), scene.particles.count);
+      const std::string where = "half-angle " + std::to_string(angle);
+      double lowest_z = placed.front().position_m.z;
+      for (std::size_t i = 0; i < placed.size(); ++i) {
+        const dem::Vec3& a = placed[i].position_m;
+        lowest_z = std::min(lowest_z, a.z);
+        ASSERT_GE(clearance(scene, a.x, a.z, true), placed[i].radius_m) << where << ", site " << i;
+        if (boundary == dem::ThicknessBoundary::walls) {
+          ASSERT_GE(a.y, placed[i].radius_m) << where;
+          ASSERT_LE(a.y, scene.hopper.thickness_m - placed[i].radius_m) << where;
+        }
+        for (std::size_t j = i + 1; j < placed.size(); ++j) {
+          dem::Vec3 gap = placed[j].position_m - a;
+          if (boundary == dem::ThicknessBoundary::periodic) {
+            gap.y -= scene.hopper.thickness_m * std::round(gap.y / scene.hopper.thickness_m);
+          }
+          ASSERT_GT(norm(gap), placed[i].radius_m + placed[j].radius_m) << where << ", sites " << i << ", " << j;
+        }
+      }
+      EXPECT_LT(lowest_z, scene.particles.diameter_m) << where;
+    }
+  }
+}
+
 class Containment : public ::testing::TestWithParam<std::tuple<double, dem::ThicknessBoundary>> {};
 
 // Every 0.02 s all particles get random velocities of up to 1 m/s (about 2 sqrt(g H) for this
