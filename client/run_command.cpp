@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "dem/memory.hpp"
 #include "dem/simulation.hpp"
 #include "dem/vtk.hpp"
 #include "run_report.hpp"
@@ -88,6 +89,12 @@ int run_command(const RunOptions& options) {
   }
   for (const std::string& warning : file.warnings) std::cerr << "warning: " << warning << '\n';
   dem::Scene scene = *file.scene;
+  if (const auto available = dem::available_memory_bytes()) {
+    if (const auto refusal = dem::memory_refusal(scene, *available)) {
+      std::cerr << "error: " << *refusal << '\n';
+      return 2;
+    }
+  }
   for (const std::string& dir : {options.vtk_dir, options.output_dir}) {
     if (dir.empty()) continue;
     std::error_code ec;

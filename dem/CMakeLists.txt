@@ -7,6 +7,7 @@ add_library(hopper_dem
   src/system.cpp
   src/simulation.cpp
   src/vtk.cpp
+  src/memory.cpp
 )
 target_include_directories(hopper_dem PUBLIC include PRIVATE src)
 target_compile_features(hopper_dem PUBLIC cxx_std_20)

@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "dem/memory.hpp"
 #include "dem/simulation.hpp"
 #include "run_summary.hpp"
 #include "wire/clock.hpp"
@@ -197,6 +198,14 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     return;
   }
   const dem::Scene scene = *parsed.scene;
+  // Another worker may have the memory this one lacks, so the attempt is retryable.
+  if (const auto available = dem::available_memory_bytes()) {
+    if (const auto refusal = dem::memory_refusal(scene, *available)) {
+      spdlog::error("job {}: {}", job_id, *refusal);
+      fail("refused on worker " + options_.worker_id + ": " + *refusal, true);
+      return;
+    }
+  }
 
   Job job(options_.sample_interval_s);
   std::optional<dem::RunResult> result;

@@ -26,54 +26,53 @@ FillLattice::FillLattice(const Scene& scene) : scene_(scene) {
   jitter_m_ = kJitter * d_max;
   // Clearance of a site from any wall: the largest radius, the jitter and 1% more. The jitter's
   // component normal to an incline is at most sqrt(2) jitter = 0.028 d_max, inside the 0.03 d_max.
-  const double margin = 0.5 * d_max + jitter_m_ + 0.01 * d_max;
-  const double x_start_m = -0.5 * h.bin_width_m + margin;
-  const double x_room_m = h.bin_width_m - 2 * margin;
-  const double z_transition_m = HopperGeometry::transition_height_m(h);
-  const double angle_rad = h.half_angle_deg * std::numbers::pi / 180;
-  const std::int64_t layers = fitting(h.bin_height_m - 2 * margin, spacing_m_);
-  for (std::int64_t layer = 0; layer < layers; ++layer) {
-    const double z = margin + static_cast<double>(layer) * spacing_m_;
-    // A site at height z in the wedge lies (w(z) - |x|) cos(theta) from the incline, where
-    // w(z) = W_o / 2 + z tan(theta) is the wedge's half-width there: the wedge insets the room
-    // on each side by the excess of the bin's half-width over w(z) - margin / cos(theta).
-    double inset_m = 0;
-    if (z < z_transition_m) {
-      const double wedge_half_room_m =
-          0.5 * h.outlet_width_m + z * std::tan(angle_rad) - margin / std::cos(angle_rad);
-      inset_m = std::max(0.0, 0.5 * x_room_m - wedge_half_room_m);
-    }
-    const double shift_m = layer % 2 == 1 ? 0.5 * spacing_m_ : 0;
-    const auto first = static_cast<std::int64_t>(
-        inset_m > 0 ? std::ceil((inset_m - shift_m) / spacing_m_) : 0);
-    const std::int64_t end = fitting(x_room_m - inset_m - shift_m, spacing_m_);
-    layers_.push_back({z, x_start_m + shift_m + static_cast<double>(first) * spacing_m_,
-                       std::max<std::int64_t>(0, end - first)});
-  }
+  margin_m_ = 0.5 * d_max + jitter_m_ + 0.01 * d_max;
+  layers_ = fitting(h.bin_height_m - 2 * margin_m_, spacing_m_);
   if (h.thickness_boundary == ThicknessBoundary::periodic) {
     rows_y_ = std::max<std::int64_t>(1, static_cast<std::int64_t>(h.thickness_m / spacing_m_));
     y_spacing_m_ = h.thickness_m / static_cast<double>(rows_y_);
     y_start_m_ = 0.5 * y_spacing_m_;
   } else {
-    const double y_room = h.thickness_m - 2 * margin;
+    const double y_room = h.thickness_m - 2 * margin_m_;
     rows_y_ = fitting(y_room, spacing_m_);
     y_spacing_m_ = spacing_m_;
     y_start_m_ = 0.5 * (h.thickness_m - static_cast<double>(rows_y_ - 1) * spacing_m_);
   }
+  for (std::int64_t i = 0; i < layers_; ++i) capacity_ += layer(i).columns * rows_y_;
 }
 
-std::int64_t FillLattice::capacity() const {
-  std::int64_t sites = 0;
-  for (const Layer& layer : layers_) sites += layer.columns * rows_y_;
-  return sites;
+// Layers are computed when needed, not stored: scene validation asks for the capacity of bins of
+// up to 2^31 cells of one diameter.
+FillLattice::Layer FillLattice::layer(std::int64_t index) const {
+  const HopperSpec& h = scene_.hopper;
+  const double x_room_m = h.bin_width_m - 2 * margin_m_;
+  const double z = margin_m_ + static_cast<double>(index) * spacing_m_;
+  // A site at height z in the wedge lies (w(z) - |x|) cos(theta) from the incline, where
+  // w(z) = W_o / 2 + z tan(theta) is the wedge's half-width there: the wedge insets the room on
+  // each side by the excess of the bin's half-width over w(z) - margin / cos(theta).
+  double inset_m = 0;
+  if (z < HopperGeometry::transition_height_m(h)) {
+    const double angle_rad = h.half_angle_deg * std::numbers::pi / 180;
+    const double wedge_half_room_m =
+        0.5 * h.outlet_width_m + z * std::tan(angle_rad) - margin_m_ / std::cos(angle_rad);
+    inset_m = std::max(0.0, 0.5 * x_room_m - wedge_half_room_m);
+  }
+  const double shift_m = index % 2 == 1 ? 0.5 * spacing_m_ : 0;
+  const auto first =
+      static_cast<std::int64_t>(inset_m > 0 ? std::ceil((inset_m - shift_m) / spacing_m_) : 0);
+  const std::int64_t end = fitting(x_room_m - inset_m - shift_m, spacing_m_);
+  return {z, -0.5 * h.bin_width_m + margin_m_ + shift_m + static_cast<double>(first) * spacing_m_,
+          std::max<std::int64_t>(0, end - first)};
 }
+
+std::int64_t FillLattice::capacity() const { return capacity_; }
 
 double FillLattice::top_height_m(std::int64_t count) const {
-  double top_m = layers_.empty() ? 0 : layers_.front().z_m;
-  for (const Layer& layer : layers_) {
-    if (count <= 0) break;
-    if (layer.columns > 0) top_m = layer.z_m;
-    count -= layer.columns * rows_y_;
+  double top_m = margin_m_;
+  for (std::int64_t i = 0; i < layers_ && count > 0; ++i) {
+    const Layer l = layer(i);
+    if (l.columns > 0) top_m = l.z_m;
+    count -= l.columns * rows_y_;
   }
   return top_m;
 }
@@ -85,7 +84,8 @@ std::vector<PlacedParticle> FillLattice::place() const {
   SplitMix64 random(static_cast<std::uint64_t>(scene_.seed));
   std::vector<PlacedParticle> placed;
   placed.reserve(static_cast<std::size_t>(count));
-  for (const Layer& layer : layers_) {
+  for (std::int64_t i = 0; i < layers_ && std::ssize(placed) < count; ++i) {
+    const Layer layer = this->layer(i);
     for (std::int64_t column = 0; column < layer.columns && std::ssize(placed) < count; ++column) {
       for (std::int64_t row = 0; row < rows_y_ && std::ssize(placed) < count; ++row) {
         const Vec3 position{

@@ -36,13 +36,16 @@ class FillLattice {
     double x_first_m;
     std::int64_t columns;
   };
+  Layer layer(std::int64_t index) const;
 
   Scene scene_;
   double spacing_m_;
   double jitter_m_;
-  std::vector<Layer> layers_;
+  double margin_m_;
+  std::int64_t layers_;
   std::int64_t rows_y_;
   double y_start_m_, y_spacing_m_;
+  std::int64_t capacity_ = 0;
 };
 
 }  // namespace dem

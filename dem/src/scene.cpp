@@ -10,6 +10,7 @@
 #include "dem/laws/squeeze_film.hpp"
 #include "fill.hpp"
 #include "format.hpp"
+#include "hopper_geometry.hpp"
 #include "time_step.hpp"
 
 namespace dem {
@@ -116,6 +117,8 @@ constexpr Bound at_most(double v) { return {v, true}; }
 // The largest particle count accepted: memory per particle is about 1 KiB with its neighbour
 // list, so this bounds one scene to a few GiB on the 24 GiB machines we run on.
 constexpr double kMaxParticles = 2e6;
+// The neighbour grid's cells are at least the largest diameter wide and indexed by 32-bit ints.
+constexpr double kMaxGridCells = 2147483647.0;
 
 std::vector<Field> contact_fields(const std::string& prefix, const std::string& label,
                                   ContactSpec MaterialSpec::*member, const std::string& e_default,
@@ -526,6 +529,20 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
             format_derived(viscous_limit / reference_time_s(s)) +
             ", a larger min_gap_m or a smaller viscosity");
   }
+  if (errors.empty() && HopperGeometry::transition_height_m(h) >= h.bin_height_m) {
+    add("hopper.half_angle_deg",
+        format_number(h.half_angle_deg) + " deg gives inclined walls " +
+            format_derived(HopperGeometry::transition_height_m(h)) +
+            " m high, not below hopper.bin_height_m = " + format_number(h.bin_height_m) +
+            " m (raise the bin or the angle)");
+  }
+  if (errors.empty() && grid_cells_of_one_diameter(s) > kMaxGridCells) {
+    add("particles.diameter_m",
+        format_number(s.particles.diameter_m) + " m is too small for this hopper: its domain spans " +
+            format_derived(grid_cells_of_one_diameter(s)) +
+            " cells of the largest diameter, and the neighbour grid indexes at most " +
+            format_derived(kMaxGridCells) + " (a bin of at most that many particle volumes)");
+  }
   if (errors.empty()) {
     const std::int64_t capacity = bin_capacity(s);
     if (s.particles.count > capacity) {
@@ -662,5 +679,13 @@ double max_time_step_fraction(ContactModel model) {
 }
 
 std::int64_t bin_capacity(const Scene& scene) { return FillLattice(scene).capacity(); }
+
+double grid_cells_of_one_diameter(const Scene& scene) {
+  const double d_max = scene.particles.diameter_m * (1 + scene.particles.diameter_spread);
+  const HopperSpec& h = scene.hopper;
+  // The solver's domain: the bin, the removal depth below the outlet and a diameter of margin.
+  return std::ceil(h.bin_width_m / d_max) * std::ceil(h.thickness_m / d_max) *
+         std::ceil((h.bin_height_m + scene.discharge.removal_depth_m + 2 * d_max) / d_max);
+}
 
 }  // namespace dem

@@ -711,3 +711,36 @@ TEST(SceneCanonicalText, DryTextHasEveryNonLiquidKeyOnceAndWetTextEveryKey) {
   EXPECT_NE(wet.find("liquid.surface_tension_n_m=" + std::string(gamma, end) + "\n"),
             std::string::npos);
 }
+
+namespace {
+
+// A wedge taller than the bin would put the side walls' foot above their top.
+TEST(SceneCrossField, InclinedWallsAboveTheBinRefused) {
+  // (40 - 10) / 2 mm over tan(10 deg): 85 mm of incline in an 80 mm bin.
+  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.half_angle_deg", "10"}})),
+              ElementsAre(AllOf(HasSubstr("hopper.half_angle_deg: 10 deg gives inclined walls 0.08507 m high"),
+                                HasSubstr("not below hopper.bin_height_m = 0.08 m"))));
+  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.half_angle_deg", "11"}})), IsEmpty());
+}
+
+// The neighbour grid indexes its cells with 32-bit integers; a bin of more than 2^31 - 1 cells
+// of one diameter is refused before anything is allocated, and its capacity is still computed.
+TEST(SceneCrossField, BinOfMoreGridCellsThanTheIndexHoldsRefused) {
+  // 10 m x 100 m x 10 m over 1 mm cells: 1e4 * 1e4 * ~1e5 cells.
+  const Keys huge = with(minimal_hertz(), {{"hopper.bin_width_m", "10"},
+                                           {"hopper.bin_height_m", "100"},
+                                           {"hopper.thickness_m", "10"},
+                                           {"hopper.outlet_width_m", "1"},
+                                           {"particles.diameter_m", "0.001"}});
+  EXPECT_THAT(errors_of(huge),
+              ElementsAre(AllOf(HasSubstr("particles.diameter_m: 0.001 m is too small for this hopper"),
+                                HasSubstr("neighbour grid indexes at most 2.147e+09"))));
+  // 1 m x 1 m x 0.1 m over 1 mm: 1.0e8 cells, allowed.
+  EXPECT_THAT(errors_of(with(huge, {{"hopper.bin_width_m", "1"},
+                                    {"hopper.bin_height_m", "1"},
+                                    {"hopper.thickness_m", "0.1"},
+                                    {"hopper.outlet_width_m", "0.1"}})),
+              IsEmpty());
+}
+
+}  // namespace

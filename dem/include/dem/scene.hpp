@@ -170,5 +170,8 @@ double viscous_time_step_limit_s(const Scene& scene);
 double max_time_step_fraction(ContactModel model);
 // How many particles the fill lattice can place in the bin.
 std::int64_t bin_capacity(const Scene& scene);
+// Cells of one largest diameter in the solver's domain (bin, removal depth, margin): an upper
+// bound on the neighbour grid's cells, whose indices are 32-bit.
+double grid_cells_of_one_diameter(const Scene& scene);
 
 }  // namespace dem
