@@ -137,7 +137,12 @@ int run_command(const RunOptions& options) {
               << summary["end_reason"].get<std::string>() << ")\n"
               << "particles          " << result.particles << '\n'
               << "time step          " << significant(result.time_step_s) << " s, "
-              << (result.fill_steps + result.discharge_steps) << " steps\n"
+              << (result.fill_steps + result.discharge_steps) << " steps (fraction "
+              << significant(scene.numerics.time_step_fraction) << ", from "
+              << (std::string(dem::time_step_fraction_source(scene)) == "fidelity"
+                      ? std::string("fidelity: ") + dem::to_string(scene.fidelity)
+                      : std::string("the scene"))
+              << ")\n"
               << "bulk density       " << number("bulk_density_kg_m3") << " kg/m^3\n"
               << "discharge rate     " << number("discharge_rate_kg_s") << " kg/s (standard error "
               << number("discharge_rate_standard_error_kg_s") << " kg/s)\n"

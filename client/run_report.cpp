@@ -11,6 +11,9 @@ nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunR
   j["end_reason"] = dem::to_string(r.end_reason);
   j["message"] = r.message;
   j["particles"] = r.particles;
+  j["fidelity"] = dem::to_string(scene.fidelity);
+  j["time_step_fraction"] = scene.numerics.time_step_fraction;
+  j["time_step_fraction_from"] = dem::time_step_fraction_source(scene);
   j["dt_s"] = r.time_step_s;
   j["steps"] = r.fill_steps + r.discharge_steps;
   j["fill_steps"] = r.fill_steps;

@@ -1,5 +1,5 @@
 // The summary of one run as the stable JSON document of ARCHITECTURE.md ("Commands users see"),
-// and the M(t) CSV. docs/run-output.md documents every field.
+// and the M(t) CSV. docs/cli.md ("The JSON summary") documents every field.
 #pragma once
 
 #include <nlohmann/json.hpp>

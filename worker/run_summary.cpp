@@ -11,6 +11,9 @@ hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult
   s.set_message(r.message);
   s.set_particles(r.particles);
   s.set_dt_s(r.time_step_s);
+  s.set_fidelity(dem::to_string(scene.fidelity));
+  s.set_time_step_fraction(scene.numerics.time_step_fraction);
+  s.set_time_step_fraction_from(dem::time_step_fraction_source(scene));
   s.set_steps(r.fill_steps + r.discharge_steps);
   s.set_wall_s(r.wall_s);
   s.set_particle_steps_per_s(r.particle_steps_per_s);

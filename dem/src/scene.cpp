@@ -148,6 +148,15 @@ const std::vector<Field>& schema() {
     name.access = TextAccess([](Scene& s) -> std::string& { return s.name; });
     name.description = "Free text naming the scene in reports.";
     f.push_back(name);
+    f.push_back(choice("fidelity",
+                       {to_string(Fidelity::fast), to_string(Fidelity::balanced),
+                        to_string(Fidelity::accurate)},
+                       to_string(Fidelity::balanced),
+                       {[](Scene& s, int v) { s.fidelity = Fidelity(v); },
+                        [](const Scene& s) { return int(s.fidelity); }},
+                       "Numerical settings the scene does not give itself: the time-step fraction "
+                       "0.4, 0.2 or 0.1 (Hertz; 0.1, 0.05, 0.025 linear), chosen from measured "
+                       "trades (docs/speed-accuracy.md)."));
     f.push_back(integer("seed", 0, 9.007199254740992e15, Presence::defaulted, "1",
                         [](Scene& s) -> std::int64_t& { return s.seed; },
                         "Seed of the deterministic fill; the same seed gives the same run."));
@@ -246,7 +255,7 @@ const std::vector<Field>& schema() {
                      "End of the rate fit, as a fraction of the discharged mass."));
 
     f.push_back(real("numerics.time_step_fraction", "1", above(0), std::nullopt,
-                     Presence::derived, "0.2 (hertz_mindlin), 0.05 (linear_spring_dashpot)",
+                     Presence::derived, "from fidelity: 0.2 (hertz_mindlin), 0.05 (linear) when balanced",
                      [](Scene& s) -> double& { return s.numerics.time_step_fraction; },
                      "Time step as a fraction of the Rayleigh time (Hertz) or of the contact "
                      "time pi sqrt(m*/k_n) (linear); at most 0.4 (Hertz) or 0.2 (linear)."));
@@ -593,7 +602,7 @@ SceneParseResult parse_scene(const RawScene& raw) {
   if (!given.count("numerics.neighbor_skin_m")) scene.numerics.neighbor_skin_m = 0.2 * d;
   if (!given.count("numerics.time_step_fraction")) {
     scene.numerics.time_step_fraction =
-        scene.material.contact_model == ContactModel::hertz_mindlin ? 0.2 : 0.05;
+        preset_time_step_fraction(scene.fidelity, scene.material.contact_model);
   }
   resolve_liquid(scene, given, failed, result.errors, result.warnings);
   check_cross_field(scene, given, failed, result.errors);
@@ -605,7 +614,9 @@ std::string canonical_scene_text(const Scene& scene) {
   Scene copy = scene;  // the accessors hand out references into a mutable scene
   std::string text;
   for (const Field& field : schema()) {
-    if (field.key == "name") continue;
+    // The preset's whole effect is in the numerics it resolved to, so a scene that names a
+    // preset and one that gives the same settings are one scene, with one result.
+    if (field.key == "name" || field.key == "fidelity") continue;
     if (field.key.rfind("liquid.", 0) == 0 && !scene.liquid.wet) continue;
     std::string value;
     if (const auto* access = std::get_if<EnumAccess>(&field.access)) {
@@ -672,6 +683,27 @@ double viscous_time_step_limit_s(const Scene& scene) {
   const double pair = 0.5 * m / SqueezeFilm::damping_coefficient_n_s_m(film, 0.5 * r);
   const double wall = m / SqueezeFilm::damping_coefficient_n_s_m(film, r);
   return std::min(pair, wall);
+}
+
+double preset_time_step_fraction(Fidelity fidelity, ContactModel model) {
+  const double hertz = fidelity == Fidelity::fast ? 0.4 : fidelity == Fidelity::balanced ? 0.2 : 0.1;
+  return model == ContactModel::hertz_mindlin ? hertz : hertz / 4;
+}
+
+const char* to_string(Fidelity fidelity) {
+  switch (fidelity) {
+    case Fidelity::fast: return "fast";
+    case Fidelity::balanced: return "balanced";
+    case Fidelity::accurate: return "accurate";
+  }
+  return "balanced";
+}
+
+const char* time_step_fraction_source(const Scene& scene) {
+  return scene.numerics.time_step_fraction ==
+                 preset_time_step_fraction(scene.fidelity, scene.material.contact_model)
+             ? "fidelity"
+             : "scene";
 }
 
 double max_time_step_fraction(ContactModel model) {

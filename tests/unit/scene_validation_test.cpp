@@ -181,6 +181,35 @@ TEST(SceneDefaults, LinearSceneDefaultsToSmallerTimeStepFraction) {
   EXPECT_DOUBLE_EQ(parsed->numerics.time_step_fraction, 0.05);
 }
 
+// Each preset sets the time-step fraction of its contact model; balanced is the default.
+TEST(SceneFidelity, PresetSetsTheTimeStepFractionOfEachModel) {
+  const std::vector<std::tuple<std::string, double, double>> presets = {
+      {"fast", 0.4, 0.1}, {"balanced", 0.2, 0.05}, {"accurate", 0.1, 0.025}};
+  for (const auto& [name, hertz, linear] : presets) {
+    const std::optional<dem::Scene> h = scene_of(with(minimal_hertz(), {{"fidelity", name}}));
+    const std::optional<dem::Scene> l = scene_of(with(minimal_linear(), {{"fidelity", name}}));
+    ASSERT_TRUE(h && l) << name;
+    EXPECT_DOUBLE_EQ(h->numerics.time_step_fraction, hertz) << name;
+    EXPECT_DOUBLE_EQ(l->numerics.time_step_fraction, linear) << name;
+  }
+  EXPECT_EQ(scene_of(minimal_hertz())->fidelity, dem::Fidelity::balanced);
+}
+
+// An explicit knob overrides the preset, which still fills in what the scene leaves out.
+TEST(SceneFidelity, ExplicitTimeStepFractionOverridesThePreset) {
+  const std::optional<dem::Scene> parsed = scene_of(
+      with(minimal_hertz(), {{"fidelity", "fast"}, {"numerics.time_step_fraction", "0.15"}}));
+  ASSERT_TRUE(parsed.has_value());
+  EXPECT_EQ(parsed->fidelity, dem::Fidelity::fast);
+  EXPECT_DOUBLE_EQ(parsed->numerics.time_step_fraction, 0.15);
+}
+
+TEST(SceneFidelity, UnknownPresetRefusedWithTheChoices) {
+  EXPECT_THAT(errors_of(with(minimal_hertz(), {{"fidelity", "quick"}})),
+              ElementsAre(AllOf(HasSubstr("fidelity"), HasSubstr("quick"),
+                                HasSubstr("fast, balanced, accurate"))));
+}
+
 TEST(SceneDefaults, GivenValuesReplaceDerivedDefaults) {
   const std::optional<dem::Scene> parsed =
       scene_of(with(minimal_hertz(), {
@@ -685,6 +714,14 @@ TEST(SceneCanonicalText, NameIsNotPartOfTheKey) {
   EXPECT_EQ(canonical(minimal_hertz()), canonical(with(minimal_hertz(), {{"name", "label"}})));
 }
 
+// A preset is only a way of writing numerics: naming it and writing its fraction are one scene.
+TEST(SceneCanonicalText, PresetIsTheSameSceneAsItsSettings) {
+  EXPECT_EQ(canonical(with(minimal_hertz(), {{"fidelity", "fast"}})),
+            canonical(with(minimal_hertz(), {{"numerics.time_step_fraction", "0.4"}})));
+  EXPECT_EQ(canonical(minimal_hertz()), canonical(with(minimal_hertz(), {{"fidelity", "balanced"}})));
+  EXPECT_NE(canonical(minimal_hertz()), canonical(with(minimal_hertz(), {{"fidelity", "accurate"}})));
+}
+
 TEST(SceneCanonicalText, AnyChangedValueChangesTheText) {
   const std::string base = canonical(minimal_hertz());
   EXPECT_NE(base, canonical(with(minimal_hertz(), {{"seed", "2"}})));
@@ -699,7 +736,7 @@ TEST(SceneCanonicalText, DryTextHasEveryNonLiquidKeyOnceAndWetTextEveryKey) {
   const std::string dry = canonical(minimal_hertz());
   const std::string wet = canonical(wet_keys);
   for (const dem::FieldDoc& doc : dem::scene_field_docs()) {
-    if (doc.key == "name") continue;
+    if (doc.key == "name" || doc.key == "fidelity") continue;
     const bool liquid = doc.key.rfind("liquid.", 0) == 0;
     EXPECT_EQ(dry.find(doc.key + "=") != std::string::npos, !liquid) << doc.key;
     EXPECT_NE(wet.find(doc.key + "="), std::string::npos) << doc.key;

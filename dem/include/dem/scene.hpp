@@ -19,6 +19,9 @@ namespace dem {
 
 enum class ContactModel { hertz_mindlin, linear_spring_dashpot };
 enum class ThicknessBoundary { periodic, walls };
+// A scene's choice of numerical settings where it sets none itself (docs/speed-accuracy.md):
+// each preset is a time-step fraction measured on the reference scenes.
+enum class Fidelity { fast, balanced, accurate };
 
 struct ParticleSpec {
   std::int64_t count = 0;
@@ -104,6 +107,7 @@ struct OutputSpec {
 
 struct Scene {
   std::string name;
+  Fidelity fidelity = Fidelity::balanced;
   std::int64_t seed = 1;
   double gravity_m_s2 = 0;  // magnitude; gravity points along -z
   ParticleSpec particles;
@@ -166,6 +170,13 @@ double bridge_rupture_distance_m(const Scene& scene);
 // update overshoots (flips the approach speed's sign each step) and the measured discharge
 // depends on dt (docs/stability.md), so we refuse from m*/c.
 double viscous_time_step_limit_s(const Scene& scene);
+// The time-step fraction of a fidelity preset: accurate 0.1, balanced 0.2, fast 0.4 of the
+// Rayleigh time (Hertz, 0.4 is its cap); a quarter of those of the contact time (linear).
+double preset_time_step_fraction(Fidelity fidelity, ContactModel model);
+const char* to_string(Fidelity fidelity);
+// Where the scene's time-step fraction came from, for its run summary: "fidelity" when it is the
+// preset's (the scene gave none, or the same value), else "scene".
+const char* time_step_fraction_source(const Scene& scene);
 // The largest time-step fraction the selector accepts for the scene's contact model.
 double max_time_step_fraction(ContactModel model);
 // How many particles the fill lattice can place in the bin.
