@@ -4,7 +4,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "hopper_geometry.hpp"
 #include "random.hpp"
 
 namespace dem {
@@ -47,11 +46,15 @@ FillLattice::Layer FillLattice::layer(std::int64_t index) const {
   const HopperSpec& h = scene_.hopper;
   const double x_room_m = h.bin_width_m - 2 * margin_m_;
   const double z = margin_m_ + static_cast<double>(index) * spacing_m_;
-  // A site at height z in the wedge lies (w(z) - |x|) cos(theta) from the incline, where
-  // w(z) = W_o / 2 + z tan(theta) is the wedge's half-width there: the wedge insets the room on
-  // each side by the excess of the bin's half-width over w(z) - margin / cos(theta).
+  // A site at height z lies (w(z) - |x|) cos(theta) from the incline's line, where
+  // w(z) = W_o / 2 + z tan(theta) is the line's half-width there: the incline insets the room on
+  // each side by the excess of the bin's half-width over w(z) - margin / cos(theta). This holds
+  // above the incline's top as well: the obtuse corner where it meets the side wall is within
+  // the margin of sites up to margin tan(theta / 2) above it. The line is nearer than the segment
+  // there, so the inset is on the safe side. A flat bottom (theta = 90) is the floor z = 0, which
+  // every layer clears.
   double inset_m = 0;
-  if (z < HopperGeometry::transition_height_m(h)) {
+  if (h.half_angle_deg < 90) {
     const double angle_rad = h.half_angle_deg * std::numbers::pi / 180;
     const double wedge_half_room_m =
         0.5 * h.outlet_width_m + z * std::tan(angle_rad) - margin_m_ / std::cos(angle_rad);

@@ -69,9 +69,12 @@ double clearance(const dem::Scene& scene, double x, double z, bool gate_closed) 
 // every pair apart, at every angle the study uses; in a wedge it starts at the gate, so no
 // particle falls the wedge's height onto an incline.
 TEST(Fill, EverySiteIsClearOfTheWallsAndOfTheOthers) {
-  for (const double angle : {20.0, 30.0, 45.0, 60.0, 75.0, 90.0}) {
+  for (const double angle : {20.0, 30.0, 45.0, 60.0, 75.0, 89.9, 90.0}) {
     for (const auto boundary : {dem::ThicknessBoundary::periodic, dem::ThicknessBoundary::walls}) {
       dem::Scene scene = small_scene(angle, boundary);
+      // The half-angle study's bin and outlet (scenes/anand2008-wet-wedge.yaml), lower.
+      scene.hopper.bin_width_m = 0.12544;
+      scene.hopper.outlet_width_m = 0.025088;
       scene.particles.count = dem::FillLattice(scene).capacity();
       const auto placed = dem::FillLattice(scene).place();
       ASSERT_EQ(std::ssize(placed), scene.particles.count);
