@@ -17,12 +17,19 @@ std::string with_interval(const v1::FittedParameter& p) {
   return significant(p.value()) + " [" + significant(p.ci95_lower()) + ", " + significant(p.ci95_upper()) + "]";
 }
 
+// "Bo = 3.51, V/V_p = 0.01", or "dry (Bo = 0)".
+std::string liquid_label(double bond, double content) {
+  if (bond == 0) return "dry (Bo = 0)";
+  return "Bo = " + significant(bond) + ", V/V_p = " + significant(content);
+}
+
 void print_text(const v1::SweepFit& fit, std::ostream& out) {
   out << "Fits of " << fit.runs() << " runs (replicates averaged; SPEC.md section 4)\n";
   if (fit.beverloo_size() > 0) {
     out << "\nBeverloo slot law W = C rho_b sqrt(g) T (W_o - k d)^(3/2), C and k fitted, 95% CI:\n";
     for (const auto& s : fit.beverloo()) {
-      out << "  Bo = " << significant(s.bond_number()) << ", half-angle " << significant(s.half_angle_deg())
+      out << "  " << liquid_label(s.bond_number(), s.liquid_content()) << ", half-angle "
+          << significant(s.half_angle_deg())
           << " deg, " << s.points_size() << " widths, rho_b = " << significant(s.bulk_density_kg_m3())
           << " kg/m^3: ";
       if (s.has_beverloo()) {
@@ -45,10 +52,10 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
         << "; C per Bond number:\n";
     for (const auto& s : fit.beverloo()) {
       if (s.has_coefficient_at_dry_k()) {
-        out << "  Bo = " << significant(s.bond_number())
+        out << "  " << liquid_label(s.bond_number(), s.liquid_content())
             << ": C = " << with_interval(s.coefficient_at_dry_k()) << '\n';
       } else if (!s.coefficient_at_dry_k_error().empty()) {
-        out << "  Bo = " << significant(s.bond_number())
+        out << "  " << liquid_label(s.bond_number(), s.liquid_content())
             << ": not fitted: " << s.coefficient_at_dry_k_error() << '\n';
       }
     }
@@ -76,13 +83,34 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
   if (fit.critical_angle_size() > 0) {
     out << "\nCritical half-angle (rate above the high-angle plateau by the threshold):\n";
     for (const auto& s : fit.critical_angle()) {
-      out << "  Bo = " << significant(s.bond_number()) << ", W_o = " << significant(s.outlet_width_m()) << " m: ";
+      out << "  " << liquid_label(s.bond_number(), s.liquid_content())
+          << ", W_o = " << significant(s.outlet_width_m()) << " m: ";
       if (s.has_critical_angle_deg()) {
         out << "theta_c = " << significant(s.critical_angle_deg(), 3) << " deg (plateau "
             << significant(s.plateau_rate_kg_s()) << " kg/s over " << s.plateau_angles()
             << " angles, threshold " << significant(s.threshold_rate_kg_s()) << " kg/s)\n";
       } else {
         out << "not estimated: " << s.error() << '\n';
+      }
+    }
+  }
+  if (fit.liquid_content_size() > 0) {
+    out << "\nRate against liquid content (slope of W on ln(V/V_p) over the runs, 95% CI):\n";
+    for (const auto& s : fit.liquid_content()) {
+      out << "  Bo = " << significant(s.bond_number()) << ", W_o = " << significant(s.outlet_width_m())
+          << " m, half-angle " << significant(s.half_angle_deg()) << " deg: ";
+      if (s.has_slope_kg_s_per_ln_content()) {
+        out << "dW/dln(V/V_p) = " << with_interval(s.slope_kg_s_per_ln_content()) << " kg/s\n";
+      } else {
+        out << "no slope: " << s.error() << '\n';
+      }
+      for (const auto& p : s.points()) {
+        out << "      V/V_p = " << significant(p.liquid_content()) << ": W = " << significant(p.rate_kg_s())
+            << " kg/s";
+        if (p.has_rate_standard_error_kg_s()) {
+          out << " +- " << significant(p.rate_standard_error_kg_s(), 2) << " (standard error)";
+        }
+        out << " (" << p.replicates() << " runs)\n";
       }
     }
   }
@@ -130,7 +158,8 @@ int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOp
   } else {
     print_text(fit, std::cout);
   }
-  const bool fitted_anything = fit.beverloo_size() > 0 || fit.critical_angle_size() > 0;
+  const bool fitted_anything =
+      fit.beverloo_size() > 0 || fit.critical_angle_size() > 0 || fit.liquid_content_size() > 0;
   return fitted_anything ? 0 : kExitNothingToFit;
 }
 

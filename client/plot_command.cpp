@@ -21,7 +21,9 @@ std::string short_number(double value) {
   return buffer;
 }
 
-std::string bond_label(double bond) { return bond == 0 ? "dry" : "Bo = " + short_number(bond); }
+std::string bond_label(double bond, double content) {
+  return bond == 0 ? "dry" : "Bo = " + short_number(bond) + ", V/Vp " + short_number(content);
+}
 
 // Axis values in a legend's few characters: "Bo 3.5, W_o 0.0112, seed 2".
 std::string short_parameters(const v1::Job& job) {
@@ -82,7 +84,7 @@ plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
   figure.y_from_zero = true;
   for (const auto& series : fit.outlet_series) {
     plot::Series data;
-    data.label = bond_label(series.bond_number) + " (runs)";
+    data.label = bond_label(series.bond_number, series.liquid_content) + " (runs)";
     data.style = plot::Series::Style::markers;
     for (const auto& p : series.points) {
       data.x.push_back(p.outlet_width_m);
@@ -93,7 +95,7 @@ plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
     if (const auto& f = series.beverloo.fit) {
       const double c = f->discharge_coefficient.value, k = f->empty_annulus_coefficient.value;
       const double low = std::max(k * series.setup.particle_diameter_m, 0.9 * series.points.front().outlet_width_m);
-      figure.series.push_back(curve(bond_label(series.bond_number) + ": C = " + short_number(c) +
+      figure.series.push_back(curve(bond_label(series.bond_number, series.liquid_content) + ": C = " + short_number(c) +
                                         ", k = " + short_number(k),
                                     low, 1.05 * series.points.back().outlet_width_m,
                                     [&](double w) {
@@ -146,7 +148,7 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
     const auto& e = series.critical_angle.estimate;
     if (!e) continue;
     plot::Series data;
-    data.label = bond_label(series.bond_number);
+    data.label = bond_label(series.bond_number, series.liquid_content);
     data.style = plot::Series::Style::line_and_markers;
     for (const auto& a : e->angles) {
       data.x.push_back(a.half_angle_deg);
@@ -154,9 +156,41 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
     }
     figure.series.push_back(std::move(data));
     figure.markers.push_back({e->critical_angle_deg, "theta_c " + short_number(e->critical_angle_deg) +
-                                                         " (" + bond_label(series.bond_number) + ")"});
+                                                         " (" + bond_label(series.bond_number, series.liquid_content) + ")"});
   }
   if (figure.series.empty()) return std::nullopt;
+  return figure;
+}
+
+// x is log10(V/V_p): the study's contents span a factor of 50.
+std::optional<plot::Figure> rate_vs_content(const analysis::SweepFit& fit) {
+  if (fit.content_series.empty()) return std::nullopt;
+  plot::Figure figure;
+  figure.title = "Discharge rate vs liquid content, with the fit W = a + b ln(V/Vp)";
+  figure.x_label = "liquid content log10(V/Vp) (V/Vp: bridge over particle volume)";
+  figure.y_label = "discharge rate W (kg/s; bars: standard error)";
+  for (const auto& series : fit.content_series) {
+    // Legends hold about 30 characters: the outlet is in the title's sweep, the Bo here.
+    const std::string label = "Bo " + short_number(series.bond_number);
+    plot::Series data;
+    data.label = label + ": mean of seeds";
+    data.style = plot::Series::Style::markers;
+    for (const auto& p : series.points) {
+      data.x.push_back(std::log10(p.liquid_content));
+      data.y.push_back(p.rate_kg_s);
+      data.y_error.push_back(p.rate_standard_error_kg_s.value_or(0));
+    }
+    figure.series.push_back(std::move(data));
+    if (const auto& slope = series.slope_kg_s_per_ln_content) {
+      figure.series.push_back(curve(label + ": b = " + short_number(slope->value) + " kg/s",
+                                    std::log10(series.points.front().liquid_content),
+                                    std::log10(series.points.back().liquid_content),
+                                    [&](double log_content) {
+                                      return series.intercept_kg_s +
+                                             slope->value * log_content * std::log(10.0);
+                                    }));
+    }
+  }
   return figure;
 }
 
@@ -173,6 +207,7 @@ int plot_command(const Connection& connection, std::int64_t sweep_id, const std:
   if (!fit.outlet_series.empty()) figures.emplace_back("rate-vs-outlet-width", rate_vs_outlet(fit));
   if (auto f = coefficient_vs_bond(fit)) figures.emplace_back("coefficient-vs-bond", std::move(*f));
   if (auto f = rate_vs_angle(fit)) figures.emplace_back("rate-vs-half-angle", std::move(*f));
+  if (auto f = rate_vs_content(fit)) figures.emplace_back("rate-vs-liquid-content", std::move(*f));
   int written = 0;
   bool png_note_shown = false;
   for (const auto& [name, figure] : figures) {

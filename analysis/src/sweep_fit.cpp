@@ -3,14 +3,18 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <string>
+#include <tuple>
 #include <utility>
+
+#include "analysis/statistics.hpp"
 
 namespace analysis {
 namespace {
 
-// Runs keyed by two parameters, in ascending order of both (values come from the sweep's axes,
-// so equal parameters are equal doubles).
-using SeriesKey = std::pair<double, double>;
+// Runs keyed by three parameters, in ascending order (values come from the sweep's axes, so
+// equal parameters are equal doubles).
+using SeriesKey = std::tuple<double, double, double>;
 
 template <typename KeyOf>
 std::map<SeriesKey, std::vector<const SweepRun*>> group(std::span<const SweepRun> runs, KeyOf key) {
@@ -19,10 +23,27 @@ std::map<SeriesKey, std::vector<const SweepRun*>> group(std::span<const SweepRun
   return groups;
 }
 
-OutletSeriesFit fit_outlet_series(double bond, double angle, const std::vector<const SweepRun*>& runs) {
+struct ReplicateMean {
+  double mean = 0;
+  std::optional<double> standard_error;  // the replicates' standard deviation over sqrt(n), n >= 2
+};
+
+ReplicateMean replicate_mean(const std::vector<double>& rates) {
+  ReplicateMean result;
+  for (double r : rates) result.mean += r;
+  const auto n = static_cast<double>(rates.size());
+  result.mean /= n;
+  if (rates.size() >= 2) {
+    double squares = 0;
+    for (double r : rates) squares += (r - result.mean) * (r - result.mean);
+    result.standard_error = std::sqrt(squares / (n - 1) / n);
+  }
+  return result;
+}
+
+OutletSeriesFit fit_outlet_series(const SeriesKey& key, const std::vector<const SweepRun*>& runs) {
   OutletSeriesFit series;
-  series.bond_number = bond;
-  series.half_angle_deg = angle;
+  std::tie(series.bond_number, series.liquid_content, series.half_angle_deg) = key;
   std::map<double, std::vector<double>> rates_by_width;
   double density_sum = 0;
   for (const SweepRun* run : runs) {
@@ -30,17 +51,8 @@ OutletSeriesFit fit_outlet_series(double bond, double angle, const std::vector<c
     density_sum += run->bulk_density_kg_m3;
   }
   for (const auto& [width, rates] : rates_by_width) {
-    double mean = 0;
-    for (double r : rates) mean += r;
-    mean /= static_cast<double>(rates.size());
-    BeverlooPoint point{width, mean, std::nullopt};
-    if (rates.size() >= 2) {
-      double squares = 0;
-      for (double r : rates) squares += (r - mean) * (r - mean);
-      const double n = static_cast<double>(rates.size());
-      point.rate_standard_error_kg_s = std::sqrt(squares / (n - 1) / n);
-    }
-    series.points.push_back(point);
+    const ReplicateMean mean = replicate_mean(rates);
+    series.points.push_back({width, mean.mean, mean.standard_error});
     series.replicates.push_back(static_cast<int>(rates.size()));
   }
   series.setup = {density_sum / static_cast<double>(runs.size()), runs.front()->gravity_m_s2,
@@ -49,23 +61,64 @@ OutletSeriesFit fit_outlet_series(double bond, double angle, const std::vector<c
   return series;
 }
 
+// Ordinary least squares of the runs' rates on ln(V/V_p): the slope and its interval.
+ContentSeriesFit fit_content_series(const SeriesKey& key, const std::vector<const SweepRun*>& runs) {
+  ContentSeriesFit series;
+  std::tie(series.bond_number, series.outlet_width_m, series.half_angle_deg) = key;
+  std::map<double, std::vector<double>> rates_by_content;
+  for (const SweepRun* run : runs) rates_by_content[run->liquid_content].push_back(run->rate_kg_s);
+  for (const auto& [content, rates] : rates_by_content) {
+    const ReplicateMean mean = replicate_mean(rates);
+    series.points.push_back({content, mean.mean, mean.standard_error, static_cast<int>(rates.size())});
+  }
+  const auto n = static_cast<double>(runs.size());
+  double mean_x = 0, mean_y = 0;
+  for (const SweepRun* run : runs) {
+    mean_x += std::log(run->liquid_content);
+    mean_y += run->rate_kg_s;
+  }
+  mean_x /= n;
+  mean_y /= n;
+  double sxx = 0, sxy = 0;
+  for (const SweepRun* run : runs) {
+    const double dx = std::log(run->liquid_content) - mean_x;
+    sxx += dx * dx;
+    sxy += dx * (run->rate_kg_s - mean_y);
+  }
+  const double slope = sxy / sxx;
+  double residual_squares = 0;
+  for (const SweepRun* run : runs) {
+    const double residual = run->rate_kg_s - mean_y - slope * (std::log(run->liquid_content) - mean_x);
+    residual_squares += residual * residual;
+  }
+  if (runs.size() < 3) {
+    series.error = "the slope needs 3 or more runs; this series has " + std::to_string(runs.size());
+    return series;
+  }
+  const double standard_error = std::sqrt(residual_squares / (n - 2) / sxx);
+  const double half_width = student_t_quantile(0.975, n - 2) * standard_error;
+  series.slope_kg_s_per_ln_content = {slope, standard_error, slope - half_width, slope + half_width};
+  series.intercept_kg_s = mean_y - slope * mean_x;
+  return series;
+}
+
 }  // namespace
 
 SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBondForm> forced_form,
                    const CriticalAngleOptions& angle_options) {
   SweepFit result;
-  const auto by_bond_and_angle =
-      group(runs, [](const SweepRun& r) { return SeriesKey{r.bond_number, r.half_angle_deg}; });
-  for (const auto& [key, series_runs] : by_bond_and_angle) {
+  const auto by_bond_content_and_angle = group(runs, [](const SweepRun& r) {
+    return SeriesKey{r.bond_number, r.liquid_content, r.half_angle_deg};
+  });
+  for (const auto& [key, series_runs] : by_bond_content_and_angle) {
     std::set<double> widths;
     for (const SweepRun* run : series_runs) widths.insert(run->outlet_width_m);
-    if (widths.size() >= 3) {
-      result.outlet_series.push_back(fit_outlet_series(key.first, key.second, series_runs));
-    }
+    if (widths.size() >= 3) result.outlet_series.push_back(fit_outlet_series(key, series_runs));
   }
   if (result.outlet_series.empty()) {
     result.notes.push_back(
-        "no Beverloo fit: no series of one Bond number and half-angle has 3 or more outlet widths");
+        "no Beverloo fit: no series of one Bond number, liquid content and half-angle has 3 or "
+        "more outlet widths");
   }
 
   // The modified Beverloo: k from the least cohesive series at each half-angle, C per Bo with it.
@@ -75,25 +128,41 @@ SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBond
       dry_k_by_angle[series.half_angle_deg] = series.beverloo.fit->empty_annulus_coefficient.value;
     }
   }
-  std::map<double, std::vector<BondCoefficient>> coefficients_by_angle;
+  // C per Bo at one half-angle and one liquid content; the dry C (content 0) belongs to every
+  // content's curve, as its Bo = 0 point.
+  std::map<std::pair<double, double>, std::vector<BondCoefficient>> coefficients;  // (angle, content)
+  std::map<double, BondCoefficient> dry_coefficient_by_angle;
   for (OutletSeriesFit& series : result.outlet_series) {
     const auto k = dry_k_by_angle.find(series.half_angle_deg);
     if (k == dry_k_by_angle.end()) continue;
     series.coefficient_at_dry_k = fit_discharge_coefficient(series.points, series.setup, k->second);
     if (const auto& fit = series.coefficient_at_dry_k->fit) {
-      coefficients_by_angle[series.half_angle_deg].push_back(
-          {series.bond_number, fit->discharge_coefficient.value,
-           fit->discharge_coefficient.standard_error > 0
-               ? std::optional<double>(fit->discharge_coefficient.standard_error)
-               : std::nullopt});
+      const BondCoefficient c{series.bond_number, fit->discharge_coefficient.value,
+                              fit->discharge_coefficient.standard_error > 0
+                                  ? std::optional<double>(fit->discharge_coefficient.standard_error)
+                                  : std::nullopt};
+      if (series.bond_number == 0) {
+        dry_coefficient_by_angle[series.half_angle_deg] = c;
+      } else {
+        coefficients[{series.half_angle_deg, series.liquid_content}].push_back(c);
+      }
     }
   }
-  // C(Bo) at the half-angle with the most Bond numbers.
+  for (const auto& [angle, dry] : dry_coefficient_by_angle) {
+    bool wet_curve = false;
+    for (auto& [angle_and_content, curve] : coefficients) {
+      if (angle_and_content.first != angle) continue;
+      curve.insert(curve.begin(), dry);
+      wet_curve = true;
+    }
+    if (!wet_curve) coefficients[{angle, 0.0}].push_back(dry);
+  }
+  // C(Bo) at the half-angle and content with the most Bond numbers.
   const std::vector<BondCoefficient>* widest = nullptr;
-  for (const auto& [angle, coefficients] : coefficients_by_angle) {
-    if (!widest || coefficients.size() > widest->size()) {
-      widest = &coefficients;
-      result.dry_empty_annulus_coefficient = dry_k_by_angle.at(angle);
+  for (const auto& [angle_and_content, curve] : coefficients) {
+    if (!widest || curve.size() > widest->size()) {
+      widest = &curve;
+      result.dry_empty_annulus_coefficient = dry_k_by_angle.at(angle_and_content.first);
     }
   }
   if (widest && widest->size() >= 3) {
@@ -103,9 +172,10 @@ SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBond
                            std::to_string(widest ? widest->size() : 0));
   }
 
-  const auto by_bond_and_width =
-      group(runs, [](const SweepRun& r) { return SeriesKey{r.bond_number, r.outlet_width_m}; });
-  for (const auto& [key, series_runs] : by_bond_and_width) {
+  const auto by_bond_content_and_width = group(runs, [](const SweepRun& r) {
+    return SeriesKey{r.bond_number, r.liquid_content, r.outlet_width_m};
+  });
+  for (const auto& [key, series_runs] : by_bond_content_and_width) {
     std::vector<AngleRatePoint> points;
     std::set<double> angles;
     for (const SweepRun* run : series_runs) {
@@ -113,13 +183,25 @@ SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBond
       angles.insert(run->half_angle_deg);
     }
     if (angles.size() >= 4) {
-      result.angle_series.push_back(
-          {key.first, key.second, estimate_critical_angle(points, angle_options)});
+      const auto [bond, content, width] = key;
+      result.angle_series.push_back({bond, content, width, estimate_critical_angle(points, angle_options)});
     }
   }
   if (result.angle_series.empty()) {
     result.notes.push_back(
-        "no critical angle: no series of one Bond number and outlet width has 4 or more half-angles");
+        "no critical angle: no series of one Bond number, liquid content and outlet width has 4 "
+        "or more half-angles");
+  }
+
+  const auto by_bond_width_and_angle = group(runs, [](const SweepRun& r) {
+    return SeriesKey{r.bond_number, r.outlet_width_m, r.half_angle_deg};
+  });
+  for (const auto& [key, series_runs] : by_bond_width_and_angle) {
+    std::set<double> contents;
+    for (const SweepRun* run : series_runs) contents.insert(run->liquid_content);
+    if (std::get<0>(key) > 0 && contents.size() >= 3) {
+      result.content_series.push_back(fit_content_series(key, series_runs));
+    }
   }
   return result;
 }

@@ -16,6 +16,7 @@ void set_parameter(const analysis::FittedParameter& from, v1::FittedParameter* t
 
 void set_outlet_series(const analysis::OutletSeriesFit& from, v1::OutletSeries* to) {
   to->set_bond_number(from.bond_number);
+  to->set_liquid_content(from.liquid_content);
   to->set_half_angle_deg(from.half_angle_deg);
   to->set_bulk_density_kg_m3(from.setup.bulk_density_kg_m3);
   const auto& fit = from.beverloo.fit;
@@ -67,6 +68,7 @@ void set_coefficient_vs_bond(const analysis::CoefficientBondFitOutcome& from,
 
 void set_angle_series(const analysis::AngleSeriesFit& from, v1::AngleSeries* to) {
   to->set_bond_number(from.bond_number);
+  to->set_liquid_content(from.liquid_content);
   to->set_outlet_width_m(from.outlet_width_m);
   if (const auto& e = from.critical_angle.estimate) {
     to->set_critical_angle_deg(e->critical_angle_deg);
@@ -76,6 +78,24 @@ void set_angle_series(const analysis::AngleSeriesFit& from, v1::AngleSeries* to)
   } else {
     to->set_error(from.critical_angle.error);
   }
+}
+
+void set_content_series(const analysis::ContentSeriesFit& from, v1::ContentSeries* to) {
+  to->set_bond_number(from.bond_number);
+  to->set_outlet_width_m(from.outlet_width_m);
+  to->set_half_angle_deg(from.half_angle_deg);
+  for (const auto& p : from.points) {
+    v1::ContentPoint* point = to->add_points();
+    point->set_liquid_content(p.liquid_content);
+    point->set_rate_kg_s(p.rate_kg_s);
+    if (p.rate_standard_error_kg_s) point->set_rate_standard_error_kg_s(*p.rate_standard_error_kg_s);
+    point->set_replicates(p.replicates);
+  }
+  if (from.slope_kg_s_per_ln_content) {
+    set_parameter(*from.slope_kg_s_per_ln_content, to->mutable_slope_kg_s_per_ln_content());
+    to->set_intercept_kg_s(from.intercept_kg_s);
+  }
+  to->set_error(from.error);
 }
 
 }  // namespace
@@ -97,7 +117,7 @@ SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
     out.runs.push_back({s.liquid.wet ? s.liquid.bond_number : 0.0, s.hopper.outlet_width_m,
                         s.hopper.half_angle_deg, summary.discharge_rate_kg_s(),
                         summary.bulk_density_kg_m3(), s.particles.diameter_m, s.hopper.thickness_m,
-                        s.gravity_m_s2});
+                        s.gravity_m_s2, s.liquid.wet ? s.liquid.content : 0.0});
   }
   return out;
 }
@@ -109,6 +129,7 @@ v1::SweepFit to_proto(const analysis::SweepFit& fit, std::size_t runs) {
   if (fit.dry_empty_annulus_coefficient) out.set_dry_k(*fit.dry_empty_annulus_coefficient);
   if (fit.coefficient_vs_bond) set_coefficient_vs_bond(*fit.coefficient_vs_bond, out.mutable_coefficient_vs_bond());
   for (const auto& s : fit.angle_series) set_angle_series(s, out.add_critical_angle());
+  for (const auto& s : fit.content_series) set_content_series(s, out.add_liquid_content());
   for (const auto& note : fit.notes) out.add_notes(note);
   return out;
 }

@@ -80,3 +80,63 @@ TEST(SweepFit, TwoBondNumbersGiveCPerBondButNoCOfBo) {
 }
 
 }  // namespace
+
+namespace {
+
+analysis::SweepRun wet_run(double content, double width, double rate) {
+  analysis::SweepRun r = run(3.5, width, 90, rate);
+  r.liquid_content = content;
+  return r;
+}
+
+// Rates on an exact line in ln(V/V_p), two replicates 1% either side: the slope comes back, the
+// points are the replicate means with their standard errors, and the interval holds the slope.
+TEST(SweepFit, ContentSeriesGivesTheSlopeOfRateOnLnContent) {
+  const double intercept = 0.07, slope = -0.002;
+  std::vector<analysis::SweepRun> runs;
+  for (double content : {0.001, 0.005, 0.01, 0.02, 0.05}) {
+    const double rate = intercept + slope * std::log(content);
+    runs.push_back(wet_run(content, 0.025, rate * 1.01));
+    runs.push_back(wet_run(content, 0.025, rate * 0.99));
+  }
+  const analysis::SweepFit fit = analysis::fit_sweep(runs);
+  ASSERT_EQ(fit.content_series.size(), 1u);
+  const auto& series = fit.content_series.front();
+  EXPECT_EQ(series.bond_number, 3.5);
+  EXPECT_EQ(series.outlet_width_m, 0.025);
+  ASSERT_EQ(series.points.size(), 5u);
+  EXPECT_NEAR(series.points[0].rate_kg_s, intercept + slope * std::log(0.001), 1e-12);
+  EXPECT_EQ(series.points[0].replicates, 2);
+  ASSERT_TRUE(series.points[0].rate_standard_error_kg_s.has_value());
+  // Two runs at r(1 +- 0.01): standard deviation 0.01 r sqrt(2), over sqrt(2).
+  EXPECT_NEAR(*series.points[0].rate_standard_error_kg_s, 0.01 * series.points[0].rate_kg_s, 1e-12);
+  ASSERT_TRUE(series.slope_kg_s_per_ln_content.has_value()) << series.error;
+  const auto& b = *series.slope_kg_s_per_ln_content;
+  // The +-1% replicates scale with the rate, so the least-squares slope is the line's exactly.
+  EXPECT_NEAR(b.value, slope, 1e-12);
+  EXPECT_LT(b.ci95_lower, slope);
+  EXPECT_GT(b.ci95_upper, slope);
+  EXPECT_LT(b.ci95_upper, 0) << "a 1% scatter resolves this fall";
+  EXPECT_NEAR(series.intercept_kg_s, intercept, 1e-12);
+}
+
+// Outlet series of different contents are fitted apart, not averaged together; dry runs are
+// never a content series.
+TEST(SweepFit, OutletSeriesOfEachContentFittedApart) {
+  std::vector<analysis::SweepRun> runs;
+  for (double width : {0.010, 0.012, 0.014}) {
+    runs.push_back(run(0, width, 90, law_rate(1.0, 1.4, width)));
+    runs.push_back(wet_run(0.01, width, law_rate(0.8, 1.4, width)));
+    runs.push_back(wet_run(0.05, width, law_rate(0.6, 1.4, width)));
+  }
+  const analysis::SweepFit fit = analysis::fit_sweep(runs);
+  ASSERT_EQ(fit.outlet_series.size(), 3u);
+  for (const auto& series : fit.outlet_series) {
+    ASSERT_TRUE(series.beverloo.fit) << series.beverloo.error;
+    const double expected_c = series.bond_number == 0 ? 1.0 : series.liquid_content == 0.01 ? 0.8 : 0.6;
+    EXPECT_NEAR(series.beverloo.fit->discharge_coefficient.value, expected_c, 1e-6);
+  }
+  EXPECT_TRUE(fit.content_series.empty()) << "two wet contents are not a series";
+}
+
+}  // namespace

@@ -29,11 +29,13 @@ struct SweepRun {
   double particle_diameter_m = 0;
   double slot_thickness_m = 0;  // the hopper thickness T
   double gravity_m_s2 = 0;
+  double liquid_content = 0;  // bridge volume over particle volume V/V_p; 0 for a dry run
 };
 
-// Runs of one Bond number and one half-angle: the outlet-width series.
+// Runs of one Bond number, liquid content and half-angle: the outlet-width series.
 struct OutletSeriesFit {
   double bond_number = 0;
+  double liquid_content = 0;
   double half_angle_deg = 0;
   std::vector<BeverlooPoint> points;  // replicate means, by outlet width
   std::vector<int> replicates;        // runs averaged into each point
@@ -44,16 +46,40 @@ struct OutletSeriesFit {
   std::optional<DischargeCoefficientFitOutcome> coefficient_at_dry_k;
 };
 
-// Runs of one Bond number and one outlet width: the half-angle series.
+// Runs of one Bond number, liquid content and outlet width: the half-angle series.
 struct AngleSeriesFit {
   double bond_number = 0;
+  double liquid_content = 0;
   double outlet_width_m = 0;
   CriticalAngleOutcome critical_angle;
+};
+
+// The replicate mean of the runs at one liquid content.
+struct ContentPoint {
+  double liquid_content = 0;  // V/V_p
+  double rate_kg_s = 0;
+  std::optional<double> rate_standard_error_kg_s;  // over the replicates; none for a single run
+  int replicates = 0;
+};
+
+// Runs of one Bond number, outlet width and half-angle at 3 or more liquid contents, and the
+// least-squares slope of the rate against ln(V/V_p) over all of their runs: how much the rate
+// changes, kg/s, per e-fold of liquid. Its 95% interval (Student t, runs - 2 degrees of freedom)
+// says whether the trend is resolved; with fewer than 3 runs it is absent and error says why.
+struct ContentSeriesFit {
+  double bond_number = 0;
+  double outlet_width_m = 0;
+  double half_angle_deg = 0;
+  std::vector<ContentPoint> points;  // by content
+  std::optional<FittedParameter> slope_kg_s_per_ln_content;
+  double intercept_kg_s = 0;  // the line's rate at ln(V/V_p) = 0, with the slope: W = a + b ln(V/V_p)
+  std::string error;
 };
 
 struct SweepFit {
   std::vector<OutletSeriesFit> outlet_series;  // series with at least 3 outlet widths
   std::vector<AngleSeriesFit> angle_series;    // series with at least 4 half-angles
+  std::vector<ContentSeriesFit> content_series;  // series with at least 3 liquid contents
   // The cohesionless k held fixed for C(Bo): from the series of the smallest Bond number (0 when
   // the sweep has dry runs) at the same half-angle.
   std::optional<double> dry_empty_annulus_coefficient;
