@@ -27,6 +27,9 @@ FillLattice::FillLattice(const Scene& scene) : scene_(scene) {
   // component normal to an incline is at most sqrt(2) jitter = 0.028 d_max, inside the 0.03 d_max.
   margin_m_ = 0.5 * d_max + jitter_m_ + 0.01 * d_max;
   layers_ = fitting(h.bin_height_m - 2 * margin_m_, spacing_m_);
+  const double angle_rad = h.half_angle_deg * std::numbers::pi / 180;
+  tan_angle_ = std::tan(angle_rad);
+  cos_angle_ = std::cos(angle_rad);
   if (h.thickness_boundary == ThicknessBoundary::periodic) {
     rows_y_ = std::max<std::int64_t>(1, static_cast<std::int64_t>(h.thickness_m / spacing_m_));
     y_spacing_m_ = h.thickness_m / static_cast<double>(rows_y_);
@@ -55,9 +58,8 @@ FillLattice::Layer FillLattice::layer(std::int64_t index) const {
   // every layer clears.
   double inset_m = 0;
   if (h.half_angle_deg < 90) {
-    const double angle_rad = h.half_angle_deg * std::numbers::pi / 180;
     const double wedge_half_room_m =
-        0.5 * h.outlet_width_m + z * std::tan(angle_rad) - margin_m_ / std::cos(angle_rad);
+        0.5 * h.outlet_width_m + z * tan_angle_ - margin_m_ / cos_angle_;
     inset_m = std::max(0.0, 0.5 * x_room_m - wedge_half_room_m);
   }
   const double shift_m = index % 2 == 1 ? 0.5 * spacing_m_ : 0;

@@ -42,6 +42,7 @@ class FillLattice {
   double spacing_m_;
   double jitter_m_;
   double margin_m_;
+  double tan_angle_, cos_angle_;  // of the inclines' half-angle theta
   std::int64_t layers_;
   std::int64_t rows_y_;
   double y_start_m_, y_spacing_m_;
