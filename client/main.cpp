@@ -1,6 +1,7 @@
 // hopper: the command-line client. `run` and `scene-keys` work alone; the other commands talk to
 // a hopper-server (docs/cli.md).
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <iostream>
 
 #include "dem/scene.hpp"
@@ -13,12 +14,14 @@
 
 namespace {
 
-// --server, --token-file and TLS, on every command that talks to a server.
+// --server, --token-file and TLS, on every command that talks to a server and before the
+// command's name (`hopper --server H:P watch 3`). Precedence: the flag after the name, the flag
+// before it, the environment (resolve_connection).
 void add_connection(CLI::App* command, hopper::Connection& connection) {
-  command->add_option("--server", connection.channel.address, "HOST:PORT of the hopper-server")
-      ->envname("HOPPER_SERVER");
-  command->add_option("--token-file", connection.token_file, "file holding a client token")
-      ->envname("HOPPER_TOKEN_FILE")
+  command->add_option("--server", connection.channel.address,
+                      "HOST:PORT of the hopper-server (default: $HOPPER_SERVER)");
+  command->add_option("--token-file", connection.token_file,
+                      "file holding a client token (default: $HOPPER_TOKEN_FILE)")
       ->check(CLI::ExistingFile);
   command->add_option("--tls-ca", connection.channel.tls_ca_file,
                       "PEM roots to verify the server's certificate; enables TLS")
@@ -140,11 +143,31 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
 
+  hopper::Connection before_command;
+  add_connection(&app, before_command);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version end here with 0; every usage error exits 64 (EX_USAGE).
     return app.exit(e) == 0 ? 0 : 64;
+  }
+  for (CLI::App* command : app.get_subcommands()) {
+    auto resolve = [&](const char* flag, std::string& value, const std::string& before,
+                       const char* variable) {
+      const CLI::Option* own = command->get_option_no_throw(flag);
+      if (!own || own->count() > 0) return;
+      if (app.get_option(flag)->count() > 0) {
+        value = before;
+      } else if (const char* from_environment = variable ? std::getenv(variable) : nullptr) {
+        value = from_environment;
+      }
+    };
+    resolve("--server", connection.channel.address, before_command.channel.address, "HOPPER_SERVER");
+    resolve("--token-file", connection.token_file, before_command.token_file, "HOPPER_TOKEN_FILE");
+    resolve("--tls-ca", connection.channel.tls_ca_file, before_command.channel.tls_ca_file, nullptr);
+    resolve("--tls-server-name", connection.channel.tls_server_name,
+            before_command.channel.tls_server_name, nullptr);
   }
   if (*run_cmd) return hopper::run_command(run);
   if (*keys_cmd) {

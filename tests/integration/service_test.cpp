@@ -295,9 +295,12 @@ struct CliOutcome {
   std::string out, err;
 };
 
-CliOutcome hopper_cli(const std::filesystem::path& dir, const std::string& arguments) {
+// `environment`: VAR=value words set for the command alone.
+CliOutcome hopper_cli(const std::filesystem::path& dir, const std::string& arguments,
+                      const std::string& environment = "") {
   const auto out = dir / "cli.out", err = dir / "cli.err";
-  const std::string command = std::string(HOPPER_BINARY) + " " + arguments + " >" + out.string() +
+  const std::string command = "env " + environment + " " + std::string(HOPPER_BINARY) + " " +
+                              arguments + " >" + out.string() +
                               " 2>" + err.string() + " </dev/null";
   const int status = std::system(command.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
@@ -310,6 +313,27 @@ void write_tiny_scene_file(const std::filesystem::path& path) {
                          "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, outlet_width_m: 0.01, "
                          "half_angle_deg: 90, thickness_m: 0.005}\n"
                          "fill: {max_settle_time_s: 0.5}\ndischarge: {end_mass_fraction: 0.6}\n";
+}
+
+// The connection may be given before the command's name or after it, or by the environment; an
+// unreachable address in the weaker place shows which one won.
+TEST_F(ServiceFixture, CliConnectionFlagsBeforeTheCommandAfterItAndFromTheEnvironment) {
+  start_server();
+  const std::string token = (dir_ / "client.token").string();
+  const std::string unreachable = "127.0.0.1:1";
+  const std::string good = " --server " + address() + " --token-file " + token;
+  EXPECT_EQ(hopper_cli(dir_, good.substr(1) + " sweeps").exit_code, 0) << "before the name";
+  EXPECT_EQ(hopper_cli(dir_, "--server " + unreachable + " sweeps" + good).exit_code, 0)
+      << "after the name beats before it";
+  EXPECT_EQ(hopper_cli(dir_, good.substr(1) + " sweeps", "HOPPER_SERVER=" + unreachable).exit_code, 0)
+      << "a flag beats the environment";
+  EXPECT_EQ(hopper_cli(dir_, "sweeps", "HOPPER_SERVER=" + address() + " HOPPER_TOKEN_FILE=" + token)
+                .exit_code,
+            0)
+      << "the environment alone";
+  const CliOutcome refused = hopper_cli(dir_, "--server " + unreachable + " sweeps --token-file " + token);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_THAT(refused.err, HasSubstr("127.0.0.1:1"));
 }
 
 TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
