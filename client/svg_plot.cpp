@@ -18,6 +18,7 @@ constexpr double kWidthPx = 640, kHeightPx = 420;
 constexpr double kMarginTopPx = 40, kMarginTopUntitledPx = 16;
 constexpr double kMarginBottomPx = 56, kMarginRightPx = 16;
 constexpr double kTickFontPx = 11, kLabelFontPx = 13, kTitleFontPx = 15, kLegendFontPx = 12;
+constexpr double kMarkerLabelLinePx = 15;  // a vertical marker label's line, below the one before
 constexpr double kTickLengthPx = 5;
 constexpr double kMarkerRadiusPx = 3, kCapHalfWidthPx = 3;
 // Lines are clipped a little outside the frame so that the SVG clip path, not the geometry,
@@ -508,8 +509,8 @@ class SvgWriter {
         previous = point;
       }
     }
-    for (const auto& marker : figure_.markers) {
-      const auto label = marker_label_of(marker);
+    for (std::size_t i = 0; i < figure_.markers.size(); ++i) {
+      const auto label = marker_label_of(i);
       if (!label) continue;
       const bool line_crosses = label->line_x >= box.left - 1 && label->line_x <= box.right + 1;
       if (line_crosses || box.overlaps(label->box)) return true;
@@ -521,21 +522,26 @@ class SvgWriter {
     double line_x;
     double text_x;
     bool right_of_line;
+    double text_top;
     PlotArea box;  // around the text, empty where there is none
   };
 
-  // Where a vertical marker and its label go, or nothing if it lies outside the x range.
-  std::optional<MarkerLabel> marker_label_of(const VerticalMarker& marker) const {
+  // Where vertical marker `index` and its label go, or nothing if it lies outside the x range.
+  // Each marker's label has its own line below the top, so markers close together (the critical
+  // angles of several Bond numbers) do not print over each other.
+  std::optional<MarkerLabel> marker_label_of(std::size_t index) const {
+    const VerticalMarker& marker = figure_.markers[index];
     if (!std::isfinite(marker.x) || marker.x < x_.lo || marker.x > x_.hi) return std::nullopt;
     MarkerLabel label;
     label.line_x = x_px(marker.x);
     // The label goes on the side of the line with more room.
     label.right_of_line = label.line_x < area_.left + 0.7 * area_.width();
     label.text_x = label.right_of_line ? label.line_x + 4 : label.line_x - 4;
+    label.text_top = area_.top + 3 + kMarkerLabelLinePx * static_cast<double>(index);
     const double width = text_width_px(marker.label, kTickFontPx);
     const double left = label.right_of_line ? label.text_x : label.text_x - width;
     label.box = marker.label.empty() ? PlotArea{0, 0, -1, -1}
-                                     : PlotArea{left, area_.top + 3, left + width, area_.top + 18};
+                                     : PlotArea{left, label.text_top, left + width, label.text_top + 15};
     return label;
   }
 
@@ -697,15 +703,16 @@ class SvgWriter {
   }
 
   void write_vertical_markers() {
-    for (const auto& marker : figure_.markers) {
-      const auto label = marker_label_of(marker);
+    for (std::size_t i = 0; i < figure_.markers.size(); ++i) {
+      const VerticalMarker& marker = figure_.markers[i];
+      const auto label = marker_label_of(i);
       if (!label) continue;
       append(document_, {"<g class=\"vertical-marker\"><path fill=\"none\" stroke=\"#555555\" ",
                          "stroke-dasharray=\"5 4\" d=\"M", px(label->line_x), " ", px(area_.top),
                          "V", px(area_.bottom), "\"/>"});
       if (!marker.label.empty()) {
         append(document_,
-               {"<text x=\"", px(label->text_x), "\" y=\"", px(area_.top + 14), "\" font-size=\"",
+               {"<text x=\"", px(label->text_x), "\" y=\"", px(label->text_top + 11), "\" font-size=\"",
                 px(kTickFontPx), "\" text-anchor=\"", label->right_of_line ? "start" : "end",
                 "\" fill=\"#333333\">", escape_xml(marker.label), "</text>"});
       }
