@@ -16,7 +16,7 @@ namespace {
 
 // --server, --token-file and TLS, on every command that talks to a server and before the
 // command's name (`hopper --server H:P watch 3`). Precedence: the flag after the name, the flag
-// before it, the environment (resolve_connection).
+// before it, the environment (resolved in main once the command line is parsed).
 void add_connection(CLI::App* command, hopper::Connection& connection) {
   command->add_option("--server", connection.channel.address,
                       "HOST:PORT of the hopper-server (default: $HOPPER_SERVER)");

@@ -1,10 +1,8 @@
 #include "dem/memory.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
-
 
 namespace dem {
 namespace {

@@ -538,17 +538,19 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
             format_derived(viscous_limit / reference_time_s(s)) +
             ", a larger min_gap_m or a smaller viscosity");
   }
-  if (errors.empty() && HopperGeometry::transition_height_m(h) >= h.bin_height_m) {
+  const double incline_height_m = HopperGeometry::transition_height_m(h);
+  if (errors.empty() && incline_height_m >= h.bin_height_m) {
     add("hopper.half_angle_deg",
         format_number(h.half_angle_deg) + " deg gives inclined walls " +
-            format_derived(HopperGeometry::transition_height_m(h)) +
+            format_derived(incline_height_m) +
             " m high, not below hopper.bin_height_m = " + format_number(h.bin_height_m) +
             " m (raise the bin or the angle)");
   }
-  if (errors.empty() && grid_cells_of_one_diameter(s) > kMaxGridCells) {
+  const double grid_cells = grid_cells_of_one_diameter(s);
+  if (errors.empty() && grid_cells > kMaxGridCells) {
     add("particles.diameter_m",
         format_number(s.particles.diameter_m) + " m is too small for this hopper: its domain spans " +
-            format_derived(grid_cells_of_one_diameter(s)) +
+            format_derived(grid_cells) +
             " cells of the largest diameter, and the neighbour grid indexes at most " +
             format_derived(kMaxGridCells) + " (a bin of at most that many particle volumes)");
   }
