@@ -20,13 +20,13 @@ using hopper::v1::Sweep;
 namespace v1 = hopper::v1;
 
 // Forward-only migrations: entry i takes the schema from version i to i + 1. A released entry is
-// never edited; a change of schema is a new entry.
+// never edited; a change of schema is a new entry. The transitions are therefore written out
+// here, not generated from kJobTransitions (a test checks that the migrated table equals it).
 std::vector<std::string> migrations() {
-  std::string transitions;
-  for (const Transition& t : kJobTransitions) {
-    transitions += "INSERT INTO job_transitions VALUES ('" + std::string(job_state_name(t.from)) +
-                   "', '" + job_state_name(t.to) + "');\n";
-  }
+  const std::string transitions =
+      "INSERT INTO job_transitions VALUES ('queued', 'running'), ('queued', 'cancelled'), "
+      "('running', 'queued'), ('running', 'succeeded'), ('running', 'failed'), "
+      "('running', 'cancelled'), ('running', 'dead');\n";
   std::string states;
   for (JobState s : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
     states += "INSERT INTO job_states VALUES ('" + std::string(job_state_name(s)) + "');\n";
@@ -99,6 +99,11 @@ CREATE TRIGGER jobs_inserted_queued_or_cached BEFORE INSERT ON jobs
   WHEN NEW.state NOT IN ('queued', 'succeeded')
   BEGIN SELECT RAISE(ABORT, 'a new job is queued or reuses a result'); END;
 )sql" + states + transitions,
+      // 1 -> 2: a queued job reuses a result that appeared while it waited, unless forced.
+      R"sql(
+INSERT INTO job_transitions VALUES ('queued', 'succeeded');
+ALTER TABLE jobs ADD COLUMN forced INTEGER NOT NULL DEFAULT 0 CHECK (forced IN (0, 1));
+)sql",
   };
 }
 
@@ -185,6 +190,30 @@ struct JobStore::Impl {
     db.prepare("INSERT INTO events(sweep_id, job_id, payload) VALUES (?, ?, ?)")
         .bind(sweep_id, job_id, sqlite::Blob{event.SerializeAsString()})
         .run();
+  }
+
+  // The job whose run computed this scene's result with this server's solver version, if any.
+  std::optional<std::int64_t> computed_result(const std::string& scene_hash) {
+    sqlite::Statement& hit = db.prepare(
+        "SELECT job_id FROM results WHERE scene_hash = ? AND solver_version = ? "
+        "AND job_id = source_job_id ORDER BY job_id LIMIT 1");
+    hit.bind(scene_hash, options.solver_version);
+    std::optional<std::int64_t> source;
+    if (hit.step()) source = hit.integer(0);
+    hit.reset();
+    return source;
+  }
+  void copy_result(std::int64_t job_id, std::int64_t source_job_id) {
+    db.prepare(
+          "INSERT INTO results(job_id, source_job_id, scene_hash, solver_version, worker_host, "
+          "attempt, started_at, finished_at, summary) SELECT ?, source_job_id, scene_hash, "
+          "solver_version, worker_host, attempt, started_at, finished_at, summary FROM results "
+          "WHERE job_id = ?")
+        .bind(job_id, source_job_id)
+        .run();
+  }
+  static std::string reused_result_note(std::int64_t source_job_id) {
+    return "reused the result of job " + std::to_string(source_job_id);
   }
 
   // The one place a job changes state (the trigger checks the transition), with its event. A
@@ -422,37 +451,24 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
       p->set_value(value);
     }
     std::optional<std::int64_t> source;
-    if (!force) {
-      sqlite::Statement& hit = db.prepare(
-          "SELECT job_id FROM results WHERE scene_hash = ? AND solver_version = ? "
-          "AND job_id = source_job_id ORDER BY job_id LIMIT 1");
-      hit.bind(expanded.scene_hash, impl_->options.solver_version);
-      if (hit.step()) source = hit.integer(0);
-      hit.reset();
-    }
+    if (!force) source = impl_->computed_result(expanded.scene_hash);
     db.prepare(
           "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, state, "
-          "from_cache, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)")
+          "from_cache, forced, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
         .bind(outcome.sweep_id, expanded.index, sqlite::Blob{parameters.SerializeAsString()},
               sqlite::Blob{expanded.scene.SerializeAsString()}, expanded.scene_hash,
-              source ? "succeeded" : "queued", source.has_value(), now, now)
+              source ? "succeeded" : "queued", source.has_value(), force, now, now)
         .run();
     const std::int64_t job_id = db.last_insert_rowid();
     if (source) {
-      db.prepare(
-            "INSERT INTO results(job_id, source_job_id, scene_hash, solver_version, worker_host, "
-            "attempt, started_at, finished_at, summary) SELECT ?, source_job_id, scene_hash, "
-            "solver_version, worker_host, attempt, started_at, finished_at, summary FROM results "
-            "WHERE job_id = ?")
-          .bind(job_id, *source)
-          .run();
+      impl_->copy_result(job_id, *source);
       ++outcome.from_cache;
     }
     Event event;
     auto* transition = event.mutable_transition();
     transition->set_from(v1::JOB_STATE_UNSPECIFIED);
     transition->set_to(source ? v1::SUCCEEDED : v1::QUEUED);
-    if (source) transition->set_error("reused the result of job " + std::to_string(*source));
+    if (source) transition->set_error(Impl::reused_result_note(*source));
     impl_->append_event(outcome.sweep_id, job_id, std::move(event), now);
   }
   impl_->commit(transaction);
@@ -614,29 +630,43 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
   auto& db = impl_->db;
   sqlite::Transaction transaction = impl_->begin();
   impl_->expire(now);
-  // Fair share: the sweep with the fewest running jobs goes first, the oldest on a tie.
+  // Fair share: the sweep with the fewest running jobs goes first, the oldest on a tie, its
+  // lowest index first. A job whose scene runs for another (unforced) job is not eligible: it
+  // waits for that result instead of computing it a second time.
   sqlite::Statement& pick = db.prepare(
-      "WITH waiting AS (SELECT DISTINCT sweep_id FROM jobs WHERE state = 'queued') "
-      "SELECT w.sweep_id FROM waiting w ORDER BY (SELECT COUNT(*) FROM jobs r "
-      "WHERE r.sweep_id = w.sweep_id AND r.state = 'running'), w.sweep_id LIMIT 1");
-  pick.bind();
-  if (!pick.step()) {
-    pick.reset();
-    impl_->commit(transaction);  // keep the expiries
-    return std::nullopt;
-  }
-  const std::int64_t sweep_id = pick.integer(0);
-  pick.reset();
-  sqlite::Statement& job = db.prepare(
-      "SELECT id, attempts, scene FROM jobs WHERE sweep_id = ? AND state = 'queued' "
-      "ORDER BY job_index LIMIT 1");
-  job.bind(sweep_id);
-  job.step();
+      "SELECT q.id, q.sweep_id, q.attempts, q.scene, q.scene_hash, q.forced FROM jobs q "
+      "WHERE q.state = 'queued' AND (q.forced = 1 OR NOT EXISTS (SELECT 1 FROM jobs r "
+      "WHERE r.state = 'running' AND r.scene_hash = q.scene_hash AND r.solver_version = ?)) "
+      "ORDER BY (SELECT COUNT(*) FROM jobs r WHERE r.sweep_id = q.sweep_id "
+      "AND r.state = 'running'), q.sweep_id, q.job_index LIMIT 1");
+  std::int64_t job_id = 0;
+  std::int64_t sweep_id = 0;
   GrantedLease granted;
-  const std::int64_t job_id = job.integer(0);
-  granted.attempt = static_cast<int>(job.integer(1)) + 1;
-  granted.scene.ParseFromString(job.text(2));
-  job.reset();
+  for (;;) {
+    pick.bind(impl_->options.solver_version);
+    if (!pick.step()) {
+      pick.reset();
+      impl_->commit(transaction);  // keep the expiries and the reused results
+      return std::nullopt;
+    }
+    job_id = pick.integer(0);
+    sweep_id = pick.integer(1);
+    const int attempts = static_cast<int>(pick.integer(2));
+    granted.scene.ParseFromString(pick.text(3));
+    const std::string scene_hash = pick.text(4);
+    const bool forced = pick.integer(5) != 0;
+    pick.reset();
+    std::optional<std::int64_t> source;
+    if (!forced) source = impl_->computed_result(scene_hash);
+    if (!source) {
+      granted.attempt = attempts + 1;
+      break;
+    }
+    impl_->copy_result(job_id, *source);
+    db.prepare("UPDATE jobs SET from_cache = 1 WHERE id = ?").bind(job_id).run();
+    impl_->move(job_id, sweep_id, v1::QUEUED, v1::SUCCEEDED, attempts, "",
+                Impl::reused_result_note(*source), now);
+  }
   granted.lease.set_job_id(job_id);
   granted.lease.set_lease_id(wire::random_id());
   db.prepare(

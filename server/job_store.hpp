@@ -30,10 +30,12 @@ struct Transition {
   JobState from;
   JobState to;
 };
-// Every allowed change of a job's state. QUEUED -> RUNNING at a lease; RUNNING -> QUEUED when a
-// lease expires or a worker hands its job back; the rest end the job.
+// Every allowed change of a job's state. QUEUED -> RUNNING at a lease; QUEUED -> SUCCEEDED when a
+// queued job's scene got a result while it waited (an equal scene of another sweep ran first);
+// RUNNING -> QUEUED when a lease expires or a worker hands its job back; the rest end the job.
 inline constexpr Transition kJobTransitions[] = {
     {hopper::v1::QUEUED, hopper::v1::RUNNING},     {hopper::v1::QUEUED, hopper::v1::CANCELLED},
+    {hopper::v1::QUEUED, hopper::v1::SUCCEEDED},
     {hopper::v1::RUNNING, hopper::v1::QUEUED},     {hopper::v1::RUNNING, hopper::v1::SUCCEEDED},
     {hopper::v1::RUNNING, hopper::v1::FAILED},     {hopper::v1::RUNNING, hopper::v1::CANCELLED},
     {hopper::v1::RUNNING, hopper::v1::DEAD},
@@ -133,7 +135,9 @@ class JobStore {
   hopper::v1::Job cancel_job(std::int64_t job_id, double now);
 
   // Grants the next queued job, fairly among sweeps: from the sweep with the fewest running
-  // jobs, oldest sweep first on a tie. Expired leases are returned to the queue first.
+  // jobs, oldest sweep first on a tie. Expired leases are returned to the queue first. No scene
+  // is computed twice at once: a queued job whose scene is running for another job waits, and a
+  // queued job whose scene has a result by now reuses it (unless its sweep was forced).
   std::optional<GrantedLease> lease_job(const std::string& worker_id, const std::string& host,
                                         const std::string& solver_version, double now);
   // Each of these presents a lease: not_found for an unknown job, failed_precondition unless it

@@ -890,6 +890,91 @@ TEST_F(JobStoreTest, ResultOfAnotherSolverVersionIsNotReused) {
   EXPECT_EQ(only_job(second.sweep_id).state(), v1::QUEUED);
 }
 
+// Two sweeps submitted before either ran share a scene: it is computed once. The second sweep's
+// job waits while the first's runs, and takes its result when it lands.
+TEST_F(JobStoreTest, QueuedTwinOfARunningSceneWaitsAndThenReusesItsResult) {
+  const auto first = submit("req-1", sweep_spec(1, "first"));
+  const auto second = submit("req-2", sweep_spec(1, "second"), kT0 + 1);
+  EXPECT_EQ(second.from_cache, 0);
+  const auto granted = lease("w1", kT0 + 2);
+  ASSERT_TRUE(granted);
+  EXPECT_EQ(store().get_job(granted->lease.job_id()).sweep_id(), first.sweep_id);
+  EXPECT_FALSE(lease("w2", kT0 + 3));  // the twin waits
+  EXPECT_EQ(only_job(second.sweep_id).state(), v1::QUEUED);
+
+  ASSERT_EQ(store().complete(granted->lease, summary(), "host-w1", kT0 + 2, kT0 + 100),
+            v1::SUCCEEDED);
+  EXPECT_FALSE(lease("w2", kT0 + 101));  // nothing left to run: the twin took the result
+  const v1::Job twin = only_job(second.sweep_id);
+  EXPECT_EQ(twin.state(), v1::SUCCEEDED);
+  EXPECT_TRUE(twin.from_cache());
+  EXPECT_EQ(twin.attempts(), 0);
+  EXPECT_TRUE(store().get_sweep(second.sweep_id).finished());
+  const std::vector<v1::JobResult> results = store().results(second.sweep_id);
+  ASSERT_THAT(results, SizeIs(1));
+  ASSERT_TRUE(results[0].has_result());
+  EXPECT_EQ(results[0].result().source_job_id(), granted->lease.job_id());
+  EXPECT_EQ(results[0].result().summary().SerializeAsString(), summary().SerializeAsString());
+
+  const std::vector<v1::Event> events = store().events_after(second.sweep_id, 0, 1000);
+  ASSERT_THAT(events, SizeIs(2));
+  EXPECT_EQ(events[1].transition().from(), v1::QUEUED);
+  EXPECT_EQ(events[1].transition().to(), v1::SUCCEEDED);
+  EXPECT_THAT(events[1].transition().error(),
+              HasSubstr("job " + std::to_string(granted->lease.job_id())));
+}
+
+// The wait is for a result, not for a run: a twin whose run fails gets leased and runs itself.
+TEST_F(JobStoreTest, TwinOfAFailedRunIsLeasedAfterIt) {
+  submit("req-1", sweep_spec(1, "first"));
+  const auto second = submit("req-2", sweep_spec(1, "second"), kT0 + 1);
+  const auto granted = lease("w1", kT0 + 2);
+  ASSERT_TRUE(granted);
+  EXPECT_FALSE(lease("w2", kT0 + 3));
+  EXPECT_EQ(store().fail(granted->lease, "worker ran out of memory", false, kT0 + 4), v1::FAILED);
+  const auto twin = lease("w2", kT0 + 5);
+  ASSERT_TRUE(twin);
+  EXPECT_EQ(twin->lease.job_id(), only_job(second.sweep_id).job_id());
+  EXPECT_EQ(twin->attempt, 1);
+}
+
+// --force asks for a run of its own: a forced job neither waits for a running twin nor takes a
+// result that appeared while it was queued.
+TEST_F(JobStoreTest, ForcedJobRunsBesideItsRunningTwin) {
+  submit("req-1", sweep_spec(1, "first"));
+  const auto forced = submit("req-2", sweep_spec(1, "forced"), kT0 + 1, /*force=*/true);
+  const auto granted = lease("w1", kT0 + 2);
+  ASSERT_TRUE(granted);
+  const auto beside = lease("w2", kT0 + 3);
+  ASSERT_TRUE(beside);
+  EXPECT_EQ(beside->lease.job_id(), only_job(forced.sweep_id).job_id());
+  ASSERT_EQ(store().complete(granted->lease, summary(), "host-w1", kT0 + 2, kT0 + 10),
+            v1::SUCCEEDED);
+  EXPECT_EQ(only_job(forced.sweep_id).state(), v1::RUNNING);
+}
+
+// A result lands while a job of the same scene is queued: the next lease settles that job from
+// the result and, in the same call, hands out the next scene instead.
+TEST_F(JobStoreTest, LeaseSkipsAQueuedJobWhoseSceneGotAResult) {
+  v1::SweepSpec two = sweep_spec(1, "two outlets");
+  v1::Axis* axis = two.add_axes();
+  axis->set_key("hopper.outlet_width_m");
+  axis->add_values(0.01);
+  axis->add_values(0.008);
+  const auto first = submit("req-1", sweep_spec(1, "one"));
+  const auto second = submit("req-2", two, kT0 + 1);
+  const auto granted = lease("w1", kT0 + 2);  // the 0.01 m scene, of the first sweep
+  ASSERT_TRUE(granted);
+  ASSERT_EQ(store().get_job(granted->lease.job_id()).sweep_id(), first.sweep_id);
+  ASSERT_EQ(store().complete(granted->lease, summary(), "host-w1", kT0 + 2, kT0 + 10),
+            v1::SUCCEEDED);
+  const auto next = lease("w1", kT0 + 11);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(store().get_job(next->lease.job_id()).index(), 1);  // the 0.008 m scene
+  EXPECT_THAT(states_of(store().list_jobs(second.sweep_id)),
+              ElementsAre(v1::SUCCEEDED, v1::RUNNING));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Progress samples
 
@@ -1013,6 +1098,50 @@ TEST_F(JobStoreTest, DatabaseRefusesInsertingARunningJob) {
       std::to_string(outcome.sweep_id) + ", 7, x'', x'', 'h', 'running', 'lease', 1, 0, 0)");
   EXPECT_THAT(error, HasSubstr("a new job is queued or reuses a result"));
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM jobs"), "1");
+}
+
+// The trigger's table and kJobTransitions are one state machine, however the file was migrated.
+TEST_F(JobStoreTest, DatabaseTransitionsAreTheStateMachinesTable) {
+  EXPECT_EQ(store().integrity_check(), "ok");
+  store_.reset();
+  RawDb raw(path_);
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM job_transitions"),
+            std::to_string(std::size(server::kJobTransitions)));
+  for (const server::Transition& t : server::kJobTransitions) {
+    EXPECT_EQ(raw.scalar(std::string("SELECT COUNT(*) FROM job_transitions WHERE from_state = '") +
+                         server::job_state_name(t.from) + "' AND to_state = '" +
+                         server::job_state_name(t.to) + "'"),
+              "1")
+        << server::job_state_name(t.from) << " -> " << server::job_state_name(t.to);
+  }
+}
+
+// A file of schema version 1 (before a queued job could take a result) is migrated in place: its
+// jobs keep their states, and the new transition and column exist.
+TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
+  const auto outcome = submit("req-1", sweep_spec(2));
+  store_.reset();
+  {
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec("DELETE FROM job_transitions WHERE from_state = 'queued' AND "
+                       "to_state = 'succeeded'; ALTER TABLE jobs DROP COLUMN forced; "
+                       "PRAGMA user_version = 1"),
+              "");
+  }
+  open();
+  EXPECT_EQ(store().integrity_check(), "ok");
+  EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)), ElementsAre(v1::QUEUED, v1::QUEUED));
+  const auto twin = submit("req-2", sweep_spec(2, "twin"), kT0 + 1);
+  const auto granted = lease("w1", kT0 + 2);
+  ASSERT_TRUE(granted);
+  ASSERT_EQ(store().complete(granted->lease, summary(), "host-w1", kT0 + 2, kT0 + 3),
+            v1::SUCCEEDED);
+  ASSERT_TRUE(lease("w1", kT0 + 4));   // the first sweep's second scene
+  EXPECT_FALSE(lease("w2", kT0 + 5));  // the twin's first scene reused, its second waits
+  EXPECT_THAT(states_of(store().list_jobs(twin.sweep_id)), ElementsAre(v1::SUCCEEDED, v1::QUEUED));
+  store_.reset();
+  RawDb raw(path_);
+  EXPECT_EQ(raw.scalar("PRAGMA user_version"), std::to_string(server::job_store_schema_version()));
 }
 
 TEST_F(JobStoreTest, ReopenedStoreHasEverything) {
