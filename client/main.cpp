@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
   CLI::Option* reference_option = tradeoff_report_cmd->add_option(
       "--reference", reference, "Index of the reference setting (default: the costliest)");
   tradeoff_report_cmd->add_flag("--json", tradeoff_report.json, "Print the report as JSON");
+  tradeoff_report_cmd->add_option("--plot", tradeoff_report.plot_path,
+                                  "Also write the report's figure to this SVG file (and a PNG beside it where a converter is installed)");
 
   hopper::DemoOptions demo;
   CLI::App* demo_cmd = app.add_subcommand(

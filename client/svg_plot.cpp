@@ -488,9 +488,35 @@ class SvgWriter {
     return false;
   }
 
+  struct PointLabel {
+    double x, baseline;
+    bool right_of_point;
+    PlotArea box;
+  };
+  // Where point `index`'s label goes: above and to the right of its marker, or to the left where
+  // it would leave the plot; nothing for a point without a label or not drawn.
+  std::optional<PointLabel> point_label_of(const Series& series, std::size_t index) const {
+    if (series.point_labels.size() != point_count(series) || series.point_labels[index].empty()) {
+      return std::nullopt;
+    }
+    const auto point = point_px(series, index);
+    if (!point || !area_.grown(kMarkerRadiusPx).contains(point->x, point->y)) return std::nullopt;
+    const double width = text_width_px(series.point_labels[index], kTickFontPx);
+    const double gap = kMarkerRadiusPx + 2;
+    PointLabel label{point->x + gap, point->y - gap, point->x + gap + width <= area_.right, {}};
+    if (!label.right_of_point) label.x = point->x - gap;
+    const double left = label.right_of_point ? label.x : label.x - width;
+    label.box = {left, label.baseline - kTickFontPx, left + width, label.baseline + 2};
+    return label;
+  }
+
   // Whether anything drawn in the plot would show in `box`.
   bool drawing_crosses(const PlotArea& box) const {
     for (const auto& series : figure_.series) {
+      for (std::size_t i = 0; i < point_count(series); ++i) {
+        const auto label = point_label_of(series, i);
+        if (label && box.overlaps(label->box)) return true;
+      }
       const PlotArea marker_box = box.grown(kMarkerRadiusPx + 1);
       const PlotArea bar_box = box.grown(kCapHalfWidthPx + 1);
       std::optional<Point> previous;
@@ -700,6 +726,14 @@ class SvgWriter {
       for (const Point& centre : lone_points) add_circle(centre);
     }
     if (!circles.empty()) append(document_, {"<g stroke=\"none\">\n", circles, "</g>\n"});
+    for (std::size_t i = 0; i < point_count(series); ++i) {
+      const auto label = point_label_of(series, i);
+      if (!label) continue;
+      append(document_, {"<text class=\"point-label\" stroke=\"none\" x=\"", px(label->x), "\" y=\"",
+                         px(label->baseline), "\" font-size=\"", px(kTickFontPx),
+                         "\" text-anchor=\"", label->right_of_point ? "start" : "end", "\">",
+                         escape_xml(series.point_labels[i]), "</text>\n"});
+    }
   }
 
   void write_vertical_markers() {

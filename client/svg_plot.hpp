@@ -17,6 +17,9 @@ struct Series {
   std::string label;            // empty: left out of the legend
   std::vector<double> x, y;     // points past the shorter of the two are ignored
   std::vector<double> y_error;  // empty, or one ± half-width per point (else ignored)
+  // Empty, or a short text per point (else ignored) written beside its marker, e.g. the index
+  // of a setting that the report's table describes.
+  std::vector<std::string> point_labels;
   Style style = Style::line;
 };
 

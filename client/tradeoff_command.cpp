@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -237,6 +238,44 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
   return submitted;
 }
 
+plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::string& title) {
+  plot::Figure figure;
+  figure.title = title;
+  figure.x_label = "wall time per run (s)";
+  figure.y_label = "rate deviation from the reference (%)";
+  figure.y_from_zero = true;
+  plot::Series settings;
+  settings.label = "setting (number as in the table), 95% interval";
+  settings.style = plot::Series::Style::markers;
+  std::vector<const analysis::TradeoffSettingResult*> front;
+  for (std::size_t i = 0; i < report.settings.size(); ++i) {
+    const analysis::TradeoffSettingResult& s = report.settings[i];
+    settings.x.push_back(s.mean_wall_s);
+    settings.y.push_back(100 * s.deviation);
+    settings.y_error.push_back(s.deviation_ci95_half_width ? 100 * *s.deviation_ci95_half_width : 0);
+    settings.point_labels.push_back(std::to_string(i));
+    if (s.pareto) front.push_back(&s);
+  }
+  std::sort(front.begin(), front.end(), [](const auto* a, const auto* b) { return a->mean_wall_s < b->mean_wall_s; });
+  plot::Series pareto;
+  pareto.label = "Pareto front";
+  for (const auto* s : front) {
+    pareto.x.push_back(s->mean_wall_s);
+    pareto.y.push_back(100 * s->deviation);
+  }
+  const auto [cheapest, dearest] = std::minmax_element(settings.x.begin(), settings.x.end());
+  const double tolerance_percent = 100 * report.tolerance;
+  plot::Series band;
+  band.label = "tolerance +/-" + significant(tolerance_percent, 3) + "%";
+  if (cheapest != settings.x.end()) {
+    // One series broken by a NaN, so that both lines take one colour and one legend entry.
+    band.x = {*cheapest, *dearest, std::nan(""), *cheapest, *dearest};
+    band.y = {tolerance_percent, tolerance_percent, std::nan(""), -tolerance_percent, -tolerance_percent};
+  }
+  figure.series = {std::move(settings), std::move(pareto), std::move(band)};
+  return figure;
+}
+
 int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                             const TradeoffReportOptions& options) {
   const auto fetched = fetch_results(connection, sweep_id, "tradeoff-report");
@@ -264,6 +303,20 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   if (!report.error.empty()) {
     std::cerr << "error: sweep " << sweep_id << ": " << report.error << '\n';
     return runs.empty() ? kExitNothingToReport : kExitInvalid;
+  }
+
+  if (!options.plot_path.empty()) {
+    const plot::Figure figure = tradeoff_figure(report, "Speed against accuracy, sweep " + std::to_string(sweep_id));
+    std::string error;
+    if (!plot::write_svg(figure, options.plot_path, &error)) {
+      std::cerr << "error: --plot: " << error << '\n';
+      return 1;  // as hopper plot's
+    }
+    // On stderr: with --json, stdout is the report alone.
+    std::string note;
+    const bool png = plot::write_png_if_possible(options.plot_path, &note);
+    std::cerr << "wrote " << options.plot_path << (png ? " (and .png)" : "") << '\n';
+    if (!png) std::cerr << "  " << note << '\n';
   }
 
   if (options.json) {

@@ -13,9 +13,11 @@
 #include <utility>
 #include <vector>
 
+#include "analysis/tradeoff.hpp"
 #include "dem/scene.hpp"
 #include "hopper/v1/service.pb.h"
 #include "service_commands.hpp"
+#include "svg_plot.hpp"
 
 namespace hopper {
 
@@ -60,7 +62,13 @@ struct TradeoffReportOptions {
   double tolerance = 0.02;
   std::optional<std::size_t> reference;
   bool json = false;
+  std::string plot_path;  // where to write the figure (SVG, and a PNG beside it); empty: none
 };
+
+// The report as a figure: each setting's deviation from the reference (%, with its 95% interval)
+// against its wall time per run, labelled with its index in the report's table; the Pareto front
+// as a line; the tolerance as a band of two lines.
+plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::string& title);
 int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                             const TradeoffReportOptions& options);
 

@@ -261,6 +261,23 @@ TEST(SvgPlotMarkers, LineAndMarkersDrawsBoth) {
   EXPECT_EQ(count_of(svg, "<polyline"), 1u);
 }
 
+// Each labelled point gets its text beside its marker, escaped; unlabelled points get none, and
+// labels that do not match the points one for one are ignored (as mismatched error bars are).
+TEST(SvgPlotMarkers, PointLabelsAreWrittenBesideTheirMarkers) {
+  Figure figure;
+  Series labelled = series_of({1, 2, 3}, {3, 1, 4}, Series::Style::markers, "settings");
+  labelled.point_labels = {"0", "", "<2>"};
+  Series mismatched = series_of({1, 2, 3}, {2, 2, 2}, Series::Style::markers, "other");
+  mismatched.point_labels = {"a", "b"};
+  figure.series = {labelled, mismatched};
+  const std::string svg = hopper::plot::render_svg(figure);
+  EXPECT_EQ(xml_problem(svg), "");
+  EXPECT_EQ(count_of(svg, "class=\"point-label\""), 2u);
+  EXPECT_THAT(svg, HasSubstr(">0</text>"));
+  EXPECT_THAT(svg, HasSubstr(">&lt;2&gt;</text>"));
+  EXPECT_THAT(svg, Not(HasSubstr(">a</text>")));
+}
+
 TEST(SvgPlotErrorBars, OneBarWithCapsPerPoint) {
   Figure figure;
   Series series = series_of({1, 2, 3, 4, 5}, {10, 12, 11, 14, 13}, Series::Style::markers);

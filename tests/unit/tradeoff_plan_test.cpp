@@ -4,6 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
+#include "analysis/tradeoff.hpp"
 #include "minimal_scene.hpp"
 #include "tradeoff_command.hpp"
 #include "wire/scene_codec.hpp"
@@ -74,6 +78,51 @@ TEST(TradeoffPlan, KnobsThatAreNotNumericalSettingsOrNotNumbersAreRefused) {
   const hopper::TradeoffPlan plan = hopper::plan_tradeoff(minimal_scene(), {*linear}, 1);
   ASSERT_EQ(plan.errors.size(), 1u);
   EXPECT_THAT(plan.errors[0], HasSubstr("hertz_mindlin takes material.youngs_modulus_pa"));
+}
+
+// The report's figure: one labelled point per setting at (wall time, deviation in %) with its
+// interval, the Pareto front through its settings in order of cost, and the tolerance band.
+TEST(TradeoffFigure, ShowsEverySettingTheParetoFrontAndTheTolerance) {
+  using Setting = analysis::TradeoffSetting;
+  const Setting fine{{"numerics.time_step_fraction", 0.1}}, base{{"numerics.time_step_fraction", 0.2}},
+      coarse{{"numerics.time_step_fraction", 0.4}};
+  std::vector<analysis::TradeoffRun> runs;
+  for (double noise : {-0.001, 0.0, 0.001}) {
+    runs.push_back({base, 0.100 + noise, 20, 1e6});
+    runs.push_back({coarse, 0.097 + noise, 10, 2e6});
+    runs.push_back({fine, 0.100 + noise, 40, 5e5});
+  }
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
+  ASSERT_EQ(report.error, "");
+  ASSERT_EQ(report.reference, 2u);  // the costliest
+  const hopper::plot::Figure figure = hopper::tradeoff_figure(report, "study");
+  ASSERT_EQ(figure.series.size(), 3u);
+  const hopper::plot::Series& settings = figure.series[0];
+  EXPECT_THAT(settings.x, ElementsAre(20, 10, 40));
+  ASSERT_EQ(settings.y.size(), 3u);
+  EXPECT_NEAR(settings.y[0], 0, 1e-9);
+  EXPECT_NEAR(settings.y[1], -3, 1e-9);  // 0.097 against 0.100
+  EXPECT_NEAR(settings.y[2], 0, 1e-9);
+  EXPECT_THAT(settings.point_labels, ElementsAre("0", "1", "2"));
+  ASSERT_EQ(settings.y_error.size(), 3u);
+  EXPECT_NEAR(settings.y_error[0], 100 * *report.settings[0].deviation_ci95_half_width, 1e-9);
+  // Cheapest first: the 10 s setting (-3%), then the 20 s one (0%); the 40 s reference is no
+  // closer than the 20 s one, so it is not on the front.
+  std::vector<double> front_x;
+  for (const auto& s : report.settings) {
+    if (s.pareto) front_x.push_back(s.mean_wall_s);
+  }
+  std::sort(front_x.begin(), front_x.end());
+  EXPECT_EQ(figure.series[1].x, front_x);
+  EXPECT_TRUE(std::is_sorted(figure.series[1].x.begin(), figure.series[1].x.end()));
+  const hopper::plot::Series& band = figure.series[2];
+  ASSERT_EQ(band.y.size(), 5u);
+  EXPECT_DOUBLE_EQ(band.y[0], 2);
+  EXPECT_TRUE(std::isnan(band.y[2]));
+  EXPECT_DOUBLE_EQ(band.y[4], -2);
+  EXPECT_EQ(band.x.front(), 10);
+  EXPECT_EQ(band.x[1], 40);
+  EXPECT_THAT(band.label, HasSubstr("2%"));
 }
 
 }  // namespace
