@@ -7,6 +7,8 @@
 #include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <future>
 #include <grpcpp/generic/generic_stub.h>
@@ -445,9 +447,22 @@ TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
   const std::string id = std::to_string(reply["sweep_id"].get<std::int64_t>());
   ASSERT_EQ(hopper_cli(dir_, "watch " + id + connection).exit_code, 0);
 
-  const CliOutcome reported = hopper_cli(dir_, "tradeoff-report " + id + " --json --tolerance 1" + connection);
+  // With --plot the figure is written too, and stdout stays the JSON alone.
+  const std::filesystem::path figure = dir_ / "plots" / "tradeoff.svg";
+  const CliOutcome reported = hopper_cli(
+      dir_, "tradeoff-report " + id + " --json --tolerance 1 --plot " + figure.string() + connection);
   ASSERT_EQ(reported.exit_code, 0) << reported.err;
   const auto report = nlohmann::json::parse(reported.out);
+  EXPECT_THAT(reported.err, HasSubstr("wrote " + figure.string()));
+  std::ifstream svg_file(figure);
+  const std::string svg((std::istreambuf_iterator<char>(svg_file)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(svg, HasSubstr("</svg>"));
+  std::size_t labels = 0;
+  for (std::size_t at = svg.find("class=\"point-label\""); at != std::string::npos;
+       at = svg.find("class=\"point-label\"", at + 1)) {
+    ++labels;
+  }
+  EXPECT_EQ(labels, 3u);  // one per setting
   ASSERT_EQ(report["settings"].size(), 3u);
   std::vector<double> fractions;
   for (const auto& s : report["settings"]) {
