@@ -110,8 +110,12 @@ int main(int argc, char** argv) {
   tradeoff_cmd->add_option("--vary", tradeoff.vary,
                            "KEY=V1,V2,...: a numerical setting and its values (repeatable); "
                            "default: time-step fraction, stiffness and skin around the scene's");
-  tradeoff_cmd->add_option("--seeds", tradeoff.seeds, "Replicates of every setting (seeds 1..N)")
+  tradeoff_cmd->add_option("--seeds", tradeoff.seeds, "Replicates of every setting (seeds K..K+N-1)")
       ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  tradeoff_cmd->add_option("--first-seed", tradeoff.first_seed,
+                           "K: the first replicate's seed (fresh seeds add replicates to a study)")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 50))
       ->capture_default_str();
   tradeoff_cmd->add_flag("--dry-run", tradeoff.dry_run, "Print the plan and submit nothing");
   tradeoff_cmd->add_flag("--json", tradeoff.submit.json, R"(Print {"sweep_id": ..., "jobs": N} after the plan)");

@@ -101,9 +101,11 @@ std::optional<TradeoffKnob> parse_tradeoff_knob(const std::string& text, std::st
   return knob;
 }
 
-TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> knobs, int seeds) {
+TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> knobs, int seeds,
+                           std::int64_t first_seed) {
   TradeoffPlan plan;
   plan.seeds = seeds;
+  plan.first_seed = first_seed;
   const std::map<std::string, double> resolved = resolved_values(base);
   const bool hertz = base.material.contact_model == dem::ContactModel::hertz_mindlin;
   if (knobs.empty()) {
@@ -167,13 +169,15 @@ v1::SweepSpec tradeoff_sweep(const TradeoffPlan& plan, const v1::Scene& base, co
     v1::Axis* axis = spec.add_axes();
     axis->set_key(plan.knobs[k].key);
     for (const auto& setting : plan.settings) {
-      for (int seed = 1; seed <= plan.seeds; ++seed) axis->add_values(setting[k]);
+      for (int replicate = 0; replicate < plan.seeds; ++replicate) axis->add_values(setting[k]);
     }
   }
   v1::Axis* seeds = spec.add_axes();
   seeds->set_key("seed");
   for (std::size_t s = 0; s < plan.settings.size(); ++s) {
-    for (int seed = 1; seed <= plan.seeds; ++seed) seeds->add_values(seed);
+    for (int replicate = 0; replicate < plan.seeds; ++replicate) {
+      seeds->add_values(static_cast<double>(plan.first_seed + replicate));
+    }
   }
   return spec;
 }
@@ -209,7 +213,8 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
     }
     knobs.push_back(std::move(*knob));
   }
-  const TradeoffPlan plan = plan_tradeoff(*scene.scene, std::move(knobs), options.seeds);
+  const TradeoffPlan plan =
+      plan_tradeoff(*scene.scene, std::move(knobs), options.seeds, options.first_seed);
   for (const std::string& e : plan.errors) std::cerr << "error: " << e << '\n';
   if (!plan.errors.empty()) return kExitInvalid;
 
@@ -221,7 +226,8 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
   if (!expansion.errors.empty()) return kExitInvalid;
 
   std::cout << "Speed-accuracy study of " << options.scene_path << ": " << plan.settings.size()
-            << " settings x " << plan.seeds << " seeds = " << expansion.jobs.size() << " jobs\n";
+            << " settings x " << plan.seeds << " seeds (" << plan.first_seed << " to "
+            << plan.first_seed + plan.seeds - 1 << ") = " << expansion.jobs.size() << " jobs\n";
   for (std::size_t s = 0; s < plan.settings.size(); ++s) {
     analysis::TradeoffSetting setting;
     for (std::size_t k = 0; k < plan.knobs.size(); ++k) setting.emplace_back(plan.knobs[k].key, plan.settings[s][k]);

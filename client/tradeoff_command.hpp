@@ -3,7 +3,7 @@
 //
 // The plan varies one numerical setting at a time around the scene's own values, adds the
 // setting with every knob at its most accurate value (smallest time-step fraction, stiffest
-// particles, thickest slab, most particles), and runs every setting for seeds 1..N: a list
+// particles, thickest slab, most particles), and runs every setting for seeds K..K+N-1: a list
 // sweep whose jobs carry the knobs and the seed as parameters.
 #pragma once
 
@@ -32,6 +32,7 @@ struct TradeoffPlan {
   // Every setting, in order: the scene's own first, the most accurate last; each a value per knob.
   std::vector<std::vector<double>> settings;
   int seeds = 0;
+  std::int64_t first_seed = 1;  // the replicates are seeds first_seed .. first_seed + seeds - 1
   std::vector<std::string> errors;  // "--vary ...: why" for a knob that cannot be varied
 };
 
@@ -43,7 +44,8 @@ std::optional<TradeoffKnob> parse_tradeoff_knob(const std::string& text, std::st
 
 // Without knobs: the time-step fraction (half, the scene's, twice up to the model's cap), the
 // stiffness (a fifth, the scene's, five times) and the neighbour skin (half, the scene's, twice).
-TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> knobs, int seeds);
+TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> knobs, int seeds,
+                           std::int64_t first_seed = 1);
 
 // The plan as a list sweep on the base scene.
 hopper::v1::SweepSpec tradeoff_sweep(const TradeoffPlan& plan, const hopper::v1::Scene& base,
@@ -53,6 +55,8 @@ struct TradeoffOptions {
   std::string scene_path;
   std::vector<std::string> vary;  // "KEY=V1,V2,..." each
   int seeds = 3;
+  // Fresh seeds extend a study with new replicates (seeds 1..N again would reuse the results).
+  std::int64_t first_seed = 1;
   bool dry_run = false;  // print the plan, submit nothing
   SubmitOptions submit;
 };

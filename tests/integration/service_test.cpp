@@ -434,7 +434,7 @@ TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
       dir_, "tradeoff " + (dir_ / "base.yaml").string() +
                 " --vary numerics.time_step_fraction=0.1,0.4 --seeds 2 --dry-run");
   ASSERT_EQ(planned.exit_code, 0) << planned.err;
-  EXPECT_THAT(planned.out, HasSubstr("3 settings x 2 seeds = 6 jobs"));
+  EXPECT_THAT(planned.out, HasSubstr("3 settings x 2 seeds (1 to 2) = 6 jobs"));
   EXPECT_THAT(planned.out, HasSubstr("2: time_step_fraction=0.1  (most accurate)"));
 
   const CliOutcome submitted = hopper_cli(

@@ -1,5 +1,5 @@
 // The plan of a speed-accuracy study (hopper tradeoff): one knob at a time around the scene's
-// values, the most accurate setting last, every setting for seeds 1..N as a list sweep that the
+// values, the most accurate setting last, every setting for seeds K..K+N-1 as a list sweep that the
 // server's expansion accepts.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -61,6 +61,23 @@ TEST(TradeoffPlan, TheSweepIsAListOfEverySettingForEverySeedThatTheServerAccepts
   EXPECT_EQ(expansion.jobs[1].resolved.seed, 2);
   EXPECT_EQ(expansion.jobs[3].resolved.particles.count, 50);
   EXPECT_EQ(expansion.jobs[3].parameters.back(), (std::pair<std::string, double>{"seed", 2}));
+}
+
+// Fresh replicates for a study already run: the same settings with seeds from --first-seed on.
+TEST(TradeoffPlan, FirstSeedShiftsEverySettingsReplicates) {
+  hopper::v1::Scene wire_base;
+  ASSERT_TRUE(wire::scene_from_keys(hopper_test::minimal_scene_keys(), wire_base).empty());
+  std::string error;
+  const auto knob = hopper::parse_tradeoff_knob("numerics.time_step_fraction=0.1", error);
+  ASSERT_TRUE(knob.has_value()) << error;
+  const hopper::TradeoffPlan plan = hopper::plan_tradeoff(minimal_scene(), {*knob}, 3, 7);
+  ASSERT_EQ(plan.settings.size(), 2u);
+  const wire::SweepExpansion expansion =
+      wire::expand_sweep(hopper::tradeoff_sweep(plan, wire_base, "study"), {});
+  ASSERT_THAT(expansion.errors, ::testing::IsEmpty());
+  std::vector<std::int64_t> seeds;
+  for (const auto& job : expansion.jobs) seeds.push_back(job.resolved.seed);
+  EXPECT_THAT(seeds, ElementsAre(7, 8, 9, 7, 8, 9));
 }
 
 TEST(TradeoffPlan, KnobsThatAreNotNumericalSettingsOrNotNumbersAreRefused) {
