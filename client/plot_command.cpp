@@ -155,8 +155,12 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
       data.y.push_back(a.mean_rate_kg_s);
     }
     figure.series.push_back(std::move(data));
-    figure.markers.push_back({e->critical_angle_deg, "theta_c " + short_number(e->critical_angle_deg) +
-                                                         " (" + bond_label(series.bond_number, series.liquid_content) + ")"});
+    std::string label = "theta_c " + short_number(e->critical_angle_deg);
+    if (series.critical_angle_ci95_half_width_deg) {
+      label += " +/- " + short_number(*series.critical_angle_ci95_half_width_deg);
+    }
+    label += " (" + bond_label(series.bond_number, series.liquid_content) + ")";
+    figure.markers.push_back({e->critical_angle_deg, std::move(label)});
   }
   if (figure.series.empty()) return std::nullopt;
   return figure;

@@ -102,6 +102,38 @@ ContentSeriesFit fit_content_series(const SeriesKey& key, const std::vector<cons
   return series;
 }
 
+// theta_c of each seed that ran every one of the series' `angle_count` angles, and their spread.
+void spread_over_seeds(AngleSeriesFit& series, const std::vector<const SweepRun*>& runs,
+                       std::size_t angle_count, const CriticalAngleOptions& options) {
+  std::map<std::int64_t, std::vector<AngleRatePoint>> points_by_seed;
+  for (const SweepRun* run : runs) {
+    points_by_seed[run->seed].push_back({run->half_angle_deg, run->rate_kg_s});
+  }
+  for (const auto& [seed, points] : points_by_seed) {
+    std::set<double> angles;
+    for (const AngleRatePoint& p : points) angles.insert(p.half_angle_deg);
+    if (angles.size() != angle_count) continue;
+    const CriticalAngleOutcome own = estimate_critical_angle(points, options);
+    if (!own.estimate) {
+      series.critical_angle_per_seed_deg.clear();
+      series.spread_error = "no spread over the seeds: seed " + std::to_string(seed) +
+                            " alone gives no critical angle (" + own.error + ")";
+      return;
+    }
+    series.critical_angle_per_seed_deg.push_back(own.estimate->critical_angle_deg);
+  }
+  const std::vector<double>& values = series.critical_angle_per_seed_deg;
+  if (values.size() < 2) {
+    series.spread_error = "no spread over the seeds: it needs 2 or more seeds that ran all " +
+                          std::to_string(angle_count) + " angles; this series has " +
+                          std::to_string(values.size());
+    return;
+  }
+  const ReplicateMean mean = replicate_mean(values);
+  series.critical_angle_ci95_half_width_deg =
+      student_t_quantile(0.975, static_cast<double>(values.size() - 1)) * *mean.standard_error;
+}
+
 }  // namespace
 
 SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBondForm> forced_form,
@@ -183,8 +215,13 @@ SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBond
       angles.insert(run->half_angle_deg);
     }
     if (angles.size() >= 4) {
-      const auto [bond, content, width] = key;
-      result.angle_series.push_back({bond, content, width, estimate_critical_angle(points, angle_options)});
+      AngleSeriesFit series;
+      std::tie(series.bond_number, series.liquid_content, series.outlet_width_m) = key;
+      series.critical_angle = estimate_critical_angle(points, angle_options);
+      if (series.critical_angle.estimate) {
+        spread_over_seeds(series, series_runs, angles.size(), angle_options);
+      }
+      result.angle_series.push_back(std::move(series));
     }
   }
   if (result.angle_series.empty()) {

@@ -78,6 +78,11 @@ void set_angle_series(const analysis::AngleSeriesFit& from, v1::AngleSeries* to)
   } else {
     to->set_error(from.critical_angle.error);
   }
+  for (double angle : from.critical_angle_per_seed_deg) to->add_critical_angle_per_seed_deg(angle);
+  if (from.critical_angle_ci95_half_width_deg) {
+    to->set_critical_angle_ci95_half_width_deg(*from.critical_angle_ci95_half_width_deg);
+  }
+  to->set_spread_error(from.spread_error);
 }
 
 void set_content_series(const analysis::ContentSeriesFit& from, v1::ContentSeries* to) {
@@ -117,7 +122,7 @@ SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
     out.runs.push_back({s.liquid.wet ? s.liquid.bond_number : 0.0, s.hopper.outlet_width_m,
                         s.hopper.half_angle_deg, summary.discharge_rate_kg_s(),
                         summary.bulk_density_kg_m3(), s.particles.diameter_m, s.hopper.thickness_m,
-                        s.gravity_m_s2, s.liquid.wet ? s.liquid.content : 0.0});
+                        s.gravity_m_s2, s.liquid.wet ? s.liquid.content : 0.0, s.seed});
   }
   return out;
 }

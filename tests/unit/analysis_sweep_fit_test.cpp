@@ -4,7 +4,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "analysis/sweep_fit.hpp"
 
@@ -66,6 +70,59 @@ TEST(SweepFit, AngleSeriesPerBondGiveTheCriticalAngle) {
   // Threshold 10% above the plateau: 40 - 0.10 / 0.02 = 35 degrees, on the rising line.
   EXPECT_NEAR(fit.angle_series[0].critical_angle.estimate->critical_angle_deg, 35.0, 1e-9);
   EXPECT_TRUE(fit.outlet_series.empty());
+}
+
+// A rate flat at 0.05 kg/s above `knee_deg`, rising 2% of it per degree below: with the 10%
+// threshold theta_c = knee - 5 exactly when the knee is a sampled angle.
+analysis::SweepRun knee_run(double angle, double knee_deg, std::int64_t seed) {
+  analysis::SweepRun r = run(0, 0.02, angle, 0.05 * (1 + 0.02 * std::max(0.0, knee_deg - angle)));
+  r.seed = seed;
+  return r;
+}
+
+// Each seed's theta_c alone, and the t interval of their mean: three seeds with knees at 40, 50
+// and 60 degrees give 35, 45 and 55, s = 10 degrees, half-width t(0.975, 2) 10 / sqrt(3). A fourth
+// seed that did not run every angle is left out of the spread.
+TEST(SweepFit, CriticalAngleSpreadOverTheSeedsThatRanEveryAngle) {
+  std::vector<analysis::SweepRun> runs;
+  const std::vector<double> angles = {20, 30, 40, 50, 60, 70, 80, 90};
+  const std::vector<std::pair<std::int64_t, double>> knees = {{3, 60}, {1, 40}, {2, 50}};
+  for (const auto& [seed, knee] : knees) {
+    for (double angle : angles) runs.push_back(knee_run(angle, knee, seed));
+  }
+  runs.push_back(knee_run(90, 40, 4));
+  const analysis::SweepFit fit = analysis::fit_sweep(runs);
+  ASSERT_EQ(fit.angle_series.size(), 1u);
+  const analysis::AngleSeriesFit& series = fit.angle_series[0];
+  ASSERT_TRUE(series.critical_angle.estimate) << series.critical_angle.error;
+  EXPECT_EQ(series.spread_error, "");
+  ASSERT_EQ(series.critical_angle_per_seed_deg.size(), 3u);  // by seed: 1, 2, 3
+  EXPECT_NEAR(series.critical_angle_per_seed_deg[0], 35, 1e-9);
+  EXPECT_NEAR(series.critical_angle_per_seed_deg[1], 45, 1e-9);
+  EXPECT_NEAR(series.critical_angle_per_seed_deg[2], 55, 1e-9);
+  ASSERT_TRUE(series.critical_angle_ci95_half_width_deg);
+  EXPECT_NEAR(*series.critical_angle_ci95_half_width_deg, 4.302652729911275 * 10 / std::sqrt(3.0), 1e-9);
+}
+
+// Without two seeds that each give theta_c there is no spread, and the fit says why.
+TEST(SweepFit, CriticalAngleSpreadNeedsTwoSeedsThatEachGiveAnAngle) {
+  std::vector<analysis::SweepRun> one_seed;
+  for (double angle : {20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0}) one_seed.push_back(knee_run(angle, 40, 1));
+  const analysis::SweepFit single = analysis::fit_sweep(one_seed);
+  ASSERT_EQ(single.angle_series.size(), 1u);
+  EXPECT_TRUE(single.angle_series[0].critical_angle.estimate);
+  EXPECT_FALSE(single.angle_series[0].critical_angle_ci95_half_width_deg);
+  EXPECT_THAT(single.angle_series[0].spread_error, HasSubstr("2 or more seeds that ran all 8 angles; this series has 1"));
+
+  // Seed 2 is flat at every angle: alone it never rises above its plateau.
+  std::vector<analysis::SweepRun> runs = one_seed;
+  for (double angle : {20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0}) runs.push_back(knee_run(angle, 0, 2));
+  const analysis::SweepFit fit = analysis::fit_sweep(runs);
+  ASSERT_EQ(fit.angle_series.size(), 1u);
+  EXPECT_TRUE(fit.angle_series[0].critical_angle.estimate);
+  EXPECT_TRUE(fit.angle_series[0].critical_angle_per_seed_deg.empty());
+  EXPECT_FALSE(fit.angle_series[0].critical_angle_ci95_half_width_deg);
+  EXPECT_THAT(fit.angle_series[0].spread_error, HasSubstr("seed 2 alone gives no critical angle"));
 }
 
 TEST(SweepFit, TwoBondNumbersGiveCPerBondButNoCOfBo) {

@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "minimal_scene.hpp"
 #include "wire/fit_codec.hpp"
@@ -51,6 +53,7 @@ TEST(WireSweepRuns, SucceededJobsBecomeRunsWithTheirScenesQuantities) {
   EXPECT_EQ(out.runs[0].gravity_m_s2, 9.81);
   EXPECT_EQ(out.runs[1].bond_number, 3.5);
   EXPECT_EQ(out.runs[1].outlet_width_m, 0.012);
+  EXPECT_EQ(out.runs[0].seed, 1);  // the schema's default
 }
 
 TEST(WireSweepRuns, AnInvalidSceneIsReportedWithItsJobAndKey) {
@@ -140,6 +143,29 @@ TEST(WireFitToProto, EverySeriesCandidateAndNoteArrivesUnchanged) {
   EXPECT_EQ(wire.critical_angle_size(), 0);
   ASSERT_EQ(wire.notes_size(), 1);
   EXPECT_EQ(wire.notes(0), fit.notes[0]);
+}
+
+// The critical angle travels with its spread over the seeds.
+TEST(WireFitToProto, CriticalAngleCarriesItsSpreadOverTheSeeds) {
+  std::vector<analysis::SweepRun> runs;
+  for (std::int64_t seed : {1, 2}) {
+    for (double angle : {20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0}) {
+      const double knee = seed == 1 ? 40 : 50;
+      runs.push_back({0, 0.02, angle, 0.05 * (1 + 0.02 * std::max(0.0, knee - angle)), kRho, kD, kT,
+                      kG, 0, seed});
+    }
+  }
+  const analysis::SweepFit fit = analysis::fit_sweep(runs);
+  ASSERT_EQ(fit.angle_series.size(), 1u);
+  ASSERT_TRUE(fit.angle_series[0].critical_angle_ci95_half_width_deg);
+  const v1::SweepFit wire = wire::to_proto(fit, runs.size());
+  ASSERT_EQ(wire.critical_angle_size(), 1);
+  const v1::AngleSeries& series = wire.critical_angle(0);
+  EXPECT_THAT(series.critical_angle_per_seed_deg(),
+              ::testing::ElementsAreArray(fit.angle_series[0].critical_angle_per_seed_deg));
+  ASSERT_TRUE(series.has_critical_angle_ci95_half_width_deg());
+  EXPECT_EQ(series.critical_angle_ci95_half_width_deg(), *fit.angle_series[0].critical_angle_ci95_half_width_deg);
+  EXPECT_EQ(series.spread_error(), "");
 }
 
 TEST(WireFitToProto, RefusalsCarryTheirReasons) {

@@ -8,6 +8,7 @@
 // none, and a group whose points do not all carry one is fitted unweighted.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -30,6 +31,7 @@ struct SweepRun {
   double slot_thickness_m = 0;  // the hopper thickness T
   double gravity_m_s2 = 0;
   double liquid_content = 0;  // bridge volume over particle volume V/V_p; 0 for a dry run
+  std::int64_t seed = 0;      // the fill's seed: runs that differ only in it are replicates
 };
 
 // Runs of one Bond number, liquid content and half-angle: the outlet-width series.
@@ -51,7 +53,14 @@ struct AngleSeriesFit {
   double bond_number = 0;
   double liquid_content = 0;
   double outlet_width_m = 0;
-  CriticalAngleOutcome critical_angle;
+  CriticalAngleOutcome critical_angle;  // from the replicate means at each angle
+  // The replicates' spread of theta_c: theta_c estimated from each seed's runs alone, for every
+  // seed that ran every angle of the series (by seed, ascending), and with two or more of them
+  // the 95% half-width t(0.975, n - 1) s / sqrt(n) of their mean, degrees. Absent with fewer
+  // than two such seeds or where a seed's own estimate is refused; spread_error then says which.
+  std::vector<double> critical_angle_per_seed_deg;
+  std::optional<double> critical_angle_ci95_half_width_deg;
+  std::string spread_error;
 };
 
 // The replicate mean of the runs at one liquid content.
