@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <set>
 
 #include "analysis/sweep_fit.hpp"
 #include "fit_command.hpp"
@@ -21,9 +22,37 @@ std::string short_number(double value) {
   return buffer;
 }
 
-std::string bond_label(double bond, double content) {
-  return bond == 0 ? "dry" : "Bo = " + short_number(bond) + ", V/Vp " + short_number(content);
+std::string three_digits(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g", value);
+  return buffer;
 }
+
+// The series' legend names: the Bond number, and the liquid content only where the figure's wet
+// series differ in it; one shared content goes into the title instead, so that legend entries
+// stay short enough to show their fitted constants whole.
+class LiquidLabels {
+ public:
+  template <typename SeriesList>
+  explicit LiquidLabels(const SeriesList& list) {
+    for (const auto& series : list) {
+      if (series.bond_number != 0) contents_.insert(series.liquid_content);
+    }
+  }
+  std::string of(double bond, double content) const {
+    if (bond == 0) return "dry";
+    std::string label = "Bo = " + short_number(bond);
+    if (contents_.size() > 1) label += ", V/Vp " + short_number(content);
+    return label;
+  }
+  // ", wet at V/V_p = X" for a title when every wet series has one content X; else nothing.
+  std::string title_suffix() const {
+    return contents_.size() == 1 ? ", wet at V/V_p = " + short_number(*contents_.begin()) : "";
+  }
+
+ private:
+  std::set<double> contents_;
+};
 
 // Axis values in a legend's few characters: "Bo 3.5, W_o 0.0112, seed 2".
 std::string short_parameters(const v1::Job& job) {
@@ -78,13 +107,15 @@ plot::Figure discharge_curves(const v1::GetResultsResponse& response) {
 
 plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
   plot::Figure figure;
-  figure.title = "Discharge rate vs outlet width, Beverloo fit per Bond number";
+  const LiquidLabels labels(fit.outlet_series);
+  figure.title = "Discharge rate vs outlet width, Beverloo fit per Bond number" + labels.title_suffix();
   figure.x_label = "outlet width W_o (m)";
   figure.y_label = "discharge rate W (kg/s)";
   figure.y_from_zero = true;
   for (const auto& series : fit.outlet_series) {
+    const std::string name = labels.of(series.bond_number, series.liquid_content);
     plot::Series data;
-    data.label = bond_label(series.bond_number, series.liquid_content) + " (runs)";
+    data.label = name + " (runs)";
     data.style = plot::Series::Style::markers;
     for (const auto& p : series.points) {
       data.x.push_back(p.outlet_width_m);
@@ -95,8 +126,7 @@ plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
     if (const auto& f = series.beverloo.fit) {
       const double c = f->discharge_coefficient.value, k = f->empty_annulus_coefficient.value;
       const double low = std::max(k * series.setup.particle_diameter_m, 0.9 * series.points.front().outlet_width_m);
-      figure.series.push_back(curve(bond_label(series.bond_number, series.liquid_content) + ": C = " + short_number(c) +
-                                        ", k = " + short_number(k),
+      figure.series.push_back(curve(name + " fit: C = " + three_digits(c) + ", k = " + three_digits(k),
                                     low, 1.05 * series.points.back().outlet_width_m,
                                     [&](double w) {
                                       return analysis::beverloo_slot_rate_kg_s(c, k, w, series.setup);
@@ -140,7 +170,8 @@ std::optional<plot::Figure> coefficient_vs_bond(const analysis::SweepFit& fit) {
 std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
   if (fit.angle_series.empty()) return std::nullopt;
   plot::Figure figure;
-  figure.title = "Discharge rate vs hopper half-angle, critical angle per Bond number";
+  const LiquidLabels labels(fit.angle_series);
+  figure.title = "Discharge rate vs hopper half-angle, critical angle per Bond number" + labels.title_suffix();
   figure.x_label = "half-angle theta (degrees)";
   figure.y_label = "discharge rate W (kg/s)";
   figure.y_from_zero = true;
@@ -148,18 +179,19 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
     const auto& e = series.critical_angle.estimate;
     if (!e) continue;
     plot::Series data;
-    data.label = bond_label(series.bond_number, series.liquid_content);
+    const std::string name = labels.of(series.bond_number, series.liquid_content);
+    data.label = name;
     data.style = plot::Series::Style::line_and_markers;
     for (const auto& a : e->angles) {
       data.x.push_back(a.half_angle_deg);
       data.y.push_back(a.mean_rate_kg_s);
     }
     figure.series.push_back(std::move(data));
-    std::string label = "theta_c " + short_number(e->critical_angle_deg);
+    std::string label = "theta_c " + three_digits(e->critical_angle_deg);
     if (series.critical_angle_ci95_half_width_deg) {
-      label += " +/- " + short_number(*series.critical_angle_ci95_half_width_deg);
+      label += " +/- " + three_digits(*series.critical_angle_ci95_half_width_deg);
     }
-    label += " (" + bond_label(series.bond_number, series.liquid_content) + ")";
+    label += " (" + name + ")";
     figure.markers.push_back({e->critical_angle_deg, std::move(label)});
   }
   if (figure.series.empty()) return std::nullopt;

@@ -18,6 +18,8 @@ constexpr double kWidthPx = 640, kHeightPx = 420;
 constexpr double kMarginTopPx = 40, kMarginTopUntitledPx = 16;
 constexpr double kMarginBottomPx = 56, kMarginRightPx = 16;
 constexpr double kTickFontPx = 11, kLabelFontPx = 13, kTitleFontPx = 15, kLegendFontPx = 12;
+constexpr double kBoldWidthFactor = 1.1;  // bold glyphs are wider than the average estimate
+constexpr double kTitleEdgePx = 8;        // the least gap between the title and the document's edge
 constexpr double kMarkerLabelLinePx = 15;  // a vertical marker label's line, below the one before
 constexpr double kTickLengthPx = 5;
 constexpr double kMarkerRadiusPx = 3, kCapHalfWidthPx = 3;
@@ -795,11 +797,27 @@ class SvgWriter {
     document_ += "</g>\n";
   }
 
+  // The title is centred over the plot, but moved as little as needed to stay inside the
+  // document: a legend beside the plot narrows it, and a long title centred over it would run off
+  // the left edge.
+  // A title wider than the document is written smaller, down to the tick labels' size.
+  double title_font_px() const {
+    const double width = kBoldWidthFactor * text_width_px(figure_.title, kTitleFontPx);
+    const double room = kWidthPx - 2 * kTitleEdgePx;
+    return width <= room ? kTitleFontPx : std::max(kTickFontPx, kTitleFontPx * room / width);
+  }
+  double title_centre_x() const {
+    const double half_width = 0.5 * kBoldWidthFactor * text_width_px(figure_.title, title_font_px());
+    const double lowest = kTitleEdgePx + half_width, highest = kWidthPx - kTitleEdgePx - half_width;
+    if (lowest > highest) return 0.5 * kWidthPx;
+    return std::clamp(0.5 * (area_.left + area_.right), lowest, highest);
+  }
+
   void write_texts() {
     const std::string centre_x = px(0.5 * (area_.left + area_.right));
     if (!figure_.title.empty()) {
-      append(document_, {"<text class=\"title\" x=\"", centre_x, "\" y=\"24\" font-size=\"",
-                         px(kTitleFontPx), "\" font-weight=\"bold\" text-anchor=\"middle\" ",
+      append(document_, {"<text class=\"title\" x=\"", px(title_centre_x()), "\" y=\"24\" font-size=\"",
+                         px(title_font_px()), "\" font-weight=\"bold\" text-anchor=\"middle\" ",
                          "fill=\"#222222\">", escape_xml(figure_.title), "</text>\n"});
     }
     if (!figure_.x_label.empty()) {

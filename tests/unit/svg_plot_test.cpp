@@ -427,6 +427,54 @@ TEST(SvgPlotLegend, GoesBesideThePlotWhereDataFillsEveryCorner) {
   EXPECT_EQ(entries.size() - 1 + std::stoul(entries.back().substr(4)), 31u);
 }
 
+// A legend beside the plot narrows it; the title, centred over the plot where it fits, moves
+// right rather than run off the document's left edge (seen on the study's outlet-width figure).
+TEST(SvgPlotText, ALongTitleStaysInsideTheDocumentBesideAnOutsideLegend) {
+  Figure figure;
+  figure.title = "Discharge rate vs outlet width, Beverloo fit per Bond number";
+  std::vector<double> x, y;
+  for (int i = 0; i <= 10; ++i) {
+    for (int j = 0; j <= 10; ++j) {
+      x.push_back(i);
+      y.push_back(j);
+    }
+  }
+  figure.series.push_back(series_of(x, y, Series::Style::markers, "Bo = 3.51, V/Vp 0.01 (runs)"));
+  figure.series.push_back(series_of({0, 10}, {0, 10}, Series::Style::line, "Bo = 3.51, V/Vp 0.01: C = 1.181"));
+  const std::string svg = hopper::plot::render_svg(figure);
+  const Box frame = rect_after(svg, "<g class=\"frame\"");
+  ASSERT_LT(frame.right, 500);  // the legend is beside the plot
+  const std::string title_tag = "<text class=\"title\" x=\"";
+  const auto at = svg.find(title_tag);
+  ASSERT_NE(at, std::string::npos);
+  const double centre = std::stod(svg.substr(at + title_tag.size()));
+  // 60 characters of 15 px bold text, at least 0.58 em each (the renderer's own estimate; real
+  // glyphs of a sans-serif face average 0.5-0.6 em).
+  const double half_width = 0.5 * 60 * 0.58 * 15;
+  EXPECT_GE(centre - half_width, 0);
+  EXPECT_LE(centre + half_width, 640);
+  EXPECT_GT(centre, 0.5 * (frame.left + frame.right));  // moved right of the plot's centre
+}
+
+// A title too wide for the document at 15 px is written smaller, so that all of it shows.
+TEST(SvgPlotText, ATitleWiderThanTheDocumentIsWrittenSmaller) {
+  Figure figure = rate_figure();
+  figure.title = std::string(90, 'W');
+  const std::string svg = hopper::plot::render_svg(figure);
+  const std::regex title(R"re(<text class="title" x="([-\d.]+)" y="24" font-size="([\d.]+)")re");
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(svg, match, title));
+  const double centre = std::stod(match[1]), font = std::stod(match[2]);
+  EXPECT_LT(font, 15);
+  EXPECT_GE(font, 11);
+  const double half_width = 0.5 * 90 * 0.58 * font;
+  EXPECT_GE(centre - half_width, 0);
+  EXPECT_LE(centre + half_width, 640);
+  // A short title keeps the full size.
+  figure.title = "rate";
+  EXPECT_THAT(hopper::plot::render_svg(figure), HasSubstr("y=\"24\" font-size=\"15\""));
+}
+
 TEST(SvgPlotLegend, LongLabelsAreCutWithAnEllipsis) {
   Figure figure;
   figure.series.push_back(series_of({0, 1}, {0, 1}, Series::Style::line, std::string(200, 'w')));
