@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <map>
 #include <mutex>
+#include <tuple>
 
 #include "sqlite.hpp"
 #include "wire/rpc.hpp"
@@ -103,6 +104,10 @@ CREATE TRIGGER jobs_inserted_queued_or_cached BEFORE INSERT ON jobs
       R"sql(
 INSERT INTO job_transitions VALUES ('queued', 'succeeded');
 ALTER TABLE jobs ADD COLUMN forced INTEGER NOT NULL DEFAULT 0 CHECK (forced IN (0, 1));
+)sql",
+      // 2 -> 3: the lease's and the completion's lookups of queued and running jobs by scene.
+      R"sql(
+CREATE INDEX jobs_by_scene ON jobs(state, scene_hash);
 )sql",
   };
 }
@@ -215,6 +220,14 @@ struct JobStore::Impl {
   static std::string reused_result_note(std::int64_t source_job_id) {
     return "reused the result of job " + std::to_string(source_job_id);
   }
+  // A queued job takes the result of `source_job_id`, an equal scene's run.
+  void settle_from_result(std::int64_t job_id, std::int64_t sweep_id, int attempts,
+                          std::int64_t source_job_id, double now) {
+    copy_result(job_id, source_job_id);
+    db.prepare("UPDATE jobs SET from_cache = 1 WHERE id = ?").bind(job_id).run();
+    move(job_id, sweep_id, v1::QUEUED, v1::SUCCEEDED, attempts, "", reused_result_note(source_job_id),
+         now, std::nullopt, /*error_is_note=*/true);
+  }
 
   // The one place a job changes state (the trigger checks the transition), with its event. A
   // running job holds a lease (lease_id, expires_at); every other state holds none.
@@ -222,18 +235,20 @@ struct JobStore::Impl {
     std::string id;
     double expires_at;
   };
+  // `error` is also the job's last_error, unless it is only the event's note (`error_is_note`).
   void move(std::int64_t job_id, std::int64_t sweep_id, JobState from, JobState to, int attempt,
             const std::string& worker, const std::string& error, double now,
-            const std::optional<NewLease>& lease = std::nullopt) {
+            const std::optional<NewLease>& lease = std::nullopt, bool error_is_note = false) {
+    const std::string last_error = error_is_note ? std::string() : error;
     sqlite::Statement& update = db.prepare(
         "UPDATE jobs SET state = ?, last_error = CASE WHEN ? = '' THEN last_error ELSE ? END, "
         "lease_id = ?, lease_expires_at = ?, updated_at = ? WHERE id = ? AND state = ?");
     if (lease) {
-      update.bind(job_state_name(to), error, error, lease->id, lease->expires_at, now, job_id,
-                  job_state_name(from));
+      update.bind(job_state_name(to), last_error, last_error, lease->id, lease->expires_at, now,
+                  job_id, job_state_name(from));
     } else {
-      update.bind(job_state_name(to), error, error, std::nullopt, std::nullopt, now, job_id,
-                  job_state_name(from));
+      update.bind(job_state_name(to), last_error, last_error, std::nullopt, std::nullopt, now,
+                  job_id, job_state_name(from));
     }
     update.run();
     if (db.changes() != 1) {
@@ -631,8 +646,10 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
   sqlite::Transaction transaction = impl_->begin();
   impl_->expire(now);
   // Fair share: the sweep with the fewest running jobs goes first, the oldest on a tie, its
-  // lowest index first. A job whose scene runs for another (unforced) job is not eligible: it
-  // waits for that result instead of computing it a second time.
+  // lowest index first. An unforced job whose scene runs for another job (of this server's solver
+  // version) is not eligible: it waits for that result instead of computing it a second time.
+  // complete() hands the result to the waiting jobs; settling here covers the rest (a result that
+  // landed before the job was queued again after an expired lease, say).
   sqlite::Statement& pick = db.prepare(
       "SELECT q.id, q.sweep_id, q.attempts, q.scene, q.scene_hash, q.forced FROM jobs q "
       "WHERE q.state = 'queued' AND (q.forced = 1 OR NOT EXISTS (SELECT 1 FROM jobs r "
@@ -662,10 +679,7 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
       granted.attempt = attempts + 1;
       break;
     }
-    impl_->copy_result(job_id, *source);
-    db.prepare("UPDATE jobs SET from_cache = 1 WHERE id = ?").bind(job_id).run();
-    impl_->move(job_id, sweep_id, v1::QUEUED, v1::SUCCEEDED, attempts, "",
-                Impl::reused_result_note(*source), now);
+    impl_->settle_from_result(job_id, sweep_id, attempts, *source, now);
   }
   granted.lease.set_job_id(job_id);
   granted.lease.set_lease_id(wire::random_id());
@@ -744,11 +758,12 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
     to = v1::CANCELLED;
     error = "cancelled by a client";
   }
+  std::string solver_version;
   if (to == v1::SUCCEEDED) {
     sqlite::Statement& version = db.prepare("SELECT solver_version FROM jobs WHERE id = ?");
     version.bind(lease.job_id());
     version.step();
-    const std::string solver_version = version.text(0);
+    solver_version = version.text(0);
     version.reset();
     db.prepare(
           "INSERT INTO results(job_id, source_job_id, scene_hash, solver_version, worker_host, "
@@ -758,6 +773,22 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
         .run();
   }
   impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
+  if (to == v1::SUCCEEDED && solver_version == impl_->options.solver_version) {
+    // The jobs that waited for this scene take its result now, so their sweeps finish with it
+    // (a result of another solver version is never reused).
+    sqlite::Statement& waiting = db.prepare(
+        "SELECT id, sweep_id, attempts FROM jobs WHERE state = 'queued' AND forced = 0 "
+        "AND scene_hash = ? ORDER BY id");
+    waiting.bind(job.scene_hash);
+    std::vector<std::tuple<std::int64_t, std::int64_t, int>> twins;
+    while (waiting.step()) {
+      twins.emplace_back(waiting.integer(0), waiting.integer(1), static_cast<int>(waiting.integer(2)));
+    }
+    waiting.reset();
+    for (const auto& [twin, sweep, attempts] : twins) {
+      impl_->settle_from_result(twin, sweep, attempts, lease.job_id(), now);
+    }
+  }
   impl_->commit(transaction);
   return to;
 }

@@ -303,8 +303,10 @@ class Services::Worker final : public v1::WorkerService::Service {
         response->set_attempt(granted->attempt);
         *response->mutable_scene() = std::move(granted->scene);
         response->set_lease_duration_s(s_.store.options().lease_duration_s);
-        s_.changes.notify();
       }
+      // Also without a grant: the call may have expired leases or settled queued jobs from a
+      // result, and watchers should see those at once.
+      s_.changes.notify();
       return Status::OK;
     });
   }

@@ -904,12 +904,14 @@ TEST_F(JobStoreTest, QueuedTwinOfARunningSceneWaitsAndThenReusesItsResult) {
 
   ASSERT_EQ(store().complete(granted->lease, summary(), "host-w1", kT0 + 2, kT0 + 100),
             v1::SUCCEEDED);
-  EXPECT_FALSE(lease("w2", kT0 + 101));  // nothing left to run: the twin took the result
+  // The twin took the result as it landed, without waiting for another lease call.
   const v1::Job twin = only_job(second.sweep_id);
   EXPECT_EQ(twin.state(), v1::SUCCEEDED);
   EXPECT_TRUE(twin.from_cache());
   EXPECT_EQ(twin.attempts(), 0);
+  EXPECT_EQ(twin.last_error(), "");  // the reuse is the event's note, not an error
   EXPECT_TRUE(store().get_sweep(second.sweep_id).finished());
+  EXPECT_FALSE(lease("w2", kT0 + 101));  // nothing left to run
   const std::vector<v1::JobResult> results = store().results(second.sweep_id);
   ASSERT_THAT(results, SizeIs(1));
   ASSERT_TRUE(results[0].has_result());
@@ -938,6 +940,20 @@ TEST_F(JobStoreTest, TwinOfAFailedRunIsLeasedAfterIt) {
   EXPECT_EQ(twin->attempt, 1);
 }
 
+// A forced job queued behind its running twin is not handed the twin's result: it runs itself.
+TEST_F(JobStoreTest, ForcedJobDoesNotTakeAResultThatLandsWhileItIsQueued) {
+  submit("req-1", sweep_spec(1, "first"));
+  const auto forced = submit("req-2", sweep_spec(1, "forced"), kT0 + 1, /*force=*/true);
+  const auto granted = lease("w1", kT0 + 2);
+  ASSERT_TRUE(granted);
+  ASSERT_EQ(store().complete(granted->lease, summary(), "host-w1", kT0 + 2, kT0 + 10),
+            v1::SUCCEEDED);
+  EXPECT_EQ(only_job(forced.sweep_id).state(), v1::QUEUED);
+  const auto own = lease("w2", kT0 + 11);
+  ASSERT_TRUE(own);
+  EXPECT_EQ(own->lease.job_id(), only_job(forced.sweep_id).job_id());
+}
+
 // --force asks for a run of its own: a forced job neither waits for a running twin nor takes a
 // result that appeared while it was queued.
 TEST_F(JobStoreTest, ForcedJobRunsBesideItsRunningTwin) {
@@ -953,9 +969,10 @@ TEST_F(JobStoreTest, ForcedJobRunsBesideItsRunningTwin) {
   EXPECT_EQ(only_job(forced.sweep_id).state(), v1::RUNNING);
 }
 
-// A result lands while a job of the same scene is queued: the next lease settles that job from
-// the result and, in the same call, hands out the next scene instead.
-TEST_F(JobStoreTest, LeaseSkipsAQueuedJobWhoseSceneGotAResult) {
+// A queued job whose scene has a result that was not handed to it (a file of schema version 1
+// could hold one: two equal scenes queued, one of them run, under the old server) is settled
+// from the result by the next lease, which hands out the next scene in the same call.
+TEST_F(JobStoreTest, LeaseSettlesAQueuedJobWhoseSceneHasAResult) {
   v1::SweepSpec two = sweep_spec(1, "two outlets");
   v1::Axis* axis = two.add_axes();
   axis->set_key("hopper.outlet_width_m");
@@ -966,8 +983,22 @@ TEST_F(JobStoreTest, LeaseSkipsAQueuedJobWhoseSceneGotAResult) {
   const auto granted = lease("w1", kT0 + 2);  // the 0.01 m scene, of the first sweep
   ASSERT_TRUE(granted);
   ASSERT_EQ(store().get_job(granted->lease.job_id()).sweep_id(), first.sweep_id);
+  const std::string twin_id = std::to_string(store().list_jobs(second.sweep_id)[0].job_id());
+  store_.reset();
+  {  // The old server's state: the twin is kept out of completion's hand-off.
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec("UPDATE jobs SET forced = 1 WHERE id = " + twin_id), "");
+  }
+  open();
   ASSERT_EQ(store().complete(granted->lease, summary(), "host-w1", kT0 + 2, kT0 + 10),
             v1::SUCCEEDED);
+  store_.reset();
+  {
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec("UPDATE jobs SET forced = 0 WHERE id = " + twin_id), "");
+  }
+  open();
+  ASSERT_EQ(store().list_jobs(second.sweep_id)[0].state(), v1::QUEUED);
   const auto next = lease("w1", kT0 + 11);
   ASSERT_TRUE(next);
   EXPECT_EQ(store().get_job(next->lease.job_id()).index(), 1);  // the 0.008 m scene
@@ -1117,7 +1148,7 @@ TEST_F(JobStoreTest, DatabaseTransitionsAreTheStateMachinesTable) {
 }
 
 // A file of schema version 1 (before a queued job could take a result) is migrated in place: its
-// jobs keep their states, and the new transition and column exist.
+// jobs keep their states, and the new transition, column and index exist.
 TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
   const auto outcome = submit("req-1", sweep_spec(2));
   store_.reset();
@@ -1125,7 +1156,7 @@ TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
     RawDb raw(path_);
     ASSERT_EQ(raw.exec("DELETE FROM job_transitions WHERE from_state = 'queued' AND "
                        "to_state = 'succeeded'; ALTER TABLE jobs DROP COLUMN forced; "
-                       "PRAGMA user_version = 1"),
+                       "DROP INDEX jobs_by_scene; PRAGMA user_version = 1"),
               "");
   }
   open();
@@ -1142,6 +1173,7 @@ TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
   store_.reset();
   RawDb raw(path_);
   EXPECT_EQ(raw.scalar("PRAGMA user_version"), std::to_string(server::job_store_schema_version()));
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'jobs_by_scene'"), "1");
 }
 
 TEST_F(JobStoreTest, ReopenedStoreHasEverything) {
