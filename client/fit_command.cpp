@@ -86,15 +86,16 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
       out << "  " << liquid_label(s.bond_number(), s.liquid_content())
           << ", W_o = " << significant(s.outlet_width_m()) << " m: ";
       if (s.has_critical_angle_deg()) {
-        out << "theta_c = " << significant(s.critical_angle_deg(), 3) << " deg";
-        if (s.has_critical_angle_ci95_half_width_deg()) {
-          out << " +/- " << significant(s.critical_angle_ci95_half_width_deg(), 2) << " (95%, over "
-              << s.critical_angle_per_seed_deg_size() << " seeds:";
-          for (double angle : s.critical_angle_per_seed_deg()) out << ' ' << significant(angle, 3);
-          out << ')';
-        }
-        out << " (plateau " << significant(s.plateau_rate_kg_s()) << " kg/s over " << s.plateau_angles()
+        out << "theta_c = " << significant(s.critical_angle_deg(), 3) << " deg (plateau "
+            << significant(s.plateau_rate_kg_s()) << " kg/s over " << s.plateau_angles()
             << " angles, threshold " << significant(s.threshold_rate_kg_s()) << " kg/s)\n";
+        if (s.has_critical_angle_per_seed_mean_deg() && s.has_critical_angle_ci95_half_width_deg()) {
+          out << "      each seed alone: theta_c =";
+          for (double angle : s.critical_angle_per_seed_deg()) out << ' ' << significant(angle, 3);
+          out << " deg, mean " << significant(s.critical_angle_per_seed_mean_deg(), 3) << " +/- "
+              << significant(s.critical_angle_ci95_half_width_deg(), 2) << " deg (95%, "
+              << s.critical_angle_per_seed_deg_size() << " seeds)\n";
+        }
         if (!s.spread_error().empty()) out << "      " << s.spread_error() << '\n';
       } else {
         out << "not estimated: " << s.error() << '\n';

@@ -187,11 +187,12 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
       data.y.push_back(a.mean_rate_kg_s);
     }
     figure.series.push_back(std::move(data));
-    std::string label = "theta_c " + three_digits(e->critical_angle_deg);
-    if (series.critical_angle_ci95_half_width_deg) {
-      label += " +/- " + three_digits(*series.critical_angle_ci95_half_width_deg);
+    std::string label = "theta_c " + three_digits(e->critical_angle_deg) + " (" + name;
+    if (series.critical_angle_per_seed_mean_deg && series.critical_angle_ci95_half_width_deg) {
+      label += "; seeds " + three_digits(*series.critical_angle_per_seed_mean_deg) + " +/- " +
+               three_digits(*series.critical_angle_ci95_half_width_deg);
     }
-    label += " (" + name + ")";
+    label += ")";
     figure.markers.push_back({e->critical_angle_deg, std::move(label)});
   }
   if (figure.series.empty()) return std::nullopt;

@@ -311,7 +311,9 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     return runs.empty() ? kExitNothingToReport : kExitInvalid;
   }
 
-  if (!options.plot_path.empty()) {
+  // After the report, so that a figure that cannot be written loses nothing of it.
+  const auto write_figure = [&]() -> int {
+    if (options.plot_path.empty()) return 0;
     const plot::Figure figure = tradeoff_figure(report, "Speed against accuracy, sweep " + std::to_string(sweep_id));
     std::string error;
     if (!plot::write_svg(figure, options.plot_path, &error)) {
@@ -323,7 +325,8 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     const bool png = plot::write_png_if_possible(options.plot_path, &note);
     std::cerr << "wrote " << options.plot_path << (png ? " (and .png)" : "") << '\n';
     if (!png) std::cerr << "  " << note << '\n';
-  }
+    return 0;
+  };
 
   if (options.json) {
     nlohmann::ordered_json j;
@@ -351,7 +354,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     j["runs_without_rate"] = without_rate;
     j["notes"] = report.notes;
     std::cout << j.dump(2) << '\n';
-    return 0;
+    return write_figure();
   }
 
   std::cout << "Speed-accuracy study, sweep " << sweep_id << ": " << runs.size()
@@ -384,7 +387,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   } else {
     std::cout << "No setting is within " << significant(100 * report.tolerance, 3) << "% of the reference\n";
   }
-  return 0;
+  return write_figure();
 }
 
 }  // namespace hopper

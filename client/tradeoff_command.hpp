@@ -55,7 +55,8 @@ struct TradeoffOptions {
   std::string scene_path;
   std::vector<std::string> vary;  // "KEY=V1,V2,..." each
   int seeds = 3;
-  // Fresh seeds extend a study with new replicates (seeds 1..N again would reuse the results).
+  // Fresh seeds make an independent replicate study of the same settings (a new sweep, reported
+  // on its own); raising seeds instead extends a study in one sweep, reusing the runs it has.
   std::int64_t first_seed = 1;
   bool dry_run = false;  // print the plan, submit nothing
   SubmitOptions submit;
@@ -71,7 +72,8 @@ struct TradeoffReportOptions {
 
 // The report as a figure: each setting's deviation from the reference (%, with its 95% interval)
 // against its wall time per run, labelled with its index in the report's table; the Pareto front
-// as a line; the tolerance as a band of two lines.
+// (on |deviation|) as a line through its settings in order of cost, so it may cross zero; the
+// tolerance as a band of two lines.
 plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::string& title);
 int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                             const TradeoffReportOptions& options);

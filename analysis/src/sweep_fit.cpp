@@ -130,6 +130,7 @@ void spread_over_seeds(AngleSeriesFit& series, const std::vector<const SweepRun*
     return;
   }
   const ReplicateMean mean = replicate_mean(values);
+  series.critical_angle_per_seed_mean_deg = mean.mean;
   series.critical_angle_ci95_half_width_deg =
       student_t_quantile(0.975, static_cast<double>(values.size() - 1)) * *mean.standard_error;
 }

@@ -79,6 +79,9 @@ void set_angle_series(const analysis::AngleSeriesFit& from, v1::AngleSeries* to)
     to->set_error(from.critical_angle.error);
   }
   for (double angle : from.critical_angle_per_seed_deg) to->add_critical_angle_per_seed_deg(angle);
+  if (from.critical_angle_per_seed_mean_deg) {
+    to->set_critical_angle_per_seed_mean_deg(*from.critical_angle_per_seed_mean_deg);
+  }
   if (from.critical_angle_ci95_half_width_deg) {
     to->set_critical_angle_ci95_half_width_deg(*from.critical_angle_ci95_half_width_deg);
   }

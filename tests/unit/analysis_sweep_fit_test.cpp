@@ -100,8 +100,12 @@ TEST(SweepFit, CriticalAngleSpreadOverTheSeedsThatRanEveryAngle) {
   EXPECT_NEAR(series.critical_angle_per_seed_deg[0], 35, 1e-9);
   EXPECT_NEAR(series.critical_angle_per_seed_deg[1], 45, 1e-9);
   EXPECT_NEAR(series.critical_angle_per_seed_deg[2], 55, 1e-9);
-  ASSERT_TRUE(series.critical_angle_ci95_half_width_deg);
+  ASSERT_TRUE(series.critical_angle_per_seed_mean_deg && series.critical_angle_ci95_half_width_deg);
+  EXPECT_NEAR(*series.critical_angle_per_seed_mean_deg, 45, 1e-9);
   EXPECT_NEAR(*series.critical_angle_ci95_half_width_deg, 4.302652729911275 * 10 / std::sqrt(3.0), 1e-9);
+  // The mean rates cross the threshold elsewhere: between 40 degrees (0.05 (1 + (0.2 + 0.4) / 3))
+  // and 50 (0.05 (1 + 0.2 / 3)), at 47.5.
+  EXPECT_NEAR(series.critical_angle.estimate->critical_angle_deg, 47.5, 1e-9);
 }
 
 // Without two seeds that each give theta_c there is no spread, and the fit says why.
@@ -112,6 +116,7 @@ TEST(SweepFit, CriticalAngleSpreadNeedsTwoSeedsThatEachGiveAnAngle) {
   ASSERT_EQ(single.angle_series.size(), 1u);
   EXPECT_TRUE(single.angle_series[0].critical_angle.estimate);
   EXPECT_FALSE(single.angle_series[0].critical_angle_ci95_half_width_deg);
+  EXPECT_FALSE(single.angle_series[0].critical_angle_per_seed_mean_deg);
   EXPECT_THAT(single.angle_series[0].spread_error, HasSubstr("2 or more seeds that ran all 8 angles; this series has 1"));
 
   // Seed 2 is flat at every angle: alone it never rises above its plateau.

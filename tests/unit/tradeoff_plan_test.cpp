@@ -4,7 +4,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 
 #include "analysis/tradeoff.hpp"
@@ -125,13 +124,10 @@ TEST(TradeoffFigure, ShowsEverySettingTheParetoFrontAndTheTolerance) {
   EXPECT_NEAR(settings.y_error[0], 100 * *report.settings[0].deviation_ci95_half_width, 1e-9);
   // Cheapest first: the 10 s setting (-3%), then the 20 s one (0%); the 40 s reference is no
   // closer than the 20 s one, so it is not on the front.
-  std::vector<double> front_x;
-  for (const auto& s : report.settings) {
-    if (s.pareto) front_x.push_back(s.mean_wall_s);
-  }
-  std::sort(front_x.begin(), front_x.end());
-  EXPECT_EQ(figure.series[1].x, front_x);
-  EXPECT_TRUE(std::is_sorted(figure.series[1].x.begin(), figure.series[1].x.end()));
+  ASSERT_FALSE(report.settings[2].pareto);
+  EXPECT_THAT(figure.series[1].x, ElementsAre(10, 20));
+  ASSERT_EQ(figure.series[1].y.size(), 2u);
+  EXPECT_NEAR(figure.series[1].y[0], -3, 1e-9);
   const hopper::plot::Series& band = figure.series[2];
   ASSERT_EQ(band.y.size(), 5u);
   EXPECT_DOUBLE_EQ(band.y[0], 2);

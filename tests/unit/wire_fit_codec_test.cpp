@@ -163,6 +163,8 @@ TEST(WireFitToProto, CriticalAngleCarriesItsSpreadOverTheSeeds) {
   const v1::AngleSeries& series = wire.critical_angle(0);
   EXPECT_THAT(series.critical_angle_per_seed_deg(),
               ::testing::ElementsAreArray(fit.angle_series[0].critical_angle_per_seed_deg));
+  ASSERT_TRUE(series.has_critical_angle_per_seed_mean_deg());
+  EXPECT_EQ(series.critical_angle_per_seed_mean_deg(), *fit.angle_series[0].critical_angle_per_seed_mean_deg);
   ASSERT_TRUE(series.has_critical_angle_ci95_half_width_deg());
   EXPECT_EQ(series.critical_angle_ci95_half_width_deg(), *fit.angle_series[0].critical_angle_ci95_half_width_deg);
   EXPECT_EQ(series.spread_error(), "");

@@ -56,9 +56,12 @@ struct AngleSeriesFit {
   CriticalAngleOutcome critical_angle;  // from the replicate means at each angle
   // The replicates' spread of theta_c: theta_c estimated from each seed's runs alone, for every
   // seed that ran every angle of the series (by seed, ascending), and with two or more of them
-  // the 95% half-width t(0.975, n - 1) s / sqrt(n) of their mean, degrees. Absent with fewer
-  // than two such seeds or where a seed's own estimate is refused; spread_error then says which.
+  // their mean and its 95% half-width t(0.975, n - 1) s / sqrt(n), degrees. The mean of the
+  // seeds' estimates is not critical_angle's estimate from the mean rates (the threshold crossing
+  // is not linear in the rates), so the interval belongs to the mean. Absent with fewer than two
+  // such seeds or where a seed's own estimate is refused; spread_error then says which.
   std::vector<double> critical_angle_per_seed_deg;
+  std::optional<double> critical_angle_per_seed_mean_deg;
   std::optional<double> critical_angle_ci95_half_width_deg;
   std::string spread_error;
 };
