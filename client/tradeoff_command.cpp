@@ -343,6 +343,8 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                                {"replicates", s.replicates},
                                {"mean_wall_s", s.mean_wall_s},
                                {"speedup", s.speedup},
+                               {"particle_steps", s.mean_particle_steps},
+                               {"work_speedup", s.work_speedup},
                                {"particle_steps_per_s", s.mean_particle_steps_per_s},
                                {"rate_kg_s", s.mean_rate_kg_s},
                                {"rate_ci95_half_width_kg_s", optional(s.rate_ci95_half_width_kg_s)},
@@ -363,9 +365,11 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
     const auto& s = report.settings[i];
     std::cout << (s.pareto ? "* " : "  ") << i << ": " << setting_text(s.setting) << '\n'
-              << "      " << s.replicates << " runs, " << significant(s.mean_wall_s, 3) << " s each ("
-              << significant(s.speedup, 3) << "x the reference's speed, " << significant(s.mean_particle_steps_per_s, 3)
-              << " particle-steps/s), rate " << significant(s.mean_rate_kg_s);
+              << "      " << s.replicates << " runs, " << significant(s.mean_wall_s, 3)
+              << " s each; speed against the reference " << significant(s.speedup, 3) << "x by wall time, "
+              << significant(s.work_speedup, 3) << "x by work (" << significant(s.mean_particle_steps, 3)
+              << " particle-steps at " << significant(s.mean_particle_steps_per_s, 3) << "/s); rate "
+              << significant(s.mean_rate_kg_s);
     if (s.rate_ci95_half_width_kg_s) std::cout << " +/- " << significant(*s.rate_ci95_half_width_kg_s, 2);
     std::cout << " kg/s, deviation " << significant(100 * s.deviation, 3) << "%";
     if (s.deviation_ci95_half_width) {

@@ -28,6 +28,7 @@ TradeoffSettingResult summarise(const Group& group) {
     r.mean_rate_kg_s += run->rate_kg_s / n;
     r.mean_wall_s += run->wall_s / n;
     r.mean_particle_steps_per_s += run->particle_steps_per_s / n;
+    r.mean_particle_steps += run->wall_s * run->particle_steps_per_s / n;
   }
   if (r.replicates >= 2) {
     double squares = 0;
@@ -80,6 +81,7 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
   const TradeoffSettingResult& reference = settings[report.reference];
   for (TradeoffSettingResult& s : settings) {
     s.speedup = reference.mean_wall_s / s.mean_wall_s;
+    s.work_speedup = reference.mean_particle_steps / s.mean_particle_steps;
     s.deviation = (s.mean_rate_kg_s - reference.mean_rate_kg_s) / reference.mean_rate_kg_s;
     if (s.rate_ci95_half_width_kg_s && reference.rate_ci95_half_width_kg_s) {
       const double own = *s.rate_ci95_half_width_kg_s;

@@ -54,6 +54,25 @@ TEST(Tradeoff, EachSettingsMeansIntervalDeviationAndSpeedup) {
   EXPECT_TRUE(report.settings[1].within_noise);
 }
 
+// A loaded machine slows some runs: the wall-time speed-up then understates a setting's saving,
+// while the work (wall time times throughput) does not depend on the load. Half the steps run
+// on a machine twice as busy take as long as the reference's, yet count half the work.
+TEST(Tradeoff, WorkSpeedupIsTheRatioOfParticleStepsWhateverTheLoad) {
+  std::vector<analysis::TradeoffRun> runs;
+  for (double rate : {0.99, 1.01}) {
+    runs.push_back({fraction(0.1), rate, 10, 2e5});  // 2e6 particle-steps, quiet machine
+    runs.push_back({fraction(0.2), rate, 8, 1.25e5});  // 1e6 particle-steps, loaded
+  }
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
+  ASSERT_EQ(report.error, "");
+  ASSERT_EQ(report.reference, 0u);
+  EXPECT_NEAR(report.settings[0].mean_particle_steps, 2e6, 1e-6);
+  EXPECT_NEAR(report.settings[1].mean_particle_steps, 1e6, 1e-6);
+  EXPECT_NEAR(report.settings[1].speedup, 1.25, 1e-12);
+  EXPECT_NEAR(report.settings[1].work_speedup, 2.0, 1e-12);
+  EXPECT_EQ(report.settings[0].work_speedup, 1.0);
+}
+
 TEST(Tradeoff, ParetoFrontAndTheCheapestSettingWithinTheTolerance) {
   const std::vector<analysis::TradeoffRun> runs = study();
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs);

@@ -42,7 +42,14 @@ struct TradeoffSettingResult {
   std::optional<double> rate_ci95_half_width_kg_s;
   double mean_wall_s = 0;  // mean over the replicates, s: the cost
   double mean_particle_steps_per_s = 0;
+  // The work of a run, particle-steps (wall time times throughput), mean over the replicates.
+  // Unlike the wall time it does not depend on what else the machine ran.
+  double mean_particle_steps = 0;
   double speedup = 0;    // the reference's mean wall time over this setting's
+  // The reference's mean work over this setting's: the load-free speed-up wherever a step costs
+  // the same in both settings (time-step fraction, stiffness), not where the knob changes a
+  // step's cost (the neighbour skin).
+  double work_speedup = 0;
   double deviation = 0;  // (rate - reference rate) / reference rate
   // Half-width of the deviation's 95% interval from both settings' intervals (combined in
   // quadrature) relative to the reference rate; absent when either setting has one run.
