@@ -251,7 +251,7 @@ plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::
   figure.y_label = "rate deviation from the reference (%)";
   figure.y_from_zero = true;
   plot::Series settings;
-  settings.label = "setting (number as in the table), 95% interval";
+  settings.label = "settings (95% intervals)";
   settings.style = plot::Series::Style::markers;
   std::vector<const analysis::TradeoffSettingResult*> front;
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
