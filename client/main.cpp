@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   CLI::Option* reference_option = tradeoff_report_cmd->add_option(
-      "--reference", reference, "Index of the reference setting (default: the costliest)");
+      "--reference", reference, "Index of the reference setting (default: the one doing the most work, in particle-steps)");
   tradeoff_report_cmd->add_flag("--json", tradeoff_report.json, "Print the report as JSON");
   tradeoff_report_cmd->add_option("--plot", tradeoff_report.plot_path,
                                   "Also write the report's figure to this SVG file (and a PNG beside it where a converter is installed)");

@@ -73,8 +73,14 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
     }
     report.reference = *options.reference;
   } else {
+    // The most work, which a loaded machine cannot reorder; where two settings do about the same
+    // work (the skin changes a step's cost, not the steps), the longer wall time.
+    constexpr double kSameWork = 1.05;
     for (std::size_t i = 1; i < settings.size(); ++i) {
-      if (settings[i].mean_wall_s > settings[report.reference].mean_wall_s) report.reference = i;
+      const TradeoffSettingResult& current = settings[report.reference];
+      const bool more_work = settings[i].mean_particle_steps > kSameWork * current.mean_particle_steps;
+      const bool same_work = !more_work && settings[i].mean_particle_steps * kSameWork >= current.mean_particle_steps;
+      if (more_work || (same_work && settings[i].mean_wall_s > current.mean_wall_s)) report.reference = i;
     }
   }
 

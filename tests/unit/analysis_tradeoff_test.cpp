@@ -73,6 +73,24 @@ TEST(Tradeoff, WorkSpeedupIsTheRatioOfParticleStepsWhateverTheLoad) {
   EXPECT_EQ(report.settings[0].work_speedup, 1.0);
 }
 
+// The default reference is the setting that does the most work, even where load made a cheaper
+// setting's runs take longer; among settings of about the same work, the longer wall time.
+TEST(Tradeoff, DefaultReferenceIsTheMostWorkNotTheLongestWallTime) {
+  std::vector<analysis::TradeoffRun> runs;
+  for (double rate : {0.99, 1.01}) {
+    runs.push_back({fraction(0.2), rate, 80, 1e6 / 80});  // 1e6 particle-steps, slowed by load
+    runs.push_back({fraction(0.1), rate, 12, 2e6 / 12});  // 2e6, quiet machine
+  }
+  EXPECT_EQ(analysis::report_tradeoff(runs).reference, 1u);
+
+  std::vector<analysis::TradeoffRun> skins;
+  for (double rate : {0.99, 1.01}) {
+    skins.push_back({fraction(0.2), rate, 10, 1.00e6 / 10});
+    skins.push_back({fraction(0.3), rate, 12, 0.98e6 / 12});  // 2% less work: the same, but slower
+  }
+  EXPECT_EQ(analysis::report_tradeoff(skins).reference, 1u);
+}
+
 TEST(Tradeoff, ParetoFrontAndTheCheapestSettingWithinTheTolerance) {
   const std::vector<analysis::TradeoffRun> runs = study();
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs);

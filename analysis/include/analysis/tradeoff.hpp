@@ -29,8 +29,10 @@ struct TradeoffOptions {
   // of the reference rate (0.02: 2%).
   double tolerance = 0.02;
   // Index into the report's settings (in order of first appearance) of the reference; by
-  // default the setting whose runs cost the most wall time, which in a study that includes a
-  // setting with every knob at its most accurate value is that setting.
+  // default the setting whose runs do the most work (particle-steps; among settings within 5% of
+  // each other's work, the longest wall time), which in a study that includes a setting with
+  // every knob at its most accurate value is that setting. The work, unlike the wall time, does
+  // not change with what else the machine runs.
   std::optional<std::size_t> reference;
 };
 
