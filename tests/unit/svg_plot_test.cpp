@@ -398,8 +398,8 @@ TEST(SvgPlotLegend, GoesInsideInACornerTheDataLeavesFree) {
   }
 }
 
-TEST(SvgPlotLegend, GoesBesideThePlotWhereDataFillsEveryCorner) {
-  Figure figure;
+// Markers on every point of an 11 x 11 grid: data in every corner, so a legend goes beside the plot.
+Series grid_of_markers(const std::string& label) {
   std::vector<double> x, y;
   for (int i = 0; i <= 10; ++i) {
     for (int j = 0; j <= 10; ++j) {
@@ -407,7 +407,12 @@ TEST(SvgPlotLegend, GoesBesideThePlotWhereDataFillsEveryCorner) {
       y.push_back(j);
     }
   }
-  figure.series.push_back(series_of(x, y, Series::Style::markers, "grid"));
+  return series_of(x, y, Series::Style::markers, label);
+}
+
+TEST(SvgPlotLegend, GoesBesideThePlotWhereDataFillsEveryCorner) {
+  Figure figure;
+  figure.series.push_back(grid_of_markers("grid"));
   for (int i = 0; i < 30; ++i) {
     figure.series.push_back(
         series_of({0, 10}, {5, 5.0 + 0.1 * i}, Series::Style::line, "run " + std::to_string(i)));
@@ -432,14 +437,7 @@ TEST(SvgPlotLegend, GoesBesideThePlotWhereDataFillsEveryCorner) {
 TEST(SvgPlotText, ALongTitleStaysInsideTheDocumentBesideAnOutsideLegend) {
   Figure figure;
   figure.title = "Discharge rate vs outlet width, Beverloo fit per Bond number";
-  std::vector<double> x, y;
-  for (int i = 0; i <= 10; ++i) {
-    for (int j = 0; j <= 10; ++j) {
-      x.push_back(i);
-      y.push_back(j);
-    }
-  }
-  figure.series.push_back(series_of(x, y, Series::Style::markers, "Bo = 3.51, V/Vp 0.01 (runs)"));
+  figure.series.push_back(grid_of_markers("Bo = 3.51, V/Vp 0.01 (runs)"));
   figure.series.push_back(series_of({0, 10}, {0, 10}, Series::Style::line, "Bo = 3.51, V/Vp 0.01: C = 1.181"));
   const std::string svg = hopper::plot::render_svg(figure);
   const Box frame = rect_after(svg, "<g class=\"frame\"");
