@@ -1,13 +1,13 @@
 #include "plot_command.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <iostream>
 #include <map>
 #include <set>
 
 #include "analysis/sweep_fit.hpp"
 #include "fit_command.hpp"
+#include "number_text.hpp"
 #include "svg_plot.hpp"
 
 namespace hopper {
@@ -16,17 +16,6 @@ namespace {
 namespace v1 = hopper::v1;
 namespace fs = std::filesystem;
 
-std::string short_number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4g", value);
-  return buffer;
-}
-
-std::string three_digits(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.3g", value);
-  return buffer;
-}
 
 // The series' legend names: the Bond number, and the liquid content only where the figure's wet
 // series differ in it; one shared content goes into the title instead, so that legend entries
@@ -41,13 +30,13 @@ class LiquidLabels {
   }
   std::string of(double bond, double content) const {
     if (bond == 0) return "dry";
-    std::string label = "Bo = " + short_number(bond);
-    if (contents_.size() > 1) label += ", V/Vp " + short_number(content);
+    std::string label = "Bo = " + significant(bond);
+    if (contents_.size() > 1) label += ", V/Vp " + significant(content);
     return label;
   }
   // ", wet at V/V_p = X" for a title when every wet series has one content X; else nothing.
   std::string title_suffix() const {
-    return contents_.size() == 1 ? ", wet at V/V_p = " + short_number(*contents_.begin()) : "";
+    return contents_.size() == 1 ? ", wet at V/V_p = " + significant(*contents_.begin()) : "";
   }
 
  private:
@@ -67,7 +56,7 @@ std::string short_parameters(const v1::Job& job) {
     const auto symbol = symbols.find(p.key());
     text += symbol == symbols.end() ? p.key() : symbol->second;
     text += ' ';
-    text += short_number(p.value());
+    text += significant(p.value());
   }
   return text;
 }
@@ -126,7 +115,7 @@ plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
     if (const auto& f = series.beverloo.fit) {
       const double c = f->discharge_coefficient.value, k = f->empty_annulus_coefficient.value;
       const double low = std::max(k * series.setup.particle_diameter_m, 0.9 * series.points.front().outlet_width_m);
-      figure.series.push_back(curve(name + " fit: C = " + three_digits(c) + ", k = " + three_digits(k),
+      figure.series.push_back(curve(name + " fit: C = " + significant(c, 3) + ", k = " + significant(k, 3),
                                     low, 1.05 * series.points.back().outlet_width_m,
                                     [&](double w) {
                                       return analysis::beverloo_slot_rate_kg_s(c, k, w, series.setup);
@@ -187,10 +176,10 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
       data.y.push_back(a.mean_rate_kg_s);
     }
     figure.series.push_back(std::move(data));
-    std::string label = "theta_c " + three_digits(e->critical_angle_deg) + " (" + name;
+    std::string label = "theta_c " + significant(e->critical_angle_deg, 3) + " (" + name;
     if (series.critical_angle_per_seed_mean_deg && series.critical_angle_ci95_half_width_deg) {
-      label += "; seeds " + three_digits(*series.critical_angle_per_seed_mean_deg) + " +/- " +
-               three_digits(*series.critical_angle_ci95_half_width_deg);
+      label += "; seeds " + significant(*series.critical_angle_per_seed_mean_deg, 3) + " +/- " +
+               significant(*series.critical_angle_ci95_half_width_deg, 3);
     }
     label += ")";
     figure.markers.push_back({e->critical_angle_deg, std::move(label)});
@@ -208,7 +197,7 @@ std::optional<plot::Figure> rate_vs_content(const analysis::SweepFit& fit) {
   figure.y_label = "discharge rate W (kg/s; bars: standard error)";
   for (const auto& series : fit.content_series) {
     // Legends hold about 30 characters: the outlet is in the title's sweep, the Bo here.
-    const std::string label = "Bo " + short_number(series.bond_number);
+    const std::string label = "Bo " + significant(series.bond_number);
     plot::Series data;
     data.label = label + ": mean of seeds";
     data.style = plot::Series::Style::markers;
@@ -219,7 +208,7 @@ std::optional<plot::Figure> rate_vs_content(const analysis::SweepFit& fit) {
     }
     figure.series.push_back(std::move(data));
     if (const auto& slope = series.slope_kg_s_per_ln_content) {
-      figure.series.push_back(curve(label + ": b = " + short_number(slope->value) + " kg/s",
+      figure.series.push_back(curve(label + ": b = " + significant(slope->value) + " kg/s",
                                     std::log10(series.points.front().liquid_content),
                                     std::log10(series.points.back().liquid_content),
                                     [&](double log_content) {
@@ -237,7 +226,6 @@ int plot_command(const Connection& connection, std::int64_t sweep_id, const std:
   const auto results = fetch_sweep_results(connection, sweep_id, "plot");
   if (!results) return 1;
   const analysis::SweepFit fit = analysis::fit_sweep(results->runs);
-  std::string error;
 
   std::vector<std::pair<std::string, plot::Figure>> figures = {
       {"discharge-curves", discharge_curves(results->response)}};
@@ -246,23 +234,29 @@ int plot_command(const Connection& connection, std::int64_t sweep_id, const std:
   if (auto f = rate_vs_angle(fit)) figures.emplace_back("rate-vs-half-angle", std::move(*f));
   if (auto f = rate_vs_content(fit)) figures.emplace_back("rate-vs-liquid-content", std::move(*f));
   int written = 0;
-  bool png_note_shown = false;
+  bool say_png_note = true;
   for (const auto& [name, figure] : figures) {
-    const fs::path svg = fs::path(out_dir) / (name + ".svg");
-    if (!plot::write_svg(figure, svg, &error)) {
-      std::cerr << "error: " << error << '\n';
-      return 1;
-    }
+    if (!write_figure_files(figure, fs::path(out_dir) / (name + ".svg"), std::cout, say_png_note)) return 1;
     ++written;
-    std::string note;
-    const bool png = plot::write_png_if_possible(svg, &note);
-    std::cout << "wrote " << svg.string() << (png ? " (and .png)" : "") << '\n';
-    if (!png && !png_note_shown) {
-      std::cout << "  " << note << '\n';
-      png_note_shown = true;
-    }
   }
   return written > 0 ? 0 : 1;
+}
+
+bool write_figure_files(const plot::Figure& figure, const std::filesystem::path& svg, std::ostream& log,
+                        bool& say_png_note) {
+  std::string error;
+  if (!plot::write_svg(figure, svg, &error)) {
+    std::cerr << "error: " << error << '\n';
+    return false;
+  }
+  std::string note;
+  const bool png = plot::write_png_if_possible(svg, &note);
+  log << "wrote " << svg.string() << (png ? " (and .png)" : "") << '\n';
+  if (!png && say_png_note) {
+    log << "  " << note << '\n';
+    say_png_note = false;
+  }
+  return true;
 }
 
 }  // namespace hopper

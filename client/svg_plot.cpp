@@ -797,15 +797,15 @@ class SvgWriter {
     document_ += "</g>\n";
   }
 
-  // The title is centred over the plot, but moved as little as needed to stay inside the
-  // document: a legend beside the plot narrows it, and a long title centred over it would run off
-  // the left edge.
   // A title wider than the document is written smaller, down to the tick labels' size.
   double title_font_px() const {
     const double width = kBoldWidthFactor * text_width_px(figure_.title, kTitleFontPx);
     const double room = kWidthPx - 2 * kTitleEdgePx;
     return width <= room ? kTitleFontPx : std::max(kTickFontPx, kTitleFontPx * room / width);
   }
+  // The title is centred over the plot, but moved as little as needed to stay inside the
+  // document: a legend beside the plot narrows it, and a long title centred over it would run off
+  // the left edge.
   double title_centre_x() const {
     const double half_width = 0.5 * kBoldWidthFactor * text_width_px(figure_.title, title_font_px());
     const double lowest = kTitleEdgePx + half_width, highest = kWidthPx - kTitleEdgePx - half_width;

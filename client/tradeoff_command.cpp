@@ -12,6 +12,7 @@
 
 #include "analysis/tradeoff.hpp"
 #include "hopper/v1/service.grpc.pb.h"
+#include "plot_command.hpp"
 #include "scene_file.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/sweep_expansion.hpp"
@@ -315,17 +316,9 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   const auto write_figure = [&]() -> int {
     if (options.plot_path.empty()) return 0;
     const plot::Figure figure = tradeoff_figure(report, "Speed against accuracy, sweep " + std::to_string(sweep_id));
-    std::string error;
-    if (!plot::write_svg(figure, options.plot_path, &error)) {
-      std::cerr << "error: --plot: " << error << '\n';
-      return 1;  // as hopper plot's
-    }
-    // On stderr: with --json, stdout is the report alone.
-    std::string note;
-    const bool png = plot::write_png_if_possible(options.plot_path, &note);
-    std::cerr << "wrote " << options.plot_path << (png ? " (and .png)" : "") << '\n';
-    if (!png) std::cerr << "  " << note << '\n';
-    return 0;
+    bool say_png_note = true;
+    // On stderr: with --json, stdout is the report alone. A failure exits 1, as hopper plot's.
+    return write_figure_files(figure, options.plot_path, std::cerr, say_png_note) ? 0 : 1;
   };
 
   if (options.json) {
