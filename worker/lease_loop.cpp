@@ -224,6 +224,12 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   const double heartbeat_s = std::clamp(granted.lease_duration_s() / 3, 0.2, 10.0);
   auto next_heartbeat = Clock::now() + std::chrono::duration<double>(heartbeat_s);
   auto next_report = Clock::now() + std::chrono::duration<double>(options_.sample_interval_s);
+  // Whichever call learns it first (a heartbeat, or a report after a heartbeat that timed out
+  // while this process was stopped), the loss is logged once with the server's reason.
+  auto abandon = [&](const grpc::Status& status) {
+    if (job.abandoned.exchange(true)) return;
+    spdlog::warn("job {}: lease lost ({}); abandoning the run", job_id, status.error_message());
+  };
   auto send_samples = [&] {
     std::vector<v1::MetricSample> samples = job.take_unsent();
     if (samples.empty()) return;
@@ -234,7 +240,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     grpc::ClientContext context;
     wire::prepare_call(context, options_.token, kCallDeadline);
     const grpc::Status status = stub_->ReportMetrics(&context, request, &response);
-    if (lease_lost(status)) job.abandoned = true;
+    if (lease_lost(status)) abandon(status);
   };
   while (!solver_done) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -255,8 +261,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
         }
         next_heartbeat = now + std::chrono::duration<double>(heartbeat_s);
       } else if (lease_lost(status)) {
-        spdlog::warn("job {}: lease lost ({}); abandoning the run", job_id, status.error_message());
-        job.abandoned = true;
+        abandon(status);
       } else {
         // The server is away: the job goes on while the lease may still be valid there.
         next_heartbeat = now + std::chrono::duration<double>(std::min(heartbeat_s, 1.0));
