@@ -71,7 +71,7 @@ void BM_DenseBedStep(benchmark::State& state) {
     c.liquid.min_gap_m = 0.01 * d;
   }
   c.segment_walls = {{-0.5 * width, 0, 0.5 * width, 0},
-                     {-0.5 * width, 0, -0.5 * width, 60 * d},
+                     {-0.5 * width, 60 * d, -0.5 * width, 0},
                      {0.5 * width, 0, 0.5 * width, 60 * d}};
   dem::ParticleSystem system(c);
   dem::SplitMix64 random(7);

@@ -15,10 +15,11 @@ std::vector<SegmentWall> HopperGeometry::segment_walls(const HopperSpec& h) {
   const double half_bin = 0.5 * h.bin_width_m;
   const double half_outlet = 0.5 * h.outlet_width_m;
   const double z_t = transition_height_m(h);
+  // Each runs with the bin on its left (SegmentWall), so that the floor has no underside.
   return {
-      {-half_bin, z_t, -half_bin, h.bin_height_m},  // left side
+      {-half_bin, h.bin_height_m, -half_bin, z_t},  // left side
       {half_bin, z_t, half_bin, h.bin_height_m},    // right side
-      {-half_outlet, 0, -half_bin, z_t},            // left incline (flat when theta = 90)
+      {-half_bin, z_t, -half_outlet, 0},            // left incline (flat when theta = 90)
       {half_outlet, 0, half_bin, z_t},              // right incline
       {-half_outlet, 0, half_outlet, 0},            // gate, index kGateWall
   };

@@ -17,7 +17,7 @@ struct Segment {
   double x0, z0;        // start, m
   double dx, dz;        // end minus start, m
   double inv_length2;   // 1/m^2
-  double normal_x, normal_z;  // unit normal used when a centre lies exactly on the segment
+  double normal_x, normal_z;  // unit normal towards the particles' side (left of start -> end)
 
   explicit Segment(const SegmentWall& w)
       : x0(w.x0_m), z0(w.z0_m), dx(w.x1_m - w.x0_m), dz(w.z1_m - w.z0_m) {
@@ -28,11 +28,19 @@ struct Segment {
     normal_z = dx * inv_length;
   }
 
-  // Closest point of the segment (its face, or an end as an edge) to a centre (x, z).
+  // Closest point of the segment to a centre (x, z). On the particles' side it is on the face
+  // or, past an end, that end. Behind the face it is the nearer end: a wall has no back face, so
+  // a particle that has left through the outlet can touch the outlet's rim but cannot rest
+  // against, or bridge to, the floor's underside (docs/stability.md, finding 5). Both rules give
+  // the same end where they meet, so the contact does not jump as a centre moves round a rim.
   WallContactPoint closest(double x, double z) const {
     const double px = x - x0, pz = z - z0;
     double t = (px * dx + pz * dz) * inv_length2;
-    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    if (px * normal_x + pz * normal_z < 0) {
+      t = t < 0.5 ? 0 : 1;
+    } else {
+      t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    }
     const double cx = px - t * dx, cz = pz - t * dz;
     const double distance2 = cx * cx + cz * cz;
     if (distance2 == 0) return {{normal_x, 0, normal_z}, 0};

@@ -65,6 +65,22 @@ double clearance(const dem::Scene& scene, double x, double z, bool gate_closed) 
   return inside;
 }
 
+// Each wall runs with the bin on its left (dem::SegmentWall), the side it acts on: a point just
+// off the middle of each wall, on that side, is inside the hopper.
+TEST(Walls, EveryHopperWallFacesTheBin) {
+  for (const double angle : {20.0, 45.0, 60.0, 90.0}) {
+    const dem::Scene scene = small_scene(angle, dem::ThicknessBoundary::periodic);
+    const double offset = 1e-4;  // m, well below every wall's length
+    for (const dem::SegmentWall& w : dem::HopperGeometry::segment_walls(scene.hopper)) {
+      const double dx = w.x1_m - w.x0_m, dz = w.z1_m - w.z0_m, length = std::hypot(dx, dz);
+      const double x = 0.5 * (w.x0_m + w.x1_m) - offset * dz / length;
+      const double z = 0.5 * (w.z0_m + w.z1_m) + offset * dx / length;
+      EXPECT_NEAR(clearance(scene, x, z, true), offset, 1e-12)
+          << "half-angle " << angle << ", wall from (" << w.x0_m << ", " << w.z0_m << ")";
+    }
+  }
+}
+
 // The fill lattice, full to capacity, puts every centre at least its radius from every wall and
 // every pair apart, at every angle the study uses; in a wedge it starts at the gate, so no
 // particle falls the wedge's height onto an incline.

@@ -229,7 +229,7 @@ TEST(WetContact, UnequalPairUsesTwiceTheEffectiveRadius) {
 // bridges, each along its own normal.
 TEST(WetContact, SphereInACornerHasTwoWallBridges) {
   dem::SystemConfig config = wet_config(time_step(), open_box());
-  config.segment_walls = {floor_wall(), {0, 0, 0, 0.1}};
+  config.segment_walls = {floor_wall(), {0, 0.1, 0, 0}};  // the side wall's normal +x
   dem::ParticleSystem s(config);
   s.add_particle({kRadius - kInitialOverlap, 0, kRadius - kInitialOverlap}, {}, kRadius, kDensity);
   s.advance(0);
@@ -393,7 +393,7 @@ Hanging hanging_sphere(double gamma) {
   dem::SystemConfig config = wet_config(time_step(), {{-0.01, -0.01, -0.01}, {0.01, 0.01, 0.012}}, gamma);
   config.gravity_m_s2 = kGravity;
   config.particle_wall.restitution = 0.3;  // damped, so that an attached sphere settles
-  config.segment_walls = {{-0.1, kCeiling, 0.1, kCeiling}};
+  config.segment_walls = {{0.1, kCeiling, -0.1, kCeiling}};  // normal -z
   dem::ParticleSystem s(config);
   s.add_particle({0, 0, kCeiling - kRadius + kInitialOverlap}, {}, kRadius, kDensity);
   return {std::move(s), gamma};
@@ -475,6 +475,48 @@ TEST(WetCeiling, FallsWhenContactForceIs80PercentOfWeight) {
               "%.6g J (expected %.6g J)\n",
               gamma, last_bridged_gap, kinetic_at_last, expected_kinetic);
   EXPECT_NEAR(kinetic_at_last / expected_kinetic, 1, 1e-4);
+}
+
+// A wall has no back face (dem/src/walls.hpp): a wet sphere released touching the floor from
+// below, as one that has left through the outlet and drifted under the floor, forms no bridge
+// and falls freely. Velocity Verlet is exact for a constant force, so the fall is
+// z0 - g t^2 / 2 to rounding. Before the fix such a sphere hung there, held by about 7 times its
+// weight (docs/stability.md, finding 5).
+TEST(WetFloorUnderside, SphereTouchingTheUndersideFallsFreely) {
+  dem::SystemConfig config = wet_config(time_step(), open_box());
+  config.gravity_m_s2 = kGravity;
+  config.segment_walls = {floor_wall()};
+  dem::ParticleSystem s(config);
+  const double z0 = -(kRadius - kInitialOverlap);
+  s.add_particle({0, 0, z0}, {}, kRadius, kDensity);
+  s.advance(0);
+  EXPECT_EQ(s.bridge_count(), 0);
+  const auto steps = static_cast<std::int64_t>(0.01 / time_step());
+  for (std::int64_t k = 0; k < steps; ++k) {
+    s.advance(1);
+    ASSERT_EQ(s.bridge_count(), 0) << "step " << k;
+  }
+  const double t = static_cast<double>(steps) * time_step();
+  EXPECT_NEAR(s.particle(0).position_m.z, z0 - 0.5 * kGravity * t * t, 1e-12);
+}
+
+// From below, the floor's end (the outlet's rim) is still there: a sphere touching the rim from
+// underneath, centre straight below the end, forms a bridge with it and feels the sphere-wall
+// attraction F_w(0) upwards, towards the rim.
+TEST(WetFloorUnderside, SphereTouchingTheRimFromBelowBridgesToIt) {
+  dem::SystemConfig config = wet_config(time_step(), open_box());
+  config.segment_walls = {{-0.1, 0, 0, 0}};  // a floor z = 0 ending at the rim x = 0
+  dem::ParticleSystem s(config);
+  s.add_particle({0, 0, -(kRadius - kInitialOverlap)}, {}, kRadius, kDensity);
+  s.advance(0);
+  ASSERT_EQ(s.bridge_count(), 1);
+  // F_w(0) less the 1 nm overlap's Hertz repulsion (4/3) E* sqrt(R) delta^(3/2), which is 1e-4
+  // of it; at rest, no damping.
+  const double pull = bridge_force(sphere_wall(), kSurfaceTension, 0, kRadius);
+  const double repulsion = 4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius) *
+                           std::pow(kInitialOverlap, 1.5);
+  EXPECT_NEAR(s.particle(0).force_n.z / (pull - repulsion), 1, 1e-9);
+  EXPECT_EQ(s.particle(0).force_n.x, 0);
 }
 
 // ---------------------------------------------------------------------------------------------
