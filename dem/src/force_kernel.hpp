@@ -1,6 +1,7 @@
 // The pair and wall loops, written once and instantiated per combination of laws: the inner loop
 // carries no branch on the physics model and no virtual call. A dry instantiation (NoCohesion)
-// compiles to the loop without any bridge state.
+// compiles to the loop without any bridge state, a frictionless one (Frictionless) to the loop
+// without spins, springs or torques.
 #pragma once
 
 #include <cstdint>
@@ -39,12 +40,14 @@ class ForceKernel {
   // v_t * dt.
   virtual void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
                        double periodic_length_y_m, OverlapMonitor& monitor) const = 0;
+  // False when no contact can exert a torque: the spins are then constant.
+  virtual bool exerts_torques() const = 0;
 };
 
-template <class Law, class Rolling, class Cohesion>
+template <class Law, class Rolling, class Cohesion, class Friction>
 class ContactForceKernel final : public ForceKernel {
  public:
-  using Params = ContactParams<Law, Rolling>;
+  using Params = ContactParams<Law, Rolling, Friction>;
   using CohesionParams = typename Cohesion::Params;
 
   ContactForceKernel(Params particle_particle, Params particle_wall,
@@ -53,6 +56,8 @@ class ContactForceKernel final : public ForceKernel {
         particle_wall_(particle_wall),
         cohesion_particle_particle_(cohesion_particle_particle),
         cohesion_particle_wall_(cohesion_particle_wall) {}
+
+  bool exerts_torques() const override { return Friction::enabled; }
 
   void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
                double periodic_length_y_m, OverlapMonitor& monitor) const override {
@@ -65,7 +70,8 @@ class ContactForceKernel final : public ForceKernel {
     for (std::size_t i = 0; i < n; ++i) {
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i], mi = p.mass[i];
       const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
-      const Vec3 wi{p.wx[i], p.wy[i], p.wz[i]};
+      Vec3 wi{};
+      if constexpr (Friction::enabled) wi = {p.wx[i], p.wy[i], p.wz[i]};
       Vec3 force_i{}, torque_i{};
       for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const std::int32_t j = list.neighbors[k];
@@ -76,7 +82,7 @@ class ContactForceKernel final : public ForceKernel {
         const double rj = p.radius[j];
         const double contact_distance = ri + rj;
         if (distance2 >= contact_distance * contact_distance) {
-          list.spring[k] = Vec3{};
+          if constexpr (Friction::enabled) list.spring[k] = Vec3{};
           if constexpr (Cohesion::enabled) {
             // A bridge forms when the surfaces touch (h <= 0: exact tangency counts) and lives
             // until its gap exceeds the rupture distance; the gap's force is the second pass's.
@@ -98,9 +104,10 @@ class ContactForceKernel final : public ForceKernel {
         g.effective_mass_kg = mi * mj / (mi + mj);
         monitor.observe(g.overlap_m, p.id[i]);
         const Vec3 vj{p.vx[j], p.vy[j], p.vz[j]};
-        const ContactMotion motion{vi, vj, wi, {p.wx[j], p.wy[j], p.wz[j]}};
+        Vec3 wj{};
+        if constexpr (Friction::enabled) wj = {p.wx[j], p.wy[j], p.wz[j]};
         const ContactResult r =
-            evaluate_contact<Law, Rolling>(g, motion, particle_particle_, dt, list.spring[k]);
+            evaluate_contact(g, ContactMotion{vi, vj, wi, wj}, particle_particle_, dt, list.spring[k]);
         Vec3 force = r.force_on_i;
         if constexpr (Cohesion::enabled) {
           list.bridge[k] = 1;
@@ -111,13 +118,15 @@ class ContactForceKernel final : public ForceKernel {
                    g.normal;
         }
         force_i += force;
-        torque_i += r.torque_on_i;
         p.fx[j] -= force.x;
         p.fy[j] -= force.y;
         p.fz[j] -= force.z;
-        p.tx[j] += r.torque_on_j.x;
-        p.ty[j] += r.torque_on_j.y;
-        p.tz[j] += r.torque_on_j.z;
+        if constexpr (Friction::enabled) {
+          torque_i += r.torque_on_i;
+          p.tx[j] += r.torque_on_j.x;
+          p.ty[j] += r.torque_on_j.y;
+          p.tz[j] += r.torque_on_j.z;
+        }
       }
 
       const std::size_t slots = i * p.walls_per_particle;
@@ -126,7 +135,9 @@ class ContactForceKernel final : public ForceKernel {
         Vec3& spring = p.wall_spring[slots + w];
         const WallContactPoint c = walls.closest(w, xi, yi, zi);
         const bool touching = c.distance_m < ri;
-        if (!touching) spring = Vec3{};
+        if constexpr (Friction::enabled) {
+          if (!touching) spring = Vec3{};
+        }
         if constexpr (Cohesion::enabled) {
           if (c.distance_m > ri && !p.wall_bridge[slots + w]) continue;
         } else {
@@ -141,11 +152,10 @@ class ContactForceKernel final : public ForceKernel {
           g.effective_radius_m = ri;
           g.effective_mass_kg = mi;
           monitor.observe(g.overlap_m, p.id[i]);
-          const ContactMotion motion{vi, {}, wi, {}};
           const ContactResult r =
-              evaluate_contact<Law, Rolling>(g, motion, particle_wall_, dt, spring);
+              evaluate_contact(g, ContactMotion{vi, {}, wi, {}}, particle_wall_, dt, spring);
           force_i += r.force_on_i;
-          torque_i += r.torque_on_i;
+          if constexpr (Friction::enabled) torque_i += r.torque_on_i;
         }
         if constexpr (Cohesion::enabled) {
           const double gap = c.distance_m - ri;
@@ -164,9 +174,11 @@ class ContactForceKernel final : public ForceKernel {
       p.fx[i] += force_i.x;
       p.fy[i] += force_i.y;
       p.fz[i] += force_i.z;
-      p.tx[i] += torque_i.x;
-      p.ty[i] += torque_i.y;
-      p.tz[i] += torque_i.z;
+      if constexpr (Friction::enabled) {
+        p.tx[i] += torque_i.x;
+        p.ty[i] += torque_i.y;
+        p.tz[i] += torque_i.z;
+      }
     }
     if constexpr (Cohesion::enabled) compute_stretched_bridges(p, list, periodic_length_y_m);
   }

@@ -9,6 +9,7 @@
 #include "dem/laws/hertz_mindlin.hpp"
 #include "dem/laws/linear_spring_dashpot.hpp"
 #include "dem/laws/rolling_resistance.hpp"
+#include "dem/laws/tangential_friction.hpp"
 #include "force_kernel.hpp"
 #include "format.hpp"
 #include "neighbor_list.hpp"
@@ -44,39 +45,43 @@ typename Cohesion::Params cohesion_params(const LiquidConfig& liquid, bool wall)
   return p;
 }
 
-template <class Law, class Rolling, class Cohesion>
+template <class Law, class Rolling, class Friction, class Cohesion>
 std::unique_ptr<ForceKernel> make_kernel_for(const SystemConfig& c) {
   auto params = [&c](const ContactSpec& spec) {
-    ContactParams<Law, Rolling> p;
+    ContactParams<Law, Rolling, Friction> p;
     p.law = law_params<Law, Rolling>(c, spec);
     p.friction_coefficient = spec.friction;
     if constexpr (Rolling::enabled) p.rolling.coefficient = spec.rolling_friction;
     return p;
   };
-  return std::make_unique<ContactForceKernel<Law, Rolling, Cohesion>>(
+  return std::make_unique<ContactForceKernel<Law, Rolling, Cohesion, Friction>>(
       params(c.particle_particle), params(c.particle_wall), cohesion_params<Cohesion>(c.liquid, false),
       cohesion_params<Cohesion>(c.liquid, true));
 }
 
-template <class Law, class Rolling>
+template <class Law, class Rolling, class Friction>
 std::unique_ptr<ForceKernel> make_kernel_with_cohesion(const SystemConfig& c) {
-  if (!c.liquid.wet()) return make_kernel_for<Law, Rolling, NoCohesion>(c);
-  return c.liquid.viscosity_pa_s > 0 ? make_kernel_for<Law, Rolling, PendularBridges<true>>(c)
-                                     : make_kernel_for<Law, Rolling, PendularBridges<false>>(c);
+  if (!c.liquid.wet()) return make_kernel_for<Law, Rolling, Friction, NoCohesion>(c);
+  return c.liquid.viscosity_pa_s > 0
+             ? make_kernel_for<Law, Rolling, Friction, PendularBridges<true>>(c)
+             : make_kernel_for<Law, Rolling, Friction, PendularBridges<false>>(c);
 }
 
 template <class Law>
-std::unique_ptr<ForceKernel> make_kernel_with_rolling(const SystemConfig& c) {
+std::unique_ptr<ForceKernel> make_kernel_with_tangential(const SystemConfig& c) {
   const bool rolling =
       c.particle_particle.rolling_friction > 0 || c.particle_wall.rolling_friction > 0;
-  return rolling ? make_kernel_with_cohesion<Law, ConstantTorqueRolling>(c)
-                 : make_kernel_with_cohesion<Law, NoRollingResistance>(c);
+  if (rolling) return make_kernel_with_cohesion<Law, ConstantTorqueRolling, CoulombFriction>(c);
+  const bool friction = c.particle_particle.friction > 0 || c.particle_wall.friction > 0;
+  return friction ? make_kernel_with_cohesion<Law, NoRollingResistance, CoulombFriction>(c)
+                  : make_kernel_with_cohesion<Law, NoRollingResistance, Frictionless>(c);
 }
 
 // The only place where the scene's model choices become types.
 std::unique_ptr<ForceKernel> make_kernel(const SystemConfig& c) {
-  return c.contact_model == ContactModel::hertz_mindlin ? make_kernel_with_rolling<HertzMindlin>(c)
-                                                        : make_kernel_with_rolling<LinearSpringDashpot>(c);
+  return c.contact_model == ContactModel::hertz_mindlin
+             ? make_kernel_with_tangential<HertzMindlin>(c)
+             : make_kernel_with_tangential<LinearSpringDashpot>(c);
 }
 
 }  // namespace
@@ -145,6 +150,15 @@ struct ParticleSystem::Impl {
   }
 
   void half_kick(double half_dt) {
+    if (kernel->exerts_torques()) {
+      half_kick_with<true>(half_dt);
+    } else {
+      half_kick_with<false>(half_dt);
+    }
+  }
+
+  template <bool Spins>
+  void half_kick_with(double half_dt) {
     ParticleStore& p = particles;
     const std::size_t n = p.size();
     const double gravity_kick = config.gravity_m_s2 * half_dt;
@@ -153,10 +167,12 @@ struct ParticleSystem::Impl {
       p.vx[i] += a * p.fx[i];
       p.vy[i] += a * p.fy[i];
       p.vz[i] += a * p.fz[i] - gravity_kick;
-      const double b = half_dt * p.inv_inertia[i];
-      p.wx[i] += b * p.tx[i];
-      p.wy[i] += b * p.ty[i];
-      p.wz[i] += b * p.tz[i];
+      if constexpr (Spins) {
+        const double b = half_dt * p.inv_inertia[i];
+        p.wx[i] += b * p.tx[i];
+        p.wy[i] += b * p.ty[i];
+        p.wz[i] += b * p.tz[i];
+      }
     }
   }
 

@@ -266,6 +266,28 @@ TEST(EvaluateContact, RollingWithoutSlipFeelsNoFriction) {
   EXPECT_TRUE(is_zero(r.torque_on_i));
 }
 
+// The frictionless model gives Coulomb friction's normal force at mu = 0 (to the rounding of the
+// spins' part of the normal speed, which is 0 exactly) and nothing else: no tangential force,
+// no torque and no spring history, whatever the slip and the spins.
+TEST(EvaluateContact, FrictionlessIsTheNormalForceOfZeroFriction) {
+  const dem::ContactGeometry g = pair_geometry(kOblique, 1e-5);
+  const Vec3 slip = (1 / dem::norm(Vec3{1, 2, 0})) * Vec3{1, 2, 0};
+  const dem::ContactMotion m{0.4 * slip - 0.3 * kOblique, 0.1 * kOblique, {30, -20, 10}, {0, 40, 5}};
+  dem::ContactParams<dem::HertzMindlin, dem::NoRollingResistance, dem::Frictionless> frictionless;
+  frictionless.law = hertz_params(0, 0.6).law;
+  Vec3 coulomb_spring{}, frictionless_spring{};
+  const dem::ContactResult coulomb =
+      dem::evaluate_contact(g, m, hertz_params(0, 0.6), 1e-6, coulomb_spring);
+  const dem::ContactResult r = dem::evaluate_contact(g, m, frictionless, 1e-6, frictionless_spring);
+  ASSERT_GT(r.normal_force_n, 0);
+  EXPECT_NEAR(r.normal_force_n / coulomb.normal_force_n, 1, 1e-14);
+  EXPECT_LT(dem::norm(r.force_on_i - coulomb.force_on_i), 1e-14 * r.normal_force_n);
+  EXPECT_LT(dem::norm(r.force_on_i - r.normal_force_n * kOblique), 1e-15 * r.normal_force_n);
+  EXPECT_TRUE(is_zero(r.torque_on_i));
+  EXPECT_TRUE(is_zero(r.torque_on_j));
+  EXPECT_TRUE(is_zero(frictionless_spring));
+}
+
 // Sticking: a small tangential velocity for one step builds the spring k_t v_t dt and the
 // dashpot c_t v_t, both against the motion (S_t = 8 G* sqrt(R* delta)).
 TEST(EvaluateContact, StickingSpringAndDashpotMatchMindlin) {

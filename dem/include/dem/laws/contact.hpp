@@ -1,5 +1,6 @@
 // One contact evaluated from its geometry and kinematics, composed at compile time from a contact
-// law (HertzMindlin, LinearSpringDashpot), the tangential Coulomb friction and a rolling model.
+// law (HertzMindlin, LinearSpringDashpot), a rolling model and a tangential model (Coulomb
+// friction, or none).
 // Pure: the engine's pair and wall loops call it, and tests call it without an engine.
 #pragma once
 
@@ -23,8 +24,10 @@ struct ContactMotion {
   Vec3 spin_i, spin_j;          // angular velocities, rad/s (0 for a wall)
 };
 
-template <class Law, class Rolling>
+template <class Law, class Rolling, class Friction = CoulombFriction>
 struct ContactParams {
+  static_assert(Friction::enabled || !Rolling::enabled,
+                "rolling resistance acts on spins that only friction starts");
   typename Law::Params law;
   double friction_coefficient = 0;
   typename Rolling::Params rolling;
@@ -37,11 +40,19 @@ struct ContactResult {
   double normal_force_n = 0;
 };
 
-template <class Law, class Rolling>
+template <class Law, class Rolling, class Friction>
 inline ContactResult evaluate_contact(const ContactGeometry& g, const ContactMotion& m,
-                                      const ContactParams<Law, Rolling>& p, double time_step_s,
-                                      Vec3& tangential_displacement_m) {
+                                      const ContactParams<Law, Rolling, Friction>& p,
+                                      double time_step_s, Vec3& tangential_displacement_m) {
   const Vec3& n = g.normal;
+  if constexpr (!Friction::enabled) {
+    // The spins' part of the relative velocity is tangential: the normal speed needs none.
+    const double normal_speed = dot(m.velocity_i - m.velocity_j, n);
+    const ContactStiffness k =
+        Law::evaluate(p.law, g.overlap_m, g.effective_radius_m, g.effective_mass_kg);
+    const double normal_force = k.normal_elastic_force_n - k.normal_damping_n_s_m * normal_speed;
+    return {normal_force * n, {}, {}, normal_force};
+  }
   // Velocity of i's surface relative to j's at the contact point.
   const Vec3 relative = (m.velocity_i - m.velocity_j) -
                         cross(g.lever_i_m * m.spin_i + g.lever_j_m * m.spin_j, n);

@@ -13,6 +13,16 @@
 
 namespace dem {
 
+// The tangential models, chosen at compile time. A frictionless scene (mu = 0 for pairs and
+// walls, no rolling resistance) compiles Frictionless: no tangential force, no spring history,
+// no torque; its spins never change, so the integrator does not advance them either.
+struct CoulombFriction {
+  static constexpr bool enabled = true;
+};
+struct Frictionless {
+  static constexpr bool enabled = false;
+};
+
 inline Vec3 tangential_friction_force(Vec3& displacement_m, const Vec3& normal,
                                       const Vec3& tangential_velocity_m_s, double time_step_s,
                                       double stiffness_n_m, double damping_n_s_m,
