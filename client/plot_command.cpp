@@ -56,7 +56,7 @@ std::string short_parameters(const v1::Job& job) {
     const auto symbol = symbols.find(p.key());
     text += symbol == symbols.end() ? p.key() : symbol->second;
     text += ' ';
-    text += significant(p.value());
+    text += parameter_text(p.key(), p.value());
   }
   return text;
 }

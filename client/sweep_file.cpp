@@ -68,12 +68,24 @@ SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::S
                                   ": expected a list of values, e.g. [0.008, 0.010]");
           continue;
         }
+        const std::vector<std::string>& names = wire::axis_value_names(axis->key());
         for (const auto& v : values) {
+          const std::string text = v.IsScalar() ? v.Scalar() : std::string("?");
+          if (!names.empty()) {
+            if (const auto value = wire::axis_value_of_name(axis->key(), text)) {
+              axis->add_values(*value);
+            } else {
+              std::string allowed;
+              for (const std::string& name : names) allowed += (allowed.empty() ? "" : ", ") + name;
+              result.errors.push_back(at(source, v) + "axes." + axis->key() + ": '" + text +
+                                      "' is not one of " + allowed);
+            }
+            continue;
+          }
           try {
             axis->add_values(v.as<double>());
           } catch (const YAML::Exception&) {
-            result.errors.push_back(at(source, v) + "axes." + axis->key() + ": '" +
-                                    (v.IsScalar() ? v.Scalar() : std::string("?")) +
+            result.errors.push_back(at(source, v) + "axes." + axis->key() + ": '" + text +
                                     "' is not a number");
           }
         }

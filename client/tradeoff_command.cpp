@@ -34,7 +34,9 @@ Accurate accurate_direction(const std::string& key) {
       key == "hopper.thickness_m" || key == "particles.count") {
     return Accurate::larger;
   }
-  return Accurate::either;  // the skin changes the cost only; the steady window is a choice
+  // The skin changes the cost only; the steady window is a choice; periodic or walls is the
+  // question of which thin slab stands for the experiment, not of accuracy.
+  return Accurate::either;
 }
 
 // The scene's resolved value of every key (dem::canonical_scene_text: "key=value" lines).
@@ -44,10 +46,15 @@ std::map<std::string, double> resolved_values(const dem::Scene& scene) {
   for (std::string line; std::getline(lines, line);) {
     const auto equals = line.find('=');
     if (equals == std::string::npos) continue;
+    const std::string key = line.substr(0, equals);
     double value = 0;
     const char* first = line.data() + equals + 1;
     const char* last = line.data() + line.size();
-    if (std::from_chars(first, last, value).ptr == last) values[line.substr(0, equals)] = value;
+    if (std::from_chars(first, last, value).ptr == last) {
+      values[key] = value;
+    } else if (const auto named = wire::axis_value_of_name(key, std::string(first, last))) {
+      values[key] = *named;
+    }
   }
   return values;
 }
@@ -60,7 +67,7 @@ std::string setting_text(const analysis::TradeoffSetting& setting) {
     if (!text.empty()) text += ' ';
     text += short_key(key);
     text += '=';
-    text += significant(value, 6);
+    text += parameter_text(key, value, 6);
   }
   return text;
 }
@@ -70,8 +77,8 @@ std::string setting_text(const analysis::TradeoffSetting& setting) {
 const std::vector<std::string>& tradeoff_knob_keys() {
   static const std::vector<std::string> keys = {
       "numerics.time_step_fraction", "numerics.neighbor_skin_m",  "material.youngs_modulus_pa",
-      "material.normal_stiffness_n_m", "hopper.thickness_m",       "particles.count",
-      "discharge.steady_window_start", "discharge.steady_window_end"};
+      "material.normal_stiffness_n_m", "hopper.thickness_m",       "hopper.thickness_boundary",
+      "particles.count", "discharge.steady_window_start", "discharge.steady_window_end"};
   return keys;
 }
 
@@ -86,7 +93,18 @@ std::optional<TradeoffKnob> parse_tradeoff_knob(const std::string& text, std::st
   }
   TradeoffKnob knob{key, {}};
   std::istringstream values(equals == std::string::npos ? "" : text.substr(equals + 1));
+  const std::vector<std::string>& names = wire::axis_value_names(key);
   for (std::string item; std::getline(values, item, ',');) {
+    if (!names.empty()) {
+      const auto value = wire::axis_value_of_name(key, item);
+      if (!value) {
+        error = "--vary " + text + ": '" + item + "' is not one of";
+        for (const std::string& name : names) error += " " + name;
+        return std::nullopt;
+      }
+      knob.values.push_back(*value);
+      continue;
+    }
     double value = 0;
     const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), value);
     if (ec != std::errc() || end != item.data() + item.size() || item.empty()) {
@@ -157,6 +175,7 @@ TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> kno
   if (most_accurate != own) {
     std::erase(plan.settings, most_accurate);
     plan.settings.push_back(most_accurate);
+    plan.most_accurate_last = true;
   }
   return plan;
 }
@@ -233,7 +252,9 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
     analysis::TradeoffSetting setting;
     for (std::size_t k = 0; k < plan.knobs.size(); ++k) setting.emplace_back(plan.knobs[k].key, plan.settings[s][k]);
     std::cout << "  " << s << ": " << setting_text(setting)
-              << (s == 0 ? "  (the scene's own)" : s + 1 == plan.settings.size() ? "  (most accurate)" : "")
+              << (s == 0                                                    ? "  (the scene's own)"
+                  : plan.most_accurate_last && s + 1 == plan.settings.size() ? "  (most accurate)"
+                                                                             : "")
               << '\n';
   }
   if (options.dry_run) return 0;
@@ -330,7 +351,10 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     j["settings"] = nlohmann::ordered_json::array();
     for (const auto& s : report.settings) {
       nlohmann::ordered_json setting = nlohmann::ordered_json::object();
-      for (const auto& [key, value] : s.setting) setting[key] = value;
+      for (const auto& [key, value] : s.setting) {
+        setting[key] = wire::axis_value_names(key).empty() ? nlohmann::ordered_json(value)
+                                                           : nlohmann::ordered_json(parameter_text(key, value));
+      }
       auto optional = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nullptr; };
       j["settings"].push_back({{"setting", setting},
                                {"replicates", s.replicates},

@@ -31,6 +31,10 @@ struct TradeoffPlan {
   std::vector<TradeoffKnob> knobs;
   // Every setting, in order: the scene's own first, the most accurate last; each a value per knob.
   std::vector<std::vector<double>> settings;
+  // Whether some knob has a more accurate value than the scene's, so that the last setting
+  // differs from the first in accuracy; not for knobs without a more accurate direction (the
+  // skin, the steady window, the thickness boundary), whose settings are alternatives.
+  bool most_accurate_last = false;
   int seeds = 0;
   std::int64_t first_seed = 1;  // the replicates are seeds first_seed .. first_seed + seeds - 1
   std::vector<std::string> errors;  // "--vary ...: why" for a knob that cannot be varied

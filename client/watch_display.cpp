@@ -36,7 +36,7 @@ std::string job_parameters_text(const v1::Job& job) {
     if (!text.empty()) text += ", ";
     text += p.key();
     text += '=';
-    text += significant(p.value(), 6);
+    text += parameter_text(p.key(), p.value(), 6);
   }
   return text;
 }

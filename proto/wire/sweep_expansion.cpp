@@ -33,6 +33,7 @@ const std::map<std::string, std::string>& alternatives() {
       {"material.youngs_modulus_pa", ""},
       {"material.normal_stiffness_n_m", ""},
       {"hopper.thickness_m", ""},
+      {"hopper.thickness_boundary", ""},
       {"particles.count", ""},
       {"discharge.steady_window_start", ""},
       {"discharge.steady_window_end", ""},
@@ -40,18 +41,13 @@ const std::map<std::string, std::string>& alternatives() {
   return table;
 }
 
-bool whole_number_key(const std::string& key) { return key == "seed" || key == "particles.count"; }
-
-std::string value_text(const std::string& key, double value) {
-  if (whole_number_key(key)) return std::to_string(static_cast<std::int64_t>(value));
-  char buffer[32];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, end);
+bool whole_number_key(const std::string& key) {
+  return key == "seed" || key == "particles.count" || !axis_value_names(key).empty();
 }
 
 void apply(dem::RawScene& keys, const std::string& key, double value) {
   if (const std::string& other = alternatives().at(key); !other.empty()) keys.erase(other);
-  keys[key] = value_text(key, value);
+  keys[key] = axis_value_text(key, value);
 }
 
 // Bo = 0 is the dry limit: no liquid at all, so the dry kernel runs. Applied after every axis, so
@@ -69,7 +65,7 @@ std::string describe(const std::vector<std::pair<std::string, double>>& paramete
   std::string text = "job (";
   for (std::size_t i = 0; i < parameters.size(); ++i) {
     if (i) text += ", ";
-    text += parameters[i].first + " = " + value_text(parameters[i].first, parameters[i].second);
+    text += parameters[i].first + " = " + axis_value_text(parameters[i].first, parameters[i].second);
   }
   return text + ")";
 }
@@ -102,12 +98,17 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
                                                    "; allowed 1 to " +
                                                    std::to_string(kMaxValuesPerAxis)});
     }
+    const std::vector<std::string>& names = axis_value_names(axis.key());
     for (int v = 0; v < axis.values_size(); ++v) {
       const double value = axis.values(v);
       const bool whole = value == std::floor(value) && std::abs(value) <= 9.007199254740992e15;
-      if (!std::isfinite(value) || (whole_number_key(axis.key()) && !whole)) {
-        out.errors.push_back({where + ".values[" + std::to_string(v) + "]",
-                              value_text("", value) + " is not a valid " + axis.key()});
+      const bool named = names.empty() || (whole && value >= 0 && value < std::ssize(names));
+      if (!std::isfinite(value) || (whole_number_key(axis.key()) && !whole) || !named) {
+        std::string message = axis_value_text("", value) + " is not a valid " + axis.key();
+        for (std::size_t code = 0; code < names.size(); ++code) {
+          message += (code ? ", " : "; one of ") + std::to_string(code) + " (" + names[code] + ")";
+        }
+        out.errors.push_back({where + ".values[" + std::to_string(v) + "]", message});
       }
     }
   }
@@ -130,7 +131,7 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
     }
   }
   if (jobs > static_cast<double>(limits.max_jobs)) {
-    out.errors.push_back({"axes", "the sweep expands to " + value_text("", jobs) +
+    out.errors.push_back({"axes", "the sweep expands to " + axis_value_text("", jobs) +
                                       " jobs; this server accepts at most " +
                                       std::to_string(limits.max_jobs)});
     out.over_limit = true;
@@ -140,6 +141,33 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
 }
 
 }  // namespace
+
+const std::vector<std::string>& axis_value_names(const std::string& key) {
+  static const std::vector<std::string> none;
+  // In the order of dem::ThicknessBoundary, as the scene file spells them.
+  static const std::vector<std::string> thickness_boundary = {"periodic", "walls"};
+  return key == "hopper.thickness_boundary" ? thickness_boundary : none;
+}
+
+std::optional<double> axis_value_of_name(const std::string& key, const std::string& name) {
+  const std::vector<std::string>& names = axis_value_names(key);
+  const auto found = std::find(names.begin(), names.end(), name);
+  if (found == names.end()) return std::nullopt;
+  return static_cast<double>(found - names.begin());
+}
+
+std::string axis_value_text(const std::string& key, double value) {
+  const std::vector<std::string>& names = axis_value_names(key);
+  if (!names.empty() && value >= 0 && value < std::ssize(names)) {
+    return names[static_cast<std::size_t>(value)];
+  }
+  if (key == "seed" || key == "particles.count") {
+    return std::to_string(static_cast<std::int64_t>(value));
+  }
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, end);
+}
 
 const std::vector<std::string>& sweep_axis_keys() {
   static const std::vector<std::string> keys = [] {

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +39,17 @@ struct SweepExpansion {
 
 // The scene keys an axis may vary.
 const std::vector<std::string>& sweep_axis_keys();
+
+// An axis carries numbers. An enumerated key's values are the positions of its names:
+// hopper.thickness_boundary 0 is periodic, 1 is walls. Empty for every other key.
+const std::vector<std::string>& axis_value_names(const std::string& key);
+
+// The number of a name of an enumerated key; nullopt for a numeric key or an unknown name.
+std::optional<double> axis_value_of_name(const std::string& key, const std::string& name);
+
+// An axis value as a scene file writes it: the name of an enumerated key's value, a whole
+// number for seed and particles.count, the shortest exact decimal otherwise.
+std::string axis_value_text(const std::string& key, double value);
 
 SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits& limits);
 

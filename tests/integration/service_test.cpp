@@ -424,6 +424,37 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
 // hopper tradeoff plans and submits a study, the worker runs it, hopper tradeoff-report reads it
 // back: three settings of the time-step fraction (the scene's 0.2, then 0.4, and 0.1 as the most
 // accurate), two seeds each.
+// Periodic against walled thickness as one study: the enumerated knob goes over the wire as a
+// number and comes back by name in the plan, the report and the results.
+TEST_F(ServiceFixture, WallsAgainstPeriodicIsOneStudyReportedByName) {
+  start_server();
+  start_worker();
+  write_tiny_scene_file(dir_ / "base.yaml");
+  const std::string connection =
+      " --server " + address() + " --token-file " + (dir_ / "client.token").string();
+  const CliOutcome submitted = hopper_cli(
+      dir_, "tradeoff " + (dir_ / "base.yaml").string() +
+                " --vary hopper.thickness_boundary=walls --seeds 1 --json" + connection);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  EXPECT_THAT(submitted.out, HasSubstr("1: thickness_boundary=walls\n"));
+  const auto reply = nlohmann::json::parse(submitted.out.substr(submitted.out.rfind('{')));
+  EXPECT_EQ(reply["jobs"], 2);
+  const std::string id = std::to_string(reply["sweep_id"].get<std::int64_t>());
+  ASSERT_EQ(hopper_cli(dir_, "watch " + id + connection).exit_code, 0);
+
+  const CliOutcome reported = hopper_cli(dir_, "tradeoff-report " + id + " --json" + connection);
+  ASSERT_EQ(reported.exit_code, 0) << reported.err;
+  const auto report = nlohmann::json::parse(reported.out);
+  ASSERT_EQ(report["settings"].size(), 2u);
+  EXPECT_EQ(report["settings"][0]["setting"]["hopper.thickness_boundary"], "periodic");
+  EXPECT_EQ(report["settings"][1]["setting"]["hopper.thickness_boundary"], "walls");
+  const CliOutcome csv = hopper_cli(dir_, "results " + id + " --format csv" + connection);
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  EXPECT_THAT(csv.out, HasSubstr(",hopper.thickness_boundary,"));
+  EXPECT_THAT(csv.out, HasSubstr(",walls,"));
+  EXPECT_THAT(csv.out, HasSubstr(",periodic,"));
+}
+
 TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
   start_server();
   start_worker();

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <string>
@@ -203,7 +204,7 @@ TEST(SweepExpansionAxes, UnknownAxisKeyIsRefusedListingTheAllowedKeys) {
   ASSERT_THAT(out.errors, SizeIs(1));
   EXPECT_EQ(out.errors[0].key, "axes[0].key");
   EXPECT_THAT(out.errors[0].message, HasSubstr("'particles.density_kg_m3'"));
-  ASSERT_THAT(wire::sweep_axis_keys(), SizeIs(15));
+  ASSERT_THAT(wire::sweep_axis_keys(), SizeIs(16));
   for (const std::string& key : wire::sweep_axis_keys()) {
     EXPECT_THAT(out.errors[0].message, HasSubstr(key));
   }
@@ -218,8 +219,39 @@ TEST(SweepExpansionAxes, AxisKeysAreTheDocumentedOnes) {
                                    "liquid.content", "liquid.volume_ratio", "seed",
                                    "numerics.time_step_fraction", "numerics.neighbor_skin_m",
                                    "material.youngs_modulus_pa", "material.normal_stiffness_n_m",
-                                   "hopper.thickness_m", "particles.count",
-                                   "discharge.steady_window_start", "discharge.steady_window_end"}));
+                                   "hopper.thickness_m", "hopper.thickness_boundary",
+                                   "particles.count", "discharge.steady_window_start",
+                                   "discharge.steady_window_end"}));
+}
+
+// The thickness boundary is an enumerated key: its axis carries the positions of its names, 0
+// periodic and 1 walls, in dem::ThicknessBoundary's order (checked through the resolved scenes);
+// any other number is refused with the names.
+TEST(SweepExpansionAxes, ThicknessBoundaryIsAnAxisOfNamedValues) {
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(), {axis("hopper.thickness_boundary", {0, 1})}));
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
+  ASSERT_THAT(out.jobs, SizeIs(2));
+  EXPECT_EQ(out.jobs[0].resolved.hopper.thickness_boundary, dem::ThicknessBoundary::periodic);
+  EXPECT_EQ(out.jobs[1].resolved.hopper.thickness_boundary, dem::ThicknessBoundary::walls);
+  EXPECT_NE(out.jobs[0].scene_hash, out.jobs[1].scene_hash);
+  EXPECT_THAT(wire::axis_value_names("hopper.thickness_boundary"), ElementsAre("periodic", "walls"));
+  EXPECT_EQ(wire::axis_value_of_name("hopper.thickness_boundary", "walls"), 1.0);
+  EXPECT_EQ(wire::axis_value_of_name("hopper.thickness_boundary", "wall"), std::nullopt);
+  EXPECT_EQ(wire::axis_value_of_name("hopper.thickness_m", "walls"), std::nullopt);
+  EXPECT_EQ(wire::axis_value_text("hopper.thickness_boundary", 1), "walls");
+  EXPECT_EQ(wire::axis_value_text("hopper.thickness_m", 0.005), "0.005");
+  EXPECT_THAT(wire::axis_value_names("hopper.thickness_m"), IsEmpty());
+
+  for (const double bad : {2.0, 0.5, -1.0}) {
+    const wire::SweepExpansion refused =
+        expand(spec_of(minimal_keys(), {axis("hopper.thickness_boundary", {bad})}));
+    EXPECT_THAT(refused.jobs, IsEmpty());
+    ASSERT_THAT(refused.errors, SizeIs(1)) << bad;
+    EXPECT_EQ(refused.errors[0].key, "axes[0].values[0]");
+    EXPECT_THAT(refused.errors[0].message,
+                HasSubstr("is not a valid hopper.thickness_boundary; one of 0 (periodic), 1 (walls)"));
+  }
 }
 
 // The numerical settings of a speed-accuracy study are axes like any other, validated by the

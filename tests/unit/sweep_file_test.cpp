@@ -54,6 +54,16 @@ TEST_F(SweepFile, ListCombinationZipsTheAxes) {
   EXPECT_EQ(result.jobs, 2u);
 }
 
+// An enumerated key is written by its names; the spec carries their positions.
+TEST_F(SweepFile, ThicknessBoundaryIsGivenByName) {
+  const auto result = read("scene: base.yaml\naxes:\n  hopper.thickness_boundary: [walls, periodic]\n");
+  ASSERT_THAT(result.errors, IsEmpty());
+  EXPECT_EQ(result.jobs, 2u);
+  EXPECT_THAT(result.spec->axes(0).values(), ElementsAre(1.0, 0.0));
+  EXPECT_THAT(read("scene: base.yaml\naxes:\n  hopper.thickness_boundary: [walls, 1]\n").errors,
+              ElementsAre(HasSubstr(":3: axes.hopper.thickness_boundary: '1' is not one of periodic, walls")));
+}
+
 TEST_F(SweepFile, ProblemsNameTheLineAndTheKey) {
   EXPECT_THAT(read("scene: base.yaml\ncolour: red\n").errors,
               ElementsAre(HasSubstr("s.sweep.yaml:2: colour: unknown key")));

@@ -39,6 +39,7 @@ TEST(TradeoffPlan, DefaultKnobsVaryOneAtATimeAndEndWithTheMostAccurate) {
   EXPECT_EQ(plan.settings[1], (std::vector<double>{0.1, 5e7, skin}));
   // The skin changes only the cost: the most accurate setting keeps the scene's.
   EXPECT_EQ(plan.settings.back(), (std::vector<double>{0.1, 2.5e8, skin}));
+  EXPECT_TRUE(plan.most_accurate_last);
 }
 
 TEST(TradeoffPlan, TheSweepIsAListOfEverySettingForEverySeedThatTheServerAccepts) {
@@ -77,6 +78,30 @@ TEST(TradeoffPlan, FirstSeedShiftsEverySettingsReplicates) {
   std::vector<std::int64_t> seeds;
   for (const auto& job : expansion.jobs) seeds.push_back(job.resolved.seed);
   EXPECT_THAT(seeds, ElementsAre(7, 8, 9, 7, 8, 9));
+}
+
+// Periodic against walled thickness as one study: --vary takes the names, the plan starts from
+// the scene's own boundary (periodic) and the server's expansion makes both.
+TEST(TradeoffPlan, ThicknessBoundaryIsAKnobGivenByName) {
+  std::string error;
+  const auto knob = hopper::parse_tradeoff_knob("hopper.thickness_boundary=walls", error);
+  ASSERT_TRUE(knob.has_value()) << error;
+  EXPECT_THAT(knob->values, ElementsAre(1.0));
+  const hopper::TradeoffPlan plan = hopper::plan_tradeoff(minimal_scene(), {*knob}, 1);
+  ASSERT_THAT(plan.errors, ::testing::IsEmpty());
+  ASSERT_EQ(plan.settings.size(), 2u);
+  EXPECT_EQ(plan.settings[0], std::vector<double>{0.0});
+  EXPECT_EQ(plan.settings[1], std::vector<double>{1.0});
+  EXPECT_FALSE(plan.most_accurate_last);  // walls are an alternative, not a finer setting
+  hopper::v1::Scene wire_base;
+  ASSERT_TRUE(wire::scene_from_keys(hopper_test::minimal_scene_keys(), wire_base).empty());
+  const wire::SweepExpansion expansion =
+      wire::expand_sweep(hopper::tradeoff_sweep(plan, wire_base, "study"), {});
+  ASSERT_THAT(expansion.errors, ::testing::IsEmpty());
+  ASSERT_EQ(expansion.jobs.size(), 2u);
+  EXPECT_EQ(expansion.jobs[1].resolved.hopper.thickness_boundary, dem::ThicknessBoundary::walls);
+  EXPECT_FALSE(hopper::parse_tradeoff_knob("hopper.thickness_boundary=walls,open", error));
+  EXPECT_THAT(error, HasSubstr("'open' is not one of periodic walls"));
 }
 
 TEST(TradeoffPlan, KnobsThatAreNotNumericalSettingsOrNotNumbersAreRefused) {
