@@ -1,7 +1,9 @@
-// Numbers in the client's tables and messages: `digits` significant digits, shortest form.
+// Numbers in the client's tables and messages: `digits` significant digits, shortest form; sweep
+// parameters by name where their key is enumerated.
 #pragma once
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "wire/sweep_expansion.hpp"
@@ -18,6 +20,12 @@ inline std::string significant(double value, int digits = 4) {
 inline std::string parameter_text(const std::string& key, double value, int digits = 4) {
   return wire::axis_value_names(key).empty() ? significant(value, digits)
                                              : wire::axis_value_text(key, value);
+}
+
+// The same in JSON: the name as a string, else the number itself (every digit).
+inline nlohmann::ordered_json parameter_json(const std::string& key, double value) {
+  return wire::axis_value_names(key).empty() ? nlohmann::ordered_json(value)
+                                             : nlohmann::ordered_json(wire::axis_value_text(key, value));
 }
 
 }  // namespace hopper

@@ -192,11 +192,7 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     nlohmann::ordered_json row;
     row["job_id"] = job.job_id();
     row["index"] = job.index();
-    for (const auto& p : job.parameters()) {
-      row[p.key()] = wire::axis_value_names(p.key()).empty()
-                         ? nlohmann::ordered_json(p.value())
-                         : nlohmann::ordered_json(parameter_text(p.key(), p.value()));
-    }
+    for (const auto& p : job.parameters()) row[p.key()] = parameter_json(p.key(), p.value());
     row["state"] = wire::job_state_name(job.state());
     const bool has = r.has_result();
     auto optional_number = [&](bool present, double value) {

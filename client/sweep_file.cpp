@@ -75,10 +75,8 @@ SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::S
             if (const auto value = wire::axis_value_of_name(axis->key(), text)) {
               axis->add_values(*value);
             } else {
-              std::string allowed;
-              for (const std::string& name : names) allowed += (allowed.empty() ? "" : ", ") + name;
               result.errors.push_back(at(source, v) + "axes." + axis->key() + ": '" + text +
-                                      "' is not one of " + allowed);
+                                      "' is not one of " + wire::axis_value_names_text(axis->key()));
             }
             continue;
           }

@@ -93,13 +93,12 @@ std::optional<TradeoffKnob> parse_tradeoff_knob(const std::string& text, std::st
   }
   TradeoffKnob knob{key, {}};
   std::istringstream values(equals == std::string::npos ? "" : text.substr(equals + 1));
-  const std::vector<std::string>& names = wire::axis_value_names(key);
+  const bool named = !wire::axis_value_names(key).empty();
   for (std::string item; std::getline(values, item, ',');) {
-    if (!names.empty()) {
+    if (named) {
       const auto value = wire::axis_value_of_name(key, item);
       if (!value) {
-        error = "--vary " + text + ": '" + item + "' is not one of";
-        for (const std::string& name : names) error += " " + name;
+        error = "--vary " + text + ": '" + item + "' is not one of " + wire::axis_value_names_text(key);
         return std::nullopt;
       }
       knob.values.push_back(*value);
@@ -351,10 +350,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     j["settings"] = nlohmann::ordered_json::array();
     for (const auto& s : report.settings) {
       nlohmann::ordered_json setting = nlohmann::ordered_json::object();
-      for (const auto& [key, value] : s.setting) {
-        setting[key] = wire::axis_value_names(key).empty() ? nlohmann::ordered_json(value)
-                                                           : nlohmann::ordered_json(parameter_text(key, value));
-      }
+      for (const auto& [key, value] : s.setting) setting[key] = parameter_json(key, value);
       auto optional = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nullptr; };
       j["settings"].push_back({{"setting", setting},
                                {"replicates", s.replicates},

@@ -149,6 +149,12 @@ const std::vector<std::string>& axis_value_names(const std::string& key) {
   return key == "hopper.thickness_boundary" ? thickness_boundary : none;
 }
 
+std::string axis_value_names_text(const std::string& key) {
+  std::string text;
+  for (const std::string& name : axis_value_names(key)) text += (text.empty() ? "" : ", ") + name;
+  return text;
+}
+
 std::optional<double> axis_value_of_name(const std::string& key, const std::string& name) {
   const std::vector<std::string>& names = axis_value_names(key);
   const auto found = std::find(names.begin(), names.end(), name);

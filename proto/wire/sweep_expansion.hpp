@@ -44,6 +44,9 @@ const std::vector<std::string>& sweep_axis_keys();
 // hopper.thickness_boundary 0 is periodic, 1 is walls. Empty for every other key.
 const std::vector<std::string>& axis_value_names(const std::string& key);
 
+// Those names for a message: "periodic, walls".
+std::string axis_value_names_text(const std::string& key);
+
 // The number of a name of an enumerated key; nullopt for a numeric key or an unknown name.
 std::optional<double> axis_value_of_name(const std::string& key, const std::string& name);
 

@@ -101,7 +101,7 @@ TEST(TradeoffPlan, ThicknessBoundaryIsAKnobGivenByName) {
   ASSERT_EQ(expansion.jobs.size(), 2u);
   EXPECT_EQ(expansion.jobs[1].resolved.hopper.thickness_boundary, dem::ThicknessBoundary::walls);
   EXPECT_FALSE(hopper::parse_tradeoff_knob("hopper.thickness_boundary=walls,open", error));
-  EXPECT_THAT(error, HasSubstr("'open' is not one of periodic walls"));
+  EXPECT_THAT(error, HasSubstr("'open' is not one of periodic, walls"));
 }
 
 TEST(TradeoffPlan, KnobsThatAreNotNumericalSettingsOrNotNumbersAreRefused) {
