@@ -160,7 +160,7 @@ class ContactForceKernel final : public ForceKernel {
         if constexpr (Cohesion::enabled) {
           const double gap = c.distance_m - ri;
           std::uint8_t& bridge = p.wall_bridge[slots + w];
-          if (gap > cohesion_particle_wall_.bridge.rupture_distance_m) {
+          if (gap > cohesion_particle_wall_.bridge.rupture_distance_m || c.back_face) {
             bridge = 0;
           } else {
             bridge = 1;

@@ -15,7 +15,7 @@ std::vector<SegmentWall> HopperGeometry::segment_walls(const HopperSpec& h) {
   const double half_bin = 0.5 * h.bin_width_m;
   const double half_outlet = 0.5 * h.outlet_width_m;
   const double z_t = transition_height_m(h);
-  // Each runs with the bin on its left (SegmentWall), so that the floor has no underside.
+  // Each runs with the bin on its left (SegmentWall): the floor's underside is its back face.
   return {
       {-half_bin, h.bin_height_m, -half_bin, z_t},  // left side
       {half_bin, z_t, half_bin, h.bin_height_m},    // right side

@@ -11,6 +11,10 @@ namespace dem {
 struct WallContactPoint {
   Vec3 normal;  // unit, from the wall to the particle centre
   double distance_m;
+  // The closest point is on the face and the centre behind it: the floor's underside. Contact
+  // acts there (nothing passes through a wall), a liquid bridge does not (docs/stability.md,
+  // finding 5).
+  bool back_face = false;
 };
 
 struct Segment {
@@ -28,24 +32,19 @@ struct Segment {
     normal_z = dx * inv_length;
   }
 
-  // Closest point of the segment to a centre (x, z). On the particles' side it is on the face
-  // or, past an end, that end. Behind the face it is the nearer end: a wall has no back face, so
-  // a particle that has left through the outlet can touch the outlet's rim but cannot rest
-  // against, or bridge to, the floor's underside (docs/stability.md, finding 5). Both rules give
-  // the same end where they meet, so the contact does not jump as a centre moves round a rim.
+  // Closest point of the segment (its face, or an end as an edge) to a centre (x, z), and
+  // whether that point is on the face seen from behind.
   WallContactPoint closest(double x, double z) const {
     const double px = x - x0, pz = z - z0;
-    double t = (px * dx + pz * dz) * inv_length2;
-    if (px * normal_x + pz * normal_z < 0) {
-      t = t < 0.5 ? 0 : 1;
-    } else {
-      t = t < 0 ? 0 : (t > 1 ? 1 : t);
-    }
-    const double cx = px - t * dx, cz = pz - t * dz;
+    const double t = (px * dx + pz * dz) * inv_length2;
+    const bool on_face = t > 0 && t < 1;  // an end is an edge, from either side
+    const double clamped = t < 0 ? 0 : (t > 1 ? 1 : t);
+    const double cx = px - clamped * dx, cz = pz - clamped * dz;
     const double distance2 = cx * cx + cz * cz;
-    if (distance2 == 0) return {{normal_x, 0, normal_z}, 0};
+    const bool back_face = on_face && px * normal_x + pz * normal_z < 0;
+    if (distance2 == 0) return {{normal_x, 0, normal_z}, 0, false};
     const double distance = std::sqrt(distance2);
-    return {{cx / distance, 0, cz / distance}, distance};
+    return {{cx / distance, 0, cz / distance}, distance, back_face};
   }
 };
 

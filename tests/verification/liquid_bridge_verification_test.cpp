@@ -477,17 +477,17 @@ TEST(WetCeiling, FallsWhenContactForceIs80PercentOfWeight) {
   EXPECT_NEAR(kinetic_at_last / expected_kinetic, 1, 1e-4);
 }
 
-// A wall has no back face (dem/src/walls.hpp): a wet sphere released touching the floor from
-// below, as one that has left through the outlet and drifted under the floor, forms no bridge
-// and falls freely. Velocity Verlet is exact for a constant force, so the fall is
-// z0 - g t^2 / 2 to rounding. Before the fix such a sphere hung there, held by about 7 times its
-// weight (docs/stability.md, finding 5).
+// The floor's underside holds no liquid bridge (dem/src/walls.hpp): a wet sphere released
+// touching the floor from below (h = 0, where a bridge forms on the bin's side), as one that has
+// left through the outlet and drifted under the floor, falls freely. Velocity Verlet is exact for
+// a constant force, so the fall is z0 - g t^2 / 2 to rounding. On solver 0.2.1 such a sphere hung
+// there, held by about 7 times its weight (docs/stability.md, finding 5).
 TEST(WetFloorUnderside, SphereTouchingTheUndersideFallsFreely) {
   dem::SystemConfig config = wet_config(time_step(), open_box());
   config.gravity_m_s2 = kGravity;
   config.segment_walls = {floor_wall()};
   dem::ParticleSystem s(config);
-  const double z0 = -(kRadius - kInitialOverlap);
+  const double z0 = -kRadius;
   s.add_particle({0, 0, z0}, {}, kRadius, kDensity);
   s.advance(0);
   EXPECT_EQ(s.bridge_count(), 0);
@@ -498,6 +498,29 @@ TEST(WetFloorUnderside, SphereTouchingTheUndersideFallsFreely) {
   }
   const double t = static_cast<double>(steps) * time_step();
   EXPECT_NEAR(s.particle(0).position_m.z, z0 - 0.5 * kGravity * t * t, 1e-12);
+}
+
+// The underside still repels: a wet sphere thrown up at it at 0.5 m/s bounces back down and never
+// reaches into it by more than the Hertz overlap of that impact (about 1% of d here; a centre
+// that crossed the floor would be 100%). Solver 0.3.0 before this fix had no back face at all;
+// a particle could rise into the floor from below and was then thrown up through it
+// (docs/stability.md, finding 6).
+TEST(WetFloorUnderside, SphereThrownAtTheUndersideBouncesBack) {
+  dem::SystemConfig config = wet_config(time_step(), open_box());
+  config.segment_walls = {floor_wall()};
+  dem::ParticleSystem s(config);
+  const double speed = 0.5;
+  s.add_particle({0, 0, -kRadius - 1e-5}, {0, 0, speed}, kRadius, kDensity);
+  double deepest = 0;
+  const auto steps = static_cast<std::int64_t>(0.005 / time_step());
+  for (std::int64_t k = 0; k < steps; ++k) {
+    s.advance(1);
+    deepest = std::max(deepest, s.particle(0).position_m.z + kRadius);
+    ASSERT_EQ(s.bridge_count(), 0) << "step " << k;
+  }
+  EXPECT_GT(deepest, 0);  // it did reach the floor
+  EXPECT_LT(deepest, 0.02 * kDiameter);
+  EXPECT_LT(s.particle(0).velocity_m_s.z, -0.5 * speed);
 }
 
 // From below, the floor's end (the outlet's rim) is still there: a sphere touching the rim from

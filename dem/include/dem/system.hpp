@@ -17,7 +17,7 @@ namespace dem {
 // A wall segment in the xz-plane from (x0, z0) to (x1, z1), extruded along y: the hopper's side,
 // inclined and gate walls. Its particles live to the left of the direction start -> end (a
 // region's boundary runs counter-clockwise, seen with x to the right and z up); they touch its
-// face or, past its ends, its edges. From behind, only its edges can be touched.
+// face or, past its ends, its edges. Its back face repels too, but holds no liquid bridge.
 struct SegmentWall {
   double x0_m = 0, z0_m = 0, x1_m = 0, z1_m = 0;
 };
