@@ -68,10 +68,10 @@ SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::S
                                   ": expected a list of values, e.g. [0.008, 0.010]");
           continue;
         }
-        const std::vector<std::string>& names = wire::axis_value_names(axis->key());
+        const bool named = !wire::axis_value_names(axis->key()).empty();
         for (const auto& v : values) {
           const std::string text = v.IsScalar() ? v.Scalar() : std::string("?");
-          if (!names.empty()) {
+          if (named) {
             if (const auto value = wire::axis_value_of_name(axis->key(), text)) {
               axis->add_values(*value);
             } else {

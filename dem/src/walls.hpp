@@ -13,7 +13,7 @@ struct WallContactPoint {
   double distance_m;
   // The closest point is on the face and the centre behind it: the floor's underside. Contact
   // acts there (nothing passes through a wall), a liquid bridge does not (docs/stability.md,
-  // finding 5).
+  // findings 5 and 6).
   bool back_face = false;
 };
 

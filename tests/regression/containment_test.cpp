@@ -65,8 +65,8 @@ double clearance(const dem::Scene& scene, double x, double z, bool gate_closed) 
   return inside;
 }
 
-// Each wall runs with the bin on its left (dem::SegmentWall), the side it acts on: a point just
-// off the middle of each wall, on that side, is inside the hopper.
+// Each wall runs with the bin on its left (dem::SegmentWall), the side where liquid bridges form:
+// a point just off the middle of each wall, on that side, is inside the hopper.
 TEST(Walls, EveryHopperWallFacesTheBin) {
   for (const double angle : {20.0, 45.0, 60.0, 90.0}) {
     const dem::Scene scene = small_scene(angle, dem::ThicknessBoundary::periodic);

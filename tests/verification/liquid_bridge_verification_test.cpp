@@ -502,9 +502,9 @@ TEST(WetFloorUnderside, SphereTouchingTheUndersideFallsFreely) {
 
 // The underside still repels: a wet sphere thrown up at it at 0.5 m/s bounces back down and never
 // reaches into it by more than the Hertz overlap of that impact (about 1% of d here; a centre
-// that crossed the floor would be 100%). Solver 0.3.0 before this fix had no back face at all;
-// a particle could rise into the floor from below and was then thrown up through it
-// (docs/stability.md, finding 6).
+// that crossed the floor would be 100%). The first fix of finding 5 (commit 6941ab0) gave walls no
+// back face at all: a particle could rise into the floor from below and was then thrown up
+// through it (docs/stability.md, finding 6).
 TEST(WetFloorUnderside, SphereThrownAtTheUndersideBouncesBack) {
   dem::SystemConfig config = wet_config(time_step(), open_box());
   config.segment_walls = {floor_wall()};
