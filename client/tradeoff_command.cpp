@@ -24,6 +24,7 @@ namespace v1 = hopper::v1;
 
 constexpr int kExitNothingToReport = 3;  // as hopper fit's "nothing to fit"
 constexpr int kMaxSeeds = 100;
+constexpr const char* kCountKey = "particles.count";
 
 // Which way a knob's value is more accurate, for the study's most accurate setting.
 enum class Accurate { smaller, larger, either };
@@ -31,7 +32,7 @@ enum class Accurate { smaller, larger, either };
 Accurate accurate_direction(const std::string& key) {
   if (key == "numerics.time_step_fraction") return Accurate::smaller;
   if (key == "material.youngs_modulus_pa" || key == "material.normal_stiffness_n_m" ||
-      key == "hopper.thickness_m" || key == "particles.count") {
+      key == analysis::kThicknessKey || key == kCountKey) {
     return Accurate::larger;
   }
   // The skin changes the cost only; the steady window is a choice; periodic or walls is the
@@ -57,6 +58,28 @@ std::map<std::string, double> resolved_values(const dem::Scene& scene) {
     }
   }
   return values;
+}
+
+// A thicker slab with the same particles is a lower bed, which ends its discharge with a
+// shallower one: another hopper. So where the study varies the thickness and not the count, each
+// setting's count scales with its thickness, which keeps the fill height, and the report compares
+// the rate per unit thickness (analysis::kThicknessKey).
+void scale_count_with_thickness(TradeoffPlan& plan, const std::map<std::string, double>& resolved) {
+  const auto column = [&plan](const std::string& key) {
+    return std::find_if(plan.knobs.begin(), plan.knobs.end(), [&key](const TradeoffKnob& k) { return k.key == key; }) -
+           plan.knobs.begin();
+  };
+  const auto thickness_column = static_cast<std::size_t>(column(analysis::kThicknessKey));
+  if (thickness_column == plan.knobs.size() || static_cast<std::size_t>(column(kCountKey)) != plan.knobs.size()) {
+    return;
+  }
+  const double count_per_thickness = resolved.at(kCountKey) / resolved.at(analysis::kThicknessKey);
+  TradeoffKnob count{kCountKey, {}};
+  for (std::vector<double>& setting : plan.settings) {
+    setting.push_back(std::round(count_per_thickness * setting[thickness_column]));
+    count.values.push_back(setting.back());
+  }
+  plan.knobs.push_back(std::move(count));
 }
 
 std::string short_key(const std::string& key) { return key.substr(key.rfind('.') + 1); }
@@ -176,6 +199,7 @@ TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> kno
     plan.settings.push_back(most_accurate);
     plan.most_accurate_last = true;
   }
+  scale_count_with_thickness(plan, resolved);
   return plan;
 }
 
@@ -326,6 +350,12 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   analysis::TradeoffOptions report_options;
   report_options.tolerance = options.tolerance;
   report_options.reference = options.reference;
+  // Where no knob has a more accurate value (the skin, the window, the boundary), the settings are
+  // alternatives to the scene's own, which comes first: the one to measure them from.
+  const bool alternatives_only =
+      !runs.empty() && std::all_of(runs.front().setting.begin(), runs.front().setting.end(),
+                                   [](const auto& knob) { return accurate_direction(knob.first) == Accurate::either; });
+  if (!report_options.reference && alternatives_only) report_options.reference = 0;
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs, report_options);
   if (!report.error.empty()) {
     std::cerr << "error: sweep " << sweep_id << ": " << report.error << '\n';
@@ -346,6 +376,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     j["sweep_id"] = sweep_id;
     j["reference"] = report.reference;
     j["tolerance"] = report.tolerance;
+    j["rate_unit"] = report.rate_unit;
     j["recommended"] = report.recommended ? nlohmann::ordered_json(*report.recommended) : nullptr;
     j["settings"] = nlohmann::ordered_json::array();
     for (const auto& s : report.settings) {
@@ -359,8 +390,8 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                                {"particle_steps", s.mean_particle_steps},
                                {"work_speedup", s.work_speedup},
                                {"particle_steps_per_s", s.mean_particle_steps_per_s},
-                               {"rate_kg_s", s.mean_rate_kg_s},
-                               {"rate_ci95_half_width_kg_s", optional(s.rate_ci95_half_width_kg_s)},
+                               {"rate", s.mean_rate},
+                               {"rate_ci95_half_width", optional(s.rate_ci95_half_width)},
                                {"deviation", s.deviation},
                                {"deviation_ci95_half_width", optional(s.deviation_ci95_half_width)},
                                {"within_noise", s.within_noise},
@@ -374,7 +405,8 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
 
   std::cout << "Speed-accuracy study, sweep " << sweep_id << ": " << runs.size()
             << " runs; deviation = rate / reference rate - 1; * = on the Pareto front (no setting is"
-               " both cheaper and closer)\n";
+               " both cheaper and closer)"
+            << (report.per_unit_thickness ? "; the thickness varies, so the rates compared are per unit thickness" : "") << '\n';
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
     const auto& s = report.settings[i];
     std::cout << (s.pareto ? "* " : "  ") << i << ": " << setting_text(s.setting) << '\n'
@@ -382,9 +414,9 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
               << " s each; speed against the reference " << significant(s.speedup, 3) << "x by wall time, "
               << significant(s.work_speedup, 3) << "x by work (" << significant(s.mean_particle_steps, 3)
               << " particle-steps at " << significant(s.mean_particle_steps_per_s, 3) << "/s); rate "
-              << significant(s.mean_rate_kg_s);
-    if (s.rate_ci95_half_width_kg_s) std::cout << " +/- " << significant(*s.rate_ci95_half_width_kg_s, 2);
-    std::cout << " kg/s, deviation " << significant(100 * s.deviation, 3) << "%";
+              << significant(s.mean_rate);
+    if (s.rate_ci95_half_width) std::cout << " +/- " << significant(*s.rate_ci95_half_width, 2);
+    std::cout << ' ' << report.rate_unit << ", deviation " << significant(100 * s.deviation, 3) << "%";
     if (s.deviation_ci95_half_width) {
       std::cout << " +/- " << significant(100 * *s.deviation_ci95_half_width, 2) << "% ("
                 << (s.within_noise ? "inside" : "outside") << " the replicate noise)";

@@ -4,7 +4,8 @@
 // The plan varies one numerical setting at a time around the scene's own values, adds the
 // setting with every knob at its most accurate value (smallest time-step fraction, stiffest
 // particles, thickest slab, most particles), and runs every setting for seeds K..K+N-1: a list
-// sweep whose jobs carry the knobs and the seed as parameters.
+// sweep whose jobs carry the knobs and the seed as parameters. A study of the thickness scales
+// the count with it, so that the fill height stays, and compares the rate per unit thickness.
 #pragma once
 
 #include <cstdint>
@@ -46,6 +47,8 @@ const std::vector<std::string>& tradeoff_knob_keys();
 // "KEY=V1,V2,..." -> a knob, or an error naming the text, the key and what is allowed.
 std::optional<TradeoffKnob> parse_tradeoff_knob(const std::string& text, std::string& error);
 
+// Where the knobs vary the thickness and not the count, the plan's last knob is particles.count,
+// the scene's count scaled by each setting's thickness over the scene's (rounded).
 // Without knobs: the time-step fraction (half, the scene's, twice up to the model's cap), the
 // stiffness (a fifth, the scene's, five times) and the neighbour skin (half, the scene's, twice).
 TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> knobs, int seeds,
@@ -69,6 +72,8 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
 
 struct TradeoffReportOptions {
   double tolerance = 0.02;
+  // Default: the most work (analysis::TradeoffOptions), or the scene's own setting where no varied
+  // knob has a more accurate value (the skin, the steady window, the thickness boundary).
   std::optional<std::size_t> reference;
   bool json = false;
   std::string plot_path;  // where to write the figure (SVG, and a PNG beside it); empty: none

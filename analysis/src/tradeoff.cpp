@@ -1,6 +1,7 @@
 #include "analysis/tradeoff.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "analysis/statistics.hpp"
 #include "message_number.hpp"
@@ -19,13 +20,23 @@ struct Group {
   std::vector<const TradeoffRun*> runs;
 };
 
+// The slab's thickness of a setting, m, where the study varies it.
+std::optional<double> varied_thickness(const TradeoffSetting& setting) {
+  for (const auto& [key, value] : setting) {
+    if (key == kThicknessKey) return value;
+  }
+  return std::nullopt;
+}
+
 TradeoffSettingResult summarise(const Group& group) {
   TradeoffSettingResult r;
   r.setting = group.setting;
   r.replicates = group.runs.size();
   const double n = static_cast<double>(r.replicates);
+  const double divisor = varied_thickness(group.setting).value_or(1.0);
+  auto compared_rate = [divisor](const TradeoffRun* run) { return run->rate_kg_s / divisor; };
   for (const TradeoffRun* run : group.runs) {
-    r.mean_rate_kg_s += run->rate_kg_s / n;
+    r.mean_rate += compared_rate(run) / n;
     r.mean_wall_s += run->wall_s / n;
     r.mean_particle_steps_per_s += run->particle_steps_per_s / n;
     r.mean_particle_steps += run->wall_s * run->particle_steps_per_s / n;
@@ -33,10 +44,10 @@ TradeoffSettingResult summarise(const Group& group) {
   if (r.replicates >= 2) {
     double squares = 0;
     for (const TradeoffRun* run : group.runs) {
-      squares += (run->rate_kg_s - r.mean_rate_kg_s) * (run->rate_kg_s - r.mean_rate_kg_s);
+      squares += (compared_rate(run) - r.mean_rate) * (compared_rate(run) - r.mean_rate);
     }
     const double standard_error = std::sqrt(squares / (n - 1) / n);
-    r.rate_ci95_half_width_kg_s = student_t_quantile(0.975, n - 1) * standard_error;
+    r.rate_ci95_half_width = student_t_quantile(0.975, n - 1) * standard_error;
   }
   return r;
 }
@@ -64,6 +75,10 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
 
   TradeoffReport report;
   report.tolerance = options.tolerance;
+  for (const Group& group : groups) {
+    if (varied_thickness(group.setting)) report.per_unit_thickness = true;
+  }
+  if (report.per_unit_thickness) report.rate_unit = "kg/(s m)";
   for (const Group& group : groups) report.settings.push_back(summarise(group));
   auto& settings = report.settings;
   if (options.reference) {
@@ -88,11 +103,11 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
   for (TradeoffSettingResult& s : settings) {
     s.speedup = reference.mean_wall_s / s.mean_wall_s;
     s.work_speedup = reference.mean_particle_steps / s.mean_particle_steps;
-    s.deviation = (s.mean_rate_kg_s - reference.mean_rate_kg_s) / reference.mean_rate_kg_s;
-    if (s.rate_ci95_half_width_kg_s && reference.rate_ci95_half_width_kg_s) {
-      const double own = *s.rate_ci95_half_width_kg_s;
-      const double theirs = &s == &reference ? 0.0 : *reference.rate_ci95_half_width_kg_s;
-      s.deviation_ci95_half_width = std::hypot(own, theirs) / reference.mean_rate_kg_s;
+    s.deviation = (s.mean_rate - reference.mean_rate) / reference.mean_rate;
+    if (s.rate_ci95_half_width && reference.rate_ci95_half_width) {
+      const double own = *s.rate_ci95_half_width;
+      const double theirs = &s == &reference ? 0.0 : *reference.rate_ci95_half_width;
+      s.deviation_ci95_half_width = std::hypot(own, theirs) / reference.mean_rate;
       s.within_noise = std::abs(s.deviation) <= *s.deviation_ci95_half_width;
     }
   }

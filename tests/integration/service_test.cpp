@@ -421,11 +421,9 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   EXPECT_THAT(denied.err, HasSubstr("worker token"));
 }
 
-// hopper tradeoff plans and submits a study, the worker runs it, hopper tradeoff-report reads it
-// back: three settings of the time-step fraction (the scene's 0.2, then 0.4, and 0.1 as the most
-// accurate), two seeds each.
 // Periodic against walled thickness as one study: the enumerated knob goes over the wire as a
-// number and comes back by name in the plan, the report and the results.
+// number and comes back by name in the plan, the report and the results. Neither boundary is the
+// more accurate, so the report measures the walls from the scene's own periodic slab.
 TEST_F(ServiceFixture, WallsAgainstPeriodicIsOneStudyReportedByName) {
   start_server();
   start_worker();
@@ -448,6 +446,8 @@ TEST_F(ServiceFixture, WallsAgainstPeriodicIsOneStudyReportedByName) {
   ASSERT_EQ(report["settings"].size(), 2u);
   EXPECT_EQ(report["settings"][0]["setting"]["hopper.thickness_boundary"], "periodic");
   EXPECT_EQ(report["settings"][1]["setting"]["hopper.thickness_boundary"], "walls");
+  EXPECT_EQ(report["reference"], 0);
+  EXPECT_EQ(report["rate_unit"], "kg/s");
   const CliOutcome csv = hopper_cli(dir_, "results " + id + " --format csv" + connection);
   ASSERT_EQ(csv.exit_code, 0) << csv.err;
   EXPECT_THAT(csv.out, HasSubstr(",hopper.thickness_boundary,"));
@@ -455,6 +455,9 @@ TEST_F(ServiceFixture, WallsAgainstPeriodicIsOneStudyReportedByName) {
   EXPECT_THAT(csv.out, HasSubstr(",periodic,"));
 }
 
+// hopper tradeoff plans and submits a study, the worker runs it, hopper tradeoff-report reads it
+// back: three settings of the time-step fraction (the scene's 0.2, then 0.4, and 0.1 as the most
+// accurate), two seeds each.
 TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
   start_server();
   start_worker();
@@ -498,8 +501,8 @@ TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
   std::vector<double> fractions;
   for (const auto& s : report["settings"]) {
     EXPECT_EQ(s["replicates"], 2);
-    EXPECT_GT(s["rate_kg_s"].get<double>(), 0);
-    EXPECT_FALSE(s["rate_ci95_half_width_kg_s"].is_null());
+    EXPECT_GT(s["rate"].get<double>(), 0);
+    EXPECT_FALSE(s["rate_ci95_half_width"].is_null());
     fractions.push_back(s["setting"]["numerics.time_step_fraction"].get<double>());
   }
   EXPECT_EQ(fractions, (std::vector<double>{0.2, 0.4, 0.1}));

@@ -37,10 +37,10 @@ TEST(Tradeoff, EachSettingsMeansIntervalDeviationAndSpeedup) {
   const double t = analysis::student_t_quantile(0.975, 2);
   const auto& ref = report.settings[0];
   EXPECT_EQ(ref.replicates, 3u);
-  EXPECT_NEAR(ref.mean_rate_kg_s, 1.00, 1e-12);
+  EXPECT_NEAR(ref.mean_rate, 1.00, 1e-12);
   // Sample standard deviation of {0.99, 1.00, 1.01} is 0.01.
-  ASSERT_TRUE(ref.rate_ci95_half_width_kg_s.has_value());
-  EXPECT_NEAR(*ref.rate_ci95_half_width_kg_s, t * 0.01 / std::sqrt(3.0), 1e-12);
+  ASSERT_TRUE(ref.rate_ci95_half_width.has_value());
+  EXPECT_NEAR(*ref.rate_ci95_half_width, t * 0.01 / std::sqrt(3.0), 1e-12);
   EXPECT_EQ(ref.deviation, 0.0);
   EXPECT_EQ(ref.speedup, 1.0);
   const auto& fast = report.settings[3];
@@ -135,10 +135,32 @@ TEST(Tradeoff, SingleRunsHaveNoIntervalAndAreNeverWithinNoise) {
   const std::vector<analysis::TradeoffRun> runs = {{fraction(0.1), 1.0, 4, 1e6}, {fraction(0.2), 1.001, 2, 2e6}};
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
   ASSERT_EQ(report.settings.size(), 2u);
-  EXPECT_FALSE(report.settings[1].rate_ci95_half_width_kg_s.has_value());
+  EXPECT_FALSE(report.settings[1].rate_ci95_half_width.has_value());
   EXPECT_FALSE(report.settings[1].deviation_ci95_half_width.has_value());
   EXPECT_FALSE(report.settings[1].within_noise);
   EXPECT_EQ(report.recommended, std::optional<std::size_t>(1));
+}
+
+// A slab twice as thick, with twice the particles, discharges twice the mass per second: the
+// same rate per unit thickness, hence no deviation. Without the thickness among the settings the
+// rates themselves are compared.
+TEST(Tradeoff, AStudyOfTheThicknessComparesTheRatePerUnitThickness) {
+  const auto slab = [](double thickness_m) { return analysis::TradeoffSetting{{"hopper.thickness_m", thickness_m}}; };
+  const std::vector<analysis::TradeoffRun> runs = {{slab(0.005), 0.099, 10, 1e6}, {slab(0.005), 0.101, 10, 1e6},
+                                                   {slab(0.01), 0.198, 20, 1e6}, {slab(0.01), 0.202, 20, 1e6}};
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
+  ASSERT_EQ(report.error, "");
+  EXPECT_TRUE(report.per_unit_thickness);
+  EXPECT_STREQ(report.rate_unit, "kg/(s m)");
+  EXPECT_EQ(report.reference, 1u);
+  EXPECT_NEAR(report.settings[0].mean_rate, 20.0, 1e-12);  // 0.1 kg/s over 5 mm
+  EXPECT_NEAR(report.settings[1].mean_rate, 20.0, 1e-12);
+  EXPECT_NEAR(report.settings[0].deviation, 0.0, 1e-12);
+  // 19.8 and 20.2 kg/(s m): a standard error of 0.2 kg/(s m).
+  EXPECT_NEAR(*report.settings[0].rate_ci95_half_width, analysis::student_t_quantile(0.975, 1) * 0.2, 1e-9);
+  const analysis::TradeoffReport plain = analysis::report_tradeoff(study());
+  EXPECT_FALSE(plain.per_unit_thickness);
+  EXPECT_STREQ(plain.rate_unit, "kg/s");
 }
 
 TEST(Tradeoff, EmptyStudiesAndRunsWithoutARateAreRefused) {

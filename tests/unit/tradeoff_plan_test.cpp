@@ -104,6 +104,37 @@ TEST(TradeoffPlan, ThicknessBoundaryIsAKnobGivenByName) {
   EXPECT_THAT(error, HasSubstr("'open' is not one of periodic, walls"));
 }
 
+// A thicker slab keeps the fill height: each setting's count scales with its thickness, as a
+// column of its own that the sweep carries; a study that varies the count itself keeps it.
+TEST(TradeoffPlan, ThicknessCarriesTheCountThatKeepsTheFillHeight) {
+  std::string error;
+  const auto thickness = hopper::parse_tradeoff_knob("hopper.thickness_m=0.0025,0.0075", error);
+  ASSERT_TRUE(thickness.has_value()) << error;
+  const hopper::TradeoffPlan plan = hopper::plan_tradeoff(minimal_scene(), {*thickness}, 1);
+  ASSERT_THAT(plan.errors, ::testing::IsEmpty());
+  ASSERT_EQ(plan.knobs.size(), 2u);
+  EXPECT_EQ(plan.knobs[1].key, "particles.count");
+  ASSERT_EQ(plan.settings.size(), 3u);  // the scene's 5 mm, 2.5 mm, and 7.5 mm, the thickest, last
+  EXPECT_EQ(plan.settings[0], (std::vector<double>{0.005, 100}));
+  EXPECT_EQ(plan.settings[1], (std::vector<double>{0.0025, 50}));
+  EXPECT_EQ(plan.settings[2], (std::vector<double>{0.0075, 150}));
+  EXPECT_TRUE(plan.most_accurate_last);
+  hopper::v1::Scene wire_base;
+  ASSERT_TRUE(wire::scene_from_keys(hopper_test::minimal_scene_keys(), wire_base).empty());
+  const wire::SweepExpansion expansion =
+      wire::expand_sweep(hopper::tradeoff_sweep(plan, wire_base, "study"), {});
+  ASSERT_THAT(expansion.errors, ::testing::IsEmpty());
+  ASSERT_EQ(expansion.jobs.size(), 3u);
+  EXPECT_EQ(expansion.jobs[2].resolved.particles.count, 150);
+  EXPECT_DOUBLE_EQ(expansion.jobs[2].resolved.hopper.thickness_m, 0.0075);
+
+  const auto count = hopper::parse_tradeoff_knob("particles.count=80", error);
+  ASSERT_TRUE(count.has_value()) << error;
+  const hopper::TradeoffPlan both = hopper::plan_tradeoff(minimal_scene(), {*thickness, *count}, 1);
+  ASSERT_EQ(both.knobs.size(), 2u);
+  EXPECT_EQ(both.settings[1], (std::vector<double>{0.0025, 100}));  // the count is the user's knob
+}
+
 TEST(TradeoffPlan, KnobsThatAreNotNumericalSettingsOrNotNumbersAreRefused) {
   std::string error;
   EXPECT_FALSE(hopper::parse_tradeoff_knob("particles.density_kg_m3=2500", error));

@@ -17,6 +17,11 @@ namespace analysis {
 // The numerical settings of one run: scene key -> value, in a fixed order (the seed excluded).
 using TradeoffSetting = std::vector<std::pair<std::string, double>>;
 
+// The scene key of the slab's thickness, m. A study whose settings carry it compares the rate per
+// unit thickness, kg/(s m): the rate of a slot grows with the slab, and its accuracy is the
+// question of whether the rate per metre has converged.
+inline constexpr const char* kThicknessKey = "hopper.thickness_m";
+
 struct TradeoffRun {
   TradeoffSetting setting;
   double rate_kg_s = 0;
@@ -39,9 +44,12 @@ struct TradeoffOptions {
 struct TradeoffSettingResult {
   TradeoffSetting setting;
   std::size_t replicates = 0;
-  double mean_rate_kg_s = 0;
-  // Half-width of the rate's 95% interval, t(0.975, n - 1) s / sqrt(n), kg/s; absent for one run.
-  std::optional<double> rate_ci95_half_width_kg_s;
+  // The compared rate, in TradeoffReport::rate_unit: the discharge rate, or the rate per unit
+  // thickness where the study varies the thickness.
+  double mean_rate = 0;
+  // Half-width of the rate's 95% interval, t(0.975, n - 1) s / sqrt(n), in rate_unit; absent for
+  // one run.
+  std::optional<double> rate_ci95_half_width;
   double mean_wall_s = 0;  // mean over the replicates, s: the cost
   double mean_particle_steps_per_s = 0;
   // The work of a run, particle-steps (wall time times throughput), mean over the replicates.
@@ -69,6 +77,9 @@ struct TradeoffReport {
   // The cheapest setting with |deviation| <= tolerance (the reference qualifies itself).
   std::optional<std::size_t> recommended;
   double tolerance = 0;
+  // Whether the settings carry kThicknessKey, so that the rates are compared per unit thickness.
+  bool per_unit_thickness = false;
+  const char* rate_unit = "kg/s";  // "kg/(s m)" per unit thickness
   // What limits the reading, e.g. a reference whose own interval is wider than the tolerance (the
   // study cannot then resolve deviations at that level: more seeds are needed).
   std::vector<std::string> notes;
