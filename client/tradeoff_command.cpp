@@ -301,17 +301,17 @@ plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::
   std::vector<const analysis::TradeoffSettingResult*> front;
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
     const analysis::TradeoffSettingResult& s = report.settings[i];
-    settings.x.push_back(s.mean_wall_s);
+    settings.x.push_back(s.cost_s);
     settings.y.push_back(100 * s.deviation);
     settings.y_error.push_back(s.deviation_ci95_half_width ? 100 * *s.deviation_ci95_half_width : 0);
     settings.point_labels.push_back(std::to_string(i));
     if (s.pareto) front.push_back(&s);
   }
-  std::sort(front.begin(), front.end(), [](const auto* a, const auto* b) { return a->mean_wall_s < b->mean_wall_s; });
+  std::sort(front.begin(), front.end(), [](const auto* a, const auto* b) { return a->cost_s < b->cost_s; });
   plot::Series pareto;
   pareto.label = "Pareto front";
   for (const auto* s : front) {
-    pareto.x.push_back(s->mean_wall_s);
+    pareto.x.push_back(s->cost_s);
     pareto.y.push_back(100 * s->deviation);
   }
   const auto [cheapest, dearest] = std::minmax_element(settings.x.begin(), settings.x.end());
@@ -337,12 +337,17 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   std::map<std::string, int> without_rate;  // setting text -> runs that gave no rate
   for (const auto& r : response.results()) {
     analysis::TradeoffSetting setting;
+    std::int64_t seed = 0;  // a sweep without a seed axis: one seed, so nothing can be paired
     for (const auto& p : r.job().parameters()) {
-      if (p.key() != "seed") setting.emplace_back(p.key(), p.value());
+      if (p.key() == "seed") {
+        seed = static_cast<std::int64_t>(p.value());
+      } else {
+        setting.emplace_back(p.key(), p.value());
+      }
     }
     const auto& summary = r.result().summary();
     if (r.has_result() && summary.has_discharge_rate_kg_s()) {
-      runs.push_back({setting, summary.discharge_rate_kg_s(), summary.wall_s(), summary.particle_steps_per_s()});
+      runs.push_back({setting, summary.discharge_rate_kg_s(), summary.wall_s(), summary.particle_steps_per_s(), seed});
     } else {
       ++without_rate[setting_text(setting)];
     }
@@ -386,6 +391,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
       j["settings"].push_back({{"setting", setting},
                                {"replicates", s.replicates},
                                {"mean_wall_s", s.mean_wall_s},
+                               {"cost_s", s.cost_s},
                                {"speedup", s.speedup},
                                {"particle_steps", s.mean_particle_steps},
                                {"work_speedup", s.work_speedup},
@@ -394,6 +400,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                                {"rate_ci95_half_width", optional(s.rate_ci95_half_width)},
                                {"deviation", s.deviation},
                                {"deviation_ci95_half_width", optional(s.deviation_ci95_half_width)},
+                               {"paired", s.paired},
                                {"within_noise", s.within_noise},
                                {"pareto", s.pareto}});
     }
@@ -419,6 +426,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     std::cout << ' ' << report.rate_unit << ", deviation " << significant(100 * s.deviation, 3) << "%";
     if (s.deviation_ci95_half_width) {
       std::cout << " +/- " << significant(100 * *s.deviation_ci95_half_width, 2) << "% ("
+                << (s.paired ? "paired by seed: the same runs read over another window; " : "")
                 << (s.within_noise ? "inside" : "outside") << " the replicate noise)";
     }
     std::cout << (i == report.reference ? "  [reference]" : "") << '\n';

@@ -80,7 +80,8 @@ struct TradeoffReportOptions {
 };
 
 // The report as a figure: each setting's deviation from the reference (%, with its 95% interval)
-// against its wall time per run, labelled with its index in the report's table; the Pareto front
+// against its cost, the wall time per run (the reference's for a steady window: the same runs),
+// labelled with its index in the report's table; the Pareto front
 // (on |deviation|) as a line through its settings in order of cost, so it may cross zero; the
 // tolerance as a band of two lines.
 plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::string& title);

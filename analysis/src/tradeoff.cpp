@@ -1,6 +1,9 @@
 #include "analysis/tradeoff.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <map>
 #include <optional>
 
 #include "analysis/statistics.hpp"
@@ -26,6 +29,39 @@ std::optional<double> varied_thickness(const TradeoffSetting& setting) {
     if (key == kThicknessKey) return value;
   }
   return std::nullopt;
+}
+
+bool only_the_reading_differs(const TradeoffSetting& setting, const TradeoffSetting& reference) {
+  if (setting.size() != reference.size()) return false;
+  for (std::size_t k = 0; k < setting.size(); ++k) {
+    if (setting[k].first != reference[k].first) return false;
+    const bool reading = std::find(std::begin(kReadingKeys), std::end(kReadingKeys), setting[k].first) !=
+                         std::end(kReadingKeys);
+    if (setting[k].second != reference[k].second && !reading) return false;
+  }
+  return true;
+}
+
+// The half-width of the 95% interval of the per-seed differences of the compared rate, where
+// both groups hold the same seeds once each and there are at least two; nullopt otherwise.
+std::optional<double> paired_half_width(const Group& group, const Group& reference) {
+  if (group.runs.size() != reference.runs.size() || group.runs.size() < 2) return std::nullopt;
+  std::map<std::int64_t, double> reference_rates;
+  for (const TradeoffRun* run : reference.runs) reference_rates[run->seed] = run->rate_kg_s;
+  std::vector<double> differences;
+  for (const TradeoffRun* run : group.runs) {
+    const auto found = reference_rates.find(run->seed);
+    if (found == reference_rates.end()) return std::nullopt;
+    differences.push_back(run->rate_kg_s - found->second);
+    reference_rates.erase(found);
+  }
+  const double n = static_cast<double>(differences.size());
+  double mean = 0;
+  for (double d : differences) mean += d / n;
+  double squares = 0;
+  for (double d : differences) squares += (d - mean) * (d - mean);
+  const double divisor = varied_thickness(group.setting).value_or(1.0);
+  return student_t_quantile(0.975, n - 1) * std::sqrt(squares / (n - 1) / n) / divisor;
 }
 
 TradeoffSettingResult summarise(const Group& group) {
@@ -100,11 +136,21 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
   }
 
   const TradeoffSettingResult& reference = settings[report.reference];
-  for (TradeoffSettingResult& s : settings) {
-    s.speedup = reference.mean_wall_s / s.mean_wall_s;
-    s.work_speedup = reference.mean_particle_steps / s.mean_particle_steps;
+  for (std::size_t i = 0; i < settings.size(); ++i) {
+    TradeoffSettingResult& s = settings[i];
+    const std::optional<double> paired =
+        i != report.reference && only_the_reading_differs(s.setting, reference.setting)
+            ? paired_half_width(groups[i], groups[report.reference])
+            : std::nullopt;
+    s.paired = paired.has_value();
+    s.cost_s = s.paired ? reference.mean_wall_s : s.mean_wall_s;
+    s.speedup = reference.mean_wall_s / s.cost_s;
+    s.work_speedup = s.paired ? 1.0 : reference.mean_particle_steps / s.mean_particle_steps;
     s.deviation = (s.mean_rate - reference.mean_rate) / reference.mean_rate;
-    if (s.rate_ci95_half_width && reference.rate_ci95_half_width) {
+    if (paired) {
+      s.deviation_ci95_half_width = *paired / reference.mean_rate;
+      s.within_noise = std::abs(s.deviation) <= *s.deviation_ci95_half_width;
+    } else if (s.rate_ci95_half_width && reference.rate_ci95_half_width) {
       const double own = *s.rate_ci95_half_width;
       const double theirs = &s == &reference ? 0.0 : *reference.rate_ci95_half_width;
       s.deviation_ci95_half_width = std::hypot(own, theirs) / reference.mean_rate;
@@ -114,9 +160,9 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
   for (TradeoffSettingResult& s : settings) {
     s.pareto = true;
     for (const TradeoffSettingResult& other : settings) {
-      const bool as_cheap = other.mean_wall_s <= s.mean_wall_s;
+      const bool as_cheap = other.cost_s <= s.cost_s;
       const bool as_close = std::abs(other.deviation) <= std::abs(s.deviation);
-      const bool better = other.mean_wall_s < s.mean_wall_s || std::abs(other.deviation) < std::abs(s.deviation);
+      const bool better = other.cost_s < s.cost_s || std::abs(other.deviation) < std::abs(s.deviation);
       if (&other != &s && as_cheap && as_close && better) s.pareto = false;
     }
   }
@@ -130,7 +176,7 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
   }
   for (std::size_t i = 0; i < settings.size(); ++i) {
     if (std::abs(settings[i].deviation) > options.tolerance) continue;
-    if (!report.recommended || settings[i].mean_wall_s < settings[*report.recommended].mean_wall_s) {
+    if (!report.recommended || settings[i].cost_s < settings[*report.recommended].cost_s) {
       report.recommended = i;
     }
   }

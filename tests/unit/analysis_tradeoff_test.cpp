@@ -163,6 +163,54 @@ TEST(Tradeoff, AStudyOfTheThicknessComparesTheRatePerUnitThickness) {
   EXPECT_STREQ(plain.rate_unit, "kg/s");
 }
 
+// A steady window is a reading of the same runs: seed by seed, the window's runs are the
+// reference's. Their rates scatter by 2% across seeds, yet each seed reads 0.001 kg/s (1%) higher over
+// the other window, so the paired interval is zero wide and the 1% is resolved, while the
+// unpaired one (about 5%) would call it noise. A setting that changes the run is not paired.
+TEST(Tradeoff, AWindowIsPairedWithTheReferenceSeedBySeed) {
+  const auto window = [](double start) {
+    return analysis::TradeoffSetting{{"numerics.time_step_fraction", 0.2}, {"discharge.steady_window_start", start}};
+  };
+  const analysis::TradeoffSetting finer{{"numerics.time_step_fraction", 0.1}, {"discharge.steady_window_start", 0.2}};
+  std::vector<analysis::TradeoffRun> runs;
+  const double rates[] = {0.098, 0.100, 0.102};
+  for (std::int64_t seed = 1; seed <= 3; ++seed) {
+    const double rate = rates[seed - 1];
+    runs.push_back({window(0.2), rate, 10, 1e6, seed});
+    runs.push_back({window(0.4), rate + 0.001, 7, 1e6, seed});  // the same run on a quieter machine
+    runs.push_back({finer, rate + 0.001, 20, 1e6, seed});
+  }
+  analysis::TradeoffOptions options;
+  options.reference = 0;
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs, options);
+  ASSERT_EQ(report.error, "");
+  const auto& paired = report.settings[1];
+  EXPECT_TRUE(paired.paired);
+  EXPECT_NEAR(paired.deviation, 0.01, 1e-12);
+  ASSERT_TRUE(paired.deviation_ci95_half_width.has_value());
+  EXPECT_NEAR(*paired.deviation_ci95_half_width, 0.0, 1e-9);
+  EXPECT_FALSE(paired.within_noise);
+  // The same runs cost the same: the quieter machine's 7 s buy nothing, so the reference stays
+  // the cheapest within the tolerance, and it dominates the window on the Pareto front.
+  EXPECT_EQ(paired.cost_s, 10.0);
+  EXPECT_EQ(paired.speedup, 1.0);
+  EXPECT_EQ(paired.work_speedup, 1.0);
+  EXPECT_EQ(report.recommended, std::optional<std::size_t>(0));
+  EXPECT_FALSE(paired.pareto);
+  const auto& unpaired = report.settings[2];
+  EXPECT_FALSE(unpaired.paired);
+  EXPECT_NEAR(unpaired.deviation, 0.01, 1e-12);
+  EXPECT_GT(*unpaired.deviation_ci95_half_width, 0.04);
+  EXPECT_TRUE(unpaired.within_noise);
+
+  // Without the reference's seeds there is nothing to pair with.
+  std::vector<analysis::TradeoffRun> other_seeds = runs;
+  for (auto& run : other_seeds) {
+    if (run.setting == window(0.4)) run.seed += 10;
+  }
+  EXPECT_FALSE(analysis::report_tradeoff(other_seeds, options).settings[1].paired);
+}
+
 TEST(Tradeoff, EmptyStudiesAndRunsWithoutARateAreRefused) {
   EXPECT_THAT(analysis::report_tradeoff({}).error, HasSubstr("no runs"));
   const std::vector<analysis::TradeoffRun> runs = {{fraction(0.1), 0.0, 4, 1e6}};

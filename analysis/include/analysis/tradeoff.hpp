@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -21,12 +22,15 @@ using TradeoffSetting = std::vector<std::pair<std::string, double>>;
 // unit thickness, kg/(s m): the rate of a slot grows with the slab, and its accuracy is the
 // question of whether the rate per metre has converged.
 inline constexpr const char* kThicknessKey = "hopper.thickness_m";
+// The keys that change how a run's M(t) is read, not the run.
+inline constexpr const char* kReadingKeys[] = {"discharge.steady_window_start", "discharge.steady_window_end"};
 
 struct TradeoffRun {
   TradeoffSetting setting;
   double rate_kg_s = 0;
   double wall_s = 0;                // the run's wall time, s
   double particle_steps_per_s = 0;  // its throughput, particle-steps per wall second
+  std::int64_t seed = 0;            // the replicate's seed: the same seed, the same run where only the reading differs
 };
 
 struct TradeoffOptions {
@@ -50,20 +54,29 @@ struct TradeoffSettingResult {
   // Half-width of the rate's 95% interval, t(0.975, n - 1) s / sqrt(n), in rate_unit; absent for
   // one run.
   std::optional<double> rate_ci95_half_width;
-  double mean_wall_s = 0;  // mean over the replicates, s: the cost
+  double mean_wall_s = 0;  // mean over the replicates, s
+  // The cost that the speed-ups, the Pareto front and the recommendation compare, s: the mean wall
+  // time, or the reference's where `paired`, whose runs are the reference's own.
+  double cost_s = 0;
   double mean_particle_steps_per_s = 0;
   // The work of a run, particle-steps (wall time times throughput), mean over the replicates.
   // Unlike the wall time it does not depend on what else the machine ran.
   double mean_particle_steps = 0;
-  double speedup = 0;    // the reference's mean wall time over this setting's
+  double speedup = 0;    // the reference's cost over this setting's
   // The reference's mean work over this setting's: the load-free speed-up wherever a step costs
   // the same in both settings (time-step fraction, stiffness), not where the knob changes a
   // step's cost (the neighbour skin).
   double work_speedup = 0;
   double deviation = 0;  // (rate - reference rate) / reference rate
-  // Half-width of the deviation's 95% interval from both settings' intervals (combined in
-  // quadrature) relative to the reference rate; absent when either setting has one run.
+  // Half-width of the deviation's 95% interval relative to the reference rate: from both
+  // settings' intervals in quadrature, or, where `paired`, from the per-seed differences; absent
+  // when either setting has one run.
   std::optional<double> deviation_ci95_half_width;
+  // The setting differs from the reference only in the steady window (kReadingKeys) and has
+  // the reference's seeds: its runs are the reference's, read over another window (the solver is
+  // deterministic), so each seed's difference is the window's alone and the interval is theirs,
+  // t(0.975, n - 1) s / sqrt(n), and it costs what the reference costs.
+  bool paired = false;
   // |deviation| is inside that interval: the replicates cannot tell the rates apart.
   bool within_noise = false;
   // No other setting is at least as cheap and at least as close to the reference, and strictly
