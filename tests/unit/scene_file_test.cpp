@@ -307,6 +307,20 @@ TEST(SceneDocs, SchemaTableListsEveryKeyOnce) {
   EXPECT_THAT(md, HasSubstr("| `material.poisson_ratio` | 1 | [0, 0.5) | 0.3 |"));
 }
 
+// The fill-height study's scene (docs/speed-accuracy.md) is the base hopper in a bin 1.5 times
+// taller, with room for 1.5 times the fill: nothing else differs.
+TEST(SceneFile, TallBaseSceneIsTheBaseSceneInATallerBin) {
+  const hopper::SceneFileResult base = hopper::read_scene_file(source_path("scenes/anand2008-base.yaml"));
+  const hopper::SceneFileResult tall = hopper::read_scene_file(source_path("scenes/anand2008-base-tall.yaml"));
+  ASSERT_TRUE(base.scene.has_value());
+  ASSERT_TRUE(tall.scene.has_value());
+  EXPECT_DOUBLE_EQ(tall.scene->hopper.bin_height_m, 1.5 * base.scene->hopper.bin_height_m);
+  dem::Scene lowered = *tall.scene;
+  lowered.hopper.bin_height_m = base.scene->hopper.bin_height_m;
+  lowered.name = base.scene->name;
+  EXPECT_EQ(dem::canonical_scene_text(lowered), dem::canonical_scene_text(*base.scene));
+}
+
 // Every scene the repository ships is valid and fits its bin.
 TEST(SceneFile, EveryShippedSceneIsValid) {
   std::size_t scenes = 0;
