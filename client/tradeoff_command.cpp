@@ -95,6 +95,16 @@ std::string setting_text(const analysis::TradeoffSetting& setting) {
   return text;
 }
 
+// What sets a setting apart from the reference, for its point in the figure: the knobs whose
+// values differ (a sweep's jobs all carry the same keys in the same order), or "reference".
+std::string point_label(const analysis::TradeoffSetting& setting, const analysis::TradeoffSetting& reference) {
+  analysis::TradeoffSetting differing;
+  for (std::size_t k = 0; k < setting.size(); ++k) {
+    if (setting[k] != reference[k]) differing.push_back(setting[k]);
+  }
+  return differing.empty() ? "reference" : setting_text(differing);
+}
+
 }  // namespace
 
 const std::vector<std::string>& tradeoff_knob_keys() {
@@ -304,7 +314,7 @@ plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::
     settings.x.push_back(s.cost_s);
     settings.y.push_back(100 * s.deviation);
     settings.y_error.push_back(s.deviation_ci95_half_width ? 100 * *s.deviation_ci95_half_width : 0);
-    settings.point_labels.push_back(std::to_string(i));
+    settings.point_labels.push_back(std::to_string(i) + ": " + point_label(s.setting, report.settings[report.reference].setting));
     if (s.pareto) front.push_back(&s);
   }
   std::sort(front.begin(), front.end(), [](const auto* a, const auto* b) { return a->cost_s < b->cost_s; });
@@ -319,8 +329,12 @@ plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::
   plot::Series band;
   band.label = "tolerance +/-" + significant(tolerance_percent, 3) + "%";
   if (cheapest != settings.x.end()) {
+    // Settings of one cost (a steady-window study) would make the band a point: give it width.
+    const bool one_cost = *dearest <= *cheapest;
+    const double from = one_cost ? 0.9 * *cheapest : *cheapest;
+    const double to = one_cost ? 1.1 * *dearest : *dearest;
     // One series broken by a NaN, so that both lines take one colour and one legend entry.
-    band.x = {*cheapest, *dearest, std::nan(""), *cheapest, *dearest};
+    band.x = {from, to, std::nan(""), from, to};
     band.y = {tolerance_percent, tolerance_percent, std::nan(""), -tolerance_percent, -tolerance_percent};
   }
   figure.series = {std::move(settings), std::move(pareto), std::move(band)};

@@ -81,9 +81,9 @@ struct TradeoffReportOptions {
 
 // The report as a figure: each setting's deviation from the reference (%, with its 95% interval)
 // against its cost, the wall time per run (the reference's for a steady window: the same runs),
-// labelled with its index in the report's table; the Pareto front
-// (on |deviation|) as a line through its settings in order of cost, so it may cross zero; the
-// tolerance as a band of two lines.
+// labelled with its index in the report's table and the knobs that differ from the reference's;
+// the Pareto front (on |deviation|) as a line through its settings in order of cost, so it may
+// cross zero; the tolerance as a band of two lines.
 plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::string& title);
 int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
                             const TradeoffReportOptions& options);

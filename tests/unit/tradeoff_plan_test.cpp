@@ -175,7 +175,8 @@ TEST(TradeoffFigure, ShowsEverySettingTheParetoFrontAndTheTolerance) {
   EXPECT_NEAR(settings.y[0], 0, 1e-9);
   EXPECT_NEAR(settings.y[1], -3, 1e-9);  // 0.097 against 0.100
   EXPECT_NEAR(settings.y[2], 0, 1e-9);
-  EXPECT_THAT(settings.point_labels, ElementsAre("0", "1", "2"));
+  EXPECT_THAT(settings.point_labels,
+              ElementsAre("0: time_step_fraction=0.2", "1: time_step_fraction=0.4", "2: reference"));
   ASSERT_EQ(settings.y_error.size(), 3u);
   EXPECT_NEAR(settings.y_error[0], 100 * *report.settings[0].deviation_ci95_half_width, 1e-9);
   // Cheapest first: the 10 s setting (-3%), then the 20 s one (0%); the 40 s reference is no
@@ -192,6 +193,26 @@ TEST(TradeoffFigure, ShowsEverySettingTheParetoFrontAndTheTolerance) {
   EXPECT_EQ(band.x.front(), 10);
   EXPECT_EQ(band.x[1], 40);
   EXPECT_THAT(band.label, HasSubstr("2%"));
+}
+
+// Steady windows are the reference's runs read otherwise: every point stands at the reference's
+// cost, labelled by the window it changes, and the tolerance band still has a width to show.
+TEST(TradeoffFigure, AStudyOfOneCostStillShowsItsToleranceBand) {
+  using Setting = analysis::TradeoffSetting;
+  const Setting own{{"discharge.steady_window_end", 0.8}}, shorter{{"discharge.steady_window_end", 0.6}};
+  std::vector<analysis::TradeoffRun> runs;
+  for (std::int64_t seed = 1; seed <= 2; ++seed) {
+    runs.push_back({own, 0.100 + 0.001 * seed, 20, 1e6, seed});
+    runs.push_back({shorter, 0.102 + 0.001 * seed, 15, 1e6, seed});
+  }
+  analysis::TradeoffOptions options;
+  options.reference = 0;
+  const hopper::plot::Figure figure = hopper::tradeoff_figure(analysis::report_tradeoff(runs, options), "window");
+  EXPECT_THAT(figure.series[0].x, ElementsAre(20, 20));
+  EXPECT_THAT(figure.series[0].point_labels, ElementsAre("0: reference", "1: steady_window_end=0.6"));
+  const hopper::plot::Series& band = figure.series[2];
+  EXPECT_LT(band.x.front(), 20);
+  EXPECT_GT(band.x[1], 20);
 }
 
 }  // namespace
