@@ -31,6 +31,11 @@ std::optional<double> varied_thickness(const TradeoffSetting& setting) {
   return std::nullopt;
 }
 
+// The rate a study compares: per unit thickness, kg/(s m), where the thickness varies; kg/s else.
+double compared_rate(const TradeoffSetting& setting, const TradeoffRun& run) {
+  return run.rate_kg_s / varied_thickness(setting).value_or(1.0);
+}
+
 bool only_the_reading_differs(const TradeoffSetting& setting, const TradeoffSetting& reference) {
   if (setting.size() != reference.size()) return false;
   for (std::size_t k = 0; k < setting.size(); ++k) {
@@ -47,12 +52,12 @@ bool only_the_reading_differs(const TradeoffSetting& setting, const TradeoffSett
 std::optional<double> paired_half_width(const Group& group, const Group& reference) {
   if (group.runs.size() != reference.runs.size() || group.runs.size() < 2) return std::nullopt;
   std::map<std::int64_t, double> reference_rates;
-  for (const TradeoffRun* run : reference.runs) reference_rates[run->seed] = run->rate_kg_s;
+  for (const TradeoffRun* run : reference.runs) reference_rates[run->seed] = compared_rate(reference.setting, *run);
   std::vector<double> differences;
   for (const TradeoffRun* run : group.runs) {
     const auto found = reference_rates.find(run->seed);
     if (found == reference_rates.end()) return std::nullopt;
-    differences.push_back(run->rate_kg_s - found->second);
+    differences.push_back(compared_rate(group.setting, *run) - found->second);
     reference_rates.erase(found);
   }
   const double n = static_cast<double>(differences.size());
@@ -60,8 +65,7 @@ std::optional<double> paired_half_width(const Group& group, const Group& referen
   for (double d : differences) mean += d / n;
   double squares = 0;
   for (double d : differences) squares += (d - mean) * (d - mean);
-  const double divisor = varied_thickness(group.setting).value_or(1.0);
-  return student_t_quantile(0.975, n - 1) * std::sqrt(squares / (n - 1) / n) / divisor;
+  return student_t_quantile(0.975, n - 1) * std::sqrt(squares / (n - 1) / n);
 }
 
 TradeoffSettingResult summarise(const Group& group) {
@@ -69,10 +73,8 @@ TradeoffSettingResult summarise(const Group& group) {
   r.setting = group.setting;
   r.replicates = group.runs.size();
   const double n = static_cast<double>(r.replicates);
-  const double divisor = varied_thickness(group.setting).value_or(1.0);
-  auto compared_rate = [divisor](const TradeoffRun* run) { return run->rate_kg_s / divisor; };
   for (const TradeoffRun* run : group.runs) {
-    r.mean_rate += compared_rate(run) / n;
+    r.mean_rate += compared_rate(group.setting, *run) / n;
     r.mean_wall_s += run->wall_s / n;
     r.mean_particle_steps_per_s += run->particle_steps_per_s / n;
     r.mean_particle_steps += run->wall_s * run->particle_steps_per_s / n;
@@ -80,7 +82,8 @@ TradeoffSettingResult summarise(const Group& group) {
   if (r.replicates >= 2) {
     double squares = 0;
     for (const TradeoffRun* run : group.runs) {
-      squares += (compared_rate(run) - r.mean_rate) * (compared_rate(run) - r.mean_rate);
+      const double deviation = compared_rate(group.setting, *run) - r.mean_rate;
+      squares += deviation * deviation;
     }
     const double standard_error = std::sqrt(squares / (n - 1) / n);
     r.rate_ci95_half_width = student_t_quantile(0.975, n - 1) * standard_error;
