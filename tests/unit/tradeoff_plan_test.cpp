@@ -23,6 +23,17 @@ dem::Scene minimal_scene() {
   return *parsed.scene;
 }
 
+hopper::v1::Scene wire_minimal_scene() {
+  hopper::v1::Scene scene;
+  EXPECT_TRUE(wire::scene_from_keys(hopper_test::minimal_scene_keys(), scene).empty());
+  return scene;
+}
+
+// The plan's sweep on the minimal scene, expanded by the server's rules.
+wire::SweepExpansion expand(const hopper::TradeoffPlan& plan) {
+  return wire::expand_sweep(hopper::tradeoff_sweep(plan, wire_minimal_scene(), "study"), {});
+}
+
 TEST(TradeoffPlan, DefaultKnobsVaryOneAtATimeAndEndWithTheMostAccurate) {
   const dem::Scene base = minimal_scene();
   const double skin = base.numerics.neighbor_skin_m;
@@ -44,14 +55,12 @@ TEST(TradeoffPlan, DefaultKnobsVaryOneAtATimeAndEndWithTheMostAccurate) {
 
 TEST(TradeoffPlan, TheSweepIsAListOfEverySettingForEverySeedThatTheServerAccepts) {
   const dem::Scene base = minimal_scene();
-  hopper::v1::Scene wire_base;
-  ASSERT_TRUE(wire::scene_from_keys(hopper_test::minimal_scene_keys(), wire_base).empty());
   std::string error;
   const auto knob = hopper::parse_tradeoff_knob("particles.count=50,100", error);
   ASSERT_TRUE(knob.has_value()) << error;
   const hopper::TradeoffPlan plan = hopper::plan_tradeoff(base, {*knob}, 2);
   ASSERT_EQ(plan.settings.size(), 2u);  // the scene's own 100 is also the most accurate
-  const hopper::v1::SweepSpec spec = hopper::tradeoff_sweep(plan, wire_base, "study");
+  const hopper::v1::SweepSpec spec = hopper::tradeoff_sweep(plan, wire_minimal_scene(), "study");
   EXPECT_EQ(spec.combination(), hopper::v1::LIST);
   const wire::SweepExpansion expansion = wire::expand_sweep(spec, {});
   ASSERT_THAT(expansion.errors, ::testing::IsEmpty());
@@ -65,15 +74,12 @@ TEST(TradeoffPlan, TheSweepIsAListOfEverySettingForEverySeedThatTheServerAccepts
 
 // Fresh replicates for a study already run: the same settings with seeds from --first-seed on.
 TEST(TradeoffPlan, FirstSeedShiftsEverySettingsReplicates) {
-  hopper::v1::Scene wire_base;
-  ASSERT_TRUE(wire::scene_from_keys(hopper_test::minimal_scene_keys(), wire_base).empty());
   std::string error;
   const auto knob = hopper::parse_tradeoff_knob("numerics.time_step_fraction=0.1", error);
   ASSERT_TRUE(knob.has_value()) << error;
   const hopper::TradeoffPlan plan = hopper::plan_tradeoff(minimal_scene(), {*knob}, 3, 7);
   ASSERT_EQ(plan.settings.size(), 2u);
-  const wire::SweepExpansion expansion =
-      wire::expand_sweep(hopper::tradeoff_sweep(plan, wire_base, "study"), {});
+  const wire::SweepExpansion expansion = expand(plan);
   ASSERT_THAT(expansion.errors, ::testing::IsEmpty());
   std::vector<std::int64_t> seeds;
   for (const auto& job : expansion.jobs) seeds.push_back(job.resolved.seed);
@@ -93,10 +99,7 @@ TEST(TradeoffPlan, ThicknessBoundaryIsAKnobGivenByName) {
   EXPECT_EQ(plan.settings[0], std::vector<double>{0.0});
   EXPECT_EQ(plan.settings[1], std::vector<double>{1.0});
   EXPECT_FALSE(plan.most_accurate_last);  // walls are an alternative, not a finer setting
-  hopper::v1::Scene wire_base;
-  ASSERT_TRUE(wire::scene_from_keys(hopper_test::minimal_scene_keys(), wire_base).empty());
-  const wire::SweepExpansion expansion =
-      wire::expand_sweep(hopper::tradeoff_sweep(plan, wire_base, "study"), {});
+  const wire::SweepExpansion expansion = expand(plan);
   ASSERT_THAT(expansion.errors, ::testing::IsEmpty());
   ASSERT_EQ(expansion.jobs.size(), 2u);
   EXPECT_EQ(expansion.jobs[1].resolved.hopper.thickness_boundary, dem::ThicknessBoundary::walls);
@@ -119,10 +122,7 @@ TEST(TradeoffPlan, ThicknessCarriesTheCountThatKeepsTheFillHeight) {
   EXPECT_EQ(plan.settings[1], (std::vector<double>{0.0025, 50}));
   EXPECT_EQ(plan.settings[2], (std::vector<double>{0.0075, 150}));
   EXPECT_TRUE(plan.most_accurate_last);
-  hopper::v1::Scene wire_base;
-  ASSERT_TRUE(wire::scene_from_keys(hopper_test::minimal_scene_keys(), wire_base).empty());
-  const wire::SweepExpansion expansion =
-      wire::expand_sweep(hopper::tradeoff_sweep(plan, wire_base, "study"), {});
+  const wire::SweepExpansion expansion = expand(plan);
   ASSERT_THAT(expansion.errors, ::testing::IsEmpty());
   ASSERT_EQ(expansion.jobs.size(), 3u);
   EXPECT_EQ(expansion.jobs[2].resolved.particles.count, 150);
