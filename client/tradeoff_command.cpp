@@ -65,18 +65,16 @@ std::map<std::string, double> resolved_values(const dem::Scene& scene) {
 // setting's count scales with its thickness, which keeps the fill height, and the report compares
 // the rate per unit thickness (analysis::kThicknessKey).
 void scale_count_with_thickness(TradeoffPlan& plan, const std::map<std::string, double>& resolved) {
-  const auto column = [&plan](const std::string& key) {
-    return std::find_if(plan.knobs.begin(), plan.knobs.end(), [&key](const TradeoffKnob& k) { return k.key == key; }) -
-           plan.knobs.begin();
-  };
-  const auto thickness_column = static_cast<std::size_t>(column(analysis::kThicknessKey));
-  if (thickness_column == plan.knobs.size() || static_cast<std::size_t>(column(kCountKey)) != plan.knobs.size()) {
-    return;
+  std::optional<std::size_t> thickness_column;
+  for (std::size_t k = 0; k < plan.knobs.size(); ++k) {
+    if (plan.knobs[k].key == kCountKey) return;
+    if (plan.knobs[k].key == analysis::kThicknessKey) thickness_column = k;
   }
+  if (!thickness_column) return;
   const double count_per_thickness = resolved.at(kCountKey) / resolved.at(analysis::kThicknessKey);
   TradeoffKnob count{kCountKey, {}};
   for (std::vector<double>& setting : plan.settings) {
-    setting.push_back(std::round(count_per_thickness * setting[thickness_column]));
+    setting.push_back(std::round(count_per_thickness * setting[*thickness_column]));
     count.values.push_back(setting.back());
   }
   plan.knobs.push_back(std::move(count));
@@ -309,12 +307,13 @@ plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::
   settings.label = "settings (95% intervals)";
   settings.style = plot::Series::Style::markers;
   std::vector<const analysis::TradeoffSettingResult*> front;
+  const analysis::TradeoffSetting& reference = report.settings[report.reference].setting;
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
     const analysis::TradeoffSettingResult& s = report.settings[i];
     settings.x.push_back(s.cost_s);
     settings.y.push_back(100 * s.deviation);
     settings.y_error.push_back(s.deviation_ci95_half_width ? 100 * *s.deviation_ci95_half_width : 0);
-    settings.point_labels.push_back(std::to_string(i) + ": " + point_label(s.setting, report.settings[report.reference].setting));
+    settings.point_labels.push_back(std::to_string(i) + ": " + point_label(s.setting, reference));
     if (s.pareto) front.push_back(&s);
   }
   std::sort(front.begin(), front.end(), [](const auto* a, const auto* b) { return a->cost_s < b->cost_s; });
@@ -427,7 +426,9 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   std::cout << "Speed-accuracy study, sweep " << sweep_id << ": " << runs.size()
             << " runs; deviation = rate / reference rate - 1; * = on the Pareto front (no setting is"
                " both cheaper and closer)"
-            << (report.per_unit_thickness ? "; the thickness varies, so the rates compared are per unit thickness" : "") << '\n';
+            << (report.per_unit_thickness ? "; the thickness varies, so the rates compared are per unit thickness"
+                                          : "")
+            << '\n';
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
     const auto& s = report.settings[i];
     std::cout << (s.pareto ? "* " : "  ") << i << ": " << setting_text(s.setting) << '\n'

@@ -30,7 +30,7 @@ struct TradeoffRun {
   double rate_kg_s = 0;
   double wall_s = 0;                // the run's wall time, s
   double particle_steps_per_s = 0;  // its throughput, particle-steps per wall second
-  std::int64_t seed = 0;            // the replicate's seed: the same seed, the same run where only the reading differs
+  std::int64_t seed = 0;            // the replicate's seed; pairs runs that differ only in their reading
 };
 
 struct TradeoffOptions {
