@@ -31,6 +31,7 @@ target_compile_options(hopper_proto_generated PRIVATE -w)
 target_link_libraries(hopper_proto_generated PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp wire/rpc.cpp
+  wire/steady_rate.cpp
   wire/fit_codec.cpp)
 target_include_directories(hopper_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopper_proto PUBLIC hopper_proto_generated hopper_dem hopper_analysis PRIVATE OpenSSL::Crypto)

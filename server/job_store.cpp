@@ -10,7 +10,9 @@
 
 #include "sqlite.hpp"
 #include "wire/rpc.hpp"
+#include "wire/scene_codec.hpp"
 #include "wire/scene_hash.hpp"
+#include "wire/steady_rate.hpp"
 
 namespace server {
 namespace {
@@ -109,6 +111,16 @@ ALTER TABLE jobs ADD COLUMN forced INTEGER NOT NULL DEFAULT 0 CHECK (forced IN (
       R"sql(
 CREATE INDEX jobs_by_scene ON jobs(state, scene_hash);
 )sql",
+      // 3 -> 4: scenes that differ only in their steady window share a run (wire::run_hash), and
+      // a result keeps its run's discharge events to be read over another window. Rows written
+      // before have neither (NULL): they are never read again, only copied as before.
+      R"sql(
+ALTER TABLE jobs ADD COLUMN run_hash TEXT;
+CREATE INDEX jobs_by_run ON jobs(state, run_hash);
+ALTER TABLE results ADD COLUMN run_hash TEXT;
+ALTER TABLE results ADD COLUMN discharge_events BLOB;
+CREATE INDEX results_by_run ON results(run_hash, solver_version);
+)sql",
   };
 }
 
@@ -161,6 +173,14 @@ struct LeasedJob {
   bool cancel_requested = false;
   std::string worker;
   std::string scene_hash;
+  std::string run_hash;
+};
+
+// A result a job can take without running: a run of its own scene (copied), or a run that
+// differs from its scene only in the steady window (read over the job's window).
+struct Reuse {
+  std::int64_t source_job_id = 0;
+  bool read_over_own_window = false;
 };
 
 }  // namespace
@@ -197,36 +217,87 @@ struct JobStore::Impl {
         .run();
   }
 
-  // The job whose run computed this scene's result with this server's solver version, if any.
-  std::optional<std::int64_t> computed_result(const std::string& scene_hash) {
-    sqlite::Statement& hit = db.prepare(
+  // The earliest job whose run, with this server's solver version, answers this scene: one of the
+  // scene itself, or else one of the same run (`run_hash`) that kept its discharge events.
+  std::optional<Reuse> reusable_result(const std::string& scene_hash, const std::string& run_hash) {
+    sqlite::Statement& same_scene = db.prepare(
         "SELECT job_id FROM results WHERE scene_hash = ? AND solver_version = ? "
         "AND job_id = source_job_id ORDER BY job_id LIMIT 1");
-    hit.bind(scene_hash, options.solver_version);
-    std::optional<std::int64_t> source;
-    if (hit.step()) source = hit.integer(0);
-    hit.reset();
-    return source;
+    same_scene.bind(scene_hash, options.solver_version);
+    std::optional<Reuse> reuse;
+    if (same_scene.step()) reuse = Reuse{same_scene.integer(0), false};
+    same_scene.reset();
+    if (reuse) return reuse;
+    sqlite::Statement& same_run = db.prepare(
+        "SELECT job_id FROM results WHERE run_hash = ? AND solver_version = ? "
+        "AND job_id = source_job_id AND discharge_events IS NOT NULL ORDER BY job_id LIMIT 1");
+    same_run.bind(run_hash, options.solver_version);
+    if (same_run.step()) reuse = Reuse{same_run.integer(0), true};
+    same_run.reset();
+    return reuse;
+  }
+  // The source's run read over the job's own steady window: the source's summary with the rate
+  // read again from the stored discharge events, under the job's scene hash.
+  void read_result(std::int64_t job_id, std::int64_t source_job_id) {
+    sqlite::Statement& job = db.prepare("SELECT scene FROM jobs WHERE id = ?");
+    job.bind(job_id);
+    job.step();
+    v1::Scene scene;
+    scene.ParseFromString(job.text(0));
+    job.reset();
+    // Validated when it was submitted; parsing again fills in the window's defaults.
+    const dem::SceneParseResult parsed = wire::parse_wire_scene(scene);
+    if (!parsed.scene) {
+      throw StoreError(StoreError::Code::internal,
+                       "the stored scene of job " + std::to_string(job_id) + " no longer parses");
+    }
+    sqlite::Statement& source = db.prepare("SELECT summary, discharge_events FROM results WHERE job_id = ?");
+    source.bind(source_job_id);
+    source.step();
+    v1::RunSummary summary;
+    v1::DischargeEvents events;
+    summary.ParseFromString(source.text(0));
+    events.ParseFromString(source.text(1));
+    source.reset();
+    wire::read_steady_rate(events, parsed.scene->discharge.steady_window_start,
+                           parsed.scene->discharge.steady_window_end, summary);
+    db.prepare(
+          "INSERT INTO results(job_id, source_job_id, scene_hash, run_hash, solver_version, "
+          "worker_host, attempt, started_at, finished_at, summary) SELECT ?, source_job_id, "
+          "(SELECT scene_hash FROM jobs WHERE id = ?), run_hash, solver_version, worker_host, "
+          "attempt, started_at, finished_at, ? FROM results WHERE job_id = ?")
+        .bind(job_id, job_id, sqlite::Blob{deterministic_bytes(summary)}, source_job_id)
+        .run();
   }
   void copy_result(std::int64_t job_id, std::int64_t source_job_id) {
     db.prepare(
-          "INSERT INTO results(job_id, source_job_id, scene_hash, solver_version, worker_host, "
-          "attempt, started_at, finished_at, summary) SELECT ?, source_job_id, scene_hash, "
-          "solver_version, worker_host, attempt, started_at, finished_at, summary FROM results "
-          "WHERE job_id = ?")
+          "INSERT INTO results(job_id, source_job_id, scene_hash, run_hash, solver_version, "
+          "worker_host, attempt, started_at, finished_at, summary) SELECT ?, source_job_id, "
+          "scene_hash, run_hash, solver_version, worker_host, attempt, started_at, finished_at, "
+          "summary FROM results WHERE job_id = ?")
         .bind(job_id, source_job_id)
         .run();
   }
-  static std::string reused_result_note(std::int64_t source_job_id) {
-    return "reused the result of job " + std::to_string(source_job_id);
+  // The job (new or queued) takes its result from the run of `reuse.source_job_id`.
+  void take_result(std::int64_t job_id, const Reuse& reuse) {
+    if (reuse.read_over_own_window) {
+      read_result(job_id, reuse.source_job_id);
+    } else {
+      copy_result(job_id, reuse.source_job_id);
+    }
   }
-  // A queued job takes the result of `source_job_id`, an equal scene's run.
-  void settle_from_result(std::int64_t job_id, std::int64_t sweep_id, int attempts,
-                          std::int64_t source_job_id, double now) {
-    copy_result(job_id, source_job_id);
+  static std::string reused_result_note(const Reuse& reuse) {
+    const std::string source = std::to_string(reuse.source_job_id);
+    return reuse.read_over_own_window ? "read the run of job " + source + " over this scene's steady window"
+                                      : "reused the result of job " + source;
+  }
+  // A queued job takes the result of another job's run.
+  void settle_from_result(std::int64_t job_id, std::int64_t sweep_id, int attempts, const Reuse& reuse,
+                          double now) {
+    take_result(job_id, reuse);
     db.prepare("UPDATE jobs SET from_cache = 1 WHERE id = ?").bind(job_id).run();
-    move(job_id, sweep_id, v1::QUEUED, v1::SUCCEEDED, attempts, "", reused_result_note(source_job_id),
-         now, std::nullopt, /*error_is_note=*/true);
+    move(job_id, sweep_id, v1::QUEUED, v1::SUCCEEDED, attempts, "", reused_result_note(reuse), now,
+         std::nullopt, /*error_is_note=*/true);
   }
 
   // The one place a job changes state (the trigger checks the transition), with its event. A
@@ -269,8 +340,8 @@ struct JobStore::Impl {
   // The job a lease names, if the lease is its current one.
   LeasedJob check_lease(const v1::Lease& lease) {
     sqlite::Statement& row = db.prepare(
-        "SELECT sweep_id, state, lease_id, attempts, cancel_requested, worker, scene_hash "
-        "FROM jobs WHERE id = ?");
+        "SELECT sweep_id, state, lease_id, attempts, cancel_requested, worker, scene_hash, "
+        "run_hash FROM jobs WHERE id = ?");
     row.bind(lease.job_id());
     if (!row.step()) {
       throw StoreError(StoreError::Code::not_found, "no job " + std::to_string(lease.job_id()));
@@ -283,7 +354,7 @@ struct JobStore::Impl {
                            (state == v1::RUNNING ? " under another lease)" : ")"));
     }
     LeasedJob job{row.integer(0), static_cast<int>(row.integer(3)), row.integer(4) != 0,
-                  row.text(5), row.text(6)};
+                  row.text(5), row.text(6), row.text(7)};
     row.reset();
     return job;
   }
@@ -465,18 +536,18 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
       p->set_key(key);
       p->set_value(value);
     }
-    std::optional<std::int64_t> source;
-    if (!force) source = impl_->computed_result(expanded.scene_hash);
+    std::optional<Reuse> source;
+    if (!force) source = impl_->reusable_result(expanded.scene_hash, expanded.run_hash);
     db.prepare(
-          "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, state, "
-          "from_cache, forced, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+          "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, run_hash, state, "
+          "from_cache, forced, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
         .bind(outcome.sweep_id, expanded.index, sqlite::Blob{parameters.SerializeAsString()},
               sqlite::Blob{expanded.scene.SerializeAsString()}, expanded.scene_hash,
-              source ? "succeeded" : "queued", source.has_value(), force, now, now)
+              expanded.run_hash, source ? "succeeded" : "queued", source.has_value(), force, now, now)
         .run();
     const std::int64_t job_id = db.last_insert_rowid();
     if (source) {
-      impl_->copy_result(job_id, *source);
+      impl_->take_result(job_id, *source);
       ++outcome.from_cache;
     }
     Event event;
@@ -646,14 +717,17 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
   sqlite::Transaction transaction = impl_->begin();
   impl_->expire(now);
   // Fair share: the sweep with the fewest running jobs goes first, the oldest on a tie, its
-  // lowest index first. An unforced job whose scene runs for another job (of this server's solver
-  // version) is not eligible: it waits for that result instead of computing it a second time.
-  // complete() hands the result to the waiting jobs; settling here covers the rest (a result that
-  // landed before the job was queued again after an expired lease, say).
+  // lowest index first. An unforced job whose scene or run (a scene differing only in its steady
+  // window) runs for another job (of this server's solver version) is not eligible: it waits for
+  // that result instead of computing it a second time. complete() hands the result to the
+  // waiting jobs; settling here covers the rest (a result that landed before the job was queued
+  // again after an expired lease, say).
   sqlite::Statement& pick = db.prepare(
-      "SELECT q.id, q.sweep_id, q.attempts, q.scene, q.scene_hash, q.forced FROM jobs q "
-      "WHERE q.state = 'queued' AND (q.forced = 1 OR NOT EXISTS (SELECT 1 FROM jobs r "
-      "WHERE r.state = 'running' AND r.scene_hash = q.scene_hash AND r.solver_version = ?)) "
+      "SELECT q.id, q.sweep_id, q.attempts, q.scene, q.scene_hash, q.run_hash, q.forced FROM jobs q "
+      "WHERE q.state = 'queued' AND (q.forced = 1 OR (NOT EXISTS (SELECT 1 FROM jobs r "
+      "WHERE r.state = 'running' AND r.scene_hash = q.scene_hash AND r.solver_version = ?1) "
+      "AND NOT EXISTS (SELECT 1 FROM jobs r "
+      "WHERE r.state = 'running' AND r.run_hash = q.run_hash AND r.solver_version = ?1))) "
       "ORDER BY (SELECT COUNT(*) FROM jobs r WHERE r.sweep_id = q.sweep_id "
       "AND r.state = 'running'), q.sweep_id, q.job_index LIMIT 1");
   std::int64_t job_id = 0;
@@ -671,10 +745,11 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
     const int attempts = static_cast<int>(pick.integer(2));
     granted.scene.ParseFromString(pick.text(3));
     const std::string scene_hash = pick.text(4);
-    const bool forced = pick.integer(5) != 0;
+    const std::string run_hash = pick.text(5);
+    const bool forced = pick.integer(6) != 0;
     pick.reset();
-    std::optional<std::int64_t> source;
-    if (!forced) source = impl_->computed_result(scene_hash);
+    std::optional<Reuse> source;
+    if (!forced) source = impl_->reusable_result(scene_hash, run_hash);
     if (!source) {
       granted.attempt = attempts + 1;
       break;
@@ -744,7 +819,8 @@ int JobStore::store_samples(const v1::Lease& lease, const std::vector<v1::Metric
 }
 
 JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summary,
-                            const std::string& worker_host, double started_at, double now) {
+                            const std::string& worker_host, double started_at, double now,
+                            const v1::DischargeEvents& events) {
   std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
   sqlite::Transaction transaction = impl_->begin();
@@ -759,34 +835,49 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
     error = "cancelled by a client";
   }
   std::string solver_version;
+  std::optional<std::string> event_bytes;  // set where the run can be read over another window
   if (to == v1::SUCCEEDED) {
     sqlite::Statement& version = db.prepare("SELECT solver_version FROM jobs WHERE id = ?");
     version.bind(lease.job_id());
     version.step();
     solver_version = version.text(0);
     version.reset();
+    // A job written before schema 4 has no run hash; its run is never read again.
+    std::optional<std::string> run_hash;
+    if (!job.run_hash.empty()) {
+      run_hash = job.run_hash;
+      if (events.exit_times_s_size() == summary.discharged_particles()) {
+        event_bytes = events.SerializeAsString();
+      }
+    }
+    std::optional<sqlite::Blob> event_blob;
+    if (event_bytes) event_blob = sqlite::Blob{*event_bytes};
     db.prepare(
-          "INSERT INTO results(job_id, source_job_id, scene_hash, solver_version, worker_host, "
-          "attempt, started_at, finished_at, summary) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)")
-        .bind(lease.job_id(), lease.job_id(), job.scene_hash, solver_version, worker_host,
-              job.attempts, started_at, now, sqlite::Blob{summary.SerializeAsString()})
+          "INSERT INTO results(job_id, source_job_id, scene_hash, run_hash, solver_version, "
+          "worker_host, attempt, started_at, finished_at, summary, discharge_events) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+        .bind(lease.job_id(), lease.job_id(), job.scene_hash, run_hash, solver_version, worker_host,
+              job.attempts, started_at, now, sqlite::Blob{summary.SerializeAsString()}, event_blob)
         .run();
   }
   impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
   if (to == v1::SUCCEEDED && solver_version == impl_->options.solver_version) {
     // The jobs that waited for this scene take its result now, so their sweeps finish with it
-    // (a result of another solver version is never reused).
+    // (a result of another solver version is never reused), and so do those that waited for its
+    // run under another steady window, if the worker sent the run's discharge events.
     sqlite::Statement& waiting = db.prepare(
-        "SELECT id, sweep_id, attempts FROM jobs WHERE state = 'queued' AND forced = 0 "
-        "AND scene_hash = ? ORDER BY id");
-    waiting.bind(job.scene_hash);
-    std::vector<std::tuple<std::int64_t, std::int64_t, int>> twins;
+        "SELECT id, sweep_id, attempts, scene_hash = ?1 FROM jobs WHERE state = 'queued' "
+        "AND forced = 0 AND (scene_hash = ?1 OR (?2 AND run_hash = ?3)) ORDER BY id");
+    const bool readable = event_bytes.has_value();
+    waiting.bind(job.scene_hash, readable, job.run_hash);
+    std::vector<std::tuple<std::int64_t, std::int64_t, int, Reuse>> twins;
     while (waiting.step()) {
-      twins.emplace_back(waiting.integer(0), waiting.integer(1), static_cast<int>(waiting.integer(2)));
+      twins.emplace_back(waiting.integer(0), waiting.integer(1), static_cast<int>(waiting.integer(2)),
+                         Reuse{lease.job_id(), waiting.integer(3) == 0});
     }
     waiting.reset();
-    for (const auto& [twin, sweep, attempts] : twins) {
-      impl_->settle_from_result(twin, sweep, attempts, lease.job_id(), now);
+    for (const auto& [twin, sweep, attempts, reuse] : twins) {
+      impl_->settle_from_result(twin, sweep, attempts, reuse, now);
     }
   }
   impl_->commit(transaction);

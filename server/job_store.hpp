@@ -146,8 +146,11 @@ class JobStore {
                              double now);
   int store_samples(const hopper::v1::Lease& lease,
                     const std::vector<hopper::v1::MetricSample>& samples, double now);
+  // Stores the result of a completed or jammed run with its discharge events, if they are
+  // whole (one per discharged particle), for the scenes of the same run under another window.
   JobState complete(const hopper::v1::Lease& lease, const hopper::v1::RunSummary& summary,
-                    const std::string& worker_host, double started_at, double now);
+                    const std::string& worker_host, double started_at, double now,
+                    const hopper::v1::DischargeEvents& events = {});
   JobState fail(const hopper::v1::Lease& lease, const std::string& error, bool retryable,
                 double now);
   // The worker hands the job back: it is queued again and this attempt does not count.

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <set>
@@ -25,6 +26,12 @@ constexpr int kMaxSamplesPerReport = 1000;
 constexpr int kWatchBatch = 500;
 
 Status invalid(const std::string& message) { return {StatusCode::INVALID_ARGUMENT, message}; }
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
 
 Status from_store_error(const StoreError& error) {
   switch (error.code()) {
@@ -60,6 +67,35 @@ Status check_text(const std::string& text, const char* field, std::size_t min, s
   if (text.size() < min || text.size() > max) {
     return invalid(std::string(field) + ": " + std::to_string(text.size()) +
                    " bytes; allowed " + std::to_string(min) + " to " + std::to_string(max));
+  }
+  return Status::OK;
+}
+
+// The events a re-reading of the run relies on: none, or one per discharged particle, in the
+// order they left, each a finite time and a positive mass.
+Status check_discharge_events(const v1::DischargeEvents& events, const v1::RunSummary& summary) {
+  const int times = events.exit_times_s_size();
+  if (times != events.exit_masses_kg_size()) {
+    return invalid("discharge_events: " + std::to_string(times) + " exit times against " +
+                   std::to_string(events.exit_masses_kg_size()) + " masses; they pair one to one");
+  }
+  if (times == 0) return Status::OK;
+  if (times != summary.discharged_particles()) {
+    return invalid("discharge_events: " + std::to_string(times) + " events for " +
+                   std::to_string(summary.discharged_particles()) +
+                   " discharged particles (summary.discharged_particles); send one per particle or none");
+  }
+  for (int i = 0; i < times; ++i) {
+    const double time = events.exit_times_s(i);
+    const double mass = events.exit_masses_kg(i);
+    if (!std::isfinite(time) || (i > 0 && time < events.exit_times_s(i - 1))) {
+      return invalid("discharge_events.exit_times_s[" + std::to_string(i) + "]: " +
+                     number_text(time) + " s; allowed: finite, not before the one before");
+    }
+    if (!std::isfinite(mass) || mass <= 0) {
+      return invalid("discharge_events.exit_masses_kg[" + std::to_string(i) + "]: " +
+                     number_text(mass) + " kg; allowed: finite and above 0");
+    }
   }
   return Status::OK;
 }
@@ -257,9 +293,7 @@ class Services::Client final : public v1::HopperService::Service {
     if (request->has_angle_threshold_fraction()) {
       const double fraction = request->angle_threshold_fraction();
       if (!(fraction >= 0.001 && fraction <= 10)) {
-        char text[32];
-        std::snprintf(text, sizeof text, "%g", fraction);
-        return invalid(std::string("angle_threshold_fraction: ") + text + "; allowed 0.001 to 10");
+        return invalid("angle_threshold_fraction: " + number_text(fraction) + "; allowed 0.001 to 10");
       }
       angle_options.threshold_fraction = fraction;
     }
@@ -355,10 +389,14 @@ class Services::Worker final : public v1::WorkerService::Service {
         !c.ok()) {
       return c;
     }
+    if (Status e = check_discharge_events(request->discharge_events(), request->summary());
+        !e.ok()) {
+      return e;
+    }
     return guarded("CompleteJob", [&] {
       response->set_state(s_.store.complete(request->lease(), request->summary(),
                                             request->worker_host(), request->started_at(),
-                                            wire::now_s()));
+                                            wire::now_s(), request->discharge_events()));
       s_.changes.notify();
       return Status::OK;
     });

@@ -33,13 +33,6 @@ void Statement::bind_one(int index, Blob value) {
   sqlite3_bind_blob64(statement_, index, value.bytes.data(), value.bytes.size(), SQLITE_TRANSIENT);
 }
 void Statement::bind_one(int index, std::nullopt_t) { sqlite3_bind_null(statement_, index); }
-void Statement::bind_one(int index, const std::optional<double>& value) {
-  if (value) {
-    bind_one(index, *value);
-  } else {
-    bind_one(index, std::nullopt);
-  }
-}
 
 bool Statement::step() {
   const int code = sqlite3_step(statement_);

@@ -64,7 +64,14 @@ class Statement {
   void bind_one(int index, const char* value) { bind_one(index, std::string_view(value)); }
   void bind_one(int index, Blob value);
   void bind_one(int index, std::nullopt_t);
-  void bind_one(int index, const std::optional<double>& value);
+  template <typename T>
+  void bind_one(int index, const std::optional<T>& value) {
+    if (value) {
+      bind_one(index, *value);
+    } else {
+      bind_one(index, std::nullopt);
+    }
+  }
 
   sqlite3* db_;
   sqlite3_stmt* statement_ = nullptr;

@@ -12,6 +12,7 @@
 #include "run_summary.hpp"
 #include "wire/clock.hpp"
 #include "wire/scene_codec.hpp"
+#include "wire/steady_rate.hpp"
 
 namespace worker {
 namespace {
@@ -20,6 +21,10 @@ namespace v1 = hopper::v1;
 using Clock = std::chrono::steady_clock;
 
 constexpr auto kCallDeadline = std::chrono::seconds(10);
+// The discharge events ride with the result up to this size (16 bytes a particle: 262 144
+// particles), so that a CompleteJob stays well inside the server's default --max-message-bytes
+// (16 MiB). A larger run's result is whole; only a re-reading of it over another window needs them.
+constexpr std::size_t kMaxDischargeEventBytes = 4u << 20;
 
 bool lease_lost(const grpc::Status& status) {
   return status.error_code() == grpc::StatusCode::FAILED_PRECONDITION ||
@@ -292,7 +297,11 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   }
   v1::CompleteJobRequest request;
   *request.mutable_lease() = lease;
-  *request.mutable_summary() = run_summary(scene, *result);
+  *request.mutable_discharge_events() = wire::discharge_events(*result);
+  *request.mutable_summary() = run_summary(scene, *result, request.discharge_events());
+  if (request.discharge_events().ByteSizeLong() > kMaxDischargeEventBytes) {
+    request.clear_discharge_events();  // the run is not re-readable; its result is whole
+  }
   request.set_worker_host(options_.host);
   request.set_started_at(started_at);
   v1::JobStateResponse response;

@@ -1,10 +1,11 @@
 #include "run_summary.hpp"
 
-#include "analysis/discharge_rate.hpp"
+#include "wire/steady_rate.hpp"
 
 namespace worker {
 
-hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult& r) {
+hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult& r,
+                                   const hopper::v1::DischargeEvents& events) {
   hopper::v1::RunSummary s;
   s.set_status(dem::to_string(r.status));
   s.set_end_reason(dem::to_string(r.end_reason));
@@ -18,13 +19,8 @@ hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult
   s.set_wall_s(r.wall_s);
   s.set_particle_steps_per_s(r.particle_steps_per_s);
   s.set_bulk_density_kg_m3(r.bulk_density_kg_m3);
-  const auto rate = analysis::discharge_rate(r.exit_times_s, r.exit_masses_kg,
-                                             scene.discharge.steady_window_start,
-                                             scene.discharge.steady_window_end);
-  if (rate) {
-    s.set_discharge_rate_kg_s(rate->rate_kg_s);
-    s.set_discharge_rate_standard_error_kg_s(rate->standard_error_kg_s);
-  }
+  wire::read_steady_rate(events, scene.discharge.steady_window_start,
+                         scene.discharge.steady_window_end, s);
   s.set_filled_mass_kg(r.filled_mass_kg);
   s.set_discharged_mass_kg(r.discharged_mass_kg);
   s.set_discharged_particles(r.discharged_particles);

@@ -1,4 +1,5 @@
-// A finished run as the wire reports it (RunSummary), with the discharge rate fitted by analysis/.
+// A finished run as the wire reports it (RunSummary), with the discharge rate read from the run's
+// discharge events over the scene's steady window (wire/steady_rate.hpp).
 #pragma once
 
 #include "dem/scene.hpp"
@@ -7,6 +8,7 @@
 
 namespace worker {
 
-hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult& result);
+hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult& result,
+                                   const hopper::v1::DischargeEvents& events);
 
 }  // namespace worker

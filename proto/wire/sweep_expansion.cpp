@@ -242,6 +242,7 @@ SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits
     }
     job.resolved = *parsed.scene;
     job.scene_hash = scene_hash(job.resolved);
+    job.run_hash = run_hash(job.resolved);
     out.jobs.push_back(std::move(job));
   }
   if (suppressed_errors > 0) {

@@ -21,6 +21,7 @@ struct ExpandedJob {
   hopper::v1::Scene scene;  // the base with this job's values
   dem::Scene resolved;
   std::string scene_hash;
+  std::string run_hash;  // wire::run_hash: shared by the scenes that differ only in their window
 };
 
 struct SweepLimits {

@@ -22,6 +22,7 @@
 #include "hopper/v1/service.pb.h"
 #include "job_store.hpp"
 #include "wire/scene_codec.hpp"
+#include "wire/steady_rate.hpp"
 #include "wire/sweep_expansion.hpp"
 
 // gtest's own protobuf printer trips GCC 12's -Wrestrict false positive; this one prints the same.
@@ -969,6 +970,129 @@ TEST_F(JobStoreTest, ForcedJobRunsBesideItsRunningTwin) {
   EXPECT_EQ(only_job(forced.sweep_id).state(), v1::RUNNING);
 }
 
+// A run whose first half of particles (1 g each) left at 0.02 kg/s and the second half at
+// 0.01 kg/s: a window in the second half reads 0.01 kg/s, the default 0.2-0.8 a rate between.
+v1::DischargeEvents two_rate_events(int particles = 200) {
+  constexpr double kMass = 0.001;
+  v1::DischargeEvents events;
+  double time = 0;
+  for (int i = 0; i < particles; ++i) {
+    time += kMass / (i < particles / 2 ? 0.02 : 0.01);
+    events.add_exit_times_s(time);
+    events.add_exit_masses_kg(kMass);
+  }
+  return events;
+}
+
+// The summary a worker sends with those events, read over the minimal scene's window.
+v1::RunSummary summary_of(const v1::DischargeEvents& events) {
+  v1::RunSummary s = summary();
+  s.set_discharged_particles(events.exit_times_s_size());
+  wire::read_steady_rate(events, 0.2, 0.8, s);
+  return s;
+}
+
+// The minimal scene with each of these steady-window starts: one job each, or the base's own
+// window for no starts.
+v1::SweepSpec window_spec(const std::string& name, const std::vector<double>& starts) {
+  v1::SweepSpec spec = sweep_spec(1, name);
+  v1::Axis* axis = spec.add_axes();
+  axis->set_key("discharge.steady_window_start");
+  for (double start : starts) axis->add_values(start);
+  return spec;
+}
+
+v1::RunSummary without_rate(v1::RunSummary summary) {
+  summary.clear_discharge_rate_kg_s();
+  summary.clear_discharge_rate_standard_error_kg_s();
+  return summary;
+}
+
+// A scene that differs from a run's only in its steady window is that run read another way: it
+// succeeds at submission with the run's summary, the rate read over its own window.
+TEST_F(JobStoreTest, ASceneDifferingOnlyInItsWindowIsReadFromTheStoredRun) {
+  const auto first = submit("req-1", sweep_spec(1, "first"));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  const v1::DischargeEvents events = two_rate_events();
+  const v1::RunSummary run = summary_of(events);
+  ASSERT_EQ(store().complete(granted->lease, run, "host-w1", kT0, kT0 + 100, events), v1::SUCCEEDED);
+  const std::int64_t original = granted->lease.job_id();
+
+  const auto second = submit("req-2", window_spec("late window", {0.6}), kT0 + 200);
+  EXPECT_EQ(second.from_cache, 1);
+  const v1::Job job = only_job(second.sweep_id);
+  EXPECT_EQ(job.state(), v1::SUCCEEDED);
+  EXPECT_TRUE(job.from_cache());
+  EXPECT_NE(job.scene_hash(), only_job(first.sweep_id).scene_hash());
+  const std::vector<v1::JobResult> results = store().results(second.sweep_id);
+  ASSERT_THAT(results, SizeIs(1));
+  const v1::Result& result = results[0].result();
+  EXPECT_EQ(result.source_job_id(), original);
+  EXPECT_EQ(result.scene_hash(), job.scene_hash());
+  EXPECT_EQ(result.finished_at(), kT0 + 100);
+  // 0.6-0.8 of the mass left in the second half, at 0.01 kg/s; the run's own window reads more.
+  EXPECT_NEAR(result.summary().discharge_rate_kg_s(), 0.01, 1e-12);
+  EXPECT_GT(run.discharge_rate_kg_s(), 0.0105);
+  EXPECT_EQ(without_rate(result.summary()).SerializeAsString(), without_rate(run).SerializeAsString());
+  const std::vector<v1::Event> log = store().events_after(second.sweep_id, 0, 1000);
+  ASSERT_THAT(log, SizeIs(1));
+  EXPECT_THAT(log[0].transition().error(),
+              HasSubstr("read the run of job " + std::to_string(original) + " over this scene's steady window"));
+
+  // The run's own scene is still copied whole, not read again.
+  const auto third = submit("req-3", sweep_spec(1, "third"), kT0 + 300);
+  EXPECT_EQ(store().results(third.sweep_id)[0].result().summary().SerializeAsString(),
+            run.SerializeAsString());
+}
+
+// Window settings submitted with their run (a speed-accuracy study of the window) wait while it
+// runs and are read from it when it lands: the run is computed once for all of them.
+TEST_F(JobStoreTest, WindowTwinsWaitForTheirRunAndAreReadWhenItLands) {
+  const auto study = submit("req-1", window_spec("windows", {0.2, 0.6}));
+  const auto granted = lease("w1", kT0 + 1);
+  ASSERT_TRUE(granted);
+  EXPECT_EQ(store().get_job(granted->lease.job_id()).index(), 0);
+  EXPECT_FALSE(lease("w2", kT0 + 2));  // the 0.6 window waits for the same run
+  const v1::DischargeEvents events = two_rate_events();
+  ASSERT_EQ(store().complete(granted->lease, summary_of(events), "host-w1", kT0 + 1, kT0 + 50, events),
+            v1::SUCCEEDED);
+  EXPECT_THAT(states_of(store().list_jobs(study.sweep_id)), ElementsAre(v1::SUCCEEDED, v1::SUCCEEDED));
+  EXPECT_TRUE(store().get_sweep(study.sweep_id).finished());
+  const std::vector<v1::JobResult> results = store().results(study.sweep_id);
+  ASSERT_THAT(results, SizeIs(2));
+  EXPECT_EQ(results[1].result().source_job_id(), granted->lease.job_id());
+  EXPECT_NEAR(results[1].result().summary().discharge_rate_kg_s(), 0.01, 1e-12);
+  EXPECT_FALSE(lease("w2", kT0 + 51));
+}
+
+// Without its discharge events (a worker that left them out, or a run too large to send them) a
+// run answers only its own scene: a window twin waits for it and then runs itself.
+TEST_F(JobStoreTest, ARunWithoutItsEventsIsNotReadAgain) {
+  const auto study = submit("req-1", window_spec("windows", {0.2, 0.6}));
+  const auto granted = lease("w1", kT0 + 1);
+  ASSERT_TRUE(granted);
+  ASSERT_EQ(store().complete(granted->lease, summary_of(two_rate_events()), "host-w1", kT0 + 1, kT0 + 50),
+            v1::SUCCEEDED);
+  EXPECT_THAT(states_of(store().list_jobs(study.sweep_id)), ElementsAre(v1::SUCCEEDED, v1::QUEUED));
+  const auto twin = lease("w2", kT0 + 51);
+  ASSERT_TRUE(twin);
+  EXPECT_EQ(store().get_job(twin->lease.job_id()).index(), 1);
+  EXPECT_EQ(submit("req-2", window_spec("another", {0.5}), kT0 + 52).from_cache, 0);
+}
+
+// A scene differing only in its window can be forced to run, like an equal one.
+TEST_F(JobStoreTest, ForcedWindowTwinRunsItself) {
+  submit("req-1", sweep_spec(1, "first"));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  const v1::DischargeEvents events = two_rate_events();
+  store().complete(granted->lease, summary_of(events), "host-w1", kT0, kT0 + 1, events);
+  const auto forced = submit("req-2", window_spec("forced", {0.6}), kT0 + 2, /*force=*/true);
+  EXPECT_EQ(forced.from_cache, 0);
+  EXPECT_EQ(only_job(forced.sweep_id).state(), v1::QUEUED);
+}
+
 // A queued job whose scene has a result that was not handed to it (a file of schema version 1
 // could hold one: two equal scenes queued, one of them run, under the old server) is settled
 // from the result by the next lease, which hands out the next scene in the same call.
@@ -1147,6 +1271,41 @@ TEST_F(JobStoreTest, DatabaseTransitionsAreTheStateMachinesTable) {
   }
 }
 
+// What schema version 4 added: the run hashes and the discharge events.
+constexpr const char* kUndoVersionFour =
+    "DROP INDEX jobs_by_run; ALTER TABLE jobs DROP COLUMN run_hash; DROP INDEX results_by_run; "
+    "ALTER TABLE results DROP COLUMN run_hash; ALTER TABLE results DROP COLUMN discharge_events; ";
+
+// A file of schema version 3 is migrated in place. Its jobs and results have no run hash, so an
+// old result is copied to an equal scene but never read over another window; a run after the
+// migration is.
+TEST_F(JobStoreTest, VersionThreeFileIsMigrated) {
+  submit("req-1", sweep_spec(1, "old"));
+  const auto granted = lease("w1", kT0 + 1);
+  ASSERT_TRUE(granted);
+  const v1::DischargeEvents events = two_rate_events();
+  ASSERT_EQ(store().complete(granted->lease, summary_of(events), "host-w1", kT0 + 1, kT0 + 2, events),
+            v1::SUCCEEDED);
+  store_.reset();
+  {
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec(std::string(kUndoVersionFour) + "PRAGMA user_version = 3"), "");
+  }
+  open();
+  EXPECT_EQ(store().integrity_check(), "ok");
+  EXPECT_EQ(submit("req-2", sweep_spec(1, "equal"), kT0 + 3).from_cache, 1);
+  const auto window = submit("req-3", window_spec("window", {0.6}), kT0 + 4);
+  EXPECT_EQ(window.from_cache, 0);
+  const auto rerun = lease("w1", kT0 + 5);
+  ASSERT_TRUE(rerun);
+  EXPECT_EQ(rerun->lease.job_id(), only_job(window.sweep_id).job_id());
+  ASSERT_EQ(store().complete(rerun->lease, summary_of(events), "host-w1", kT0 + 5, kT0 + 6, events),
+            v1::SUCCEEDED);
+  const auto later = submit("req-4", window_spec("later", {0.5}), kT0 + 7);
+  EXPECT_EQ(later.from_cache, 1);
+  EXPECT_EQ(store().results(later.sweep_id)[0].result().source_job_id(), rerun->lease.job_id());
+}
+
 // A file of schema version 1 (before a queued job could take a result) is migrated in place: its
 // jobs keep their states, and the new transition, column and index exist.
 TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
@@ -1156,7 +1315,8 @@ TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
     RawDb raw(path_);
     ASSERT_EQ(raw.exec("DELETE FROM job_transitions WHERE from_state = 'queued' AND "
                        "to_state = 'succeeded'; ALTER TABLE jobs DROP COLUMN forced; "
-                       "DROP INDEX jobs_by_scene; PRAGMA user_version = 1"),
+                       "DROP INDEX jobs_by_scene; " + std::string(kUndoVersionFour) +
+                       "PRAGMA user_version = 1"),
               "");
   }
   open();
