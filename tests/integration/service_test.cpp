@@ -145,6 +145,24 @@ TEST_F(ServiceFixture, EveryRefusalHasItsStatusAndNothingIsStored) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(status.error_message(), HasSubstr("angle_threshold_fraction: 0; allowed 0.001 to 10"));
 
+  // A worker's discharge events that do not pair with its summary name the field.
+  v1::CompleteJobRequest complete;
+  complete.mutable_lease()->set_job_id(1);
+  complete.mutable_lease()->set_lease_id("lease");
+  complete.mutable_summary()->set_status("completed");
+  complete.mutable_summary()->set_discharged_particles(2);
+  complete.mutable_discharge_events()->add_exit_times_s(0.1);
+  complete.mutable_discharge_events()->add_exit_masses_kg(0.001);
+  v1::JobStateResponse completed;
+  status = worker_stub_->CompleteJob(call(kWorkerToken).get(), complete, &completed);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("discharge_events: 1 events for 2 discharged particles"));
+  complete.mutable_summary()->set_discharged_particles(1);
+  complete.mutable_discharge_events()->set_exit_masses_kg(0, -1);
+  status = worker_stub_->CompleteJob(call(kWorkerToken).get(), complete, &completed);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("discharge_events.exit_masses_kg[0]: -1 kg"));
+
   v1::ListSweepsRequest list;
   v1::ListSweepsResponse sweeps;
   ASSERT_TRUE(client_->ListSweeps(call().get(), list, &sweeps).ok());
@@ -198,6 +216,44 @@ TEST_F(ServiceFixture, ResubmissionIsIdempotentAndReusesResultsUnlessForced) {
   for (const auto& r : results(forced.sweep_id())) {
     EXPECT_EQ(r.result().source_job_id(), r.job().job_id());
   }
+}
+
+// A window setting is a reading of its run: the real worker's run of the scene answers the
+// scene with another steady window at submission, and the rate read from the stored run is the
+// rate a run of that scene of its own gives, to the bit (the solver is deterministic).
+TEST_F(ServiceFixture, AnotherSteadyWindowIsReadFromTheStoredRunAsARunWouldReadIt) {
+  start_server();
+  start_worker();
+  const auto run = submit(seed_sweep(1), "run");
+  ASSERT_TRUE(finished_within(run.sweep_id(), 60s));
+
+  v1::Scene late_window = tiny_scene();
+  late_window.mutable_discharge()->set_steady_window_start(0.4);
+  late_window.mutable_discharge()->set_steady_window_end(0.6);
+  const auto read = submit(seed_sweep(1, late_window), "read");
+  EXPECT_EQ(read.from_cache(), 1);
+  EXPECT_TRUE(sweep(read.sweep_id()).finished());
+  const auto forced = submit(seed_sweep(1, late_window), "forced", /*force=*/true);
+  EXPECT_EQ(forced.from_cache(), 0);
+  ASSERT_TRUE(finished_within(forced.sweep_id(), 60s));
+
+  const auto original = results(run.sweep_id());
+  const auto reading = results(read.sweep_id());
+  const auto own_run = results(forced.sweep_id());
+  ASSERT_EQ(reading.size(), 1u);
+  ASSERT_EQ(own_run.size(), 1u);
+  EXPECT_EQ(reading[0].result().source_job_id(), original[0].job().job_id());
+  EXPECT_EQ(own_run[0].result().source_job_id(), own_run[0].job().job_id());
+  const v1::RunSummary& read_summary = reading[0].result().summary();
+  const v1::RunSummary& run_summary = own_run[0].result().summary();
+  ASSERT_TRUE(read_summary.has_discharge_rate_kg_s());
+  ASSERT_TRUE(run_summary.has_discharge_rate_kg_s());
+  EXPECT_EQ(read_summary.discharge_rate_kg_s(), run_summary.discharge_rate_kg_s());
+  EXPECT_EQ(read_summary.discharge_rate_standard_error_kg_s(),
+            run_summary.discharge_rate_standard_error_kg_s());
+  EXPECT_EQ(read_summary.discharged_particles(), run_summary.discharged_particles());
+  // The windows read different parts of one discharge, so they need not agree.
+  EXPECT_NE(read_summary.discharge_rate_kg_s(), original[0].result().summary().discharge_rate_kg_s());
 }
 
 TEST_F(ServiceFixture, DivergingSceneFailsAtOnceWithoutRetry) {
