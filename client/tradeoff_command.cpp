@@ -63,14 +63,24 @@ std::map<std::string, double> resolved_values(const dem::Scene& scene) {
 // A thicker slab with the same particles is a lower bed, which ends its discharge with a
 // shallower one: another hopper. So where the study varies the thickness and not the count, each
 // setting's count scales with its thickness, which keeps the fill height, and the report compares
-// the rate per unit thickness (analysis::kThicknessKey).
+// the rate per unit thickness (analysis::kThicknessKey). Where it varies both, the counts are the
+// user's, and the plan says what that means.
 void scale_count_with_thickness(TradeoffPlan& plan, const std::map<std::string, double>& resolved) {
   std::optional<std::size_t> thickness_column;
+  bool count_varied = false;
   for (std::size_t k = 0; k < plan.knobs.size(); ++k) {
-    if (plan.knobs[k].key == kCountKey) return;
+    if (plan.knobs[k].key == kCountKey) count_varied = true;
     if (plan.knobs[k].key == analysis::kThicknessKey) thickness_column = k;
   }
   if (!thickness_column) return;
+  if (count_varied) {
+    plan.warnings.push_back(
+        std::string("--vary ") + analysis::kThicknessKey + " with " + kCountKey +
+        ": the counts are taken as given, so a thicker slab with the same count is a lower bed, "
+        "and the most accurate setting (the thickest slab with the most particles) need not have "
+        "the scene's fill height; vary the thickness alone to keep the fill height");
+    return;
+  }
   const double count_per_thickness = resolved.at(kCountKey) / resolved.at(analysis::kThicknessKey);
   TradeoffKnob count{kCountKey, {}};
   for (std::vector<double>& setting : plan.settings) {
@@ -266,6 +276,7 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
   }
   const TradeoffPlan plan =
       plan_tradeoff(*scene.scene, std::move(knobs), options.seeds, options.first_seed);
+  for (const std::string& w : plan.warnings) std::cerr << "warning: " << w << '\n';
   for (const std::string& e : plan.errors) std::cerr << "error: " << e << '\n';
   if (!plan.errors.empty()) return kExitInvalid;
 

@@ -39,6 +39,7 @@ struct TradeoffPlan {
   int seeds = 0;
   std::int64_t first_seed = 1;  // the replicates are seeds first_seed .. first_seed + seeds - 1
   std::vector<std::string> errors;  // "--vary ...: why" for a knob that cannot be varied
+  std::vector<std::string> warnings;  // a plan that may not ask what the user means
 };
 
 // The keys a study may vary: the numerical axes of docs/sweeps.md.

@@ -133,6 +133,9 @@ TEST(TradeoffPlan, ThicknessCarriesTheCountThatKeepsTheFillHeight) {
   const hopper::TradeoffPlan both = hopper::plan_tradeoff(minimal_scene(), {*thickness, *count}, 1);
   ASSERT_EQ(both.knobs.size(), 2u);
   EXPECT_EQ(both.settings[1], (std::vector<double>{0.0025, 100}));  // the count is the user's knob
+  EXPECT_THAT(plan.warnings, ::testing::IsEmpty());
+  ASSERT_THAT(both.warnings, ::testing::SizeIs(1));
+  EXPECT_THAT(both.warnings[0], HasSubstr("a thicker slab with the same count is a lower bed"));
 }
 
 TEST(TradeoffPlan, KnobsThatAreNotNumericalSettingsOrNotNumbersAreRefused) {
