@@ -371,7 +371,8 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     }
     const auto& summary = r.result().summary();
     if (r.has_result() && summary.has_discharge_rate_kg_s()) {
-      runs.push_back({setting, summary.discharge_rate_kg_s(), summary.wall_s(), summary.particle_steps_per_s(), seed});
+      runs.push_back({setting, summary.discharge_rate_kg_s(), summary.wall_s(), summary.particle_steps_per_s(), seed,
+                      summary.status() == "jammed"});
     } else {
       ++without_rate[setting_text(setting)];
     }
@@ -414,6 +415,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
       auto optional = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nullptr; };
       j["settings"].push_back({{"setting", setting},
                                {"replicates", s.replicates},
+                               {"jammed_runs", s.jammed_runs},
                                {"mean_wall_s", s.mean_wall_s},
                                {"cost_s", s.cost_s},
                                {"speedup", s.speedup},
@@ -443,7 +445,9 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
     const auto& s = report.settings[i];
     std::cout << (s.pareto ? "* " : "  ") << i << ": " << setting_text(s.setting) << '\n'
-              << "      " << s.replicates << " runs, " << significant(s.mean_wall_s, 3)
+              << "      " << s.replicates << " runs";
+    if (s.jammed_runs > 0) std::cout << " (" << s.jammed_runs << " jammed: the rate is of the flow before the jam)";
+    std::cout << ", " << significant(s.mean_wall_s, 3)
               << " s each; speed against the reference " << significant(s.speedup, 3) << "x by wall time, "
               << significant(s.work_speedup, 3) << "x by work (" << significant(s.mean_particle_steps, 3)
               << " particle-steps at " << significant(s.mean_particle_steps_per_s, 3) << "/s); rate "
@@ -459,7 +463,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   }
   for (const auto& [setting, count] : without_rate) {
     std::cout << "  no rate from " << count << " run(s) of " << setting
-              << " (not finished, failed or jammed: see hopper jobs " << sweep_id << ")\n";
+              << " (not finished, failed, or jammed before the window: see hopper jobs " << sweep_id << ")\n";
   }
   for (const std::string& note : report.notes) std::cout << "note: " << note << '\n';
   if (report.recommended) {

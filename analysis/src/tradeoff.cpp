@@ -75,6 +75,7 @@ TradeoffSettingResult summarise(const Group& group) {
   const double n = static_cast<double>(r.replicates);
   for (const TradeoffRun* run : group.runs) {
     r.mean_rate += compared_rate(group.setting, *run) / n;
+    if (run->jammed) ++r.jammed_runs;
     r.mean_wall_s += run->wall_s / n;
     r.mean_particle_steps_per_s += run->particle_steps_per_s / n;
     r.mean_particle_steps += run->wall_s * run->particle_steps_per_s / n;
@@ -177,8 +178,13 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
                            "% of its rate, is wider than the tolerance " + format_number(100 * options.tolerance) +
                            "%: deviations at the tolerance's level are not resolved; run more seeds");
   }
+  if (reference.jammed_runs > 0) {
+    report.notes.push_back(std::to_string(reference.jammed_runs) + " of the reference's " +
+                           std::to_string(reference.replicates) +
+                           " runs jammed: its rate is that of the flow before the jam, not a steady discharge");
+  }
   for (std::size_t i = 0; i < settings.size(); ++i) {
-    if (std::abs(settings[i].deviation) > options.tolerance) continue;
+    if (std::abs(settings[i].deviation) > options.tolerance || settings[i].jammed_runs > 0) continue;
     if (!report.recommended || settings[i].cost_s < settings[*report.recommended].cost_s) {
       report.recommended = i;
     }

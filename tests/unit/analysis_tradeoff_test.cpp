@@ -211,6 +211,24 @@ TEST(Tradeoff, AWindowIsPairedWithTheReferenceSeedBySeed) {
   EXPECT_FALSE(analysis::report_tradeoff(other_seeds, options).settings[1].paired);
 }
 
+// A run that jammed has a rate, that of the flow before the arch formed, but no steady discharge:
+// the report counts such runs, and a setting with any is not recommended however close or cheap.
+TEST(Tradeoff, ASettingWhoseRunsJammedIsCountedAndNeverRecommended) {
+  std::vector<analysis::TradeoffRun> runs = study();
+  for (analysis::TradeoffRun& run : runs) {
+    if (run.setting == fraction(0.1)) run.jammed = true;  // the cheapest within 2% of the study
+  }
+  runs[0].jammed = true;
+  const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
+  ASSERT_EQ(report.error, "");
+  EXPECT_EQ(report.settings[1].jammed_runs, 3u);
+  EXPECT_EQ(report.settings[0].jammed_runs, 1u);
+  EXPECT_EQ(report.settings[2].jammed_runs, 0u);
+  EXPECT_EQ(analysis::report_tradeoff(study()).recommended, std::optional<std::size_t>(1));
+  EXPECT_FALSE(report.recommended.has_value()) << "the only settings within 2% jammed";
+  EXPECT_THAT(report.notes, ::testing::Contains(HasSubstr("1 of the reference's 3 runs jammed")));
+}
+
 TEST(Tradeoff, EmptyStudiesAndRunsWithoutARateAreRefused) {
   EXPECT_THAT(analysis::report_tradeoff({}).error, HasSubstr("no runs"));
   const std::vector<analysis::TradeoffRun> runs = {{fraction(0.1), 0.0, 4, 1e6}};
