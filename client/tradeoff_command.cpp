@@ -371,8 +371,12 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     }
     const auto& summary = r.result().summary();
     if (r.has_result() && summary.has_discharge_rate_kg_s()) {
-      runs.push_back({setting, summary.discharge_rate_kg_s(), summary.wall_s(), summary.particle_steps_per_s(), seed,
-                      summary.status() == "jammed"});
+      std::optional<double> jammed_at;
+      if (summary.status() == "jammed" && summary.filled_mass_kg() > 0) {
+        jammed_at = summary.discharged_mass_kg() / summary.filled_mass_kg();
+      }
+      runs.push_back(
+          {setting, summary.discharge_rate_kg_s(), summary.wall_s(), summary.particle_steps_per_s(), seed, jammed_at});
     } else {
       ++without_rate[setting_text(setting)];
     }
@@ -416,6 +420,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
       j["settings"].push_back({{"setting", setting},
                                {"replicates", s.replicates},
                                {"jammed_runs", s.jammed_runs},
+                               {"earliest_jam_fraction", optional(s.earliest_jam_fraction)},
                                {"mean_wall_s", s.mean_wall_s},
                                {"cost_s", s.cost_s},
                                {"speedup", s.speedup},
@@ -446,7 +451,10 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     const auto& s = report.settings[i];
     std::cout << (s.pareto ? "* " : "  ") << i << ": " << setting_text(s.setting) << '\n'
               << "      " << s.replicates << " runs";
-    if (s.jammed_runs > 0) std::cout << " (" << s.jammed_runs << " jammed: the rate is of the flow before the jam)";
+    if (s.jammed_runs > 0) {
+      std::cout << " (" << s.jammed_runs << " jammed, the earliest with "
+                << significant(100 * *s.earliest_jam_fraction, 3) << "% of the fill discharged)";
+    }
     std::cout << ", " << significant(s.mean_wall_s, 3)
               << " s each; speed against the reference " << significant(s.speedup, 3) << "x by wall time, "
               << significant(s.work_speedup, 3) << "x by work (" << significant(s.mean_particle_steps, 3)

@@ -75,7 +75,10 @@ TradeoffSettingResult summarise(const Group& group) {
   const double n = static_cast<double>(r.replicates);
   for (const TradeoffRun* run : group.runs) {
     r.mean_rate += compared_rate(group.setting, *run) / n;
-    if (run->jammed) ++r.jammed_runs;
+    if (run->jammed_at_fraction) {
+      ++r.jammed_runs;
+      r.earliest_jam_fraction = std::min(r.earliest_jam_fraction.value_or(1.0), *run->jammed_at_fraction);
+    }
     r.mean_wall_s += run->wall_s / n;
     r.mean_particle_steps_per_s += run->particle_steps_per_s / n;
     r.mean_particle_steps += run->wall_s * run->particle_steps_per_s / n;
@@ -180,11 +183,12 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
   }
   if (reference.jammed_runs > 0) {
     report.notes.push_back(std::to_string(reference.jammed_runs) + " of the reference's " +
-                           std::to_string(reference.replicates) +
-                           " runs jammed: its rate is that of the flow before the jam, not a steady discharge");
+                           std::to_string(reference.replicates) + " runs jammed, the earliest with " +
+                           format_number(100 * *reference.earliest_jam_fraction) +
+                           "% of the fill discharged: a jammed run's rate is that of the flow before the jam");
   }
   for (std::size_t i = 0; i < settings.size(); ++i) {
-    if (std::abs(settings[i].deviation) > options.tolerance || settings[i].jammed_runs > 0) continue;
+    if (std::abs(settings[i].deviation) > options.tolerance) continue;
     if (!report.recommended || settings[i].cost_s < settings[*report.recommended].cost_s) {
       report.recommended = i;
     }

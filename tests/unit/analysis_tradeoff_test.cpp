@@ -211,22 +211,25 @@ TEST(Tradeoff, AWindowIsPairedWithTheReferenceSeedBySeed) {
   EXPECT_FALSE(analysis::report_tradeoff(other_seeds, options).settings[1].paired);
 }
 
-// A run that jammed has a rate, that of the flow before the arch formed, but no steady discharge:
-// the report counts such runs, and a setting with any is not recommended however close or cheap.
-TEST(Tradeoff, ASettingWhoseRunsJammedIsCountedAndNeverRecommended) {
+// A run that jammed has a rate, that of the flow before the arch formed: the report counts such
+// runs per setting with how far the earliest got, and says so of the reference.
+TEST(Tradeoff, JammedRunsAreCountedWithHowFarTheEarliestGot) {
   std::vector<analysis::TradeoffRun> runs = study();
+  const double fractions[] = {0.5, 0.12, 0.79};
+  int next = 0;
   for (analysis::TradeoffRun& run : runs) {
-    if (run.setting == fraction(0.1)) run.jammed = true;  // the cheapest within 2% of the study
+    if (run.setting == fraction(0.1)) run.jammed_at_fraction = fractions[next++];
   }
-  runs[0].jammed = true;
+  runs[0].jammed_at_fraction = 0.797;
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
   ASSERT_EQ(report.error, "");
   EXPECT_EQ(report.settings[1].jammed_runs, 3u);
+  EXPECT_EQ(report.settings[1].earliest_jam_fraction, std::optional<double>(0.12));
   EXPECT_EQ(report.settings[0].jammed_runs, 1u);
   EXPECT_EQ(report.settings[2].jammed_runs, 0u);
-  EXPECT_EQ(analysis::report_tradeoff(study()).recommended, std::optional<std::size_t>(1));
-  EXPECT_FALSE(report.recommended.has_value()) << "the only settings within 2% jammed";
-  EXPECT_THAT(report.notes, ::testing::Contains(HasSubstr("1 of the reference's 3 runs jammed")));
+  EXPECT_FALSE(report.settings[2].earliest_jam_fraction.has_value());
+  EXPECT_THAT(report.notes,
+              ::testing::Contains(HasSubstr("1 of the reference's 3 runs jammed, the earliest with 79.7% of the fill")));
 }
 
 TEST(Tradeoff, EmptyStudiesAndRunsWithoutARateAreRefused) {

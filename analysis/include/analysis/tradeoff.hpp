@@ -31,9 +31,10 @@ struct TradeoffRun {
   double wall_s = 0;                // the run's wall time, s
   double particle_steps_per_s = 0;  // its throughput, particle-steps per wall second
   std::int64_t seed = 0;            // the replicate's seed; pairs runs that differ only in their reading
-  // The run ended jammed (an arch stopped the flow): its rate is of the flow before the jam, not a
-  // steady discharge of the setting.
-  bool jammed = false;
+  // Where the run ended jammed (an arch stopped the flow before the scene's end), the fraction of
+  // the filled mass it had discharged: its rate is of the flow before the jam, which may be all of
+  // the discharge but its last grains (a wet bed can hang at 79.7% of an 80% end) or a tenth of it.
+  std::optional<double> jammed_at_fraction;
 };
 
 struct TradeoffOptions {
@@ -57,7 +58,8 @@ struct TradeoffSettingResult {
   // Half-width of the rate's 95% interval, t(0.975, n - 1) s / sqrt(n), in rate_unit; absent for
   // one run.
   std::optional<double> rate_ci95_half_width;
-  std::size_t jammed_runs = 0;  // of the replicates; a setting with any is never recommended
+  std::size_t jammed_runs = 0;  // of the replicates
+  std::optional<double> earliest_jam_fraction;  // the least jammed_at_fraction of those runs
   double mean_wall_s = 0;  // mean over the replicates, s
   // The cost that the speed-ups, the Pareto front and the recommendation compare, s: the mean wall
   // time, or the reference's where `paired`, whose runs are the reference's own.
@@ -91,8 +93,7 @@ struct TradeoffSettingResult {
 struct TradeoffReport {
   std::vector<TradeoffSettingResult> settings;  // in order of first appearance in the runs
   std::size_t reference = 0;
-  // The cheapest setting with |deviation| <= tolerance and no jammed run (the reference qualifies
-  // itself unless it jammed).
+  // The cheapest setting with |deviation| <= tolerance (the reference qualifies itself).
   std::optional<std::size_t> recommended;
   double tolerance = 0;
   // Whether the settings carry kThicknessKey, so that the rates are compared per unit thickness.
