@@ -34,7 +34,7 @@ struct TradeoffRun {
   // Where the run ended jammed (an arch stopped the flow before the scene's end), the fraction of
   // the filled mass it had discharged: its rate is of the flow before the jam, which may be all of
   // the discharge but its last grains (a wet bed can hang at 79.7% of an 80% end) or a tenth of it.
-  std::optional<double> jammed_at_fraction;
+  std::optional<double> jammed_at_fraction = std::nullopt;
 };
 
 struct TradeoffOptions {
