@@ -835,23 +835,21 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
     error = "cancelled by a client";
   }
   std::string solver_version;
-  std::optional<std::string> event_bytes;  // set where the run can be read over another window
+  // The run can be read over another window if its events came whole; a job written before
+  // schema 4 has no run hash, and its run is never read again.
+  const bool readable = to == v1::SUCCEEDED && !job.run_hash.empty() &&
+                        events.exit_times_s_size() == summary.discharged_particles();
   if (to == v1::SUCCEEDED) {
     sqlite::Statement& version = db.prepare("SELECT solver_version FROM jobs WHERE id = ?");
     version.bind(lease.job_id());
     version.step();
     solver_version = version.text(0);
     version.reset();
-    // A job written before schema 4 has no run hash; its run is never read again.
-    std::optional<std::string> run_hash;
-    if (!job.run_hash.empty()) {
-      run_hash = job.run_hash;
-      if (events.exit_times_s_size() == summary.discharged_particles()) {
-        event_bytes = events.SerializeAsString();
-      }
-    }
-    std::optional<sqlite::Blob> event_blob;
-    if (event_bytes) event_blob = sqlite::Blob{*event_bytes};
+    const std::optional<std::string> run_hash =
+        job.run_hash.empty() ? std::nullopt : std::optional<std::string>(job.run_hash);
+    const std::string event_bytes = readable ? events.SerializeAsString() : std::string();
+    const std::optional<sqlite::Blob> event_blob =
+        readable ? std::optional<sqlite::Blob>(sqlite::Blob{event_bytes}) : std::nullopt;
     db.prepare(
           "INSERT INTO results(job_id, source_job_id, scene_hash, run_hash, solver_version, "
           "worker_host, attempt, started_at, finished_at, summary, discharge_events) "
@@ -868,7 +866,6 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
     sqlite::Statement& waiting = db.prepare(
         "SELECT id, sweep_id, attempts, scene_hash = ?1 FROM jobs WHERE state = 'queued' "
         "AND forced = 0 AND (scene_hash = ?1 OR (?2 AND run_hash = ?3)) ORDER BY id");
-    const bool readable = event_bytes.has_value();
     waiting.bind(job.scene_hash, readable, job.run_hash);
     std::vector<std::tuple<std::int64_t, std::int64_t, int, Reuse>> twins;
     while (waiting.step()) {

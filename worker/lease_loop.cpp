@@ -21,8 +21,8 @@ namespace v1 = hopper::v1;
 using Clock = std::chrono::steady_clock;
 
 constexpr auto kCallDeadline = std::chrono::seconds(10);
-// The discharge events ride with the result up to this size (16 bytes a particle: 262 144
-// particles), so that a CompleteJob stays well inside the server's default --max-message-bytes
+// The discharge events ride with the result up to this size (16 bytes a discharged particle:
+// 262 144 of them), so that a CompleteJob stays well inside the server's default --max-message-bytes
 // (16 MiB). A larger run's result is whole; only a re-reading of it over another window needs them.
 constexpr std::size_t kMaxDischargeEventBytes = 4u << 20;
 
