@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "job_store.hpp"
+#include "port_holder.hpp"
 #include "service.hpp"
 #include "tokens.hpp"
 #include "wire/clock.hpp"
@@ -162,12 +163,25 @@ int main(int argc, char** argv) {
     std::cerr << "hopper-server: " << e.what() << '\n';
     return kExitConfig;
   }
+  // gRPC sets SO_REUSEPORT by default: a second server on a busy port would start, and the kernel
+  // would split clients and workers between two databases. One port, one queue.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(flags.max_message_bytes);
   builder.RegisterService(services.client_service());
   builder.RegisterService(services.worker_service());
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
-    std::cerr << "hopper-server: cannot listen on " << flags.listen << '\n';
+    std::cerr << "hopper-server: cannot listen on " << flags.listen;
+    if (const auto wanted = server::port_of_address(flags.listen); wanted && *wanted != 0) {
+      std::optional<std::string> holder;
+      try {
+        holder = server::process_listening_on(*wanted);
+      } catch (const std::exception&) {
+        // Naming the holder is a courtesy; the refusal stands without it.
+      }
+      if (holder) std::cerr << ": port " << *wanted << " is already in use by " << *holder;
+    }
+    std::cerr << '\n';
     return 1;
   }
   server->GetHealthCheckService()->SetServingStatus(true);

@@ -39,6 +39,9 @@ bool transient(const grpc::Status& status) {
     case grpc::StatusCode::INTERNAL:
     case grpc::StatusCode::RESOURCE_EXHAUSTED:
     case grpc::StatusCode::ABORTED:
+    // A server shutting down cancels the calls it has not answered; the worker never cancels
+    // its own, so this is a restart, not a refusal.
+    case grpc::StatusCode::CANCELLED:
       return true;
     default:
       return false;

@@ -159,6 +159,35 @@ TEST_F(ServiceFaults, ServerSigtermExitsCleanlyAndRunningJobsGoOnAfterRestart) {
   EXPECT_EQ(all[0].job().attempts(), 1) << "the job should have kept its lease across the restart";
 }
 
+TEST_F(ServiceFaults, IdleWorkersKeepLeasingThroughAGracefulServerRestart) {
+  start_server();
+  // Idle workers polling every 0.1 s: some lease calls are in flight when the server stops.
+  for (int i = 0; i < 3; ++i) start_worker();
+  std::this_thread::sleep_for(1s);
+  for (int restart = 0; restart < 3; ++restart) {
+    server_->signal(SIGTERM);
+    ASSERT_EQ(server_->wait_exit(10s), 0) << server_->log();
+    start_server();
+  }
+  for (auto& worker : workers_) EXPECT_TRUE(worker->running()) << worker->log();
+  const auto submitted = submit(seed_sweep(6), "after-restarts");
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s)) << server_->log();
+  for (const auto& r : results(submitted.sweep_id())) EXPECT_EQ(r.job().state(), v1::SUCCEEDED);
+  for (auto& worker : workers_) EXPECT_TRUE(worker->running()) << worker->log();
+}
+
+TEST_F(ServiceFaults, ASecondServerOnABusyPortRefusesAndNamesTheHolder) {
+  start_server();
+  Process second({HOPPER_SERVER_BINARY, "--db", (dir_ / "other.db").string(), "--listen",
+                  address(), "--tokens", (dir_ / "tokens").string()},
+                 dir_ / "second.log");
+  EXPECT_EQ(second.wait_exit(20s), 1) << second.log();
+  EXPECT_THAT(second.log(), HasSubstr("port " + std::to_string(port_) + " is already in use by pid " +
+                                      std::to_string(server_->pid())));
+  // The first server still holds the port and serves.
+  EXPECT_EQ(sweep(submit(seed_sweep(1), "still-serving").sweep_id()).jobs(), 1);
+}
+
 TEST_F(ServiceFaults, WorkerSigtermHandsItsJobBackWithoutCountingTheAttempt) {
   start_server();
   Process& leaving = start_worker({"--grace-s", "0.2"});
