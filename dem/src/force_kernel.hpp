@@ -4,12 +4,14 @@
 // without spins, springs or torques.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "dem/laws/cohesion.hpp"
 #include "dem/laws/contact.hpp"
 #include "neighbor_list.hpp"
+#include "pair_geometry.hpp"
 #include "particle_store.hpp"
 #include "walls.hpp"
 
@@ -33,6 +35,14 @@ struct OverlapMonitor {
   }
 };
 
+inline bool processor_has_avx2() {
+#if defined(__x86_64__)
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
 class ForceKernel {
  public:
   virtual ~ForceKernel() = default;
@@ -42,6 +52,8 @@ class ForceKernel {
                        double periodic_length_y_m, OverlapMonitor& monitor) const = 0;
   // False when no contact can exert a torque: the spins are then constant.
   virtual bool exerts_torques() const = 0;
+  // Whether the contact law runs in AVX2 vectors (same results as the baseline's).
+  virtual bool uses_wide_vectors() const = 0;
 };
 
 template <class Law, class Rolling, class Cohesion, class Friction>
@@ -51,84 +63,195 @@ class ContactForceKernel final : public ForceKernel {
   using CohesionParams = typename Cohesion::Params;
 
   ContactForceKernel(Params particle_particle, Params particle_wall,
-                     CohesionParams cohesion_particle_particle, CohesionParams cohesion_particle_wall)
+                     CohesionParams cohesion_particle_particle, CohesionParams cohesion_particle_wall,
+                     VectorWidth width)
       : particle_particle_(particle_particle),
         particle_wall_(particle_wall),
         cohesion_particle_particle_(cohesion_particle_particle),
-        cohesion_particle_wall_(cohesion_particle_wall) {}
+        cohesion_particle_wall_(cohesion_particle_wall),
+        wide_vectors_(width == VectorWidth::best && processor_has_avx2()) {}
 
   bool exerts_torques() const override { return Friction::enabled; }
 
   void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
                double periodic_length_y_m, OverlapMonitor& monitor) const override {
-    const std::size_t n = p.size();
     for (auto* column : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) {
       std::fill(column->begin(), column->end(), 0.0);
     }
-    if constexpr (Cohesion::enabled) stretched_bridges_.clear();
+    collect_touching_pairs(p, list, periodic_length_y_m);
+    for (std::size_t first = 0; first < touching_.size(); first += ContactBlock::kSize) {
+      const int count =
+          static_cast<int>(std::min<std::size_t>(ContactBlock::kSize, touching_.size() - first));
+      gather_block(p, list, first, count, periodic_length_y_m);
+      evaluate_block(count, dt);
+      scatter_block(p, list, first, count, monitor);
+    }
+    compute_wall_contacts(p, list, walls, dt, monitor);
+    if constexpr (Cohesion::enabled) compute_stretched_bridges(p, list, periodic_length_y_m);
+  }
 
+  bool uses_wide_vectors() const override { return wide_vectors_; }
+
+ private:
+  struct ListedPair {
+    std::int32_t particle;  // i
+    std::int32_t entry;     // its pair's index in the neighbour list
+  };
+
+  // Touching pairs' inputs and results as arrays, a block at a time: the contact law then runs as
+  // a loop without indirection or branches, which the compiler turns into vector code (two
+  // contacts per instruction on any x86-64, four with AVX2), and whose independent iterations
+  // the processor overlaps instead of waiting on one contact's chain of square roots. A block
+  // stays in the L1 cache between its gather, its evaluation and its scatter.
+  struct ContactBlock {
+    static constexpr int kSize = 64;
+    // In: separation x_i - x_j (m), radii (m), masses (kg), velocities (m/s), spins (rad/s).
+    double dx[kSize], dy[kSize], dz[kSize], distance2[kSize];
+    double radius_i[kSize], radius_j[kSize], mass_i[kSize], mass_j[kSize];
+    double vx_i[kSize], vy_i[kSize], vz_i[kSize], vx_j[kSize], vy_j[kSize], vz_j[kSize];
+    double wx_i[kSize], wy_i[kSize], wz_i[kSize], wx_j[kSize], wy_j[kSize], wz_j[kSize];
+    // In and out: the tangential spring, m.
+    double spring_x[kSize], spring_y[kSize], spring_z[kSize];
+    // Out: force on i (N; j gets its opposite), torques on i and j (N m), overlap (m).
+    double fx[kSize], fy[kSize], fz[kSize];
+    double tx_i[kSize], ty_i[kSize], tz_i[kSize], tx_j[kSize], ty_j[kSize], tz_j[kSize];
+    double overlap[kSize];
+  };
+
+  // The first pass: which listed pairs touch, appended without a branch. Separated pairs lose
+  // their spring here, and a wet scene's separated pairs that may hold a bridge go to the
+  // stretched-bridge pass.
+  void collect_touching_pairs(const ParticleStore& p, NeighborList& list,
+                              double periodic_length_y_m) const {
+    touching_.resize(list.neighbors.size());
+    if constexpr (Cohesion::enabled) stretched_bridges_.clear();
+    std::size_t touching = 0;
+    const std::size_t n = p.size();
     for (std::size_t i = 0; i < n; ++i) {
-      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i], mi = p.mass[i];
+      for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+        const PairSeparation s =
+            pair_separation(p, i, list.neighbors[k], list.image[k], periodic_length_y_m);
+        const bool in_contact = s.touching();
+        touching_[touching] = {static_cast<std::int32_t>(i), k};
+        touching += in_contact;
+        if (in_contact) continue;
+        if constexpr (Friction::enabled) list.spring[k] = Vec3{};
+        if constexpr (Cohesion::enabled) {
+          if (Cohesion::may_hold_bridge(list.bridge[k], s.at_or_inside_contact())) {
+            stretched_bridges_.push_back({static_cast<std::int32_t>(i), k});
+          }
+        }
+      }
+    }
+    touching_.resize(touching);
+  }
+
+  void gather_block(const ParticleStore& p, const NeighborList& list, std::size_t first, int count,
+                    double periodic_length_y_m) const {
+    ContactBlock& b = block_;
+    for (int t = 0; t < count; ++t) {
+      const auto i = static_cast<std::size_t>(touching_[first + t].particle);
+      const std::int32_t k = touching_[first + t].entry;
+      const std::int32_t j = list.neighbors[k];
+      const PairSeparation s = pair_separation(p, i, j, list.image[k], periodic_length_y_m);
+      b.dx[t] = s.dx, b.dy[t] = s.dy, b.dz[t] = s.dz, b.distance2[t] = s.distance2;
+      b.radius_i[t] = p.radius[i], b.radius_j[t] = p.radius[j];
+      b.mass_i[t] = p.mass[i], b.mass_j[t] = p.mass[j];
+      b.vx_i[t] = p.vx[i], b.vy_i[t] = p.vy[i], b.vz_i[t] = p.vz[i];
+      b.vx_j[t] = p.vx[j], b.vy_j[t] = p.vy[j], b.vz_j[t] = p.vz[j];
+      if constexpr (Friction::enabled) {
+        b.wx_i[t] = p.wx[i], b.wy_i[t] = p.wy[i], b.wz_i[t] = p.wz[i];
+        b.wx_j[t] = p.wx[j], b.wy_j[t] = p.wy[j], b.wz_j[t] = p.wz[j];
+        const Vec3& spring = list.spring[k];
+        b.spring_x[t] = spring.x, b.spring_y[t] = spring.y, b.spring_z[t] = spring.z;
+      }
+    }
+  }
+
+  // The same loop compiled twice: for the x86-64 baseline (SSE2) and for AVX2, chosen once by
+  // the processor. Both give the same bits: each lane does the scalar operations in the scalar
+  // order (no fused multiply-add, no reassociation), so a result does not depend on the host.
+  void evaluate_block(int count, double dt) const {
+#if defined(__x86_64__)
+    if (wide_vectors_) {
+      evaluate_block_avx2(count, dt);
+      return;
+    }
+#endif
+    evaluate_block_baseline(count, dt);
+  }
+  void evaluate_block_baseline(int count, double dt) const { evaluate_block_loop(count, dt); }
+#if defined(__x86_64__)
+  [[gnu::target("avx2")]] void evaluate_block_avx2(int count, double dt) const {
+    evaluate_block_loop(count, dt);
+  }
+#endif
+
+  [[gnu::always_inline]] inline void evaluate_block_loop(int count, double dt) const {
+    ContactBlock& b = block_;
+    const Params params = particle_particle_;
+    const CohesionParams cohesion = cohesion_particle_particle_;
+    for (int t = 0; t < count; ++t) {
+      PairSeparation s;
+      s.dx = b.dx[t], s.dy = b.dy[t], s.dz = b.dz[t], s.distance2 = b.distance2[t];
+      s.contact_distance = b.radius_i[t] + b.radius_j[t];
+      const ContactGeometry g = pair_contact_geometry(s, std::sqrt(s.distance2), b.radius_i[t],
+                                                      b.radius_j[t], b.mass_i[t], b.mass_j[t]);
+      const Vec3 vi{b.vx_i[t], b.vy_i[t], b.vz_i[t]};
+      const Vec3 vj{b.vx_j[t], b.vy_j[t], b.vz_j[t]};
+      Vec3 wi{}, wj{}, spring{};
+      if constexpr (Friction::enabled) {
+        wi = {b.wx_i[t], b.wy_i[t], b.wz_i[t]};
+        wj = {b.wx_j[t], b.wy_j[t], b.wz_j[t]};
+        spring = {b.spring_x[t], b.spring_y[t], b.spring_z[t]};
+      }
+      const ContactResult r = evaluate_contact(g, ContactMotion{vi, vj, wi, wj}, params, dt, spring);
+      Vec3 force = r.force_on_i;
+      if constexpr (Cohesion::enabled) {
+        force += Cohesion::touching_normal_force_n(
+                     cohesion, Cohesion::pair_bridge_radius_m(g.effective_radius_m),
+                     g.effective_radius_m, dot(vi - vj, g.normal)) *
+                 g.normal;
+      }
+      b.fx[t] = force.x, b.fy[t] = force.y, b.fz[t] = force.z;
+      b.overlap[t] = g.overlap_m;
+      if constexpr (Friction::enabled) {
+        b.tx_i[t] = r.torque_on_i.x, b.ty_i[t] = r.torque_on_i.y, b.tz_i[t] = r.torque_on_i.z;
+        b.tx_j[t] = r.torque_on_j.x, b.ty_j[t] = r.torque_on_j.y, b.tz_j[t] = r.torque_on_j.z;
+        b.spring_x[t] = spring.x, b.spring_y[t] = spring.y, b.spring_z[t] = spring.z;
+      }
+    }
+  }
+
+  void scatter_block(ParticleStore& p, NeighborList& list, std::size_t first, int count,
+                     OverlapMonitor& monitor) const {
+    const ContactBlock& b = block_;
+    for (int t = 0; t < count; ++t) {
+      const auto i = static_cast<std::size_t>(touching_[first + t].particle);
+      const std::int32_t k = touching_[first + t].entry;
+      const std::int32_t j = list.neighbors[k];
+      monitor.observe(b.overlap[t], p.id[i]);
+      p.fx[i] += b.fx[t], p.fy[i] += b.fy[t], p.fz[i] += b.fz[t];
+      p.fx[j] -= b.fx[t], p.fy[j] -= b.fy[t], p.fz[j] -= b.fz[t];
+      if constexpr (Friction::enabled) {
+        p.tx[i] += b.tx_i[t], p.ty[i] += b.ty_i[t], p.tz[i] += b.tz_i[t];
+        p.tx[j] += b.tx_j[t], p.ty[j] += b.ty_j[t], p.tz[j] += b.tz_j[t];
+        list.spring[k] = {b.spring_x[t], b.spring_y[t], b.spring_z[t]};
+      }
+      if constexpr (Cohesion::enabled) list.bridge[k] = 1;
+    }
+  }
+
+  void compute_wall_contacts(ParticleStore& p, const NeighborList& list, const Walls& walls,
+                             double dt, OverlapMonitor& monitor) const {
+    const std::size_t n = p.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (list.wall_offsets[i] == list.wall_offsets[i + 1]) continue;
+      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
       const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
       Vec3 wi{};
       if constexpr (Friction::enabled) wi = {p.wx[i], p.wy[i], p.wz[i]};
       Vec3 force_i{}, torque_i{};
-      for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const std::int32_t j = list.neighbors[k];
-        const double dx = xi - p.x[j];
-        const double dy = yi - p.y[j] + list.image[k] * periodic_length_y_m;
-        const double dz = zi - p.z[j];
-        const double distance2 = dx * dx + dy * dy + dz * dz;
-        const double rj = p.radius[j];
-        const double contact_distance = ri + rj;
-        if (distance2 >= contact_distance * contact_distance) {
-          if constexpr (Friction::enabled) list.spring[k] = Vec3{};
-          if constexpr (Cohesion::enabled) {
-            // A bridge forms when the surfaces touch (h <= 0: exact tangency counts) and lives
-            // until its gap exceeds the rupture distance; the gap's force is the second pass's.
-            if (distance2 == contact_distance * contact_distance || list.bridge[k]) {
-              stretched_bridges_.push_back({static_cast<std::int32_t>(i), k});
-            }
-          }
-          continue;
-        }
-        const double distance = std::sqrt(distance2);
-        const double inv_distance = 1 / distance;
-        ContactGeometry g;
-        g.normal = {dx * inv_distance, dy * inv_distance, dz * inv_distance};
-        g.overlap_m = contact_distance - distance;
-        g.lever_i_m = ri;
-        g.lever_j_m = rj;
-        g.effective_radius_m = ri * rj / contact_distance;
-        const double mj = p.mass[j];
-        g.effective_mass_kg = mi * mj / (mi + mj);
-        monitor.observe(g.overlap_m, p.id[i]);
-        const Vec3 vj{p.vx[j], p.vy[j], p.vz[j]};
-        Vec3 wj{};
-        if constexpr (Friction::enabled) wj = {p.wx[j], p.wy[j], p.wz[j]};
-        const ContactResult r =
-            evaluate_contact(g, ContactMotion{vi, vj, wi, wj}, particle_particle_, dt, list.spring[k]);
-        Vec3 force = r.force_on_i;
-        if constexpr (Cohesion::enabled) {
-          list.bridge[k] = 1;
-          // Mikami's R for unequal spheres is 2R* (R for equal ones).
-          force += Cohesion::touching_normal_force_n(cohesion_particle_particle_,
-                                                     2 * g.effective_radius_m, g.effective_radius_m,
-                                                     dot(vi - vj, g.normal)) *
-                   g.normal;
-        }
-        force_i += force;
-        p.fx[j] -= force.x;
-        p.fy[j] -= force.y;
-        p.fz[j] -= force.z;
-        if constexpr (Friction::enabled) {
-          torque_i += r.torque_on_i;
-          p.tx[j] += r.torque_on_j.x;
-          p.ty[j] += r.torque_on_j.y;
-          p.tz[j] += r.torque_on_j.z;
-        }
-      }
-
       const std::size_t slots = i * p.walls_per_particle;
       for (std::int32_t k = list.wall_offsets[i]; k < list.wall_offsets[i + 1]; ++k) {
         const std::size_t w = list.walls[k];
@@ -139,7 +262,7 @@ class ContactForceKernel final : public ForceKernel {
           if (!touching) spring = Vec3{};
         }
         if constexpr (Cohesion::enabled) {
-          if (c.distance_m > ri && !p.wall_bridge[slots + w]) continue;
+          if (!Cohesion::may_hold_bridge(p.wall_bridge[slots + w], c.distance_m <= ri)) continue;
         } else {
           if (!touching) continue;
         }
@@ -150,7 +273,7 @@ class ContactForceKernel final : public ForceKernel {
           g.lever_i_m = ri;
           g.lever_j_m = 0;
           g.effective_radius_m = ri;
-          g.effective_mass_kg = mi;
+          g.effective_mass_kg = p.mass[i];
           monitor.observe(g.overlap_m, p.id[i]);
           const ContactResult r =
               evaluate_contact(g, ContactMotion{vi, {}, wi, {}}, particle_wall_, dt, spring);
@@ -160,7 +283,7 @@ class ContactForceKernel final : public ForceKernel {
         if constexpr (Cohesion::enabled) {
           const double gap = c.distance_m - ri;
           std::uint8_t& bridge = p.wall_bridge[slots + w];
-          if (gap > cohesion_particle_wall_.bridge.rupture_distance_m || c.back_face) {
+          if (Cohesion::ruptured(cohesion_particle_wall_, gap) || c.back_face) {
             bridge = 0;
           } else {
             bridge = 1;
@@ -170,7 +293,6 @@ class ContactForceKernel final : public ForceKernel {
           }
         }
       }
-
       p.fx[i] += force_i.x;
       p.fy[i] += force_i.y;
       p.fz[i] += force_i.z;
@@ -180,40 +302,34 @@ class ContactForceKernel final : public ForceKernel {
         p.tz[i] += torque_i.z;
       }
     }
-    if constexpr (Cohesion::enabled) compute_stretched_bridges(p, list, periodic_length_y_m);
   }
 
- private:
   // The second pass of a wet scene: the bridges whose surfaces do not touch. Kept out of the
-  // contact loop, whose register pressure it would raise (and whose live values the
+  // contact pass, whose register pressure it would raise (and whose live values the
   // exponential's libm call would spill), so that the contacts cost what they cost dry.
   void compute_stretched_bridges(ParticleStore& p, NeighborList& list,
                                  double periodic_length_y_m) const {
-    const double rupture_m = cohesion_particle_particle_.bridge.rupture_distance_m;
-    for (const StretchedBridge& b : stretched_bridges_) {
+    for (const ListedPair& b : stretched_bridges_) {
       const auto i = static_cast<std::size_t>(b.particle);
       const std::int32_t j = list.neighbors[b.entry];
-      const double dx = p.x[i] - p.x[j];
-      const double dy = p.y[i] - p.y[j] + list.image[b.entry] * periodic_length_y_m;
-      const double dz = p.z[i] - p.z[j];
-      const double distance = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double ri = p.radius[i], rj = p.radius[j];
-      const double contact_distance = ri + rj;
-      const double gap = distance - contact_distance;
-      if (gap > rupture_m) {
+      const PairSeparation s = pair_separation(p, i, j, list.image[b.entry], periodic_length_y_m);
+      const double distance = std::sqrt(s.distance2);
+      const double gap = distance - s.contact_distance;
+      if (Cohesion::ruptured(cohesion_particle_particle_, gap)) {
         list.bridge[b.entry] = 0;
         continue;
       }
       list.bridge[b.entry] = 1;
-      const double inv_distance = 1 / distance;
-      const Vec3 normal{dx * inv_distance, dy * inv_distance, dz * inv_distance};
-      const double effective_radius = ri * rj / contact_distance;
-      const double normal_speed = (p.vx[i] - p.vx[j]) * normal.x + (p.vy[i] - p.vy[j]) * normal.y +
-                                  (p.vz[i] - p.vz[j]) * normal.z;
-      const Vec3 force = Cohesion::normal_force_n(cohesion_particle_particle_, gap,
-                                                  2 * effective_radius, effective_radius,
-                                                  normal_speed) *
-                         normal;
+      const ContactGeometry g =
+          pair_contact_geometry(s, distance, p.radius[i], p.radius[j], p.mass[i], p.mass[j]);
+      const double normal_speed = (p.vx[i] - p.vx[j]) * g.normal.x +
+                                  (p.vy[i] - p.vy[j]) * g.normal.y +
+                                  (p.vz[i] - p.vz[j]) * g.normal.z;
+      const Vec3 force =
+          Cohesion::normal_force_n(cohesion_particle_particle_, gap,
+                                   Cohesion::pair_bridge_radius_m(g.effective_radius_m),
+                                   g.effective_radius_m, normal_speed) *
+          g.normal;
       p.fx[i] += force.x;
       p.fy[i] += force.y;
       p.fz[i] += force.z;
@@ -223,18 +339,17 @@ class ContactForceKernel final : public ForceKernel {
     }
   }
 
-  struct StretchedBridge {
-    std::int32_t particle;  // i
-    std::int32_t entry;     // its pair's index in the neighbour list
-  };
-  // Scratch of compute(), refilled every step; its capacity is kept, so no step allocates once
-  // the bed's bridge count has been reached.
-  mutable std::vector<StretchedBridge> stretched_bridges_;
+  // Scratch of compute(), refilled every step; their capacity is kept, so no step allocates once
+  // the bed's contact and bridge counts have been reached.
+  mutable std::vector<ListedPair> touching_;
+  mutable std::vector<ListedPair> stretched_bridges_;
+  mutable ContactBlock block_;
 
   Params particle_particle_;
   Params particle_wall_;
   [[no_unique_address]] CohesionParams cohesion_particle_particle_;
   [[no_unique_address]] CohesionParams cohesion_particle_wall_;
+  bool wide_vectors_ = false;
 };
 
 }  // namespace dem

@@ -5,6 +5,30 @@
 #include <limits>
 
 namespace dem {
+namespace {
+
+// A pair of `previous` under the new numbering, listed (as every pair is) under its smaller index.
+// Seen from the other particle the pair's image and its tangential spring change sign.
+struct RenumberedPair {
+  std::int32_t first = -1, second = -1;  // first < second; -1 if either particle is gone
+  int image = 0;
+  double orientation = 1;  // -1 when the pair's order flipped
+};
+
+RenumberedPair renumber(std::int32_t old_i, std::int32_t old_j, int old_image,
+                        const std::vector<std::int32_t>& old_to_new,
+                        const std::vector<std::int8_t>& wrap_shift) {
+  RenumberedPair pair;
+  const std::int32_t new_i = old_to_new.empty() ? old_i : old_to_new[old_i];
+  const std::int32_t new_j = old_to_new.empty() ? old_j : old_to_new[old_j];
+  if (new_i < 0 || new_j < 0) return pair;
+  // The same geometric pair, seen after both particles were wrapped.
+  const int image = old_image + wrap_shift[new_i] - wrap_shift[new_j];
+  if (new_i < new_j) return {new_i, new_j, image, 1};
+  return {new_j, new_i, -image, -1};
+}
+
+}  // namespace
 
 NeighborListBuilder::NeighborListBuilder(const SystemConfig& config, double max_radius_m)
     : domain_(config.domain),
@@ -43,9 +67,6 @@ void NeighborListBuilder::collect_bridged_partners(const NeighborList& previous,
   bridged_partner_.clear();
   bridged_image_.clear();
   if (rupture_ == 0 || previous.offsets.empty()) return;
-  auto renumbered = [&old_to_new](std::int32_t old_index) {
-    return old_to_new.empty() ? old_index : old_to_new[old_index];
-  };
   for (int pass = 0; pass < 2; ++pass) {  // count per particle, then fill
     if (pass == 1) {
       for (std::size_t i = 0; i < n; ++i) bridged_offsets_[i + 1] += bridged_offsets_[i];
@@ -54,22 +75,44 @@ void NeighborListBuilder::collect_bridged_partners(const NeighborList& previous,
       bridged_image_.resize(bridged_offsets_[n]);
     }
     for (std::size_t old_i = 0; old_i + 1 < previous.offsets.size(); ++old_i) {
-      const std::int32_t new_i = renumbered(static_cast<std::int32_t>(old_i));
-      if (new_i < 0) continue;
       for (std::int32_t k = previous.offsets[old_i]; k < previous.offsets[old_i + 1]; ++k) {
         if (!previous.bridge[k]) continue;
-        const std::int32_t new_j = renumbered(previous.neighbors[k]);
-        if (new_j < 0) continue;
+        const RenumberedPair pair = renumber(static_cast<std::int32_t>(old_i),
+                                             previous.neighbors[k], previous.image[k],
+                                             old_to_new, wrap_shift);
+        if (pair.first < 0) continue;
         if (pass == 0) {
-          ++bridged_offsets_[new_i + 1];
+          ++bridged_offsets_[pair.first + 1];
         } else {
-          const std::int32_t slot = cursor_[new_i]++;
-          bridged_partner_[slot] = new_j;
-          bridged_image_[slot] = static_cast<std::int8_t>(previous.image[k] + wrap_shift[new_i] -
-                                                          wrap_shift[new_j]);
+          const std::int32_t slot = cursor_[pair.first]++;
+          bridged_partner_[slot] = pair.second;
+          bridged_image_[slot] = static_cast<std::int8_t>(pair.image);
         }
       }
     }
+  }
+}
+
+void NeighborListBuilder::order_by_cell(const ParticleStore& p,
+                                        const std::vector<std::uint8_t>& keep,
+                                        std::vector<std::int32_t>& order) {
+  const std::size_t n = p.size();
+  const std::size_t cell_count = cell_start_.size() - 1;
+  particle_cell_.resize(n);
+  std::fill(cell_start_.begin(), cell_start_.end(), 0);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keep.empty() && !keep[i]) continue;
+    particle_cell_[i] = cell_of(p.x[i], p.y[i], p.z[i]);
+    ++cell_start_[particle_cell_[i] + 1];
+    ++kept;
+  }
+  for (std::size_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
+  order.resize(kept);
+  cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keep.empty() && !keep[i]) continue;
+    order[cursor_[particle_cell_[i]]++] = static_cast<std::int32_t>(i);
   }
 }
 
@@ -158,26 +201,20 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
   list.spring.assign(list.neighbors.size(), Vec3{});
   list.bridge.assign(list.neighbors.size(), 0);
 
-  // Carry the springs of touching pairs and the bridges over. Compaction keeps the order of particles, so a pair
-  // (i, j > i) stays under its smaller index.
+  // Carry the springs of touching pairs and the bridges over.
   if (!previous.offsets.empty()) {
     for (std::size_t old_i = 0; old_i + 1 < previous.offsets.size(); ++old_i) {
-      const std::int32_t new_i = old_to_new.empty() ? static_cast<std::int32_t>(old_i)
-                                                    : old_to_new[old_i];
-      if (new_i < 0) continue;
-      const std::int32_t begin = list.offsets[new_i], end = list.offsets[new_i + 1];
       for (std::int32_t k = previous.offsets[old_i]; k < previous.offsets[old_i + 1]; ++k) {
         const Vec3& s = previous.spring[k];
         const std::uint8_t bridge = previous.bridge[k];
         if (s.x == 0 && s.y == 0 && s.z == 0 && !bridge) continue;
-        const std::int32_t old_j = previous.neighbors[k];
-        const std::int32_t new_j = old_to_new.empty() ? old_j : old_to_new[old_j];
-        if (new_j < 0) continue;
-        // The same geometric pair, seen after both particles were wrapped.
-        const int image = previous.image[k] + wrap_shift[new_i] - wrap_shift[new_j];
-        for (std::int32_t m = begin; m < end; ++m) {
-          if (list.neighbors[m] == new_j && list.image[m] == image) {
-            list.spring[m] = s;
+        const RenumberedPair pair = renumber(static_cast<std::int32_t>(old_i),
+                                             previous.neighbors[k], previous.image[k],
+                                             old_to_new, wrap_shift);
+        if (pair.first < 0) continue;
+        for (std::int32_t m = list.offsets[pair.first]; m < list.offsets[pair.first + 1]; ++m) {
+          if (list.neighbors[m] == pair.second && list.image[m] == pair.image) {
+            list.spring[m] = pair.orientation * s;
             list.bridge[m] = bridge;
             break;
           }

@@ -34,10 +34,17 @@ class NeighborListBuilder {
  public:
   NeighborListBuilder(const SystemConfig& config, double max_radius_m);
 
+  // The kept particles (keep[i] != 0; empty: all) in the order of the cells they lie in, as old
+  // indices: renumbered so, particles that are neighbours in space are neighbours in memory, and
+  // the pair loop reads its partners from lines already in the cache. Cells are visited
+  // z-layer by z-layer, rows along x within a layer.
+  void order_by_cell(const ParticleStore& particles, const std::vector<std::uint8_t>& keep,
+                     std::vector<std::int32_t>& order);
+
   // Builds `list` for the particles' current positions and moves the springs and bridges of
   // `previous` into it. previous was built before the particles were renumbered by old_to_new
-  // (empty: unchanged) and before particle i (new index) was wrapped by wrap_shift[i] periods
-  // along y (y_new = y_old - wrap_shift * L_y).
+  // (any permutation, -1 for a dropped particle; empty: unchanged) and before particle i (new
+  // index) was wrapped by wrap_shift[i] periods along y (y_new = y_old - wrap_shift * L_y).
   void build(const ParticleStore& particles, const Walls& walls, const NeighborList& previous,
              const std::vector<std::int32_t>& old_to_new, const std::vector<std::int8_t>& wrap_shift,
              NeighborList& list);

@@ -53,30 +53,40 @@ struct ParticleStore {
     wall_bridge.resize(wall_bridge.size() + walls_per_particle);
   }
 
-  // Drops the particles whose keep flag is 0, keeping the order of the rest; old_to_new[i] is
-  // the new index of old particle i, or -1.
-  void compact(const std::vector<std::uint8_t>& keep, std::vector<std::int32_t>& old_to_new) {
-    const std::size_t n = size();
+  // Renumbers the particles: new particle k is old particle order[k]; particles not in `order`
+  // are dropped. old_to_new[i] is the new index of old particle i, or -1. The scratch buffers keep
+  // their capacity, so a renumbering allocates nothing once the first one is done.
+  void permute(const std::vector<std::int32_t>& order, std::vector<std::int32_t>& old_to_new) {
+    const std::size_t n = size(), kept = order.size();
     old_to_new.assign(n, -1);
-    std::size_t next = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!keep[i]) continue;
-      old_to_new[i] = static_cast<std::int32_t>(next);
-      if (next != i) {
-        for (auto* column : columns()) (*column)[next] = (*column)[i];
-        id[next] = id[i];
-        for (std::size_t w = 0; w < walls_per_particle; ++w) {
-          wall_spring[next * walls_per_particle + w] = wall_spring[i * walls_per_particle + w];
-          wall_bridge[next * walls_per_particle + w] = wall_bridge[i * walls_per_particle + w];
-        }
-      }
-      ++next;
+    for (std::size_t k = 0; k < kept; ++k) old_to_new[order[k]] = static_cast<std::int32_t>(k);
+    scratch_.resize(kept);
+    for (auto* column : columns()) {
+      for (std::size_t k = 0; k < kept; ++k) scratch_[k] = (*column)[order[k]];
+      column->swap(scratch_);
+      scratch_.resize(kept);
     }
-    for (auto* column : columns()) column->resize(next);
-    id.resize(next);
-    wall_spring.resize(next * walls_per_particle);
-    wall_bridge.resize(next * walls_per_particle);
+    scratch_ids_.resize(kept);
+    for (std::size_t k = 0; k < kept; ++k) scratch_ids_[k] = id[order[k]];
+    id.swap(scratch_ids_);
+    const std::size_t stride = walls_per_particle;
+    scratch_springs_.resize(kept * stride);
+    scratch_bridges_.resize(kept * stride);
+    for (std::size_t k = 0; k < kept; ++k) {
+      for (std::size_t w = 0; w < stride; ++w) {
+        scratch_springs_[k * stride + w] = wall_spring[order[k] * stride + w];
+        scratch_bridges_[k * stride + w] = wall_bridge[order[k] * stride + w];
+      }
+    }
+    wall_spring.swap(scratch_springs_);
+    wall_bridge.swap(scratch_bridges_);
   }
+
+ private:
+  std::vector<double> scratch_;
+  std::vector<std::int64_t> scratch_ids_;
+  std::vector<Vec3> scratch_springs_;
+  std::vector<std::uint8_t> scratch_bridges_;
 };
 
 }  // namespace dem

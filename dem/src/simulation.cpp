@@ -74,6 +74,7 @@ SystemConfig system_config(const Scene& s) {
   c.plane_walls = HopperGeometry::plane_walls(s.hopper);
   c.sink_z_m = -s.discharge.removal_depth_m;
   c.max_overlap_fraction = s.numerics.max_overlap_fraction;
+  c.reorder_in_space = true;
   return c;
 }
 

@@ -56,7 +56,7 @@ std::unique_ptr<ForceKernel> make_kernel_for(const SystemConfig& c) {
   };
   return std::make_unique<ContactForceKernel<Law, Rolling, Cohesion, Friction>>(
       params(c.particle_particle), params(c.particle_wall), cohesion_params<Cohesion>(c.liquid, false),
-      cohesion_params<Cohesion>(c.liquid, true));
+      cohesion_params<Cohesion>(c.liquid, true), c.vector_width);
 }
 
 template <class Law, class Rolling, class Friction>
@@ -95,7 +95,9 @@ struct ParticleSystem::Impl {
   std::unique_ptr<NeighborListBuilder> builder;
   std::vector<std::uint8_t> keep;
   std::vector<std::int32_t> old_to_new;
-  std::vector<std::int8_t> wrap_shift;
+  std::vector<std::int8_t> wrap_shift;    // by new index, for the builder
+  std::vector<std::int8_t> wrap_periods;  // by index before renumbering
+  std::vector<std::int32_t> order;        // new particle k is old particle order[k]
   std::vector<Exit> exits;
   OverlapMonitor monitor;
   double max_radius = 0;
@@ -117,21 +119,34 @@ struct ParticleSystem::Impl {
 
   void rebuild(bool particles_left) {
     ParticleStore& p = particles;
-    if (particles_left) {
-      p.compact(keep, old_to_new);
-    } else {
-      old_to_new.clear();
-    }
-    wrap_shift.assign(p.size(), 0);
+    const std::size_t n = p.size();
+    wrap_periods.assign(n, 0);
     if (config.periodic_y) {
       const double y0 = config.domain.min_m.y;
-      for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::size_t i = 0; i < n; ++i) {
         const double periods = std::floor((p.y[i] - y0) / length_y);
         p.y[i] -= length_y * periods;
-        wrap_shift[i] = static_cast<std::int8_t>(periods);
+        wrap_periods[i] = static_cast<std::int8_t>(periods);
       }
     }
     if (!builder) builder = std::make_unique<NeighborListBuilder>(config, max_radius);
+    if (!particles_left) keep.clear();
+    if (config.reorder_in_space) {
+      builder->order_by_cell(p, keep, order);
+    } else if (particles_left) {
+      order.clear();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (keep[i]) order.push_back(static_cast<std::int32_t>(i));
+      }
+    }
+    if (config.reorder_in_space || particles_left) {
+      p.permute(order, old_to_new);
+      wrap_shift.resize(order.size());
+      for (std::size_t k = 0; k < order.size(); ++k) wrap_shift[k] = wrap_periods[order[k]];
+    } else {
+      old_to_new.clear();
+      wrap_shift.swap(wrap_periods);
+    }
     std::swap(list, previous_list);
     builder->build(p, walls, previous_list, old_to_new, wrap_shift, list);
     std::copy(p.x.begin(), p.x.end(), p.x_built.begin());
@@ -249,6 +264,7 @@ void ParticleSystem::advance(std::int64_t steps) {
 }
 
 std::size_t ParticleSystem::size() const { return impl_->particles.size(); }
+bool ParticleSystem::uses_wide_vectors() const { return impl_->kernel->uses_wide_vectors(); }
 std::int64_t ParticleSystem::steps_taken() const { return impl_->steps; }
 std::int64_t ParticleSystem::neighbor_rebuilds() const { return impl_->rebuilds; }
 const SystemConfig& ParticleSystem::config() const { return impl_->config; }

@@ -46,6 +46,8 @@ struct LiquidConfig {
   double rupture_distance_m() const;  // 0 when dry
 };
 
+enum class VectorWidth { baseline, best };
+
 struct SystemConfig {
   ContactModel contact_model = ContactModel::hertz_mindlin;
   double youngs_modulus_pa = 0;
@@ -68,6 +70,13 @@ struct SystemConfig {
   double sink_z_m = -1e300;
   // An overlap above this fraction of the smallest diameter present is reported by check_health.
   double max_overlap_fraction = 0.05;
+  // Renumber the particles in the order of the neighbour grid's cells at every rebuild, so that
+  // the pair loop finds each particle's partners near it in memory as the bed flows. Indices
+  // then change at rebuilds (ids do not); off, they change only when particles leave.
+  bool reorder_in_space = false;
+  // The vector instructions the contact law may use: `best` takes AVX2 where the processor has
+  // it. Both give the same results to the bit (tested); `baseline` is there to show that.
+  VectorWidth vector_width = VectorWidth::best;
 };
 
 struct ParticleState {
@@ -107,6 +116,8 @@ class ParticleSystem {
                             double density_kg_m3, const Vec3& spin_rad_s = {});
   void advance(std::int64_t steps);
 
+  // Whether the contact law runs in AVX2 vectors here (SystemConfig::vector_width).
+  bool uses_wide_vectors() const;
   std::size_t size() const;
   std::int64_t steps_taken() const;
   std::int64_t neighbor_rebuilds() const;

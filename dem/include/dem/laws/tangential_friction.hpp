@@ -9,9 +9,14 @@
 // rolling pair does not build spurious normal components.
 #pragma once
 
+#include <algorithm>
+#include <limits>
+
 #include "dem/vec3.hpp"
 
 namespace dem {
+
+inline constexpr double kSmallestNormal = std::numeric_limits<double>::min();
 
 // The tangential models, chosen at compile time. A frictionless scene (mu = 0 for pairs and
 // walls, no rolling resistance) compiles Frictionless: no tangential force, no spring history,
@@ -30,16 +35,25 @@ inline Vec3 tangential_friction_force(Vec3& displacement_m, const Vec3& normal,
   const double length_before = dot(displacement_m, displacement_m);
   displacement_m -= dot(displacement_m, normal) * normal;
   const double length_after = dot(displacement_m, displacement_m);
-  if (length_after > 0) displacement_m *= std::sqrt(length_before / length_after);
+  // Without a branch (see below): a projection of length 0 is 0 whatever it is scaled by.
+  displacement_m *= std::sqrt(length_before / std::max(length_after, kSmallestNormal));
   displacement_m += tangential_velocity_m_s * time_step_s;
 
-  Vec3 force = -stiffness_n_m * displacement_m - damping_n_s_m * tangential_velocity_m_s;
+  const Vec3 trial = -stiffness_n_m * displacement_m - damping_n_s_m * tangential_velocity_m_s;
   const double limit = friction_coefficient * (normal_force_n > 0 ? normal_force_n : 0);
-  const double magnitude_squared = dot(force, force);
-  if (magnitude_squared > limit * limit) {
-    force *= limit / std::sqrt(magnitude_squared);
-    displacement_m = (-1.0 / stiffness_n_m) * (force + damping_n_s_m * tangential_velocity_m_s);
-  }
+  // Both outcomes are computed and one is selected, without a branch: whether a contact slides
+  // is as good as random to the branch predictor, and it is known only at the end of the
+  // contact's long chain of square roots, so a mispredicted branch here would discard the next
+  // contact's work too. A sticking contact's force and spring are unchanged to the bit (x 1.0).
+  const double magnitude = std::sqrt(dot(trial, trial));
+  const bool sliding = magnitude > limit;
+  const double scale = std::min(limit / std::max(magnitude, kSmallestNormal), 1.0);
+  const Vec3 force = scale * trial;
+  const Vec3 sliding_displacement =
+      (-1.0 / stiffness_n_m) * (force + damping_n_s_m * tangential_velocity_m_s);
+  displacement_m.x = sliding ? sliding_displacement.x : displacement_m.x;
+  displacement_m.y = sliding ? sliding_displacement.y : displacement_m.y;
+  displacement_m.z = sliding ? sliding_displacement.z : displacement_m.z;
   return force;
 }
 
