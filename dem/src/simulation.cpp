@@ -46,7 +46,7 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-SystemConfig system_config(const Scene& s) {
+SystemConfig system_config(const Scene& s, const SolverOptions& options) {
   SystemConfig c;
   c.contact_model = s.material.contact_model;
   c.youngs_modulus_pa = s.material.youngs_modulus_pa;
@@ -75,6 +75,7 @@ SystemConfig system_config(const Scene& s) {
   c.sink_z_m = -s.discharge.removal_depth_m;
   c.max_overlap_fraction = s.numerics.max_overlap_fraction;
   c.reorder_in_space = true;
+  c.vector_width = options.vector_width;
   return c;
 }
 
@@ -90,9 +91,9 @@ struct Simulation::Engine {
   double cohesion_allowance_j = 0;
   double energy_reference_z_m;
 
-  explicit Engine(const Scene& s)
+  Engine(const Scene& s, const SolverOptions& options)
       : scene(s),
-        system(system_config(s)),
+        system(system_config(s, options)),
         dt(time_step_s(s)),
         sample_steps(std::max<std::int64_t>(1, std::llround(s.output.sample_interval_s / dt))),
         frame_steps(s.output.vtk_interval_s > 0
@@ -161,7 +162,8 @@ struct Simulation::Engine {
   RunResult run(RunObserver* observer);
 };
 
-Simulation::Simulation(const Scene& scene) : engine_(std::make_unique<Engine>(scene)) {}
+Simulation::Simulation(const Scene& scene, SolverOptions options)
+    : engine_(std::make_unique<Engine>(scene, options)) {}
 Simulation::~Simulation() = default;
 
 RunResult Simulation::run(RunObserver* observer) { return engine_->run(observer); }

@@ -162,8 +162,8 @@ INSTANTIATE_TEST_SUITE_P(
              (std::get<1>(info.param) == dem::ThicknessBoundary::periodic ? "Periodic" : "Walls");
     });
 
-// With the gate open, a particle below the outlet plane must be inside the slot's shadow: it can
-// only have got there through the opening.
+// With the gate open, no particle passes through the floor: below the outlet plane and beyond the
+// rim, a particle is one that left through the opening and drifted sideways as it fell.
 TEST(Containment, ParticlesLeaveOnlyThroughTheOutlet) {
   const dem::Scene scene = small_scene(60, dem::ThicknessBoundary::periodic);
   dem::ParticleSystem system = filled_system(scene);
@@ -176,8 +176,14 @@ TEST(Containment, ParticlesLeaveOnlyThroughTheOutlet) {
     exits += system.take_exits().size();
     for (std::size_t i = 0; i < system.size(); ++i) {
       const auto p = system.particle(i);
-      if (p.position_m.z < 0) {
-        ASSERT_LT(std::abs(p.position_m.x), half_outlet) << "particle " << p.id << " below the floor";
+      // Beyond the rim a particle below the floor line must be clear of the floor (more than its
+      // radius, less the largest overlap health allows, below it): one that came through the floor would
+      // be seen inside it, since it moves far less than a radius between two looks. One that left
+      // through the slot may drift sideways as it falls to the sink (2 d down), and passes.
+      if (p.position_m.z < 0 && std::abs(p.position_m.x) >= half_outlet) {
+        ASSERT_LT(p.position_m.z, -(p.radius_m - scene.numerics.max_overlap_fraction *
+                                                      scene.particles.diameter_m))
+            << "particle " << p.id << " inside the floor at x = " << p.position_m.x << " m";
       }
     }
   }

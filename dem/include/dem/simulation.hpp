@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dem/scene.hpp"
+#include "dem/system.hpp"
 
 namespace dem {
 
@@ -99,9 +100,14 @@ struct RunResult {
   std::vector<MassSample> samples;
 };
 
+// How the solver runs, not what it computes: none of these changes a result.
+struct SolverOptions {
+  VectorWidth vector_width = VectorWidth::best;
+};
+
 class Simulation {
  public:
-  explicit Simulation(const Scene& scene);
+  explicit Simulation(const Scene& scene, SolverOptions options = {});
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;

@@ -1,0 +1,84 @@
+// The neighbour list's carry-over of contact history when the particles are renumbered (in space,
+// at every rebuild): a pair whose order flips is listed under its other particle, where its image
+// and its tangential spring change sign, and its bridge stays.
+#include <gtest/gtest.h>
+
+#include "neighbor_list.hpp"
+#include "particle_store.hpp"
+#include "walls.hpp"
+
+namespace dem {
+namespace {
+
+constexpr double kRadius = 1e-3;  // m
+
+// Three spheres in a periodic slab: 0 and 1 touch across the periodic boundary, 2 is alone.
+struct Slab {
+  SystemConfig config;
+  ParticleStore particles;
+  Slab() {
+    config.domain = {{-10 * kRadius, 0, -10 * kRadius}, {10 * kRadius, 10 * kRadius, 10 * kRadius}};
+    config.periodic_y = true;
+    config.neighbor_skin_m = 0.2 * kRadius;
+    config.liquid.surface_tension_n_m = 0.072;
+    config.liquid.bridge_volume_m3 = 1e-3 * kRadius * kRadius * kRadius;
+    config.liquid.reference_radius_m = kRadius;
+    particles.push({0, 0.5 * kRadius, 0}, {}, {}, kRadius, 1e-5, 0);
+    particles.push({0, 10 * kRadius - 1.4 * kRadius, 0}, {}, {}, kRadius, 1e-5, 1);
+    particles.push({5 * kRadius, 5 * kRadius, 5 * kRadius}, {}, {}, kRadius, 1e-5, 2);
+  }
+};
+
+std::int32_t entry_of(const NeighborList& list, std::int32_t i, std::int32_t j) {
+  for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+    if (list.neighbors[k] == j) return k;
+  }
+  return -1;
+}
+
+TEST(NeighborList, APairWhoseOrderFlipsKeepsItsSpringAndBridgeSeenFromTheOtherSide) {
+  Slab slab;
+  ASSERT_TRUE(slab.config.liquid.wet());
+  const Walls walls(slab.config);
+  NeighborListBuilder builder(slab.config, kRadius);
+  const std::vector<std::int8_t> no_wrap(3, 0);
+  NeighborList before, after;
+  builder.build(slab.particles, walls, {}, {}, no_wrap, before);
+  const std::int32_t k = entry_of(before, 0, 1);
+  ASSERT_GE(k, 0) << "particles 0 and 1 touch across the periodic boundary";
+  EXPECT_EQ(before.image[k], 1);  // dy = y_0 - y_1 + L_y
+  before.spring[k] = {1e-7, -2e-7, 3e-7};
+  before.bridge[k] = 1;
+
+  std::vector<std::int32_t> old_to_new;
+  slab.particles.permute({2, 1, 0}, old_to_new);
+  ASSERT_EQ(old_to_new, (std::vector<std::int32_t>{2, 1, 0}));
+  ASSERT_EQ(slab.particles.id, (std::vector<std::int64_t>{2, 1, 0}));
+  builder.build(slab.particles, walls, before, old_to_new, no_wrap, after);
+
+  // Old 0 is new 2 and old 1 is new 1: the pair is now listed under 1, seen from the other side.
+  const std::int32_t m = entry_of(after, 1, 2);
+  ASSERT_GE(m, 0);
+  EXPECT_EQ(after.image[m], -1);
+  EXPECT_EQ(after.spring[m].x, -1e-7);
+  EXPECT_EQ(after.spring[m].y, 2e-7);
+  EXPECT_EQ(after.spring[m].z, -3e-7);
+  EXPECT_EQ(after.bridge[m], 1);
+  EXPECT_EQ(entry_of(after, 0, 1), -1);
+  EXPECT_EQ(entry_of(after, 0, 2), -1);
+}
+
+TEST(NeighborList, OrderByCellDropsTheParticlesNotKeptAndSortsTheRestByCell) {
+  Slab slab;
+  NeighborListBuilder builder(slab.config, kRadius);
+  std::vector<std::int32_t> order;
+  builder.order_by_cell(slab.particles, {1, 0, 1}, order);
+  // Particle 2 lies in a higher z layer than particle 0.
+  EXPECT_EQ(order, (std::vector<std::int32_t>{0, 2}));
+  builder.order_by_cell(slab.particles, {}, order);
+  ASSERT_EQ(order.size(), 3u);
+  EXPECT_EQ(order.back(), 2);
+}
+
+}  // namespace
+}  // namespace dem
