@@ -52,8 +52,6 @@ class ForceKernel {
                        double periodic_length_y_m, OverlapMonitor& monitor) const = 0;
   // False when no contact can exert a torque: the spins are then constant.
   virtual bool exerts_torques() const = 0;
-  // Whether the contact law runs in AVX2 vectors (same results as the baseline's).
-  virtual bool uses_wide_vectors() const = 0;
 };
 
 template <class Law, class Rolling, class Cohesion, class Friction>
@@ -89,8 +87,6 @@ class ContactForceKernel final : public ForceKernel {
     compute_wall_contacts(p, list, walls, dt, monitor);
     if constexpr (Cohesion::enabled) compute_stretched_bridges(p, list, periodic_length_y_m);
   }
-
-  bool uses_wide_vectors() const override { return wide_vectors_; }
 
  private:
   struct ListedPair {

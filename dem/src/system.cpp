@@ -264,7 +264,6 @@ void ParticleSystem::advance(std::int64_t steps) {
 }
 
 std::size_t ParticleSystem::size() const { return impl_->particles.size(); }
-bool ParticleSystem::uses_wide_vectors() const { return impl_->kernel->uses_wide_vectors(); }
 std::int64_t ParticleSystem::steps_taken() const { return impl_->steps; }
 std::int64_t ParticleSystem::neighbor_rebuilds() const { return impl_->rebuilds; }
 const SystemConfig& ParticleSystem::config() const { return impl_->config; }

@@ -116,8 +116,6 @@ class ParticleSystem {
                             double density_kg_m3, const Vec3& spin_rad_s = {});
   void advance(std::int64_t steps);
 
-  // Whether the contact law runs in AVX2 vectors here (SystemConfig::vector_width).
-  bool uses_wide_vectors() const;
   std::size_t size() const;
   std::int64_t steps_taken() const;
   std::int64_t neighbor_rebuilds() const;
