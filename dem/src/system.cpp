@@ -93,7 +93,9 @@ struct ParticleSystem::Impl {
   ParticleStore particles;
   NeighborList list, previous_list;
   std::unique_ptr<NeighborListBuilder> builder;
-  std::vector<std::uint8_t> keep;
+  std::vector<std::uint8_t> keep;  // 0 for a particle that left and awaits removal
+  const std::vector<std::uint8_t> all_kept;  // empty: every particle stays
+  std::size_t pending_exits = 0;
   std::vector<std::int32_t> old_to_new;
   std::vector<std::int8_t> wrap_shift;    // by new index, for the builder
   std::vector<std::int8_t> wrap_periods;  // by index before renumbering
@@ -130,9 +132,8 @@ struct ParticleSystem::Impl {
       }
     }
     if (!builder) builder = std::make_unique<NeighborListBuilder>(config, max_radius);
-    if (!particles_left) keep.clear();
     if (config.reorder_in_space) {
-      builder->order_by_cell(p, keep, order);
+      builder->order_by_cell(p, particles_left ? keep : all_kept, order);
     } else if (particles_left) {
       order.clear();
       for (std::size_t i = 0; i < n; ++i) {
@@ -153,6 +154,8 @@ struct ParticleSystem::Impl {
     std::copy(p.y.begin(), p.y.end(), p.y_built.begin());
     std::copy(p.z.begin(), p.z.end(), p.z_built.begin());
     ++rebuilds;
+    keep.assign(p.size(), 1);
+    pending_exits = 0;
     rebuild_pending = false;
   }
 
@@ -191,12 +194,16 @@ struct ParticleSystem::Impl {
     }
   }
 
-  // Moves the particles; returns whether the neighbour list must be rebuilt.
+  // Moves the particles; returns whether the neighbour list must be rebuilt. A particle that
+  // falls below the sink is recorded as an exit at once and removed at the next rebuild (or at
+  // the end of advance()): removing it now would renumber the particles and force a rebuild at
+  // every exit, about every 17 steps of a discharge, three times as often as the skin needs.
+  // Until then it falls on below the sink, where it can touch only other leaving particles.
   bool drift(double dt) {
     ParticleStore& p = particles;
     const std::size_t n = p.size();
     double max_displacement2 = 0;
-    bool below_sink = false;
+    bool newly_below_sink = false;
     for (std::size_t i = 0; i < n; ++i) {
       p.x[i] += dt * p.vx[i];
       p.y[i] += dt * p.vy[i];
@@ -205,18 +212,16 @@ struct ParticleSystem::Impl {
       const double dy = p.y[i] - p.y_built[i];
       const double dz = p.z[i] - p.z_built[i];
       max_displacement2 = std::max(max_displacement2, dx * dx + dy * dy + dz * dz);
-      below_sink |= p.z[i] < config.sink_z_m;
+      newly_below_sink |= (p.z[i] < config.sink_z_m) & (keep[i] != 0);
     }
-    if (below_sink) {
-      keep.assign(n, 1);
+    if (newly_below_sink) {
       for (std::size_t i = 0; i < n; ++i) {
-        if (p.z[i] < config.sink_z_m) {
+        if (keep[i] && p.z[i] < config.sink_z_m) {
           keep[i] = 0;
+          ++pending_exits;
           exits.push_back({steps, p.id[i], p.mass[i]});
         }
       }
-      rebuild(true);
-      return false;
     }
     const double half_skin = 0.5 * config.neighbor_skin_m;
     return max_displacement2 > half_skin * half_skin;
@@ -225,7 +230,7 @@ struct ParticleSystem::Impl {
   void step() {
     const double dt = config.time_step_s;
     half_kick(0.5 * dt);
-    if (drift(dt) || rebuild_pending) rebuild(false);
+    if (drift(dt) || rebuild_pending) rebuild(pending_exits > 0);
     compute_forces(dt);
     half_kick(0.5 * dt);
     ++steps;
@@ -261,6 +266,8 @@ void ParticleSystem::advance(std::int64_t steps) {
     s.compute_forces(0);
   }
   for (std::int64_t k = 0; k < steps; ++k) s.step();
+  // Between calls every particle that left is gone, as the accessors promise.
+  if (s.pending_exits > 0) s.rebuild(true);
 }
 
 std::size_t ParticleSystem::size() const { return impl_->particles.size(); }
