@@ -25,6 +25,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(OpenMP REQUIRED)
 
 if(HOPPER_BUILD_TESTS)
   find_package(GTest REQUIRED)

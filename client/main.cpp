@@ -46,6 +46,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", run.output_dir,
                       "Write summary.json and discharge.csv (M(t)) into this directory");
   run_cmd->add_flag("--quiet", run.quiet, "No progress on stderr");
+  run_cmd->add_option("--threads", run.threads,
+                      "Solver threads for this scene; the result is deterministic for a given count")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
 
   CLI::App* keys_cmd =
       app.add_subcommand("scene-keys", "Print every scene key with its unit, range and default");

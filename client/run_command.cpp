@@ -111,7 +111,7 @@ int run_command(const RunOptions& options) {
   ConsoleProgress progress(!options.quiet, options.vtk_dir, scene.output.vtk_interval_s);
   dem::RunResult result;
   try {
-    dem::Simulation simulation(scene);
+    dem::Simulation simulation(scene, {.threads = options.threads});
     result = simulation.run(&progress);
   } catch (const std::exception& e) {
     progress.end_line();

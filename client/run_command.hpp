@@ -12,6 +12,7 @@ struct RunOptions {
   std::string vtk_dir;     // empty: no frames
   std::string output_dir;  // empty: no files
   bool quiet = false;
+  int threads = 1;  // solver threads for the one scene
 };
 
 // Exit codes (docs/cli.md): 0 completed or jammed, 1 I/O error, 2 invalid scene, 3 diverged,

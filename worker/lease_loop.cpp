@@ -221,7 +221,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   std::atomic<bool> solver_done{false};
   std::thread solver([&] {
     try {
-      dem::Simulation simulation(scene);
+      dem::Simulation simulation(scene, {.threads = options_.threads});
       result = simulation.run(&job);
     } catch (const std::exception& e) {
       solver_error = e.what();

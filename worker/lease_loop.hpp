@@ -18,7 +18,8 @@ struct WorkerOptions {
   std::string worker_id;
   std::string host;
   std::string solver_version;
-  int slots = 1;                  // jobs run at once, one solver thread each
+  int slots = 1;                  // jobs run at once
+  int threads = 1;                // solver threads of each job
   double sample_interval_s = 1;   // wall seconds between progress samples sent
   double idle_poll_s = 1;         // wait between lease requests when the queue is empty
   double report_give_up_s = 600;  // keep retrying a final report this long while the server is away

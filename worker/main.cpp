@@ -44,8 +44,12 @@ int main(int argc, char** argv) {
       ->envname("HOPPER_TOKEN_FILE")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--slots", options.slots, "jobs run at once (one solver thread each)")
+  app.add_option("--slots", options.slots, "jobs run at once")
       ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  app.add_option("--threads", options.threads,
+                 "solver threads of each job (slots x threads should not exceed the cores)")
+      ->check(CLI::Range(1, 256))
       ->capture_default_str();
   app.add_option("--tls-ca", options.channel.tls_ca_file,
                  "PEM roots to verify the server's certificate; enables TLS")
@@ -99,8 +103,14 @@ int main(int argc, char** argv) {
     worker.hand_back_now();
   });
   signal_thread.detach();
-  spdlog::info("serving {} with {} slot(s), solver {}", options.channel.address, options.slots,
-               options.solver_version);
+  spdlog::info("serving {} with {} slot(s) of {} thread(s), solver {}", options.channel.address,
+               options.slots, options.threads, options.solver_version);
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (cores > 0 && static_cast<unsigned>(options.slots * options.threads) > cores) {
+    spdlog::warn("{} slot(s) x {} thread(s) = {} solver threads on {} cores: oversubscribed, each "
+                 "job runs slower than it would with fewer",
+                 options.slots, options.threads, options.slots * options.threads, cores);
+  }
   worker.run();
   spdlog::info("stopped");
   return 0;

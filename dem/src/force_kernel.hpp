@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -24,6 +25,16 @@ struct OverlapMonitor {
   bool alarmed = false;
   std::int64_t alarm_particle_id = 0;
   double alarm_overlap = 0;
+
+  // Takes in what another monitor (a thread's, of the same step) saw after this one.
+  void merge(const OverlapMonitor& later) {
+    if (later.max_overlap_m > max_overlap_m) max_overlap_m = later.max_overlap_m;
+    if (later.alarmed && !alarmed) {
+      alarmed = true;
+      alarm_particle_id = later.alarm_particle_id;
+      alarm_overlap = later.alarm_overlap;
+    }
+  }
 
   void observe(double overlap_m, std::int64_t particle_id) {
     if (overlap_m > max_overlap_m) max_overlap_m = overlap_m;
@@ -62,30 +73,45 @@ class ContactForceKernel final : public ForceKernel {
 
   ContactForceKernel(Params particle_particle, Params particle_wall,
                      CohesionParams cohesion_particle_particle, CohesionParams cohesion_particle_wall,
-                     VectorWidth width)
+                     VectorWidth width, int threads)
       : particle_particle_(particle_particle),
         particle_wall_(particle_wall),
         cohesion_particle_particle_(cohesion_particle_particle),
         cohesion_particle_wall_(cohesion_particle_wall),
-        wide_vectors_(width == VectorWidth::best && processor_has_avx2()) {}
+        wide_vectors_(width == VectorWidth::best && processor_has_avx2()),
+        threads_(threads) {}
 
   bool exerts_torques() const override { return Friction::enabled; }
 
   void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
                double periodic_length_y_m, OverlapMonitor& monitor) const override {
-    for (auto* column : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) {
-      std::fill(column->begin(), column->end(), 0.0);
+    split_into_chunks(p.size(), list);
+    const auto work = [&](Chunk& c) {
+      c.begin_step(p, monitor.alarm_overlap_m);
+      collect_touching_pairs(c, p, list, periodic_length_y_m);
+      for (std::size_t first = 0; first < c.touching.size(); first += ContactBlock::kSize) {
+        const int count =
+            static_cast<int>(std::min<std::size_t>(ContactBlock::kSize, c.touching.size() - first));
+        gather_block(c, p, list, first, count, periodic_length_y_m);
+        evaluate_block(c.block, count, dt);
+        scatter_block(c, p, list, first, count);
+      }
+      compute_wall_contacts(c, p, list, walls, dt);
+      if constexpr (Cohesion::enabled) compute_stretched_bridges(c, p, list, periodic_length_y_m);
+    };
+    const int threads = static_cast<int>(chunks_.size());
+    if (threads == 1) {
+      work(chunks_[0]);
+    } else {
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+      for (int t = 0; t < threads; ++t) work(chunks_[t]);
     }
-    collect_touching_pairs(p, list, periodic_length_y_m);
-    for (std::size_t first = 0; first < touching_.size(); first += ContactBlock::kSize) {
-      const int count =
-          static_cast<int>(std::min<std::size_t>(ContactBlock::kSize, touching_.size() - first));
-      gather_block(p, list, first, count, periodic_length_y_m);
-      evaluate_block(count, dt);
-      scatter_block(p, list, first, count, monitor);
+    // The forces a chunk's pairs put on later chunks' particles, added in the chunks' order, and
+    // the overlaps seen, merged in the same order: the result depends on the thread count only.
+    for (Chunk& c : chunks_) {
+      c.add_spill_to(p);
+      monitor.merge(c.monitor);
     }
-    compute_wall_contacts(p, list, walls, dt, monitor);
-    if constexpr (Cohesion::enabled) compute_stretched_bridges(p, list, periodic_length_y_m);
   }
 
  private:
@@ -114,40 +140,111 @@ class ContactForceKernel final : public ForceKernel {
     double overlap[kSize];
   };
 
+  // One thread's share of a step: the particles [begin, end) and their pairs (i, j > i). Forces
+  // and torques on its own particles go straight into the store; those on a later chunk's
+  // particles j (in [end, spill_end)) go to its spill arrays and are added after the threads
+  // join, so no two threads write one value. With particles renumbered by cell, a chunk is a slab
+  // of space and its spill a thin layer beyond it.
+  struct Chunk {
+    std::size_t begin = 0, end = 0, spill_end = 0;
+    std::vector<double> spill_fx, spill_fy, spill_fz, spill_tx, spill_ty, spill_tz;
+    std::vector<ListedPair> touching;
+    std::vector<ListedPair> stretched_bridges;
+    ContactBlock block;
+    OverlapMonitor monitor;
+
+    void begin_step(ParticleStore& p, double alarm_overlap_m) {
+      for (auto* column : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) {
+        std::fill(column->begin() + begin, column->begin() + end, 0.0);
+      }
+      for (auto* column : spill_columns()) column->assign(spill_end - end, 0.0);
+      monitor = OverlapMonitor{};
+      monitor.alarm_overlap_m = alarm_overlap_m;
+    }
+    std::array<std::vector<double>*, 6> spill_columns() {
+      return {&spill_fx, &spill_fy, &spill_fz, &spill_tx, &spill_ty, &spill_tz};
+    }
+    void add_force(ParticleStore& p, std::size_t j, double x, double y, double z) {
+      if (j < end) {
+        p.fx[j] += x, p.fy[j] += y, p.fz[j] += z;
+      } else {
+        spill_fx[j - end] += x, spill_fy[j - end] += y, spill_fz[j - end] += z;
+      }
+    }
+    void add_torque(ParticleStore& p, std::size_t j, double x, double y, double z) {
+      if (j < end) {
+        p.tx[j] += x, p.ty[j] += y, p.tz[j] += z;
+      } else {
+        spill_tx[j - end] += x, spill_ty[j - end] += y, spill_tz[j - end] += z;
+      }
+    }
+    void add_spill_to(ParticleStore& p) {
+      for (std::size_t j = end; j < spill_end; ++j) {
+        const std::size_t s = j - end;
+        p.fx[j] += spill_fx[s], p.fy[j] += spill_fy[s], p.fz[j] += spill_fz[s];
+        p.tx[j] += spill_tx[s], p.ty[j] += spill_ty[s], p.tz[j] += spill_tz[s];
+      }
+    }
+  };
+
+  // Contiguous ranges of particles with about equal numbers of listed pairs, one per thread.
+  void split_into_chunks(std::size_t n, const NeighborList& list) const {
+    const auto threads = static_cast<std::size_t>(threads_);
+    chunks_.resize(threads);
+    const auto pairs = static_cast<std::size_t>(list.offsets[n]);
+    std::size_t begin = 0;
+    for (std::size_t t = 0; t < threads; ++t) {
+      const auto target = static_cast<std::int32_t>(pairs * (t + 1) / threads);
+      std::size_t end = t + 1 == threads
+                            ? n
+                            : static_cast<std::size_t>(
+                                  std::lower_bound(list.offsets.begin() + begin,
+                                                   list.offsets.begin() + n, target) -
+                                  list.offsets.begin());
+      Chunk& c = chunks_[t];
+      c.begin = begin;
+      c.end = std::max(begin, end);
+      c.spill_end = c.end;
+      for (std::int32_t k = list.offsets[c.begin]; k < list.offsets[c.end]; ++k) {
+        c.spill_end = std::max(c.spill_end, static_cast<std::size_t>(list.neighbors[k]) + 1);
+      }
+      begin = c.end;
+    }
+  }
+
   // The first pass: which listed pairs touch, appended without a branch. Separated pairs lose
   // their spring here, and a wet scene's separated pairs that may hold a bridge go to the
   // stretched-bridge pass.
-  void collect_touching_pairs(const ParticleStore& p, NeighborList& list,
+  void collect_touching_pairs(Chunk& c, const ParticleStore& p, NeighborList& list,
                               double periodic_length_y_m) const {
-    touching_.resize(list.neighbors.size());
-    if constexpr (Cohesion::enabled) stretched_bridges_.clear();
+    c.touching.resize(static_cast<std::size_t>(list.offsets[c.end] - list.offsets[c.begin]));
+    if constexpr (Cohesion::enabled) c.stretched_bridges.clear();
     std::size_t touching = 0;
-    const std::size_t n = p.size();
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = c.begin; i < c.end; ++i) {
       for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const PairSeparation s =
             pair_separation(p, i, list.neighbors[k], list.image[k], periodic_length_y_m);
         const bool in_contact = s.touching();
-        touching_[touching] = {static_cast<std::int32_t>(i), k};
+        c.touching[touching] = {static_cast<std::int32_t>(i), k};
         touching += in_contact;
         if (in_contact) continue;
         if constexpr (Friction::enabled) list.spring[k] = Vec3{};
         if constexpr (Cohesion::enabled) {
           if (Cohesion::may_hold_bridge(list.bridge[k], s.at_or_inside_contact())) {
-            stretched_bridges_.push_back({static_cast<std::int32_t>(i), k});
+            c.stretched_bridges.push_back({static_cast<std::int32_t>(i), k});
           }
         }
       }
     }
-    touching_.resize(touching);
+    c.touching.resize(touching);
   }
 
-  void gather_block(const ParticleStore& p, const NeighborList& list, std::size_t first, int count,
-                    double periodic_length_y_m) const {
-    ContactBlock& b = block_;
+  void gather_block(Chunk& c, const ParticleStore& p, const NeighborList& list, std::size_t first,
+                    int count, double periodic_length_y_m) const {
+    ContactBlock& b = c.block;
     for (int t = 0; t < count; ++t) {
-      const auto i = static_cast<std::size_t>(touching_[first + t].particle);
-      const std::int32_t k = touching_[first + t].entry;
+      const auto i = static_cast<std::size_t>(c.touching[first + t].particle);
+      const std::int32_t k = c.touching[first + t].entry;
       const std::int32_t j = list.neighbors[k];
       const PairSeparation s = pair_separation(p, i, j, list.image[k], periodic_length_y_m);
       b.dx[t] = s.dx, b.dy[t] = s.dy, b.dz[t] = s.dz, b.distance2[t] = s.distance2;
@@ -167,24 +264,26 @@ class ContactForceKernel final : public ForceKernel {
   // The same loop compiled twice: for the x86-64 baseline (SSE2) and for AVX2, chosen once by
   // the processor. Both give the same bits: each lane does the scalar operations in the scalar
   // order (no fused multiply-add, no reassociation), so a result does not depend on the host.
-  void evaluate_block(int count, double dt) const {
+  void evaluate_block(ContactBlock& b, int count, double dt) const {
 #if defined(__x86_64__)
     if (wide_vectors_) {
-      evaluate_block_avx2(count, dt);
+      evaluate_block_avx2(b, count, dt);
       return;
     }
 #endif
-    evaluate_block_baseline(count, dt);
+    evaluate_block_baseline(b, count, dt);
   }
-  void evaluate_block_baseline(int count, double dt) const { evaluate_block_loop(count, dt); }
+  void evaluate_block_baseline(ContactBlock& b, int count, double dt) const {
+    evaluate_block_loop(b, count, dt);
+  }
 #if defined(__x86_64__)
-  [[gnu::target("avx2")]] void evaluate_block_avx2(int count, double dt) const {
-    evaluate_block_loop(count, dt);
+  [[gnu::target("avx2")]] void evaluate_block_avx2(ContactBlock& b, int count, double dt) const {
+    evaluate_block_loop(b, count, dt);
   }
 #endif
 
-  [[gnu::always_inline]] inline void evaluate_block_loop(int count, double dt) const {
-    ContactBlock& b = block_;
+  [[gnu::always_inline]] inline void evaluate_block_loop(ContactBlock& b, int count,
+                                                         double dt) const {
     const Params params = particle_particle_;
     const CohesionParams cohesion = cohesion_particle_particle_;
     for (int t = 0; t < count; ++t) {
@@ -219,29 +318,28 @@ class ContactForceKernel final : public ForceKernel {
     }
   }
 
-  void scatter_block(ParticleStore& p, NeighborList& list, std::size_t first, int count,
-                     OverlapMonitor& monitor) const {
-    const ContactBlock& b = block_;
+  void scatter_block(Chunk& c, ParticleStore& p, NeighborList& list, std::size_t first,
+                     int count) const {
+    const ContactBlock& b = c.block;
     for (int t = 0; t < count; ++t) {
-      const auto i = static_cast<std::size_t>(touching_[first + t].particle);
-      const std::int32_t k = touching_[first + t].entry;
-      const std::int32_t j = list.neighbors[k];
-      monitor.observe(b.overlap[t], p.id[i]);
+      const auto i = static_cast<std::size_t>(c.touching[first + t].particle);
+      const std::int32_t k = c.touching[first + t].entry;
+      const auto j = static_cast<std::size_t>(list.neighbors[k]);
+      c.monitor.observe(b.overlap[t], p.id[i]);
       p.fx[i] += b.fx[t], p.fy[i] += b.fy[t], p.fz[i] += b.fz[t];
-      p.fx[j] -= b.fx[t], p.fy[j] -= b.fy[t], p.fz[j] -= b.fz[t];
+      c.add_force(p, j, -b.fx[t], -b.fy[t], -b.fz[t]);
       if constexpr (Friction::enabled) {
         p.tx[i] += b.tx_i[t], p.ty[i] += b.ty_i[t], p.tz[i] += b.tz_i[t];
-        p.tx[j] += b.tx_j[t], p.ty[j] += b.ty_j[t], p.tz[j] += b.tz_j[t];
+        c.add_torque(p, j, b.tx_j[t], b.ty_j[t], b.tz_j[t]);
         list.spring[k] = {b.spring_x[t], b.spring_y[t], b.spring_z[t]};
       }
       if constexpr (Cohesion::enabled) list.bridge[k] = 1;
     }
   }
 
-  void compute_wall_contacts(ParticleStore& p, const NeighborList& list, const Walls& walls,
-                             double dt, OverlapMonitor& monitor) const {
-    const std::size_t n = p.size();
-    for (std::size_t i = 0; i < n; ++i) {
+  void compute_wall_contacts(Chunk& chunk, ParticleStore& p, const NeighborList& list,
+                             const Walls& walls, double dt) const {
+    for (std::size_t i = chunk.begin; i < chunk.end; ++i) {
       if (list.wall_offsets[i] == list.wall_offsets[i + 1]) continue;
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
       const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
@@ -270,7 +368,7 @@ class ContactForceKernel final : public ForceKernel {
           g.lever_j_m = 0;
           g.effective_radius_m = ri;
           g.effective_mass_kg = p.mass[i];
-          monitor.observe(g.overlap_m, p.id[i]);
+          chunk.monitor.observe(g.overlap_m, p.id[i]);
           const ContactResult r =
               evaluate_contact(g, ContactMotion{vi, {}, wi, {}}, particle_wall_, dt, spring);
           force_i += r.force_on_i;
@@ -303,12 +401,13 @@ class ContactForceKernel final : public ForceKernel {
   // The second pass of a wet scene: the bridges whose surfaces do not touch. Kept out of the
   // contact pass, whose register pressure it would raise (and whose live values the
   // exponential's libm call would spill), so that the contacts cost what they cost dry.
-  void compute_stretched_bridges(ParticleStore& p, NeighborList& list,
+  void compute_stretched_bridges(Chunk& c, ParticleStore& p, NeighborList& list,
                                  double periodic_length_y_m) const {
-    for (const ListedPair& b : stretched_bridges_) {
+    for (const ListedPair& b : c.stretched_bridges) {
       const auto i = static_cast<std::size_t>(b.particle);
-      const std::int32_t j = list.neighbors[b.entry];
-      const PairSeparation s = pair_separation(p, i, j, list.image[b.entry], periodic_length_y_m);
+      const auto j = static_cast<std::size_t>(list.neighbors[b.entry]);
+      const PairSeparation s =
+          pair_separation(p, i, list.neighbors[b.entry], list.image[b.entry], periodic_length_y_m);
       const double distance = std::sqrt(s.distance2);
       const double gap = distance - s.contact_distance;
       if (Cohesion::ruptured(cohesion_particle_particle_, gap)) {
@@ -326,26 +425,21 @@ class ContactForceKernel final : public ForceKernel {
                                    Cohesion::pair_bridge_radius_m(g.effective_radius_m),
                                    g.effective_radius_m, normal_speed) *
           g.normal;
-      p.fx[i] += force.x;
-      p.fy[i] += force.y;
-      p.fz[i] += force.z;
-      p.fx[j] -= force.x;
-      p.fy[j] -= force.y;
-      p.fz[j] -= force.z;
+      p.fx[i] += force.x, p.fy[i] += force.y, p.fz[i] += force.z;
+      c.add_force(p, j, -force.x, -force.y, -force.z);
     }
   }
 
-  // Scratch of compute(), refilled every step; their capacity is kept, so no step allocates once
-  // the bed's contact and bridge counts have been reached.
-  mutable std::vector<ListedPair> touching_;
-  mutable std::vector<ListedPair> stretched_bridges_;
-  mutable ContactBlock block_;
+  // Scratch of compute(), one per thread, refilled every step; their capacity is kept, so no step
+  // allocates once the bed's contact and bridge counts have been reached.
+  mutable std::vector<Chunk> chunks_;
 
   Params particle_particle_;
   Params particle_wall_;
   [[no_unique_address]] CohesionParams cohesion_particle_particle_;
   [[no_unique_address]] CohesionParams cohesion_particle_wall_;
   bool wide_vectors_ = false;
+  int threads_ = 1;
 };
 
 }  // namespace dem

@@ -76,6 +76,7 @@ SystemConfig system_config(const Scene& s, const SolverOptions& options) {
   c.max_overlap_fraction = s.numerics.max_overlap_fraction;
   c.reorder_in_space = true;
   c.vector_width = options.vector_width;
+  c.threads = options.threads;
   return c;
 }
 

@@ -56,7 +56,7 @@ std::unique_ptr<ForceKernel> make_kernel_for(const SystemConfig& c) {
   };
   return std::make_unique<ContactForceKernel<Law, Rolling, Cohesion, Friction>>(
       params(c.particle_particle), params(c.particle_wall), cohesion_params<Cohesion>(c.liquid, false),
-      cohesion_params<Cohesion>(c.liquid, true), c.vector_width);
+      cohesion_params<Cohesion>(c.liquid, true), c.vector_width, c.threads);
 }
 
 template <class Law, class Rolling, class Friction>
@@ -180,6 +180,7 @@ struct ParticleSystem::Impl {
     ParticleStore& p = particles;
     const std::size_t n = p.size();
     const double gravity_kick = config.gravity_m_s2 * half_dt;
+#pragma omp parallel for num_threads(config.threads) if (config.threads > 1) schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       const double a = half_dt * p.inv_mass[i];
       p.vx[i] += a * p.fx[i];
@@ -204,6 +205,9 @@ struct ParticleSystem::Impl {
     const std::size_t n = p.size();
     double max_displacement2 = 0;
     bool newly_below_sink = false;
+    // Each particle moves alone; the maximum and the "or" do not depend on the order.
+#pragma omp parallel for num_threads(config.threads) if (config.threads > 1) schedule(static) \
+    reduction(max : max_displacement2) reduction(|| : newly_below_sink)
     for (std::size_t i = 0; i < n; ++i) {
       p.x[i] += dt * p.vx[i];
       p.y[i] += dt * p.vy[i];
@@ -212,7 +216,7 @@ struct ParticleSystem::Impl {
       const double dy = p.y[i] - p.y_built[i];
       const double dz = p.z[i] - p.z_built[i];
       max_displacement2 = std::max(max_displacement2, dx * dx + dy * dy + dz * dz);
-      newly_below_sink |= (p.z[i] < config.sink_z_m) & (keep[i] != 0);
+      newly_below_sink = newly_below_sink || (p.z[i] < config.sink_z_m && keep[i] != 0);
     }
     if (newly_below_sink) {
       for (std::size_t i = 0; i < n; ++i) {

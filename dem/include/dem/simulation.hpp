@@ -103,6 +103,7 @@ struct RunResult {
 // How the solver runs, not what it computes: none of these changes a result.
 struct SolverOptions {
   VectorWidth vector_width = VectorWidth::best;
+  int threads = 1;  // see SystemConfig::threads: the bits depend on the count, the physics not
 };
 
 class Simulation {

@@ -77,6 +77,9 @@ struct SystemConfig {
   // The vector instructions the contact law may use: `best` takes AVX2 where the processor has
   // it. Both give the same results to the bit (tested); `baseline` is there to show that.
   VectorWidth vector_width = VectorWidth::best;
+  // Threads that share each step (>= 1). A run is deterministic for a given count; another count
+  // sums the forces on a particle in another order, so its bits differ.
+  int threads = 1;
 };
 
 struct ParticleState {
