@@ -2,6 +2,10 @@
 // settled dense bed (pair loop, wall loop, integration and list maintenance together).
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
 #include <numbers>
 
 #include "dem/laws/contact.hpp"
@@ -91,6 +95,72 @@ void BM_DenseBedStep(benchmark::State& state) {
   state.counters["bridges"] = static_cast<double>(system.bridge_count());
 }
 BENCHMARK(BM_DenseBedStep)->ArgNames({"columns", "wet"})->Args({56, 0})->Args({56, 1})->Unit(benchmark::kMillisecond);
+
+// Bytes resident in this process, from /proc/self/statm.
+double resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  double pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+// Cost per particle-step and memory per particle against the particle count and the thread
+// count, without a settling phase (which would take minutes at 10^6): the base scene's particles
+// on a cubic lattice of spacing 0.995 d in a periodic box 16 d thick, on a floor, with random
+// velocities of 0.1 m/s. Each particle touches its six lattice neighbours, about as many
+// contacts as in a flowing hopper bed (4.6), and the bed rearranges as it falls and spreads.
+void BM_LatticeBedStep(benchmark::State& state) {
+  const auto target = static_cast<std::int64_t>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const double d = 2 * kRadius, spacing = 0.995 * d;
+  const int across_y = 16;
+  const int across_x = std::max<int>(8, static_cast<int>(std::sqrt(target / across_y)));
+  const auto layers = static_cast<int>((target + across_x * across_y - 1) / (across_x * across_y));
+  const double width = across_x * spacing, depth = across_y * spacing, height = (layers + 4) * d;
+  dem::SystemConfig c;
+  c.youngs_modulus_pa = 5e7;
+  c.poisson_ratio = 0.3;
+  c.particle_particle = {0.94, 0.2, 0};
+  c.particle_wall = {0.9, 0.2, 0};
+  c.gravity_m_s2 = 9.81;
+  c.time_step_s = 8.7e-6;
+  c.neighbor_skin_m = 0.2 * d;
+  c.domain = {{-0.5 * width - d, 0, -d}, {0.5 * width + d, depth, height}};
+  c.periodic_y = true;
+  c.reorder_in_space = true;
+  c.threads = threads;
+  c.segment_walls = {{-0.5 * width - 0.5 * d, 0, 0.5 * width + 0.5 * d, 0},
+                     {-0.5 * width - 0.5 * d, height, -0.5 * width - 0.5 * d, 0},
+                     {0.5 * width + 0.5 * d, 0, 0.5 * width + 0.5 * d, height}};
+  const double before = resident_bytes();
+  dem::ParticleSystem system(c);
+  dem::SplitMix64 random(7);
+  std::int64_t placed = 0;
+  for (int layer = 0; layer < layers && placed < target; ++layer) {
+    for (int row = 0; row < across_y && placed < target; ++row) {
+      for (int column = 0; column < across_x && placed < target; ++column, ++placed) {
+        system.add_particle({-0.5 * width + (column + 0.5) * spacing, (row + 0.5) * spacing,
+                             0.5 * d + layer * spacing},
+                            {0.1 * random.symmetric(), 0.1 * random.symmetric(),
+                             0.1 * random.symmetric()},
+                            kRadius, kDensity);
+      }
+    }
+  }
+  system.advance(200);
+  state.counters["bytes_per_particle"] = (resident_bytes() - before) / static_cast<double>(placed);
+  for (auto _ : state) system.advance(20);
+  state.SetItemsProcessed(state.iterations() * 20 * static_cast<std::int64_t>(system.size()));
+  state.counters["particles"] = static_cast<double>(system.size());
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_LatticeBedStep)
+    ->ArgNames({"particles", "threads"})
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1}})
+    ->Args({50000, 1})
+    ->Args({50000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

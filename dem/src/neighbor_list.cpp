@@ -35,7 +35,8 @@ NeighborListBuilder::NeighborListBuilder(const SystemConfig& config, double max_
       periodic_y_(config.periodic_y),
       length_y_(config.domain.max_m.y - config.domain.min_m.y),
       skin_(config.neighbor_skin_m),
-      rupture_(config.liquid.rupture_distance_m()) {
+      rupture_(config.liquid.rupture_distance_m()),
+      threads_(std::max(1, config.threads)) {
   const double cutoff = 2 * max_radius_m + rupture_ + skin_;
   const double extent[3] = {domain_.max_m.x - domain_.min_m.x, length_y_,
                             domain_.max_m.z - domain_.min_m.z};
@@ -116,6 +117,74 @@ void NeighborListBuilder::order_by_cell(const ParticleStore& p,
   }
 }
 
+void NeighborListBuilder::list_pairs_of(std::size_t i, const ParticleStore& p, ListPart& out) const {
+  const double half_length_y = periodic_y_ ? 0.5 * length_y_ : std::numeric_limits<double>::infinity();
+  // One cell layer along a periodic y: every image of a candidate may be within reach.
+  const bool all_images = periodic_y_ && cells_[1] == 1;
+  const std::int32_t c = particle_cell_[i];
+  const std::int32_t cx = c % cells_[0];
+  const std::int32_t cy = (c / cells_[0]) % cells_[1];
+  const std::int32_t cz = c / (cells_[0] * cells_[1]);
+  const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
+  const double reach_i = p.radius[i] + skin_;
+  const std::int32_t bridged_begin = bridged_offsets_[i], bridged_end = bridged_offsets_[i + 1];
+  for (std::int32_t oz = -1; oz <= 1; ++oz) {
+    const std::int32_t nz = cz + oz;
+    if (nz < 0 || nz >= cells_[2]) continue;
+    for (std::int32_t oy = (cells_[1] == 1 ? 0 : -1); oy <= (cells_[1] == 1 ? 0 : 1); ++oy) {
+      std::int32_t ny = cy + oy;
+      if (ny < 0 || ny >= cells_[1]) {
+        if (!periodic_y_) continue;
+        ny = (ny + cells_[1]) % cells_[1];
+      }
+      for (std::int32_t ox = -1; ox <= 1; ++ox) {
+        const std::int32_t nx = cx + ox;
+        if (nx < 0 || nx >= cells_[0]) continue;
+        const std::int32_t cell = (nz * cells_[1] + ny) * cells_[0] + nx;
+        for (std::int32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+          const std::int32_t j = cell_particles_[k];
+          if (j <= static_cast<std::int32_t>(i)) continue;
+          const double dx = xi - p.x[j], dz = zi - p.z[j];
+          const double reach = reach_i + p.radius[j];
+          const double raw_dy = yi - p.y[j];
+          // With three or more cell layers only the nearest image can be within reach.
+          const std::int8_t nearest =
+              raw_dy > half_length_y ? -1 : (raw_dy < -half_length_y ? 1 : 0);
+          const std::int8_t first = all_images ? -1 : nearest, last = all_images ? 1 : nearest;
+          for (std::int8_t image = first; image <= last; ++image) {
+            const double dy = raw_dy + image * length_y_;
+            const double distance2 = dx * dx + dy * dy + dz * dz;
+            bool listed = distance2 < reach * reach;
+            if (!listed && bridged_begin != bridged_end &&
+                distance2 < (reach + rupture_) * (reach + rupture_)) {
+              for (std::int32_t b = bridged_begin; b < bridged_end; ++b) {
+                listed |= bridged_partner_[b] == j && bridged_image_[b] == image;
+              }
+            }
+            if (listed) {
+              out.neighbors.push_back(j);
+              out.image.push_back(image);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+void NeighborListBuilder::list_walls_of(std::size_t i, const ParticleStore& p, const Walls& walls,
+                                        ListPart& out) const {
+  const double reach = p.radius[i] + skin_;
+  for (std::size_t w = 0; w < walls.count(); ++w) {
+    if (!walls.enabled(w)) continue;
+    const double distance = walls.closest(w, p.x[i], p.y[i], p.z[i]).distance_m;
+    const bool bridged = p.wall_bridge[i * p.walls_per_particle + w] != 0;
+    if (distance < reach || (bridged && distance < reach + rupture_)) {
+      out.walls.push_back(static_cast<std::uint8_t>(w));
+    }
+  }
+}
+
 void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
                                 const NeighborList& previous,
                                 const std::vector<std::int32_t>& old_to_new,
@@ -139,71 +208,49 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
 
   collect_bridged_partners(previous, old_to_new, wrap_shift, n);
 
+  // Each thread lists a contiguous range of particles into its own part; the parts are joined in
+  // order, so the list is the same whatever the thread count.
   list.offsets.resize(n + 1);
+  list.wall_offsets.resize(n + 1);
+  parts_.resize(static_cast<std::size_t>(threads_));
+#pragma omp parallel for num_threads(threads_) if (threads_ > 1) schedule(static, 1)
+  for (int t = 0; t < threads_; ++t) {
+    ListPart& part = parts_[t];
+    part.neighbors.clear();
+    part.image.clear();
+    part.walls.clear();
+    for (std::size_t i = n * t / threads_; i < n * (t + 1) / threads_; ++i) {
+      list.offsets[i] = static_cast<std::int32_t>(part.neighbors.size());
+      list.wall_offsets[i] = static_cast<std::int32_t>(part.walls.size());
+      list_pairs_of(i, p, part);
+      list_walls_of(i, p, walls, part);
+    }
+  }
   list.neighbors.clear();
   list.image.clear();
-  const double half_length_y = periodic_y_ ? 0.5 * length_y_ : std::numeric_limits<double>::infinity();
-  // One cell layer along a periodic y: every image of a candidate may be within reach.
-  const bool all_images = periodic_y_ && cells_[1] == 1;
-  for (std::size_t i = 0; i < n; ++i) {
-    list.offsets[i] = static_cast<std::int32_t>(list.neighbors.size());
-    const std::int32_t c = particle_cell_[i];
-    const std::int32_t cx = c % cells_[0];
-    const std::int32_t cy = (c / cells_[0]) % cells_[1];
-    const std::int32_t cz = c / (cells_[0] * cells_[1]);
-    const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
-    const double reach_i = p.radius[i] + skin_;
-    const std::int32_t bridged_begin = bridged_offsets_[i], bridged_end = bridged_offsets_[i + 1];
-    for (std::int32_t oz = -1; oz <= 1; ++oz) {
-      const std::int32_t nz = cz + oz;
-      if (nz < 0 || nz >= cells_[2]) continue;
-      for (std::int32_t oy = (cells_[1] == 1 ? 0 : -1); oy <= (cells_[1] == 1 ? 0 : 1); ++oy) {
-        std::int32_t ny = cy + oy;
-        if (ny < 0 || ny >= cells_[1]) {
-          if (!periodic_y_) continue;
-          ny = (ny + cells_[1]) % cells_[1];
-        }
-        for (std::int32_t ox = -1; ox <= 1; ++ox) {
-          const std::int32_t nx = cx + ox;
-          if (nx < 0 || nx >= cells_[0]) continue;
-          const std::int32_t cell = (nz * cells_[1] + ny) * cells_[0] + nx;
-          for (std::int32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
-            const std::int32_t j = cell_particles_[k];
-            if (j <= static_cast<std::int32_t>(i)) continue;
-            const double dx = xi - p.x[j], dz = zi - p.z[j];
-            const double reach = reach_i + p.radius[j];
-            const double raw_dy = yi - p.y[j];
-            // With three or more cell layers only the nearest image can be within reach.
-            const std::int8_t nearest =
-                raw_dy > half_length_y ? -1 : (raw_dy < -half_length_y ? 1 : 0);
-            const std::int8_t first = all_images ? -1 : nearest, last = all_images ? 1 : nearest;
-            for (std::int8_t image = first; image <= last; ++image) {
-              const double dy = raw_dy + image * length_y_;
-              const double distance2 = dx * dx + dy * dy + dz * dz;
-              bool listed = distance2 < reach * reach;
-              if (!listed && bridged_begin != bridged_end &&
-                  distance2 < (reach + rupture_) * (reach + rupture_)) {
-                for (std::int32_t b = bridged_begin; b < bridged_end; ++b) {
-                  listed |= bridged_partner_[b] == j && bridged_image_[b] == image;
-                }
-              }
-              if (listed) {
-                list.neighbors.push_back(j);
-                list.image.push_back(image);
-              }
-            }
-          }
-        }
-      }
+  list.walls.clear();
+  for (int t = 0; t < threads_; ++t) {
+    const auto pair_base = static_cast<std::int32_t>(list.neighbors.size());
+    const auto wall_base = static_cast<std::int32_t>(list.walls.size());
+    for (std::size_t i = n * t / threads_; i < n * (t + 1) / threads_; ++i) {
+      list.offsets[i] += pair_base;
+      list.wall_offsets[i] += wall_base;
     }
+    const ListPart& part = parts_[t];
+    list.neighbors.insert(list.neighbors.end(), part.neighbors.begin(), part.neighbors.end());
+    list.image.insert(list.image.end(), part.image.begin(), part.image.end());
+    list.walls.insert(list.walls.end(), part.walls.begin(), part.walls.end());
   }
   list.offsets[n] = static_cast<std::int32_t>(list.neighbors.size());
   list.spring.assign(list.neighbors.size(), Vec3{});
   list.bridge.assign(list.neighbors.size(), 0);
 
   // Carry the springs of touching pairs and the bridges over.
+  // Each old pair lands on its own new entry, so the threads never write one entry twice.
   if (!previous.offsets.empty()) {
-    for (std::size_t old_i = 0; old_i + 1 < previous.offsets.size(); ++old_i) {
+    const auto old_count = static_cast<std::int64_t>(previous.offsets.size()) - 1;
+#pragma omp parallel for num_threads(threads_) if (threads_ > 1) schedule(static)
+    for (std::int64_t old_i = 0; old_i < old_count; ++old_i) {
       for (std::int32_t k = previous.offsets[old_i]; k < previous.offsets[old_i + 1]; ++k) {
         const Vec3& s = previous.spring[k];
         const std::uint8_t bridge = previous.bridge[k];
@@ -223,20 +270,6 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
     }
   }
 
-  list.wall_offsets.resize(n + 1);
-  list.walls.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    list.wall_offsets[i] = static_cast<std::int32_t>(list.walls.size());
-    const double reach = p.radius[i] + skin_;
-    for (std::size_t w = 0; w < walls.count(); ++w) {
-      if (!walls.enabled(w)) continue;
-      const double distance = walls.closest(w, p.x[i], p.y[i], p.z[i]).distance_m;
-      const bool bridged = p.wall_bridge[i * p.walls_per_particle + w] != 0;
-      if (distance < reach || (bridged && distance < reach + rupture_)) {
-        list.walls.push_back(static_cast<std::uint8_t>(w));
-      }
-    }
-  }
   list.wall_offsets[n] = static_cast<std::int32_t>(list.walls.size());
 }
 

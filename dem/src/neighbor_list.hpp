@@ -50,7 +50,16 @@ class NeighborListBuilder {
              NeighborList& list);
 
  private:
+  // One thread's share of a build: the pairs and walls of a contiguous range of particles.
+  struct ListPart {
+    std::vector<std::int32_t> neighbors;
+    std::vector<std::int8_t> image;
+    std::vector<std::uint8_t> walls;
+  };
   std::int32_t cell_of(double x, double y, double z) const;
+  void list_pairs_of(std::size_t i, const ParticleStore& particles, ListPart& out) const;
+  void list_walls_of(std::size_t i, const ParticleStore& particles, const Walls& walls,
+                     ListPart& out) const;
   void collect_bridged_partners(const NeighborList& previous,
                                 const std::vector<std::int32_t>& old_to_new,
                                 const std::vector<std::int8_t>& wrap_shift, std::size_t n);
@@ -71,6 +80,8 @@ class NeighborListBuilder {
   std::vector<std::int32_t> cell_particles_;
   std::vector<std::int32_t> particle_cell_;
   std::vector<std::int32_t> cursor_;  // fill position per cell or per particle
+  int threads_ = 1;
+  std::vector<ListPart> parts_;
 };
 
 }  // namespace dem
