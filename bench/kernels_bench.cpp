@@ -149,8 +149,12 @@ void BM_LatticeBedStep(benchmark::State& state) {
   }
   system.advance(200);
   state.counters["bytes_per_particle"] = (resident_bytes() - before) / static_cast<double>(placed);
+  const std::int64_t steps_before = system.steps_taken(), builds_before = system.neighbor_rebuilds();
   for (auto _ : state) system.advance(20);
   state.SetItemsProcessed(state.iterations() * 20 * static_cast<std::int64_t>(system.size()));
+  state.counters["steps_per_build"] =
+      static_cast<double>(system.steps_taken() - steps_before) /
+      static_cast<double>(std::max<std::int64_t>(1, system.neighbor_rebuilds() - builds_before));
   state.counters["particles"] = static_cast<double>(system.size());
   state.counters["threads"] = threads;
 }
@@ -160,6 +164,7 @@ BENCHMARK(BM_LatticeBedStep)
     ->Args({50000, 1})
     ->Args({50000, 2})
     ->Unit(benchmark::kMillisecond)
+    ->Iterations(10)  // the same 200 steps of the bed's motion for every thread count
     ->UseRealTime();
 
 }  // namespace

@@ -103,15 +103,19 @@ class ContactForceKernel final : public ForceKernel {
     if (threads == 1) {
       work(chunks_[0]);
     } else {
-#pragma omp parallel for num_threads(threads) schedule(static, 1)
-      for (int t = 0; t < threads; ++t) work(chunks_[t]);
+#pragma omp parallel num_threads(threads)
+      {
+#pragma omp for schedule(static, 1)
+        for (int t = 0; t < threads; ++t) work(chunks_[t]);
+        // The forces that earlier chunks' pairs put on a chunk's particles, added by its own
+        // thread in the chunks' order: the result depends on the thread count only.
+#pragma omp for schedule(static, 1)
+        for (int u = 1; u < threads; ++u) {
+          for (int t = 0; t < u; ++t) chunks_[u].add_spill_of(chunks_[t], p);
+        }
+      }
     }
-    // The forces a chunk's pairs put on later chunks' particles, added in the chunks' order, and
-    // the overlaps seen, merged in the same order: the result depends on the thread count only.
-    for (Chunk& c : chunks_) {
-      c.add_spill_to(p);
-      monitor.merge(c.monitor);
-    }
+    for (const Chunk& c : chunks_) monitor.merge(c.monitor);
   }
 
  private:
@@ -178,11 +182,12 @@ class ContactForceKernel final : public ForceKernel {
         spill_tx[j - end] += x, spill_ty[j - end] += y, spill_tz[j - end] += z;
       }
     }
-    void add_spill_to(ParticleStore& p) {
-      for (std::size_t j = end; j < spill_end; ++j) {
-        const std::size_t s = j - end;
-        p.fx[j] += spill_fx[s], p.fy[j] += spill_fy[s], p.fz[j] += spill_fz[s];
-        p.tx[j] += spill_tx[s], p.ty[j] += spill_ty[s], p.tz[j] += spill_tz[s];
+    void add_spill_of(const Chunk& earlier, ParticleStore& p) const {
+      const std::size_t first = std::max(begin, earlier.end), last = std::min(end, earlier.spill_end);
+      for (std::size_t j = first; j < last; ++j) {
+        const std::size_t s = j - earlier.end;
+        p.fx[j] += earlier.spill_fx[s], p.fy[j] += earlier.spill_fy[s], p.fz[j] += earlier.spill_fz[s];
+        p.tx[j] += earlier.spill_tx[s], p.ty[j] += earlier.spill_ty[s], p.tz[j] += earlier.spill_tz[s];
       }
     }
   };

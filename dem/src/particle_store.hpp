@@ -31,7 +31,8 @@ struct ParticleStore {
 
   std::size_t size() const { return x.size(); }
 
-  std::array<std::vector<double>*, 22> columns() {
+  static constexpr std::size_t kColumns = 22;  // the double columns above
+  std::array<std::vector<double>*, kColumns> columns() {
     return {&x,  &y,  &z,  &vx,     &vy,   &vz,       &wx,          &wy,      &wz,      &fx,      &fy,
             &fz, &tx, &ty, &tz,     &radius, &mass,   &inv_mass,    &inv_inertia, &x_built, &y_built, &z_built};
   }
@@ -55,16 +56,21 @@ struct ParticleStore {
 
   // Renumbers the particles: new particle k is old particle order[k]; particles not in `order`
   // are dropped. old_to_new[i] is the new index of old particle i, or -1. The scratch buffers keep
-  // their capacity, so a renumbering allocates nothing once the first one is done.
-  void permute(const std::vector<std::int32_t>& order, std::vector<std::int32_t>& old_to_new) {
+  // their capacity, so a renumbering allocates nothing once the first one is done; `threads`
+  // threads move the columns.
+  void permute(const std::vector<std::int32_t>& order, std::vector<std::int32_t>& old_to_new,
+               int threads = 1) {
     const std::size_t n = size(), kept = order.size();
     old_to_new.assign(n, -1);
     for (std::size_t k = 0; k < kept; ++k) old_to_new[order[k]] = static_cast<std::int32_t>(k);
-    scratch_.resize(kept);
-    for (auto* column : columns()) {
-      for (std::size_t k = 0; k < kept; ++k) scratch_[k] = (*column)[order[k]];
-      column->swap(scratch_);
-      scratch_.resize(kept);
+    std::array<std::vector<double>*, kColumns> all = columns();
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+    for (std::size_t c = 0; c < all.size(); ++c) {
+      std::vector<double>& column = *all[c];
+      std::vector<double>& scratch = scratch_[c];
+      scratch.resize(kept);
+      for (std::size_t k = 0; k < kept; ++k) scratch[k] = column[order[k]];
+      column.swap(scratch);
     }
     scratch_ids_.resize(kept);
     for (std::size_t k = 0; k < kept; ++k) scratch_ids_[k] = id[order[k]];
@@ -83,7 +89,7 @@ struct ParticleStore {
   }
 
  private:
-  std::vector<double> scratch_;
+  std::array<std::vector<double>, kColumns> scratch_;  // one per column, so columns move in parallel
   std::vector<std::int64_t> scratch_ids_;
   std::vector<Vec3> scratch_springs_;
   std::vector<std::uint8_t> scratch_bridges_;

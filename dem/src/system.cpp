@@ -141,7 +141,7 @@ struct ParticleSystem::Impl {
       }
     }
     if (config.reorder_in_space || particles_left) {
-      p.permute(order, old_to_new);
+      p.permute(order, old_to_new, config.threads);
       wrap_shift.resize(order.size());
       for (std::size_t k = 0; k < order.size(); ++k) wrap_shift[k] = wrap_periods[order[k]];
     } else {
