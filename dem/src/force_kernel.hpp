@@ -210,7 +210,8 @@ class ContactForceKernel final : public ForceKernel {
       c.begin = begin;
       c.end = std::max(begin, end);
       c.spill_end = c.end;
-      for (std::int32_t k = list.offsets[c.begin]; k < list.offsets[c.end]; ++k) {
+      // One thread owns every partner: nothing to spill, and no pass over the list to learn so.
+      for (std::int32_t k = list.offsets[c.begin]; threads > 1 && k < list.offsets[c.end]; ++k) {
         c.spill_end = std::max(c.spill_end, static_cast<std::size_t>(list.neighbors[k]) + 1);
       }
       begin = c.end;
