@@ -198,7 +198,7 @@ struct ParticleSystem::Impl {
   // Moves the particles; returns whether the neighbour list must be rebuilt. A particle that
   // falls below the sink is recorded as an exit at once and removed at the next rebuild (or at
   // the end of advance()): removing it now would renumber the particles and force a rebuild at
-  // every exit, about every 17 steps of a discharge, three times as often as the skin needs.
+  // every exit, about every 17 steps of a discharge, where the skin asks for one about every 30.
   // Until then it falls on below the sink, where it can touch only other leaving particles.
   bool drift(double dt) {
     ParticleStore& p = particles;
