@@ -49,6 +49,17 @@ BENCHMARK(BM_EvaluateContact<dem::HertzMindlin, dem::NoRollingResistance>);
 BENCHMARK(BM_EvaluateContact<dem::LinearSpringDashpot, dem::NoRollingResistance>);
 BENCHMARK(BM_EvaluateContact<dem::HertzMindlin, dem::ConstantTorqueRolling>);
 
+// The base scene's material (E = 50 MPa, nu = 0.3, e = 0.94 and 0.9, mu = 0.2) under gravity.
+dem::SystemConfig base_scene_material() {
+  dem::SystemConfig c;
+  c.youngs_modulus_pa = 5e7;
+  c.poisson_ratio = 0.3;
+  c.particle_particle = {0.94, 0.2, 0};
+  c.particle_wall = {0.9, 0.2, 0};
+  c.gravity_m_s2 = 9.81;
+  return c;
+}
+
 // A bed of the base scene's particles settled on a floor in a periodic slab 2.5 d thick; the
 // benchmark times steps of the settled bed and reports particle-steps per second. Argument 1
 // wets it with water (gamma = 0.072 N/m, V/V_p = 0.01, eta = 1e-3 Pa s, h_min = d/100): the
@@ -57,12 +68,7 @@ void BM_DenseBedStep(benchmark::State& state) {
   const auto columns = static_cast<int>(state.range(0));
   const bool wet = state.range(1) != 0;
   const double d = 2 * kRadius, spacing = 1.05 * d, width = columns * spacing;
-  dem::SystemConfig c;
-  c.youngs_modulus_pa = 5e7;
-  c.poisson_ratio = 0.3;
-  c.particle_particle = {0.94, 0.2, 0};
-  c.particle_wall = {0.9, 0.2, 0};
-  c.gravity_m_s2 = 9.81;
+  dem::SystemConfig c = base_scene_material();
   c.time_step_s = 1.7e-6;
   c.neighbor_skin_m = 0.2 * d;
   c.domain = {{-0.5 * width, 0, -d}, {0.5 * width, 2.5 * d, 60 * d}};
@@ -117,12 +123,7 @@ void BM_LatticeBedStep(benchmark::State& state) {
   const int across_x = std::max<int>(8, static_cast<int>(std::sqrt(target / across_y)));
   const auto layers = static_cast<int>((target + across_x * across_y - 1) / (across_x * across_y));
   const double width = across_x * spacing, depth = across_y * spacing, height = (layers + 4) * d;
-  dem::SystemConfig c;
-  c.youngs_modulus_pa = 5e7;
-  c.poisson_ratio = 0.3;
-  c.particle_particle = {0.94, 0.2, 0};
-  c.particle_wall = {0.9, 0.2, 0};
-  c.gravity_m_s2 = 9.81;
+  dem::SystemConfig c = base_scene_material();
   c.time_step_s = 8.7e-6;
   c.neighbor_skin_m = 0.2 * d;
   c.domain = {{-0.5 * width - d, 0, -d}, {0.5 * width + d, depth, height}};
