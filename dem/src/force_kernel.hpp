@@ -218,31 +218,38 @@ class ContactForceKernel final : public ForceKernel {
     }
   }
 
-  // The first pass: which listed pairs touch, appended without a branch. Separated pairs lose
-  // their spring here, and a wet scene's separated pairs that may hold a bridge go to the
-  // stretched-bridge pass.
+  // The first pass: which listed pairs touch, and in a wet scene which separated ones may hold a
+  // bridge, each appended without a branch (whether a listed pair touches follows no pattern the
+  // processor could predict). A pair that has just separated loses its spring: the only branch,
+  // and one that is rarely taken.
   void collect_touching_pairs(Chunk& c, const ParticleStore& p, NeighborList& list,
                               double periodic_length_y_m) const {
-    c.touching.resize(static_cast<std::size_t>(list.offsets[c.end] - list.offsets[c.begin]));
-    if constexpr (Cohesion::enabled) c.stretched_bridges.clear();
-    std::size_t touching = 0;
+    const auto listed = static_cast<std::size_t>(list.offsets[c.end] - list.offsets[c.begin]);
+    c.touching.resize(listed);
+    if constexpr (Cohesion::enabled) c.stretched_bridges.resize(listed);
+    std::size_t touching = 0, stretched = 0;
     for (std::size_t i = c.begin; i < c.end; ++i) {
       for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const PairSeparation s =
             pair_separation(p, i, list.neighbors[k], list.image[k], periodic_length_y_m);
         const bool in_contact = s.touching();
-        c.touching[touching] = {static_cast<std::int32_t>(i), k};
+        const ListedPair pair{static_cast<std::int32_t>(i), k};
+        c.touching[touching] = pair;
         touching += in_contact;
-        if (in_contact) continue;
-        if constexpr (Friction::enabled) list.spring[k] = Vec3{};
+        if constexpr (Friction::enabled) {
+          const bool separated_now = list.touching[k] && !in_contact;
+          list.touching[k] = in_contact;
+          if (separated_now) list.spring[k] = Vec3{};
+        }
         if constexpr (Cohesion::enabled) {
-          if (Cohesion::may_hold_bridge(list.bridge[k], s.at_or_inside_contact())) {
-            c.stretched_bridges.push_back({static_cast<std::int32_t>(i), k});
-          }
+          c.stretched_bridges[stretched] = pair;
+          stretched += !in_contact && Cohesion::may_hold_bridge(list.bridge[k] != 0,
+                                                                s.at_or_inside_contact());
         }
       }
     }
     c.touching.resize(touching);
+    if constexpr (Cohesion::enabled) c.stretched_bridges.resize(stretched);
   }
 
   void gather_block(Chunk& c, const ParticleStore& p, const NeighborList& list, std::size_t first,

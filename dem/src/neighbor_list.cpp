@@ -243,9 +243,10 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
   }
   list.offsets[n] = static_cast<std::int32_t>(list.neighbors.size());
   list.spring.assign(list.neighbors.size(), Vec3{});
+  list.touching.assign(list.neighbors.size(), 0);
   list.bridge.assign(list.neighbors.size(), 0);
 
-  // Carry the springs of touching pairs and the bridges over.
+  // Carry the springs and contact states of touching pairs and the bridges over.
   // Each old pair lands on its own new entry, so the threads never write one entry twice.
   if (!previous.offsets.empty()) {
     const auto old_count = static_cast<std::int64_t>(previous.offsets.size()) - 1;
@@ -262,6 +263,7 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
         for (std::int32_t m = list.offsets[pair.first]; m < list.offsets[pair.first + 1]; ++m) {
           if (list.neighbors[m] == pair.second && list.image[m] == pair.image) {
             list.spring[m] = pair.orientation * s;
+            list.touching[m] = previous.touching[k];
             list.bridge[m] = bridge;
             break;
           }

@@ -24,6 +24,10 @@ struct NeighborList {
   // of one neighbour within reach, each its own entry with its own spring and bridge.
   std::vector<std::int8_t> image;
   std::vector<Vec3> spring;             // tangential displacement of the pair, m
+  // Whether the pair's surfaces overlapped at the last force evaluation. A pair's spring is reset
+  // when it separates, and only then: a separated pair's spring is zero, so the pair loop writes
+  // a spring at the step a contact ends instead of at every step of every separated pair.
+  std::vector<std::uint8_t> touching;
   std::vector<std::uint8_t> bridge;     // whether a liquid bridge joins the pair (wet scenes)
 
   std::vector<std::int32_t> wall_offsets;

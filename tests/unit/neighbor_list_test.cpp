@@ -36,7 +36,7 @@ std::int32_t entry_of(const NeighborList& list, std::int32_t i, std::int32_t j) 
   return -1;
 }
 
-TEST(NeighborList, APairWhoseOrderFlipsKeepsItsSpringAndBridgeSeenFromTheOtherSide) {
+TEST(NeighborList, APairWhoseOrderFlipsKeepsItsSpringContactAndBridgeSeenFromTheOtherSide) {
   Slab slab;
   ASSERT_TRUE(slab.config.liquid.wet());
   const Walls walls(slab.config);
@@ -48,6 +48,7 @@ TEST(NeighborList, APairWhoseOrderFlipsKeepsItsSpringAndBridgeSeenFromTheOtherSi
   ASSERT_GE(k, 0) << "particles 0 and 1 touch across the periodic boundary";
   EXPECT_EQ(before.image[k], 1);  // dy = y_0 - y_1 + L_y
   before.spring[k] = {1e-7, -2e-7, 3e-7};
+  before.touching[k] = 1;
   before.bridge[k] = 1;
 
   std::vector<std::int32_t> old_to_new;
@@ -63,6 +64,7 @@ TEST(NeighborList, APairWhoseOrderFlipsKeepsItsSpringAndBridgeSeenFromTheOtherSi
   EXPECT_EQ(after.spring[m].x, -1e-7);
   EXPECT_EQ(after.spring[m].y, 2e-7);
   EXPECT_EQ(after.spring[m].z, -3e-7);
+  EXPECT_EQ(after.touching[m], 1);
   EXPECT_EQ(after.bridge[m], 1);
   EXPECT_EQ(entry_of(after, 0, 1), -1);
   EXPECT_EQ(entry_of(after, 0, 2), -1);
