@@ -105,6 +105,8 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
+  std::filesystem::permissions(dir / "tokens", std::filesystem::perms::owner_read |
+                                                   std::filesystem::perms::owner_write);
   Figures figures;
   {
     Server server;

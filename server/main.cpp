@@ -50,6 +50,7 @@ struct Flags {
 std::shared_ptr<grpc::ServerCredentials> credentials(const Flags& flags) {
   if (flags.tls_cert.empty()) return grpc::InsecureServerCredentials();
   grpc::SslServerCredentialsOptions ssl;
+  wire::require_private_file(flags.tls_key, "the TLS key");
   ssl.pem_key_cert_pairs.push_back({wire::read_file(flags.tls_key), wire::read_file(flags.tls_cert)});
   return grpc::SslServerCredentials(ssl);
 }

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "wire/rpc.hpp"
+#include "wire/scene_hash.hpp"
 
 namespace server {
 
@@ -11,6 +12,7 @@ constexpr std::size_t kMinTokenLength = 16;
 
 TokenTable TokenTable::load(const std::filesystem::path& path) {
   TokenTable table;
+  wire::require_private_file(path, "the tokens file");
   std::istringstream lines(wire::read_file(path));
   std::string line;
   for (int number = 1; std::getline(lines, line); ++number) {
@@ -27,7 +29,8 @@ TokenTable TokenTable::load(const std::filesystem::path& path) {
       throw std::runtime_error(where + "a token needs at least " +
                                std::to_string(kMinTokenLength) + " characters");
     }
-    if (!table.roles_.emplace(token, role == "client" ? Role::client : Role::worker).second) {
+    if (!table.roles_.emplace(wire::sha256_hex(token), role == "client" ? Role::client : Role::worker)
+             .second) {
       throw std::runtime_error(where + "token given twice");
     }
   }
@@ -35,18 +38,22 @@ TokenTable TokenTable::load(const std::filesystem::path& path) {
   return table;
 }
 
-grpc::Status TokenTable::authorize(const grpc::ServerContext& context, Role role) const {
-  const auto& metadata = context.client_metadata();
-  const auto header = metadata.find("authorization");
+grpc::Status TokenTable::authorize(
+    const std::multimap<grpc::string_ref, grpc::string_ref>& metadata, Role role) const {
+  const auto [header, after] = metadata.equal_range("authorization");
   static const std::string kPrefix = "Bearer ";
-  if (header == metadata.end()) {
+  if (header == after) {
     return {grpc::StatusCode::UNAUTHENTICATED, "missing authorization: Bearer TOKEN"};
+  }
+  // Whichever one a check read, a proxy or a log may read the other.
+  if (std::next(header) != after) {
+    return {grpc::StatusCode::UNAUTHENTICATED, "more than one authorization header"};
   }
   const std::string value(header->second.data(), header->second.size());
   if (value.rfind(kPrefix, 0) != 0) {
     return {grpc::StatusCode::UNAUTHENTICATED, "authorization must be 'Bearer TOKEN'"};
   }
-  const auto entry = roles_.find(value.substr(kPrefix.size()));
+  const auto entry = roles_.find(wire::sha256_hex(value.substr(kPrefix.size())));
   if (entry == roles_.end()) return {grpc::StatusCode::UNAUTHENTICATED, "unknown token"};
   if (entry->second != role) {
     return {grpc::StatusCode::PERMISSION_DENIED,

@@ -1,5 +1,7 @@
 // Bearer tokens and their roles, from the server's tokens file: one "ROLE TOKEN" per line, ROLE
-// `client` or `worker`; empty lines and lines starting with # are ignored.
+// `client` or `worker`; empty lines and lines starting with # are ignored. The file must be private
+// to its owner. The table keeps the tokens' SHA-256 digests, never the tokens: a memory dump or a
+// core file does not hand them out.
 #pragma once
 
 #include <filesystem>
@@ -16,17 +18,23 @@ enum class Role { client, worker };
 class TokenTable {
  public:
   // Throws std::runtime_error naming the file and line of the first problem (an unknown role,
-  // a token given twice, a token shorter than 16 characters, no token at all).
+  // a token given twice, a token shorter than 16 characters, no token at all), or the file and
+  // its mode when others may read or write it.
   static TokenTable load(const std::filesystem::path& path);
 
   // OK when the call's `authorization: Bearer TOKEN` names a token of the role;
-  // UNAUTHENTICATED when it is missing or unknown, PERMISSION_DENIED for the other role.
-  grpc::Status authorize(const grpc::ServerContext& context, Role role) const;
+  // UNAUTHENTICATED when it is missing, unknown or given twice, PERMISSION_DENIED for the other
+  // role.
+  grpc::Status authorize(const grpc::ServerContext& context, Role role) const {
+    return authorize(context.client_metadata(), role);
+  }
+  grpc::Status authorize(const std::multimap<grpc::string_ref, grpc::string_ref>& metadata,
+                         Role role) const;
 
   std::size_t size() const { return roles_.size(); }
 
  private:
-  std::map<std::string, Role> roles_;
+  std::map<std::string, Role> roles_;  // by the token's SHA-256, in hex
 };
 
 }  // namespace server

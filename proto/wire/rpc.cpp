@@ -1,9 +1,14 @@
 #include "wire/rpc.hpp"
 
+#include <arpa/inet.h>
+#include <sys/random.h>
+
+#include <cerrno>
+#include <cstdio>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 namespace wire {
 
@@ -16,17 +21,41 @@ std::string read_file(const std::filesystem::path& path) {
 }
 
 std::string random_id() {
-  static thread_local std::mt19937_64 generator{std::random_device{}()};
+  // A lease id is what stands between a job and a worker that lost it, and a request id keeps
+  // two clients' submissions apart: all 128 bits come from the kernel's generator, not from a
+  // generator seeded once with 32.
+  unsigned char bytes[16];
+  for (std::size_t filled = 0; filled < sizeof bytes;) {
+    const ssize_t got = ::getrandom(bytes + filled, sizeof bytes - filled, 0);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) throw std::system_error(errno, std::generic_category(), "getrandom");
+    filled += static_cast<std::size_t>(got);
+  }
   static constexpr char kHex[] = "0123456789abcdef";
   std::string id;
-  for (int word = 0; word < 2; ++word) {
-    std::uint64_t bits = generator();
-    for (int i = 0; i < 16; ++i, bits >>= 4) id += kHex[bits & 0xf];
+  for (const unsigned char byte : bytes) {
+    id += kHex[byte >> 4];
+    id += kHex[byte & 0xf];
   }
   return id;
 }
 
+void require_private_file(const std::filesystem::path& path, std::string_view what) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::perms mode = fs::status(path, error).permissions();
+  if (error) throw std::runtime_error("cannot read " + path.string() + ": " + error.message());
+  const fs::perms shared = fs::perms::group_all | fs::perms::others_all;
+  if ((mode & shared) == fs::perms::none) return;
+  char octal[8];
+  std::snprintf(octal, sizeof octal, "%04o", static_cast<unsigned>(mode & fs::perms::mask));
+  throw std::runtime_error(path.string() + ": " + std::string(what) +
+                           " is accessible by other users (mode " + octal + "); chmod 600 " +
+                           path.string());
+}
+
 std::string read_token_file(const std::filesystem::path& path) {
+  require_private_file(path, "the token file");
   std::istringstream lines(read_file(path));
   std::string line;
   while (std::getline(lines, line)) {
@@ -76,7 +105,15 @@ bool is_loopback_address(const std::string& address) {
                                                   host.find(':') == colon) {
     host = host.substr(0, colon);
   }
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+  if (host == "localhost") return true;
+  // Numbers, not text: a host name that merely begins with "127." can resolve anywhere.
+  in_addr v4{};
+  if (::inet_pton(AF_INET, host.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  in6_addr v6{};
+  if (::inet_pton(AF_INET6, host.c_str(), &v6) == 1) {
+    return IN6_IS_ADDR_LOOPBACK(&v6) || (IN6_IS_ADDR_V4MAPPED(&v6) && v6.s6_addr[12] == 127);
+  }
+  return false;
 }
 
 }  // namespace wire

@@ -8,12 +8,14 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 
 namespace wire {
 
 // The token a client or worker presents: the first line of the file that is neither empty nor a
 // comment (#), either the token alone or "ROLE TOKEN" as in the server's tokens file. Throws
-// std::runtime_error naming the file if it cannot be read or holds no token.
+// std::runtime_error naming the file if it cannot be read, holds no token or is not private
+// (require_private_file).
 std::string read_token_file(const std::filesystem::path& path);
 
 struct ChannelOptions {
@@ -27,11 +29,18 @@ std::shared_ptr<grpc::Channel> make_channel(const ChannelOptions& options);
 void prepare_call(grpc::ClientContext& context, const std::string& token,
                   std::chrono::milliseconds deadline);
 
-// True for an address whose host is a loopback name or address (localhost, 127.x.x.x, ::1).
+// True for an address whose host is localhost or a numeric loopback address (127.0.0.0/8, ::1,
+// ::ffff:127.x.x.x); a host name is never taken for one by its spelling.
 bool is_loopback_address(const std::string& address);
 
-// 128 random bits as 32 hex characters: lease ids, request ids.
+// 128 bits from the kernel's random source (getrandom(2)) as 32 hex characters: lease ids,
+// request ids.
 std::string random_id();
+
+// Throws std::runtime_error naming the file, its mode and the fix when users other than its owner
+// may read or write it (as ssh refuses a private key others can read): tokens and TLS keys.
+// `what` names the file's role in the message ("the tokens file").
+void require_private_file(const std::filesystem::path& path, std::string_view what);
 
 // Reads a whole file; throws std::runtime_error naming it.
 std::string read_file(const std::filesystem::path& path);

@@ -70,6 +70,10 @@ class ServiceFixture : public ::testing::Test {
                                    << kWorkerToken << "\n";
     std::ofstream(dir_ / "client.token") << kClientToken << "\n";
     std::ofstream(dir_ / "worker.token") << kWorkerToken << "\n";
+    for (const char* name : {"tokens", "client.token", "worker.token"}) {
+      std::filesystem::permissions(dir_ / name, std::filesystem::perms::owner_read |
+                                                    std::filesystem::perms::owner_write);
+    }
   }
   void TearDown() override {
     workers_.clear();
