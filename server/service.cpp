@@ -8,6 +8,10 @@
 #include <optional>
 #include <set>
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+
+#include "dem/scene.hpp"
 #include "wire/clock.hpp"
 #include "wire/fit_codec.hpp"
 
@@ -96,6 +100,74 @@ Status check_discharge_events(const v1::DischargeEvents& events, const v1::RunSu
       return invalid("discharge_events.exit_masses_kg[" + std::to_string(i) + "]: " +
                      number_text(mass) + " kg; allowed: finite and above 0");
     }
+  }
+  return Status::OK;
+}
+
+// Every number a message carries is finite, or the field is named: NaN would reach the database
+// as NULL, and an infinite rate would poison every fit that reads it. With non_negative, every
+// number is also at least 0.
+Status check_numbers(const google::protobuf::Message& message, const std::string& prefix,
+                     bool non_negative) {
+  using google::protobuf::FieldDescriptor;
+  const google::protobuf::Reflection& reflection = *message.GetReflection();
+  std::vector<const FieldDescriptor*> fields;
+  reflection.ListFields(message, &fields);
+  for (const FieldDescriptor* field : fields) {
+    const std::string name = prefix + "." + field->name();
+    const int count = field->is_repeated() ? reflection.FieldSize(message, field) : 1;
+    for (int i = 0; i < count; ++i) {
+      const std::string where = field->is_repeated() ? name + "[" + std::to_string(i) + "]" : name;
+      double value = 0;
+      switch (field->cpp_type()) {
+        case FieldDescriptor::CPPTYPE_MESSAGE: {
+          const auto& inner = field->is_repeated() ? reflection.GetRepeatedMessage(message, field, i)
+                                                   : reflection.GetMessage(message, field);
+          if (Status s = check_numbers(inner, where, non_negative); !s.ok()) return s;
+          continue;
+        }
+        case FieldDescriptor::CPPTYPE_DOUBLE:
+          value = field->is_repeated() ? reflection.GetRepeatedDouble(message, field, i)
+                                       : reflection.GetDouble(message, field);
+          break;
+        case FieldDescriptor::CPPTYPE_INT64:
+          value = static_cast<double>(field->is_repeated()
+                                          ? reflection.GetRepeatedInt64(message, field, i)
+                                          : reflection.GetInt64(message, field));
+          break;
+        case FieldDescriptor::CPPTYPE_INT32:
+          value = field->is_repeated() ? reflection.GetRepeatedInt32(message, field, i)
+                                       : reflection.GetInt32(message, field);
+          break;
+        default:
+          continue;
+      }
+      if (!std::isfinite(value)) return invalid(where + ": " + number_text(value) + "; allowed: finite");
+      if (non_negative && value < 0) {
+        return invalid(where + ": " + number_text(value) + "; allowed: at least 0");
+      }
+    }
+  }
+  return Status::OK;
+}
+
+// A progress sample as the store keeps it: a phase, and finite quantities that are not negative,
+// the discharged mass not above the filled one. A heartbeat sent before the run's first progress
+// carries an empty phase.
+Status check_sample(const v1::MetricSample& sample, const std::string& field, bool may_be_empty) {
+  if (Status s = check_numbers(sample, field, true); !s.ok()) return s;
+  if (!(sample.phase() == "fill" || sample.phase() == "discharge" ||
+        (may_be_empty && sample.phase().empty()))) {
+    return invalid(field + ".phase: " + dem::quoted_for_message(sample.phase()) +
+                   "; allowed fill or discharge");
+  }
+  // Summed in another order than the fill's mass, a whole discharge may exceed it by rounding.
+  constexpr double kRounding = 1e-9;
+  if (sample.filled_mass_kg() > 0 &&
+      sample.discharged_mass_kg() > sample.filled_mass_kg() * (1 + kRounding)) {
+    return invalid(field + ".discharged_mass_kg: " + number_text(sample.discharged_mass_kg()) +
+                   " kg; allowed: at most filled_mass_kg (" + number_text(sample.filled_mass_kg()) +
+                   " kg)");
   }
   return Status::OK;
 }
@@ -349,6 +421,7 @@ class Services::Worker final : public v1::WorkerService::Service {
                    v1::HeartbeatResponse* response) override {
     if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
     if (Status c = check_lease(request->lease()); !c.ok()) return c;
+    if (Status c = check_sample(request->progress(), "progress", true); !c.ok()) return c;
     return guarded("Heartbeat", [&] {
       const HeartbeatOutcome outcome =
           s_.store.heartbeat(request->lease(), request->progress(), wire::now_s());
@@ -366,6 +439,10 @@ class Services::Worker final : public v1::WorkerService::Service {
       return {StatusCode::RESOURCE_EXHAUSTED,
               "samples: " + std::to_string(request->samples_size()) + "; at most " +
                   std::to_string(kMaxSamplesPerReport) + " per report"};
+    }
+    for (int i = 0; i < request->samples_size(); ++i) {
+      const std::string field = "samples[" + std::to_string(i) + "]";
+      if (Status c = check_sample(request->samples(i), field, false); !c.ok()) return c;
     }
     return guarded("ReportMetrics", [&] {
       const std::vector<v1::MetricSample> samples(request->samples().begin(),
@@ -385,9 +462,20 @@ class Services::Worker final : public v1::WorkerService::Service {
       return invalid("summary.status: '" + request->summary().status() +
                      "' is not completed, jammed, diverged or cancelled");
     }
-    if (Status c = check_text(request->summary().message(), "summary.message", 0, kMaxTextLength);
-        !c.ok()) {
+    const v1::RunSummary& summary = request->summary();
+    if (Status c = check_text(summary.message(), "summary.message", 0, kMaxTextLength); !c.ok()) {
       return c;
+    }
+    for (const auto& [text, field] : {std::pair{&summary.end_reason(), "summary.end_reason"},
+                                      std::pair{&summary.fidelity(), "summary.fidelity"},
+                                      std::pair{&summary.time_step_fraction_from(),
+                                                "summary.time_step_fraction_from"},
+                                      std::pair{&request->worker_host(), "worker_host"}}) {
+      if (Status c = check_text(*text, field, 0, kMaxNameLength); !c.ok()) return c;
+    }
+    if (Status c = check_numbers(summary, "summary", false); !c.ok()) return c;
+    if (!std::isfinite(request->started_at())) {
+      return invalid("started_at: " + number_text(request->started_at()) + "; allowed: finite");
     }
     if (Status e = check_discharge_events(request->discharge_events(), request->summary());
         !e.ok()) {

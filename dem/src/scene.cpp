@@ -14,6 +14,20 @@
 #include "time_step.hpp"
 
 namespace dem {
+
+namespace {
+constexpr std::size_t kShownBytes = 64;
+}  // namespace
+
+std::string clipped_for_message(const std::string& text) {
+  if (text.size() <= kShownBytes) return text;
+  return text.substr(0, kShownBytes) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
+std::string quoted_for_message(const std::string& text) {
+  if (text.size() <= kShownBytes) return "'" + text + "'";
+  return "'" + text.substr(0, kShownBytes) + "...' (" + std::to_string(text.size()) + " bytes)";
+}
 namespace {
 
 // How a key's default is found when the key is absent.
@@ -42,6 +56,7 @@ struct Field {
   std::optional<Bound> lower;
   std::optional<Bound> upper;
   std::vector<std::string> choices;  // enum spellings, in the enum's order
+  std::size_t max_text_bytes = 0;    // the longest free text a text key takes
   std::variant<RealAccess, IntegerAccess, EnumAccess, TextAccess> access;
 };
 
@@ -57,6 +72,9 @@ std::string format_number(double value) {
 }
 
 std::string range_text(const Field& field) {
+  if (std::holds_alternative<TextAccess>(field.access)) {
+    return "text of at most " + std::to_string(field.max_text_bytes) + " bytes";
+  }
   if (!field.choices.empty()) {
     std::string text = "one of ";
     for (std::size_t i = 0; i < field.choices.size(); ++i) {
@@ -145,6 +163,7 @@ const std::vector<Field>& schema() {
     name.unit = std::string(1, '-');
     name.presence = Presence::defaulted;
     name.default_text = "\"\"";
+    name.max_text_bytes = 200;
     name.access = TextAccess([](Scene& s) -> std::string& { return s.name; });
     name.description = "Free text naming the scene in reports.";
     f.push_back(name);
@@ -340,6 +359,9 @@ bool in_range(const Field& field, double value) {
 // Reads one key into the scene; returns an error message or nothing.
 std::optional<std::string> assign(const Field& field, const std::string& text, Scene& scene) {
   if (auto* access = std::get_if<TextAccess>(&field.access)) {
+    if (text.size() > field.max_text_bytes) {
+      return std::to_string(text.size()) + " bytes; allowed " + range_text(field);
+    }
     (*access)(scene) = text;
     return std::nullopt;
   }
@@ -350,7 +372,7 @@ std::optional<std::string> assign(const Field& field, const std::string& text, S
         return std::nullopt;
       }
     }
-    return "'" + text + "' is not " + range_text(field);
+    return quoted_for_message(text) + " is not " + range_text(field);
   }
   const std::string unit = field.unit == "1" || field.unit == "-" ? "" : " " + field.unit;
   const std::string allowed = "allowed range " + range_text(field) + unit;
@@ -360,21 +382,23 @@ std::optional<std::string> assign(const Field& field, const std::string& text, S
     const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), whole);
     if (ec != std::errc() || ptr != text.data() + text.size()) {
       const auto value = parse_real(text);
-      if (!value) return "'" + text + "' is not a finite number; " + allowed;
-      if (*value != std::floor(*value)) return text + " is not a whole number; " + allowed;
-      if (std::abs(*value) > 9.007199254740992e15) return text + " is outside the " + allowed;
+      if (!value) return quoted_for_message(text) + " is not a finite number; " + allowed;
+      if (*value != std::floor(*value)) return clipped_for_message(text) + " is not a whole number; " + allowed;
+      if (std::abs(*value) > 9.007199254740992e15) {
+        return clipped_for_message(text) + " is outside the " + allowed;
+      }
       whole = static_cast<std::int64_t>(*value);
     }
     if (whole < static_cast<std::int64_t>(field.lower->value) ||
         whole > static_cast<std::int64_t>(field.upper->value)) {
-      return text + " is outside the " + allowed;
+      return clipped_for_message(text) + " is outside the " + allowed;
     }
     (*access)(scene) = whole;
     return std::nullopt;
   }
   const auto value = parse_real(text);
-  if (!value) return "'" + text + "' is not a finite number; " + allowed;
-  if (!in_range(field, *value)) return text + " is outside the " + allowed;
+  if (!value) return quoted_for_message(text) + " is not a finite number; " + allowed;
+  if (!in_range(field, *value)) return clipped_for_message(text) + " is outside the " + allowed;
   std::get<RealAccess>(field.access)(scene) = *value;
   return std::nullopt;
 }
@@ -577,7 +601,7 @@ SceneParseResult parse_scene(const RawScene& raw) {
   }
   for (const auto& [key, text] : raw) {
     if (!known.count(key)) {
-      result.errors.push_back({key, "unknown key"});
+      result.errors.push_back({clipped_for_message(key), "unknown key"});
     }
   }
   for (const Field& field : schema()) {

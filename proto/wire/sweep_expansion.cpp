@@ -73,6 +73,13 @@ std::string describe(const std::vector<std::pair<std::string, double>>& paramete
 // Checks the axes themselves; returns the number of jobs they expand to (0 on an error).
 std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& limits,
                        SweepExpansion& out) {
+  // Proto enums are open: an unknown number arrives as itself, and would run as a grid.
+  if (!hopper::v1::Combination_IsValid(spec.combination())) {
+    out.errors.push_back({"combination", std::to_string(spec.combination()) +
+                                             " is not a combination; allowed GRID (1), LIST (2) "
+                                             "or unset (GRID)"});
+    return 0;
+  }
   const auto& axes = spec.axes();
   if (static_cast<std::size_t>(axes.size()) > kMaxAxes) {
     out.errors.push_back({"axes", std::to_string(axes.size()) + " axes; at most " +
@@ -86,7 +93,8 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
     if (!alternatives().count(axis.key())) {
       std::string allowed;
       for (const std::string& key : sweep_axis_keys()) allowed += (allowed.empty() ? "" : ", ") + key;
-      out.errors.push_back({where + ".key", "'" + axis.key() + "' cannot be varied; one of " + allowed});
+      out.errors.push_back({where + ".key", dem::quoted_for_message(axis.key()) +
+                                                " cannot be varied; one of " + allowed});
       continue;
     }
     if (!seen.insert(axis.key()).second) {

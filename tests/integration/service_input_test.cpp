@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "service_support.hpp"
 
 namespace service_test {
@@ -34,6 +36,109 @@ TEST_F(ServiceInput, AServerRefusesATokensFileOtherUsersCanRead) {
   EXPECT_EQ(server.wait_exit(20s), 2) << server.log();
   EXPECT_THAT(server.log(), HasSubstr((dir_ / "tokens").string() +
                                       ": the tokens file is accessible by other users (mode 0644)"));
+}
+
+// A job leased by hand, for calls a real worker would never make.
+v1::LeaseJobResponse lease_by_hand(v1::WorkerService::Stub& stub) {
+  v1::LeaseJobRequest request;
+  request.set_worker_id("by-hand");
+  request.set_free_slots(1);
+  v1::LeaseJobResponse granted;
+  EXPECT_TRUE(stub.LeaseJob(call(kWorkerToken).get(), request, &granted).ok());
+  EXPECT_TRUE(granted.granted());
+  return granted;
+}
+
+TEST_F(ServiceInput, ASceneNameOfAMegabyteIsRefusedNotCopiedIntoEveryJob) {
+  start_server();
+  v1::SweepSpec spec = seed_sweep(50);
+  spec.mutable_base()->set_name(std::string(1 << 20, 'n'));
+  v1::SubmitSweepRequest request;
+  request.set_request_id("huge-name");
+  *request.mutable_sweep() = spec;
+  v1::SubmitSweepResponse response;
+  const grpc::Status status = client_->SubmitSweep(call().get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("name: "));
+  EXPECT_THAT(status.error_message(), HasSubstr("1048576 bytes; allowed text of at most 200 bytes"));
+  EXPECT_LT(status.error_message().size(), 2000u);
+  EXPECT_LT(std::filesystem::file_size(dir_ / "jobs.db"), 1u << 20);
+}
+
+TEST_F(ServiceInput, AnUnknownCombinationIsRefusedNotRunAsAGrid) {
+  start_server();
+  v1::SweepSpec spec = seed_sweep(2);
+  spec.set_combination(static_cast<v1::Combination>(7));
+  v1::SubmitSweepRequest request;
+  request.set_request_id("combination-7");
+  *request.mutable_sweep() = spec;
+  v1::SubmitSweepResponse response;
+  const grpc::Status status = client_->SubmitSweep(call().get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("combination: 7 is not a combination"));
+}
+
+TEST_F(ServiceInput, AHeartbeatWithNanOrImpossibleProgressIsRefusedNamingTheField) {
+  start_server();
+  submit(seed_sweep(1), "progress");
+  const v1::LeaseJobResponse granted = lease_by_hand(*worker_stub_);
+  const auto heartbeat = [&](const v1::MetricSample& progress) {
+    v1::HeartbeatRequest request;
+    *request.mutable_lease() = granted.lease();
+    *request.mutable_progress() = progress;
+    v1::HeartbeatResponse response;
+    return worker_stub_->Heartbeat(call(kWorkerToken).get(), request, &response);
+  };
+  v1::MetricSample progress;
+  progress.set_phase("discharge");
+  progress.set_filled_mass_kg(0.01);
+  progress.set_discharged_mass_kg(0.004);
+  EXPECT_TRUE(heartbeat(progress).ok());
+
+  v1::MetricSample nan = progress;
+  nan.set_time_s(std::nan(""));
+  grpc::Status status = heartbeat(nan);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+  EXPECT_THAT(status.error_message(), HasSubstr("progress.time_s: nan; allowed: finite"));
+
+  v1::MetricSample more_than_filled = progress;
+  more_than_filled.set_discharged_mass_kg(0.02);
+  status = heartbeat(more_than_filled);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+  EXPECT_THAT(status.error_message(), HasSubstr("progress.discharged_mass_kg: 0.02 kg"));
+
+  v1::MetricSample negative = progress;
+  negative.set_particles_left(-5);
+  status = heartbeat(negative);
+  EXPECT_THAT(status.error_message(), HasSubstr("progress.particles_left: -5; allowed: at least 0"));
+
+  v1::MetricSample unknown_phase = progress;
+  unknown_phase.set_phase("settle");
+  status = heartbeat(unknown_phase);
+  EXPECT_THAT(status.error_message(), HasSubstr("progress.phase: 'settle'"));
+
+  // The job still holds its lease, and the last good progress stands.
+  EXPECT_TRUE(heartbeat(progress).ok());
+}
+
+TEST_F(ServiceInput, AResultWithNanOrAMegabyteHostNameIsRefusedNamingTheField) {
+  start_server();
+  submit(seed_sweep(1), "result");
+  const v1::LeaseJobResponse granted = lease_by_hand(*worker_stub_);
+  v1::CompleteJobRequest request;
+  *request.mutable_lease() = granted.lease();
+  request.mutable_summary()->set_status("completed");
+  request.mutable_summary()->set_discharge_rate_kg_s(std::nan(""));
+  v1::JobStateResponse response;
+  grpc::Status status = worker_stub_->CompleteJob(call(kWorkerToken).get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+  EXPECT_THAT(status.error_message(), HasSubstr("summary.discharge_rate_kg_s: nan"));
+
+  request.mutable_summary()->set_discharge_rate_kg_s(0.01);
+  request.set_worker_host(std::string(1 << 20, 'h'));
+  status = worker_stub_->CompleteJob(call(kWorkerToken).get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+  EXPECT_THAT(status.error_message(), HasSubstr("worker_host: 1048576 bytes; allowed 0 to 200"));
 }
 
 }  // namespace

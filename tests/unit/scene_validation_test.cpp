@@ -495,6 +495,33 @@ TEST(SceneBounds, EnumMisspellingListsTheChoices) {
               ElementsAre(HasSubstr("'Hertz_Mindlin' is not one of hertz_mindlin")));
 }
 
+// Free text is bounded, and a refused value is quoted in part: a request cannot make the server
+// store or echo megabytes.
+TEST(SceneBounds, ANameLongerThan200BytesIsRefused) {
+  EXPECT_TRUE(dem::parse_scene(with(minimal_hertz(), {{"name", std::string(200, 'n')}})).scene);
+  const dem::SceneParseResult result =
+      dem::parse_scene(with(minimal_hertz(), {{"name", std::string(1 << 20, 'n')}}));
+  EXPECT_FALSE(result.scene.has_value());
+  EXPECT_THAT(result.errors, ElementsAre(AllOf(Field(&dem::FieldError::key, "name"),
+                                               Field(&dem::FieldError::message,
+                                                     HasSubstr("1048576 bytes; allowed text of at "
+                                                               "most 200 bytes")))));
+}
+
+TEST(SceneBounds, AHugeRefusedValueOrKeyIsQuotedInPart) {
+  const std::string huge(1 << 20, 'x');
+  for (const char* key : {"material.contact_model", "particles.count", "gravity_m_s2"}) {
+    const dem::SceneParseResult result = dem::parse_scene(with(minimal_hertz(), {{key, huge}}));
+    ASSERT_EQ(result.errors.size(), 1u) << key;
+    EXPECT_LT(result.errors[0].message.size(), 400u) << key;
+    EXPECT_THAT(result.errors[0].message, HasSubstr("(1048576 bytes)")) << key;
+  }
+  const dem::SceneParseResult unknown = dem::parse_scene(with(minimal_hertz(), {{huge, "1"}}));
+  ASSERT_EQ(unknown.errors.size(), 1u);
+  EXPECT_LT(unknown.errors[0].key.size(), 200u);
+  EXPECT_THAT(unknown.errors[0].message, HasSubstr("unknown key"));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Cross-field rules
 

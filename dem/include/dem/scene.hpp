@@ -128,6 +128,12 @@ struct FieldError {
   std::string message;  // names the value and the allowed range
 };
 
+// A refused value as an error message shows it: whole and in quotes when short, its start and its
+// length when not, so that no input makes a message (or a log line) megabytes long.
+std::string quoted_for_message(const std::string& text);
+// The same without the quotes: keys and numbers.
+std::string clipped_for_message(const std::string& text);
+
 struct SceneParseResult {
   std::optional<Scene> scene;
   std::vector<FieldError> errors;    // empty exactly when scene is set
