@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 2000000))
       ->capture_default_str();
   app.add_option("--max-message-bytes", flags.max_message_bytes, "largest request accepted")
-      ->check(CLI::Range(1 << 16, 1 << 30))
+      ->check(CLI::Range(1 << 12, 1 << 30))
       ->capture_default_str();
   app.add_option("--durability", flags.durability,
                  "full: a commit survives power loss; normal: it survives a crash of the process")

@@ -26,13 +26,30 @@ constexpr auto kCallDeadline = std::chrono::seconds(10);
 // (16 MiB). A larger run's result is whole; only a re-reading of it over another window needs them.
 constexpr std::size_t kMaxDischargeEventBytes = 4u << 20;
 
+// Calls that hold a lease wait for the channel to be ready (up to their deadline) rather than
+// fail at once while it reconnects after a refused connection: a server that restarts within
+// the deadline loses no heartbeat. LeaseJob, which holds nothing, fails fast and backs off.
+void prepare_lease_call(grpc::ClientContext& context, const std::string& token,
+                        std::chrono::milliseconds deadline) {
+  wire::prepare_call(context, token, deadline);
+  context.set_wait_for_ready(true);
+}
+
 bool lease_lost(const grpc::Status& status) {
   return status.error_code() == grpc::StatusCode::FAILED_PRECONDITION ||
          status.error_code() == grpc::StatusCode::NOT_FOUND;
 }
 
+// A request above the server's --max-message-bytes: gRPC's own refusal, recognisable only by its
+// text, which gRPC core has kept since its first releases. No retry of the same bytes passes.
+bool too_large(const grpc::Status& status) {
+  return status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+         status.error_message().find("larger than max") != std::string::npos;
+}
+
 // Worth retrying: the server is away, restarting or overloaded.
 bool transient(const grpc::Status& status) {
+  if (too_large(status)) return false;
   switch (status.error_code()) {
     case grpc::StatusCode::UNAVAILABLE:
     case grpc::StatusCode::DEADLINE_EXCEEDED:
@@ -169,15 +186,55 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   const double started_at = wire::now_s();
   spdlog::info("job {}: leased, attempt {}", job_id, granted.attempt());
 
-  // Calls that report on the job; a transient failure is retried with backoff until give_up_s.
+  Job job(options_.sample_interval_s);
+  const double heartbeat_s = std::clamp(granted.lease_duration_s() / 3, 0.2, 10.0);
+  const auto heartbeat_deadline = std::chrono::milliseconds(
+      static_cast<std::int64_t>(1000 * std::clamp(heartbeat_s, 1.0, 10.0)));
+  auto next_heartbeat = Clock::now() + std::chrono::duration<double>(heartbeat_s);
+  // Whichever call learns it first (a heartbeat, or a report after a heartbeat that timed out
+  // while this process was stopped), the loss is logged once with the server's reason.
+  auto abandon = [&](const grpc::Status& status) {
+    if (job.abandoned.exchange(true)) return;
+    spdlog::warn("job {}: lease lost ({}); abandoning the run", job_id, status.error_message());
+  };
+  // A heartbeat when one is due: on time, or within a second of a failed one while the server is
+  // away (the lease may still be valid there).
+  auto heartbeat_if_due = [&] {
+    const auto now = Clock::now();
+    if (now < next_heartbeat) return;
+    v1::HeartbeatRequest request;
+    *request.mutable_lease() = lease;
+    *request.mutable_progress() = job.progress();
+    v1::HeartbeatResponse response;
+    grpc::ClientContext context;
+    prepare_lease_call(context, options_.token, heartbeat_deadline);
+    const grpc::Status status = stub_->Heartbeat(&context, request, &response);
+    if (status.ok()) {
+      if (response.cancel_requested() && !job.cancel_requested) {
+        spdlog::info("job {}: cancellation requested; stopping", job_id);
+        job.cancel_requested = true;
+      }
+      next_heartbeat = Clock::now() + std::chrono::duration<double>(heartbeat_s);
+    } else if (lease_lost(status)) {
+      abandon(status);
+    } else {
+      next_heartbeat = Clock::now() + std::chrono::duration<double>(std::min(heartbeat_s, 1.0));
+    }
+  };
+
+  // Calls that report on the job; a transient failure is retried with backoff until give_up_s,
+  // heartbeating meanwhile so that the lease outlives a server that comes and goes, and no longer
+  // once the worker must stop (its grace is over) or the lease is lost.
   auto report = [&](const char* what, auto&& call, double give_up_s) -> grpc::Status {
     double backoff_s = 0.2;
     const auto give_up = Clock::now() + std::chrono::duration<double>(give_up_s);
     while (true) {
       grpc::ClientContext context;
-      wire::prepare_call(context, options_.token, kCallDeadline);
+      prepare_lease_call(context, options_.token, kCallDeadline);
       const grpc::Status status = call(context);
-      if (status.ok() || !transient(status) || Clock::now() > give_up) {
+      const bool stop = status.ok() || !transient(status) || Clock::now() > give_up ||
+                        hand_back_ || job.abandoned;
+      if (stop) {
         if (!status.ok()) {
           spdlog::warn("job {}: {} failed: {}", job_id, what, status.error_message());
         }
@@ -185,6 +242,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
       }
       std::this_thread::sleep_for(std::chrono::duration<double>(backoff_s));
       backoff_s = std::min(2 * backoff_s, 5.0);
+      heartbeat_if_due();
     }
   };
   auto fail = [&](const std::string& error, bool retryable) {
@@ -215,7 +273,6 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     }
   }
 
-  Job job(options_.sample_interval_s);
   std::optional<dem::RunResult> result;
   std::string solver_error;
   std::atomic<bool> solver_done{false};
@@ -229,15 +286,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     solver_done = true;
   });
 
-  const double heartbeat_s = std::clamp(granted.lease_duration_s() / 3, 0.2, 10.0);
-  auto next_heartbeat = Clock::now() + std::chrono::duration<double>(heartbeat_s);
   auto next_report = Clock::now() + std::chrono::duration<double>(options_.sample_interval_s);
-  // Whichever call learns it first (a heartbeat, or a report after a heartbeat that timed out
-  // while this process was stopped), the loss is logged once with the server's reason.
-  auto abandon = [&](const grpc::Status& status) {
-    if (job.abandoned.exchange(true)) return;
-    spdlog::warn("job {}: lease lost ({}); abandoning the run", job_id, status.error_message());
-  };
   auto send_samples = [&] {
     std::vector<v1::MetricSample> samples = job.take_unsent();
     if (samples.empty()) return;
@@ -246,35 +295,15 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     for (auto& s : samples) *request.add_samples() = std::move(s);
     v1::ReportMetricsResponse response;
     grpc::ClientContext context;
-    wire::prepare_call(context, options_.token, kCallDeadline);
+    prepare_lease_call(context, options_.token, heartbeat_deadline);
     const grpc::Status status = stub_->ReportMetrics(&context, request, &response);
     if (lease_lost(status)) abandon(status);
   };
   while (!solver_done) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     if (hand_back_) job.handing_back = true;
+    heartbeat_if_due();
     const auto now = Clock::now();
-    if (now >= next_heartbeat) {
-      v1::HeartbeatRequest request;
-      *request.mutable_lease() = lease;
-      *request.mutable_progress() = job.progress();
-      v1::HeartbeatResponse response;
-      grpc::ClientContext context;
-      wire::prepare_call(context, options_.token, kCallDeadline);
-      const grpc::Status status = stub_->Heartbeat(&context, request, &response);
-      if (status.ok()) {
-        if (response.cancel_requested() && !job.cancel_requested) {
-          spdlog::info("job {}: cancellation requested; stopping", job_id);
-          job.cancel_requested = true;
-        }
-        next_heartbeat = now + std::chrono::duration<double>(heartbeat_s);
-      } else if (lease_lost(status)) {
-        abandon(status);
-      } else {
-        // The server is away: the job goes on while the lease may still be valid there.
-        next_heartbeat = now + std::chrono::duration<double>(std::min(heartbeat_s, 1.0));
-      }
-    }
     if (now >= next_report && !job.abandoned) {
       send_samples();
       next_report = now + std::chrono::duration<double>(options_.sample_interval_s);
@@ -308,12 +337,27 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   request.set_worker_host(options_.host);
   request.set_started_at(started_at);
   v1::JobStateResponse response;
-  const grpc::Status status = report(
-      "CompleteJob", [&](grpc::ClientContext& c) { return stub_->CompleteJob(&c, request, &response); },
-      options_.report_give_up_s);
+  auto complete = [&] {
+    return report(
+        "CompleteJob",
+        [&](grpc::ClientContext& c) { return stub_->CompleteJob(&c, request, &response); },
+        options_.report_give_up_s);
+  };
+  grpc::Status status = complete();
+  // Larger than the server takes: no retry would pass. Without the events the result is whole.
+  if (too_large(status) && request.has_discharge_events()) {
+    spdlog::warn("job {}: the result with its discharge events is too large for the server ({} "
+                 "bytes); sending it without them",
+                 job_id, request.ByteSizeLong());
+    request.clear_discharge_events();
+    status = complete();
+  }
   if (status.ok()) {
     spdlog::info("job {}: reported {} ({}), job now {}", job_id, request.summary().status(),
                  request.summary().end_reason(), v1::JobState_Name(response.state()));
+  } else if (status.error_code() == grpc::StatusCode::INVALID_ARGUMENT || too_large(status)) {
+    // The same scene would give the same result: another attempt would be refused as well.
+    fail("the server refused the result: " + status.error_message(), false);
   }
 }
 

@@ -188,6 +188,20 @@ TEST_F(ServiceFaults, ASecondServerOnABusyPortRefusesAndNamesTheHolder) {
   EXPECT_EQ(sweep(submit(seed_sweep(1), "still-serving").sweep_id()).jobs(), 1);
 }
 
+TEST_F(ServiceFaults, AResultTooLargeForTheServerIsSentAtOnceWithoutItsDischargeEvents) {
+  // 450 discharge events (7 kB) do not fit a 4 kB limit; the summary alone does.
+  start_server({"--max-message-bytes", "4096"});
+  Process& worker = start_worker();
+  const auto submitted = submit(seed_sweep(1, slow_scene(500)), "too-large");
+  ASSERT_TRUE(eventually([&] { return sweep(submitted.sweep_id()).finished(); }, 60s))
+      << worker.log();
+  const auto all = results(submitted.sweep_id());
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].job().state(), v1::SUCCEEDED) << all[0].job().last_error();
+  EXPECT_EQ(all[0].job().attempts(), 1);
+  EXPECT_THAT(worker.log(), HasSubstr("sending it without them"));
+}
+
 TEST_F(ServiceFaults, WorkerSigtermHandsItsJobBackWithoutCountingTheAttempt) {
   start_server();
   Process& leaving = start_worker({"--grace-s", "0.2"});
