@@ -9,9 +9,12 @@
 #include <csignal>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include "job_store.hpp"
+#include "malformed_request.hpp"
 #include "port_holder.hpp"
 #include "service.hpp"
 #include "tokens.hpp"
@@ -168,6 +171,9 @@ int main(int argc, char** argv) {
   // would split clients and workers between two databases. One port, one queue.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(flags.max_message_bytes);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(server::malformed_request_interceptor_factory());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   builder.RegisterService(services.client_service());
   builder.RegisterService(services.worker_service());
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();

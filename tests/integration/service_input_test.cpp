@@ -3,7 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <grpcpp/generic/generic_stub.h>
+
 #include <cmath>
+#include <future>
 
 #include "service_support.hpp"
 
@@ -139,6 +142,32 @@ TEST_F(ServiceInput, AResultWithNanOrAMegabyteHostNameIsRefusedNamingTheField) {
   status = worker_stub_->CompleteJob(call(kWorkerToken).get(), request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
   EXPECT_THAT(status.error_message(), HasSubstr("worker_host: 1048576 bytes; allowed 0 to 200"));
+}
+
+// Bytes that are no protobuf message (a length-delimited field 1 that claims 5 bytes and has 2),
+// sent to each kind of method through the generic stub.
+TEST_F(ServiceInput, MalformedRequestBytesAnswerInvalidArgumentNamingTheMethod) {
+  start_server();
+  grpc::GenericStub stub(channel_);
+  const std::string garbage = "\x0a\x05ab";
+  for (const auto& [method, token] :
+       {std::pair{"/hopper.v1.HopperService/SubmitSweep", kClientToken},
+        std::pair{"/hopper.v1.HopperService/WatchSweep", kClientToken},
+        std::pair{"/hopper.v1.WorkerService/Heartbeat", kWorkerToken}}) {
+    grpc::Slice slice(garbage);
+    grpc::ByteBuffer request(&slice, 1), response;
+    auto context = call(token);
+    std::promise<grpc::Status> done;
+    stub.UnaryCall(context.get(), method, grpc::StubOptions(), &request, &response,
+                   [&done](grpc::Status status) { done.set_value(status); });
+    const grpc::Status status = done.get_future().get();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << method << ": " << status.error_message();
+    EXPECT_THAT(status.error_message(), HasSubstr(std::string(method) + ": the request is not"))
+        << method;
+  }
+  // The server goes on serving well-formed calls.
+  EXPECT_EQ(sweep(submit(seed_sweep(1), "after-garbage").sweep_id()).jobs(), 1);
 }
 
 }  // namespace
