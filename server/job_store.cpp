@@ -121,6 +121,11 @@ ALTER TABLE results ADD COLUMN run_hash TEXT;
 ALTER TABLE results ADD COLUMN discharge_events BLOB;
 CREATE INDEX results_by_run ON results(run_hash, solver_version);
 )sql",
+      // 4 -> 5: one row the server rewrites every second to learn that the database still takes
+      // writes (server/store_health.hpp).
+      R"sql(
+CREATE TABLE write_probe(id INTEGER PRIMARY KEY CHECK (id = 1), written_at REAL NOT NULL);
+)sql",
   };
 }
 
@@ -918,6 +923,17 @@ int JobStore::expire_leases(double now) {
   const int changed = impl_->expire(now);
   impl_->commit(transaction);
   return changed;
+}
+
+void JobStore::probe_write(double now) {
+  std::lock_guard lock(impl_->mutex);
+  sqlite::Transaction transaction = impl_->begin();
+  impl_->db
+      .prepare("INSERT INTO write_probe(id, written_at) VALUES (1, ?) "
+               "ON CONFLICT(id) DO UPDATE SET written_at = excluded.written_at")
+      .bind(now)
+      .run();
+  impl_->commit(transaction);
 }
 
 std::string JobStore::integrity_check() {

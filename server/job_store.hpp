@@ -160,6 +160,10 @@ class JobStore {
   // number of jobs it changed.
   int expire_leases(double now);
 
+  // Rewrites one row in a transaction of its own: throws (sqlite::Error) when the database cannot
+  // take a write (a full disk, a read-only file, a lock held too long).
+  void probe_write(double now);
+
   // "ok", or SQLite's list of problems.
   std::string integrity_check();
 

@@ -17,6 +17,7 @@
 #include "malformed_request.hpp"
 #include "port_holder.hpp"
 #include "service.hpp"
+#include "store_health.hpp"
 #include "tokens.hpp"
 #include "wire/clock.hpp"
 #include "wire/rpc.hpp"
@@ -47,6 +48,7 @@ struct Flags {
   std::string durability = "full";
   double sample_interval_s = 1;
   int max_samples_per_job = 2000;
+  std::uint64_t min_free_disk_bytes = 64ull << 20;
   std::string port_file;
 };
 
@@ -104,6 +106,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-samples-per-job", flags.max_samples_per_job,
                  "progress samples stored per job (the final M(t) curve is kept whole)")
       ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  app.add_option("--min-free-disk-bytes", flags.min_free_disk_bytes,
+                 "health is NOT_SERVING while the database's file system has less free space")
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{1} << 50))
       ->capture_default_str();
   app.add_option("--port-file", flags.port_file, "write the port listened on to this file");
   try {
@@ -196,18 +202,41 @@ int main(int argc, char** argv) {
                port, flags.db, flags.durability, HOPPER_VERSION);
   if (!flags.port_file.empty()) std::ofstream(flags.port_file) << port << '\n';
 
-  // Expired leases go back to the queue even when no worker asks for work.
+  // Every second: a write to learn that the store still takes them, and the expired leases back
+  // to the queue even when no worker asks for work.
+  server::StoreHealth store_health(*store, {flags.db, flags.min_free_disk_bytes});
   std::atomic<bool> stopping{false};
-  std::thread reaper([&] {
+  const auto pause_unless_stopping = [&](int tenths) {
+    for (int i = 0; i < tenths && !stopping; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  };
+  std::thread maintenance([&] {
     while (!stopping) {
+      store_health.probe(wire::now_s());
       try {
         if (store->expire_leases(wire::now_s()) > 0) services.changes().notify();
       } catch (const std::exception& e) {
         spdlog::error("lease expiry: {}", e.what());
       }
-      for (int i = 0; i < 10 && !stopping; ++i) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      pause_unless_stopping(10);
+    }
+  });
+  // Apart from the maintenance thread, which a blocked disk blocks too.
+  std::thread health_reporter([&] {
+    bool serving = true;
+    while (!stopping) {
+      const std::optional<std::string> problem = store_health.problem();
+      if (problem.has_value() == serving) {
+        serving = !problem;
+        server->GetHealthCheckService()->SetServingStatus(serving);
+        if (serving) {
+          spdlog::info("health: SERVING again: the database takes writes");
+        } else {
+          spdlog::warn("health: NOT_SERVING: {}", *problem);
+        }
       }
+      pause_unless_stopping(2);
     }
   });
 
@@ -215,10 +244,11 @@ int main(int argc, char** argv) {
   sigwait(&signals, &signal_number);
   spdlog::info("{}: shutting down; running jobs stay leased and go on after a restart",
                signal_number == SIGTERM ? "SIGTERM" : "SIGINT");
+  stopping = true;
+  health_reporter.join();
   server->GetHealthCheckService()->SetServingStatus(false);
   services.begin_shutdown();
-  stopping = true;
-  reaper.join();
+  maintenance.join();
   // In-flight calls finish (each is one transaction); calls still open after the deadline are
   // cancelled, and their transactions roll back.
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));

@@ -1,6 +1,7 @@
 #include "service.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sqlite3.h>
 
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <google/protobuf/message.h>
 
 #include "dem/scene.hpp"
+#include "sqlite.hpp"
 #include "wire/clock.hpp"
 #include "wire/fit_codec.hpp"
 
@@ -56,6 +58,22 @@ Status guarded(const char* method, Body&& body) {
     return body();
   } catch (const StoreError& error) {
     return from_store_error(error);
+  } catch (const sqlite::Error& error) {
+    spdlog::error("{}: {}", method, error.what());
+    // The disk, not the request: a client or worker may retry once space or the lock returns.
+    switch (error.code() & 0xff) {
+      case SQLITE_FULL:
+        return {StatusCode::RESOURCE_EXHAUSTED,
+                std::string(method) + ": the server's database disk is full; nothing was stored"};
+      case SQLITE_BUSY:
+      case SQLITE_READONLY:
+      case SQLITE_IOERR:
+        return {StatusCode::UNAVAILABLE, std::string(method) + ": the server cannot write its "
+                                                               "database now (" + error.what() +
+                                             "); nothing was stored"};
+      default:
+        return {StatusCode::INTERNAL, std::string(method) + ": " + error.what()};
+    }
   } catch (const std::exception& error) {
     spdlog::error("{}: {}", method, error.what());
     return {StatusCode::INTERNAL, std::string(method) + ": " + error.what()};

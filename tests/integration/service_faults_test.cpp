@@ -202,6 +202,74 @@ TEST_F(ServiceFaults, AResultTooLargeForTheServerIsSentAtOnceWithoutItsDischarge
   EXPECT_THAT(worker.log(), HasSubstr("sending it without them"));
 }
 
+// Another process holds the database's write lock: the server's writes wait SQLite's busy
+// timeout (5 s) and fail, and the health service says so until the lock is gone.
+TEST_F(ServiceFaults, HealthIsNotServingWhileTheDatabaseIsBlockedAndServesAgainAfter) {
+  start_server();
+  ASSERT_EQ(health_status(channel_), 1);
+  sqlite3* holder = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "jobs.db").c_str(), &holder), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(holder, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  EXPECT_TRUE(eventually([&] { return health_status(channel_) == 2; }, 15s)) << server_->log();
+  sqlite3_exec(holder, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(holder);
+  EXPECT_TRUE(eventually([&] { return health_status(channel_) == 1; }, 15s)) << server_->log();
+  EXPECT_THAT(server_->log(), HasSubstr("health: NOT_SERVING"));
+  EXPECT_EQ(sweep(submit(seed_sweep(1), "after-the-lock").sweep_id()).jobs(), 1);
+}
+
+// A file system of its own: a 4 MiB tmpfs in user, mount and pid namespaces the test creates
+// (nothing of the host's is mounted or filled). A filler file fills it while the server runs, and
+// is removed when the test says so.
+constexpr char kSmallDiskScript[] = R"sh(
+disk="$1"; control="$2"; shift 2
+mount -t tmpfs -o size=4m tmpfs "$disk" || exit 90
+"$@" &
+until [ -e "$control/fill" ]; do sleep 0.05; done
+dd if=/dev/zero of="$disk/filler" bs=4k 2>/dev/null
+touch "$control/filled"
+until [ -e "$control/free" ]; do sleep 0.05; done
+rm "$disk/filler"
+wait
+)sh";
+
+TEST_F(ServiceFaults, AFullDiskTurnsHealthNotServingRefusesWritesAndRecoversWhenSpaceReturns) {
+  if (std::system("/usr/bin/unshare -rmpf --kill-child true >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "needs user, mount and pid namespaces (unshare -rmpf) for a small file system "
+                    "of its own; this machine refuses them";
+  }
+  const auto disk = dir_ / "disk";
+  std::filesystem::create_directories(disk);
+  start_server({"--min-free-disk-bytes", "262144"},
+               {"/usr/bin/unshare", "-rmpf", "--kill-child", "/bin/sh", "-c", kSmallDiskScript,
+                "sh", disk.string(), dir_.string()},
+               disk / "jobs.db");
+  ASSERT_EQ(health_status(channel_), 1);
+  const auto before = submit(seed_sweep(3), "before-the-disk-fills");
+
+  std::ofstream(dir_ / "fill").put('\n');
+  ASSERT_TRUE(eventually([&] { return std::filesystem::exists(dir_ / "filled"); }, 20s));
+  EXPECT_TRUE(eventually([&] { return health_status(channel_) == 2; }, 10s)) << server_->log();
+  v1::SubmitSweepRequest request;
+  request.set_request_id("while-the-disk-is-full");
+  *request.mutable_sweep() = seed_sweep(1000);
+  v1::SubmitSweepResponse response;
+  const grpc::Status refused = client_->SubmitSweep(call().get(), request, &response);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
+  EXPECT_THAT(refused.error_message(), HasSubstr("disk is full; nothing was stored"));
+  EXPECT_THAT(server_->log(), HasSubstr("health: NOT_SERVING"));
+
+  std::ofstream(dir_ / "free").put('\n');
+  EXPECT_TRUE(eventually([&] { return health_status(channel_) == 1; }, 10s)) << server_->log();
+  // The same request, once space returns: stored once, the earlier sweep untouched.
+  const grpc::Status accepted = client_->SubmitSweep(call().get(), request, &response);
+  EXPECT_TRUE(accepted.ok()) << accepted.error_message();
+  EXPECT_EQ(response.jobs(), 1000);
+  EXPECT_FALSE(response.already_submitted());
+  EXPECT_EQ(sweep(before.sweep_id()).jobs(), 3);
+  EXPECT_EQ(sweep(response.sweep_id()).jobs(), 1000);
+}
+
 TEST_F(ServiceFaults, WorkerSigtermHandsItsJobBackWithoutCountingTheAttempt) {
   start_server();
   Process& leaving = start_worker({"--grace-s", "0.2"});

@@ -2,6 +2,7 @@
 // dir, and typed gRPC stubs to drive them.
 #pragma once
 
+#include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <future>
 #include <map>
 #include <optional>
 #include <memory>
@@ -57,6 +59,27 @@ inline std::unique_ptr<grpc::ClientContext> call(const std::string& token = kCli
   return context;
 }
 
+// grpc.health.v1.Health/Check for the whole server, by hand-encoded protobuf: the request is
+// empty, the reply's field 1 is the serving status (1 SERVING, 2 NOT_SERVING).
+inline int health_status(const std::shared_ptr<grpc::Channel>& channel) {
+  grpc::GenericStub stub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + 5s);
+  grpc::ByteBuffer request, response;
+  grpc::Slice empty("");
+  request = grpc::ByteBuffer(&empty, 1);
+  std::promise<grpc::Status> done;
+  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
+                 &response, [&](grpc::Status status) { done.set_value(status); });
+  const grpc::Status status = done.get_future().get();
+  if (!status.ok()) return -1;
+  std::vector<grpc::Slice> slices;
+  response.Dump(&slices);
+  std::string bytes;
+  for (const auto& slice : slices) bytes.append(reinterpret_cast<const char*>(slice.begin()), slice.size());
+  return bytes.size() == 2 && bytes[0] == 0x08 ? bytes[1] : 0;
+}
+
 // A temp dir with a tokens file, a server on a free port, and workers on demand.
 class ServiceFixture : public ::testing::Test {
  public:
@@ -82,13 +105,19 @@ class ServiceFixture : public ::testing::Test {
   }
 
   // Starts (or restarts, on the same file and port) the server and waits until it listens.
-  void start_server(std::vector<std::string> extra = {}) {
+  // `launcher`: words run before the server's own (a namespace, a wrapper script); `database`:
+  // the file, dir_/jobs.db when empty.
+  void start_server(std::vector<std::string> extra = {}, std::vector<std::string> launcher = {},
+                    const std::filesystem::path& database = {}) {
     std::filesystem::remove(dir_ / "port");
-    std::vector<std::string> args = {HOPPER_SERVER_BINARY, "--db", (dir_ / "jobs.db").string(),
+    std::vector<std::string> args = launcher;
+    const std::vector<std::string> own = {HOPPER_SERVER_BINARY, "--db",
+                                          (database.empty() ? dir_ / "jobs.db" : database).string(),
                                      "--listen", "127.0.0.1:" + std::to_string(port_),
                                      "--tokens", (dir_ / "tokens").string(),
                                      "--port-file", (dir_ / "port").string(),
                                      "--log-level", "debug"};
+    args.insert(args.end(), own.begin(), own.end());
     args.insert(args.end(), extra.begin(), extra.end());
     server_ = std::make_unique<Process>(args, dir_ / "server.log");
     ASSERT_TRUE(eventually([&] { return !slurp(dir_ / "port").empty() || !server_->running(); }, 20s))

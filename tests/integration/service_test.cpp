@@ -322,27 +322,6 @@ TEST_F(ServiceFixture, StoppedWorkersLateReportIsRefusedAndTheCurrentResultKept)
             before[0].result().summary().SerializeAsString());
 }
 
-// grpc.health.v1.Health/Check for the whole server, by hand-encoded protobuf: the request is
-// empty, the reply's field 1 is the serving status (1 SERVING, 2 NOT_SERVING).
-int health_status(const std::shared_ptr<grpc::Channel>& channel) {
-  grpc::GenericStub stub(channel);
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + 5s);
-  grpc::ByteBuffer request, response;
-  grpc::Slice empty("");
-  request = grpc::ByteBuffer(&empty, 1);
-  std::promise<grpc::Status> done;
-  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
-                 &response, [&](grpc::Status status) { done.set_value(status); });
-  const grpc::Status status = done.get_future().get();
-  if (!status.ok()) return -1;
-  std::vector<grpc::Slice> slices;
-  response.Dump(&slices);
-  std::string bytes;
-  for (const auto& slice : slices) bytes.append(reinterpret_cast<const char*>(slice.begin()), slice.size());
-  return bytes.size() == 2 && bytes[0] == 0x08 ? bytes[1] : 0;
-}
-
 TEST_F(ServiceFixture, HealthServiceAnswersServingWithoutAToken) {
   start_server();
   EXPECT_EQ(health_status(channel_), 1);
