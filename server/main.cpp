@@ -49,6 +49,7 @@ struct Flags {
   double sample_interval_s = 1;
   int max_samples_per_job = 2000;
   std::uint64_t min_free_disk_bytes = 64ull << 20;
+  int max_watch_streams = 256;
   std::string port_file;
 };
 
@@ -111,6 +112,10 @@ int main(int argc, char** argv) {
                  "health is NOT_SERVING while the database's file system has less free space")
       ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{1} << 50))
       ->capture_default_str();
+  app.add_option("--max-watch-streams", flags.max_watch_streams,
+                 "watch streams served at once (each holds a thread); more are refused")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   app.add_option("--port-file", flags.port_file, "write the port listened on to this file");
   try {
     app.parse(argc, argv);
@@ -158,9 +163,10 @@ int main(int argc, char** argv) {
     return kExitConfig;
   }
 
-  wire::SweepLimits limits;
-  limits.max_jobs = flags.max_sweep_jobs;
-  limits.max_particles = flags.max_particles;
+  server::ServiceLimits limits;
+  limits.sweeps.max_jobs = flags.max_sweep_jobs;
+  limits.sweeps.max_particles = flags.max_particles;
+  limits.max_watch_streams = flags.max_watch_streams;
   server::Services services(*store, std::move(*tokens), limits);
 
   grpc::EnableDefaultHealthCheckService(true);

@@ -226,10 +226,11 @@ std::uint64_t ChangeSignal::current() {
 }
 
 struct Services::State {
-  State(JobStore& s, TokenTable t, wire::SweepLimits l) : store(s), tokens(std::move(t)), limits(l) {}
+  State(JobStore& s, TokenTable t, ServiceLimits l) : store(s), tokens(std::move(t)), limits(l) {}
   JobStore& store;
   TokenTable tokens;
-  wire::SweepLimits limits;
+  ServiceLimits limits;
+  std::atomic<int> watch_streams{0};
   ChangeSignal changes;
   std::atomic<bool> shutting_down{false};
 
@@ -251,7 +252,7 @@ class Services::Client final : public v1::HopperService::Service {
     if (Status c = check_text(request->sweep().name(), "sweep.name", 0, kMaxNameLength); !c.ok()) {
       return c;
     }
-    const wire::SweepExpansion expansion = wire::expand_sweep(request->sweep(), s_.limits);
+    const wire::SweepExpansion expansion = wire::expand_sweep(request->sweep(), s_.limits.sweeps);
     if (!expansion.errors.empty()) {
       return {expansion.over_limit ? StatusCode::RESOURCE_EXHAUSTED : StatusCode::INVALID_ARGUMENT,
               join_errors(expansion.errors)};
@@ -311,6 +312,16 @@ class Services::Client final : public v1::HopperService::Service {
     if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
     if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
     if (request->after_cursor() < 0) return invalid("after_cursor: negative");
+    // Counted for as long as this handler holds its thread.
+    struct Slot {
+      std::atomic<int>& open;
+      ~Slot() { --open; }
+    } slot{s_.watch_streams};
+    if (++slot.open > s_.limits.max_watch_streams) {
+      return {StatusCode::RESOURCE_EXHAUSTED,
+              "the server already serves " + std::to_string(s_.limits.max_watch_streams) +
+                  " watch streams (--max-watch-streams); retry later"};
+    }
     std::int64_t cursor = request->after_cursor();
     return guarded("WatchSweep", [&]() -> Status {
       while (true) {
@@ -329,7 +340,9 @@ class Services::Client final : public v1::HopperService::Service {
         }
         if (s_.shutting_down) return {StatusCode::UNAVAILABLE, "the server is shutting down"};
         if (context->IsCancelled()) return {StatusCode::CANCELLED, "the watcher went away"};
-        s_.changes.wait(seen, std::chrono::milliseconds(500));
+        // Every write notifies; the timeout only bounds how long a watcher that left holds its
+        // thread, and idle streams cost a wake-up each per period.
+        s_.changes.wait(seen, std::chrono::seconds(5));
       }
     });
   }
@@ -536,7 +549,7 @@ class Services::Worker final : public v1::WorkerService::Service {
   State& s_;
 };
 
-Services::Services(JobStore& store, TokenTable tokens, wire::SweepLimits limits)
+Services::Services(JobStore& store, TokenTable tokens, ServiceLimits limits)
     : state_(std::make_unique<State>(store, std::move(tokens), limits)),
       client_(std::make_unique<Client>(*state_)),
       worker_(std::make_unique<Worker>(*state_)) {}

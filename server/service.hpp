@@ -29,9 +29,16 @@ class ChangeSignal {
   std::uint64_t changes_ = 0;
 };
 
+struct ServiceLimits {
+  wire::SweepLimits sweeps;
+  // Each open watch stream holds a server thread while it waits for news; past this many a new
+  // one is refused with RESOURCE_EXHAUSTED rather than the server running out of threads.
+  int max_watch_streams = 256;
+};
+
 class Services {
  public:
-  Services(JobStore& store, TokenTable tokens, wire::SweepLimits limits);
+  Services(JobStore& store, TokenTable tokens, ServiceLimits limits);
   ~Services();
 
   grpc::Service* client_service();

@@ -144,6 +144,41 @@ TEST_F(ServiceInput, AResultWithNanOrAMegabyteHostNameIsRefusedNamingTheField) {
   EXPECT_THAT(status.error_message(), HasSubstr("worker_host: 1048576 bytes; allowed 0 to 200"));
 }
 
+TEST_F(ServiceInput, WatchStreamsPastTheLimitAreRefusedAndASlotFreesWhenAWatcherLeaves) {
+  start_server({"--max-watch-streams", "2"});
+  const auto submitted = submit(seed_sweep(1), "watched");  // no worker: it stays open
+  struct Watcher {
+    std::unique_ptr<grpc::ClientContext> context = call(kClientToken, 60s);
+    std::unique_ptr<grpc::ClientReader<v1::Event>> reader;
+  };
+  const auto open_watch = [&](Watcher& w) {
+    v1::WatchSweepRequest request;
+    request.set_sweep_id(submitted.sweep_id());
+    w.reader = client_->WatchSweep(w.context.get(), request);
+    v1::Event event;
+    return w.reader->Read(&event);  // the submission's first event: the stream is served
+  };
+  Watcher first, second, third;
+  ASSERT_TRUE(open_watch(first));
+  ASSERT_TRUE(open_watch(second));
+  EXPECT_FALSE(open_watch(third));
+  const grpc::Status refused = third.reader->Finish();
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
+  EXPECT_THAT(refused.error_message(), HasSubstr("2 watch streams (--max-watch-streams)"));
+
+  first.context->TryCancel();
+  first.reader->Finish();
+  EXPECT_TRUE(eventually(
+      [&] {
+        Watcher again;
+        const bool served = open_watch(again);
+        if (served) again.context->TryCancel();
+        if (again.reader) again.reader->Finish();
+        return served;
+      },
+      20s));
+}
+
 // Bytes that are no protobuf message (a length-delimited field 1 that claims 5 bytes and has 2),
 // sent to each kind of method through the generic stub.
 TEST_F(ServiceInput, MalformedRequestBytesAnswerInvalidArgumentNamingTheMethod) {
