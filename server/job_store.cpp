@@ -727,32 +727,56 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
   // that result instead of computing it a second time. complete() hands the result to the
   // waiting jobs; settling here covers the rest (a result that landed before the job was queued
   // again after an expired lease, say).
+  // In two steps, each along an index, so that a lease costs as many lookups as there are sweeps
+  // with queued jobs, not as there are queued jobs: those sweeps in the fair order (found by
+  // hopping along jobs_queue from one sweep id to the next), then in each the first eligible job.
+  sqlite::Statement& waiting_sweeps = db.prepare(
+      "WITH RECURSIVE waiting(sweep_id) AS ("
+      "SELECT (SELECT MIN(sweep_id) FROM jobs WHERE state = 'queued') "
+      "UNION ALL SELECT (SELECT MIN(j.sweep_id) FROM jobs j WHERE j.state = 'queued' "
+      "AND j.sweep_id > waiting.sweep_id) FROM waiting WHERE waiting.sweep_id IS NOT NULL) "
+      "SELECT w.sweep_id FROM waiting w WHERE w.sweep_id IS NOT NULL "
+      "ORDER BY (SELECT COUNT(*) FROM jobs r WHERE r.sweep_id = w.sweep_id "
+      "AND r.state = 'running'), w.sweep_id");
   sqlite::Statement& pick = db.prepare(
-      "SELECT q.id, q.sweep_id, q.attempts, q.scene, q.scene_hash, q.run_hash, q.forced FROM jobs q "
-      "WHERE q.state = 'queued' AND (q.forced = 1 OR (NOT EXISTS (SELECT 1 FROM jobs r "
-      "WHERE r.state = 'running' AND r.scene_hash = q.scene_hash AND r.solver_version = ?1) "
-      "AND NOT EXISTS (SELECT 1 FROM jobs r "
+      "SELECT q.id, q.attempts, q.scene, q.scene_hash, q.run_hash, q.forced FROM jobs q "
+      "WHERE q.state = 'queued' AND q.sweep_id = ?2 AND (q.forced = 1 OR (NOT EXISTS (SELECT 1 "
+      "FROM jobs r WHERE r.state = 'running' AND r.scene_hash = q.scene_hash "
+      "AND r.solver_version = ?1) AND NOT EXISTS (SELECT 1 FROM jobs r "
       "WHERE r.state = 'running' AND r.run_hash = q.run_hash AND r.solver_version = ?1))) "
-      "ORDER BY (SELECT COUNT(*) FROM jobs r WHERE r.sweep_id = q.sweep_id "
-      "AND r.state = 'running'), q.sweep_id, q.job_index LIMIT 1");
+      "ORDER BY q.job_index LIMIT 1");
   std::int64_t job_id = 0;
   std::int64_t sweep_id = 0;
   GrantedLease granted;
+  std::vector<std::int64_t> sweeps;
   for (;;) {
-    pick.bind(impl_->options.solver_version);
-    if (!pick.step()) {
+    sweeps.clear();
+    waiting_sweeps.bind();
+    while (waiting_sweeps.step()) sweeps.push_back(waiting_sweeps.integer(0));
+    waiting_sweeps.reset();
+    bool found = false;
+    int attempts = 0;
+    std::string scene_hash, run_hash;
+    bool forced = false;
+    for (const std::int64_t candidate : sweeps) {
+      pick.bind(impl_->options.solver_version, candidate);
+      if (pick.step()) {
+        found = true;
+        job_id = pick.integer(0);
+        sweep_id = candidate;
+        attempts = static_cast<int>(pick.integer(1));
+        granted.scene.ParseFromString(pick.text(2));
+        scene_hash = pick.text(3);
+        run_hash = pick.text(4);
+        forced = pick.integer(5) != 0;
+      }
       pick.reset();
+      if (found) break;
+    }
+    if (!found) {
       impl_->commit(transaction);  // keep the expiries and the reused results
       return std::nullopt;
     }
-    job_id = pick.integer(0);
-    sweep_id = pick.integer(1);
-    const int attempts = static_cast<int>(pick.integer(2));
-    granted.scene.ParseFromString(pick.text(3));
-    const std::string scene_hash = pick.text(4);
-    const std::string run_hash = pick.text(5);
-    const bool forced = pick.integer(6) != 0;
-    pick.reset();
     std::optional<Reuse> source;
     if (!forced) source = impl_->reusable_result(scene_hash, run_hash);
     if (!source) {

@@ -1271,9 +1271,9 @@ TEST_F(JobStoreTest, DatabaseTransitionsAreTheStateMachinesTable) {
   }
 }
 
-// What schema version 4 added: the run hashes and the discharge events.
-constexpr const char* kUndoVersionFour =
-    "DROP INDEX jobs_by_run; ALTER TABLE jobs DROP COLUMN run_hash; DROP INDEX results_by_run; "
+// What schema versions 5 (the write probe) and 4 (the run hashes and the discharge events) added.
+constexpr const char* kUndoSinceVersionThree =
+    "DROP TABLE write_probe; DROP INDEX jobs_by_run; ALTER TABLE jobs DROP COLUMN run_hash; DROP INDEX results_by_run; "
     "ALTER TABLE results DROP COLUMN run_hash; ALTER TABLE results DROP COLUMN discharge_events; ";
 
 // A file of schema version 3 is migrated in place. Its jobs and results have no run hash, so an
@@ -1289,7 +1289,7 @@ TEST_F(JobStoreTest, VersionThreeFileIsMigrated) {
   store_.reset();
   {
     RawDb raw(path_);
-    ASSERT_EQ(raw.exec(std::string(kUndoVersionFour) + "PRAGMA user_version = 3"), "");
+    ASSERT_EQ(raw.exec(std::string(kUndoSinceVersionThree) + "PRAGMA user_version = 3"), "");
   }
   open();
   EXPECT_EQ(store().integrity_check(), "ok");
@@ -1315,7 +1315,7 @@ TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
     RawDb raw(path_);
     ASSERT_EQ(raw.exec("DELETE FROM job_transitions WHERE from_state = 'queued' AND "
                        "to_state = 'succeeded'; ALTER TABLE jobs DROP COLUMN forced; "
-                       "DROP INDEX jobs_by_scene; " + std::string(kUndoVersionFour) +
+                       "DROP INDEX jobs_by_scene; " + std::string(kUndoSinceVersionThree) +
                        "PRAGMA user_version = 1"),
               "");
   }
