@@ -19,6 +19,7 @@ nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunR
   j["fill_steps"] = r.fill_steps;
   j["discharge_steps"] = r.discharge_steps;
   j["neighbor_rebuilds"] = r.neighbor_rebuilds;
+  j["threads"] = r.threads;
   j["wall_s"] = r.wall_s;
   j["particle_steps_per_s"] = r.particle_steps_per_s;
   j["discharge_particle_steps_per_s"] = r.discharge_particle_steps_per_s;

@@ -16,6 +16,7 @@ hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult
   s.set_time_step_fraction(scene.numerics.time_step_fraction);
   s.set_time_step_fraction_from(dem::time_step_fraction_source(scene));
   s.set_steps(r.fill_steps + r.discharge_steps);
+  s.set_threads(r.threads);
   s.set_wall_s(r.wall_s);
   s.set_particle_steps_per_s(r.particle_steps_per_s);
   s.set_bulk_density_kg_m3(r.bulk_density_kg_m3);

@@ -172,6 +172,7 @@ RunResult Simulation::run(RunObserver* observer) { return engine_->run(observer)
 RunResult Simulation::Engine::run(RunObserver* observer) {
   RunResult result;
   result.time_step_s = dt;
+  result.threads = system.config().threads;
   const auto run_start = Clock::now();
 
   const FillLattice lattice(scene);

@@ -43,6 +43,9 @@ TEST(Threads, TwoThreadsDischargeAtTheRateOfOne) {
   // The settled density scatters by 1.4% (21 of 1544 kg/m^3), a difference by 2%: 5% is 2.5 of them.
   EXPECT_NEAR(two.bulk_density_kg_m3 / one.bulk_density_kg_m3, 1, 0.05);
   EXPECT_NE(one.exit_times_s, two.exit_times_s) << "two threads should sum in another order";
+  // The summaries say which count gave which bits.
+  EXPECT_EQ(one.threads, 1);
+  EXPECT_EQ(two.threads, 2);
 }
 
 }  // namespace

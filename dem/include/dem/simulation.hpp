@@ -69,6 +69,7 @@ struct RunResult {
   std::int64_t fill_steps = 0;
   std::int64_t discharge_steps = 0;
   std::int64_t neighbor_rebuilds = 0;
+  int threads = 1;  // solver threads the run used: its bits depend on the count
   double wall_s = 0;
   double discharge_wall_s = 0;
   // Particle-steps per wall second over the whole run and over the discharge alone.
