@@ -6,3 +6,9 @@ add_executable(bench_service service_bench.cpp)
 target_link_libraries(bench_service PRIVATE hopper_proto)
 target_compile_definitions(bench_service PRIVATE HOPPER_SERVER_BINARY="$<TARGET_FILE:hopper-server>")
 add_dependencies(bench_service hopper-server)
+
+add_executable(bench_chaos_soak chaos_soak.cpp)
+target_link_libraries(bench_chaos_soak PRIVATE hopper_proto SQLite::SQLite3)
+target_compile_definitions(bench_chaos_soak PRIVATE HOPPER_SERVER_BINARY="$<TARGET_FILE:hopper-server>"
+  HOPPER_WORKER_BINARY="$<TARGET_FILE:hopper-worker>")
+add_dependencies(bench_chaos_soak hopper-server hopper-worker)

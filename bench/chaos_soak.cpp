@@ -1,0 +1,274 @@
+// The job service under repeated crashes, measured from outside: a real hopper-server on loopback
+// with its SQLite file in a temp dir, two real hopper-workers running the solver on a sweep of
+// small jobs, and both killed with SIGKILL at random moments (the server restarted on the same
+// file and port, a worker started anew) until the kill counts are reached and the sweep is done.
+// After each server kill the file's PRAGMA integrity_check must be "ok". At the end every job must
+// have succeeded exactly once: one result, one terminal transition in the sweep's event log.
+// Bounded: it gives up after --timeout-s. Exit 0 when every check held, 1 otherwise.
+//
+//   bench_chaos_soak [--jobs 200] [--server-kills 50] [--worker-kills 50] [--lease-s 2]
+//                    [--seed 1] [--timeout-s 1200]
+#include <grpcpp/grpcpp.h>
+#include <signal.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hopper/v1/service.grpc.pb.h"
+#include "wire/rpc.hpp"
+#include "wire/scene_codec.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace v1 = hopper::v1;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+const std::string kClient = "soak-client-token-0001";
+const std::string kWorker = "soak-worker-token-0001";
+
+class Child {
+ public:
+  Child(std::vector<std::string> args, const fs::path& log) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Child() { kill_now(); }
+  void kill_now() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+std::string integrity_check(const fs::path& db) {
+  sqlite3* handle = nullptr;
+  if (sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(handle);
+    return "cannot open";
+  }
+  std::string report;
+  sqlite3_exec(
+      handle, "PRAGMA integrity_check",
+      [](void* out, int, char** values, char**) {
+        *static_cast<std::string*>(out) += values[0] ? values[0] : "";
+        return 0;
+      },
+      &report, nullptr);
+  sqlite3_close(handle);
+  return report;
+}
+
+// 120 particles through a flat 5 d slot: well under a second of solver time.
+v1::SweepSpec small_sweep(int jobs) {
+  v1::SweepSpec spec;
+  spec.set_name("chaos-soak");
+  const dem::RawScene keys = {
+      {"particles.count", "120"},          {"particles.diameter_m", "0.002"},
+      {"particles.density_kg_m3", "2500"}, {"material.youngs_modulus_pa", "5e7"},
+      {"hopper.bin_width_m", "0.02"},      {"hopper.bin_height_m", "0.06"},
+      {"hopper.outlet_width_m", "0.01"},   {"hopper.half_angle_deg", "90"},
+      {"hopper.thickness_m", "0.005"},     {"fill.max_settle_time_s", "0.5"},
+      {"discharge.end_mass_fraction", "0.6"}};
+  wire::scene_from_keys(keys, *spec.mutable_base());
+  auto* axis = spec.add_axes();
+  axis->set_key("seed");
+  for (int s = 1; s <= jobs; ++s) axis->add_values(s);
+  return spec;
+}
+
+std::unique_ptr<grpc::ClientContext> context(std::chrono::milliseconds deadline = 10s) {
+  auto c = std::make_unique<grpc::ClientContext>();
+  wire::prepare_call(*c, kClient, deadline);
+  return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int jobs = 200, server_kills_wanted = 50, worker_kills_wanted = 50, lease_s = 2, seed = 1;
+  int timeout_s = 1200;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    const int value = std::atoi(argv[i + 1]);
+    if (flag == "--jobs") jobs = value;
+    else if (flag == "--server-kills") server_kills_wanted = value;
+    else if (flag == "--worker-kills") worker_kills_wanted = value;
+    else if (flag == "--lease-s") lease_s = value;
+    else if (flag == "--seed") seed = value;
+    else if (flag == "--timeout-s") timeout_s = value;
+    else {
+      std::fprintf(stderr, "bench_chaos_soak: unknown flag %s\n", flag.c_str());
+      return 64;
+    }
+  }
+  const fs::path dir = fs::temp_directory_path() / ("hopper-soak-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const auto& [name, text] : {std::pair{"tokens", "client " + kClient + "\nworker " + kWorker},
+                                   std::pair{"worker.token", kWorker}}) {
+    std::ofstream(dir / name) << text << "\n";
+    fs::permissions(dir / name, fs::perms::owner_read | fs::perms::owner_write);
+  }
+
+  int port = 0;
+  const auto start_server = [&] {
+    fs::remove(dir / "port");
+    auto server = std::make_unique<Child>(
+        std::vector<std::string>{HOPPER_SERVER_BINARY, "--db", (dir / "jobs.db").string(),
+                                 "--listen", "127.0.0.1:" + std::to_string(port), "--tokens",
+                                 (dir / "tokens").string(), "--port-file",
+                                 (dir / "port").string(), "--lease-s", std::to_string(lease_s),
+                                 "--log-level", "warn"},
+        dir / "server.log");
+    for (int i = 0; i < 400; ++i) {
+      std::this_thread::sleep_for(25ms);
+      int listening = 0;
+      std::ifstream(dir / "port") >> listening;
+      if (listening > 0) {
+        port = listening;
+        return server;
+      }
+    }
+    std::fprintf(stderr, "bench_chaos_soak: the server did not start (%s)\n",
+                 (dir / "server.log").c_str());
+    std::exit(1);
+  };
+  int worker_serial = 0;
+  const auto start_worker = [&] {
+    const std::string id = "soak-" + std::to_string(worker_serial++);
+    return std::make_unique<Child>(
+        std::vector<std::string>{HOPPER_WORKER_BINARY, "--server",
+                                 "127.0.0.1:" + std::to_string(port), "--token-file",
+                                 (dir / "worker.token").string(), "--worker-id", id,
+                                 "--idle-poll-s", "0.1", "--log-level", "warn"},
+        dir / "workers.log");
+  };
+
+  const auto started = Clock::now();
+  auto server = start_server();
+  std::vector<std::unique_ptr<Child>> workers;
+  workers.push_back(start_worker());
+  workers.push_back(start_worker());
+  const auto channel = wire::make_channel({"127.0.0.1:" + std::to_string(port), "", ""});
+  const auto stub = v1::HopperService::NewStub(channel);
+
+  v1::SubmitSweepRequest submit;
+  submit.set_request_id("chaos-soak");
+  *submit.mutable_sweep() = small_sweep(jobs);
+  v1::SubmitSweepResponse submitted;
+  if (const grpc::Status s = stub->SubmitSweep(context().get(), submit, &submitted); !s.ok()) {
+    std::fprintf(stderr, "bench_chaos_soak: submit failed: %s\n", s.error_message().c_str());
+    return 1;
+  }
+
+  const auto finished = [&] {
+    v1::GetSweepRequest request;
+    request.set_sweep_id(submitted.sweep_id());
+    v1::Sweep sweep;
+    return stub->GetSweep(context(2s).get(), request, &sweep).ok() && sweep.finished();
+  };
+  std::mt19937 random(static_cast<unsigned>(seed));
+  std::uniform_int_distribution<int> pause_ms(150, 900);
+  int server_kills = 0, worker_kills = 0, integrity_failures = 0;
+  const auto deadline = started + std::chrono::seconds(timeout_s);
+  while (Clock::now() < deadline) {
+    const bool kills_done = server_kills >= server_kills_wanted && worker_kills >= worker_kills_wanted;
+    if (kills_done && finished()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(random)));
+    if (kills_done) continue;
+    const bool server_behind = server_kills * worker_kills_wanted < worker_kills * server_kills_wanted;
+    const bool kill_server = worker_kills >= worker_kills_wanted ||
+                             (server_kills < server_kills_wanted && (server_behind || random() % 2));
+    if (kill_server) {
+      server->kill_now();
+      ++server_kills;
+      if (const std::string report = integrity_check(dir / "jobs.db"); report != "ok") {
+        ++integrity_failures;
+        std::fprintf(stderr, "after server kill %d: integrity_check: %s\n", server_kills,
+                     report.c_str());
+      }
+      server = start_server();
+    } else {
+      auto& victim = workers[random() % workers.size()];
+      victim->kill_now();
+      ++worker_kills;
+      victim = start_worker();
+    }
+  }
+  const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+
+  // Every job: succeeded, with its result, and one terminal transition in the event log.
+  int succeeded = 0, with_result = 0, twice = 0, never = 0;
+  v1::GetResultsRequest results_request;
+  results_request.set_sweep_id(submitted.sweep_id());
+  v1::GetResultsResponse results;
+  stub->GetResults(context(30s).get(), results_request, &results);
+  std::map<std::int64_t, int> terminal;
+  for (const auto& r : results.results()) {
+    succeeded += r.job().state() == v1::SUCCEEDED;
+    with_result += r.has_result();
+    terminal[r.job().job_id()] = 0;
+  }
+  v1::WatchSweepRequest watch;
+  watch.set_sweep_id(submitted.sweep_id());
+  auto watch_context = context(60s);
+  auto reader = stub->WatchSweep(watch_context.get(), watch);
+  v1::Event event;
+  while (reader->Read(&event)) {
+    if (!event.has_transition()) continue;
+    const v1::JobState to = event.transition().to();
+    terminal[event.job_id()] += to == v1::SUCCEEDED || to == v1::FAILED ||
+                                to == v1::CANCELLED || to == v1::DEAD;
+  }
+  const grpc::Status watched = reader->Finish();
+  for (const auto& [job, count] : terminal) {
+    twice += count > 1;
+    never += count == 0;
+  }
+  const std::string final_integrity = integrity_check(dir / "jobs.db");
+  workers.clear();
+  server.reset();
+
+  const bool held = results.results_size() == jobs && succeeded == jobs && with_result == jobs &&
+                    twice == 0 && never == 0 && integrity_failures == 0 &&
+                    final_integrity == "ok" && watched.ok() &&
+                    server_kills >= server_kills_wanted && worker_kills >= worker_kills_wanted;
+  std::printf("| jobs | server kills | worker kills | integrity failures | succeeded | with a result "
+              "| terminal transitions: twice / none | wall s | verdict |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| %d | %d | %d | %d | %d | %d | %d / %d | %.0f | %s |\n", jobs, server_kills,
+              worker_kills, integrity_failures, succeeded, with_result, twice, never, wall_s,
+              held ? "held" : "FAILED");
+  if (held) fs::remove_all(dir);
+  else std::fprintf(stderr, "logs kept in %s\n", dir.c_str());
+  return held ? 0 : 1;
+}
