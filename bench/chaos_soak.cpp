@@ -16,6 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -147,7 +148,8 @@ int main(int argc, char** argv) {
                                  "--listen", "127.0.0.1:" + std::to_string(port), "--tokens",
                                  (dir / "tokens").string(), "--port-file",
                                  (dir / "port").string(), "--lease-s", std::to_string(lease_s),
-                                 "--log-level", "warn"},
+                                 // Kills take attempts; here a job must never run out of them.
+                                 "--max-attempts", "100", "--log-level", "warn"},
         dir / "server.log");
     for (int i = 0; i < 400; ++i) {
       std::this_thread::sleep_for(25ms);
@@ -227,7 +229,7 @@ int main(int argc, char** argv) {
   const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
 
   // Every job: succeeded, with its result, and one terminal transition in the event log.
-  int succeeded = 0, with_result = 0, twice = 0, never = 0;
+  int succeeded = 0, with_result = 0, twice = 0, never = 0, most_attempts = 0;
   v1::GetResultsRequest results_request;
   results_request.set_sweep_id(submitted.sweep_id());
   v1::GetResultsResponse results;
@@ -236,6 +238,7 @@ int main(int argc, char** argv) {
   for (const auto& r : results.results()) {
     succeeded += r.job().state() == v1::SUCCEEDED;
     with_result += r.has_result();
+    most_attempts = std::max(most_attempts, r.job().attempts());
     terminal[r.job().job_id()] = 0;
   }
   v1::WatchSweepRequest watch;
@@ -263,11 +266,11 @@ int main(int argc, char** argv) {
                     final_integrity == "ok" && watched.ok() &&
                     server_kills >= server_kills_wanted && worker_kills >= worker_kills_wanted;
   std::printf("| jobs | server kills | worker kills | integrity failures | succeeded | with a result "
-              "| terminal transitions: twice / none | wall s | verdict |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  std::printf("| %d | %d | %d | %d | %d | %d | %d / %d | %.0f | %s |\n", jobs, server_kills,
-              worker_kills, integrity_failures, succeeded, with_result, twice, never, wall_s,
-              held ? "held" : "FAILED");
+              "| terminal transitions: twice / none | most leases of a job | wall s | verdict |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| %d | %d | %d | %d | %d | %d | %d / %d | %d | %.0f | %s |\n", jobs, server_kills,
+              worker_kills, integrity_failures, succeeded, with_result, twice, never,
+              most_attempts, wall_s, held ? "held" : "FAILED");
   if (held) fs::remove_all(dir);
   else std::fprintf(stderr, "logs kept in %s\n", dir.c_str());
   return held ? 0 : 1;
