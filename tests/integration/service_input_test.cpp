@@ -184,7 +184,7 @@ TEST_F(ServiceInput, WatchStreamsPastTheLimitAreRefusedAndASlotFreesWhenAWatcher
 TEST_F(ServiceInput, MalformedRequestBytesAnswerInvalidArgumentNamingTheMethod) {
   start_server();
   grpc::GenericStub stub(channel_);
-  const std::string garbage = "\x0a\x05ab";
+  const std::string garbage = "\x0a\x05" "ab";
   for (const auto& [method, token] :
        {std::pair{"/hopper.v1.HopperService/SubmitSweep", kClientToken},
         std::pair{"/hopper.v1.HopperService/WatchSweep", kClientToken},
