@@ -32,6 +32,7 @@ if(HOPPER_BUILD_TESTS)
   enable_testing()
 endif()
 
+add_subdirectory(text)
 add_subdirectory(dem)
 add_subdirectory(analysis)
 add_subdirectory(proto)

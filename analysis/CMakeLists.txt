@@ -8,4 +8,4 @@ add_library(hopper_analysis
   src/tradeoff.cpp
   src/statistics.cpp)
 target_include_directories(hopper_analysis PUBLIC include PRIVATE src)
-target_link_libraries(hopper_analysis PRIVATE Eigen3::Eigen)
+target_link_libraries(hopper_analysis PRIVATE Eigen3::Eigen hopper_text)

@@ -14,13 +14,13 @@ namespace {
 namespace v1 = hopper::v1;
 
 std::string with_interval(const v1::FittedParameter& p) {
-  return significant(p.value()) + " [" + significant(p.ci95_lower()) + ", " + significant(p.ci95_upper()) + "]";
+  return text::significant(p.value(), 4) + " [" + text::significant(p.ci95_lower(), 4) + ", " + text::significant(p.ci95_upper(), 4) + "]";
 }
 
 // "Bo = 3.51, V/V_p = 0.01", or "dry (Bo = 0)".
 std::string liquid_label(double bond, double content) {
   if (bond == 0) return "dry (Bo = 0)";
-  return "Bo = " + significant(bond) + ", V/V_p = " + significant(content);
+  return "Bo = " + text::significant(bond, 4) + ", V/V_p = " + text::significant(content, 4);
 }
 
 void print_text(const v1::SweepFit& fit, std::ostream& out) {
@@ -29,18 +29,18 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     out << "\nBeverloo slot law W = C rho_b sqrt(g) T (W_o - k d)^(3/2), C and k fitted, 95% CI:\n";
     for (const auto& s : fit.beverloo()) {
       out << "  " << liquid_label(s.bond_number(), s.liquid_content()) << ", half-angle "
-          << significant(s.half_angle_deg())
-          << " deg, " << s.points_size() << " widths, rho_b = " << significant(s.bulk_density_kg_m3())
+          << text::significant(s.half_angle_deg(), 4)
+          << " deg, " << s.points_size() << " widths, rho_b = " << text::significant(s.bulk_density_kg_m3(), 4)
           << " kg/m^3: ";
       if (s.has_beverloo()) {
         const auto& f = s.beverloo();
         out << "C = " << with_interval(f.discharge_coefficient())
             << ", k = " << with_interval(f.empty_annulus_coefficient()) << ", R^2 = "
-            << significant(f.r_squared(), 5) << '\n';
+            << text::significant(f.r_squared(), 5) << '\n';
         for (const auto& point : s.points()) {
-          out << "      W_o = " << significant(point.outlet_width_m()) << " m: W = "
-              << significant(point.rate_kg_s()) << " kg/s (" << point.replicates()
-              << " runs), residual " << significant(point.residual_kg_s(), 3) << " kg/s\n";
+          out << "      W_o = " << text::significant(point.outlet_width_m(), 4) << " m: W = "
+              << text::significant(point.rate_kg_s(), 4) << " kg/s (" << point.replicates()
+              << " runs), residual " << text::significant(point.residual_kg_s(), 3) << " kg/s\n";
         }
       } else {
         out << "not fitted: " << s.beverloo_error() << '\n';
@@ -48,7 +48,7 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     }
   }
   if (fit.has_dry_k()) {
-    out << "\nModified Beverloo: k held at the least cohesive series' " << significant(fit.dry_k())
+    out << "\nModified Beverloo: k held at the least cohesive series' " << text::significant(fit.dry_k(), 4)
         << "; C per Bond number:\n";
     for (const auto& s : fit.beverloo()) {
       if (s.has_coefficient_at_dry_k()) {
@@ -69,7 +69,7 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
       if (candidate.has_dry_coefficient()) {
         out << "C0 = " << with_interval(candidate.dry_coefficient()) << ", "
             << candidate.bond_parameter_name() << " = " << with_interval(candidate.bond_parameter())
-            << ", AIC = " << significant(candidate.aic());
+            << ", AIC = " << text::significant(candidate.aic(), 4);
       } else {
         out << "not fitted: " << candidate.error();
       }
@@ -84,16 +84,16 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     out << "\nCritical half-angle (rate above the high-angle plateau by the threshold):\n";
     for (const auto& s : fit.critical_angle()) {
       out << "  " << liquid_label(s.bond_number(), s.liquid_content())
-          << ", W_o = " << significant(s.outlet_width_m()) << " m: ";
+          << ", W_o = " << text::significant(s.outlet_width_m(), 4) << " m: ";
       if (s.has_critical_angle_deg()) {
-        out << "theta_c = " << significant(s.critical_angle_deg(), 3) << " deg (plateau "
-            << significant(s.plateau_rate_kg_s()) << " kg/s over " << s.plateau_angles()
-            << " angles, threshold " << significant(s.threshold_rate_kg_s()) << " kg/s)\n";
+        out << "theta_c = " << text::significant(s.critical_angle_deg(), 3) << " deg (plateau "
+            << text::significant(s.plateau_rate_kg_s(), 4) << " kg/s over " << s.plateau_angles()
+            << " angles, threshold " << text::significant(s.threshold_rate_kg_s(), 4) << " kg/s)\n";
         if (s.has_critical_angle_per_seed_mean_deg() && s.has_critical_angle_ci95_half_width_deg()) {
           out << "      each seed alone: theta_c =";
-          for (double angle : s.critical_angle_per_seed_deg()) out << ' ' << significant(angle, 3);
-          out << " deg, mean " << significant(s.critical_angle_per_seed_mean_deg(), 3) << " +/- "
-              << significant(s.critical_angle_ci95_half_width_deg(), 2) << " deg (95%, "
+          for (double angle : s.critical_angle_per_seed_deg()) out << ' ' << text::significant(angle, 3);
+          out << " deg, mean " << text::significant(s.critical_angle_per_seed_mean_deg(), 3) << " +/- "
+              << text::significant(s.critical_angle_ci95_half_width_deg(), 2) << " deg (95%, "
               << s.critical_angle_per_seed_deg_size() << " seeds)\n";
         }
         if (!s.spread_error().empty()) out << "      " << s.spread_error() << '\n';
@@ -105,18 +105,18 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
   if (fit.liquid_content_size() > 0) {
     out << "\nRate against liquid content (slope of W on ln(V/V_p) over the runs, 95% CI):\n";
     for (const auto& s : fit.liquid_content()) {
-      out << "  Bo = " << significant(s.bond_number()) << ", W_o = " << significant(s.outlet_width_m())
-          << " m, half-angle " << significant(s.half_angle_deg()) << " deg: ";
+      out << "  Bo = " << text::significant(s.bond_number(), 4) << ", W_o = " << text::significant(s.outlet_width_m(), 4)
+          << " m, half-angle " << text::significant(s.half_angle_deg(), 4) << " deg: ";
       if (s.has_slope_kg_s_per_ln_content()) {
         out << "dW/dln(V/V_p) = " << with_interval(s.slope_kg_s_per_ln_content()) << " kg/s\n";
       } else {
         out << "no slope: " << s.error() << '\n';
       }
       for (const auto& p : s.points()) {
-        out << "      V/V_p = " << significant(p.liquid_content()) << ": W = " << significant(p.rate_kg_s())
+        out << "      V/V_p = " << text::significant(p.liquid_content(), 4) << ": W = " << text::significant(p.rate_kg_s(), 4)
             << " kg/s";
         if (p.has_rate_standard_error_kg_s()) {
-          out << " +- " << significant(p.rate_standard_error_kg_s(), 2) << " (standard error)";
+          out << " +- " << text::significant(p.rate_standard_error_kg_s(), 2) << " (standard error)";
         }
         out << " (" << p.replicates() << " runs)\n";
       }

@@ -30,13 +30,13 @@ class LiquidLabels {
   }
   std::string of(double bond, double content) const {
     if (bond == 0) return "dry";
-    std::string label = "Bo = " + significant(bond);
-    if (contents_.size() > 1) label += ", V/Vp " + significant(content);
+    std::string label = "Bo = " + text::significant(bond, 4);
+    if (contents_.size() > 1) label += ", V/Vp " + text::significant(content, 4);
     return label;
   }
   // ", wet at V/V_p = X" for a title when every wet series has one content X; else nothing.
   std::string title_suffix() const {
-    return contents_.size() == 1 ? ", wet at V/V_p = " + significant(*contents_.begin()) : "";
+    return contents_.size() == 1 ? ", wet at V/V_p = " + text::significant(*contents_.begin(), 4) : "";
   }
 
  private:
@@ -115,7 +115,7 @@ plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
     if (const auto& f = series.beverloo.fit) {
       const double c = f->discharge_coefficient.value, k = f->empty_annulus_coefficient.value;
       const double low = std::max(k * series.setup.particle_diameter_m, 0.9 * series.points.front().outlet_width_m);
-      figure.series.push_back(curve(name + " fit: C = " + significant(c, 3) + ", k = " + significant(k, 3),
+      figure.series.push_back(curve(name + " fit: C = " + text::significant(c, 3) + ", k = " + text::significant(k, 3),
                                     low, 1.05 * series.points.back().outlet_width_m,
                                     [&](double w) {
                                       return analysis::beverloo_slot_rate_kg_s(c, k, w, series.setup);
@@ -176,10 +176,10 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
       data.y.push_back(a.mean_rate_kg_s);
     }
     figure.series.push_back(std::move(data));
-    std::string label = "theta_c " + significant(e->critical_angle_deg, 3) + " (" + name;
+    std::string label = "theta_c " + text::significant(e->critical_angle_deg, 3) + " (" + name;
     if (series.critical_angle_per_seed_mean_deg && series.critical_angle_ci95_half_width_deg) {
-      label += "; seeds " + significant(*series.critical_angle_per_seed_mean_deg, 3) + " +/- " +
-               significant(*series.critical_angle_ci95_half_width_deg, 3);
+      label += "; seeds " + text::significant(*series.critical_angle_per_seed_mean_deg, 3) + " +/- " +
+               text::significant(*series.critical_angle_ci95_half_width_deg, 3);
     }
     label += ")";
     figure.markers.push_back({e->critical_angle_deg, std::move(label)});
@@ -197,7 +197,7 @@ std::optional<plot::Figure> rate_vs_content(const analysis::SweepFit& fit) {
   figure.y_label = "discharge rate W (kg/s; bars: standard error)";
   for (const auto& series : fit.content_series) {
     // Legends hold about 30 characters: the outlet is in the title's sweep, the Bo here.
-    const std::string label = "Bo " + significant(series.bond_number);
+    const std::string label = "Bo " + text::significant(series.bond_number, 4);
     plot::Series data;
     data.label = label + ": mean of seeds";
     data.style = plot::Series::Style::markers;
@@ -208,7 +208,7 @@ std::optional<plot::Figure> rate_vs_content(const analysis::SweepFit& fit) {
     }
     figure.series.push_back(std::move(data));
     if (const auto& slope = series.slope_kg_s_per_ln_content) {
-      figure.series.push_back(curve(label + ": b = " + significant(slope->value) + " kg/s",
+      figure.series.push_back(curve(label + ": b = " + text::significant(slope->value, 4) + " kg/s",
                                     std::log10(series.points.front().liquid_content),
                                     std::log10(series.points.back().liquid_content),
                                     [&](double log_content) {

@@ -14,17 +14,12 @@
 #include "dem/vtk.hpp"
 #include "run_report.hpp"
 #include "scene_file.hpp"
+#include "text/number_text.hpp"
 
 namespace hopper {
 namespace {
 
 std::atomic<bool> interrupted{false};
-
-std::string significant(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.5g", value);
-  return buffer;
-}
 
 extern "C" void on_interrupt(int) { interrupted = true; }
 
@@ -130,15 +125,15 @@ int run_command(const RunOptions& options) {
     std::cout << summary.dump(2) << '\n';
   } else {
     auto number = [&summary](const char* key) {
-      return summary[key].is_null() ? std::string("n/a") : significant(summary[key].get<double>());
+      return summary[key].is_null() ? std::string("n/a") : text::significant(summary[key].get<double>(), 5);
     };
     std::cout << "scene              " << scene.name << '\n'
               << "status             " << summary["status"].get<std::string>() << " ("
               << summary["end_reason"].get<std::string>() << ")\n"
               << "particles          " << result.particles << '\n'
-              << "time step          " << significant(result.time_step_s) << " s, "
+              << "time step          " << text::significant(result.time_step_s, 5) << " s, "
               << (result.fill_steps + result.discharge_steps) << " steps (fraction "
-              << significant(scene.numerics.time_step_fraction) << ", from "
+              << text::significant(scene.numerics.time_step_fraction, 5) << ", from "
               << (std::string(dem::time_step_fraction_source(scene)) == "fidelity"
                       ? std::string("fidelity: ") + dem::to_string(scene.fidelity)
                       : std::string("the scene"))
@@ -146,15 +141,15 @@ int run_command(const RunOptions& options) {
               << "bulk density       " << number("bulk_density_kg_m3") << " kg/m^3\n"
               << "discharge rate     " << number("discharge_rate_kg_s") << " kg/s (standard error "
               << number("discharge_rate_standard_error_kg_s") << " kg/s)\n"
-              << "discharged         " << significant(result.discharged_mass_kg) << " kg of "
-              << significant(result.filled_mass_kg) << " kg in "
-              << significant(result.discharge_time_s) << " s\n"
-              << "overlap / d        settled mean " << significant(result.settled_mean_overlap_fraction)
-              << ", settled max " << significant(result.settled_max_overlap_fraction)
-              << ", largest in run " << significant(result.max_overlap_fraction) << '\n'
-              << "wall time          " << significant(result.wall_s) << " s, "
-              << significant(result.particle_steps_per_s) << " particle-steps/s (discharge "
-              << significant(result.discharge_particle_steps_per_s) << ")\n";
+              << "discharged         " << text::significant(result.discharged_mass_kg, 5) << " kg of "
+              << text::significant(result.filled_mass_kg, 5) << " kg in "
+              << text::significant(result.discharge_time_s, 5) << " s\n"
+              << "overlap / d        settled mean " << text::significant(result.settled_mean_overlap_fraction, 5)
+              << ", settled max " << text::significant(result.settled_max_overlap_fraction, 5)
+              << ", largest in run " << text::significant(result.max_overlap_fraction, 5) << '\n'
+              << "wall time          " << text::significant(result.wall_s, 5) << " s, "
+              << text::significant(result.particle_steps_per_s, 5) << " particle-steps/s (discharge "
+              << text::significant(result.discharge_particle_steps_per_s, 5) << ")\n";
     if (!result.message.empty()) std::cout << "message            " << result.message << '\n';
   }
   switch (result.status) {

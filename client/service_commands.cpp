@@ -230,7 +230,7 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     }
     if (v.is_number_float()) {
       return format == ResultsFormat::csv ? nlohmann::json(v.get<double>()).dump()
-                                          : significant(v.get<double>());
+                                          : text::significant(v.get<double>(), 4);
     }
     return v.dump();
   };
@@ -302,7 +302,7 @@ int jobs_command(const Connection& connection, std::int64_t sweep_id) {
               << "  attempts " << j.attempts();
     if (j.state() == v1::RUNNING) {
       std::cout << "  " << j.worker() << " " << j.phase() << " "
-                << significant(100 * j.discharged_fraction(), 3) << "%";
+                << text::significant(100 * j.discharged_fraction(), 3) << "%";
     }
     if (!j.last_error().empty()) std::cout << "  " << j.last_error();
     std::cout << '\n';

@@ -337,7 +337,7 @@ plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::
   const auto [cheapest, dearest] = std::minmax_element(settings.x.begin(), settings.x.end());
   const double tolerance_percent = 100 * report.tolerance;
   plot::Series band;
-  band.label = "tolerance +/-" + significant(tolerance_percent, 3) + "%";
+  band.label = "tolerance +/-" + text::significant(tolerance_percent, 3) + "%";
   if (cheapest != settings.x.end()) {
     // Settings of one cost (a steady-window study) would make the band a point: give it width.
     const bool one_cost = *dearest <= *cheapest;
@@ -453,17 +453,17 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
               << "      " << s.replicates << " runs";
     if (s.jammed_runs > 0) {
       std::cout << " (" << s.jammed_runs << " jammed, the earliest with "
-                << significant(100 * *s.earliest_jam_fraction, 3) << "% of the fill discharged)";
+                << text::significant(100 * *s.earliest_jam_fraction, 3) << "% of the fill discharged)";
     }
-    std::cout << ", " << significant(s.mean_wall_s, 3)
-              << " s each; speed against the reference " << significant(s.speedup, 3) << "x by wall time, "
-              << significant(s.work_speedup, 3) << "x by work (" << significant(s.mean_particle_steps, 3)
-              << " particle-steps at " << significant(s.mean_particle_steps_per_s, 3) << "/s); rate "
-              << significant(s.mean_rate);
-    if (s.rate_ci95_half_width) std::cout << " +/- " << significant(*s.rate_ci95_half_width, 2);
-    std::cout << ' ' << report.rate_unit << ", deviation " << significant(100 * s.deviation, 3) << "%";
+    std::cout << ", " << text::significant(s.mean_wall_s, 3)
+              << " s each; speed against the reference " << text::significant(s.speedup, 3) << "x by wall time, "
+              << text::significant(s.work_speedup, 3) << "x by work (" << text::significant(s.mean_particle_steps, 3)
+              << " particle-steps at " << text::significant(s.mean_particle_steps_per_s, 3) << "/s); rate "
+              << text::significant(s.mean_rate, 4);
+    if (s.rate_ci95_half_width) std::cout << " +/- " << text::significant(*s.rate_ci95_half_width, 2);
+    std::cout << ' ' << report.rate_unit << ", deviation " << text::significant(100 * s.deviation, 3) << "%";
     if (s.deviation_ci95_half_width) {
-      std::cout << " +/- " << significant(100 * *s.deviation_ci95_half_width, 2) << "% ("
+      std::cout << " +/- " << text::significant(100 * *s.deviation_ci95_half_width, 2) << "% ("
                 << (s.paired ? "paired by seed: the same runs read over another window; " : "")
                 << (s.within_noise ? "inside" : "outside") << " the replicate noise)";
     }
@@ -476,11 +476,11 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   for (const std::string& note : report.notes) std::cout << "note: " << note << '\n';
   if (report.recommended) {
     const auto& r = report.settings[*report.recommended];
-    std::cout << "Recommended (the cheapest within " << significant(100 * report.tolerance, 3) << "% of the reference): "
-              << *report.recommended << ", " << significant(r.speedup, 3) << "x the reference's speed at "
-              << significant(100 * r.deviation, 3) << "% deviation\n";
+    std::cout << "Recommended (the cheapest within " << text::significant(100 * report.tolerance, 3) << "% of the reference): "
+              << *report.recommended << ", " << text::significant(r.speedup, 3) << "x the reference's speed at "
+              << text::significant(100 * r.deviation, 3) << "% deviation\n";
   } else {
-    std::cout << "No setting is within " << significant(100 * report.tolerance, 3) << "% of the reference\n";
+    std::cout << "No setting is within " << text::significant(100 * report.tolerance, 3) << "% of the reference\n";
   }
   return write_figure();
 }

@@ -65,9 +65,9 @@ void WatchDisplay::print_plain(const v1::Event& event) {
     if (!t.error().empty()) out_ << ": " << t.error();
   } else {
     const auto& s = event.sample();
-    out_ << s.phase() << " t=" << significant(s.time_s(), 4) << " s, "
-         << significant(100 * discharged_fraction(s), 3) << "% discharged, "
-         << significant(s.particle_steps_per_s(), 3) << " particle-steps/s";
+    out_ << s.phase() << " t=" << text::significant(s.time_s(), 4) << " s, "
+         << text::significant(100 * discharged_fraction(s), 3) << "% discharged, "
+         << text::significant(s.particle_steps_per_s(), 3) << " particle-steps/s";
   }
   out_ << '\n';
 }
@@ -152,8 +152,8 @@ void WatchDisplay::redraw(bool force) {
     if (live.state != v1::RUNNING) continue;
     out_ << "  " << label(id) << "  " << live.worker << "  "
          << (live.sample.phase().empty() ? "starting" : live.sample.phase()) << "  "
-         << significant(100 * discharged_fraction(live.sample), 3) << "%  "
-         << significant(live.sample.particle_steps_per_s(), 3) << " p-s/s\n";
+         << text::significant(100 * discharged_fraction(live.sample), 3) << "%  "
+         << text::significant(live.sample.particle_steps_per_s(), 3) << " p-s/s\n";
     ++drawn_lines_;
   }
   out_ << overall_line() << '\n';

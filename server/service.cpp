@@ -14,6 +14,7 @@
 
 #include "dem/scene.hpp"
 #include "sqlite.hpp"
+#include "text/number_text.hpp"
 #include "wire/clock.hpp"
 #include "wire/fit_codec.hpp"
 
@@ -32,12 +33,6 @@ constexpr int kMaxSamplesPerReport = 1000;
 constexpr int kWatchBatch = 500;
 
 Status invalid(const std::string& message) { return {StatusCode::INVALID_ARGUMENT, message}; }
-
-std::string number_text(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
 
 Status from_store_error(const StoreError& error) {
   switch (error.code()) {
@@ -112,11 +107,11 @@ Status check_discharge_events(const v1::DischargeEvents& events, const v1::RunSu
     const double mass = events.exit_masses_kg(i);
     if (!std::isfinite(time) || (i > 0 && time < events.exit_times_s(i - 1))) {
       return invalid("discharge_events.exit_times_s[" + std::to_string(i) + "]: " +
-                     number_text(time) + " s; allowed: finite, not before the one before");
+                     text::significant(time, 6) + " s; allowed: finite, not before the one before");
     }
     if (!std::isfinite(mass) || mass <= 0) {
       return invalid("discharge_events.exit_masses_kg[" + std::to_string(i) + "]: " +
-                     number_text(mass) + " kg; allowed: finite and above 0");
+                     text::significant(mass, 6) + " kg; allowed: finite and above 0");
     }
   }
   return Status::OK;
@@ -160,9 +155,9 @@ Status check_numbers(const google::protobuf::Message& message, const std::string
         default:
           continue;
       }
-      if (!std::isfinite(value)) return invalid(where + ": " + number_text(value) + "; allowed: finite");
+      if (!std::isfinite(value)) return invalid(where + ": " + text::significant(value, 6) + "; allowed: finite");
       if (non_negative && value < 0) {
-        return invalid(where + ": " + number_text(value) + "; allowed: at least 0");
+        return invalid(where + ": " + text::significant(value, 6) + "; allowed: at least 0");
       }
     }
   }
@@ -183,8 +178,8 @@ Status check_sample(const v1::MetricSample& sample, const std::string& field, bo
   constexpr double kRounding = 1e-9;
   if (sample.filled_mass_kg() > 0 &&
       sample.discharged_mass_kg() > sample.filled_mass_kg() * (1 + kRounding)) {
-    return invalid(field + ".discharged_mass_kg: " + number_text(sample.discharged_mass_kg()) +
-                   " kg; allowed: at most filled_mass_kg (" + number_text(sample.filled_mass_kg()) +
+    return invalid(field + ".discharged_mass_kg: " + text::significant(sample.discharged_mass_kg(), 6) +
+                   " kg; allowed: at most filled_mass_kg (" + text::significant(sample.filled_mass_kg(), 6) +
                    " kg)");
   }
   return Status::OK;
@@ -396,7 +391,7 @@ class Services::Client final : public v1::HopperService::Service {
     if (request->has_angle_threshold_fraction()) {
       const double fraction = request->angle_threshold_fraction();
       if (!(fraction >= 0.001 && fraction <= 10)) {
-        return invalid("angle_threshold_fraction: " + number_text(fraction) + "; allowed 0.001 to 10");
+        return invalid("angle_threshold_fraction: " + text::significant(fraction, 6) + "; allowed 0.001 to 10");
       }
       angle_options.threshold_fraction = fraction;
     }
@@ -506,7 +501,7 @@ class Services::Worker final : public v1::WorkerService::Service {
     }
     if (Status c = check_numbers(summary, "summary", false); !c.ok()) return c;
     if (!std::isfinite(request->started_at())) {
-      return invalid("started_at: " + number_text(request->started_at()) + "; allowed: finite");
+      return invalid("started_at: " + text::significant(request->started_at(), 6) + "; allowed: finite");
     }
     if (Status e = check_discharge_events(request->discharge_events(), request->summary());
         !e.ok()) {

@@ -1,6 +1,6 @@
 #include "analysis/beverloo.hpp"
 #include "levenberg_marquardt.hpp"
-#include "message_number.hpp"
+#include "text/number_text.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -60,7 +60,7 @@ std::optional<std::string> setup_problem(const SlotBeverlooSetup& setup) {
   const auto check = [](double value, std::string_view name,
                         std::string_view unit) -> std::optional<std::string> {
     if (value > 0.0 && std::isfinite(value)) return std::nullopt;
-    return std::string(name) + " must be finite and > 0, got " + format_number(value) + " " +
+    return std::string(name) + " must be finite and > 0, got " + text::significant(value, 6) + " " +
            std::string(unit);
   };
   if (auto problem = check(setup.bulk_density_kg_m3, "bulk density", "kg/m^3")) return problem;
@@ -113,10 +113,10 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
     const BeverlooPoint& point = points[i];
     if (!(point.outlet_width_m > 0.0 && std::isfinite(point.outlet_width_m))) {
       return refuse("point " + std::to_string(i) + " has outlet width " +
-                    format_number(point.outlet_width_m) + " m; widths must be finite and > 0");
+                    text::significant(point.outlet_width_m, 6) + " m; widths must be finite and > 0");
     }
     if (!(point.rate_kg_s > 0.0 && std::isfinite(point.rate_kg_s))) {
-      return refuse("point " + std::to_string(i) + " has rate " + format_number(point.rate_kg_s) +
+      return refuse("point " + std::to_string(i) + " has rate " + text::significant(point.rate_kg_s, 6) +
                     " kg/s; every rate must be finite and > 0 (the 3/2 law has no flow to fit at "
                     "a jammed or empty outlet)");
     }
@@ -136,7 +136,7 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
   if (distinct_widths < fitted_parameter_count + 1) {
     return refuse("needs at least 3 distinct outlet widths, got " +
                   std::to_string(distinct_widths) + " (widths within " +
-                  format_number(same_width_relative_tolerance) + " relative count as one)");
+                  text::significant(same_width_relative_tolerance, 6) + " relative count as one)");
   }
 
   const double d_m = setup.particle_diameter_m;
@@ -152,7 +152,7 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
                std::span<const double>(linearised_rates.data(), n));
   if (!line || !(line->slope > 0.0)) {
     return refuse("the rate does not grow with the outlet width (slope of W^(2/3) against W_o is " +
-                  format_number(line ? line->slope : 0.0) +
+                  text::significant(line ? line->slope : 0.0, 6) +
                   " (kg/s)^(2/3)/m), so the 3/2 law cannot fit");
   }
   const Eigen::Vector2d starting_parameters{std::pow(line->slope, 1.5) / rate_prefactor_kg_s_m1_5,
@@ -170,8 +170,8 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
   const WeightedLeastSquaresState& solution = minimum.state;
   if (!minimum.converged) {
     return refuse("the least-squares iteration did not converge (last C = " +
-                  format_number(solution.parameters[0]) +
-                  ", k = " + format_number(solution.parameters[1]) + ")");
+                  text::significant(solution.parameters[0], 6) +
+                  ", k = " + text::significant(solution.parameters[1], 6) + ")");
   }
 
   const double discharge_coefficient = solution.parameters[0];
@@ -179,10 +179,10 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
   for (std::size_t i = 0; i < n; ++i) {
     const double width_m = data.outlet_widths_m[static_cast<Eigen::Index>(i)];
     if (width_m - empty_annulus_coefficient * d_m <= 0.0) {
-      return refuse("the least-squares solution (C = " + format_number(discharge_coefficient) +
-                    ", k = " + format_number(empty_annulus_coefficient) + ") puts point " +
-                    std::to_string(i) + " (W_o = " + format_number(width_m) +
-                    " m) at or below k d = " + format_number(empty_annulus_coefficient * d_m) +
+      return refuse("the least-squares solution (C = " + text::significant(discharge_coefficient, 6) +
+                    ", k = " + text::significant(empty_annulus_coefficient, 6) + ") puts point " +
+                    std::to_string(i) + " (W_o = " + text::significant(width_m, 6) +
+                    " m) at or below k d = " + text::significant(empty_annulus_coefficient * d_m, 6) +
                     " m, outside the law's domain");
     }
   }

@@ -1,5 +1,5 @@
 #include "analysis/critical_angle.hpp"
-#include "message_number.hpp"
+#include "text/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -68,20 +68,20 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
                                              const CriticalAngleOptions& options) {
   const double fraction = options.threshold_fraction;
   if (!(fraction > 0.0 && std::isfinite(fraction))) {
-    return refuse("the threshold fraction must be finite and > 0, got " + format_number(fraction));
+    return refuse("the threshold fraction must be finite and > 0, got " + text::significant(fraction, 6));
   }
   if (options.plateau_min_angle_deg && !std::isfinite(*options.plateau_min_angle_deg)) {
     return refuse("the plateau's smallest angle must be finite, got " +
-                  format_number(*options.plateau_min_angle_deg));
+                  text::significant(*options.plateau_min_angle_deg, 6));
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
     const AngleRatePoint& point = points[i];
     if (!(point.half_angle_deg > 0.0 && point.half_angle_deg <= 90.0)) {
       return refuse("point " + std::to_string(i) + " has half-angle " +
-                    format_number(point.half_angle_deg) + " deg; half-angles lie in (0, 90]");
+                    text::significant(point.half_angle_deg, 6) + " deg; half-angles lie in (0, 90]");
     }
     if (!(point.rate_kg_s > 0.0 && std::isfinite(point.rate_kg_s))) {
-      return refuse("point " + std::to_string(i) + " has rate " + format_number(point.rate_kg_s) +
+      return refuse("point " + std::to_string(i) + " has rate " + text::significant(point.rate_kg_s, 6) +
                     " kg/s; every rate must be finite and > 0 (a jammed run has no steady rate)");
     }
   }
@@ -97,12 +97,12 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
   // The default plateau always holds at least 2 angles and, with at least 4 distinct angles,
   // leaves the smallest below it; only a chosen plateau_min_angle_deg can fail these two.
   if (plateau_angle_count < min_plateau_angles) {
-    return refuse("the plateau (half-angles >= " + format_number(*options.plateau_min_angle_deg) +
+    return refuse("the plateau (half-angles >= " + text::significant(*options.plateau_min_angle_deg, 6) +
                   " deg) holds " + std::to_string(plateau_angle_count) +
                   " angle(s); it needs at least 2");
   }
   if (plateau_begin == 0) {
-    return refuse("the plateau (half-angles >= " + format_number(*options.plateau_min_angle_deg) +
+    return refuse("the plateau (half-angles >= " + text::significant(*options.plateau_min_angle_deg, 6) +
                   " deg) holds every angle sampled, leaving none below it to scan");
   }
 
@@ -113,9 +113,9 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
   const double threshold_rate_kg_s = plateau_rate_kg_s * (1.0 + fraction);
   for (std::size_t i = plateau_begin; i < angles.size(); ++i) {
     if (angles[i].mean_rate_kg_s > threshold_rate_kg_s) {
-      return refuse("the plateau angle " + format_number(angles[i].half_angle_deg) +
-                    " deg has rate " + format_number(angles[i].mean_rate_kg_s) +
-                    " kg/s, above the threshold " + format_number(threshold_rate_kg_s) +
+      return refuse("the plateau angle " + text::significant(angles[i].half_angle_deg, 6) +
+                    " deg has rate " + text::significant(angles[i].mean_rate_kg_s, 6) +
+                    " kg/s, above the threshold " + text::significant(threshold_rate_kg_s, 6) +
                     " kg/s: the rise begins inside the plateau (choose a larger smallest plateau "
                     "angle)");
     }
@@ -139,10 +139,10 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
     estimate.angles = std::move(angles);
     return CriticalAngleOutcome{std::move(estimate), ""};
   }
-  return refuse("the rate never rises above the plateau (" + format_number(plateau_rate_kg_s) +
-                " kg/s) by " + format_number(100.0 * fraction) +
+  return refuse("the rate never rises above the plateau (" + text::significant(plateau_rate_kg_s, 6) +
+                " kg/s) by " + text::significant(100.0 * fraction, 6) +
                 "% within the sampled angles: theta_c is below the smallest angle sampled (" +
-                format_number(angles.front().half_angle_deg) + " deg)");
+                text::significant(angles.front().half_angle_deg, 6) + " deg)");
 }
 
 }  // namespace analysis

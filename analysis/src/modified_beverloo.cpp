@@ -1,6 +1,6 @@
 #include "analysis/modified_beverloo.hpp"
 #include "levenberg_marquardt.hpp"
-#include "message_number.hpp"
+#include "text/number_text.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -40,7 +40,7 @@ std::optional<std::string> setup_problem(const SlotBeverlooSetup& setup) {
   const auto check = [](double value, std::string_view name,
                         std::string_view unit) -> std::optional<std::string> {
     if (finite_positive(value)) return std::nullopt;
-    return std::string(name) + " must be finite and > 0, got " + format_number(value) + " " +
+    return std::string(name) + " must be finite and > 0, got " + text::significant(value, 6) + " " +
            std::string(unit);
   };
   if (auto problem = check(setup.bulk_density_kg_m3, "bulk density", "kg/m^3")) return problem;
@@ -131,17 +131,17 @@ std::optional<std::string> common_problem(std::span<const BondCoefficient> point
     const BondCoefficient& point = points[i];
     if (!(point.bond_number >= 0.0 && std::isfinite(point.bond_number))) {
       return "point " + std::to_string(i) + " has Bond number " +
-             format_number(point.bond_number) + "; Bond numbers must be finite and >= 0";
+             text::significant(point.bond_number, 6) + "; Bond numbers must be finite and >= 0";
     }
     if (!finite_positive(point.discharge_coefficient)) {
       return "point " + std::to_string(i) + " has discharge coefficient " +
-             format_number(point.discharge_coefficient) + "; every C must be finite and > 0";
+             text::significant(point.discharge_coefficient, 6) + "; every C must be finite and > 0";
     }
   }
   const std::size_t distinct = count_distinct_bond_numbers(data.bond_numbers);
   if (distinct < bond_form_parameter_count + 1) {
     return "needs at least 3 distinct Bond numbers, got " + std::to_string(distinct) +
-           " (Bond numbers within " + format_number(same_bond_tolerance) +
+           " (Bond numbers within " + text::significant(same_bond_tolerance, 6) +
            " x max(1, Bo) count as one)";
   }
   return std::nullopt;
@@ -174,15 +174,15 @@ CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data
   const TwoParameterMinimum minimum = minimise(form, start, data);
   if (!minimum.converged) {
     return refuse("the least-squares iteration did not converge (started from C0 = " +
-                  format_number(start[0]) + ", " + std::string(bond_parameter_symbol(form)) +
+                  text::significant(start[0], 6) + ", " + std::string(bond_parameter_symbol(form)) +
                   (form == CoefficientBondForm::exponential ? " = 1/" : " = ") +
-                  format_number(start[1]) + ")");
+                  text::significant(start[1], 6) + ")");
   }
   const WeightedLeastSquaresState& solution = minimum.state;
   const Eigen::Vector2d& parameters = solution.parameters;
   if (form == CoefficientBondForm::exponential && !(parameters[1] > 0.0)) {
     return refuse("C does not decay with Bo: the best decay rate 1/Bo_c is " +
-                  format_number(parameters[1]) + " <= 0");
+                  text::significant(parameters[1], 6) + " <= 0");
   }
   if (!minimum.covariance) {
     return refuse("C0 and " + std::string(bond_parameter_symbol(form)) +
@@ -237,7 +237,7 @@ DischargeCoefficientFitOutcome fit_discharge_coefficient(std::span<const Beverlo
   if (auto problem = setup_problem(setup)) return refuse_coefficient(*problem);
   if (!std::isfinite(empty_annulus_coefficient)) {
     return refuse_coefficient("the empty-annulus coefficient k must be finite, got " +
-                              format_number(empty_annulus_coefficient));
+                              text::significant(empty_annulus_coefficient, 6));
   }
 
   const double annulus_m = empty_annulus_coefficient * setup.particle_diameter_m;
@@ -254,21 +254,21 @@ DischargeCoefficientFitOutcome fit_discharge_coefficient(std::span<const Beverlo
     const auto index = static_cast<Eigen::Index>(i);
     if (!finite_positive(point.outlet_width_m)) {
       return refuse_coefficient("point " + std::to_string(i) + " has outlet width " +
-                                format_number(point.outlet_width_m) +
+                                text::significant(point.outlet_width_m, 6) +
                                 " m; widths must be finite and > 0");
     }
     if (!finite_positive(point.rate_kg_s)) {
       return refuse_coefficient(
-          "point " + std::to_string(i) + " has rate " + format_number(point.rate_kg_s) +
+          "point " + std::to_string(i) + " has rate " + text::significant(point.rate_kg_s, 6) +
           " kg/s; every rate must be finite and > 0 (the 3/2 law has no flow to fit at a jammed "
           "or empty outlet)");
     }
     const double open_width_m = point.outlet_width_m - annulus_m;
     if (!(open_width_m > 0.0)) {
       return refuse_coefficient("point " + std::to_string(i) + " (W_o = " +
-                                format_number(point.outlet_width_m) + " m) is at or below k d = " +
-                                format_number(annulus_m) + " m (k = " +
-                                format_number(empty_annulus_coefficient) +
+                                text::significant(point.outlet_width_m, 6) + " m) is at or below k d = " +
+                                text::significant(annulus_m, 6) + " m (k = " +
+                                text::significant(empty_annulus_coefficient, 6) +
                                 "), where the law has no flow");
     }
     unit_coefficient_rates_kg_s[index] =

@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "analysis/statistics.hpp"
-#include "message_number.hpp"
+#include "text/number_text.hpp"
 
 namespace analysis {
 namespace {
@@ -100,13 +100,13 @@ TradeoffSettingResult summarise(const Group& group) {
 TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const TradeoffOptions& options) {
   if (runs.empty()) return refuse("no runs to report");
   if (!(options.tolerance >= 0 && std::isfinite(options.tolerance))) {
-    return refuse("the tolerance must be finite and >= 0, got " + format_number(options.tolerance));
+    return refuse("the tolerance must be finite and >= 0, got " + text::significant(options.tolerance, 6));
   }
   std::vector<Group> groups;
   for (const TradeoffRun& run : runs) {
     if (!(run.rate_kg_s > 0 && std::isfinite(run.rate_kg_s)) || !(run.wall_s > 0)) {
-      return refuse("a run has rate " + format_number(run.rate_kg_s) + " kg/s and wall time " +
-                    format_number(run.wall_s) + " s; both must be > 0");
+      return refuse("a run has rate " + text::significant(run.rate_kg_s, 6) + " kg/s and wall time " +
+                    text::significant(run.wall_s, 6) + " s; both must be > 0");
     }
     Group* group = nullptr;
     for (Group& g : groups) {
@@ -177,14 +177,14 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
     report.notes.push_back("the reference has one run: no interval, so no deviation can be told from the noise");
   } else if (*reference.deviation_ci95_half_width > options.tolerance) {
     report.notes.push_back("the reference's own 95% interval, +/- " +
-                           format_number(100 * *reference.deviation_ci95_half_width) +
-                           "% of its rate, is wider than the tolerance " + format_number(100 * options.tolerance) +
+                           text::significant(100 * *reference.deviation_ci95_half_width, 6) +
+                           "% of its rate, is wider than the tolerance " + text::significant(100 * options.tolerance, 6) +
                            "%: deviations at the tolerance's level are not resolved; run more seeds");
   }
   if (reference.jammed_runs > 0) {
     report.notes.push_back(std::to_string(reference.jammed_runs) + " of the reference's " +
                            std::to_string(reference.replicates) + " runs jammed, the earliest with " +
-                           format_number(100 * *reference.earliest_jam_fraction) +
+                           text::significant(100 * *reference.earliest_jam_fraction, 6) +
                            "% of the fill discharged: a jammed run's rate is that of the flow before the jam");
   }
   for (std::size_t i = 0; i < settings.size(); ++i) {

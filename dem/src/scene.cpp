@@ -9,8 +9,8 @@
 #include "dem/laws/liquid_bridge.hpp"
 #include "dem/laws/squeeze_film.hpp"
 #include "fill.hpp"
-#include "format.hpp"
 #include "hopper_geometry.hpp"
+#include "text/number_text.hpp"
 #include "time_step.hpp"
 
 namespace dem {
@@ -66,9 +66,7 @@ std::string format_number(double value) {
   if (value == std::floor(value) && std::abs(value) < 1e9) {
     return std::to_string(static_cast<std::int64_t>(value));
   }
-  char buffer[32];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
+  return text::shortest(value);
 }
 
 std::string range_text(const Field& field) {
@@ -464,7 +462,7 @@ void resolve_liquid(Scene& s, const std::set<std::string>& given,
   }
   if (liquid.content > 0.05) {
     warnings.push_back({"liquid.content",
-                        "V/V_p = " + format_derived(liquid.content) +
+                        "V/V_p = " + text::significant(liquid.content, 4) +
                             " is above the study's 0.05: bridges of neighbours would merge and "
                             "the pendular model may not hold"});
   }
@@ -499,7 +497,7 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   if (diameter_valid && valid({"hopper.outlet_width_m"}) && h.outlet_width_m <= d_max) {
     add("hopper.outlet_width_m", format_number(h.outlet_width_m) +
                                      " m is not wider than the largest particle diameter " +
-                                     format_derived(d_max) + " m");
+                                     text::significant(d_max, 4) + " m");
   }
   if (valid({"hopper.outlet_width_m", "hopper.bin_width_m"}) &&
       h.outlet_width_m >= h.bin_width_m) {
@@ -510,7 +508,7 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   if (diameter_valid && valid({"hopper.bin_width_m"}) && h.bin_width_m < 3 * d_max) {
     add("hopper.bin_width_m", format_number(h.bin_width_m) +
                                   " m is narrower than three particle diameters (" +
-                                  format_derived(3 * d_max) + " m)");
+                                  text::significant(3 * d_max, 4) + " m)");
   }
   const bool thickness_valid = diameter_valid && valid({"hopper.thickness_m",
                                                         "hopper.thickness_boundary"});
@@ -520,7 +518,7 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
       h.thickness_m <= reach) {
     add("hopper.thickness_m",
         format_number(h.thickness_m) + " m is not above the interaction range d_max + bridge " +
-            "rupture distance = " + format_derived(reach) +
+            "rupture distance = " + text::significant(reach, 4) +
             " m: a particle would touch its own periodic image; use thickness_boundary: walls or "
             "a larger thickness");
   }
@@ -528,7 +526,7 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
       h.thickness_m <= d_max) {
     add("hopper.thickness_m", format_number(h.thickness_m) +
                                   " m is not wider than the largest particle diameter " +
-                                  format_derived(d_max) + " m");
+                                  text::significant(d_max, 4) + " m");
   }
   if (valid({"discharge.steady_window_start", "discharge.steady_window_end"}) &&
       s.discharge.steady_window_start >= s.discharge.steady_window_end) {
@@ -544,29 +542,29 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   if (failed.empty() && stiffness_given && s.numerics.time_step_fraction > max_fraction) {
     add("numerics.time_step_fraction",
         format_number(s.numerics.time_step_fraction) + " gives dt = " +
-            format_derived(time_step_s(s)) + " s, above the stability limit " +
-            format_derived(max_fraction * reference_time_s(s)) + " s (fraction at most " +
+            text::significant(time_step_s(s), 4) + " s, above the stability limit " +
+            text::significant(max_fraction * reference_time_s(s), 4) + " s (fraction at most " +
             format_number(max_fraction) + " of the " +
             (s.material.contact_model == ContactModel::hertz_mindlin ? "Rayleigh" : "contact") +
-            " time " + format_derived(reference_time_s(s)) + " s)");
+            " time " + text::significant(reference_time_s(s), 4) + " s)");
   }
   const double viscous_limit = viscous_time_step_limit_s(s);
   if (failed.empty() && stiffness_given && s.liquid.wet && time_step_s(s) >= viscous_limit) {
     add("numerics.time_step_fraction",
         format_number(s.numerics.time_step_fraction) + " gives dt = " +
-            format_derived(time_step_s(s)) +
+            text::significant(time_step_s(s), 4) +
             " s, not below the squeeze-film limit m*/c = " +
-            format_derived(viscous_limit) + " s (c = 6 pi eta R*^2 / h_min with liquid.viscosity_pa_s = " +
+            text::significant(viscous_limit, 4) + " s (c = 6 pi eta R*^2 / h_min with liquid.viscosity_pa_s = " +
             format_number(s.liquid.viscosity_pa_s) + " and liquid.min_gap_m = " +
-            format_derived(s.liquid.min_gap_m) + "); use a fraction below " +
-            format_derived(viscous_limit / reference_time_s(s)) +
+            text::significant(s.liquid.min_gap_m, 4) + "); use a fraction below " +
+            text::significant(viscous_limit / reference_time_s(s), 4) +
             ", a larger min_gap_m or a smaller viscosity");
   }
   const double incline_height_m = HopperGeometry::transition_height_m(h);
   if (errors.empty() && incline_height_m >= h.bin_height_m) {
     add("hopper.half_angle_deg",
         format_number(h.half_angle_deg) + " deg gives inclined walls " +
-            format_derived(incline_height_m) +
+            text::significant(incline_height_m, 4) +
             " m high, not below hopper.bin_height_m = " + format_number(h.bin_height_m) +
             " m (raise the bin or the angle)");
   }
@@ -574,9 +572,9 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   if (errors.empty() && grid_cells > kMaxGridCells) {
     add("particles.diameter_m",
         format_number(s.particles.diameter_m) + " m is too small for this hopper: its domain spans " +
-            format_derived(grid_cells) +
+            text::significant(grid_cells, 4) +
             " cells of the largest diameter, and the neighbour grid indexes at most " +
-            format_derived(kMaxGridCells) + " (a bin of at most that many particle volumes)");
+            text::significant(kMaxGridCells, 4) + " (a bin of at most that many particle volumes)");
   }
   if (errors.empty()) {
     const std::int64_t capacity = bin_capacity(s);

@@ -8,8 +8,8 @@
 #include "dem/laws/liquid_bridge.hpp"
 #include "dem/system.hpp"
 #include "fill.hpp"
-#include "format.hpp"
 #include "hopper_geometry.hpp"
+#include "text/number_text.hpp"
 
 namespace dem {
 
@@ -122,11 +122,11 @@ struct Simulation::Engine {
       if (speed2 > fastest_speed2) fastest_speed2 = speed2, fastest = i;
     }
     return HealthIssue{system.steps_taken(), system.ids()[fastest],
-                       "kinetic + potential energy " + format_derived(energy) +
-                           " J exceeds the limit " + format_derived(energy_limit_j) +
+                       "kinetic + potential energy " + text::significant(energy, 4) +
+                           " J exceeds the limit " + text::significant(energy_limit_j, 4) +
                            " J, 105% of the phase's initial energy plus what bridges could add "
                            "(fastest particle " +
-                           format_derived(std::sqrt(fastest_speed2)) + " m/s)"};
+                           text::significant(std::sqrt(fastest_speed2), 4) + " m/s)"};
   }
 
   double bulk_density_kg_m3() const {

@@ -11,9 +11,9 @@
 #include "dem/laws/rolling_resistance.hpp"
 #include "dem/laws/tangential_friction.hpp"
 #include "force_kernel.hpp"
-#include "format.hpp"
 #include "neighbor_list.hpp"
 #include "particle_store.hpp"
+#include "text/number_text.hpp"
 #include "walls.hpp"
 
 namespace dem {
@@ -371,17 +371,17 @@ std::optional<HealthIssue> ParticleSystem::check_health() {
                                                     p.y[i] > box.max_m.y + margin);
     if (p.x[i] < box.min_m.x - margin || p.x[i] > box.max_m.x + margin || outside_y ||
         p.z[i] > box.max_m.z + margin) {
-      return issue(p.id[i], "position (" + format_derived(p.x[i]) + ", " + format_derived(p.y[i]) +
-                                ", " + format_derived(p.z[i]) + ") m is outside the domain");
+      return issue(p.id[i], "position (" + text::significant(p.x[i], 4) + ", " + text::significant(p.y[i], 4) +
+                                ", " + text::significant(p.z[i], 4) + ") m is outside the domain");
     }
   }
   OverlapMonitor& m = s.monitor;
   const double smallest_diameter = 2 * s.min_radius;
   if (m.alarmed) {
     return issue(m.alarm_particle_id,
-                 "overlap " + format_derived(m.alarm_overlap / smallest_diameter) +
+                 "overlap " + text::significant(m.alarm_overlap / smallest_diameter, 4) +
                      " of the diameter exceeds numerics.max_overlap_fraction = " +
-                     format_derived(max_overlap_fraction));
+                     text::significant(max_overlap_fraction, 4));
   }
   return std::nullopt;
 }

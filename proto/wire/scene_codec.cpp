@@ -6,6 +6,8 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 
+#include "text/number_text.hpp"
+
 namespace wire {
 namespace {
 
@@ -13,12 +15,6 @@ using google::protobuf::Descriptor;
 using google::protobuf::FieldDescriptor;
 using google::protobuf::Message;
 using google::protobuf::Reflection;
-
-std::string shortest_text(double value) {
-  char buffer[32];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, end);
-}
 
 void flatten(const Message& message, const std::string& prefix, dem::RawScene& out) {
   const Reflection& reflection = *message.GetReflection();
@@ -31,7 +27,7 @@ void flatten(const Message& message, const std::string& prefix, dem::RawScene& o
         flatten(reflection.GetMessage(message, field), key, out);
         break;
       case FieldDescriptor::CPPTYPE_DOUBLE:
-        out[key] = shortest_text(reflection.GetDouble(message, field));
+        out[key] = text::shortest(reflection.GetDouble(message, field));
         break;
       case FieldDescriptor::CPPTYPE_INT64:
         out[key] = std::to_string(reflection.GetInt64(message, field));

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "text/number_text.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/scene_hash.hpp"
 
@@ -178,9 +179,7 @@ std::string axis_value_text(const std::string& key, double value) {
   if (key == "seed" || key == "particles.count") {
     return std::to_string(static_cast<std::int64_t>(value));
   }
-  char buffer[32];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, end);
+  return text::shortest(value);
 }
 
 const std::vector<std::string>& sweep_axis_keys() {

@@ -1,0 +1,3 @@
+# Numbers as text, shared by every library and program (header-only).
+add_library(hopper_text INTERFACE)
+target_include_directories(hopper_text INTERFACE include)
