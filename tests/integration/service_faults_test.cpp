@@ -234,12 +234,14 @@ wait
 )sh";
 
 TEST_F(ServiceFaults, AFullDiskTurnsHealthNotServingRefusesWritesAndRecoversWhenSpaceReturns) {
-  if (std::system("/usr/bin/unshare -rmpf --kill-child true >/dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "needs user, mount and pid namespaces (unshare -rmpf) for a small file system "
-                    "of its own; this machine refuses them";
-  }
   const auto disk = dir_ / "disk";
   std::filesystem::create_directories(disk);
+  const std::string probe = "/usr/bin/unshare -rmpf --kill-child /bin/sh -c 'mount -t tmpfs -o "
+                            "size=64k tmpfs \"$0\"' " + disk.string() + " >/dev/null 2>&1";
+  if (std::system(probe.c_str()) != 0) {
+    GTEST_SKIP() << "needs user, mount and pid namespaces (unshare -rmpf) and a tmpfs mount in "
+                    "them for a small file system of its own; this machine refuses them";
+  }
   start_server({"--min-free-disk-bytes", "262144"},
                {"/usr/bin/unshare", "-rmpf", "--kill-child", "/bin/sh", "-c", kSmallDiskScript,
                 "sh", disk.string(), dir_.string()},
