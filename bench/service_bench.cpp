@@ -3,6 +3,9 @@
 // solver, then the same workers streaming metric samples. Prints one table row per durability.
 //
 //   bench_service [--workers 16] [--jobs 4000] [--samples-per-report 100] [--reports 200]
+//   bench_service --samples-per-job 1000 [--workers 16] [--jobs 10000]
+// The second form stores that many samples with every job (one report before its completion) at
+// full durability, and prints the server's memory as the store grows instead.
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
 #include <spawn.h>
@@ -96,10 +99,24 @@ struct Figures {
   double lease_p50_ms = 0, lease_p99_ms = 0;
   double samples_per_s = 0;
   int cycles = 0;
+  // With samples per job: the samples stored with the jobs, the server's resident memory after a
+  // quarter, half and all of the jobs and its peak, and the database with its WAL, MiB.
+  long job_samples = 0;
+  double rss_quarter_mib = 0, rss_half_mib = 0, rss_end_mib = 0, rss_peak_mib = 0;
+  double database_mib = 0;
 };
 
+// A line of /proc/PID/status ("VmRSS", "VmHWM") in MiB.
+double process_memory_mib(pid_t pid, const std::string& field) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind(field + ":", 0) == 0) return std::stod(line.substr(field.size() + 1)) / 1024;
+  }
+  return 0;
+}
+
 Figures measure(const std::string& durability, int workers, int jobs, int samples_per_report,
-                int reports_per_worker) {
+                int reports_per_worker, int samples_per_job) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("hopper-bench-" + std::to_string(getpid()) + "-" + durability);
   std::filesystem::remove_all(dir);
@@ -133,6 +150,7 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
     std::mutex mutex;
     std::vector<double> lease_ms;
     std::atomic<int> cycles{0};
+    std::atomic<long> job_samples{0};
     v1::RunSummary summary;
     summary.set_status("completed");
     const auto start = Clock::now();
@@ -149,11 +167,28 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
           const auto t0 = Clock::now();
           if (!stub->LeaseJob(context(kWorker).get(), lease, &granted).ok() || !granted.granted()) break;
           mine.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+          if (samples_per_job > 0) {
+            v1::ReportMetricsRequest report;
+            *report.mutable_lease() = granted.lease();
+            for (int s = 0; s < samples_per_job; ++s) {
+              auto* sample = report.add_samples();
+              sample->set_phase("discharge");
+              sample->set_wall_s(0.01 * (s + 1));
+              sample->set_discharged_mass_kg(1e-5 * s);
+            }
+            v1::ReportMetricsResponse response;
+            if (stub->ReportMetrics(context(kWorker).get(), report, &response).ok()) {
+              job_samples += response.stored();
+            }
+          }
           v1::CompleteJobRequest complete;
           *complete.mutable_lease() = granted.lease();
           *complete.mutable_summary() = summary;
           v1::JobStateResponse state;
-          if (stub->CompleteJob(context(kWorker).get(), complete, &state).ok()) ++cycles;
+          if (!stub->CompleteJob(context(kWorker).get(), complete, &state).ok()) continue;
+          const int done = ++cycles;
+          if (done == jobs / 4) figures.rss_quarter_mib = process_memory_mib(server.pid, "VmRSS");
+          if (done == jobs / 2) figures.rss_half_mib = process_memory_mib(server.pid, "VmRSS");
         }
         std::lock_guard lock(mutex);
         lease_ms.insert(lease_ms.end(), mine.begin(), mine.end());
@@ -163,6 +198,20 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     figures.cycles = cycles;
     figures.cycles_per_s = cycles / elapsed;
+    if (samples_per_job > 0) {
+      figures.job_samples = job_samples;
+      figures.rss_end_mib = process_memory_mib(server.pid, "VmRSS");
+      figures.rss_peak_mib = process_memory_mib(server.pid, "VmHWM");
+      double bytes = 0;
+      for (const char* file : {"jobs.db", "jobs.db-wal"}) {
+        std::error_code error;
+        const auto size = std::filesystem::file_size(dir / file, error);
+        if (!error) bytes += static_cast<double>(size);
+      }
+      figures.database_mib = bytes / (1 << 20);
+      std::filesystem::remove_all(dir);
+      return figures;
+    }
     figures.lease_p50_ms = percentile(lease_ms, 0.5);
     figures.lease_p99_ms = percentile(lease_ms, 0.99);
 
@@ -211,7 +260,7 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
 }  // namespace
 
 int main(int argc, char** argv) {
-  int workers = 16, jobs = 4000, samples_per_report = 100, reports = 200;
+  int workers = 16, jobs = 4000, samples_per_report = 100, reports = 200, samples_per_job = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     const int value = std::atoi(argv[i + 1]);
@@ -219,15 +268,26 @@ int main(int argc, char** argv) {
     else if (flag == "--jobs") jobs = value;
     else if (flag == "--samples-per-report") samples_per_report = value;
     else if (flag == "--reports") reports = value;
+    else if (flag == "--samples-per-job") samples_per_job = value;
     else {
-      std::fprintf(stderr, "usage: bench_service [--workers N] [--jobs N] [--samples-per-report N] [--reports N]\n");
+      std::fprintf(stderr, "usage: bench_service [--workers N] [--jobs N] [--samples-per-report N] "
+                           "[--reports N] [--samples-per-job N]\n");
       return 64;
     }
+  }
+  if (samples_per_job > 0) {
+    const Figures f = measure("full", workers, jobs, 0, 0, std::min(samples_per_job, 1000));
+    std::printf("| jobs | samples stored with them | server RSS after 1/4, 1/2, all (MiB) | peak RSS "
+                "(MiB) | database + WAL (MiB) | jobs/s |\n|---|---|---|---|---|---|\n");
+    std::printf("| %d | %ld | %.0f, %.0f, %.0f | %.0f | %.0f | %.0f |\n", f.cycles, f.job_samples,
+                f.rss_quarter_mib, f.rss_half_mib, f.rss_end_mib, f.rss_peak_mib, f.database_mib,
+                f.cycles_per_s);
+    return 0;
   }
   std::printf("| durability | workers | jobs | lease+complete cycles/s | lease p50 ms | lease p99 ms | samples stored/s |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const char* durability : {"full", "normal"}) {
-    const Figures f = measure(durability, workers, jobs, samples_per_report, reports);
+    const Figures f = measure(durability, workers, jobs, samples_per_report, reports, 0);
     std::printf("| %s | %d | %d | %.0f | %.2f | %.2f | %.0f |\n", durability, workers, f.cycles,
                 f.cycles_per_s, f.lease_p50_ms, f.lease_p99_ms, f.samples_per_s);
     std::fflush(stdout);
