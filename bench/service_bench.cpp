@@ -4,6 +4,9 @@
 //
 //   bench_service [--workers 16] [--jobs 4000] [--samples-per-report 100] [--reports 200]
 //   bench_service --samples-per-job 1000 [--workers 16] [--jobs 10000]
+//   bench_service --idle-watchers 256
+// The third opens that many watch streams on a sweep that never moves and reads the server's CPU
+// time over 20 s.
 // The second form stores that many samples with every job (one report before its completion) at
 // full durability, and prints the server's memory as the store grows instead.
 #include <grpcpp/grpcpp.h>
@@ -18,7 +21,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -49,13 +54,15 @@ struct Server {
   }
 };
 
-void start_server(Server& server, const std::filesystem::path& dir, const std::string& durability) {
+void start_server(Server& server, const std::filesystem::path& dir, const std::string& durability,
+                  int max_watch_streams = 256) {
   const auto port_file = dir / "port";
   std::vector<std::string> args = {HOPPER_SERVER_BINARY, "--db", (dir / "jobs.db").string(),
                                    "--listen", "127.0.0.1:0", "--tokens", (dir / "tokens").string(),
                                    "--port-file", port_file.string(), "--log-level", "warn",
                                    "--durability", durability, "--sample-interval-s", "0",
-                                   "--max-samples-per-job", "1000000"};
+                                   "--max-samples-per-job", "1000000", "--max-watch-streams",
+                                   std::to_string(max_watch_streams)};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -257,10 +264,75 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
   return figures;
 }
 
+// CPU seconds (user + system) the process has used.
+double process_cpu_s(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  std::istringstream fields(text.substr(text.rfind(')') + 2));  // past "pid (comm) "
+  std::string field;
+  double ticks = 0;
+  for (int n = 3; fields >> field; ++n) {
+    if (n == 14 || n == 15) ticks += std::stod(field);
+    if (n == 15) break;
+  }
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+int measure_idle_watchers(int watchers) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("hopper-bench-" + std::to_string(getpid()) + "-watchers");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
+  std::filesystem::permissions(dir / "tokens", std::filesystem::perms::owner_read |
+                                                   std::filesystem::perms::owner_write);
+  int opened = 0;
+  double cpu_share = 0, rss_mib = 0;
+  {
+    Server server;
+    start_server(server, dir, "full", watchers);
+    if (server.port == 0) return 1;
+    auto channel = wire::make_channel({"127.0.0.1:" + std::to_string(server.port), "", ""});
+    auto client = v1::HopperService::NewStub(channel);
+    v1::SubmitSweepRequest submit;
+    submit.set_request_id("bench-watched");
+    *submit.mutable_sweep() = trivial_sweep(1);  // no worker: it never moves
+    v1::SubmitSweepResponse submitted;
+    if (!client->SubmitSweep(context(kClient).get(), submit, &submitted).ok()) return 1;
+    struct Watcher {
+      std::unique_ptr<grpc::ClientContext> context;
+      std::unique_ptr<grpc::ClientReader<v1::Event>> reader;
+    };
+    std::vector<Watcher> open(static_cast<std::size_t>(watchers));
+    for (Watcher& w : open) {
+      w.context = std::make_unique<grpc::ClientContext>();
+      wire::prepare_call(*w.context, kClient, 10min);
+      v1::WatchSweepRequest request;
+      request.set_sweep_id(submitted.sweep_id());
+      w.reader = client->WatchSweep(w.context.get(), request);
+      v1::Event event;
+      opened += w.reader->Read(&event);  // the submission's event: the stream is served
+    }
+    std::this_thread::sleep_for(2s);
+    const double cpu_before = process_cpu_s(server.pid);
+    const auto start = Clock::now();
+    std::this_thread::sleep_for(20s);
+    cpu_share = (process_cpu_s(server.pid) - cpu_before) /
+                std::chrono::duration<double>(Clock::now() - start).count();
+    rss_mib = process_memory_mib(server.pid, "VmRSS");
+    for (Watcher& w : open) w.context->TryCancel();
+  }
+  std::filesystem::remove_all(dir);
+  std::printf("| idle watch streams | server CPU (share of one core) | server RSS (MiB) |\n");
+  std::printf("|---|---|---|\n| %d | %.1f%% | %.0f |\n", opened, 100 * cpu_share, rss_mib);
+  return opened == watchers ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int workers = 16, jobs = 4000, samples_per_report = 100, reports = 200, samples_per_job = 0;
+  int idle_watchers = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     const int value = std::atoi(argv[i + 1]);
@@ -269,12 +341,14 @@ int main(int argc, char** argv) {
     else if (flag == "--samples-per-report") samples_per_report = value;
     else if (flag == "--reports") reports = value;
     else if (flag == "--samples-per-job") samples_per_job = value;
+    else if (flag == "--idle-watchers") idle_watchers = value;
     else {
       std::fprintf(stderr, "usage: bench_service [--workers N] [--jobs N] [--samples-per-report N] "
-                           "[--reports N] [--samples-per-job N]\n");
+                           "[--reports N] [--samples-per-job N] [--idle-watchers N]\n");
       return 64;
     }
   }
+  if (idle_watchers > 0) return measure_idle_watchers(idle_watchers);
   if (samples_per_job > 0) {
     const Figures f = measure("full", workers, jobs, 0, 0, std::min(samples_per_job, 1000));
     std::printf("| jobs | samples stored with them | server RSS after 1/4, 1/2, all (MiB) | peak RSS "
