@@ -12,7 +12,6 @@
 #include <signal.h>
 #include <fcntl.h>
 #include <spawn.h>
-#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,6 +28,7 @@
 #include <vector>
 
 #include "hopper/v1/service.grpc.pb.h"
+#include "sqlite.hpp"
 #include "wire/rpc.hpp"
 #include "wire/scene_codec.hpp"
 
@@ -71,21 +71,7 @@ class Child {
 };
 
 std::string integrity_check(const fs::path& db) {
-  sqlite3* handle = nullptr;
-  if (sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(handle);
-    return "cannot open";
-  }
-  std::string report;
-  sqlite3_exec(
-      handle, "PRAGMA integrity_check",
-      [](void* out, int, char** values, char**) {
-        *static_cast<std::string*>(out) += values[0] ? values[0] : "";
-        return 0;
-      },
-      &report, nullptr);
-  sqlite3_close(handle);
-  return report;
+  return server::sqlite::integrity_check_file(db.string());
 }
 
 // 120 particles through a flat 5 d slot: well under a second of solver time.

@@ -128,4 +128,24 @@ void Transaction::commit() {
   open_ = false;
 }
 
+std::string integrity_check_file(const std::string& path) {
+  sqlite3* handle = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(handle);
+    return "cannot open";
+  }
+  std::string report;
+  sqlite3_exec(
+      handle, "PRAGMA integrity_check",
+      [](void* out, int, char** values, char**) {
+        std::string& text = *static_cast<std::string*>(out);
+        if (!text.empty()) text += '\n';
+        text += values[0] ? values[0] : "";
+        return 0;
+      },
+      &report, nullptr);
+  sqlite3_close(handle);
+  return report;
+}
+
 }  // namespace server::sqlite

@@ -111,4 +111,9 @@ class Transaction {
   bool open_ = true;
 };
 
+// PRAGMA integrity_check of a database file, opened read-only (nothing of a store is set up or
+// migrated): "ok", SQLite's list of problems, or "cannot open". For checks from outside a
+// running server: after a crash, in tests and benchmarks.
+std::string integrity_check_file(const std::string& path);
+
 }  // namespace server::sqlite

@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include "service_support.hpp"
+#include "sqlite.hpp"
 
 namespace service_test {
 namespace {
@@ -12,21 +13,7 @@ namespace {
 using ::testing::HasSubstr;
 
 std::string integrity_check(const std::filesystem::path& db) {
-  sqlite3* handle = nullptr;
-  if (sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(handle);
-    return "cannot open";
-  }
-  std::string report;
-  sqlite3_exec(
-      handle, "PRAGMA integrity_check",
-      [](void* out, int, char** values, char**) {
-        *static_cast<std::string*>(out) += values[0] ? values[0] : "";
-        return 0;
-      },
-      &report, nullptr);
-  sqlite3_close(handle);
-  return report;
+  return server::sqlite::integrity_check_file(db.string());
 }
 
 // Each job of the sweep: succeeded, one terminal transition in the log, one result of its own.
