@@ -8,7 +8,7 @@ target_compile_definitions(bench_service PRIVATE HOPPER_SERVER_BINARY="$<TARGET_
 add_dependencies(bench_service hopper-server)
 
 add_executable(bench_chaos_soak chaos_soak.cpp)
-target_link_libraries(bench_chaos_soak PRIVATE hopper_store)
+target_link_libraries(bench_chaos_soak PRIVATE hopper_store hopper_client_lib)
 target_compile_definitions(bench_chaos_soak PRIVATE HOPPER_SERVER_BINARY="$<TARGET_FILE:hopper-server>"
   HOPPER_WORKER_BINARY="$<TARGET_FILE:hopper-worker>")
 add_dependencies(bench_chaos_soak hopper-server hopper-worker)

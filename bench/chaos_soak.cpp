@@ -9,10 +9,6 @@
 //   bench_chaos_soak [--jobs 200] [--server-kills 50] [--worker-kills 50] [--lease-s 2]
 //                    [--seed 1] [--timeout-s 1200]
 #include <grpcpp/grpcpp.h>
-#include <signal.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -27,12 +23,11 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "hopper/v1/service.grpc.pb.h"
 #include "sqlite.hpp"
 #include "wire/rpc.hpp"
 #include "wire/scene_codec.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -43,32 +38,6 @@ using namespace std::chrono_literals;
 
 const std::string kClient = "soak-client-token-0001";
 const std::string kWorker = "soak-worker-token-0001";
-
-class Child {
- public:
-  Child(std::vector<std::string> args, const fs::path& log) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Child() { kill_now(); }
-  void kill_now() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
 
 std::string integrity_check(const fs::path& db) {
   return server::sqlite::integrity_check_file(db.string());
@@ -129,7 +98,7 @@ int main(int argc, char** argv) {
   int port = 0;
   const auto start_server = [&] {
     fs::remove(dir / "port");
-    auto server = std::make_unique<Child>(
+    auto server = std::make_unique<hopper::ChildProcess>(
         std::vector<std::string>{HOPPER_SERVER_BINARY, "--db", (dir / "jobs.db").string(),
                                  "--listen", "127.0.0.1:" + std::to_string(port), "--tokens",
                                  (dir / "tokens").string(), "--port-file",
@@ -153,7 +122,7 @@ int main(int argc, char** argv) {
   int worker_serial = 0;
   const auto start_worker = [&] {
     const std::string id = "soak-" + std::to_string(worker_serial++);
-    return std::make_unique<Child>(
+    return std::make_unique<hopper::ChildProcess>(
         std::vector<std::string>{HOPPER_WORKER_BINARY, "--server",
                                  "127.0.0.1:" + std::to_string(port), "--token-file",
                                  (dir / "worker.token").string(), "--worker-id", id,
@@ -163,7 +132,7 @@ int main(int argc, char** argv) {
 
   const auto started = Clock::now();
   auto server = start_server();
-  std::vector<std::unique_ptr<Child>> workers;
+  std::vector<std::unique_ptr<hopper::ChildProcess>> workers;
   workers.push_back(start_worker());
   workers.push_back(start_worker());
   const auto channel = wire::make_channel({"127.0.0.1:" + std::to_string(port), "", ""});
@@ -197,7 +166,7 @@ int main(int argc, char** argv) {
     const bool kill_server = worker_kills >= worker_kills_wanted ||
                              (server_kills < server_kills_wanted && (server_behind || random() % 2));
     if (kill_server) {
-      server->kill_now();
+      server.reset();  // SIGKILL
       ++server_kills;
       if (const std::string report = integrity_check(dir / "jobs.db"); report != "ok") {
         ++integrity_failures;
@@ -207,7 +176,7 @@ int main(int argc, char** argv) {
       server = start_server();
     } else {
       auto& victim = workers[random() % workers.size()];
-      victim->kill_now();
+      victim.reset();  // SIGKILL
       ++worker_kills;
       victim = start_worker();
     }

@@ -239,11 +239,9 @@ TEST_F(ServiceFaults, AFullDiskTurnsHealthNotServingRefusesWritesAndRecoversWhen
   std::ofstream(dir_ / "fill").put('\n');
   ASSERT_TRUE(eventually([&] { return std::filesystem::exists(dir_ / "filled"); }, 20s));
   EXPECT_TRUE(eventually([&] { return health_status(channel_) == 2; }, 10s)) << server_->log();
-  v1::SubmitSweepRequest request;
-  request.set_request_id("while-the-disk-is-full");
-  *request.mutable_sweep() = seed_sweep(1000);
+  const v1::SweepSpec thousand = seed_sweep(1000);
   v1::SubmitSweepResponse response;
-  const grpc::Status refused = client_->SubmitSweep(call().get(), request, &response);
+  const grpc::Status refused = try_submit(thousand, "while-the-disk-is-full", response);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
   EXPECT_THAT(refused.error_message(), HasSubstr("disk is full; nothing was stored"));
   EXPECT_THAT(server_->log(), HasSubstr("health: NOT_SERVING"));
@@ -251,7 +249,7 @@ TEST_F(ServiceFaults, AFullDiskTurnsHealthNotServingRefusesWritesAndRecoversWhen
   std::ofstream(dir_ / "free").put('\n');
   EXPECT_TRUE(eventually([&] { return health_status(channel_) == 1; }, 10s)) << server_->log();
   // The same request, once space returns: stored once, the earlier sweep untouched.
-  const grpc::Status accepted = client_->SubmitSweep(call().get(), request, &response);
+  const grpc::Status accepted = try_submit(thousand, "while-the-disk-is-full", response);
   EXPECT_TRUE(accepted.ok()) << accepted.error_message();
   EXPECT_EQ(response.jobs(), 1000);
   EXPECT_FALSE(response.already_submitted());

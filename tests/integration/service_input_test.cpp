@@ -56,11 +56,8 @@ TEST_F(ServiceInput, ASceneNameOfAMegabyteIsRefusedNotCopiedIntoEveryJob) {
   start_server();
   v1::SweepSpec spec = seed_sweep(50);
   spec.mutable_base()->set_name(std::string(1 << 20, 'n'));
-  v1::SubmitSweepRequest request;
-  request.set_request_id("huge-name");
-  *request.mutable_sweep() = spec;
   v1::SubmitSweepResponse response;
-  const grpc::Status status = client_->SubmitSweep(call().get(), request, &response);
+  const grpc::Status status = try_submit(spec, "huge-name", response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(status.error_message(), HasSubstr("name: "));
   EXPECT_THAT(status.error_message(), HasSubstr("1048576 bytes; allowed text of at most 200 bytes"));
@@ -72,11 +69,8 @@ TEST_F(ServiceInput, AnUnknownCombinationIsRefusedNotRunAsAGrid) {
   start_server();
   v1::SweepSpec spec = seed_sweep(2);
   spec.set_combination(static_cast<v1::Combination>(7));
-  v1::SubmitSweepRequest request;
-  request.set_request_id("combination-7");
-  *request.mutable_sweep() = spec;
   v1::SubmitSweepResponse response;
-  const grpc::Status status = client_->SubmitSweep(call().get(), request, &response);
+  const grpc::Status status = try_submit(spec, "combination-7", response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(status.error_message(), HasSubstr("combination: 7 is not a combination"));
 }

@@ -152,14 +152,21 @@ class ServiceFixture : public ::testing::Test {
     return text;
   }
 
-  v1::SubmitSweepResponse submit(const v1::SweepSpec& spec, const std::string& request_id,
-                                 bool force = false) {
+  // SubmitSweep as the client token sends it, whatever the answer.
+  grpc::Status try_submit(const v1::SweepSpec& spec, const std::string& request_id,
+                          v1::SubmitSweepResponse& response, bool force = false) {
     v1::SubmitSweepRequest request;
     request.set_request_id(request_id);
     *request.mutable_sweep() = spec;
     request.set_force(force);
+    return client_->SubmitSweep(call().get(), request, &response);
+  }
+
+  // A submission that must be accepted.
+  v1::SubmitSweepResponse submit(const v1::SweepSpec& spec, const std::string& request_id,
+                                 bool force = false) {
     v1::SubmitSweepResponse response;
-    const grpc::Status status = client_->SubmitSweep(call().get(), request, &response);
+    const grpc::Status status = try_submit(spec, request_id, response, force);
     EXPECT_TRUE(status.ok()) << status.error_message();
     return response;
   }
