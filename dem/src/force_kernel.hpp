@@ -89,9 +89,9 @@ class ContactForceKernel final : public ForceKernel {
     const auto work = [&](Chunk& c) {
       c.begin_step(p, monitor.alarm_overlap_m);
       collect_touching_pairs(c, p, list, periodic_length_y_m);
-      for (std::size_t first = 0; first < c.touching.size(); first += ContactBlock::kSize) {
+      for (std::size_t first = 0; first < c.touching_count; first += ContactBlock::kSize) {
         const int count =
-            static_cast<int>(std::min<std::size_t>(ContactBlock::kSize, c.touching.size() - first));
+            static_cast<int>(std::min<std::size_t>(ContactBlock::kSize, c.touching_count - first));
         gather_block(c, p, list, first, count, periodic_length_y_m);
         evaluate_block(c.block, count, dt);
         scatter_block(c, p, list, first, count);
@@ -152,8 +152,11 @@ class ContactForceKernel final : public ForceKernel {
   struct Chunk {
     std::size_t begin = 0, end = 0, spill_end = 0;
     std::vector<double> spill_fx, spill_fy, spill_fz, spill_tx, spill_ty, spill_tz;
+    // The first touching_count (stretched_count) entries are this step's; the vectors only grow,
+    // so that no step value-initialises entries it is about to overwrite.
     std::vector<ListedPair> touching;
     std::vector<ListedPair> stretched_bridges;
+    std::size_t touching_count = 0, stretched_count = 0;
     ContactBlock block;
     OverlapMonitor monitor;
 
@@ -225,8 +228,10 @@ class ContactForceKernel final : public ForceKernel {
   void collect_touching_pairs(Chunk& c, const ParticleStore& p, NeighborList& list,
                               double periodic_length_y_m) const {
     const auto listed = static_cast<std::size_t>(list.offsets[c.end] - list.offsets[c.begin]);
-    c.touching.resize(listed);
-    if constexpr (Cohesion::enabled) c.stretched_bridges.resize(listed);
+    if (c.touching.size() < listed) c.touching.resize(listed);
+    if constexpr (Cohesion::enabled) {
+      if (c.stretched_bridges.size() < listed) c.stretched_bridges.resize(listed);
+    }
     std::size_t touching = 0, stretched = 0;
     for (std::size_t i = c.begin; i < c.end; ++i) {
       for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
@@ -248,8 +253,8 @@ class ContactForceKernel final : public ForceKernel {
         }
       }
     }
-    c.touching.resize(touching);
-    if constexpr (Cohesion::enabled) c.stretched_bridges.resize(stretched);
+    c.touching_count = touching;
+    c.stretched_count = stretched;
   }
 
   void gather_block(Chunk& c, const ParticleStore& p, const NeighborList& list, std::size_t first,
@@ -416,7 +421,8 @@ class ContactForceKernel final : public ForceKernel {
   // exponential's libm call would spill), so that the contacts cost what they cost dry.
   void compute_stretched_bridges(Chunk& c, ParticleStore& p, NeighborList& list,
                                  double periodic_length_y_m) const {
-    for (const ListedPair& b : c.stretched_bridges) {
+    for (std::size_t n = 0; n < c.stretched_count; ++n) {
+      const ListedPair& b = c.stretched_bridges[n];
       const auto i = static_cast<std::size_t>(b.particle);
       const auto j = static_cast<std::size_t>(list.neighbors[b.entry]);
       const PairSeparation s =
