@@ -26,9 +26,9 @@ extern "C" void on_interrupt(int) { interrupted = true; }
 // Live progress on stderr: one rewritten line on a terminal, a plain line per second otherwise.
 class ConsoleProgress final : public dem::RunObserver {
  public:
-  ConsoleProgress(bool show, std::string vtk_dir, double vtk_interval_s)
-      : show_(show), terminal_(isatty(STDERR_FILENO) == 1), vtk_dir_(std::move(vtk_dir)),
-        vtk_interval_s_(vtk_interval_s) {}
+  // The solver decides when a frame is due (scene.output.vtk_interval_s); this writes it.
+  ConsoleProgress(bool show, std::string vtk_dir)
+      : show_(show), terminal_(isatty(STDERR_FILENO) == 1), vtk_dir_(std::move(vtk_dir)) {}
 
   void on_progress(const dem::Progress& p) override {
     if (!show_) return;
@@ -68,7 +68,6 @@ class ConsoleProgress final : public dem::RunObserver {
   bool show_;
   bool terminal_;
   std::string vtk_dir_;
-  double vtk_interval_s_;
   double last_plain_line_s_ = -1e9;
   double fill_wall_s_ = 0;
   int frame_ = 0;
@@ -103,7 +102,7 @@ int run_command(const RunOptions& options) {
   if (!options.vtk_dir.empty() && scene.output.vtk_interval_s == 0) scene.output.vtk_interval_s = 0.02;
 
   std::signal(SIGINT, on_interrupt);
-  ConsoleProgress progress(!options.quiet, options.vtk_dir, scene.output.vtk_interval_s);
+  ConsoleProgress progress(!options.quiet, options.vtk_dir);
   dem::RunResult result;
   try {
     dem::Simulation simulation(scene, {.threads = options.threads});

@@ -17,17 +17,23 @@ std::string at(const std::string& source, const YAML::Node& node) {
 }  // namespace
 
 SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::SweepLimits& limits) {
-  SweepFileResult result;
-  const std::string source = path.string();
   const auto text = read_text_file(path);
   if (!text) {
-    result.errors.push_back(source + ": cannot be read");
+    SweepFileResult result;
+    result.errors.push_back(path.string() + ": cannot be read");
     return result;
   }
+  return read_sweep_text(*text, path.string(), path.parent_path(), limits);
+}
+
+SweepFileResult read_sweep_text(const std::string& text, const std::string& source,
+                                const std::filesystem::path& base_directory,
+                                const wire::SweepLimits& limits) {
+  SweepFileResult result;
   hopper::v1::SweepSpec spec;
   YAML::Node root;
   try {
-    root = YAML::Load(*text);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     result.errors.push_back(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
     return result;
@@ -39,7 +45,11 @@ SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::S
   std::set<std::string> seen;
   std::filesystem::path scene_path;
   for (const auto& entry : root) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar()) {
+      result.errors.push_back(at(source, entry.first) + "a key must be a plain name");
+      continue;
+    }
+    const std::string key = entry.first.Scalar();
     const YAML::Node& value = entry.second;
     if (!seen.insert(key).second) {
       result.errors.push_back(at(source, entry.first) + key + ": given twice");
@@ -48,7 +58,7 @@ SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::S
     if (key == "name" && value.IsScalar()) {
       spec.set_name(value.Scalar());
     } else if (key == "scene" && value.IsScalar()) {
-      scene_path = path.parent_path() / value.Scalar();
+      scene_path = base_directory / value.Scalar();
     } else if (key == "combination" && value.IsScalar()) {
       if (value.Scalar() == "grid") {
         spec.set_combination(hopper::v1::GRID);
@@ -60,8 +70,12 @@ SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::S
       }
     } else if (key == "axes" && value.IsMap()) {
       for (const auto& axis_entry : value) {
+        if (!axis_entry.first.IsScalar()) {
+          result.errors.push_back(at(source, axis_entry.first) + "axes: a key must be a plain name");
+          continue;
+        }
         auto* axis = spec.add_axes();
-        axis->set_key(axis_entry.first.as<std::string>());
+        axis->set_key(axis_entry.first.Scalar());
         const YAML::Node& values = axis_entry.second;
         if (!values.IsSequence()) {
           result.errors.push_back(at(source, values) + "axes." + axis->key() +

@@ -21,5 +21,10 @@ struct SweepFileResult {
 
 SweepFileResult read_sweep_file(const std::filesystem::path& path,
                                 const wire::SweepLimits& limits = {});
+// The same on a sweep file's text: `source_name` prefixes each message, and a relative `scene`
+// is read from `base_directory`.
+SweepFileResult read_sweep_text(const std::string& text, const std::string& source_name,
+                                const std::filesystem::path& base_directory,
+                                const wire::SweepLimits& limits = {});
 
 }  // namespace hopper

@@ -11,16 +11,20 @@ namespace server {
 constexpr std::size_t kMinTokenLength = 16;
 
 TokenTable TokenTable::load(const std::filesystem::path& path) {
-  TokenTable table;
   wire::require_private_file(path, "the tokens file");
-  std::istringstream lines(wire::read_file(path));
+  return parse(wire::read_file(path), path.string());
+}
+
+TokenTable TokenTable::parse(const std::string& text, const std::string& source_name) {
+  TokenTable table;
+  std::istringstream lines(text);
   std::string line;
   for (int number = 1; std::getline(lines, line); ++number) {
     std::istringstream words(line);
     std::string role, token, extra;
     words >> role >> token >> extra;
     if (role.empty() || role[0] == '#') continue;
-    const std::string where = path.string() + ":" + std::to_string(number) + ": ";
+    const std::string where = source_name + ":" + std::to_string(number) + ": ";
     if (token.empty() || !extra.empty()) throw std::runtime_error(where + "expected ROLE TOKEN");
     if (role != "client" && role != "worker") {
       throw std::runtime_error(where + "role '" + role + "' is not client or worker");
@@ -34,7 +38,7 @@ TokenTable TokenTable::load(const std::filesystem::path& path) {
       throw std::runtime_error(where + "token given twice");
     }
   }
-  if (table.roles_.empty()) throw std::runtime_error(path.string() + " holds no token");
+  if (table.roles_.empty()) throw std::runtime_error(source_name + " holds no token");
   return table;
 }
 

@@ -21,6 +21,8 @@ class TokenTable {
   // a token given twice, a token shorter than 16 characters, no token at all), or the file and
   // its mode when others may read or write it.
   static TokenTable load(const std::filesystem::path& path);
+  // The same rules on the file's text; `source_name` prefixes each message.
+  static TokenTable parse(const std::string& text, const std::string& source_name);
 
   // OK when the call's `authorization: Bearer TOKEN` names a token of the role;
   // UNAUTHENTICATED when it is missing, unknown or given twice, PERMISSION_DENIED for the other

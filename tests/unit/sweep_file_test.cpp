@@ -75,6 +75,15 @@ TEST_F(SweepFile, ProblemsNameTheLineAndTheKey) {
   EXPECT_THAT(read("scene: nowhere.yaml\n").errors, ElementsAre(HasSubstr("cannot be read")));
 }
 
+// Found by the sweep-file fuzzer: a key that is a list or a mapping threw out of the reader and
+// ended `hopper submit` with std::terminate.
+TEST_F(SweepFile, AKeyThatIsNotAPlainNameIsAnError) {
+  EXPECT_THAT(read("scene: base.yaml\n? [a, b]\n: 1\n").errors,
+              ElementsAre(HasSubstr("s.sweep.yaml:2: a key must be a plain name")));
+  EXPECT_THAT(read("scene: base.yaml\naxes:\n  ? {seed: 1}\n  : [1]\n").errors,
+              ElementsAre(HasSubstr(":3: axes: a key must be a plain name")));
+}
+
 TEST_F(SweepFile, InvalidJobIsRefusedWithTheServersMessage) {
   const auto result = read("scene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.001]\n");
   EXPECT_FALSE(result.spec.has_value());
