@@ -7,6 +7,7 @@
 #include <map>
 #include <mutex>
 #include <tuple>
+#include <type_traits>
 
 #include "sqlite.hpp"
 #include "wire/rpc.hpp"
@@ -198,10 +199,22 @@ struct JobStore::Impl {
   std::mutex mutex;
   std::vector<TransitionRecord> uncommitted;  // transitions of the open transaction
 
-  // Begins a method's transaction; pair with commit().
-  sqlite::Transaction begin() {
+  // Runs one store method's work as one transaction under the store's lock: committed when the
+  // work returns, rolled back when it throws. The transitions it made are announced after the
+  // commit, never before.
+  template <class Work>
+  auto transact(Work&& work) -> decltype(work()) {
+    std::lock_guard lock(mutex);
     uncommitted.clear();
-    return sqlite::Transaction(db);
+    sqlite::Transaction transaction(db);
+    if constexpr (std::is_void_v<decltype(work())>) {
+      work();
+      commit(transaction);
+    } else {
+      auto result = work();
+      commit(transaction);
+      return result;
+    }
   }
   void commit(sqlite::Transaction& transaction) {
     transaction.commit();
@@ -503,461 +516,450 @@ const StoreOptions& JobStore::options() const { return impl_->options; }
 SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::SweepSpec& spec,
                                      const std::vector<wire::ExpandedJob>& jobs, bool force,
                                      double now) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
   const std::string spec_bytes = deterministic_bytes(spec);
   const std::string spec_hash = wire::sha256_hex(spec_bytes + (force ? "\1" : "\0"));
-  sqlite::Transaction transaction = impl_->begin();
-  sqlite::Statement& existing =
-      db.prepare("SELECT id, spec_hash, job_count FROM sweeps WHERE request_id = ?");
-  existing.bind(request_id);
-  if (existing.step()) {
-    if (existing.text(1) != spec_hash) {
-      throw StoreError(StoreError::Code::already_exists,
-                       "request id '" + request_id + "' was used for sweep " +
-                           std::to_string(existing.integer(0)) + " with a different sweep");
+  return impl_->transact([&]() -> SubmitOutcome {
+    sqlite::Statement& existing =
+        db.prepare("SELECT id, spec_hash, job_count FROM sweeps WHERE request_id = ?");
+    existing.bind(request_id);
+    if (existing.step()) {
+      if (existing.text(1) != spec_hash) {
+        throw StoreError(StoreError::Code::already_exists,
+                         "request id '" + request_id + "' was used for sweep " +
+                             std::to_string(existing.integer(0)) + " with a different sweep");
+      }
+      SubmitOutcome outcome{existing.integer(0), static_cast<int>(existing.integer(2)), 0, true};
+      existing.reset();
+      sqlite::Statement& cached =
+          db.prepare("SELECT COUNT(*) FROM jobs WHERE sweep_id = ? AND from_cache = 1");
+      cached.bind(outcome.sweep_id);
+      cached.step();
+      outcome.from_cache = static_cast<int>(cached.integer(0));
+      return outcome;
     }
-    SubmitOutcome outcome{existing.integer(0), static_cast<int>(existing.integer(2)), 0, true};
-    existing.reset();
-    sqlite::Statement& cached =
-        db.prepare("SELECT COUNT(*) FROM jobs WHERE sweep_id = ? AND from_cache = 1");
-    cached.bind(outcome.sweep_id);
-    cached.step();
-    outcome.from_cache = static_cast<int>(cached.integer(0));
-    return outcome;
-  }
-  db.prepare(
-        "INSERT INTO sweeps(request_id, spec_hash, name, spec, job_count, created_at) "
-        "VALUES (?, ?, ?, ?, ?, ?)")
-      .bind(request_id, spec_hash, spec.name(), sqlite::Blob{spec_bytes}, static_cast<int>(jobs.size()), now)
-      .run();
-  SubmitOutcome outcome;
-  outcome.sweep_id = db.last_insert_rowid();
-  outcome.jobs = static_cast<int>(jobs.size());
-  for (const wire::ExpandedJob& expanded : jobs) {
-    Job parameters;
-    for (const auto& [key, value] : expanded.parameters) {
-      auto* p = parameters.add_parameters();
-      p->set_key(key);
-      p->set_value(value);
-    }
-    std::optional<Reuse> source;
-    if (!force) source = impl_->reusable_result(expanded.scene_hash, expanded.run_hash);
     db.prepare(
-          "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, run_hash, state, "
-          "from_cache, forced, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
-        .bind(outcome.sweep_id, expanded.index, sqlite::Blob{parameters.SerializeAsString()},
-              sqlite::Blob{expanded.scene.SerializeAsString()}, expanded.scene_hash,
-              expanded.run_hash, source ? "succeeded" : "queued", source.has_value(), force, now, now)
+          "INSERT INTO sweeps(request_id, spec_hash, name, spec, job_count, created_at) "
+          "VALUES (?, ?, ?, ?, ?, ?)")
+        .bind(request_id, spec_hash, spec.name(), sqlite::Blob{spec_bytes},
+              static_cast<int>(jobs.size()), now)
         .run();
-    const std::int64_t job_id = db.last_insert_rowid();
-    if (source) {
-      impl_->take_result(job_id, *source);
-      ++outcome.from_cache;
+    SubmitOutcome outcome;
+    outcome.sweep_id = db.last_insert_rowid();
+    outcome.jobs = static_cast<int>(jobs.size());
+    for (const wire::ExpandedJob& expanded : jobs) {
+      Job parameters;
+      for (const auto& [key, value] : expanded.parameters) {
+        auto* p = parameters.add_parameters();
+        p->set_key(key);
+        p->set_value(value);
+      }
+      std::optional<Reuse> source;
+      if (!force) source = impl_->reusable_result(expanded.scene_hash, expanded.run_hash);
+      db.prepare(
+            "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, run_hash, state, "
+            "from_cache, forced, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+          .bind(outcome.sweep_id, expanded.index, sqlite::Blob{parameters.SerializeAsString()},
+                sqlite::Blob{expanded.scene.SerializeAsString()}, expanded.scene_hash,
+                expanded.run_hash, source ? "succeeded" : "queued", source.has_value(), force, now,
+                now)
+          .run();
+      const std::int64_t job_id = db.last_insert_rowid();
+      if (source) {
+        impl_->take_result(job_id, *source);
+        ++outcome.from_cache;
+      }
+      Event event;
+      auto* transition = event.mutable_transition();
+      transition->set_from(v1::JOB_STATE_UNSPECIFIED);
+      transition->set_to(source ? v1::SUCCEEDED : v1::QUEUED);
+      if (source) transition->set_error(Impl::reused_result_note(*source));
+      impl_->append_event(outcome.sweep_id, job_id, std::move(event), now);
     }
-    Event event;
-    auto* transition = event.mutable_transition();
-    transition->set_from(v1::JOB_STATE_UNSPECIFIED);
-    transition->set_to(source ? v1::SUCCEEDED : v1::QUEUED);
-    if (source) transition->set_error(Impl::reused_result_note(*source));
-    impl_->append_event(outcome.sweep_id, job_id, std::move(event), now);
-  }
-  impl_->commit(transaction);
-  return outcome;
+    return outcome;
+  });
 }
 
 Sweep JobStore::get_sweep(std::int64_t sweep_id) {
-  std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction = impl_->begin();
-  Sweep s = impl_->sweep(sweep_id);
-  impl_->commit(transaction);
-  return s;
+  return impl_->transact([&]() -> Sweep {
+    Sweep s = impl_->sweep(sweep_id);
+    return s;
+  });
 }
 
 std::vector<Sweep> JobStore::list_sweeps(int limit) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  std::vector<std::int64_t> ids;
-  sqlite::Statement& rows = db.prepare("SELECT id FROM sweeps ORDER BY id DESC LIMIT ?");
-  rows.bind(limit);
-  while (rows.step()) ids.push_back(rows.integer(0));
-  std::vector<Sweep> sweeps;
-  for (std::int64_t id : ids) sweeps.push_back(impl_->sweep(id));
-  impl_->commit(transaction);
-  return sweeps;
+  return impl_->transact([&]() -> std::vector<Sweep> {
+    std::vector<std::int64_t> ids;
+    sqlite::Statement& rows = db.prepare("SELECT id FROM sweeps ORDER BY id DESC LIMIT ?");
+    rows.bind(limit);
+    while (rows.step()) ids.push_back(rows.integer(0));
+    std::vector<Sweep> sweeps;
+    for (std::int64_t id : ids) sweeps.push_back(impl_->sweep(id));
+    return sweeps;
+  });
 }
 
 std::vector<Job> JobStore::list_jobs(std::int64_t sweep_id) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  impl_->sweep(sweep_id);  // not_found
-  std::vector<Job> jobs;
-  sqlite::Statement& rows = db.prepare(std::string("SELECT ") + kJobColumns +
-                                       " FROM jobs WHERE sweep_id = ? ORDER BY job_index");
-  rows.bind(sweep_id);
-  while (rows.step()) jobs.push_back(job_from_row(rows));
-  impl_->commit(transaction);
-  return jobs;
+  return impl_->transact([&]() -> std::vector<Job> {
+    impl_->sweep(sweep_id);  // not_found
+    std::vector<Job> jobs;
+    sqlite::Statement& rows = db.prepare(std::string("SELECT ") + kJobColumns +
+                                         " FROM jobs WHERE sweep_id = ? ORDER BY job_index");
+    rows.bind(sweep_id);
+    while (rows.step()) jobs.push_back(job_from_row(rows));
+    return jobs;
+  });
 }
 
 Job JobStore::get_job(std::int64_t job_id) {
-  std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction = impl_->begin();
-  Job j = impl_->job(job_id);
-  impl_->commit(transaction);
-  return j;
+  return impl_->transact([&]() -> Job {
+    Job j = impl_->job(job_id);
+    return j;
+  });
 }
 
 std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  impl_->sweep(sweep_id);  // not_found
-  std::vector<v1::JobResult> out;
-  sqlite::Statement& rows = db.prepare(
-      std::string("SELECT ") + kJobColumns +
-      ", r.source_job_id, r.scene_hash, r.solver_version, r.worker_host, r.attempt, "
-      "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL, jobs.scene "
-      "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id WHERE jobs.sweep_id = ? "
-      "ORDER BY job_index");
-  rows.bind(sweep_id);
-  while (rows.step()) {
-    v1::JobResult entry;
-    *entry.mutable_job() = job_from_row(rows);
-    entry.mutable_scene()->ParseFromString(rows.text(24));
-    if (rows.integer(23) != 0) {
-      v1::Result* result = entry.mutable_result();
-      result->set_job_id(entry.job().job_id());
-      result->set_source_job_id(rows.integer(15));
-      result->set_scene_hash(rows.text(16));
-      result->set_solver_version(rows.text(17));
-      result->set_worker_host(rows.text(18));
-      result->set_attempt(static_cast<int>(rows.integer(19)));
-      result->set_started_at(rows.real(20));
-      result->set_finished_at(rows.real(21));
-      result->mutable_summary()->ParseFromString(rows.text(22));
+  return impl_->transact([&]() -> std::vector<v1::JobResult> {
+    impl_->sweep(sweep_id);  // not_found
+    std::vector<v1::JobResult> out;
+    sqlite::Statement& rows =
+        db.prepare(std::string("SELECT ") + kJobColumns +
+                   ", r.source_job_id, r.scene_hash, r.solver_version, r.worker_host, r.attempt, "
+                   "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL, jobs.scene "
+                   "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id WHERE jobs.sweep_id = ? "
+                   "ORDER BY job_index");
+    rows.bind(sweep_id);
+    while (rows.step()) {
+      v1::JobResult entry;
+      *entry.mutable_job() = job_from_row(rows);
+      entry.mutable_scene()->ParseFromString(rows.text(24));
+      if (rows.integer(23) != 0) {
+        v1::Result* result = entry.mutable_result();
+        result->set_job_id(entry.job().job_id());
+        result->set_source_job_id(rows.integer(15));
+        result->set_scene_hash(rows.text(16));
+        result->set_solver_version(rows.text(17));
+        result->set_worker_host(rows.text(18));
+        result->set_attempt(static_cast<int>(rows.integer(19)));
+        result->set_started_at(rows.real(20));
+        result->set_finished_at(rows.real(21));
+        result->mutable_summary()->ParseFromString(rows.text(22));
+      }
+      out.push_back(std::move(entry));
     }
-    out.push_back(std::move(entry));
-  }
-  impl_->commit(transaction);
-  return out;
+    return out;
+  });
 }
 
 std::vector<Event> JobStore::events_after(std::int64_t sweep_id, std::int64_t after_cursor,
                                           int limit) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  impl_->sweep(sweep_id);  // not_found
-  std::vector<Event> events;
-  sqlite::Statement& rows = db.prepare(
-      "SELECT cursor, payload FROM events WHERE sweep_id = ? AND cursor > ? ORDER BY cursor "
-      "LIMIT ?");
-  rows.bind(sweep_id, after_cursor, limit);
-  while (rows.step()) {
-    Event event;
-    event.ParseFromString(rows.text(1));
-    event.set_cursor(rows.integer(0));
-    events.push_back(std::move(event));
-  }
-  impl_->commit(transaction);
-  return events;
+  return impl_->transact([&]() -> std::vector<Event> {
+    impl_->sweep(sweep_id);  // not_found
+    std::vector<Event> events;
+    sqlite::Statement& rows = db.prepare(
+        "SELECT cursor, payload FROM events WHERE sweep_id = ? AND cursor > ? ORDER BY cursor "
+        "LIMIT ?");
+    rows.bind(sweep_id, after_cursor, limit);
+    while (rows.step()) {
+      Event event;
+      event.ParseFromString(rows.text(1));
+      event.set_cursor(rows.integer(0));
+      events.push_back(std::move(event));
+    }
+    return events;
+  });
 }
 
 std::int64_t JobStore::last_cursor() {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  sqlite::Statement& row = db.prepare("SELECT COALESCE(MAX(cursor), 0) FROM events");
-  row.bind();
-  row.step();
-  const std::int64_t cursor = row.integer(0);
-  impl_->commit(transaction);
-  return cursor;
+  return impl_->transact([&]() -> std::int64_t {
+    sqlite::Statement& row = db.prepare("SELECT COALESCE(MAX(cursor), 0) FROM events");
+    row.bind();
+    row.step();
+    const std::int64_t cursor = row.integer(0);
+    return cursor;
+  });
 }
 
 Sweep JobStore::cancel_sweep(std::int64_t sweep_id, double now) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  impl_->sweep(sweep_id);  // not_found
-  db.prepare("UPDATE sweeps SET cancel_requested = 1 WHERE id = ?").bind(sweep_id).run();
-  struct Open {
-    std::int64_t id;
-    JobState state;
-    int attempts;
-  };
-  std::vector<Open> open;
-  sqlite::Statement& rows = db.prepare(
-      "SELECT id, state, attempts FROM jobs WHERE sweep_id = ? AND state IN ('queued', 'running')");
-  rows.bind(sweep_id);
-  while (rows.step()) {
-    open.push_back({rows.integer(0), state_from_name(rows.text(1)), static_cast<int>(rows.integer(2))});
-  }
-  for (const Open& job : open) {
-    impl_->cancel_queued_or_flag(job.id, sweep_id, job.state, job.attempts, now);
-  }
-  Sweep s = impl_->sweep(sweep_id);
-  impl_->commit(transaction);
-  return s;
+  return impl_->transact([&]() -> Sweep {
+    impl_->sweep(sweep_id);  // not_found
+    db.prepare("UPDATE sweeps SET cancel_requested = 1 WHERE id = ?").bind(sweep_id).run();
+    struct Open {
+      std::int64_t id;
+      JobState state;
+      int attempts;
+    };
+    std::vector<Open> open;
+    sqlite::Statement& rows = db.prepare(
+        "SELECT id, state, attempts FROM jobs WHERE sweep_id = ? AND state IN ('queued', "
+        "'running')");
+    rows.bind(sweep_id);
+    while (rows.step()) {
+      open.push_back(
+          {rows.integer(0), state_from_name(rows.text(1)), static_cast<int>(rows.integer(2))});
+    }
+    for (const Open& job : open) {
+      impl_->cancel_queued_or_flag(job.id, sweep_id, job.state, job.attempts, now);
+    }
+    Sweep s = impl_->sweep(sweep_id);
+    return s;
+  });
 }
 
 Job JobStore::cancel_job(std::int64_t job_id, double now) {
-  std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction = impl_->begin();
-  const Job before = impl_->job(job_id);
-  impl_->cancel_queued_or_flag(job_id, before.sweep_id(), before.state(), before.attempts(), now);
-  Job after = impl_->job(job_id);
-  impl_->commit(transaction);
-  return after;
+  return impl_->transact([&]() -> Job {
+    const Job before = impl_->job(job_id);
+    impl_->cancel_queued_or_flag(job_id, before.sweep_id(), before.state(), before.attempts(), now);
+    Job after = impl_->job(job_id);
+    return after;
+  });
 }
 
 std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
                                                 const std::string& host,
                                                 const std::string& solver_version, double now) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  impl_->expire(now);
-  // Fair share: the sweep with the fewest running jobs goes first, the oldest on a tie, its
-  // lowest index first. An unforced job whose scene or run (a scene differing only in its steady
-  // window) runs for another job (of this server's solver version) is not eligible: it waits for
-  // that result instead of computing it a second time. complete() hands the result to the
-  // waiting jobs; settling here covers the rest (a result that landed before the job was queued
-  // again after an expired lease, say).
-  // In two steps, each along an index, so that a lease costs as many lookups as there are sweeps
-  // with queued jobs, not as there are queued jobs: those sweeps in the fair order (found by
-  // hopping along jobs_queue from one sweep id to the next), then in each the first eligible job.
-  sqlite::Statement& waiting_sweeps = db.prepare(
-      "WITH RECURSIVE waiting(sweep_id) AS ("
-      "SELECT (SELECT MIN(sweep_id) FROM jobs WHERE state = 'queued') "
-      "UNION ALL SELECT (SELECT MIN(j.sweep_id) FROM jobs j WHERE j.state = 'queued' "
-      "AND j.sweep_id > waiting.sweep_id) FROM waiting WHERE waiting.sweep_id IS NOT NULL) "
-      "SELECT w.sweep_id FROM waiting w WHERE w.sweep_id IS NOT NULL "
-      "ORDER BY (SELECT COUNT(*) FROM jobs r WHERE r.sweep_id = w.sweep_id "
-      "AND r.state = 'running'), w.sweep_id");
-  sqlite::Statement& pick = db.prepare(
-      "SELECT q.id, q.attempts, q.scene, q.scene_hash, q.run_hash, q.forced FROM jobs q "
-      "WHERE q.state = 'queued' AND q.sweep_id = ?2 AND (q.forced = 1 OR (NOT EXISTS (SELECT 1 "
-      "FROM jobs r WHERE r.state = 'running' AND r.scene_hash = q.scene_hash "
-      "AND r.solver_version = ?1) AND NOT EXISTS (SELECT 1 FROM jobs r "
-      "WHERE r.state = 'running' AND r.run_hash = q.run_hash AND r.solver_version = ?1))) "
-      "ORDER BY q.job_index LIMIT 1");
-  std::int64_t job_id = 0;
-  std::int64_t sweep_id = 0;
-  GrantedLease granted;
-  std::vector<std::int64_t> sweeps;
-  for (;;) {
-    sweeps.clear();
-    waiting_sweeps.bind();
-    while (waiting_sweeps.step()) sweeps.push_back(waiting_sweeps.integer(0));
-    waiting_sweeps.reset();
-    bool found = false;
-    int attempts = 0;
-    std::string scene_hash, run_hash;
-    bool forced = false;
-    for (const std::int64_t candidate : sweeps) {
-      pick.bind(impl_->options.solver_version, candidate);
-      if (pick.step()) {
-        found = true;
-        job_id = pick.integer(0);
-        sweep_id = candidate;
-        attempts = static_cast<int>(pick.integer(1));
-        granted.scene.ParseFromString(pick.text(2));
-        scene_hash = pick.text(3);
-        run_hash = pick.text(4);
-        forced = pick.integer(5) != 0;
+  return impl_->transact([&]() -> std::optional<GrantedLease> {
+    impl_->expire(now);
+    // Fair share: the sweep with the fewest running jobs goes first, the oldest on a tie, its
+    // lowest index first. An unforced job whose scene or run (a scene differing only in its steady
+    // window) runs for another job (of this server's solver version) is not eligible: it waits for
+    // that result instead of computing it a second time. complete() hands the result to the
+    // waiting jobs; settling here covers the rest (a result that landed before the job was queued
+    // again after an expired lease, say).
+    // In two steps, each along an index, so that a lease costs as many lookups as there are sweeps
+    // with queued jobs, not as there are queued jobs: those sweeps in the fair order (found by
+    // hopping along jobs_queue from one sweep id to the next), then in each the first eligible job.
+    sqlite::Statement& waiting_sweeps = db.prepare(
+        "WITH RECURSIVE waiting(sweep_id) AS ("
+        "SELECT (SELECT MIN(sweep_id) FROM jobs WHERE state = 'queued') "
+        "UNION ALL SELECT (SELECT MIN(j.sweep_id) FROM jobs j WHERE j.state = 'queued' "
+        "AND j.sweep_id > waiting.sweep_id) FROM waiting WHERE waiting.sweep_id IS NOT NULL) "
+        "SELECT w.sweep_id FROM waiting w WHERE w.sweep_id IS NOT NULL "
+        "ORDER BY (SELECT COUNT(*) FROM jobs r WHERE r.sweep_id = w.sweep_id "
+        "AND r.state = 'running'), w.sweep_id");
+    sqlite::Statement& pick = db.prepare(
+        "SELECT q.id, q.attempts, q.scene, q.scene_hash, q.run_hash, q.forced FROM jobs q "
+        "WHERE q.state = 'queued' AND q.sweep_id = ?2 AND (q.forced = 1 OR (NOT EXISTS (SELECT 1 "
+        "FROM jobs r WHERE r.state = 'running' AND r.scene_hash = q.scene_hash "
+        "AND r.solver_version = ?1) AND NOT EXISTS (SELECT 1 FROM jobs r "
+        "WHERE r.state = 'running' AND r.run_hash = q.run_hash AND r.solver_version = ?1))) "
+        "ORDER BY q.job_index LIMIT 1");
+    std::int64_t job_id = 0;
+    std::int64_t sweep_id = 0;
+    GrantedLease granted;
+    std::vector<std::int64_t> sweeps;
+    for (;;) {
+      sweeps.clear();
+      waiting_sweeps.bind();
+      while (waiting_sweeps.step()) sweeps.push_back(waiting_sweeps.integer(0));
+      waiting_sweeps.reset();
+      bool found = false;
+      int attempts = 0;
+      std::string scene_hash, run_hash;
+      bool forced = false;
+      for (const std::int64_t candidate : sweeps) {
+        pick.bind(impl_->options.solver_version, candidate);
+        if (pick.step()) {
+          found = true;
+          job_id = pick.integer(0);
+          sweep_id = candidate;
+          attempts = static_cast<int>(pick.integer(1));
+          granted.scene.ParseFromString(pick.text(2));
+          scene_hash = pick.text(3);
+          run_hash = pick.text(4);
+          forced = pick.integer(5) != 0;
+        }
+        pick.reset();
+        if (found) break;
       }
-      pick.reset();
-      if (found) break;
+      if (!found) return std::nullopt;  // the expiries and the reused results are kept
+      std::optional<Reuse> source;
+      if (!forced) source = impl_->reusable_result(scene_hash, run_hash);
+      if (!source) {
+        granted.attempt = attempts + 1;
+        break;
+      }
+      impl_->settle_from_result(job_id, sweep_id, attempts, *source, now);
     }
-    if (!found) {
-      impl_->commit(transaction);  // keep the expiries and the reused results
-      return std::nullopt;
-    }
-    std::optional<Reuse> source;
-    if (!forced) source = impl_->reusable_result(scene_hash, run_hash);
-    if (!source) {
-      granted.attempt = attempts + 1;
-      break;
-    }
-    impl_->settle_from_result(job_id, sweep_id, attempts, *source, now);
-  }
-  granted.lease.set_job_id(job_id);
-  granted.lease.set_lease_id(wire::random_id());
-  db.prepare(
-        "UPDATE jobs SET attempts = ?, worker = ?, worker_host = ?, solver_version = ?, "
-        "phase = '', discharged_fraction = 0, last_sample_wall_s = NULL, samples_stored = 0 "
-        "WHERE id = ?")
-      .bind(granted.attempt, worker_id, host, solver_version, job_id)
-      .run();
-  impl_->move(job_id, sweep_id, v1::QUEUED, v1::RUNNING, granted.attempt, worker_id, "", now,
-              Impl::NewLease{granted.lease.lease_id(), now + impl_->options.lease_duration_s});
-  impl_->commit(transaction);
-  return granted;
+    granted.lease.set_job_id(job_id);
+    granted.lease.set_lease_id(wire::random_id());
+    db.prepare(
+          "UPDATE jobs SET attempts = ?, worker = ?, worker_host = ?, solver_version = ?, "
+          "phase = '', discharged_fraction = 0, last_sample_wall_s = NULL, samples_stored = 0 "
+          "WHERE id = ?")
+        .bind(granted.attempt, worker_id, host, solver_version, job_id)
+        .run();
+    impl_->move(job_id, sweep_id, v1::QUEUED, v1::RUNNING, granted.attempt, worker_id, "", now,
+                Impl::NewLease{granted.lease.lease_id(), now + impl_->options.lease_duration_s});
+    return granted;
+  });
 }
 
 HeartbeatOutcome JobStore::heartbeat(const v1::Lease& lease, const v1::MetricSample& progress,
                                      double now) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  const LeasedJob job = impl_->check_lease(lease);
-  const double fraction =
-      progress.filled_mass_kg() > 0 ? progress.discharged_mass_kg() / progress.filled_mass_kg() : 0;
-  db.prepare(
-        "UPDATE jobs SET lease_expires_at = ?, phase = ?, discharged_fraction = ?, updated_at = ? "
-        "WHERE id = ?")
-      .bind(now + impl_->options.lease_duration_s, progress.phase(), fraction, now, lease.job_id())
-      .run();
-  impl_->commit(transaction);
-  return {job.cancel_requested};
+  return impl_->transact([&]() -> HeartbeatOutcome {
+    const LeasedJob job = impl_->check_lease(lease);
+    const double fraction = progress.filled_mass_kg() > 0
+                                ? progress.discharged_mass_kg() / progress.filled_mass_kg()
+                                : 0;
+    db.prepare(
+          "UPDATE jobs SET lease_expires_at = ?, phase = ?, discharged_fraction = ?, updated_at = "
+          "? "
+          "WHERE id = ?")
+        .bind(now + impl_->options.lease_duration_s, progress.phase(), fraction, now,
+              lease.job_id())
+        .run();
+    return {job.cancel_requested};
+  });
 }
 
 int JobStore::store_samples(const v1::Lease& lease, const std::vector<v1::MetricSample>& samples,
                             double now) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  const LeasedJob job = impl_->check_lease(lease);
-  sqlite::Statement& state =
-      db.prepare("SELECT last_sample_wall_s, samples_stored FROM jobs WHERE id = ?");
-  state.bind(lease.job_id());
-  state.step();
-  std::optional<double> last_wall = state.optional_real(0);
-  int stored = static_cast<int>(state.integer(1));
-  state.reset();
-  int kept = 0;
-  for (const v1::MetricSample& sample : samples) {
-    if (stored >= impl_->options.max_samples_per_job) break;
-    if (last_wall && sample.wall_s() < *last_wall + impl_->options.min_sample_interval_s) continue;
-    Event event;
-    *event.mutable_sample() = sample;
-    impl_->append_event(job.sweep_id, lease.job_id(), std::move(event), now);
-    last_wall = sample.wall_s();
-    ++stored;
-    ++kept;
-  }
-  db.prepare("UPDATE jobs SET last_sample_wall_s = ?, samples_stored = ? WHERE id = ?")
-      .bind(last_wall, stored, lease.job_id())
-      .run();
-  impl_->commit(transaction);
-  return kept;
+  return impl_->transact([&]() -> int {
+    const LeasedJob job = impl_->check_lease(lease);
+    sqlite::Statement& state =
+        db.prepare("SELECT last_sample_wall_s, samples_stored FROM jobs WHERE id = ?");
+    state.bind(lease.job_id());
+    state.step();
+    std::optional<double> last_wall = state.optional_real(0);
+    int stored = static_cast<int>(state.integer(1));
+    state.reset();
+    int kept = 0;
+    for (const v1::MetricSample& sample : samples) {
+      if (stored >= impl_->options.max_samples_per_job) break;
+      if (last_wall && sample.wall_s() < *last_wall + impl_->options.min_sample_interval_s)
+        continue;
+      Event event;
+      *event.mutable_sample() = sample;
+      impl_->append_event(job.sweep_id, lease.job_id(), std::move(event), now);
+      last_wall = sample.wall_s();
+      ++stored;
+      ++kept;
+    }
+    db.prepare("UPDATE jobs SET last_sample_wall_s = ?, samples_stored = ? WHERE id = ?")
+        .bind(last_wall, stored, lease.job_id())
+        .run();
+    return kept;
+  });
 }
 
 JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summary,
                             const std::string& worker_host, double started_at, double now,
                             const v1::DischargeEvents& events) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  const LeasedJob job = impl_->check_lease(lease);
-  JobState to = v1::SUCCEEDED;
-  std::string error;
-  if (summary.status() == "diverged") {
-    to = v1::FAILED;
-    error = "diverged: " + summary.message();
-  } else if (summary.status() == "cancelled") {
-    to = v1::CANCELLED;
-    error = "cancelled by a client";
-  }
-  std::string solver_version;
-  // The run can be read over another window if its events came whole; a job written before
-  // schema 4 has no run hash, and its run is never read again.
-  const bool readable = to == v1::SUCCEEDED && !job.run_hash.empty() &&
-                        events.exit_times_s_size() == summary.discharged_particles();
-  if (to == v1::SUCCEEDED) {
-    sqlite::Statement& version = db.prepare("SELECT solver_version FROM jobs WHERE id = ?");
-    version.bind(lease.job_id());
-    version.step();
-    solver_version = version.text(0);
-    version.reset();
-    const std::optional<std::string> run_hash =
-        job.run_hash.empty() ? std::nullopt : std::optional<std::string>(job.run_hash);
-    const std::string event_bytes = readable ? events.SerializeAsString() : std::string();
-    const std::optional<sqlite::Blob> event_blob =
-        readable ? std::optional<sqlite::Blob>(sqlite::Blob{event_bytes}) : std::nullopt;
-    db.prepare(
-          "INSERT INTO results(job_id, source_job_id, scene_hash, run_hash, solver_version, "
-          "worker_host, attempt, started_at, finished_at, summary, discharge_events) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
-        .bind(lease.job_id(), lease.job_id(), job.scene_hash, run_hash, solver_version, worker_host,
-              job.attempts, started_at, now, sqlite::Blob{summary.SerializeAsString()}, event_blob)
-        .run();
-  }
-  impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
-  if (to == v1::SUCCEEDED && solver_version == impl_->options.solver_version) {
-    // The jobs that waited for this scene take its result now, so their sweeps finish with it
-    // (a result of another solver version is never reused), and so do those that waited for its
-    // run under another steady window, if the worker sent the run's discharge events.
-    sqlite::Statement& waiting = db.prepare(
-        "SELECT id, sweep_id, attempts, scene_hash = ?1 FROM jobs WHERE state = 'queued' "
-        "AND forced = 0 AND (scene_hash = ?1 OR (?2 AND run_hash = ?3)) ORDER BY id");
-    waiting.bind(job.scene_hash, readable, job.run_hash);
-    std::vector<std::tuple<std::int64_t, std::int64_t, int, Reuse>> twins;
-    while (waiting.step()) {
-      twins.emplace_back(waiting.integer(0), waiting.integer(1), static_cast<int>(waiting.integer(2)),
-                         Reuse{lease.job_id(), waiting.integer(3) == 0});
+  return impl_->transact([&]() -> JobState {
+    const LeasedJob job = impl_->check_lease(lease);
+    JobState to = v1::SUCCEEDED;
+    std::string error;
+    if (summary.status() == "diverged") {
+      to = v1::FAILED;
+      error = "diverged: " + summary.message();
+    } else if (summary.status() == "cancelled") {
+      to = v1::CANCELLED;
+      error = "cancelled by a client";
     }
-    waiting.reset();
-    for (const auto& [twin, sweep, attempts, reuse] : twins) {
-      impl_->settle_from_result(twin, sweep, attempts, reuse, now);
+    std::string solver_version;
+    // The run can be read over another window if its events came whole; a job written before
+    // schema 4 has no run hash, and its run is never read again.
+    const bool readable = to == v1::SUCCEEDED && !job.run_hash.empty() &&
+                          events.exit_times_s_size() == summary.discharged_particles();
+    if (to == v1::SUCCEEDED) {
+      sqlite::Statement& version = db.prepare("SELECT solver_version FROM jobs WHERE id = ?");
+      version.bind(lease.job_id());
+      version.step();
+      solver_version = version.text(0);
+      version.reset();
+      const std::optional<std::string> run_hash =
+          job.run_hash.empty() ? std::nullopt : std::optional<std::string>(job.run_hash);
+      const std::string event_bytes = readable ? events.SerializeAsString() : std::string();
+      const std::optional<sqlite::Blob> event_blob =
+          readable ? std::optional<sqlite::Blob>(sqlite::Blob{event_bytes}) : std::nullopt;
+      db.prepare(
+            "INSERT INTO results(job_id, source_job_id, scene_hash, run_hash, solver_version, "
+            "worker_host, attempt, started_at, finished_at, summary, discharge_events) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+          .bind(lease.job_id(), lease.job_id(), job.scene_hash, run_hash, solver_version,
+                worker_host, job.attempts, started_at, now,
+                sqlite::Blob{summary.SerializeAsString()}, event_blob)
+          .run();
     }
-  }
-  impl_->commit(transaction);
-  return to;
+    impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error,
+                now);
+    if (to == v1::SUCCEEDED && solver_version == impl_->options.solver_version) {
+      // The jobs that waited for this scene take its result now, so their sweeps finish with it
+      // (a result of another solver version is never reused), and so do those that waited for its
+      // run under another steady window, if the worker sent the run's discharge events.
+      sqlite::Statement& waiting = db.prepare(
+          "SELECT id, sweep_id, attempts, scene_hash = ?1 FROM jobs WHERE state = 'queued' "
+          "AND forced = 0 AND (scene_hash = ?1 OR (?2 AND run_hash = ?3)) ORDER BY id");
+      waiting.bind(job.scene_hash, readable, job.run_hash);
+      std::vector<std::tuple<std::int64_t, std::int64_t, int, Reuse>> twins;
+      while (waiting.step()) {
+        twins.emplace_back(waiting.integer(0), waiting.integer(1),
+                           static_cast<int>(waiting.integer(2)),
+                           Reuse{lease.job_id(), waiting.integer(3) == 0});
+      }
+      waiting.reset();
+      for (const auto& [twin, sweep, attempts, reuse] : twins) {
+        impl_->settle_from_result(twin, sweep, attempts, reuse, now);
+      }
+    }
+    return to;
+  });
 }
 
 JobState JobStore::fail(const v1::Lease& lease, const std::string& error, bool retryable,
                         double now) {
-  std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction = impl_->begin();
-  const LeasedJob job = impl_->check_lease(lease);
-  JobState to = v1::FAILED;
-  if (job.cancel_requested) {
-    to = v1::CANCELLED;
-  } else if (retryable) {
-    to = job.attempts >= impl_->options.max_attempts ? v1::DEAD : v1::QUEUED;
-  }
-  impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
-  impl_->commit(transaction);
-  return to;
+  return impl_->transact([&]() -> JobState {
+    const LeasedJob job = impl_->check_lease(lease);
+    JobState to = v1::FAILED;
+    if (job.cancel_requested) {
+      to = v1::CANCELLED;
+    } else if (retryable) {
+      to = job.attempts >= impl_->options.max_attempts ? v1::DEAD : v1::QUEUED;
+    }
+    impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error,
+                now);
+    return to;
+  });
 }
 
 JobState JobStore::release(const v1::Lease& lease, double now) {
-  std::lock_guard lock(impl_->mutex);
   auto& db = impl_->db;
-  sqlite::Transaction transaction = impl_->begin();
-  const LeasedJob job = impl_->check_lease(lease);
-  const JobState to = job.cancel_requested ? v1::CANCELLED : v1::QUEUED;
-  impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker,
-              "handed back by worker " + job.worker, now);
-  if (to == v1::QUEUED) {
-    db.prepare("UPDATE jobs SET attempts = attempts - 1 WHERE id = ?").bind(lease.job_id()).run();
-  }
-  impl_->commit(transaction);
-  return to;
+  return impl_->transact([&]() -> JobState {
+    const LeasedJob job = impl_->check_lease(lease);
+    const JobState to = job.cancel_requested ? v1::CANCELLED : v1::QUEUED;
+    impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker,
+                "handed back by worker " + job.worker, now);
+    if (to == v1::QUEUED) {
+      db.prepare("UPDATE jobs SET attempts = attempts - 1 WHERE id = ?").bind(lease.job_id()).run();
+    }
+    return to;
+  });
 }
 
 int JobStore::expire_leases(double now) {
-  std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction = impl_->begin();
-  const int changed = impl_->expire(now);
-  impl_->commit(transaction);
-  return changed;
+  return impl_->transact([&]() -> int { return impl_->expire(now); });
 }
 
 void JobStore::probe_write(double now) {
-  std::lock_guard lock(impl_->mutex);
-  sqlite::Transaction transaction = impl_->begin();
-  impl_->db
-      .prepare("INSERT INTO write_probe(id, written_at) VALUES (1, ?) "
-               "ON CONFLICT(id) DO UPDATE SET written_at = excluded.written_at")
-      .bind(now)
-      .run();
-  impl_->commit(transaction);
+  impl_->transact([&] {
+    impl_->db
+        .prepare(
+            "INSERT INTO write_probe(id, written_at) VALUES (1, ?) "
+            "ON CONFLICT(id) DO UPDATE SET written_at = excluded.written_at")
+        .bind(now)
+        .run();
+  });
 }
 
 std::string JobStore::integrity_check() {
