@@ -4,6 +4,10 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <exception>
+#include <memory>
 #include <map>
 #include <mutex>
 #include <tuple>
@@ -197,31 +201,113 @@ struct JobStore::Impl {
   StoreOptions options;
   sqlite::Database db;
   std::mutex mutex;
-  std::vector<TransitionRecord> uncommitted;  // transitions of the open transaction
+  std::vector<TransitionRecord> uncommitted;  // transitions of the open transaction (its group)
 
-  // Runs one store method's work as one transaction under the store's lock: committed when the
-  // work returns, rolled back when it throws. The transitions it made are announced after the
-  // commit, never before.
+  // Group commit. SQLite has one writer and a commit costs a WAL fsync at full durability, so
+  // calls that arrive while another holds the store share its transaction: each runs inside a
+  // savepoint of the open transaction (a call that throws rolls back only its own work), and the
+  // last of them, the one that finds nobody waiting behind it, commits for all. No call returns
+  // before the commit that holds its work is durable; if that commit fails, every call of the
+  // group fails with its error, and the transitions of the group are never announced.
+  struct Group {
+    bool ended = false;
+    std::exception_ptr failure;  // of the group's commit, or of SQLite rolling it back
+  };
+  static constexpr int kMaxGroupCalls = 32;  // bounds the wait of the group's first call
+  std::atomic<int> arriving{0};              // calls waiting for the store's lock
+  std::shared_ptr<Group> open_group;         // null between transactions
+  int open_group_calls = 0;
+  std::condition_variable group_ended;
+
+  // Runs one store method's work as one transaction, or as its part of a group's (above).
   template <class Work>
   auto transact(Work&& work) -> decltype(work()) {
-    std::lock_guard lock(mutex);
-    uncommitted.clear();
-    sqlite::Transaction transaction(db);
-    if constexpr (std::is_void_v<decltype(work())>) {
-      work();
-      commit(transaction);
-    } else {
-      auto result = work();
-      commit(transaction);
-      return result;
+    using Result = decltype(work());
+    arriving.fetch_add(1);
+    std::unique_lock lock(mutex);
+    arriving.fetch_sub(1);
+    if (!open_group) {
+      db.execute("BEGIN IMMEDIATE");
+      open_group = std::make_shared<Group>();
+      open_group_calls = 0;
     }
+    const std::shared_ptr<Group> group = open_group;
+    ++open_group_calls;
+    const std::size_t announced_before = uncommitted.size();
+    std::exception_ptr own_failure;
+    std::conditional_t<std::is_void_v<Result>, bool, std::optional<Result>> result{};
+    try {
+      db.execute("SAVEPOINT store_call");
+      if constexpr (std::is_void_v<Result>) {
+        work();
+      } else {
+        result.emplace(work());
+      }
+      db.reset_statements();
+      db.execute("RELEASE store_call");
+    } catch (...) {
+      own_failure = std::current_exception();
+      undo_call(group, announced_before, own_failure);
+    }
+    if (!group->ended && arriving.load() > 0 && open_group_calls < kMaxGroupCalls) {
+      group_ended.wait(lock, [&] { return group->ended; });
+    } else if (!group->ended) {
+      commit_group(group);
+    }
+    if (own_failure) std::rethrow_exception(own_failure);
+    if (group->failure) std::rethrow_exception(group->failure);
+    if constexpr (!std::is_void_v<Result>) return std::move(*result);
   }
-  void commit(sqlite::Transaction& transaction) {
-    transaction.commit();
-    if (options.on_transition) {
+
+  // Rolls back one call's work; when that cannot be done alone (SQLite already rolled back the
+  // whole transaction after a full disk or an I/O error), the group ends with the call's failure.
+  void undo_call(const std::shared_ptr<Group>& group, std::size_t announced_before,
+                 const std::exception_ptr& failure) {
+    db.reset_statements();
+    try {
+      if (db.in_transaction()) {
+        db.execute("ROLLBACK TO store_call");
+        db.execute("RELEASE store_call");
+        uncommitted.erase(uncommitted.begin() + static_cast<std::ptrdiff_t>(announced_before),
+                          uncommitted.end());
+        return;
+      }
+    } catch (const sqlite::Error&) {
+      roll_back_group();
+    }
+    end_group(group, failure);
+  }
+
+  void commit_group(const std::shared_ptr<Group>& group) {
+    std::exception_ptr failure;
+    try {
+      db.reset_statements();
+      db.execute("COMMIT");
+    } catch (const sqlite::Error&) {
+      failure = std::current_exception();
+      roll_back_group();
+    }
+    if (!failure && options.on_transition) {
       for (const TransitionRecord& record : uncommitted) options.on_transition(record);
     }
+    end_group(group, failure);
+  }
+
+  void roll_back_group() {
+    if (!db.in_transaction()) return;
+    try {
+      db.execute("ROLLBACK");
+    } catch (const sqlite::Error&) {
+      // The next BEGIN reports the connection's state; the calls of this group already fail.
+    }
+  }
+
+  void end_group(const std::shared_ptr<Group>& group, std::exception_ptr failure) {
     uncommitted.clear();
+    group->failure = std::move(failure);
+    group->ended = true;
+    open_group.reset();
+    group_ended.notify_all();
   }
 
   explicit Impl(const StoreOptions& o) : options(o), db(o.path) {}

@@ -105,6 +105,8 @@ Statement& Database::prepare(const std::string& sql) {
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
 int Database::changes() const { return sqlite3_changes(db_); }
 
+bool Database::in_transaction() const { return sqlite3_get_autocommit(db_) == 0; }
+
 void Database::reset_statements() {
   for (auto& [sql, statement] : statements_) statement->reset();
 }

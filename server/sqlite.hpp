@@ -88,6 +88,9 @@ class Database {
   Statement& prepare(const std::string& sql);  // cached: prepared once per connection
   std::int64_t last_insert_rowid() const;
   int changes() const;
+  // False once a transaction has ended, including when SQLite rolled it back by itself after an
+  // error (a full disk, an I/O error) rather than when asked to.
+  bool in_transaction() const;
   // Resets every cached statement, so that none keeps a read snapshot past a transaction.
   void reset_statements();
 

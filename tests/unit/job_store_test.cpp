@@ -12,10 +12,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "minimal_scene.hpp"
@@ -1458,6 +1461,68 @@ TEST_F(JobStoreTest, WrongLeaseIdOfAKnownJobIsFailedPrecondition) {
   EXPECT_EQ(store_error([&] { store().complete(wrong, summary(), "h", kT0, kT0 + 1); }),
             StoreError::Code::failed_precondition);
   EXPECT_EQ(store().get_job(granted->lease.job_id()).state(), v1::RUNNING);
+}
+
+}  // namespace
+
+namespace {
+
+// Group commit (server/job_store.cpp): calls from many threads share transactions, each in a
+// savepoint. Every call's work must land exactly once, a call that fails must undo only its own
+// work, and each transition must be announced once, after its commit.
+TEST_F(JobStoreTest, ConcurrentCallsLoseNothingAndAFailedCallUndoesOnlyItself) {
+  constexpr int kThreads = 8;
+  constexpr int kJobs = 240;
+  std::mutex announced_mutex;
+  std::map<std::int64_t, int> succeeded_announcements;
+  options_.on_transition = [&](const server::TransitionRecord& record) {
+    std::lock_guard lock(announced_mutex);
+    if (record.to == v1::SUCCEEDED) ++succeeded_announcements[record.job_id];
+  };
+  v1::SweepSpec spec = sweep_spec(1);
+  v1::Axis* seeds = spec.add_axes();
+  seeds->set_key("seed");
+  for (int seed = 1; seed <= kJobs; ++seed) seeds->add_values(seed);
+  const std::int64_t sweep_id = submit("many", spec).sweep_id;
+
+  std::atomic<int> completed{0}, refused{0}, wrongly_accepted{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      const std::string worker = "w" + std::to_string(t);
+      for (int n = 0;; ++n) {
+        const auto granted = lease(worker, kT0 + 1);
+        if (!granted) return;
+        // A call that fails inside a group: its own work is undone, the others' is not.
+        v1::Lease stale = granted->lease;
+        stale.set_lease_id("not-" + stale.lease_id());
+        if (store_error([&] { store().heartbeat(stale, progress("discharge", n), kT0 + 2); })) {
+          ++refused;
+        } else {
+          ++wrongly_accepted;
+        }
+        store().heartbeat(granted->lease, progress("discharge", n), kT0 + 2);
+        store().complete(granted->lease, summary(), "host-" + worker, kT0 + 1, kT0 + 3);
+        ++completed;
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+
+  EXPECT_EQ(completed, kJobs);
+  EXPECT_EQ(refused, kJobs);
+  EXPECT_EQ(wrongly_accepted, 0);
+  EXPECT_EQ(succeeded_announcements.size(), static_cast<std::size_t>(kJobs));
+  for (const auto& [job, times] : succeeded_announcements) EXPECT_EQ(times, 1) << "job " << job;
+  open();  // what a restarted server would find
+  const std::vector<v1::Job> jobs = store().list_jobs(sweep_id);
+  ASSERT_THAT(jobs, SizeIs(kJobs));
+  for (const v1::Job& job : jobs) {
+    EXPECT_EQ(job.state(), v1::SUCCEEDED) << "job " << job.job_id();
+    EXPECT_EQ(job.attempts(), 1) << "job " << job.job_id();
+  }
+  EXPECT_THAT(store().results(sweep_id), SizeIs(kJobs));
+  EXPECT_EQ(store().integrity_check(), "ok");
 }
 
 }  // namespace
