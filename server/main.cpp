@@ -31,6 +31,7 @@ namespace {
 
 constexpr int kExitConfig = 2;
 constexpr int kExitUsage = 64;
+constexpr int kKeptServerThreads = 64;  // idle gRPC threads kept for the next calls
 
 struct Flags {
   std::string db;
@@ -183,6 +184,10 @@ int main(int argc, char** argv) {
   // would split clients and workers between two databases. One port, one queue.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(flags.max_message_bytes);
+  // gRPC's synchronous server keeps 2 idle threads by default and starts a thread for each call
+  // beyond them, which ends when its call does: with 64 workers, a profile showed the server
+  // creating and tearing down threads on every call. Keep enough of them.
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, kKeptServerThreads);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
   interceptors.push_back(server::malformed_request_interceptor_factory());
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
