@@ -8,6 +8,7 @@
 //
 //   bench_chaos_soak [--jobs 200] [--server-kills 50] [--worker-kills 50] [--lease-s 2]
 //                    [--seed 1] [--timeout-s 1200]
+#include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 #include <unistd.h>
 
@@ -72,20 +73,15 @@ std::unique_ptr<grpc::ClientContext> context(std::chrono::milliseconds deadline 
 int main(int argc, char** argv) {
   int jobs = 200, server_kills_wanted = 50, worker_kills_wanted = 50, lease_s = 2, seed = 1;
   int timeout_s = 1200;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i];
-    const int value = std::atoi(argv[i + 1]);
-    if (flag == "--jobs") jobs = value;
-    else if (flag == "--server-kills") server_kills_wanted = value;
-    else if (flag == "--worker-kills") worker_kills_wanted = value;
-    else if (flag == "--lease-s") lease_s = value;
-    else if (flag == "--seed") seed = value;
-    else if (flag == "--timeout-s") timeout_s = value;
-    else {
-      std::fprintf(stderr, "bench_chaos_soak: unknown flag %s\n", flag.c_str());
-      return 64;
-    }
-  }
+  CLI::App app{"Chaos soak: a sweep of small jobs while the server and the workers are killed "
+               "with kill -9 at random; checks that every job succeeds exactly once."};
+  app.add_option("--jobs", jobs, "jobs in the sweep")->check(CLI::Range(1, 100000));
+  app.add_option("--server-kills", server_kills_wanted, "server kills")->check(CLI::NonNegativeNumber);
+  app.add_option("--worker-kills", worker_kills_wanted, "worker kills")->check(CLI::NonNegativeNumber);
+  app.add_option("--lease-s", lease_s, "the server's --lease-s, s")->check(CLI::Range(1, 3600));
+  app.add_option("--seed", seed, "seed of the kill schedule");
+  app.add_option("--timeout-s", timeout_s, "give up after this long, s")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
   const fs::path dir = fs::temp_directory_path() / ("hopper-soak-" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);

@@ -5,10 +5,14 @@
 //   bench_service [--workers 16] [--jobs 4000] [--samples-per-report 100] [--reports 200]
 //   bench_service --samples-per-job 1000 [--workers 16] [--jobs 10000]
 //   bench_service --idle-watchers 256
+//   bench_service --load-workers 500 --job-s 1 --run-s 30
 // The third opens that many watch streams on a sweep that never moves and reads the server's CPU
 // time over 20 s.
+// The fourth is a load run (measure_load below): workers that behave as real ones on jobs of
+// --job-s seconds, to check docs/service.md's capacity model.
 // The second form stores that many samples with every job (one report before its completion) at
 // full durability, and prints the server's memory as the store grows instead.
+#include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
 #include <spawn.h>
@@ -328,29 +332,177 @@ int measure_idle_watchers(int watchers) {
   return opened == watchers ? 0 : 1;
 }
 
+// A load run: `workers` fake workers that each behave as a real worker with the defaults on jobs of
+// `job_s` of wall time (a lease, one ReportMetrics with one sample a second, a Heartbeat every
+// 10 s, the completion), for `run_s`. Prints what they asked of the server, what it did, and how
+// long the workers waited for it.
+int measure_load(int workers, double job_s, double run_s) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("hopper-bench-" + std::to_string(getpid()) + "-load");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
+  std::filesystem::permissions(dir / "tokens", std::filesystem::perms::owner_read |
+                                                   std::filesystem::perms::owner_write);
+  Server server;
+  start_server(server, dir, "full");
+  if (server.port == 0) {
+    std::fprintf(stderr, "bench_service: the server did not start\n");
+    return 1;
+  }
+  auto channel = wire::make_channel({"127.0.0.1:" + std::to_string(server.port), "", ""});
+  auto client = v1::HopperService::NewStub(channel);
+  const int jobs = static_cast<int>(1.5 * workers * (run_s / job_s + 2)) + workers;
+  for (int first = 0; first < jobs; first += 1000) {
+    v1::SubmitSweepRequest submit;
+    v1::SubmitSweepResponse submitted;
+    submit.set_request_id("load-" + std::to_string(first));
+    *submit.mutable_sweep() = trivial_sweep(std::min(1000, jobs - first));
+    if (!client->SubmitSweep(context(kClient).get(), submit, &submitted).ok()) {
+      std::fprintf(stderr, "bench_service: submit failed\n");
+      return 1;
+    }
+  }
+
+  // The window skips the first job of every worker (their starts are staggered over one job); the
+// latencies are of every call.
+  const auto start = Clock::now();
+  const auto seconds = [](double s) {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  };
+  const Clock::time_point window_start = start + seconds(job_s + 2);
+  const Clock::time_point end = window_start + seconds(run_s);
+  std::atomic<long> completed{0}, calls{0}, failed{0};
+  double waited_s = 0;  // under mutex
+  std::mutex mutex;
+  std::vector<double> lease_ms, report_ms;
+  const auto elapsed_ms = [](Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  };
+  std::vector<std::thread> threads;
+  for (int w = 0; w < workers; ++w) {
+    threads.emplace_back([&, w] {
+      auto stub = v1::WorkerService::NewStub(channel);
+      std::vector<double> my_leases, my_reports;
+      double my_wait_ms = 0;
+      std::this_thread::sleep_until(start + seconds(job_s * w / workers));
+      while (Clock::now() < end) {
+        v1::LeaseJobRequest lease;
+        lease.set_worker_id("load-" + std::to_string(w));
+        lease.set_free_slots(1);
+        v1::LeaseJobResponse granted;
+        auto t0 = Clock::now();
+        if (!stub->LeaseJob(context(kWorker).get(), lease, &granted).ok() || !granted.granted()) {
+          ++failed;
+          return;
+        }
+        const double lease_wait = elapsed_ms(t0);
+        const auto job_start = Clock::now();
+        const Clock::time_point job_end = job_start + seconds(job_s);
+        auto next_report = job_start + 1s;
+        auto next_heartbeat = job_start + 10s;
+        double wait = lease_wait;
+        long my_calls = 2;
+        for (int sample = 1;; ++sample) {
+          std::this_thread::sleep_until(std::min(next_report, job_end));
+          if (Clock::now() >= job_end) break;
+          v1::ReportMetricsRequest report;
+          *report.mutable_lease() = granted.lease();
+          auto* progress = report.add_samples();
+          progress->set_phase("discharge");
+          progress->set_wall_s(sample);
+          progress->set_discharged_mass_kg(1e-4 * sample);
+          v1::ReportMetricsResponse reported;
+          t0 = Clock::now();
+          if (!stub->ReportMetrics(context(kWorker).get(), report, &reported).ok()) ++failed;
+          const double report_wait = elapsed_ms(t0);
+          wait += report_wait;
+          my_reports.push_back(report_wait);
+          ++my_calls;
+          next_report += 1s;
+          if (Clock::now() >= next_heartbeat) {
+            v1::HeartbeatRequest heartbeat;
+            *heartbeat.mutable_lease() = granted.lease();
+            *heartbeat.mutable_progress() = *progress;
+            v1::HeartbeatResponse beat;
+            t0 = Clock::now();
+            if (!stub->Heartbeat(context(kWorker).get(), heartbeat, &beat).ok()) ++failed;
+            wait += elapsed_ms(t0);
+            ++my_calls;
+            next_heartbeat += 10s;
+          }
+        }
+        v1::CompleteJobRequest complete;
+        *complete.mutable_lease() = granted.lease();
+        complete.mutable_summary()->set_status("completed");
+        v1::JobStateResponse state;
+        t0 = Clock::now();
+        if (!stub->CompleteJob(context(kWorker).get(), complete, &state).ok()) ++failed;
+        wait += elapsed_ms(t0);
+        // A job counts where it ends: the window's rate is the server's, whatever the job length.
+        if (const auto now = Clock::now(); now >= window_start && now < end) {
+          ++completed;
+          calls += my_calls;
+          my_wait_ms += wait;
+          my_leases.push_back(lease_wait);
+        }
+      }
+      std::lock_guard lock(mutex);
+      lease_ms.insert(lease_ms.end(), my_leases.begin(), my_leases.end());
+      report_ms.insert(report_ms.end(), my_reports.begin(), my_reports.end());
+      waited_s += my_wait_ms / 1000;
+    });
+  }
+  std::this_thread::sleep_until(window_start);
+  const double cpu_before = process_cpu_s(server.pid);
+  std::this_thread::sleep_until(end);
+  const double server_cpu = (process_cpu_s(server.pid) - cpu_before) / run_s;
+  for (auto& t : threads) t.join();
+  const double achieved = completed / run_s;
+  std::printf("| workers | job s | jobs/s asked (workers / job s) | jobs/s done | server calls/s | "
+              "worker time waiting for the server | lease p50, p99 ms | report p50, p99 ms | "
+              "server CPU (cores) | failed calls |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| %d | %.3g | %.0f | %.0f | %.0f | %.1f%% | %.1f, %.1f | %.1f, %.1f | %.2f | %ld |\n",
+              workers, job_s, workers / job_s, achieved, calls / run_s,
+              100 * waited_s / (completed * job_s + waited_s), percentile(lease_ms, 0.5),
+              percentile(lease_ms, 0.99), percentile(report_ms, 0.5), percentile(report_ms, 0.99),
+              server_cpu, static_cast<long>(failed));
+  std::filesystem::remove_all(dir);
+  return failed == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int workers = 16, jobs = 4000, samples_per_report = 100, reports = 200, samples_per_job = 0;
-  int idle_watchers = 0;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i];
-    const int value = std::atoi(argv[i + 1]);
-    if (flag == "--workers") workers = value;
-    else if (flag == "--jobs") jobs = value;
-    else if (flag == "--samples-per-report") samples_per_report = value;
-    else if (flag == "--reports") reports = value;
-    else if (flag == "--samples-per-job") samples_per_job = value;
-    else if (flag == "--idle-watchers") idle_watchers = value;
-    else {
-      std::fprintf(stderr, "usage: bench_service [--workers N] [--jobs N] [--samples-per-report N] "
-                           "[--reports N] [--samples-per-job N] [--idle-watchers N]\n");
-      return 64;
-    }
-  }
+  int idle_watchers = 0, load_workers = 0;
+  double job_s = 1, run_s = 30;
+  CLI::App app{"Throughput of the job service with trivial jobs: a real hopper-server on loopback, "
+               "fake workers as threads (see the comment at the top of bench/service_bench.cpp)."};
+  app.add_option("--workers", workers, "fake workers")->check(CLI::Range(1, 4096));
+  app.add_option("--jobs", jobs, "jobs queued")->check(CLI::Range(1, 1000000));
+  app.add_option("--samples-per-report", samples_per_report, "samples in each ReportMetrics")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--reports", reports, "ReportMetrics calls of each worker")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--samples-per-job", samples_per_job,
+                 "store this many samples with every job and print the server's memory instead")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--idle-watchers", idle_watchers,
+                 "open this many idle watch streams and print the server's CPU share instead")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--load-workers", load_workers,
+                 "a load run: this many workers on jobs of --job-s, for --run-s")
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--job-s", job_s, "wall time of one job in the load run, s")
+      ->check(CLI::Range(0.1, 600.0));
+  app.add_option("--run-s", run_s, "length of the load run's measured window, s")
+      ->check(CLI::Range(5.0, 3600.0));
+  CLI11_PARSE(app, argc, argv);
+  if (load_workers > 0) return measure_load(load_workers, job_s, run_s);
   if (idle_watchers > 0) return measure_idle_watchers(idle_watchers);
   if (samples_per_job > 0) {
-    const Figures f = measure("full", workers, jobs, 0, 0, std::min(samples_per_job, 1000));
+    const Figures f = measure("full", workers, jobs, 0, 0, samples_per_job);
     std::printf("| jobs | samples stored with them | server RSS after 1/4, 1/2, all (MiB) | peak RSS "
                 "(MiB) | database + WAL (MiB) | jobs/s |\n|---|---|---|---|---|---|\n");
     std::printf("| %d | %ld | %.0f, %.0f, %.0f | %.0f | %.0f | %.0f |\n", f.cycles, f.job_samples,
