@@ -52,6 +52,37 @@ TEST_F(ServiceFaults, ServerKilledRepeatedlyMidSweepLosesAndDuplicatesNothing) {
   EXPECT_EQ(integrity_check(dir_ / "jobs.db"), "ok");
 }
 
+// A short lease and a server that is killed and back within a second, again and again: the
+// worker's heartbeat must reach the restarted server before the lease runs out, so the job keeps
+// its first lease. Before the worker's lease-holding calls waited for the channel to be ready,
+// they failed fast while it reconnected and the lease expired (issue 20's outside probe).
+TEST_F(ServiceFaults, ALiveWorkerKeepsItsShortLeaseWhileTheServerIsKilledAndRestarted) {
+  const std::vector<std::string> short_lease = {"--lease-s", "3"};
+  start_server(short_lease);
+  Process& worker = start_worker();
+  const auto submitted = submit(seed_sweep(1, slow_scene(1500)), "short-lease");
+  ASSERT_TRUE(eventually([&] {
+    const auto job = job_at(*client_, submitted.sweep_id(), 0);
+    return job && job->state() == v1::RUNNING;
+  }, 30s));
+  int kills = 0;
+  for (; kills < 5; ++kills) {
+    std::this_thread::sleep_for(1500ms);
+    const auto job = job_at(*client_, submitted.sweep_id(), 0);
+    if (!job || job->state() != v1::RUNNING) break;
+    server_->signal(SIGKILL);
+    ASSERT_EQ(server_->wait_exit(5s), 128 + SIGKILL);
+    std::this_thread::sleep_for(500ms);
+    start_server(short_lease);
+  }
+  EXPECT_GE(kills, 3) << "the job ended before the server was killed three times";
+  ASSERT_TRUE(finished_within(submitted.sweep_id(), 120s)) << server_->log();
+  const auto all = results(submitted.sweep_id());
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].job().state(), v1::SUCCEEDED) << all[0].job().last_error();
+  EXPECT_EQ(all[0].job().attempts(), 1) << worker.log();
+}
+
 TEST_F(ServiceFaults, JobWhoseWorkerAlwaysCrashesEndsDeadWhileTheRestComplete) {
   start_server({"--lease-s", "1", "--max-attempts", "2"});
   Process* worker = &start_worker();
