@@ -3,10 +3,14 @@
 #include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <cstring>
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <map>
 #include <mutex>
@@ -192,6 +196,24 @@ struct Reuse {
   std::int64_t source_job_id = 0;
   bool read_over_own_window = false;
 };
+
+// SQLite opens a file it cannot write and fails only at the first write, with "unable to open
+// database file"; the store needs to write the file and, beside it, its WAL and shared-memory
+// files. Say which, up front.
+const StoreOptions& require_writable_location(const StoreOptions& options) {
+  const std::filesystem::path file(options.path);
+  const std::filesystem::path folder = file.has_parent_path() ? file.parent_path() : ".";
+  const auto refuse = [&](const std::string& what) {
+    throw std::runtime_error(options.path + ": " + what + " (" + std::strerror(errno) +
+                             "); the job store writes the database and, beside it, its -wal and "
+                             "-shm files");
+  };
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) refuse("cannot write in " + folder.string());
+  if (::access(file.c_str(), F_OK) == 0 && ::access(file.c_str(), W_OK) != 0) {
+    refuse("the database file is not writable");
+  }
+  return options;
+}
 
 }  // namespace
 
@@ -553,7 +575,8 @@ struct JobStore::Impl {
   }
 };
 
-JobStore::JobStore(const StoreOptions& options) : impl_(std::make_unique<Impl>(options)) {
+JobStore::JobStore(const StoreOptions& options)
+    : impl_(std::make_unique<Impl>(require_writable_location(options))) {
   auto& db = impl_->db;
   db.execute("PRAGMA busy_timeout = " + std::to_string(options.busy_timeout_ms));
   const auto all = migrations();

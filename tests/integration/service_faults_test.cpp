@@ -288,6 +288,41 @@ TEST_F(ServiceFaults, AFullDiskTurnsHealthNotServingRefusesWritesAndRecoversWhen
   EXPECT_EQ(sweep(response.sweep_id()).jobs(), 1000);
 }
 
+// The database's folder read-only (a bind mount of it, made read-only in user and mount
+// namespaces the test creates): the server refuses to start, naming the file and the reason,
+// and leaves the store as it was; on a writable mount again, everything is there.
+TEST_F(ServiceFaults, AReadOnlyDatabaseIsRefusedAtStartAndFoundWholeWhenWritableAgain) {
+  const auto folder = dir_ / "store";
+  std::filesystem::create_directories(folder);
+  const auto database = folder / "jobs.db";
+  const std::string read_only_mount =
+      "mount --bind \"$0\" \"$0\" && mount -o remount,ro,bind \"$0\" && exec \"$@\"";
+  const std::string probe = "/usr/bin/unshare -rm /bin/sh -c '" + read_only_mount + "' " +
+                            folder.string() + " /bin/true >/dev/null 2>&1";
+  if (std::system(probe.c_str()) != 0) {
+    GTEST_SKIP() << "needs user and mount namespaces (unshare -rm) and a read-only bind mount in "
+                    "them; this machine refuses them";
+  }
+  start_server({}, {}, database);
+  const auto before = submit(seed_sweep(2), "before-read-only");
+  server_->signal(SIGTERM);
+  ASSERT_EQ(server_->wait_exit(10s), 0) << server_->log();
+  const auto bytes_before = slurp(database);
+
+  Process refused({"/usr/bin/unshare", "-rm", "/bin/sh", "-c", read_only_mount, folder.string(),
+                   HOPPER_SERVER_BINARY, "--db", database.string(), "--listen", "127.0.0.1:0",
+                   "--tokens", (dir_ / "tokens").string()},
+                  dir_ / "read-only.log");
+  EXPECT_EQ(refused.wait_exit(20s), 2) << refused.log();
+  EXPECT_THAT(refused.log(), HasSubstr(database.string() + ": cannot write in " + folder.string() +
+                                       " (Read-only file system)"));
+  EXPECT_EQ(slurp(database), bytes_before);
+
+  start_server({}, {}, database);
+  EXPECT_EQ(sweep(before.sweep_id()).jobs(), 2);
+  EXPECT_EQ(integrity_check(database), "ok");
+}
+
 TEST_F(ServiceFaults, WorkerSigtermHandsItsJobBackWithoutCountingTheAttempt) {
   start_server();
   Process& leaving = start_worker({"--grace-s", "0.2"});

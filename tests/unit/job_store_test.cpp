@@ -1394,6 +1394,13 @@ TEST_F(JobStoreTest, NewerSchemaVersionIsRefused) {
 }
 
 // Another program's SQLite file is not taken for an empty job store.
+TEST_F(JobStoreTest, AFolderThatCannotBeWrittenIsNamed) {
+  options_.path = (dir_ / "missing" / "jobs.sqlite").string();
+  EXPECT_THAT(runtime_error_message([&] { open(); }),
+              HasSubstr("jobs.sqlite: cannot write in " + (dir_ / "missing").string() +
+                        " (No such file or directory)"));
+}
+
 TEST_F(JobStoreTest, ForeignSqliteFileIsRefused) {
   {
     RawDb raw(path_);
