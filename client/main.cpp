@@ -39,8 +39,7 @@ int main(int argc, char** argv) {
   hopper::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand("run", "Run one scene in-process and print its summary");
   run_cmd->add_option("scene", run.scene_path, "Scene file (YAML); see docs/scene.md")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   run_cmd->add_flag("--json", run.json, "Print only the JSON summary on stdout");
   run_cmd->add_option("--vtk", run.vtk_dir, "Write VTK particle frames into this directory");
   run_cmd->add_option("--out", run.output_dir,

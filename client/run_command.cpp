@@ -79,7 +79,7 @@ int run_command(const RunOptions& options) {
   SceneFileResult file = read_scene_file(options.scene_path);
   if (!file.scene) {
     for (const std::string& error : file.errors) std::cerr << "error: " << error << '\n';
-    return 2;
+    return file.unreadable ? 1 : 2;
   }
   for (const std::string& warning : file.warnings) std::cerr << "warning: " << warning << '\n';
   dem::Scene scene = *file.scene;

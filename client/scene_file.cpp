@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <set>
@@ -51,6 +52,10 @@ void flatten(const YAML::Node& node, const std::string& prefix, const std::strin
 
 SceneKeys read_scene_keys(const std::string& yaml_text, const std::string& source) {
   SceneKeys out;
+  if (const auto problem = not_yaml_text(yaml_text)) {
+    out.errors.push_back(source + ": " + *problem + "; a scene file is YAML text");
+    return out;
+  }
   Flattened flat;
   try {
     const YAML::Node root = YAML::Load(yaml_text);
@@ -98,18 +103,55 @@ SceneFileResult read_scene_text(const std::string& yaml_text, const std::string&
 }
 
 std::optional<std::string> read_text_file(const std::filesystem::path& path) {
-  std::ifstream in(path);
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
 }
 
+std::string unreadable_reason(const std::filesystem::path& path) {
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  if (status.type() == std::filesystem::file_type::not_found) return "no such file";
+  if (status.type() == std::filesystem::file_type::directory) return "a folder, not a file";
+  if (error) return error.message();
+  if (status.type() != std::filesystem::file_type::regular) return "not a regular file";
+  return "cannot be read (permission denied?)";
+}
+
+std::optional<std::string> not_yaml_text(const std::string& text) {
+  const auto byte_at = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char lead = byte_at(i);
+    if (lead == 0) return "not a text file: byte " + std::to_string(i) + " is 0";
+    // The length of a UTF-8 sequence from its first byte; 0 for a byte no sequence starts with.
+    const std::size_t length = lead < 0x80                    ? 1
+                               : lead >= 0xC2 && lead <= 0xDF ? 2
+                               : lead >= 0xE0 && lead <= 0xEF ? 3
+                               : lead >= 0xF0 && lead <= 0xF4 ? 4
+                                                              : 0;
+    bool valid = length > 0 && i + length <= text.size();
+    for (std::size_t k = 1; valid && k < length; ++k) valid = (byte_at(i + k) & 0xC0) == 0x80;
+    if (!valid) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", lead);
+      return "not UTF-8 text: byte " + std::to_string(i) + " (" + hex +
+             ") is not part of a UTF-8 character";
+    }
+    i += length;
+  }
+  return std::nullopt;
+}
+
 SceneFileResult read_scene_file(const std::filesystem::path& path) {
   const auto text = read_text_file(path);
   if (!text) {
     SceneFileResult result;
-    result.errors.push_back(path.string() + ": cannot be read");
+    result.errors.push_back(path.string() + ": " + unreadable_reason(path));
+    result.unreadable = true;
     return result;
   }
   return read_scene_text(*text, path.string());

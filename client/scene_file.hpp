@@ -18,6 +18,7 @@ struct SceneFileResult {
   std::vector<std::string> errors;
   // The same form, for a valid scene outside a model's fitted range.
   std::vector<std::string> warnings;
+  bool unreadable = false;  // the file could not be read at all (errors says why)
 };
 
 // The dotted keys of a scene file before validation, with the line of each.
@@ -32,6 +33,11 @@ SceneKeys read_scene_keys(const std::string& yaml_text, const std::string& sourc
 
 // A whole text file, or nothing if it cannot be read.
 std::optional<std::string> read_text_file(const std::filesystem::path& path);
+// Why a file cannot be read: "no such file", "a folder, not a file", or the system's reason.
+std::string unreadable_reason(const std::filesystem::path& path);
+// What makes a file's bytes unfit for YAML, which is UTF-8 text (a NUL byte, a byte that is not
+// UTF-8, with its offset), or nothing: said plainly, before the YAML parser quotes raw bytes.
+std::optional<std::string> not_yaml_text(const std::string& text);
 
 SceneFileResult read_scene_file(const std::filesystem::path& path);
 SceneFileResult read_scene_text(const std::string& yaml_text, const std::string& source_name);

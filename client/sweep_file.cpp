@@ -20,7 +20,7 @@ SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::S
   const auto text = read_text_file(path);
   if (!text) {
     SweepFileResult result;
-    result.errors.push_back(path.string() + ": cannot be read");
+    result.errors.push_back(path.string() + ": " + unreadable_reason(path));
     return result;
   }
   return read_sweep_text(*text, path.string(), path.parent_path(), limits);
@@ -30,6 +30,10 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
                                 const std::filesystem::path& base_directory,
                                 const wire::SweepLimits& limits) {
   SweepFileResult result;
+  if (const auto problem = not_yaml_text(text)) {
+    result.errors.push_back(source + ": " + *problem + "; a sweep file is YAML text");
+    return result;
+  }
   hopper::v1::SweepSpec spec;
   YAML::Node root;
   try {
@@ -114,7 +118,8 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
 
   const auto scene_text = read_text_file(scene_path);
   if (!scene_text) {
-    result.errors.push_back(source + ": scene: " + scene_path.string() + " cannot be read");
+    result.errors.push_back(source + ": scene: " + scene_path.string() + ": " +
+                            unreadable_reason(scene_path));
     return result;
   }
   const SceneKeys base = read_scene_keys(*scene_text, scene_path.string());

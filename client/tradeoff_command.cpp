@@ -250,7 +250,8 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
   }
   const auto text = read_text_file(options.scene_path);
   if (!text) {
-    std::cerr << "error: " << options.scene_path << " cannot be read\n";
+    std::cerr << "error: " << options.scene_path << ": " << unreadable_reason(options.scene_path)
+              << '\n';
     return kExitInvalid;
   }
   const SceneKeys keys = read_scene_keys(*text, options.scene_path);

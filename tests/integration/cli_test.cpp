@@ -117,10 +117,22 @@ TEST_F(HopperCli, DivergedRunExitsThree) {
   EXPECT_THAT(o.err, HasSubstr("exceeds numerics.max_overlap_fraction"));
 }
 
-TEST_F(HopperCli, MissingFileIsAUsageError) {
-  const Outcome o = run("run " + (dir_ / "nope.yaml").string());
-  EXPECT_EQ(o.exit_code, 64);
-  EXPECT_THAT(o.err, HasSubstr("nope.yaml"));
+// As README.md and docs/cli.md say: a scene that cannot be read is an I/O error (1), with the
+// path and the reason; it was CLI11's usage error (64) before.
+TEST_F(HopperCli, MissingOrUnreadableSceneExitsOneSayingWhy) {
+  const Outcome missing = run("run " + (dir_ / "nope.yaml").string());
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.err, HasSubstr((dir_ / "nope.yaml").string() + ": no such file"));
+  const Outcome folder = run("run " + dir_.string());
+  EXPECT_EQ(folder.exit_code, 1);
+  EXPECT_THAT(folder.err, HasSubstr(dir_.string() + ": a folder, not a file"));
+}
+
+// A binary file is named as such, not quoted byte by byte by the YAML parser.
+TEST_F(HopperCli, ABinarySceneIsSaidToBeNotText) {
+  const Outcome o = run("run " + write_scene(std::string("seed: 1\n\x7f" "ELF\0\1", 14)).string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_THAT(o.err, HasSubstr(": not a text file: byte 12 is 0; a scene file is YAML text"));
 }
 
 TEST_F(HopperCli, UnknownFlagIsAUsageError) {

@@ -130,7 +130,18 @@ TEST(SceneFile, UnreadableFileReported) {
   const std::string path = source_path("scenes/no-such-scene.yaml");
   const hopper::SceneFileResult result = hopper::read_scene_file(path);
   EXPECT_FALSE(result.scene.has_value());
-  EXPECT_THAT(result.errors, ElementsAre(AllOf(StartsWith(path), HasSubstr("cannot be read"))));
+  EXPECT_THAT(result.errors, ElementsAre(AllOf(StartsWith(path), HasSubstr(": no such file"))));
+  EXPECT_TRUE(result.unreadable);
+}
+
+TEST(SceneFile, BytesThatAreNotUtf8TextAreNamedWithTheirOffset) {
+  EXPECT_THAT(hopper::read_scene_text(std::string("seed: 1\0", 8), "a.yaml").errors,
+              ElementsAre("a.yaml: not a text file: byte 7 is 0; a scene file is YAML text"));
+  EXPECT_THAT(hopper::read_scene_text("name: caf\xE9\n", "b.yaml").errors,
+              ElementsAre("b.yaml: not UTF-8 text: byte 9 (0xE9) is not part of a UTF-8 character; a "
+                          "scene file is YAML text"));
+  // Well-formed UTF-8 is text: a name in Greek reads as a name.
+  EXPECT_THAT(hopper::read_scene_keys("name: \xCE\xB8\n", "c.yaml").errors, IsEmpty());
 }
 
 TEST(SceneFile, ErrorsOfAFileStartWithItsPath) {

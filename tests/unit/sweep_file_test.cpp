@@ -72,7 +72,8 @@ TEST_F(SweepFile, ProblemsNameTheLineAndTheKey) {
   EXPECT_THAT(read("scene: base.yaml\naxes:\n  seed: [1, two]\n").errors,
               ElementsAre(HasSubstr(":3: axes.seed: 'two' is not a number")));
   EXPECT_THAT(read("axes:\n  seed: [1]\n").errors, ElementsAre(HasSubstr("scene: missing")));
-  EXPECT_THAT(read("scene: nowhere.yaml\n").errors, ElementsAre(HasSubstr("cannot be read")));
+  EXPECT_THAT(read("scene: nowhere.yaml\n").errors,
+              ElementsAre(HasSubstr("scene: " + (dir_ / "nowhere.yaml").string() + ": no such file")));
 }
 
 // Found by the sweep-file fuzzer: a key that is a list or a mapping threw out of the reader and
