@@ -3,6 +3,8 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+
+#include <cstdint>
 #include <string>
 
 #include "text/number_text.hpp"
@@ -16,10 +18,12 @@ inline std::string parameter_text(const std::string& key, double value, int digi
                                              : wire::axis_value_text(key, value);
 }
 
-// The same in JSON: the name as a string, else the number itself (every digit).
+// The same in JSON: the name as a string, a whole-number key's value as an integer (seed 3, not
+// 3.0), else the number itself (every digit).
 inline nlohmann::ordered_json parameter_json(const std::string& key, double value) {
-  return wire::axis_value_names(key).empty() ? nlohmann::ordered_json(value)
-                                             : nlohmann::ordered_json(wire::axis_value_text(key, value));
+  if (!wire::axis_value_names(key).empty()) return wire::axis_value_text(key, value);
+  if (wire::whole_number_key(key)) return static_cast<std::int64_t>(value);
+  return value;
 }
 
 }  // namespace hopper

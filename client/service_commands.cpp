@@ -3,9 +3,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <string_view>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -217,8 +219,13 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
   }
   std::vector<std::string> columns = {"job_id", "index"};
   columns.insert(columns.end(), axis_keys.begin(), axis_keys.end());
+  // The resolved Bond number says something of its own only where no axis gives it already.
+  const bool bond_number_is_an_axis =
+      std::find(axis_keys.begin(), axis_keys.end(), "liquid.bond_number") != axis_keys.end();
   for (const char* c : {"state", "status", "discharge_rate_kg_s", "discharge_rate_standard_error_kg_s",
-                        "bulk_density_kg_m3", "bond_number", "wall_s", "attempts", "scene_hash"}) {
+                        "bulk_density_kg_m3", "bond_number", "wall_s", "attempts", "from_cache",
+                        "scene_hash"}) {
+    if (bond_number_is_an_axis && std::string_view(c) == "bond_number") continue;
     columns.push_back(c);
   }
   auto cell = [&](const nlohmann::ordered_json& row, const std::string& column) -> std::string {

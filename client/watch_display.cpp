@@ -60,7 +60,9 @@ void WatchDisplay::print_plain(const v1::Event& event) {
   out_ << label(event.job_id()) << ": ";
   if (event.has_transition()) {
     const auto& t = event.transition();
-    out_ << wire::job_state_name(t.from()) << " -> " << wire::job_state_name(t.to());
+    // A job's first transition comes from no state: it was just submitted.
+    out_ << (t.from() == v1::JOB_STATE_UNSPECIFIED ? "submitted" : wire::job_state_name(t.from()))
+         << " -> " << wire::job_state_name(t.to());
     if (!t.worker().empty()) out_ << " (" << t.worker() << ", attempt " << t.attempt() << ")";
     if (!t.error().empty()) out_ << ": " << t.error();
   } else {

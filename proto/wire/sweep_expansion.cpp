@@ -42,10 +42,6 @@ const std::map<std::string, std::string>& alternatives() {
   return table;
 }
 
-bool whole_number_key(const std::string& key) {
-  return key == "seed" || key == "particles.count" || !axis_value_names(key).empty();
-}
-
 void apply(dem::RawScene& keys, const std::string& key, double value) {
   if (const std::string& other = alternatives().at(key); !other.empty()) keys.erase(other);
   keys[key] = axis_value_text(key, value);
@@ -150,6 +146,10 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
 }
 
 }  // namespace
+
+bool whole_number_key(const std::string& key) {
+  return key == "seed" || key == "particles.count" || !axis_value_names(key).empty();
+}
 
 const std::vector<std::string>& axis_value_names(const std::string& key) {
   static const std::vector<std::string> none;

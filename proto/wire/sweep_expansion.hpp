@@ -51,6 +51,9 @@ std::string axis_value_names_text(const std::string& key);
 // The number of a name of an enumerated key; nullopt for a numeric key or an unknown name.
 std::optional<double> axis_value_of_name(const std::string& key, const std::string& name);
 
+// An axis whose values must be whole numbers: seed, particles.count and the enumerated keys.
+bool whole_number_key(const std::string& key);
+
 // An axis value as a scene file writes it: the name of an enumerated key's value, a whole
 // number for seed and particles.count, the shortest exact decimal otherwise.
 std::string axis_value_text(const std::string& key, double value);

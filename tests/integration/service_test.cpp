@@ -22,6 +22,7 @@ namespace service_test {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 TEST_F(ServiceFixture, SweepOnTwoWorkersSucceedsWithOneResultPerJobStreamedInOrder) {
   start_server();
@@ -392,6 +393,8 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   EXPECT_EQ(watched.exit_code, 0) << watched.err;
   EXPECT_THAT(watched.out, HasSubstr("finished: 6 succeeded"));
   EXPECT_THAT(watched.out, HasSubstr("[hopper.outlet_width_m=0.008, seed=2]: running -> succeeded"));
+  EXPECT_THAT(watched.out, HasSubstr("seed=2]: submitted -> queued"));
+  EXPECT_THAT(watched.out, Not(HasSubstr("unspecified")));
 
   const CliOutcome csv = hopper_cli(dir_, "results " + id + " --format csv" + connection);
   ASSERT_EQ(csv.exit_code, 0) << csv.err;
@@ -399,6 +402,7 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   std::string line;
   std::getline(lines, line);
   EXPECT_THAT(line, HasSubstr("job_id,index,hopper.outlet_width_m,seed,state,status,discharge_rate_kg_s"));
+  EXPECT_THAT(line, HasSubstr(",attempts,from_cache,scene_hash"));
   // The CSV and the JSON carry the same numbers, digit for digit.
   const CliOutcome json = hopper_cli(dir_, "results " + id + " --format json" + connection);
   ASSERT_EQ(json.exit_code, 0) << json.err;
@@ -415,6 +419,9 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
     EXPECT_EQ(std::stoll(cells[0]), row["job_id"].get<std::int64_t>());
     EXPECT_EQ(std::stod(cells[2]), row["hopper.outlet_width_m"].get<double>());
     EXPECT_EQ(std::stod(cells[6]), row["discharge_rate_kg_s"].get<double>());
+    // A seed is a whole number in both, not 1.0.
+    EXPECT_THAT(cells[3], ::testing::MatchesRegex("[0-9]+"));
+    EXPECT_TRUE(row["seed"].is_number_integer()) << row["seed"];
     ++rows;
   }
   EXPECT_EQ(rows, 6);
