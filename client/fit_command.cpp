@@ -152,7 +152,7 @@ int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOp
   v1::SweepFit fit;
   const grpc::Status status = client->stub->GetFit(client->context().get(), request, &fit);
   if (!status.ok()) {
-    report_rpc_error(status, "fit");
+    client->report_error(status, "fit");
     return 1;
   }
   if (options.json) {

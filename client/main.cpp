@@ -99,6 +99,13 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--out", plot_dir, "Directory for the figures")->capture_default_str();
   CLI::App* cancel_cmd = app.add_subcommand("cancel", "Cancel a sweep's queued and running jobs");
   add_sweep_id(cancel_cmd);
+  std::int64_t job_id = 0;
+  CLI::App* cancel_job_cmd = app.add_subcommand(
+      "cancel-job", "Cancel one job: at once if queued, at its next heartbeat if running");
+  cancel_job_cmd->add_option("job", job_id, "Job id (hopper jobs SWEEP lists them)")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  add_connection(cancel_job_cmd, connection);
   CLI::App* jobs_cmd = app.add_subcommand("jobs", "List a sweep's jobs and their states");
   add_sweep_id(jobs_cmd);
   CLI::App* sweeps_cmd = app.add_subcommand("sweeps", "List the server's sweeps, newest first");
@@ -192,6 +199,7 @@ int main(int argc, char** argv) {
     return hopper::results_command(connection, sweep_id, f);
   }
   if (*cancel_cmd) return hopper::cancel_command(connection, sweep_id);
+  if (*cancel_job_cmd) return hopper::cancel_job_command(connection, job_id);
   if (*fit_cmd) return hopper::fit_command(connection, sweep_id, fit);
   if (*plot_cmd) return hopper::plot_command(connection, sweep_id, plot_dir);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);

@@ -60,6 +60,7 @@ std::optional<ServiceClient> connect_client(const Connection& connection) {
     ServiceClient client;
     client.token = wire::read_token_file(connection.token_file);
     client.stub = v1::HopperService::NewStub(wire::make_channel(connection.channel));
+    client.tls = !connection.channel.tls_ca_file.empty();
     return client;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
@@ -67,9 +68,15 @@ std::optional<ServiceClient> connect_client(const Connection& connection) {
   }
 }
 
-int report_rpc_error(const grpc::Status& status, const char* what) {
+int ServiceClient::report_error(const grpc::Status& status, const char* what) const {
   std::cerr << "error: " << what << ": " << status.error_message() << " (gRPC status "
             << status.error_code() << ")\n";
+  // A TLS server closes a plain connection without a word; gRPC says only "Socket closed".
+  if (!tls && status.error_code() == grpc::StatusCode::UNAVAILABLE &&
+      status.error_message().find("Socket closed") != std::string::npos) {
+    std::cerr << "hint: the server closed the connection at once, as a server that speaks TLS "
+                 "does to a plain client; give its CA certificate with --tls-ca\n";
+  }
   return kExitRpc;
 }
 
@@ -100,7 +107,7 @@ int submit_sweep_spec(const Connection& connection, const v1::SweepSpec& spec,
     if (status.error_code() != grpc::StatusCode::UNAVAILABLE) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(500 << attempt));
   }
-  if (!status.ok()) return report_rpc_error(status, "submit");
+  if (!status.ok()) return client->report_error(status, "submit");
   if (sweep_id) *sweep_id = response.sweep_id();
   if (options.json) {
     nlohmann::ordered_json j = {{"sweep_id", response.sweep_id()},
@@ -125,7 +132,7 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
     request.set_sweep_id(sweep_id);
     v1::ListJobsResponse response;
     const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
-    if (!status.ok()) return report_rpc_error(status, "watch");
+    if (!status.ok()) return client->report_error(status, "watch");
     for (const auto& job : response.jobs()) jobs[job.job_id()] = job;
   }
   WatchDisplay display(jobs, isatty(STDOUT_FILENO) == 1, std::cout);
@@ -148,7 +155,7 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
     const bool retry = status.error_code() == grpc::StatusCode::UNAVAILABLE ||
                        status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
     if (!retry || std::chrono::steady_clock::now() - failing_since > 5min) {
-      return report_rpc_error(status, "watch");
+      return client->report_error(status, "watch");
     }
     std::cerr << "watch: " << status.error_message() << "; reconnecting from event " << cursor << '\n';
     std::this_thread::sleep_for(1s);
@@ -157,7 +164,7 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
   request.set_sweep_id(sweep_id);
   v1::Sweep sweep;
   const grpc::Status status = client->stub->GetSweep(client->context().get(), request, &sweep);
-  if (!status.ok()) return report_rpc_error(status, "watch");
+  if (!status.ok()) return client->report_error(status, "watch");
   display.finish();
   std::cout << "sweep " << sweep_id << " finished: " << counts_text(sweep) << '\n';
   return all_succeeded(sweep) ? 0 : kExitWatchedFailure;
@@ -172,7 +179,7 @@ std::optional<v1::GetResultsResponse> fetch_results(const Connection& connection
   v1::GetResultsResponse response;
   const grpc::Status status = client->stub->GetResults(client->context().get(), request, &response);
   if (!status.ok()) {
-    report_rpc_error(status, command);
+    client->report_error(status, command);
     return std::nullopt;
   }
   return response;
@@ -276,9 +283,24 @@ int cancel_command(const Connection& connection, std::int64_t sweep_id) {
   request.set_sweep_id(sweep_id);
   v1::Sweep sweep;
   const grpc::Status status = client->stub->CancelSweep(client->context().get(), request, &sweep);
-  if (!status.ok()) return report_rpc_error(status, "cancel");
+  if (!status.ok()) return client->report_error(status, "cancel");
   std::cout << "sweep " << sweep_id << ": cancel requested; " << counts_text(sweep)
             << " (running jobs stop at their next heartbeat)\n";
+  return 0;
+}
+
+int cancel_job_command(const Connection& connection, std::int64_t job_id) {
+  auto client = connect_client(connection);
+  if (!client) return kExitRpc;
+  v1::CancelJobRequest request;
+  request.set_job_id(job_id);
+  v1::Job job;
+  const grpc::Status status = client->stub->CancelJob(client->context().get(), request, &job);
+  if (!status.ok()) return client->report_error(status, "cancel-job");
+  std::cout << "job " << job_id << " (sweep " << job.sweep_id() << "): "
+            << wire::job_state_name(job.state());
+  if (job.state() == v1::RUNNING) std::cout << "; cancel requested, it stops at its next heartbeat";
+  std::cout << '\n';
   return 0;
 }
 
@@ -288,7 +310,7 @@ int sweeps_command(const Connection& connection) {
   v1::ListSweepsRequest request;
   v1::ListSweepsResponse response;
   const grpc::Status status = client->stub->ListSweeps(client->context().get(), request, &response);
-  if (!status.ok()) return report_rpc_error(status, "sweeps");
+  if (!status.ok()) return client->report_error(status, "sweeps");
   for (const auto& s : response.sweeps()) {
     std::cout << s.sweep_id() << "  " << (s.name().empty() ? "-" : s.name()) << "  " << s.jobs()
               << " jobs: " << counts_text(s) << (s.finished() ? "" : " (in progress)") << '\n';
@@ -303,7 +325,7 @@ int jobs_command(const Connection& connection, std::int64_t sweep_id) {
   request.set_sweep_id(sweep_id);
   v1::ListJobsResponse response;
   const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
-  if (!status.ok()) return report_rpc_error(status, "jobs");
+  if (!status.ok()) return client->report_error(status, "jobs");
   for (const auto& j : response.jobs()) {
     std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  " << wire::job_state_name(j.state())
               << "  attempts " << j.attempts();

@@ -1,4 +1,5 @@
-// The client's commands against a hopper-server: submit, watch, results, cancel, sweeps, jobs.
+// The client's commands against a hopper-server: submit, watch, results, cancel, cancel-job,
+// sweeps, jobs.
 #pragma once
 
 #include <chrono>
@@ -21,14 +22,15 @@ struct Connection {
 struct ServiceClient {
   std::string token;
   std::unique_ptr<hopper::v1::HopperService::Stub> stub;
+  bool tls = false;  // the channel speaks TLS (--tls-ca)
   // A call context carrying the token and a deadline.
   std::unique_ptr<grpc::ClientContext> context(
       std::chrono::milliseconds deadline = std::chrono::seconds(30)) const;
+  // Prints a refused or failed call on stderr (naming `what`, the command); returns exit code 1.
+  int report_error(const grpc::Status& status, const char* what) const;
 };
 // Prints why on stderr and returns nothing when the server or token is missing or unreadable.
 std::optional<ServiceClient> connect_client(const Connection& connection);
-// Prints a refused or failed call on stderr; returns the exit code 1.
-int report_rpc_error(const grpc::Status& status, const char* what);
 // Every job result of a sweep; prints why (naming `command`) and returns nothing on failure.
 std::optional<hopper::v1::GetResultsResponse> fetch_results(const Connection& connection,
                                                             std::int64_t sweep_id, const char* command);
@@ -58,6 +60,8 @@ enum class ResultsFormat { table, csv, json };
 int results_command(const Connection& connection, std::int64_t sweep_id, ResultsFormat format);
 
 int cancel_command(const Connection& connection, std::int64_t sweep_id);
+// CancelJob: prints the job's state after the request.
+int cancel_job_command(const Connection& connection, std::int64_t job_id);
 int sweeps_command(const Connection& connection);
 int jobs_command(const Connection& connection, std::int64_t sweep_id);
 

@@ -208,6 +208,11 @@ int main(int argc, char** argv) {
     std::cerr << '\n';
     return 1;
   }
+  // By name too, as probes ask (`grpc_health_probe -service hopper.v1.HopperService`); the
+  // calls below without a name then set every one of them.
+  for (const char* service : {"hopper.v1.HopperService", "hopper.v1.WorkerService"}) {
+    server->GetHealthCheckService()->SetServingStatus(service, true);
+  }
   server->GetHealthCheckService()->SetServingStatus(true);
   spdlog::info("listening on {} (port {}), database {}, {} durability, solver {}", flags.listen,
                port, flags.db, flags.durability, HOPPER_VERSION);

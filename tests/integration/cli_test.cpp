@@ -62,7 +62,7 @@ output: {sample_interval_s: 0.01}
 
 TEST_F(HopperCli, HelpOnEveryCommand) {
   for (const char* command : {"--help", "run --help", "scene-keys --help", "submit --help",
-                              "watch --help", "results --help", "fit --help", "cancel --help",
+                              "watch --help", "results --help", "fit --help", "cancel --help", "cancel-job --help",
                               "jobs --help", "sweeps --help", "demo --help"}) {
     const Outcome o = run(command);
     EXPECT_EQ(o.exit_code, 0) << command;

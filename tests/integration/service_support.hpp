@@ -59,15 +59,19 @@ inline std::unique_ptr<grpc::ClientContext> call(const std::string& token = kCli
   return context;
 }
 
-// grpc.health.v1.Health/Check for the whole server, by hand-encoded protobuf: the request is
-// empty, the reply's field 1 is the serving status (1 SERVING, 2 NOT_SERVING).
-inline int health_status(const std::shared_ptr<grpc::Channel>& channel) {
+// grpc.health.v1.Health/Check for the whole server or one service, by hand-encoded protobuf: the
+// request's field 1 is the service name (empty: the server), the reply's field 1 the serving
+// status (1 SERVING, 2 NOT_SERVING); -1 when the call fails (NOT_FOUND for an unknown name).
+inline int health_status(const std::shared_ptr<grpc::Channel>& channel,
+                         const std::string& service = "") {
   grpc::GenericStub stub(channel);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + 5s);
   grpc::ByteBuffer request, response;
-  grpc::Slice empty("");
-  request = grpc::ByteBuffer(&empty, 1);
+  const std::string request_bytes =
+      service.empty() ? "" : std::string(1, '\x0a') + static_cast<char>(service.size()) + service;
+  grpc::Slice encoded(request_bytes);
+  request = grpc::ByteBuffer(&encoded, 1);
   std::promise<grpc::Status> done;
   stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
                  &response, [&](grpc::Status status) { done.set_value(status); });

@@ -326,6 +326,10 @@ TEST_F(ServiceFixture, StoppedWorkersLateReportIsRefusedAndTheCurrentResultKept)
 TEST_F(ServiceFixture, HealthServiceAnswersServingWithoutAToken) {
   start_server();
   EXPECT_EQ(health_status(channel_), 1);
+  // By service name too (it was NOT_FOUND); an unknown name stays NOT_FOUND.
+  EXPECT_EQ(health_status(channel_, "hopper.v1.HopperService"), 1);
+  EXPECT_EQ(health_status(channel_, "hopper.v1.WorkerService"), 1);
+  EXPECT_EQ(health_status(channel_, "hopper.v1.NoSuchService"), -1);
 }
 
 struct CliOutcome {
@@ -562,6 +566,25 @@ TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
   EXPECT_THAT(table.out, HasSubstr("Recommended (the cheapest within 2% of the reference)"));
 }
 
+TEST_F(ServiceFixture, CancelJobFromTheCliCancelsOneQueuedJob) {
+  start_server();  // no worker: the jobs stay queued
+  const auto submitted = submit(seed_sweep(2), "cancel-one");
+  const auto job = job_at(*client_, submitted.sweep_id(), 0);
+  ASSERT_TRUE(job.has_value());
+  const std::string connection =
+      " --server " + address() + " --token-file " + (dir_ / "client.token").string();
+  const CliOutcome cancelled =
+      hopper_cli(dir_, "cancel-job " + std::to_string(job->job_id()) + connection);
+  EXPECT_EQ(cancelled.exit_code, 0) << cancelled.err;
+  EXPECT_THAT(cancelled.out, HasSubstr("job " + std::to_string(job->job_id()) + " (sweep " +
+                                       std::to_string(submitted.sweep_id()) + "): cancelled"));
+  EXPECT_EQ(job_at(*client_, submitted.sweep_id(), 0)->state(), v1::CANCELLED);
+  EXPECT_EQ(job_at(*client_, submitted.sweep_id(), 1)->state(), v1::QUEUED);
+  const CliOutcome unknown = hopper_cli(dir_, "cancel-job 999999" + connection);
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_THAT(unknown.err, HasSubstr("cancel-job"));
+}
+
 // A private CA and a server certificate for localhost, made with the openssl command.
 bool make_certificates(const std::filesystem::path& dir) {
   const std::string d = dir.string();
@@ -588,6 +611,12 @@ TEST_F(ServiceFixture, TlsServerServesVerifyingClientsAndRefusesPlainOnes) {
   // client_ (from the fixture) speaks plain TCP to the same port: no connection.
   const grpc::Status plain = client_->ListSweeps(call(kClientToken, 3s).get(), list, &sweeps);
   EXPECT_EQ(plain.error_code(), grpc::StatusCode::UNAVAILABLE);
+  // The command-line client says what to do about it.
+  const CliOutcome plain_cli = hopper_cli(
+      dir_, "sweeps --server " + address() + " --token-file " + (dir_ / "client.token").string());
+  EXPECT_EQ(plain_cli.exit_code, 1);
+  EXPECT_THAT(plain_cli.err, HasSubstr("speaks TLS")) << plain_cli.err;
+  EXPECT_THAT(plain_cli.err, HasSubstr("--tls-ca"));
 
   start_worker({"--tls-ca", (dir_ / "ca.crt").string(), "--tls-server-name", "localhost"});
   v1::SubmitSweepRequest submit;
