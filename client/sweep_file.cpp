@@ -5,6 +5,7 @@
 #include <set>
 
 #include "scene_file.hpp"
+#include "text/closest_name.hpp"
 #include "wire/scene_codec.hpp"
 
 namespace hopper {
@@ -109,8 +110,9 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
     } else if (key == "name" || key == "scene" || key == "combination" || key == "axes") {
       result.errors.push_back(at(source, value) + key + ": wrong kind of value (see docs/sweeps.md)");
     } else {
-      result.errors.push_back(at(source, entry.first) + key +
-                              ": unknown key (name, scene, combination, axes)");
+      result.errors.push_back(at(source, entry.first) + key + ": unknown key" +
+                              text::did_you_mean(key, {"name", "scene", "combination", "axes"}) +
+                              " (name, scene, combination, axes)");
     }
   }
   if (scene_path.empty()) result.errors.push_back(source + ": scene: missing (the base scene file)");

@@ -10,6 +10,7 @@
 #include "dem/laws/squeeze_film.hpp"
 #include "fill.hpp"
 #include "hopper_geometry.hpp"
+#include "text/closest_name.hpp"
 #include "text/number_text.hpp"
 #include "time_step.hpp"
 
@@ -599,7 +600,8 @@ SceneParseResult parse_scene(const RawScene& raw) {
   }
   for (const auto& [key, text] : raw) {
     if (!known.count(key)) {
-      result.errors.push_back({clipped_for_message(key), "unknown key"});
+      result.errors.push_back({clipped_for_message(key),
+                               "unknown key" + text::did_you_mean(key, {known.begin(), known.end()})});
     }
   }
   for (const Field& field : schema()) {

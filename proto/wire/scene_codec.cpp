@@ -6,6 +6,7 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 
+#include "text/closest_name.hpp"
 #include "text/number_text.hpp"
 
 namespace wire {
@@ -120,7 +121,7 @@ std::vector<dem::FieldError> scene_from_keys(const dem::RawScene& keys, hopper::
       start = dot + 1;
     }
     if (field == nullptr || field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
-      errors.push_back({key, "unknown key"});
+      errors.push_back({key, "unknown key" + text::did_you_mean(key, scene_wire_keys())});
       continue;
     }
     if (std::string reason = set_scalar(*message, *field, text); !reason.empty()) {

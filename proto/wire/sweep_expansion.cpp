@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "text/closest_name.hpp"
 #include "text/number_text.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/scene_hash.hpp"
@@ -90,8 +91,11 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
     if (!alternatives().count(axis.key())) {
       std::string allowed;
       for (const std::string& key : sweep_axis_keys()) allowed += (allowed.empty() ? "" : ", ") + key;
+      const auto meant = text::closest_name(axis.key(), sweep_axis_keys());
       out.errors.push_back({where + ".key", dem::quoted_for_message(axis.key()) +
-                                                " cannot be varied; one of " + allowed});
+                                                " cannot be varied" +
+                                                (meant ? " (did you mean '" + *meant + "'?)" : "") +
+                                                "; one of " + allowed});
       continue;
     }
     if (!seen.insert(axis.key()).second) {

@@ -251,13 +251,15 @@ TEST(SceneKeys, UnknownNestedKeyRefused) {
   Keys keys = without(minimal_hertz(), {"hopper.outlet_width_m"});
   keys["hopper.outlet_widht_m"] = "0.01";
   EXPECT_THAT(errors_of(keys),
-              UnorderedElementsAre(HasSubstr("hopper.outlet_widht_m: unknown key"),
+              UnorderedElementsAre(HasSubstr("hopper.outlet_widht_m: unknown key; did you mean "
+                                             "'hopper.outlet_width_m'?"),
                                    HasSubstr("hopper.outlet_width_m: missing: required")));
 }
 
 TEST(SceneKeys, UnknownSectionRefused) {
   EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hoper.bin_width_m", "0.04"}})),
-              ElementsAre(HasSubstr("hoper.bin_width_m: unknown key")));
+              ElementsAre(HasSubstr("hoper.bin_width_m: unknown key; did you mean "
+                                    "'hopper.bin_width_m'?")));
 }
 
 TEST(SceneKeys, UnknownKeyAtParseSceneLevelNamesTheKey) {

@@ -27,6 +27,7 @@ namespace {
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::IsEmpty;
+using ::testing::Not;
 using ::testing::SizeIs;
 using ::testing::StartsWith;
 
@@ -208,6 +209,13 @@ TEST(SweepExpansionAxes, UnknownAxisKeyIsRefusedListingTheAllowedKeys) {
   for (const std::string& key : wire::sweep_axis_keys()) {
     EXPECT_THAT(out.errors[0].message, HasSubstr(key));
   }
+  EXPECT_THAT(out.errors[0].message, Not(HasSubstr("did you mean")));  // nothing close
+  const wire::SweepExpansion typo =
+      expand(spec_of(minimal_keys(), {axis("hopper.outlet_widht_m", {0.01})}));
+  ASSERT_THAT(typo.errors, SizeIs(1));
+  EXPECT_THAT(typo.errors[0].message,
+              HasSubstr("'hopper.outlet_widht_m' cannot be varied (did you mean "
+                        "'hopper.outlet_width_m'?); one of "));
 }
 
 // The documented set of axis keys (service.proto, Axis.key).

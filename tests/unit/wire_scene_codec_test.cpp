@@ -26,6 +26,7 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 using ::testing::SizeIs;
+using ::testing::StartsWith;
 using google::protobuf::FieldDescriptor;
 
 // Only the keys without a default, plus the Young's modulus Hertz-Mindlin needs.
@@ -268,7 +269,7 @@ TEST(WireSceneFromKeys, UnknownKeyIsReportedAndTheOthersAreSet) {
   const std::vector<dem::FieldError> errors = wire::scene_from_keys(keys, scene);
   ASSERT_THAT(errors, SizeIs(1));
   EXPECT_EQ(errors[0].key, "hopper.outlet_width");
-  EXPECT_EQ(errors[0].message, "unknown key");
+  EXPECT_EQ(errors[0].message, "unknown key; did you mean 'hopper.outlet_width_m'?");
   EXPECT_EQ(scene.hopper().outlet_width_m(), 0.01);
   EXPECT_EQ(scene.particles().count(), 100);
 }
@@ -280,7 +281,8 @@ TEST(WireSceneFromKeys, KeysNamingASectionOrBelowAScalarAreUnknown) {
   const std::vector<dem::FieldError> errors = wire::scene_from_keys(
       {{"hopper", "1"}, {"hopper.bin_width_m.x", "1"}, {"nosuch.key", "1"}, {"", "1"}}, scene);
   EXPECT_THAT(keys_of(errors), ElementsAre("", "hopper", "hopper.bin_width_m.x", "nosuch.key"));
-  for (const dem::FieldError& error : errors) EXPECT_EQ(error.message, "unknown key");
+  for (const dem::FieldError& error : errors) EXPECT_THAT(error.message, StartsWith("unknown key"));
+  EXPECT_EQ(errors[2].message, "unknown key; did you mean 'hopper.bin_width_m'?");
   EXPECT_THAT(wire::scene_to_keys(scene), IsEmpty());
 }
 
