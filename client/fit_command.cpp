@@ -24,7 +24,7 @@ std::string liquid_label(double bond, double content) {
 }
 
 void print_text(const v1::SweepFit& fit, std::ostream& out) {
-  out << "Fits of " << fit.runs() << " runs (replicates averaged; SPEC.md section 4)\n";
+  out << "Fits of " << fit.runs() << " runs (replicates averaged; docs/physics.md, Correlations)\n";
   if (fit.beverloo_size() > 0) {
     out << "\nBeverloo slot law W = C rho_b sqrt(g) T (W_o - k d)^(3/2), C and k fitted, 95% CI:\n";
     for (const auto& s : fit.beverloo()) {

@@ -1,4 +1,4 @@
-// The summary of one run as the stable JSON document of ARCHITECTURE.md ("Commands users see"),
+// The summary of one run as the stable JSON document of docs/cli.md,
 // and the M(t) CSV. docs/cli.md ("The JSON summary") documents every field.
 #pragma once
 

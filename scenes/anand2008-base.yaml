@@ -1,4 +1,4 @@
-# The cohesionless base case of Anand et al. (2008) as reproduced publicly (SPEC.md section 6).
+# The cohesionless base case of Anand et al. (2008) as reproduced publicly (docs/physics.md, Reference scenes).
 # Stiffness is not published: a softened Hertz-Mindlin contact, E = 50 MPa (docs/stiffness.md).
 name: anand2008-base
 seed: 1

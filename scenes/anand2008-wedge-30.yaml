@@ -1,4 +1,4 @@
-# The base case (anand2008-base.yaml) in a wedge hopper of half-angle 30 deg (SPEC.md section 6).
+# The base case (anand2008-base.yaml) in a wedge hopper of half-angle 30 deg (docs/physics.md, Reference scenes).
 name: anand2008-wedge-30
 seed: 1
 particles:

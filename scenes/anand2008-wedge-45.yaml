@@ -1,4 +1,4 @@
-# The base case (anand2008-base.yaml) in a wedge hopper of half-angle 45 deg (SPEC.md section 6).
+# The base case (anand2008-base.yaml) in a wedge hopper of half-angle 45 deg (docs/physics.md, Reference scenes).
 name: anand2008-wedge-45
 seed: 1
 particles:

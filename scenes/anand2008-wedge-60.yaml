@@ -1,4 +1,4 @@
-# The base case (anand2008-base.yaml) in a wedge hopper of half-angle 60 deg (SPEC.md section 6).
+# The base case (anand2008-base.yaml) in a wedge hopper of half-angle 60 deg (docs/physics.md, Reference scenes).
 name: anand2008-wedge-60
 seed: 1
 particles:

@@ -1,4 +1,4 @@
-# The base case of Anand et al. (2008) wet with water (SPEC.md section 6 wet variants): gamma =
+# The base case of Anand et al. (2008) wet with water (docs/physics.md, Reference scenes wet variants): gamma =
 # 0.072 N/m on 2.24 mm glass gives Bo = 3.5; V/V_p = 0.01, eta = 1e-3 Pa s, h_min = d/100.
 name: anand2008-wet
 seed: 1

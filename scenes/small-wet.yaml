@@ -1,4 +1,4 @@
-# The small hopper with water bridges (Bo = 3.5 on these beads, V/V_p = 0.01, SPEC.md section 6
+# The small hopper with water bridges (Bo = 3.5 on these beads, V/V_p = 0.01, docs/physics.md, Reference scenes
 # wet variants): for tests and a first try of the wet physics.
 name: small-wet
 seed: 1

@@ -1,4 +1,4 @@
-# The study's hopper-angle figure (SPEC.md section 4): discharge rate against the half-angle of
+# The study's hopper-angle figure (docs/physics.md, Correlations): discharge rate against the half-angle of
 # the wedge at three Bond numbers (0 is dry), outlet 11.2 d: 24 jobs. The critical angle, below
 # which the rate rises above its high-angle plateau, falls as Bo rises.
 name: study-half-angle

@@ -1,4 +1,4 @@
-# The study's liquid-content figure (SPEC.md section 4): discharge rate against the bridge volume
+# The study's liquid-content figure (docs/physics.md, Correlations): discharge rate against the bridge volume
 # V/V_p at Bo = 3.5 (water), two seeds each: 10 jobs. The rate falls as the content rises.
 name: study-liquid-content
 scene: anand2008-wet.yaml

@@ -1,4 +1,4 @@
-# The study's first figure (SPEC.md section 4): discharge rate against outlet width at four Bond
+# The study's first figure (docs/physics.md, Correlations): discharge rate against outlet width at four Bond
 # numbers (0 is dry), two seeds each, on the base hopper: 40 jobs of 2 to 3 minutes each.
 # `hopper fit` gives the Beverloo C and k per Bond number and C(Bo).
 name: study-outlet-width

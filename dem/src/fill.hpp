@@ -1,8 +1,9 @@
 // Deterministic, overlap-free placement of the particles in the hopper before they settle
-// (SPEC.md section 3 "Fill"): a jittered lattice from the closed gate up, odd layers shifted by
-// half a spacing, filled from the bottom. In a wedge the lattice fills the wedge too, so no
-// particle falls far onto an incline: a fall from the top of a steep wedge (0.14 m at 20 deg in
-// the study bin) hit the walls at ~1.7 m/s and overlapped beyond the health limit (docs/physics.md).
+// (docs/physics.md, Hopper, fill and discharge "Fill"): a jittered lattice from the closed gate up,
+// odd layers shifted by half a spacing, filled from the bottom. In a wedge the lattice fills the
+// wedge too, so no particle falls far onto an incline: a fall from the top of a steep wedge (0.14 m
+// at 20 deg in the study bin) hit the walls at ~1.7 m/s and overlapped beyond the health limit
+// (docs/physics.md).
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,6 @@
-// The hopper of SPEC.md section 3 as analytic walls: two vertical side walls, two inclined walls
-// meeting the outlet slot at z = 0, a gate across the slot, and front/back planes when the
-// thickness is not periodic.
+// The hopper of docs/physics.md, Hopper, fill and discharge as analytic walls: two vertical side
+// walls, two inclined walls meeting the outlet slot at z = 0, a gate across the slot, and
+// front/back planes when the thickness is not periodic.
 #pragma once
 
 #include "dem/scene.hpp"

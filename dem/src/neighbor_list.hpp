@@ -1,6 +1,6 @@
-// Verlet neighbour lists built on a cell grid (SPEC.md section 1 performance rules): a half list
-// of particle pairs (j > i) within r_i + r_j + skin, and each particle's walls within r + skin.
-// In a wet scene a pair (or wall) that a bridge joins stays listed up to the rupture distance
+// Verlet neighbour lists built on a cell grid (the hot-path rules of docs/architecture.md): a half
+// list of particle pairs (j > i) within r_i + r_j + skin, and each particle's walls within r +
+// skin. In a wet scene a pair (or wall) that a bridge joins stays listed up to the rupture distance
 // beyond that: a bridge forms only at contact, so the pairs that are not bridged need no more
 // reach than in a dry scene, and the wet list stays as short as the dry one plus the stretched
 // bridges.

@@ -39,7 +39,7 @@ inline PairSeparation pair_separation(const ParticleStore& p, std::size_t i, std
 // The contact geometry of a separated (or touching) pair at distance `distance` (the square root
 // of s.distance2, computed once by the caller): unit normal from j to i, overlap R_i + R_j - r
 // (negative: the surface gap), levers, reduced radius R* = R_i R_j / (R_i + R_j) and reduced mass
-// m* = m_i m_j / (m_i + m_j) (SPEC eq. 7).
+// m* = m_i m_j / (m_i + m_j) (docs/physics.md, Contact).
 inline ContactGeometry pair_contact_geometry(const PairSeparation& s, double distance,
                                              double radius_i_m, double radius_j_m,
                                              double mass_i_kg, double mass_j_kg) {

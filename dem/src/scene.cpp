@@ -201,7 +201,7 @@ const std::vector<Field>& schema() {
                        "hertz_mindlin",
                        {[](Scene& s, int v) { s.material.contact_model = ContactModel(v); },
                         [](const Scene& s) { return int(s.material.contact_model); }},
-                       "Normal/tangential contact law (SPEC.md section 1)."));
+                       "Normal/tangential contact law (docs/physics.md, Contact)."));
     f.push_back(real("material.youngs_modulus_pa", "Pa", at_least(1e4), at_most(1e12),
                      Presence::derived, "required for hertz_mindlin",
                      [](Scene& s) -> double& { return s.material.youngs_modulus_pa; },

@@ -1,4 +1,4 @@
-// The time step selector of SPEC.md section 1.
+// The time step selector of docs/physics.md, Time step.
 #pragma once
 
 #include "dem/scene.hpp"

@@ -1,6 +1,7 @@
 // The discharge rate of a run summary is a reading of the run's discharge events over the scene's
-// steady window (SPEC.md section 4). The worker reads its own run with it, and the server reads a
-// stored run for a scene that differs from the run's only in its window (docs/service.md).
+// steady window (docs/physics.md, Correlations). The worker reads its own run with it, and the
+// server reads a stored run for a scene that differs from the run's only in its window
+// (docs/service.md).
 #pragma once
 
 #include "dem/simulation.hpp"

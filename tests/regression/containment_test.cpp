@@ -1,5 +1,6 @@
 // Geometry: a filled hopper shaken hard keeps every particle inside its walls, and during
-// discharge particles leave only through the outlet slot (SPEC.md section 3).
+// discharge particles leave only through the outlet slot (docs/physics.md, Hopper, fill and
+// discharge).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -53,10 +53,11 @@ TEST(DischargeRegression, SameSeedReproducesBitForBit) {
   EXPECT_NE(first.exit_times_s, other_seed.exit_times_s);
 }
 
-// SPEC.md section 4: the rate follows the 3/2 power of (W_o - k d). Five outlet widths from 5 d
-// to 9 d (4 d jams this small bin now and then). With a replicate scatter near 3% per point the
-// fit must explain at least 98% of the variance, leave no point more than 10% (about 3 standard
-// deviations) off the curve, and give a k in the range that published slot data span (0.5-3).
+// docs/physics.md, Correlations: the rate follows the 3/2 power of (W_o - k d). Five outlet widths
+// from 5 d to 9 d (4 d jams this small bin now and then). With a replicate scatter near 3% per
+// point the fit must explain at least 98% of the variance, leave no point more than 10% (about 3
+// standard deviations) off the curve, and give a k in the range that published slot data span
+// (0.5-3).
 TEST(DischargeRegression, RateFollowsThreeHalvesPowerOfOutletWidth) {
   dem::Scene scene = shipped_scene("small-flat.yaml");
   const double d = scene.particles.diameter_m;

@@ -1,5 +1,6 @@
 // Numerical health: a failing run stops as diverged with a message naming the step, the particle
-// and the quantity, never silently (SPEC.md section 1; the solver issue's "Numerical health").
+// and the quantity, never silently (docs/physics.md, Contact; the solver issue's "Numerical
+// health").
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

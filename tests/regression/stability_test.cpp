@@ -1,9 +1,9 @@
-// Numerical stability at the extremes (SPEC.md sections 1-2, "Stability"): over the range of
-// each liquid parameter and each dry knob a scene either runs stably (not diverged: no NaN,
-// energy bounded by the solver's own check, every overlap below numerics.max_overlap_fraction) or
-// is refused up front with a message that gives the numbers. Measured outcomes are in
-// docs/stability.md; rerun with
-// `build/release/tests/regression_tests --gtest_filter='WetStability*:DryStability*'`.
+// Numerical stability at the extremes (docs/physics.md, Contact and Wet cohesion, "Stability"):
+// over the range of each liquid parameter and each dry knob a scene either runs stably (not
+// diverged: no NaN, energy bounded by the solver's own check, every overlap below
+// numerics.max_overlap_fraction) or is refused up front with a message that gives the numbers.
+// Measured outcomes are in docs/stability.md; rerun with `build/release/tests/regression_tests
+// --gtest_filter='WetStability*:DryStability*'`.
 //
 // Parameterised tests over tables of cases:
 //   WetStability/Scene.*      small hopper scenes (200 particles, short discharge) read through
@@ -54,7 +54,7 @@ constexpr double kVolumeRatio = 4 * std::numbers::pi / 3 * kContent;  // V/R^3
 
 double particle_mass() { return kDensity * std::numbers::pi * kDiameter * kDiameter * kDiameter / 6; }
 
-// Rayleigh time of the beads (SPEC.md section 1), s.
+// Rayleigh time of the beads (docs/physics.md, Contact), s.
 double rayleigh_time() {
   const double shear = kYoungs / (2 * (1 + kPoisson));
   return std::numbers::pi * kRadius * std::sqrt(kDensity / shear) / (0.1631 * kPoisson + 0.8766);
@@ -505,7 +505,8 @@ std::vector<BoundCase> bound_cases() {
   const double gamma_bo100 = 100 * 2 * kRadius * kRadius * kDensity * kGravity / 3;
   const double gamma_bo300 = 3 * gamma_bo100;
   return {
-      // Released exactly touching (h = 0): SPEC.md section 2 says a bridge forms at h <= 0.
+      // Released exactly touching (h = 0): docs/physics.md, Wet cohesion says a bridge forms at h
+      // <= 0.
       {"pair_exactly_touching_water", false, 0, 0, kWater, 1e-3, h_min, dt, 20000},
       {"wall_exactly_touching_no_gravity", true, 0, 0, kWater, 1e-3, h_min, dt, 20000},
       {"wall_exactly_touching_gravity", true, 0, kGravity, kWater, 1e-3, h_min, dt, 20000},
@@ -517,16 +518,18 @@ std::vector<BoundCase> bound_cases() {
       {"pair_overlap_1nm_eta_1", false, -1e-9, 0, kWater, 1, h_min, dt, 20000},
       {"pair_overlap_1nm_VR3_1em5", false, -1e-9, 0, kWater, 1e-3, h_min, dt, 20000, 1e-5},
       {"pair_overlap_1nm_VR3_0_1", false, -1e-9, 0, kWater, 1e-3, h_min, dt, 20000, 0.1},
-      {"pair_overlap_1nm_beta_80deg", false, -1e-9, 0, kWater, 1e-3, h_min, dt, 20000,
-       kVolumeRatio, 80},
+      {"pair_overlap_1nm_beta_80deg", false, -1e-9, 0, kWater, 1e-3, h_min, dt, 20000, kVolumeRatio,
+       80},
       {"wall_overlap_1nm_no_gravity", true, -1e-9, 0, kWater, 1e-3, h_min, dt, 20000},
-      {"wall_overlap_1nm_gravity_Bo_100", true, -1e-9, kGravity, gamma_bo100, 1e-3, h_min, dt, 20000},
-      {"wall_overlap_1nm_gravity_Bo_300", true, -1e-9, kGravity, gamma_bo300, 1e-3, h_min, dt, 20000},
+      {"wall_overlap_1nm_gravity_Bo_100", true, -1e-9, kGravity, gamma_bo100, 1e-3, h_min, dt,
+       20000},
+      {"wall_overlap_1nm_gravity_Bo_300", true, -1e-9, kGravity, gamma_bo300, 1e-3, h_min, dt,
+       20000},
       {"wall_overlap_1nm_gravity_beta_80deg", true, -1e-9, kGravity, kWater, 1e-3, h_min, dt, 20000,
        kVolumeRatio, 80},
       // The largest step the selector allows (0.4 t_R) with water.
-      {"wall_overlap_1nm_gravity_fraction_0_4", true, -1e-9, kGravity, kWater, 1e-3, h_min,
-       2 * dt, 20000},
+      {"wall_overlap_1nm_gravity_fraction_0_4", true, -1e-9, kGravity, kWater, 1e-3, h_min, 2 * dt,
+       20000},
       // The squeeze film at 90% of its limit m*/c (eta = 1 Pa s: 13.9 us) as the time step.
       {"wall_gravity_eta_1_dt_0_9_of_squeeze_limit", true, 0, kGravity, kWater, 1, h_min,
        0.9 * squeeze_limit(1, h_min), 20000},
@@ -591,9 +594,10 @@ TEST_P(BoundState, SettlesAtTheHertzOverlapUnderTheBridge) {
   };
 
   system.advance(1);
-  ASSERT_EQ(system.bridge_count(), 1) << "no bridge formed between surfaces released at gap "
-                                      << c.initial_gap_m << " m (SPEC.md section 2: a bridge "
-                                      << "forms when h <= 0)";
+  ASSERT_EQ(system.bridge_count(), 1)
+      << "no bridge formed between surfaces released at gap " << c.initial_gap_m
+      << " m (docs/physics.md, Wet cohesion: a bridge "
+      << "forms when h <= 0)";
   // The kinetic energy every 10 steps (the contact oscillates with a period of about 60 steps);
   // health and the overlap every 1000.
   double max_kinetic = system.kinetic_energy_j(), previous_overlap = overlap();

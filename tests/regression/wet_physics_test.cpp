@@ -1,6 +1,7 @@
-// Wet physics in small hoppers, with replicates (SPEC.md section 4, "findings of the wet study"):
-// the rate falls as the Bond number and as the liquid content rise, a wet heel stands steeper
-// than a dry one, and strong cohesion over a narrow outlet jams (reported jammed, not diverged).
+// Wet physics in small hoppers, with replicates (docs/physics.md, Correlations, "findings of the
+// wet study"): the rate falls as the Bond number and as the liquid content rise, a wet heel stands
+// steeper than a dry one, and strong cohesion over a narrow outlet jams (reported jammed, not
+// diverged).
 //
 // The scene: 600 particles of the base case in a 20 d flat-bottomed bin, 2.5 d periodic,
 // outlet 8 d. Measured replicate scatter of its rate: about 6% per run, as large as the steps

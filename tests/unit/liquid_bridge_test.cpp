@@ -1,6 +1,6 @@
-// Unit tests of the wet-cohesion laws (SPEC.md section 2): the Mikami liquid-bridge force, the
-// Lian rupture distance and the viscous squeeze film, each checked against the SPEC's formulas
-// written out again here, independently of dem/laws/*.hpp.
+// Unit tests of the wet-cohesion laws (docs/physics.md, Wet cohesion): the Mikami liquid-bridge
+// force, the Lian rupture distance and the viscous squeeze film, each checked against the published
+// formulas written out again here, independently of dem/laws/*.hpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,7 +22,8 @@ constexpr double kGamma = 0.072;  // water, N/m
 constexpr double kRadius = 1e-3;  // m
 constexpr double kDegree = kPi / 180;
 
-// SPEC.md section 2 coefficients, typed in from the SPEC (not from liquid_bridge.hpp).
+// docs/physics.md, Wet cohesion coefficients, typed in from Mikami et al. (1998) (not from
+// liquid_bridge.hpp).
 struct Coefficients {
   double a, b, c;
 };
@@ -140,8 +141,8 @@ TEST(LiquidBridge, DecaysStrictlyAndStaysPositiveUpToRupture) {
   }
 }
 
-// While the particles overlap (h < 0) the bridge force is its value at h = 0 (SPEC.md 2): it
-// must not grow as exp(A h/R) with A < 0 would for h < 0.
+// While the particles overlap (h < 0) the bridge force is its value at h = 0 (docs/physics.md, Wet
+// cohesion): it must not grow as exp(A h/R) with A < 0 would for h < 0.
 TEST(LiquidBridge, OverlapUsesTheTouchingValue) {
   for (Geometry g : {Geometry::sphere_sphere, Geometry::sphere_wall}) {
     for (double v_star : {1e-3, 0.04}) {
@@ -154,9 +155,9 @@ TEST(LiquidBridge, OverlapUsesTheTouchingValue) {
   }
 }
 
-// SPEC.md 2: at beta = 0, h = 0 and V* <= 0.01 the regression tends to the capillary limits
-// 2 pi gamma R (two equal spheres) and 4 pi gamma R (sphere on a plane) within its ~10% accuracy.
-// The ratios are printed and recorded as test properties.
+// docs/physics.md, Wet cohesion: at beta = 0, h = 0 and V* <= 0.01 the regression tends to the
+// capillary limits 2 pi gamma R (two equal spheres) and 4 pi gamma R (sphere on a plane) within its
+// ~10% accuracy. The ratios are printed and recorded as test properties.
 TEST(LiquidBridge, PhysicalLimitsAtContact) {
   for (double v_star : {1e-4, 1e-3, 4e-3, 0.01}) {
     const dem::LiquidBridge::Params ss = bridge_params(Geometry::sphere_sphere, v_star, 0, kRadius);

@@ -1,5 +1,5 @@
 // Scene files: YAML syntax and structure, "file:line: key: message" locations, the shipped
-// reference scene (SPEC.md section 6) and the generated key table of docs/scene.md.
+// reference scene (docs/physics.md, Reference scenes) and the generated key table of docs/scene.md.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -94,9 +94,9 @@ TEST(SceneFile, BaseTextParses) {
   EXPECT_DOUBLE_EQ(result.scene->material.particle_wall.restitution, 0.9);  // default
 }
 
-// SPEC.md section 6: d = 2.24 mm, rho = 2500 kg/m^3, N = 6790, W = 125.44 mm (56 d),
-// W_o = 25.088 mm (11.2 d), theta = 90 deg, T = 5.6 mm (2.5 d) periodic, e_pp = 0.94,
-// e_pw = 0.90, mu_pp = mu_pw = 0.2, no rolling friction.
+// docs/physics.md, Reference scenes: d = 2.24 mm, rho = 2500 kg/m^3, N = 6790, W = 125.44 mm (56
+// d), W_o = 25.088 mm (11.2 d), theta = 90 deg, T = 5.6 mm (2.5 d) periodic, e_pp = 0.94, e_pw =
+// 0.90, mu_pp = mu_pw = 0.2, no rolling friction.
 TEST(SceneFile, AnandBaseSceneHasTheSpecValues) {
   const hopper::SceneFileResult result =
       hopper::read_scene_file(source_path("scenes/anand2008-base.yaml"));

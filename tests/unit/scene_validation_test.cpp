@@ -1,5 +1,6 @@
 // Validation of scenes (dem::parse_scene through the YAML reader of the client): defaults, key
-// checks, number parsing, per-key ranges and the cross-field rules (SPEC.md sections 1 and 3).
+// checks, number parsing, per-key ranges and the cross-field rules (docs/physics.md, Contact and
+// Hopper).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -617,7 +618,7 @@ TEST(SceneCrossField, SteadyWindowStartNotBelowEndRefused) {
               IsEmpty());
 }
 
-// Rayleigh time of SPEC.md section 1, for the mono-disperse test scenes.
+// Rayleigh time of docs/physics.md, Contact, for the mono-disperse test scenes.
 double rayleigh_time_s(double d, double rho, double youngs, double nu) {
   const double shear = youngs / (2 * (1 + nu));
   return std::numbers::pi * (d / 2) * std::sqrt(rho / shear) / (0.1631 * nu + 0.8766);

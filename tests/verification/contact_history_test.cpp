@@ -1,6 +1,6 @@
 // The tangential spring is a history variable: xi(n+1) = xi(n) + v_t(n+1/2) dt, one increment
-// per time step (SPEC.md section 1, "the accumulated tangential displacement"). Evaluating the
-// forces again without the particles having moved must not advance it.
+// per time step (docs/physics.md, Contact, "the accumulated tangential displacement"). Evaluating
+// the forces again without the particles having moved must not advance it.
 //
 // ENGINE BUG exposed here: every force evaluation adds v_t dt to the spring
 // (tangential_friction_force), and ParticleSystem::advance() evaluates the forces once more

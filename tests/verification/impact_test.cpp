@@ -110,7 +110,7 @@ class HertzImpactSpeed : public ::testing::TestWithParam<double> {};
 TEST_P(HertzImpactSpeed, EqualSpheresMatchClassicalHertzSolution) {
   const double v = GetParam();
   const double m = sphere_mass(kRadius);
-  // m* = m/2, R* = R/2 (SPEC eq. 7).
+  // m* = m/2, R* = R/2 (docs/physics.md, Contact).
   const HertzImpact expected = hertz_impact(0.5 * m, 0.5 * kRadius, effective_youngs_modulus(), v);
   const ImpactMeasurement measured = collide(kRadius, kRadius, v, expected.contact_time_s / 200);
   std::printf("  v = %.2f m/s\n", v);
@@ -136,7 +136,7 @@ TEST(HertzImpact, UnequalSpheresUseEffectiveRadiusAndMass) {
   expect_hertz_solution(measured, expected, v * m1 / (m0 + m1), -v * m0 / (m0 + m1), m0 * v);
 }
 
-// A sphere against a wall: R* = R, m* = m (SPEC section 1). No gravity, elastic.
+// A sphere against a wall: R* = R, m* = m (docs/physics.md, Contact). No gravity, elastic.
 TEST(HertzImpact, SphereOnWallUsesItsOwnRadiusAndMass) {
   const double v = 0.5;
   const HertzImpact expected =

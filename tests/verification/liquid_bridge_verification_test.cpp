@@ -1,5 +1,5 @@
-// Pendular liquid bridges in the engine (SPEC.md section 2), checked against the SPEC's formulas
-// typed in again in wet_support.hpp.
+// Pendular liquid bridges in the engine (docs/physics.md, Wet cohesion), checked against the
+// specification's formulas typed in again in wet_support.hpp.
 //
 // Reference material of verification_support.hpp (Hertz, d = 2 mm, rho = 2500 kg/m^3,
 // E = 100 MPa), water: gamma = 0.072 N/m, V/R^3 = 0.04 (V^(1/3) = 0.342 mm = h_rupture at
@@ -168,9 +168,9 @@ INSTANTIATE_TEST_SUITE_P(, WetPullApart,
                                   (info.param.viscosity > 0 ? "Viscous" : "Inviscid");
                          });
 
-// SPEC.md 2: a bridge forms when two surfaces touch, h <= 0. Surfaces placed at exactly the
-// touching distance (h = 0 to the last bit: centres at +-R, or z = R above the floor) must form
-// one, and it must then hold as they are pulled apart.
+// docs/physics.md, Wet cohesion: a bridge forms when two surfaces touch, h <= 0. Surfaces placed at
+// exactly the touching distance (h = 0 to the last bit: centres at +-R, or z = R above the floor)
+// must form one, and it must then hold as they are pulled apart.
 TEST(WetContact, BridgeFormsAtExactlyTouchingDistance) {
   for (Geometry g : {Geometry::pair, Geometry::wall}) {
     dem::SystemConfig config = wet_config(time_step(), open_box());
@@ -184,7 +184,8 @@ TEST(WetContact, BridgeFormsAtExactlyTouchingDistance) {
     }
     ASSERT_EQ(gap_of(g, s), 0);
     s.advance(0);
-    EXPECT_EQ(s.bridge_count(), 1) << geometry_name(g) << ": h = 0 must form a bridge (SPEC: h <= 0)";
+    EXPECT_EQ(s.bridge_count(), 1)
+        << geometry_name(g) << ": h = 0 must form a bridge (the specification: h <= 0)";
     EXPECT_NEAR(std::abs(normal_force_of(g, s)),
                 bridge_force(coefficients(g), kSurfaceTension, 0, bridge_radius(g)),
                 1e-9 * bridge_force(coefficients(g), kSurfaceTension, 0, bridge_radius(g)))

@@ -307,7 +307,7 @@ TEST(EvaluateContact, StickingSpringAndDashpotMatchMindlin) {
 }
 
 // The linear law: F_n = k_n delta + c_n v_n with c_n = 2 zeta sqrt(m* k_n), k_t = (2/7) k_n,
-// c_t = 2 zeta sqrt(m* k_t) (SPEC.md section 1).
+// c_t = 2 zeta sqrt(m* k_t) (docs/physics.md, Contact).
 TEST(EvaluateContact, LinearLawMatchesSpringDashpot) {
   const double e = 0.5, m_star = 0.5 * sphere_mass(kRadius), overlap = 2e-5;
   const auto law = dem::LinearSpringDashpot::Params::from_material(kLinearStiffness, e);

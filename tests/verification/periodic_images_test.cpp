@@ -1,5 +1,6 @@
 // A periodic slab thinner than two interaction ranges: a particle meets a neighbour through two
-// images at once, and both contacts act (SPEC.md section 3, periodic thickness).
+// images at once, and both contacts act (docs/physics.md, Hopper, fill and discharge, periodic
+// thickness).
 #include <gtest/gtest.h>
 
 #include "verification_support.hpp"

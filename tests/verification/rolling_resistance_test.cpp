@@ -1,4 +1,4 @@
-// Constant-torque rolling resistance (SPEC.md section 1, rolling_resistance.hpp): a sphere
+// Constant-torque rolling resistance (docs/physics.md, Contact, rolling_resistance.hpp): a sphere
 // rolling without slip on a floor under M_r = mu_r R |F_n| decelerates uniformly. With friction
 // force F and I = (2/5) m R^2, m dv/dt = F and I dw/dt = -F R - M_r with v = w R give
 //   dv/dt = -M_r / (1.4 m R) = -(5/7) mu_r g   (F_n = m g, R* = R for a wall)

@@ -16,7 +16,7 @@
 
 namespace verification {
 
-// Glass-like beads with a softened modulus (SPEC.md section 1): d = 2 mm, rho = 2500 kg/m^3,
+// Glass-like beads with a softened modulus (docs/physics.md, Contact): d = 2 mm, rho = 2500 kg/m^3,
 // E = 100 MPa, nu = 0.3; a linear spring of 1e4 N/m gives overlaps of the same order (~1% of d
 // at 0.6 m/s).
 inline constexpr double kDiameter = 2e-3;                 // m

@@ -1,6 +1,7 @@
-// Helpers of the wet-cohesion verification tests: the SPEC's liquid-bridge and squeeze-film
-// formulas typed in again from SPEC.md section 2 (independent of dem/laws/*.hpp), a wet
-// configuration on the reference material, and kinematic driving of particles.
+// Helpers of the wet-cohesion verification tests: the specification's liquid-bridge and
+// squeeze-film formulas typed in again from docs/physics.md, Wet cohesion (independent of
+// dem/laws/*.hpp), a wet configuration on the reference material, and kinematic driving of
+// particles.
 #pragma once
 
 #include <algorithm>
@@ -17,7 +18,7 @@ namespace verification::wet {
 inline constexpr double kSurfaceTension = 0.072;  // water, N/m
 inline constexpr double kVolumeRatio = 0.04;      // V/R^3
 inline constexpr double kViscosity = 1e-3;        // water, Pa s
-inline constexpr double kMinGap = kDiameter / 100;  // SPEC default h_min, m
+inline constexpr double kMinGap = kDiameter / 100;  // the specification default h_min, m
 
 inline double bridge_volume(double radius_m = kRadius) {
   return kVolumeRatio * radius_m * radius_m * radius_m;
@@ -32,7 +33,7 @@ struct Mikami {
   double a, b, c;
 };
 
-// SPEC.md section 2, beta in radians.
+// docs/physics.md, Wet cohesion, beta in radians.
 inline Mikami sphere_sphere(double v_star = kVolumeRatio, double beta = 0) {
   const double l = std::log(v_star);
   return {-1.1 * std::pow(v_star, -0.53), (-0.34 * l - 0.96) * beta * beta - 0.019 * l + 0.48,

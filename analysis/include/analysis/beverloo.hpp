@@ -1,4 +1,4 @@
-// Beverloo's law for a slot outlet (SPEC.md section 4):
+// Beverloo's law for a slot outlet (docs/physics.md, Correlations):
 //   W = C * rho_b * sqrt(g) * T * (W_o - k d)^(3/2)
 // with W the discharge rate (kg/s), rho_b the bulk density (kg/m^3), g gravity (m/s^2), T the slot
 // length, i.e. the hopper thickness (m), W_o the outlet width (m) and d the particle diameter (m).

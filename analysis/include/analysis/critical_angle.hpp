@@ -1,6 +1,6 @@
-// Critical hopper half-angle theta_c from an angle sweep (SPEC.md section 4, "Hopper angle"): the
-// discharge rate W (kg/s) is insensitive to the half-angle theta (degrees from the vertical) above
-// a critical angle and rises rapidly below it. With
+// Critical hopper half-angle theta_c from an angle sweep (docs/physics.md, Correlations, "Hopper
+// angle"): the discharge rate W (kg/s) is insensitive to the half-angle theta (degrees from the
+// vertical) above a critical angle and rises rapidly below it. With
 //   plateau   = the mean rate over the plateau angles (the largest ones, see below), and
 //   threshold = plateau * (1 + threshold_fraction),
 // theta_c is found by scanning the angles downward from the smallest plateau angle: at the first

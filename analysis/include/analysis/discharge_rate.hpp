@@ -1,5 +1,6 @@
-// Discharge rate W (kg/s) of a hopper run from its discharge events (SPEC.md section 4): the slope
-// of a least-squares line through the discharged mass M(t) over the steady window.
+// Discharge rate W (kg/s) of a hopper run from its discharge events (docs/physics.md,
+// Correlations): the slope of a least-squares line through the discharged mass M(t) over the steady
+// window.
 //
 // The standard errors below are those of ordinary least squares, which treats the residuals as
 // independent. Successive M(t) samples are strongly serially correlated (M is a running sum, and

@@ -1,5 +1,5 @@
-// The modified Beverloo law of the wet study (SPEC.md section 4): the 3/2 law is kept and the
-// discharge coefficient depends on the Bond number Bo (liquid-bridge cohesion over particle
+// The modified Beverloo law of the wet study (docs/physics.md, Correlations): the 3/2 law is kept
+// and the discharge coefficient depends on the Bond number Bo (liquid-bridge cohesion over particle
 // weight, dimensionless):
 //   W = C(Bo) * rho_b * sqrt(g) * T * (W_o - k d)^(3/2)
 // with the quantities and SI units of beverloo.hpp. It is fitted in two stages:

@@ -1,5 +1,5 @@
-// The fits of a whole sweep (SPEC.md section 4), from its runs: the Beverloo slot law per Bond
-// number, the modified Beverloo C(Bo), and the critical half-angle per Bond number. One
+// The fits of a whole sweep (docs/physics.md, Correlations), from its runs: the Beverloo slot law
+// per Bond number, the modified Beverloo C(Bo), and the critical half-angle per Bond number. One
 // implementation, used by the client's `hopper fit` and `hopper demo`.
 //
 // Replicates (runs that differ only in their seed) are averaged first: a point's rate is the mean

@@ -1,4 +1,4 @@
-// The speed-accuracy trade of a study (SPEC.md section 5): runs of one scene under different
+// The speed-accuracy trade of a study (docs/speed-accuracy.md): runs of one scene under different
 // numerical settings (time-step fraction, stiffness, skin, domain size, ...), each setting with
 // replicate seeds. For each setting: what it costs, the discharge rate it gives with its
 // replicate confidence interval, and how far that rate is from the reference setting's; then

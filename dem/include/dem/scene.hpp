@@ -75,15 +75,15 @@ struct DischargeSpec {
 
 struct NumericsSpec {
   // dt = time_step_fraction * reference time: the Rayleigh time (Hertz) or the contact time
-  // pi sqrt(m*/k_n) (linear), SPEC.md section 1.
+  // pi sqrt(m*/k_n) (linear), docs/physics.md, Contact.
   double time_step_fraction = 0;
   double neighbor_skin_m = 0;
   std::int64_t health_check_interval_steps = 0;
   double max_overlap_fraction = 0;  // of the smaller diameter of the pair
 };
 
-// Pendular liquid bridges between touching surfaces (SPEC.md section 2). A scene gives the
-// surface tension or the Bond number, and the liquid content as V/V_p or V/R^3; the others are
+// Pendular liquid bridges between touching surfaces (docs/physics.md, Wet cohesion). A scene gives
+// the surface tension or the Bond number, and the liquid content as V/V_p or V/R^3; the others are
 // derived by parse_scene. Absent (wet = false): a dry scene, which runs the dry kernel.
 struct LiquidSpec {
   bool wet = false;
@@ -166,15 +166,15 @@ std::string scene_schema_markdown();
 
 // Quantities derived from a validated scene that front ends report.
 double particle_mass_kg(const Scene& scene);  // of a particle of the nominal diameter
-// Time step of the scene, s (SPEC.md section 1).
+// Time step of the scene, s (docs/physics.md, Contact).
 double time_step_s(const Scene& scene);
 // Surface gap at which a liquid bridge ruptures, (1 + beta/2) V^(1/3) (eq. 5), m; 0 when dry.
 double bridge_rupture_distance_m(const Scene& scene);
 // The squeeze film's time-step limit m*/c, c = 6 pi eta R*^2 / h_min, over particle-particle and
-// particle-wall pairs of the smallest particles, s; infinite for a dry or inviscid scene. SPEC.md
-// section 2 gives the explicit stability bound 2 m*/c; above half of it the film's velocity
-// update overshoots (flips the approach speed's sign each step) and the measured discharge
-// depends on dt (docs/stability.md), so we refuse from m*/c.
+// particle-wall pairs of the smallest particles, s; infinite for a dry or inviscid scene. The
+// explicit stability bound is 2 m*/c (docs/physics.md, Wet cohesion); above half of it the
+// film's velocity update overshoots (flips the approach speed's sign each step) and the measured
+// discharge depends on dt (docs/stability.md), so we refuse from m*/c.
 double viscous_time_step_limit_s(const Scene& scene);
 // The time-step fraction of a fidelity preset: accurate 0.1, balanced 0.2, fast 0.4 of the
 // Rayleigh time (Hertz, 0.4 is its cap); a quarter of those of the contact time (linear).

@@ -1,4 +1,5 @@
-// Runs one hopper scene: fill, settle, open the gate, discharge (SPEC.md section 3).
+// Runs one hopper scene: fill, settle, open the gate, discharge (docs/physics.md, Hopper, fill and
+// discharge).
 #pragma once
 
 #include <cstdint>

@@ -32,8 +32,8 @@ struct Box {
   Vec3 min_m, max_m;
 };
 
-// Pendular liquid bridges between surfaces that have touched (SPEC.md section 2); dry when
-// surface_tension_n_m is 0.
+// Pendular liquid bridges between surfaces that have touched (docs/physics.md, Wet cohesion); dry
+// when surface_tension_n_m is 0.
 struct LiquidConfig {
   double surface_tension_n_m = 0;
   double contact_angle_rad = 0;

@@ -22,9 +22,10 @@ struct PendularBridges {
     SqueezeFilm::Params film;
   };
 
-  // The bridge's life (SPEC.md section 2; rupture by Lian, Thornton and Adams 1993): it forms when the surfaces touch
-  // (h <= 0, tangency included) and lives until the gap exceeds the rupture distance. An existing
-  // bridge, or surfaces that touch, may hold one; the gap then decides.
+  // The bridge's life (docs/physics.md, Wet cohesion; rupture by Lian, Thornton and Adams 1993): it
+  // forms when the surfaces touch (h <= 0, tangency included) and lives until the gap exceeds the
+  // rupture distance. An existing bridge, or surfaces that touch, may hold one; the gap then
+  // decides.
   static bool may_hold_bridge(bool bridged, bool surfaces_touch) { return bridged || surfaces_touch; }
   static bool ruptured(const Params& p, double gap_m) { return gap_m > p.bridge.rupture_distance_m; }
 

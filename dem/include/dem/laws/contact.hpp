@@ -15,7 +15,8 @@ struct ContactGeometry {
   double overlap_m = 0; // > 0 in contact
   double lever_i_m = 0; // centre of i to contact point (its radius)
   double lever_j_m = 0; // centre of j to contact point; 0 for a wall
-  double effective_radius_m = 0;  // R* = R_i R_j / (R_i + R_j), R for a wall (SPEC eq. 7)
+  double effective_radius_m =
+      0;  // R* = R_i R_j / (R_i + R_j), R for a wall (docs/physics.md, Contact)
   double effective_mass_kg = 0;   // m* = m_i m_j / (m_i + m_j), m for a wall
 };
 

@@ -1,13 +1,13 @@
-// Hertz-Mindlin contact with restitution-based dashpots (SPEC.md section 1; Tsuji et al. 1992,
-// the damping calibration of the EDEM manual).
+// Hertz-Mindlin contact with restitution-based dashpots (docs/physics.md, Contact; Tsuji et al.
+// 1992, the damping calibration of the EDEM manual).
 //
 //   F_n = (4/3) E* sqrt(R*) delta^(3/2)                         N
 //   S_n = 2 E* sqrt(R* delta),  S_t = 8 G* sqrt(R* delta)       N/m
 //   c_n = 2 sqrt(5/6) zeta sqrt(S_n m*),  c_t = 2 sqrt(5/6) zeta sqrt(S_t m*)   N s/m
-// with zeta = -ln e / sqrt(ln^2 e + pi^2) (the SPEC's beta is -zeta), so the dashpot force
-// -c_n v_n opposes the normal relative velocity. With this calibration the rebound of a
-// head-on impact has restitution e independent of the impact speed.
-// Particles and walls share E and nu: 1/E* = 2(1 - nu^2)/E, 1/G* = 2(2 - nu)/G, G = E/(2(1 + nu)).
+// with zeta = -ln e / sqrt(ln^2 e + pi^2) (the beta of the usual statement is -zeta), so the
+// dashpot force -c_n v_n opposes the normal relative velocity. With this calibration the rebound of
+// a head-on impact has restitution e independent of the impact speed. Particles and walls share E
+// and nu: 1/E* = 2(1 - nu^2)/E, 1/G* = 2(2 - nu)/G, G = E/(2(1 + nu)).
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Linear spring-dashpot contact (SPEC.md section 1; Cundall and Strack 1979).
+// Linear spring-dashpot contact (docs/physics.md, Contact; Cundall and Strack 1979).
 //
 //   F_n = k_n delta,  k_t = (2/7) k_n                 N, N/m
 //   c_n = 2 zeta sqrt(m* k_n),  c_t = 2 zeta sqrt(m* k_t)   N s/m

@@ -1,5 +1,5 @@
-// Pendular liquid bridge (SPEC.md section 2; Mikami, Kamiya and Horio, Chem. Eng. Sci. 53, 1998,
-// eqs. 1-4 of the seed; rupture by Lian, Thornton and Adams 1993, eq. 5).
+// Pendular liquid bridge (docs/physics.md, Wet cohesion; Mikami, Kamiya and Horio, Chem. Eng. Sci.
+// 53, 1998, eqs. 1-4 of the seed; rupture by Lian, Thornton and Adams 1993, eq. 5).
 //
 //   F_lb = pi gamma R [exp(A h/R + B) + C]       attractive, along the line of centres, N
 //   sphere-sphere: A = -1.1 V*^-0.53

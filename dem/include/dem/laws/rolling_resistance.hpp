@@ -1,4 +1,4 @@
-// Rolling resistance models (SPEC.md section 1, "optional rolling friction (constant torque
+// Rolling resistance models (docs/physics.md, Contact, "optional rolling friction (constant torque
 // model)"). Chosen at compile time: a scene without rolling friction compiles the empty model.
 //
 // ConstantTorqueRolling (Ai et al., Powder Technol. 206, 2011, model A):

@@ -1,4 +1,4 @@
-// Viscous squeeze film of a liquid bridge (SPEC.md section 2, eq. 6; Lian et al. 1998).
+// Viscous squeeze film of a liquid bridge (docs/physics.md, Wet cohesion, eq. 6; Lian et al. 1998).
 //
 //   F_vf = -6 pi eta R* v_n R* / max(h, h_min)            N, along the line of centres
 // with eta the viscosity (Pa s), R* the effective radius (eq. 7; R for a wall), v_n the normal

@@ -1,5 +1,5 @@
-// Tangential spring-dashpot capped by Coulomb friction (SPEC.md section 1; Cundall and Strack
-// 1979, with the history handling of LAMMPS' granular pair styles).
+// Tangential spring-dashpot capped by Coulomb friction (docs/physics.md, Contact; Cundall and
+// Strack 1979, with the history handling of LAMMPS' granular pair styles).
 //
 //   xi  += v_t dt                        accumulated tangential displacement, m
 //   F_t  = -k_t xi - c_t v_t             N
