@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -26,9 +27,21 @@ extern "C" void on_interrupt(int) { interrupted = true; }
 // Live progress on stderr: one rewritten line on a terminal, a plain line per second otherwise.
 class ConsoleProgress final : public dem::RunObserver {
  public:
-  // The solver decides when a frame is due (scene.output.vtk_interval_s); this writes it.
-  ConsoleProgress(bool show, std::string vtk_dir)
-      : show_(show), terminal_(isatty(STDERR_FILENO) == 1), vtk_dir_(std::move(vtk_dir)) {}
+  // The solver decides when a frame is due (scene.output.vtk_interval_s); this writes it. The ETA
+  // counts to the run's end, `end_mass_fraction` of the filled mass discharged.
+  ConsoleProgress(bool show, std::string vtk_dir, double end_mass_fraction)
+      : show_(show), terminal_(isatty(STDERR_FILENO) == 1), vtk_dir_(std::move(vtk_dir)),
+        end_fraction_(end_mass_fraction) {}
+
+  // A first line before the solver's first sample, which a large scene reaches only after a while.
+  void on_start(const dem::Scene& scene, int threads) const {
+    if (!show_) return;
+    std::fprintf(stderr, "%s: %lld particles, %d thread%s; filling (a sample every %g s of simulated "
+                 "time; ends at %g%% discharged)\n",
+                 scene.name.empty() ? "scene" : scene.name.c_str(),
+                 static_cast<long long>(scene.particles.count), threads, threads == 1 ? "" : "s",
+                 scene.output.sample_interval_s, 100 * end_fraction_);
+  }
 
   void on_progress(const dem::Progress& p) override {
     if (!show_) return;
@@ -38,7 +51,8 @@ class ConsoleProgress final : public dem::RunObserver {
     std::string eta = "-";
     if (p.phase == dem::Phase::discharge && fraction > 0.02) {
       const double discharge_wall = p.wall_s - fill_wall_s_;
-      eta = std::to_string(static_cast<int>(discharge_wall * (1 - fraction) / fraction)) + " s";
+      const double left = std::max(0.0, end_fraction_ - fraction);
+      eta = std::to_string(static_cast<int>(discharge_wall * left / fraction)) + " s";
     } else if (p.phase == dem::Phase::fill) {
       fill_wall_s_ = p.wall_s;
     }
@@ -68,6 +82,7 @@ class ConsoleProgress final : public dem::RunObserver {
   bool show_;
   bool terminal_;
   std::string vtk_dir_;
+  double end_fraction_;
   double last_plain_line_s_ = -1e9;
   double fill_wall_s_ = 0;
   int frame_ = 0;
@@ -102,7 +117,8 @@ int run_command(const RunOptions& options) {
   if (!options.vtk_dir.empty() && scene.output.vtk_interval_s == 0) scene.output.vtk_interval_s = 0.02;
 
   std::signal(SIGINT, on_interrupt);
-  ConsoleProgress progress(!options.quiet, options.vtk_dir);
+  ConsoleProgress progress(!options.quiet, options.vtk_dir, scene.discharge.end_mass_fraction);
+  progress.on_start(scene, options.threads);
   dem::RunResult result;
   try {
     dem::Simulation simulation(scene, {.threads = options.threads});

@@ -97,6 +97,15 @@ TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {
   EXPECT_GT(frames, 2u);
 }
 
+// A first progress line comes before the solver's first sample, and says where the run ends.
+TEST_F(HopperCli, ProgressStartsBeforeTheFirstSampleAndNamesTheEnd) {
+  const Outcome o = run("run " + write_scene(kTinyScene).string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_THAT(o.err, ::testing::StartsWith("tiny: 150 particles, 1 thread; filling (a sample every"))
+      << o.err;
+  EXPECT_THAT(o.err, HasSubstr("ends at 60% discharged)"));
+}
+
 TEST_F(HopperCli, InvalidSceneExitsTwoNamingEveryProblem) {
   const Outcome o = run("run " + write_scene(R"(particles: {count: 150, diameter_m: 2.24e-3, density_kg_m3: 2500}
 material: {youngs_modulus_pa: 5.0e7, colour: red}
