@@ -8,10 +8,10 @@
 //
 //   bench_chaos_soak [--jobs 200] [--server-kills 50] [--worker-kills 50] [--lease-s 2]
 //                    [--seed 1] [--timeout-s 1200]
-#include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -48,13 +48,17 @@ std::string integrity_check(const fs::path& db) {
 v1::SweepSpec small_sweep(int jobs) {
   v1::SweepSpec spec;
   spec.set_name("chaos-soak");
-  const dem::RawScene keys = {
-      {"particles.count", "120"},          {"particles.diameter_m", "0.002"},
-      {"particles.density_kg_m3", "2500"}, {"material.youngs_modulus_pa", "5e7"},
-      {"hopper.bin_width_m", "0.02"},      {"hopper.bin_height_m", "0.06"},
-      {"hopper.outlet_width_m", "0.01"},   {"hopper.half_angle_deg", "90"},
-      {"hopper.thickness_m", "0.005"},     {"fill.max_settle_time_s", "0.5"},
-      {"discharge.end_mass_fraction", "0.6"}};
+  const dem::RawScene keys = {{"particles.count", "120"},
+                              {"particles.diameter_m", "0.002"},
+                              {"particles.density_kg_m3", "2500"},
+                              {"material.youngs_modulus_pa", "5e7"},
+                              {"hopper.bin_width_m", "0.02"},
+                              {"hopper.bin_height_m", "0.06"},
+                              {"hopper.outlet_width_m", "0.01"},
+                              {"hopper.half_angle_deg", "90"},
+                              {"hopper.thickness_m", "0.005"},
+                              {"fill.max_settle_time_s", "0.5"},
+                              {"discharge.end_mass_fraction", "0.6"}};
   wire::scene_from_keys(keys, *spec.mutable_base());
   auto* axis = spec.add_axes();
   axis->set_key("seed");
@@ -73,14 +77,18 @@ std::unique_ptr<grpc::ClientContext> context(std::chrono::milliseconds deadline 
 int main(int argc, char** argv) {
   int jobs = 200, server_kills_wanted = 50, worker_kills_wanted = 50, lease_s = 2, seed = 1;
   int timeout_s = 1200;
-  CLI::App app{"Chaos soak: a sweep of small jobs while the server and the workers are killed "
-               "with kill -9 at random; checks that every job succeeds exactly once."};
+  CLI::App app{
+      "Chaos soak: a sweep of small jobs while the server and the workers are killed "
+      "with kill -9 at random; checks that every job succeeds exactly once."};
   app.add_option("--jobs", jobs, "jobs in the sweep")->check(CLI::Range(1, 100000));
-  app.add_option("--server-kills", server_kills_wanted, "server kills")->check(CLI::NonNegativeNumber);
-  app.add_option("--worker-kills", worker_kills_wanted, "worker kills")->check(CLI::NonNegativeNumber);
+  app.add_option("--server-kills", server_kills_wanted, "server kills")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--worker-kills", worker_kills_wanted, "worker kills")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--lease-s", lease_s, "the server's --lease-s, s")->check(CLI::Range(1, 3600));
   app.add_option("--seed", seed, "seed of the kill schedule");
-  app.add_option("--timeout-s", timeout_s, "give up after this long, s")->check(CLI::PositiveNumber);
+  app.add_option("--timeout-s", timeout_s, "give up after this long, s")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   const fs::path dir = fs::temp_directory_path() / ("hopper-soak-" + std::to_string(getpid()));
   fs::remove_all(dir);
@@ -97,8 +105,8 @@ int main(int argc, char** argv) {
     auto server = std::make_unique<hopper::ChildProcess>(
         std::vector<std::string>{HOPPER_SERVER_BINARY, "--db", (dir / "jobs.db").string(),
                                  "--listen", "127.0.0.1:" + std::to_string(port), "--tokens",
-                                 (dir / "tokens").string(), "--port-file",
-                                 (dir / "port").string(), "--lease-s", std::to_string(lease_s),
+                                 (dir / "tokens").string(), "--port-file", (dir / "port").string(),
+                                 "--lease-s", std::to_string(lease_s),
                                  // Kills take attempts; here a job must never run out of them.
                                  "--max-attempts", "100", "--log-level", "warn"},
         dir / "server.log");
@@ -154,13 +162,16 @@ int main(int argc, char** argv) {
   int server_kills = 0, worker_kills = 0, integrity_failures = 0;
   const auto deadline = started + std::chrono::seconds(timeout_s);
   while (Clock::now() < deadline) {
-    const bool kills_done = server_kills >= server_kills_wanted && worker_kills >= worker_kills_wanted;
+    const bool kills_done =
+        server_kills >= server_kills_wanted && worker_kills >= worker_kills_wanted;
     if (kills_done && finished()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(random)));
     if (kills_done) continue;
-    const bool server_behind = server_kills * worker_kills_wanted < worker_kills * server_kills_wanted;
-    const bool kill_server = worker_kills >= worker_kills_wanted ||
-                             (server_kills < server_kills_wanted && (server_behind || random() % 2));
+    const bool server_behind =
+        server_kills * worker_kills_wanted < worker_kills * server_kills_wanted;
+    const bool kill_server =
+        worker_kills >= worker_kills_wanted ||
+        (server_kills < server_kills_wanted && (server_behind || random() % 2));
     if (kill_server) {
       server.reset();  // SIGKILL
       ++server_kills;
@@ -200,8 +211,8 @@ int main(int argc, char** argv) {
   while (reader->Read(&event)) {
     if (!event.has_transition()) continue;
     const v1::JobState to = event.transition().to();
-    terminal[event.job_id()] += to == v1::SUCCEEDED || to == v1::FAILED ||
-                                to == v1::CANCELLED || to == v1::DEAD;
+    terminal[event.job_id()] +=
+        to == v1::SUCCEEDED || to == v1::FAILED || to == v1::CANCELLED || to == v1::DEAD;
   }
   const grpc::Status watched = reader->Finish();
   for (const auto& [job, count] : terminal) {
@@ -216,13 +227,16 @@ int main(int argc, char** argv) {
                     twice == 0 && never == 0 && integrity_failures == 0 &&
                     final_integrity == "ok" && watched.ok() &&
                     server_kills >= server_kills_wanted && worker_kills >= worker_kills_wanted;
-  std::printf("| jobs | server kills | worker kills | integrity failures | succeeded | with a result "
-              "| terminal transitions: twice / none | most leases of a job | wall s | verdict |\n");
+  std::printf(
+      "| jobs | server kills | worker kills | integrity failures | succeeded | with a result "
+      "| terminal transitions: twice / none | most leases of a job | wall s | verdict |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   std::printf("| %d | %d | %d | %d | %d | %d | %d / %d | %d | %.0f | %s |\n", jobs, server_kills,
-              worker_kills, integrity_failures, succeeded, with_result, twice, never,
-              most_attempts, wall_s, held ? "held" : "FAILED");
-  if (held) fs::remove_all(dir);
-  else std::fprintf(stderr, "logs kept in %s\n", dir.c_str());
+              worker_kills, integrity_failures, succeeded, with_result, twice, never, most_attempts,
+              wall_s, held ? "held" : "FAILED");
+  if (held)
+    fs::remove_all(dir);
+  else
+    std::fprintf(stderr, "logs kept in %s\n", dir.c_str());
   return held ? 0 : 1;
 }

@@ -1,7 +1,6 @@
 // Google Benchmarks of the pair-force kernel: one contact evaluated alone, and full steps of a
 // settled dense bed (pair loop, wall loop, integration and list maintenance together).
 #include <benchmark/benchmark.h>
-
 #include <unistd.h>
 
 #include <cmath>
@@ -88,9 +87,10 @@ void BM_DenseBedStep(benchmark::State& state) {
   for (int layer = 0; layer < 40; ++layer) {
     for (int column = 0; column < columns - 1; ++column) {
       for (int row = 0; row < 2; ++row) {
-        system.add_particle({-0.5 * width + (column + 0.75) * spacing + 0.02 * d * random.symmetric(),
-                             (row + 0.5) * 1.25 * d, (layer + 0.6) * spacing},
-                            {}, kRadius, kDensity);
+        system.add_particle(
+            {-0.5 * width + (column + 0.75) * spacing + 0.02 * d * random.symmetric(),
+             (row + 0.5) * 1.25 * d, (layer + 0.6) * spacing},
+            {}, kRadius, kDensity);
       }
     }
   }
@@ -100,7 +100,11 @@ void BM_DenseBedStep(benchmark::State& state) {
   state.counters["particles"] = static_cast<double>(system.size());
   state.counters["bridges"] = static_cast<double>(system.bridge_count());
 }
-BENCHMARK(BM_DenseBedStep)->ArgNames({"columns", "wet"})->Args({56, 0})->Args({56, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DenseBedStep)
+    ->ArgNames({"columns", "wet"})
+    ->Args({56, 0})
+    ->Args({56, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // Bytes resident in this process, from /proc/self/statm.
 double resident_bytes() {
@@ -140,17 +144,18 @@ void BM_LatticeBedStep(benchmark::State& state) {
   for (int layer = 0; layer < layers && placed < target; ++layer) {
     for (int row = 0; row < across_y && placed < target; ++row) {
       for (int column = 0; column < across_x && placed < target; ++column, ++placed) {
-        system.add_particle({-0.5 * width + (column + 0.5) * spacing, (row + 0.5) * spacing,
-                             0.5 * d + layer * spacing},
-                            {0.1 * random.symmetric(), 0.1 * random.symmetric(),
-                             0.1 * random.symmetric()},
-                            kRadius, kDensity);
+        system.add_particle(
+            {-0.5 * width + (column + 0.5) * spacing, (row + 0.5) * spacing,
+             0.5 * d + layer * spacing},
+            {0.1 * random.symmetric(), 0.1 * random.symmetric(), 0.1 * random.symmetric()}, kRadius,
+            kDensity);
       }
     }
   }
   system.advance(200);
   state.counters["bytes_per_particle"] = (resident_bytes() - before) / static_cast<double>(placed);
-  const std::int64_t steps_before = system.steps_taken(), builds_before = system.neighbor_rebuilds();
+  const std::int64_t steps_before = system.steps_taken(),
+                     builds_before = system.neighbor_rebuilds();
   for (auto _ : state) system.advance(20);
   state.SetItemsProcessed(state.iterations() * 20 * static_cast<std::int64_t>(system.size()));
   state.counters["steps_per_build"] =

@@ -12,13 +12,13 @@
 // --job-s seconds, to check docs/service.md's capacity model.
 // The second form stores that many samples with every job (one report before its completion) at
 // full durability, and prints the server's memory as the store grows instead.
-#include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -61,11 +61,24 @@ struct Server {
 void start_server(Server& server, const std::filesystem::path& dir, const std::string& durability,
                   int max_watch_streams = 256) {
   const auto port_file = dir / "port";
-  std::vector<std::string> args = {HOPPER_SERVER_BINARY, "--db", (dir / "jobs.db").string(),
-                                   "--listen", "127.0.0.1:0", "--tokens", (dir / "tokens").string(),
-                                   "--port-file", port_file.string(), "--log-level", "warn",
-                                   "--durability", durability, "--sample-interval-s", "0",
-                                   "--max-samples-per-job", "1000000", "--max-watch-streams",
+  std::vector<std::string> args = {HOPPER_SERVER_BINARY,
+                                   "--db",
+                                   (dir / "jobs.db").string(),
+                                   "--listen",
+                                   "127.0.0.1:0",
+                                   "--tokens",
+                                   (dir / "tokens").string(),
+                                   "--port-file",
+                                   port_file.string(),
+                                   "--log-level",
+                                   "warn",
+                                   "--durability",
+                                   durability,
+                                   "--sample-interval-s",
+                                   "0",
+                                   "--max-samples-per-job",
+                                   "1000000",
+                                   "--max-watch-streams",
                                    std::to_string(max_watch_streams)};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -81,7 +94,7 @@ void start_server(Server& server, const std::filesystem::path& dir, const std::s
 v1::SweepSpec trivial_sweep(int jobs) {
   v1::SweepSpec spec;
   const dem::RawScene keys = {
-      {"particles.count", "10"},          {"particles.diameter_m", "0.002"},
+      {"particles.count", "10"},           {"particles.diameter_m", "0.002"},
       {"particles.density_kg_m3", "2500"}, {"material.youngs_modulus_pa", "5e7"},
       {"hopper.bin_width_m", "0.02"},      {"hopper.bin_height_m", "0.06"},
       {"hopper.outlet_width_m", "0.01"},   {"hopper.half_angle_deg", "90"},
@@ -133,8 +146,8 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
-  std::filesystem::permissions(dir / "tokens", std::filesystem::perms::owner_read |
-                                                   std::filesystem::perms::owner_write);
+  std::filesystem::permissions(
+      dir / "tokens", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   Figures figures;
   {
     Server server;
@@ -151,7 +164,8 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
     for (int first = 0; first < jobs; first += 1000) {
       submit.set_request_id("bench-" + std::to_string(first));
       *submit.mutable_sweep() = trivial_sweep(std::min(1000, jobs - first));
-      if (const grpc::Status status = client->SubmitSweep(context(kClient).get(), submit, &submitted);
+      if (const grpc::Status status =
+              client->SubmitSweep(context(kClient).get(), submit, &submitted);
           !status.ok()) {
         std::fprintf(stderr, "bench_service: submit failed: %s\n", status.error_message().c_str());
         return figures;
@@ -176,7 +190,8 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
           lease.set_free_slots(1);
           v1::LeaseJobResponse granted;
           const auto t0 = Clock::now();
-          if (!stub->LeaseJob(context(kWorker).get(), lease, &granted).ok() || !granted.granted()) break;
+          if (!stub->LeaseJob(context(kWorker).get(), lease, &granted).ok() || !granted.granted())
+            break;
           mine.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
           if (samples_per_job > 0) {
             v1::ReportMetricsRequest report;
@@ -242,7 +257,8 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
         lease.set_worker_id("sampler-" + std::to_string(w));
         lease.set_free_slots(1);
         v1::LeaseJobResponse granted;
-        if (!stub->LeaseJob(context(kWorker).get(), lease, &granted).ok() || !granted.granted()) return;
+        if (!stub->LeaseJob(context(kWorker).get(), lease, &granted).ok() || !granted.granted())
+          return;
         double wall = 0;
         for (int r = 0; r < reports_per_worker; ++r) {
           v1::ReportMetricsRequest report;
@@ -288,8 +304,8 @@ int measure_idle_watchers(int watchers) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
-  std::filesystem::permissions(dir / "tokens", std::filesystem::perms::owner_read |
-                                                   std::filesystem::perms::owner_write);
+  std::filesystem::permissions(
+      dir / "tokens", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   int opened = 0;
   double cpu_share = 0, rss_mib = 0;
   {
@@ -342,8 +358,8 @@ int measure_load(int workers, double job_s, double run_s) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
-  std::filesystem::permissions(dir / "tokens", std::filesystem::perms::owner_read |
-                                                   std::filesystem::perms::owner_write);
+  std::filesystem::permissions(
+      dir / "tokens", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   Server server;
   start_server(server, dir, "full");
   if (server.port == 0) {
@@ -365,7 +381,7 @@ int measure_load(int workers, double job_s, double run_s) {
   }
 
   // The window skips the first job of every worker (their starts are staggered over one job); the
-// latencies are of every call.
+  // latencies are of every call.
   const auto start = Clock::now();
   const auto seconds = [](double s) {
     return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
@@ -459,14 +475,16 @@ int measure_load(int workers, double job_s, double run_s) {
   const double server_cpu = (process_cpu_s(server.pid) - cpu_before) / run_s;
   for (auto& t : threads) t.join();
   const double achieved = completed / run_s;
-  std::printf("| workers | job s | jobs/s asked (workers / job s) | jobs/s done | server calls/s | "
-              "worker time waiting for the server | lease p50, p99 ms | report p50, p99 ms | "
-              "server CPU (cores) | failed calls |\n|---|---|---|---|---|---|---|---|---|---|\n");
-  std::printf("| %d | %.3g | %.0f | %.0f | %.0f | %.1f%% | %.1f, %.1f | %.1f, %.1f | %.2f | %ld |\n",
-              workers, job_s, workers / job_s, achieved, calls / run_s,
-              100 * waited_s / (completed * job_s + waited_s), percentile(lease_ms, 0.5),
-              percentile(lease_ms, 0.99), percentile(report_ms, 0.5), percentile(report_ms, 0.99),
-              server_cpu, static_cast<long>(failed));
+  std::printf(
+      "| workers | job s | jobs/s asked (workers / job s) | jobs/s done | server calls/s | "
+      "worker time waiting for the server | lease p50, p99 ms | report p50, p99 ms | "
+      "server CPU (cores) | failed calls |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| %d | %.3g | %.0f | %.0f | %.0f | %.1f%% | %.1f, %.1f | %.1f, %.1f | %.2f | %ld |\n",
+      workers, job_s, workers / job_s, achieved, calls / run_s,
+      100 * waited_s / (completed * job_s + waited_s), percentile(lease_ms, 0.5),
+      percentile(lease_ms, 0.99), percentile(report_ms, 0.5), percentile(report_ms, 0.99),
+      server_cpu, static_cast<long>(failed));
   std::filesystem::remove_all(dir);
   return failed == 0 ? 0 : 1;
 }
@@ -477,8 +495,9 @@ int main(int argc, char** argv) {
   int workers = 16, jobs = 4000, samples_per_report = 100, reports = 200, samples_per_job = 0;
   int idle_watchers = 0, load_workers = 0;
   double job_s = 1, run_s = 30;
-  CLI::App app{"Throughput of the job service with trivial jobs: a real hopper-server on loopback, "
-               "fake workers as threads (see the comment at the top of bench/service_bench.cpp)."};
+  CLI::App app{
+      "Throughput of the job service with trivial jobs: a real hopper-server on loopback, "
+      "fake workers as threads (see the comment at the top of bench/service_bench.cpp)."};
   app.add_option("--workers", workers, "fake workers")->check(CLI::Range(1, 4096));
   app.add_option("--jobs", jobs, "jobs queued")->check(CLI::Range(1, 1000000));
   app.add_option("--samples-per-report", samples_per_report, "samples in each ReportMetrics")
@@ -503,14 +522,17 @@ int main(int argc, char** argv) {
   if (idle_watchers > 0) return measure_idle_watchers(idle_watchers);
   if (samples_per_job > 0) {
     const Figures f = measure("full", workers, jobs, 0, 0, samples_per_job);
-    std::printf("| jobs | samples stored with them | server RSS after 1/4, 1/2, all (MiB) | peak RSS "
-                "(MiB) | database + WAL (MiB) | jobs/s |\n|---|---|---|---|---|---|\n");
+    std::printf(
+        "| jobs | samples stored with them | server RSS after 1/4, 1/2, all (MiB) | peak RSS "
+        "(MiB) | database + WAL (MiB) | jobs/s |\n|---|---|---|---|---|---|\n");
     std::printf("| %d | %ld | %.0f, %.0f, %.0f | %.0f | %.0f | %.0f |\n", f.cycles, f.job_samples,
                 f.rss_quarter_mib, f.rss_half_mib, f.rss_end_mib, f.rss_peak_mib, f.database_mib,
                 f.cycles_per_s);
     return 0;
   }
-  std::printf("| durability | workers | jobs | lease+complete cycles/s | lease p50 ms | lease p99 ms | samples stored/s |\n");
+  std::printf(
+      "| durability | workers | jobs | lease+complete cycles/s | lease p50 ms | lease p99 ms | "
+      "samples stored/s |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const char* durability : {"full", "normal"}) {
     const Figures f = measure(durability, workers, jobs, samples_per_report, reports, 0);

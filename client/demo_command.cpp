@@ -3,12 +3,12 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <algorithm>
 #include <thread>
 
 #include "child_process.hpp"
@@ -77,10 +77,10 @@ int demo_command(const DemoOptions& options) {
   }
 
   fs::remove(dir / "port");
-  ChildProcess server({server_program->string(), "--db", (dir / "jobs.db").string(), "--listen",
-                       "127.0.0.1:0", "--tokens", (dir / "tokens").string(), "--port-file",
-                       (dir / "port").string()},
-                      dir / "server.log");
+  ChildProcess server(
+      {server_program->string(), "--db", (dir / "jobs.db").string(), "--listen", "127.0.0.1:0",
+       "--tokens", (dir / "tokens").string(), "--port-file", (dir / "port").string()},
+      dir / "server.log");
   int port = 0;
   for (int i = 0; i < 200 && port == 0 && server.running(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -94,8 +94,9 @@ int demo_command(const DemoOptions& options) {
   connection.channel.address = "127.0.0.1:" + std::to_string(port);
   connection.token_file = (dir / "client.token").string();
 
-  const int workers = options.workers > 0 ? options.workers
-                                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int workers = options.workers > 0
+                          ? options.workers
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::cout << "demo: server on " << connection.channel.address << " with database "
             << (dir / "jobs.db").string() << ", " << workers << " worker(s); logs in "
             << dir.string() << "\n";
@@ -104,8 +105,8 @@ int demo_command(const DemoOptions& options) {
     const std::string id = "demo-" + std::to_string(w + 1);
     worker_processes.push_back(std::make_unique<ChildProcess>(
         std::vector<std::string>{worker_program->string(), "--server", connection.channel.address,
-                                 "--token-file", (dir / "worker.token").string(), "--worker-id",
-                                 id, "--idle-poll-s", "0.2"},
+                                 "--token-file", (dir / "worker.token").string(), "--worker-id", id,
+                                 "--idle-poll-s", "0.2"},
         dir / (id + ".log")));
   }
 
@@ -128,8 +129,8 @@ int demo_command(const DemoOptions& options) {
   server.wait_exit(std::chrono::seconds(15));
   if (sweep_id > 0) {
     std::cout << "\nThe database stays in " << dir.string() << ". To query it again:\n  "
-              << server_program->string() << " --db " << (dir / "jobs.db").string()
-              << " --tokens " << (dir / "tokens").string() << " &\n  hopper results " << sweep_id
+              << server_program->string() << " --db " << (dir / "jobs.db").string() << " --tokens "
+              << (dir / "tokens").string() << " &\n  hopper results " << sweep_id
               << " --server 127.0.0.1:50051 --token-file " << (dir / "client.token").string()
               << "   (or fit, plot)\n";
   }

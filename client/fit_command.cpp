@@ -1,11 +1,12 @@
-#include "number_text.hpp"
 #include "fit_command.hpp"
+
+#include <google/protobuf/util/json_util.h>
 
 #include <cstdio>
 #include <iostream>
-#include <google/protobuf/util/json_util.h>
 
 #include "hopper/v1/service.grpc.pb.h"
+#include "number_text.hpp"
 #include "wire/fit_codec.hpp"
 
 namespace hopper {
@@ -14,7 +15,8 @@ namespace {
 namespace v1 = hopper::v1;
 
 std::string with_interval(const v1::FittedParameter& p) {
-  return text::significant(p.value(), 4) + " [" + text::significant(p.ci95_lower(), 4) + ", " + text::significant(p.ci95_upper(), 4) + "]";
+  return text::significant(p.value(), 4) + " [" + text::significant(p.ci95_lower(), 4) + ", " +
+         text::significant(p.ci95_upper(), 4) + "]";
 }
 
 // "Bo = 3.51, V/V_p = 0.01", or "dry (Bo = 0)".
@@ -29,18 +31,18 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     out << "\nBeverloo slot law W = C rho_b sqrt(g) T (W_o - k d)^(3/2), C and k fitted, 95% CI:\n";
     for (const auto& s : fit.beverloo()) {
       out << "  " << liquid_label(s.bond_number(), s.liquid_content()) << ", half-angle "
-          << text::significant(s.half_angle_deg(), 4)
-          << " deg, " << s.points_size() << " widths, rho_b = " << text::significant(s.bulk_density_kg_m3(), 4)
-          << " kg/m^3: ";
+          << text::significant(s.half_angle_deg(), 4) << " deg, " << s.points_size()
+          << " widths, rho_b = " << text::significant(s.bulk_density_kg_m3(), 4) << " kg/m^3: ";
       if (s.has_beverloo()) {
         const auto& f = s.beverloo();
         out << "C = " << with_interval(f.discharge_coefficient())
-            << ", k = " << with_interval(f.empty_annulus_coefficient()) << ", R^2 = "
-            << text::significant(f.r_squared(), 5) << '\n';
+            << ", k = " << with_interval(f.empty_annulus_coefficient())
+            << ", R^2 = " << text::significant(f.r_squared(), 5) << '\n';
         for (const auto& point : s.points()) {
-          out << "      W_o = " << text::significant(point.outlet_width_m(), 4) << " m: W = "
-              << text::significant(point.rate_kg_s(), 4) << " kg/s (" << point.replicates()
-              << " runs), residual " << text::significant(point.residual_kg_s(), 3) << " kg/s\n";
+          out << "      W_o = " << text::significant(point.outlet_width_m(), 4)
+              << " m: W = " << text::significant(point.rate_kg_s(), 4) << " kg/s ("
+              << point.replicates() << " runs), residual "
+              << text::significant(point.residual_kg_s(), 3) << " kg/s\n";
         }
       } else {
         out << "not fitted: " << s.beverloo_error() << '\n';
@@ -48,8 +50,8 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     }
   }
   if (fit.has_dry_k()) {
-    out << "\nModified Beverloo: k held at the least cohesive series' " << text::significant(fit.dry_k(), 4)
-        << "; C per Bond number:\n";
+    out << "\nModified Beverloo: k held at the least cohesive series' "
+        << text::significant(fit.dry_k(), 4) << "; C per Bond number:\n";
     for (const auto& s : fit.beverloo()) {
       if (s.has_coefficient_at_dry_k()) {
         out << "  " << liquid_label(s.bond_number(), s.liquid_content())
@@ -89,12 +91,14 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
         out << "theta_c = " << text::significant(s.critical_angle_deg(), 3) << " deg (plateau "
             << text::significant(s.plateau_rate_kg_s(), 4) << " kg/s over " << s.plateau_angles()
             << " angles, threshold " << text::significant(s.threshold_rate_kg_s(), 4) << " kg/s)\n";
-        if (s.has_critical_angle_per_seed_mean_deg() && s.has_critical_angle_ci95_half_width_deg()) {
+        if (s.has_critical_angle_per_seed_mean_deg() &&
+            s.has_critical_angle_ci95_half_width_deg()) {
           out << "      each seed alone: theta_c =";
-          for (double angle : s.critical_angle_per_seed_deg()) out << ' ' << text::significant(angle, 3);
-          out << " deg, mean " << text::significant(s.critical_angle_per_seed_mean_deg(), 3) << " +/- "
-              << text::significant(s.critical_angle_ci95_half_width_deg(), 2) << " deg (95%, "
-              << s.critical_angle_per_seed_deg_size() << " seeds)\n";
+          for (double angle : s.critical_angle_per_seed_deg())
+            out << ' ' << text::significant(angle, 3);
+          out << " deg, mean " << text::significant(s.critical_angle_per_seed_mean_deg(), 3)
+              << " +/- " << text::significant(s.critical_angle_ci95_half_width_deg(), 2)
+              << " deg (95%, " << s.critical_angle_per_seed_deg_size() << " seeds)\n";
         }
         if (!s.spread_error().empty()) out << "      " << s.spread_error() << '\n';
       } else {
@@ -105,18 +109,20 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
   if (fit.liquid_content_size() > 0) {
     out << "\nRate against liquid content (slope of W on ln(V/V_p) over the runs, 95% CI):\n";
     for (const auto& s : fit.liquid_content()) {
-      out << "  Bo = " << text::significant(s.bond_number(), 4) << ", W_o = " << text::significant(s.outlet_width_m(), 4)
-          << " m, half-angle " << text::significant(s.half_angle_deg(), 4) << " deg: ";
+      out << "  Bo = " << text::significant(s.bond_number(), 4)
+          << ", W_o = " << text::significant(s.outlet_width_m(), 4) << " m, half-angle "
+          << text::significant(s.half_angle_deg(), 4) << " deg: ";
       if (s.has_slope_kg_s_per_ln_content()) {
         out << "dW/dln(V/V_p) = " << with_interval(s.slope_kg_s_per_ln_content()) << " kg/s\n";
       } else {
         out << "no slope: " << s.error() << '\n';
       }
       for (const auto& p : s.points()) {
-        out << "      V/V_p = " << text::significant(p.liquid_content(), 4) << ": W = " << text::significant(p.rate_kg_s(), 4)
-            << " kg/s";
+        out << "      V/V_p = " << text::significant(p.liquid_content(), 4)
+            << ": W = " << text::significant(p.rate_kg_s(), 4) << " kg/s";
         if (p.has_rate_standard_error_kg_s()) {
-          out << " +- " << text::significant(p.rate_standard_error_kg_s(), 2) << " (standard error)";
+          out << " +- " << text::significant(p.rate_standard_error_kg_s(), 2)
+              << " (standard error)";
         }
         out << " (" << p.replicates() << " runs)\n";
       }
@@ -127,8 +133,8 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
 
 }  // namespace
 
-std::optional<SweepResults> fetch_sweep_results(const Connection& connection,
-                                                std::int64_t sweep_id, const char* command) {
+std::optional<SweepResults> fetch_sweep_results(const Connection& connection, std::int64_t sweep_id,
+                                                const char* command) {
   auto fetched = fetch_results(connection, sweep_id, command);
   if (!fetched) return std::nullopt;
   SweepResults results;

@@ -27,8 +27,8 @@ struct SweepResults {
   std::vector<analysis::SweepRun> runs;
 };
 // Prints why on stderr and returns nothing if the results cannot be fetched or read.
-std::optional<SweepResults> fetch_sweep_results(const Connection& connection,
-                                                std::int64_t sweep_id, const char* command);
+std::optional<SweepResults> fetch_sweep_results(const Connection& connection, std::int64_t sweep_id,
+                                                const char* command);
 
 int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options);
 

@@ -20,11 +20,13 @@ namespace {
 void add_connection(CLI::App* command, hopper::Connection& connection) {
   command->add_option("--server", connection.channel.address,
                       "HOST:PORT of the hopper-server (default: $HOPPER_SERVER)");
-  command->add_option("--token-file", connection.token_file,
-                      "file holding a client token (default: $HOPPER_TOKEN_FILE)")
+  command
+      ->add_option("--token-file", connection.token_file,
+                   "file holding a client token (default: $HOPPER_TOKEN_FILE)")
       ->check(CLI::ExistingFile);
-  command->add_option("--tls-ca", connection.channel.tls_ca_file,
-                      "PEM roots to verify the server's certificate; enables TLS")
+  command
+      ->add_option("--tls-ca", connection.channel.tls_ca_file,
+                   "PEM roots to verify the server's certificate; enables TLS")
       ->check(CLI::ExistingFile);
   command->add_option("--tls-server-name", connection.channel.tls_server_name,
                       "name to check in the server's certificate, if not the --server host");
@@ -38,15 +40,15 @@ int main(int argc, char** argv) {
 
   hopper::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand("run", "Run one scene in-process and print its summary");
-  run_cmd->add_option("scene", run.scene_path, "Scene file (YAML); see docs/scene.md")
-      ->required();
+  run_cmd->add_option("scene", run.scene_path, "Scene file (YAML); see docs/scene.md")->required();
   run_cmd->add_flag("--json", run.json, "Print only the JSON summary on stdout");
   run_cmd->add_option("--vtk", run.vtk_dir, "Write VTK particle frames into this directory");
   run_cmd->add_option("--out", run.output_dir,
                       "Write summary.json and discharge.csv (M(t)) into this directory");
   run_cmd->add_flag("--quiet", run.quiet, "No progress on stderr");
-  run_cmd->add_option("--threads", run.threads,
-                      "Solver threads for this scene; the result is deterministic for a given count")
+  run_cmd
+      ->add_option("--threads", run.threads,
+                   "Solver threads for this scene; the result is deterministic for a given count")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
 
@@ -85,11 +87,13 @@ int main(int argc, char** argv) {
       "fit", "Beverloo C and k per Bond number, C(Bo) and the critical half-angle of a sweep");
   add_sweep_id(fit_cmd);
   fit_cmd->add_flag("--json", fit.json, "Print the fits as JSON");
-  fit_cmd->add_option("--form", fit.form, "C(Bo) form: best (by AIC), linear, exponential, power_law")
+  fit_cmd
+      ->add_option("--form", fit.form, "C(Bo) form: best (by AIC), linear, exponential, power_law")
       ->check(CLI::IsMember({"best", "linear", "exponential", "power_law"}))
       ->capture_default_str();
-  fit_cmd->add_option("--angle-threshold", fit.angle_threshold,
-                      "Fraction above the high-angle plateau that marks the critical angle")
+  fit_cmd
+      ->add_option("--angle-threshold", fit.angle_threshold,
+                   "Fraction above the high-angle plateau that marks the critical angle")
       ->check(CLI::Range(0.001, 10.0))
       ->capture_default_str();
   std::string plot_dir = "plots";
@@ -120,32 +124,40 @@ int main(int argc, char** argv) {
   tradeoff_cmd->add_option("--vary", tradeoff.vary,
                            "KEY=V1,V2,...: a numerical setting and its values (repeatable); "
                            "default: time-step fraction, stiffness and skin around the scene's");
-  tradeoff_cmd->add_option("--seeds", tradeoff.seeds, "Replicates of every setting (seeds K..K+N-1)")
+  tradeoff_cmd
+      ->add_option("--seeds", tradeoff.seeds, "Replicates of every setting (seeds K..K+N-1)")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  tradeoff_cmd->add_option("--first-seed", tradeoff.first_seed,
-                           "K: the first replicate's seed (fresh seeds add replicates to a study)")
+  tradeoff_cmd
+      ->add_option("--first-seed", tradeoff.first_seed,
+                   "K: the first replicate's seed (fresh seeds add replicates to a study)")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 50))
       ->capture_default_str();
   tradeoff_cmd->add_flag("--dry-run", tradeoff.dry_run, "Print the plan and submit nothing");
-  tradeoff_cmd->add_flag("--json", tradeoff.submit.json, R"(Print {"sweep_id": ..., "jobs": N} after the plan)");
-  tradeoff_cmd->add_flag("--force", tradeoff.submit.force, "Run every job even if its scene has a result");
+  tradeoff_cmd->add_flag("--json", tradeoff.submit.json,
+                         R"(Print {"sweep_id": ..., "jobs": N} after the plan)");
+  tradeoff_cmd->add_flag("--force", tradeoff.submit.force,
+                         "Run every job even if its scene has a result");
   add_connection(tradeoff_cmd, connection);
   hopper::TradeoffReportOptions tradeoff_report;
   std::size_t reference = 0;
-  CLI::App* tradeoff_report_cmd = app.add_subcommand(
-      "tradeoff-report",
-      "Per setting of a study: cost, rate with its interval, deviation, Pareto front, recommendation");
+  CLI::App* tradeoff_report_cmd =
+      app.add_subcommand("tradeoff-report",
+                         "Per setting of a study: cost, rate with its interval, deviation, Pareto "
+                         "front, recommendation");
   add_sweep_id(tradeoff_report_cmd);
-  tradeoff_report_cmd->add_option("--tolerance", tradeoff_report.tolerance,
-                                  "Largest |rate deviation| from the reference to recommend, as a fraction")
+  tradeoff_report_cmd
+      ->add_option("--tolerance", tradeoff_report.tolerance,
+                   "Largest |rate deviation| from the reference to recommend, as a fraction")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   CLI::Option* reference_option = tradeoff_report_cmd->add_option(
-      "--reference", reference, "Index of the reference setting (default: the one doing the most work, in particle-steps)");
+      "--reference", reference,
+      "Index of the reference setting (default: the one doing the most work, in particle-steps)");
   tradeoff_report_cmd->add_flag("--json", tradeoff_report.json, "Print the report as JSON");
   tradeoff_report_cmd->add_option("--plot", tradeoff_report.plot_path,
-                                  "Also write the report's figure to this SVG file (and a PNG beside it where a converter is installed)");
+                                  "Also write the report's figure to this SVG file (and a PNG "
+                                  "beside it where a converter is installed)");
 
   hopper::DemoOptions demo;
   CLI::App* demo_cmd = app.add_subcommand(
@@ -179,9 +191,11 @@ int main(int argc, char** argv) {
         value = from_environment;
       }
     };
-    resolve("--server", connection.channel.address, before_command.channel.address, "HOPPER_SERVER");
+    resolve("--server", connection.channel.address, before_command.channel.address,
+            "HOPPER_SERVER");
     resolve("--token-file", connection.token_file, before_command.token_file, "HOPPER_TOKEN_FILE");
-    resolve("--tls-ca", connection.channel.tls_ca_file, before_command.channel.tls_ca_file, nullptr);
+    resolve("--tls-ca", connection.channel.tls_ca_file, before_command.channel.tls_ca_file,
+            nullptr);
     resolve("--tls-server-name", connection.channel.tls_server_name,
             before_command.channel.tls_server_name, nullptr);
   }

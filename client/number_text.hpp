@@ -2,9 +2,8 @@
 // parameters by name where their key is enumerated.
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "text/number_text.hpp"

@@ -16,7 +16,6 @@ namespace {
 namespace v1 = hopper::v1;
 namespace fs = std::filesystem;
 
-
 // The series' legend names: the Bond number, and the liquid content only where the figure's wet
 // series differ in it; one shared content goes into the title instead, so that legend entries
 // stay short enough to show their fitted constants whole.
@@ -36,7 +35,8 @@ class LiquidLabels {
   }
   // ", wet at V/V_p = X" for a title when every wet series has one content X; else nothing.
   std::string title_suffix() const {
-    return contents_.size() == 1 ? ", wet at V/V_p = " + text::significant(*contents_.begin(), 4) : "";
+    return contents_.size() == 1 ? ", wet at V/V_p = " + text::significant(*contents_.begin(), 4)
+                                 : "";
   }
 
  private:
@@ -46,9 +46,12 @@ class LiquidLabels {
 // Axis values in a legend's few characters: "Bo 3.5, W_o 0.0112, seed 2".
 std::string short_parameters(const v1::Job& job) {
   static const std::map<std::string, std::string> symbols = {
-      {"liquid.bond_number", "Bo"},        {"liquid.surface_tension_n_m", "gamma"},
-      {"liquid.content", "V/Vp"},          {"liquid.volume_ratio", "V/R^3"},
-      {"hopper.outlet_width_m", "W_o"},    {"hopper.half_angle_deg", "theta"},
+      {"liquid.bond_number", "Bo"},
+      {"liquid.surface_tension_n_m", "gamma"},
+      {"liquid.content", "V/Vp"},
+      {"liquid.volume_ratio", "V/R^3"},
+      {"hopper.outlet_width_m", "W_o"},
+      {"hopper.half_angle_deg", "theta"},
       {"seed", "seed"}};
   std::string text;
   for (const auto& p : job.parameters()) {
@@ -97,7 +100,8 @@ plot::Figure discharge_curves(const v1::GetResultsResponse& response) {
 plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
   plot::Figure figure;
   const LiquidLabels labels(fit.outlet_series);
-  figure.title = "Discharge rate vs outlet width, Beverloo fit per Bond number" + labels.title_suffix();
+  figure.title =
+      "Discharge rate vs outlet width, Beverloo fit per Bond number" + labels.title_suffix();
   figure.x_label = "outlet width W_o (m)";
   figure.y_label = "discharge rate W (kg/s)";
   figure.y_from_zero = true;
@@ -114,12 +118,12 @@ plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
     figure.series.push_back(std::move(data));
     if (const auto& f = series.beverloo.fit) {
       const double c = f->discharge_coefficient.value, k = f->empty_annulus_coefficient.value;
-      const double low = std::max(k * series.setup.particle_diameter_m, 0.9 * series.points.front().outlet_width_m);
-      figure.series.push_back(curve(name + " fit: C = " + text::significant(c, 3) + ", k = " + text::significant(k, 3),
-                                    low, 1.05 * series.points.back().outlet_width_m,
-                                    [&](double w) {
-                                      return analysis::beverloo_slot_rate_kg_s(c, k, w, series.setup);
-                                    }));
+      const double low = std::max(k * series.setup.particle_diameter_m,
+                                  0.9 * series.points.front().outlet_width_m);
+      figure.series.push_back(curve(
+          name + " fit: C = " + text::significant(c, 3) + ", k = " + text::significant(k, 3), low,
+          1.05 * series.points.back().outlet_width_m,
+          [&](double w) { return analysis::beverloo_slot_rate_kg_s(c, k, w, series.setup); }));
     }
   }
   return figure;
@@ -146,12 +150,11 @@ std::optional<plot::Figure> coefficient_vs_bond(const analysis::SweepFit& fit) {
   if (fit.coefficient_vs_bond && fit.coefficient_vs_bond->selected) {
     const auto& candidate = fit.coefficient_vs_bond->candidates[*fit.coefficient_vs_bond->selected];
     const auto& f = *candidate.fit;
-    figure.series.push_back(curve(std::string(analysis::to_string(candidate.form)) + " fit", 0, high,
-                                  [&](double bond) {
-                                    return analysis::coefficient_at_bond(
-                                        candidate.form, f.dry_coefficient.value,
-                                        f.bond_parameter.value, bond);
-                                  }));
+    figure.series.push_back(
+        curve(std::string(analysis::to_string(candidate.form)) + " fit", 0, high, [&](double bond) {
+          return analysis::coefficient_at_bond(candidate.form, f.dry_coefficient.value,
+                                               f.bond_parameter.value, bond);
+        }));
   }
   return figure;
 }
@@ -160,7 +163,8 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
   if (fit.angle_series.empty()) return std::nullopt;
   plot::Figure figure;
   const LiquidLabels labels(fit.angle_series);
-  figure.title = "Discharge rate vs hopper half-angle, critical angle per Bond number" + labels.title_suffix();
+  figure.title =
+      "Discharge rate vs hopper half-angle, critical angle per Bond number" + labels.title_suffix();
   figure.x_label = "half-angle theta (degrees)";
   figure.y_label = "discharge rate W (kg/s)";
   figure.y_from_zero = true;
@@ -178,8 +182,8 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
     figure.series.push_back(std::move(data));
     std::string label = "theta_c " + text::significant(e->critical_angle_deg, 3) + " (" + name;
     if (series.critical_angle_per_seed_mean_deg && series.critical_angle_ci95_half_width_deg) {
-      label += "; seeds " + text::significant(*series.critical_angle_per_seed_mean_deg, 3) + " +/- " +
-               text::significant(*series.critical_angle_ci95_half_width_deg, 3);
+      label += "; seeds " + text::significant(*series.critical_angle_per_seed_mean_deg, 3) +
+               " +/- " + text::significant(*series.critical_angle_ci95_half_width_deg, 3);
     }
     label += ")";
     figure.markers.push_back({e->critical_angle_deg, std::move(label)});
@@ -208,13 +212,12 @@ std::optional<plot::Figure> rate_vs_content(const analysis::SweepFit& fit) {
     }
     figure.series.push_back(std::move(data));
     if (const auto& slope = series.slope_kg_s_per_ln_content) {
-      figure.series.push_back(curve(label + ": b = " + text::significant(slope->value, 4) + " kg/s",
-                                    std::log10(series.points.front().liquid_content),
-                                    std::log10(series.points.back().liquid_content),
-                                    [&](double log_content) {
-                                      return series.intercept_kg_s +
-                                             slope->value * log_content * std::log(10.0);
-                                    }));
+      figure.series.push_back(
+          curve(label + ": b = " + text::significant(slope->value, 4) + " kg/s",
+                std::log10(series.points.front().liquid_content),
+                std::log10(series.points.back().liquid_content), [&](double log_content) {
+                  return series.intercept_kg_s + slope->value * log_content * std::log(10.0);
+                }));
     }
   }
   return figure;
@@ -236,14 +239,15 @@ int plot_command(const Connection& connection, std::int64_t sweep_id, const std:
   int written = 0;
   bool say_png_note = true;
   for (const auto& [name, figure] : figures) {
-    if (!write_figure_files(figure, fs::path(out_dir) / (name + ".svg"), std::cout, say_png_note)) return 1;
+    if (!write_figure_files(figure, fs::path(out_dir) / (name + ".svg"), std::cout, say_png_note))
+      return 1;
     ++written;
   }
   return written > 0 ? 0 : 1;
 }
 
-bool write_figure_files(const plot::Figure& figure, const std::filesystem::path& svg, std::ostream& log,
-                        bool& say_png_note) {
+bool write_figure_files(const plot::Figure& figure, const std::filesystem::path& svg,
+                        std::ostream& log, bool& say_png_note) {
   std::string error;
   if (!plot::write_svg(figure, svg, &error)) {
     std::cerr << "error: " << error << '\n';

@@ -18,7 +18,7 @@ int plot_command(const Connection& connection, std::int64_t sweep_id, const std:
 // Writes `figure` to `svg` and, where a converter is installed, a PNG beside it, saying so on
 // `log`; while `say_png_note` is true a missing PNG's reason is said too, once (it is then set
 // false). On failure says why on stderr and returns false.
-bool write_figure_files(const plot::Figure& figure, const std::filesystem::path& svg, std::ostream& log,
-                        bool& say_png_note);
+bool write_figure_files(const plot::Figure& figure, const std::filesystem::path& svg,
+                        std::ostream& log, bool& say_png_note);
 
 }  // namespace hopper

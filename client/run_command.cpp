@@ -22,7 +22,9 @@ namespace {
 
 std::atomic<bool> interrupted{false};
 
-extern "C" void on_interrupt(int) { interrupted = true; }
+extern "C" void on_interrupt(int) {
+  interrupted = true;
+}
 
 // Live progress on stderr: one rewritten line on a terminal, a plain line per second otherwise.
 class ConsoleProgress final : public dem::RunObserver {
@@ -30,13 +32,16 @@ class ConsoleProgress final : public dem::RunObserver {
   // The solver decides when a frame is due (scene.output.vtk_interval_s); this writes it. The ETA
   // counts to the run's end, `end_mass_fraction` of the filled mass discharged.
   ConsoleProgress(bool show, std::string vtk_dir, double end_mass_fraction)
-      : show_(show), terminal_(isatty(STDERR_FILENO) == 1), vtk_dir_(std::move(vtk_dir)),
+      : show_(show),
+        terminal_(isatty(STDERR_FILENO) == 1),
+        vtk_dir_(std::move(vtk_dir)),
         end_fraction_(end_mass_fraction) {}
 
   // A first line before the solver's first sample, which a large scene reaches only after a while.
   void on_start(const dem::Scene& scene, int threads) const {
     if (!show_) return;
-    std::fprintf(stderr, "%s: %lld particles, %d thread%s; filling (a sample every %g s of simulated "
+    std::fprintf(stderr,
+                 "%s: %lld particles, %d thread%s; filling (a sample every %g s of simulated "
                  "time; ends at %g%% discharged)\n",
                  scene.name.empty() ? "scene" : scene.name.c_str(),
                  static_cast<long long>(scene.particles.count), threads, threads == 1 ? "" : "s",
@@ -56,12 +61,13 @@ class ConsoleProgress final : public dem::RunObserver {
     } else if (p.phase == dem::Phase::fill) {
       fill_wall_s_ = p.wall_s;
     }
-    std::fprintf(stderr,
-                 "%s%-9s t=%7.3f s  left=%7lld  discharged=%8.5f kg (%5.1f%%)  %.3g particle-steps/s  "
-                 "ETA %s%s",
-                 terminal_ ? "\r" : "", dem::to_string(p.phase), p.time_s,
-                 static_cast<long long>(p.particles_left), p.discharged_mass_kg, 100 * fraction,
-                 p.particle_steps_per_s, eta.c_str(), terminal_ ? "   " : "\n");
+    std::fprintf(
+        stderr,
+        "%s%-9s t=%7.3f s  left=%7lld  discharged=%8.5f kg (%5.1f%%)  %.3g particle-steps/s  "
+        "ETA %s%s",
+        terminal_ ? "\r" : "", dem::to_string(p.phase), p.time_s,
+        static_cast<long long>(p.particles_left), p.discharged_mass_kg, 100 * fraction,
+        p.particle_steps_per_s, eta.c_str(), terminal_ ? "   " : "\n");
     std::fflush(stderr);
   }
 
@@ -114,7 +120,8 @@ int run_command(const RunOptions& options) {
     }
   }
   // Frames were asked for on the command line but the scene sets no interval: 50 frames/s.
-  if (!options.vtk_dir.empty() && scene.output.vtk_interval_s == 0) scene.output.vtk_interval_s = 0.02;
+  if (!options.vtk_dir.empty() && scene.output.vtk_interval_s == 0)
+    scene.output.vtk_interval_s = 0.02;
 
   std::signal(SIGINT, on_interrupt);
   ConsoleProgress progress(!options.quiet, options.vtk_dir, scene.discharge.end_mass_fraction);
@@ -132,7 +139,8 @@ int run_command(const RunOptions& options) {
   const auto summary = run_summary_json(scene, result);
 
   if (!options.output_dir.empty()) {
-    std::ofstream(std::filesystem::path(options.output_dir) / "summary.json") << summary.dump(2) << '\n';
+    std::ofstream(std::filesystem::path(options.output_dir) / "summary.json")
+        << summary.dump(2) << '\n';
     std::ofstream csv(std::filesystem::path(options.output_dir) / "discharge.csv");
     write_mass_csv(csv, result);
   }
@@ -140,7 +148,8 @@ int run_command(const RunOptions& options) {
     std::cout << summary.dump(2) << '\n';
   } else {
     auto number = [&summary](const char* key) {
-      return summary[key].is_null() ? std::string("n/a") : text::significant(summary[key].get<double>(), 5);
+      return summary[key].is_null() ? std::string("n/a")
+                                    : text::significant(summary[key].get<double>(), 5);
     };
     std::cout << "scene              " << scene.name << '\n'
               << "status             " << summary["status"].get<std::string>() << " ("
@@ -156,24 +165,28 @@ int run_command(const RunOptions& options) {
               << "bulk density       " << number("bulk_density_kg_m3") << " kg/m^3\n"
               << "discharge rate     " << number("discharge_rate_kg_s") << " kg/s (standard error "
               << number("discharge_rate_standard_error_kg_s") << " kg/s)\n"
-              << "discharged         " << text::significant(result.discharged_mass_kg, 5) << " kg of "
-              << text::significant(result.filled_mass_kg, 5) << " kg in "
+              << "discharged         " << text::significant(result.discharged_mass_kg, 5)
+              << " kg of " << text::significant(result.filled_mass_kg, 5) << " kg in "
               << text::significant(result.discharge_time_s, 5) << " s\n"
-              << "overlap / d        settled mean " << text::significant(result.settled_mean_overlap_fraction, 5)
-              << ", settled max " << text::significant(result.settled_max_overlap_fraction, 5)
-              << ", largest in run " << text::significant(result.max_overlap_fraction, 5) << '\n'
+              << "overlap / d        settled mean "
+              << text::significant(result.settled_mean_overlap_fraction, 5) << ", settled max "
+              << text::significant(result.settled_max_overlap_fraction, 5) << ", largest in run "
+              << text::significant(result.max_overlap_fraction, 5) << '\n'
               << "wall time          " << text::significant(result.wall_s, 5) << " s, "
-              << text::significant(result.particle_steps_per_s, 5) << " particle-steps/s (discharge "
+              << text::significant(result.particle_steps_per_s, 5)
+              << " particle-steps/s (discharge "
               << text::significant(result.discharge_particle_steps_per_s, 5) << ")\n";
     if (!result.message.empty()) std::cout << "message            " << result.message << '\n';
   }
   switch (result.status) {
     case dem::RunStatus::completed:
-    case dem::RunStatus::jammed: return 0;
+    case dem::RunStatus::jammed:
+      return 0;
     case dem::RunStatus::diverged:
       std::cerr << "error: diverged: " << result.message << '\n';
       return 3;
-    case dem::RunStatus::cancelled: return 130;
+    case dem::RunStatus::cancelled:
+      return 130;
   }
   return 1;
 }

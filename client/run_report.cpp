@@ -56,8 +56,9 @@ nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunR
   j["discharge_rate_kg_s"] = rate ? nlohmann::ordered_json(rate->rate_kg_s) : nullptr;
   j["discharge_rate_standard_error_kg_s"] =
       rate ? nlohmann::ordered_json(rate->standard_error_kg_s) : nullptr;
-  j["rate_window_s"] = rate ? nlohmann::ordered_json::array({rate->window_start_s, rate->window_end_s})
-                            : nlohmann::ordered_json(nullptr);
+  j["rate_window_s"] =
+      rate ? nlohmann::ordered_json::array({rate->window_start_s, rate->window_end_s})
+           : nlohmann::ordered_json(nullptr);
   j["rate_points"] = rate ? rate->points : 0;
   return j;
 }

@@ -97,7 +97,8 @@ SceneFileResult read_scene_text(const std::string& yaml_text, const std::string&
     if (flat.malformed.count(error.key)) continue;  // reported above, not also as missing
     result.errors.push_back(located(error));
   }
-  for (const dem::FieldError& warning : parsed.warnings) result.warnings.push_back(located(warning));
+  for (const dem::FieldError& warning : parsed.warnings)
+    result.warnings.push_back(located(warning));
   if (result.errors.empty()) result.scene = parsed.scene;
   return result;
 }

@@ -1,4 +1,3 @@
-#include "number_text.hpp"
 #include "service_commands.hpp"
 
 #include <unistd.h>
@@ -7,11 +6,12 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
-#include <string_view>
 #include <nlohmann/json.hpp>
+#include <string_view>
 #include <thread>
 
 #include "hopper/v1/service.grpc.pb.h"
+#include "number_text.hpp"
 #include "sweep_file.hpp"
 #include "watch_display.hpp"
 #include "wire/job_state.hpp"
@@ -21,7 +21,6 @@ namespace {
 
 namespace v1 = hopper::v1;
 using namespace std::chrono_literals;
-
 
 std::string counts_text(const v1::Sweep& sweep) {
   std::string text;
@@ -41,7 +40,8 @@ bool all_succeeded(const v1::Sweep& sweep) {
 
 }  // namespace
 
-std::unique_ptr<grpc::ClientContext> ServiceClient::context(std::chrono::milliseconds deadline) const {
+std::unique_ptr<grpc::ClientContext> ServiceClient::context(
+    std::chrono::milliseconds deadline) const {
   auto c = std::make_unique<grpc::ClientContext>();
   wire::prepare_call(*c, token, deadline);
   return c;
@@ -117,7 +117,8 @@ int submit_sweep_spec(const Connection& connection, const v1::SweepSpec& spec,
     std::cout << j.dump() << '\n';
   } else {
     std::cout << "sweep " << response.sweep_id() << ": " << response.jobs() << " jobs";
-    if (response.from_cache() > 0) std::cout << " (" << response.from_cache() << " reuse earlier results)";
+    if (response.from_cache() > 0)
+      std::cout << " (" << response.from_cache() << " reuse earlier results)";
     std::cout << (response.already_submitted() ? ", submitted before" : "") << '\n';
   }
   return 0;
@@ -157,7 +158,8 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
     if (!retry || std::chrono::steady_clock::now() - failing_since > 5min) {
       return client->report_error(status, "watch");
     }
-    std::cerr << "watch: " << status.error_message() << "; reconnecting from event " << cursor << '\n';
+    std::cerr << "watch: " << status.error_message() << "; reconnecting from event " << cursor
+              << '\n';
     std::this_thread::sleep_for(1s);
   }
   v1::GetSweepRequest request;
@@ -208,10 +210,12 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
       return present ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
     };
     row["status"] = has ? nlohmann::ordered_json(s.status()) : nlohmann::ordered_json(nullptr);
-    row["discharge_rate_kg_s"] = optional_number(has && s.has_discharge_rate_kg_s(), s.discharge_rate_kg_s());
+    row["discharge_rate_kg_s"] =
+        optional_number(has && s.has_discharge_rate_kg_s(), s.discharge_rate_kg_s());
     row["discharge_rate_standard_error_kg_s"] = optional_number(
         has && s.has_discharge_rate_standard_error_kg_s(), s.discharge_rate_standard_error_kg_s());
-    row["bulk_density_kg_m3"] = optional_number(has && s.bulk_density_kg_m3() > 0, s.bulk_density_kg_m3());
+    row["bulk_density_kg_m3"] =
+        optional_number(has && s.bulk_density_kg_m3() > 0, s.bulk_density_kg_m3());
     row["bond_number"] = optional_number(has, s.bond_number());
     row["wall_s"] = optional_number(has, s.wall_s());
     row["attempts"] = job.attempts();
@@ -229,9 +233,9 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
   // The resolved Bond number says something of its own only where no axis gives it already.
   const bool bond_number_is_an_axis =
       std::find(axis_keys.begin(), axis_keys.end(), "liquid.bond_number") != axis_keys.end();
-  for (const char* c : {"state", "status", "discharge_rate_kg_s", "discharge_rate_standard_error_kg_s",
-                        "bulk_density_kg_m3", "bond_number", "wall_s", "attempts", "from_cache",
-                        "scene_hash"}) {
+  for (const char* c :
+       {"state", "status", "discharge_rate_kg_s", "discharge_rate_standard_error_kg_s",
+        "bulk_density_kg_m3", "bond_number", "wall_s", "attempts", "from_cache", "scene_hash"}) {
     if (bond_number_is_an_axis && std::string_view(c) == "bond_number") continue;
     columns.push_back(c);
   }
@@ -252,7 +256,8 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     for (std::size_t c = 0; c < columns.size(); ++c) std::cout << (c ? "," : "") << columns[c];
     std::cout << '\n';
     for (const auto& row : rows) {
-      for (std::size_t c = 0; c < columns.size(); ++c) std::cout << (c ? "," : "") << cell(row, columns[c]);
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        std::cout << (c ? "," : "") << cell(row, columns[c]);
       std::cout << '\n';
     }
     return 0;
@@ -297,8 +302,8 @@ int cancel_job_command(const Connection& connection, std::int64_t job_id) {
   v1::Job job;
   const grpc::Status status = client->stub->CancelJob(client->context().get(), request, &job);
   if (!status.ok()) return client->report_error(status, "cancel-job");
-  std::cout << "job " << job_id << " (sweep " << job.sweep_id() << "): "
-            << wire::job_state_name(job.state());
+  std::cout << "job " << job_id << " (sweep " << job.sweep_id()
+            << "): " << wire::job_state_name(job.state());
   if (job.state() == v1::RUNNING) std::cout << "; cancel requested, it stops at its next heartbeat";
   std::cout << '\n';
   return 0;
@@ -327,8 +332,8 @@ int jobs_command(const Connection& connection, std::int64_t sweep_id) {
   const grpc::Status status = client->stub->ListJobs(client->context().get(), request, &response);
   if (!status.ok()) return client->report_error(status, "jobs");
   for (const auto& j : response.jobs()) {
-    std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  " << wire::job_state_name(j.state())
-              << "  attempts " << j.attempts();
+    std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  "
+              << wire::job_state_name(j.state()) << "  attempts " << j.attempts();
     if (j.state() == v1::RUNNING) {
       std::cout << "  " << j.worker() << " " << j.phase() << " "
                 << text::significant(100 * j.discharged_fraction(), 3) << "%";

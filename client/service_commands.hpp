@@ -33,7 +33,8 @@ struct ServiceClient {
 std::optional<ServiceClient> connect_client(const Connection& connection);
 // Every job result of a sweep; prints why (naming `command`) and returns nothing on failure.
 std::optional<hopper::v1::GetResultsResponse> fetch_results(const Connection& connection,
-                                                            std::int64_t sweep_id, const char* command);
+                                                            std::int64_t sweep_id,
+                                                            const char* command);
 
 // Exit codes (docs/cli.md): 0 success; 1 the server could not be reached or refused the call;
 // 2 an invalid sweep file; 4 (watch) the sweep ended with a job that did not succeed.
@@ -44,8 +45,8 @@ inline constexpr int kExitWatchedFailure = 4;
 struct SubmitOptions {
   std::string sweep_path;
   bool json = false;
-  bool force = false;        // rerun jobs whose scene already has a result
-  std::string request_id;    // empty: a fresh random id (retries of this call reuse it)
+  bool force = false;      // rerun jobs whose scene already has a result
+  std::string request_id;  // empty: a fresh random id (retries of this call reuse it)
 };
 // Sets *sweep_id (when given) to the submitted sweep's id.
 int submit_command(const Connection& connection, const SubmitOptions& options,

@@ -568,8 +568,9 @@ class SvgWriter {
     label.text_top = area_.top + 3 + kMarkerLabelLinePx * static_cast<double>(index);
     const double width = text_width_px(marker.label, kTickFontPx);
     const double left = label.right_of_line ? label.text_x : label.text_x - width;
-    label.box = marker.label.empty() ? PlotArea{0, 0, -1, -1}
-                                     : PlotArea{left, label.text_top, left + width, label.text_top + 15};
+    label.box = marker.label.empty()
+                    ? PlotArea{0, 0, -1, -1}
+                    : PlotArea{left, label.text_top, left + width, label.text_top + 15};
     return label;
   }
 
@@ -731,8 +732,8 @@ class SvgWriter {
     for (std::size_t i = 0; i < point_count(series); ++i) {
       const auto label = point_label_of(series, i);
       if (!label) continue;
-      append(document_, {"<text class=\"point-label\" stroke=\"none\" x=\"", px(label->x), "\" y=\"",
-                         px(label->baseline), "\" font-size=\"", px(kTickFontPx),
+      append(document_, {"<text class=\"point-label\" stroke=\"none\" x=\"", px(label->x),
+                         "\" y=\"", px(label->baseline), "\" font-size=\"", px(kTickFontPx),
                          "\" text-anchor=\"", label->right_of_point ? "start" : "end", "\">",
                          escape_xml(series.point_labels[i]), "</text>\n"});
     }
@@ -747,10 +748,10 @@ class SvgWriter {
                          "stroke-dasharray=\"5 4\" d=\"M", px(label->line_x), " ", px(area_.top),
                          "V", px(area_.bottom), "\"/>"});
       if (!marker.label.empty()) {
-        append(document_,
-               {"<text x=\"", px(label->text_x), "\" y=\"", px(label->text_top + 11), "\" font-size=\"",
-                px(kTickFontPx), "\" text-anchor=\"", label->right_of_line ? "start" : "end",
-                "\" fill=\"#333333\">", escape_xml(marker.label), "</text>"});
+        append(document_, {"<text x=\"", px(label->text_x), "\" y=\"", px(label->text_top + 11),
+                           "\" font-size=\"", px(kTickFontPx), "\" text-anchor=\"",
+                           label->right_of_line ? "start" : "end", "\" fill=\"#333333\">",
+                           escape_xml(marker.label), "</text>"});
       }
       document_ += "</g>\n";
     }
@@ -807,7 +808,8 @@ class SvgWriter {
   // document: a legend beside the plot narrows it, and a long title centred over it would run off
   // the left edge.
   double title_centre_x() const {
-    const double half_width = 0.5 * kBoldWidthFactor * text_width_px(figure_.title, title_font_px());
+    const double half_width =
+        0.5 * kBoldWidthFactor * text_width_px(figure_.title, title_font_px());
     const double lowest = kTitleEdgePx + half_width, highest = kWidthPx - kTitleEdgePx - half_width;
     if (lowest > highest) return 0.5 * kWidthPx;
     return std::clamp(0.5 * (area_.left + area_.right), lowest, highest);
@@ -816,9 +818,10 @@ class SvgWriter {
   void write_texts() {
     const std::string centre_x = px(0.5 * (area_.left + area_.right));
     if (!figure_.title.empty()) {
-      append(document_, {"<text class=\"title\" x=\"", px(title_centre_x()), "\" y=\"24\" font-size=\"",
-                         px(title_font_px()), "\" font-weight=\"bold\" text-anchor=\"middle\" ",
-                         "fill=\"#222222\">", escape_xml(figure_.title), "</text>\n"});
+      append(document_,
+             {"<text class=\"title\" x=\"", px(title_centre_x()), "\" y=\"24\" font-size=\"",
+              px(title_font_px()), "\" font-weight=\"bold\" text-anchor=\"middle\" ",
+              "fill=\"#222222\">", escape_xml(figure_.title), "</text>\n"});
     }
     if (!figure_.x_label.empty()) {
       append(document_, {"<text class=\"x-label\" x=\"", centre_x, "\" y=\"", px(kHeightPx - 14),

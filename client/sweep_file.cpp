@@ -17,7 +17,8 @@ std::string at(const std::string& source, const YAML::Node& node) {
 
 }  // namespace
 
-SweepFileResult read_sweep_file(const std::filesystem::path& path, const wire::SweepLimits& limits) {
+SweepFileResult read_sweep_file(const std::filesystem::path& path,
+                                const wire::SweepLimits& limits) {
   const auto text = read_text_file(path);
   if (!text) {
     SweepFileResult result;
@@ -44,7 +45,8 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
     return result;
   }
   if (!root.IsMap()) {
-    result.errors.push_back(source + ": a sweep file is a YAML mapping (name, scene, combination, axes)");
+    result.errors.push_back(source +
+                            ": a sweep file is a YAML mapping (name, scene, combination, axes)");
     return result;
   }
   std::set<std::string> seen;
@@ -76,7 +78,8 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
     } else if (key == "axes" && value.IsMap()) {
       for (const auto& axis_entry : value) {
         if (!axis_entry.first.IsScalar()) {
-          result.errors.push_back(at(source, axis_entry.first) + "axes: a key must be a plain name");
+          result.errors.push_back(at(source, axis_entry.first) +
+                                  "axes: a key must be a plain name");
           continue;
         }
         auto* axis = spec.add_axes();
@@ -95,7 +98,8 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
               axis->add_values(*value);
             } else {
               result.errors.push_back(at(source, v) + "axes." + axis->key() + ": '" + text +
-                                      "' is not one of " + wire::axis_value_names_text(axis->key()));
+                                      "' is not one of " +
+                                      wire::axis_value_names_text(axis->key()));
             }
             continue;
           }
@@ -108,14 +112,16 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
         }
       }
     } else if (key == "name" || key == "scene" || key == "combination" || key == "axes") {
-      result.errors.push_back(at(source, value) + key + ": wrong kind of value (see docs/sweeps.md)");
+      result.errors.push_back(at(source, value) + key +
+                              ": wrong kind of value (see docs/sweeps.md)");
     } else {
       result.errors.push_back(at(source, entry.first) + key + ": unknown key" +
                               text::did_you_mean(key, {"name", "scene", "combination", "axes"}) +
                               " (name, scene, combination, axes)");
     }
   }
-  if (scene_path.empty()) result.errors.push_back(source + ": scene: missing (the base scene file)");
+  if (scene_path.empty())
+    result.errors.push_back(source + ": scene: missing (the base scene file)");
   if (!result.errors.empty()) return result;
 
   const auto scene_text = read_text_file(scene_path);

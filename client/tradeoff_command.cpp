@@ -1,4 +1,3 @@
-#include "number_text.hpp"
 #include "tradeoff_command.hpp"
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 
 #include "analysis/tradeoff.hpp"
 #include "hopper/v1/service.grpc.pb.h"
+#include "number_text.hpp"
 #include "plot_command.hpp"
 #include "scene_file.hpp"
 #include "wire/scene_codec.hpp"
@@ -90,7 +90,9 @@ void scale_count_with_thickness(TradeoffPlan& plan, const std::map<std::string, 
   plan.knobs.push_back(std::move(count));
 }
 
-std::string short_key(const std::string& key) { return key.substr(key.rfind('.') + 1); }
+std::string short_key(const std::string& key) {
+  return key.substr(key.rfind('.') + 1);
+}
 
 std::string setting_text(const analysis::TradeoffSetting& setting) {
   std::string text;
@@ -105,7 +107,8 @@ std::string setting_text(const analysis::TradeoffSetting& setting) {
 
 // What sets a setting apart from the reference, for its point in the figure: the knobs whose
 // values differ (a sweep's jobs all carry the same keys in the same order), or "reference".
-std::string point_label(const analysis::TradeoffSetting& setting, const analysis::TradeoffSetting& reference) {
+std::string point_label(const analysis::TradeoffSetting& setting,
+                        const analysis::TradeoffSetting& reference) {
   analysis::TradeoffSetting differing;
   for (std::size_t k = 0; k < setting.size(); ++k) {
     if (setting[k] != reference[k]) differing.push_back(setting[k]);
@@ -116,10 +119,15 @@ std::string point_label(const analysis::TradeoffSetting& setting, const analysis
 }  // namespace
 
 const std::vector<std::string>& tradeoff_knob_keys() {
-  static const std::vector<std::string> keys = {
-      "numerics.time_step_fraction", "numerics.neighbor_skin_m",  "material.youngs_modulus_pa",
-      "material.normal_stiffness_n_m", "hopper.thickness_m",       "hopper.thickness_boundary",
-      "particles.count", "discharge.steady_window_start", "discharge.steady_window_end"};
+  static const std::vector<std::string> keys = {"numerics.time_step_fraction",
+                                                "numerics.neighbor_skin_m",
+                                                "material.youngs_modulus_pa",
+                                                "material.normal_stiffness_n_m",
+                                                "hopper.thickness_m",
+                                                "hopper.thickness_boundary",
+                                                "particles.count",
+                                                "discharge.steady_window_start",
+                                                "discharge.steady_window_end"};
   return keys;
 }
 
@@ -139,7 +147,8 @@ std::optional<TradeoffKnob> parse_tradeoff_knob(const std::string& text, std::st
     if (named) {
       const auto value = wire::axis_value_of_name(key, item);
       if (!value) {
-        error = "--vary " + text + ": '" + item + "' is not one of " + wire::axis_value_names_text(key);
+        error =
+            "--vary " + text + ": '" + item + "' is not one of " + wire::axis_value_names_text(key);
         return std::nullopt;
       }
       knob.values.push_back(*value);
@@ -170,14 +179,17 @@ TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> kno
   if (knobs.empty()) {
     const double fraction = base.numerics.time_step_fraction;
     const double cap = dem::max_time_step_fraction(base.material.contact_model);
-    const std::string stiffness = hertz ? "material.youngs_modulus_pa" : "material.normal_stiffness_n_m";
+    const std::string stiffness =
+        hertz ? "material.youngs_modulus_pa" : "material.normal_stiffness_n_m";
     const double modulus = resolved.at(stiffness);
     const double skin = base.numerics.neighbor_skin_m;
-    knobs = {{"numerics.time_step_fraction", {0.5 * fraction, fraction, std::min(2 * fraction, cap)}},
-             {stiffness, {0.2 * modulus, modulus, 5 * modulus}},
-             {"numerics.neighbor_skin_m", {0.5 * skin, skin, 2 * skin}}};
+    knobs = {
+        {"numerics.time_step_fraction", {0.5 * fraction, fraction, std::min(2 * fraction, cap)}},
+        {stiffness, {0.2 * modulus, modulus, 5 * modulus}},
+        {"numerics.neighbor_skin_m", {0.5 * skin, skin, 2 * skin}}};
   }
-  const std::string unused_stiffness = hertz ? "material.normal_stiffness_n_m" : "material.youngs_modulus_pa";
+  const std::string unused_stiffness =
+      hertz ? "material.normal_stiffness_n_m" : "material.youngs_modulus_pa";
   std::vector<double> own;
   for (const TradeoffKnob& knob : knobs) {
     const auto found = resolved.find(knob.key);
@@ -221,7 +233,8 @@ TradeoffPlan plan_tradeoff(const dem::Scene& base, std::vector<TradeoffKnob> kno
   return plan;
 }
 
-v1::SweepSpec tradeoff_sweep(const TradeoffPlan& plan, const v1::Scene& base, const std::string& name) {
+v1::SweepSpec tradeoff_sweep(const TradeoffPlan& plan, const v1::Scene& base,
+                             const std::string& name) {
   v1::SweepSpec spec;
   spec.set_name(name);
   *spec.mutable_base() = base;
@@ -281,11 +294,14 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
   for (const std::string& e : plan.errors) std::cerr << "error: " << e << '\n';
   if (!plan.errors.empty()) return kExitInvalid;
 
-  const std::string name = "tradeoff: " + (scene.scene->name.empty() ? options.scene_path : scene.scene->name);
+  const std::string name =
+      "tradeoff: " + (scene.scene->name.empty() ? options.scene_path : scene.scene->name);
   const v1::SweepSpec spec = tradeoff_sweep(plan, base, name);
   const wire::SweepExpansion expansion = wire::expand_sweep(spec, {});
-  for (const dem::FieldError& w : expansion.warnings) std::cerr << "warning: " << w.key << ": " << w.message << '\n';
-  for (const dem::FieldError& e : expansion.errors) std::cerr << "error: " << e.key << ": " << e.message << '\n';
+  for (const dem::FieldError& w : expansion.warnings)
+    std::cerr << "warning: " << w.key << ": " << w.message << '\n';
+  for (const dem::FieldError& e : expansion.errors)
+    std::cerr << "error: " << e.key << ": " << e.message << '\n';
   if (!expansion.errors.empty()) return kExitInvalid;
 
   std::cout << "Speed-accuracy study of " << options.scene_path << ": " << plan.settings.size()
@@ -293,9 +309,10 @@ int tradeoff_command(const Connection& connection, const TradeoffOptions& option
             << plan.first_seed + plan.seeds - 1 << ") = " << expansion.jobs.size() << " jobs\n";
   for (std::size_t s = 0; s < plan.settings.size(); ++s) {
     analysis::TradeoffSetting setting;
-    for (std::size_t k = 0; k < plan.knobs.size(); ++k) setting.emplace_back(plan.knobs[k].key, plan.settings[s][k]);
+    for (std::size_t k = 0; k < plan.knobs.size(); ++k)
+      setting.emplace_back(plan.knobs[k].key, plan.settings[s][k]);
     std::cout << "  " << s << ": " << setting_text(setting)
-              << (s == 0                                                    ? "  (the scene's own)"
+              << (s == 0                                                     ? "  (the scene's own)"
                   : plan.most_accurate_last && s + 1 == plan.settings.size() ? "  (most accurate)"
                                                                              : "")
               << '\n';
@@ -324,11 +341,13 @@ plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::
     const analysis::TradeoffSettingResult& s = report.settings[i];
     settings.x.push_back(s.cost_s);
     settings.y.push_back(100 * s.deviation);
-    settings.y_error.push_back(s.deviation_ci95_half_width ? 100 * *s.deviation_ci95_half_width : 0);
+    settings.y_error.push_back(s.deviation_ci95_half_width ? 100 * *s.deviation_ci95_half_width
+                                                           : 0);
     settings.point_labels.push_back(std::to_string(i) + ": " + point_label(s.setting, reference));
     if (s.pareto) front.push_back(&s);
   }
-  std::sort(front.begin(), front.end(), [](const auto* a, const auto* b) { return a->cost_s < b->cost_s; });
+  std::sort(front.begin(), front.end(),
+            [](const auto* a, const auto* b) { return a->cost_s < b->cost_s; });
   plot::Series pareto;
   pareto.label = "Pareto front";
   for (const auto* s : front) {
@@ -346,7 +365,8 @@ plot::Figure tradeoff_figure(const analysis::TradeoffReport& report, const std::
     const double to = one_cost ? 1.1 * *dearest : *dearest;
     // One series broken by a NaN, so that both lines take one colour and one legend entry.
     band.x = {from, to, std::nan(""), from, to};
-    band.y = {tolerance_percent, tolerance_percent, std::nan(""), -tolerance_percent, -tolerance_percent};
+    band.y = {tolerance_percent, tolerance_percent, std::nan(""), -tolerance_percent,
+              -tolerance_percent};
   }
   figure.series = {std::move(settings), std::move(pareto), std::move(band)};
   return figure;
@@ -376,8 +396,8 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
       if (summary.status() == "jammed" && summary.filled_mass_kg() > 0) {
         jammed_at = summary.discharged_mass_kg() / summary.filled_mass_kg();
       }
-      runs.push_back(
-          {setting, summary.discharge_rate_kg_s(), summary.wall_s(), summary.particle_steps_per_s(), seed, jammed_at});
+      runs.push_back({setting, summary.discharge_rate_kg_s(), summary.wall_s(),
+                      summary.particle_steps_per_s(), seed, jammed_at});
     } else {
       ++without_rate[setting_text(setting)];
     }
@@ -388,8 +408,10 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   // Where no knob has a more accurate value (the skin, the window, the boundary), the settings are
   // alternatives to the scene's own, which comes first: the one to measure them from.
   const bool alternatives_only =
-      !runs.empty() && std::all_of(runs.front().setting.begin(), runs.front().setting.end(),
-                                   [](const auto& knob) { return accurate_direction(knob.first) == Accurate::either; });
+      !runs.empty() &&
+      std::all_of(runs.front().setting.begin(), runs.front().setting.end(), [](const auto& knob) {
+        return accurate_direction(knob.first) == Accurate::either;
+      });
   if (!report_options.reference && alternatives_only) report_options.reference = 0;
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs, report_options);
   if (!report.error.empty()) {
@@ -400,7 +422,8 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   // After the report, so that a figure that cannot be written loses nothing of it.
   const auto write_figure = [&]() -> int {
     if (options.plot_path.empty()) return 0;
-    const plot::Figure figure = tradeoff_figure(report, "Speed against accuracy, sweep " + std::to_string(sweep_id));
+    const plot::Figure figure =
+        tradeoff_figure(report, "Speed against accuracy, sweep " + std::to_string(sweep_id));
     bool say_png_note = true;
     // On stderr: with --json, stdout is the report alone. A failure exits 1, as hopper plot's.
     return write_figure_files(figure, options.plot_path, std::cerr, say_png_note) ? 0 : 1;
@@ -417,7 +440,9 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     for (const auto& s : report.settings) {
       nlohmann::ordered_json setting = nlohmann::ordered_json::object();
       for (const auto& [key, value] : s.setting) setting[key] = parameter_json(key, value);
-      auto optional = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nullptr; };
+      auto optional = [](const std::optional<double>& v) {
+        return v ? nlohmann::ordered_json(*v) : nullptr;
+      };
       j["settings"].push_back({{"setting", setting},
                                {"replicates", s.replicates},
                                {"jammed_runs", s.jammed_runs},
@@ -442,27 +467,33 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     return write_figure();
   }
 
-  std::cout << "Speed-accuracy study, sweep " << sweep_id << ": " << runs.size()
-            << " runs; deviation = rate / reference rate - 1; * = on the Pareto front (no setting is"
-               " both cheaper and closer)"
-            << (report.per_unit_thickness ? "; the thickness varies, so the rates compared are per unit thickness"
-                                          : "")
-            << '\n';
+  std::cout
+      << "Speed-accuracy study, sweep " << sweep_id << ": " << runs.size()
+      << " runs; deviation = rate / reference rate - 1; * = on the Pareto front (no setting is"
+         " both cheaper and closer)"
+      << (report.per_unit_thickness
+              ? "; the thickness varies, so the rates compared are per unit thickness"
+              : "")
+      << '\n';
   for (std::size_t i = 0; i < report.settings.size(); ++i) {
     const auto& s = report.settings[i];
     std::cout << (s.pareto ? "* " : "  ") << i << ": " << setting_text(s.setting) << '\n'
               << "      " << s.replicates << " runs";
     if (s.jammed_runs > 0) {
       std::cout << " (" << s.jammed_runs << " jammed, the earliest with "
-                << text::significant(100 * *s.earliest_jam_fraction, 3) << "% of the fill discharged)";
+                << text::significant(100 * *s.earliest_jam_fraction, 3)
+                << "% of the fill discharged)";
     }
     std::cout << ", " << text::significant(s.mean_wall_s, 3)
-              << " s each; speed against the reference " << text::significant(s.speedup, 3) << "x by wall time, "
-              << text::significant(s.work_speedup, 3) << "x by work (" << text::significant(s.mean_particle_steps, 3)
-              << " particle-steps at " << text::significant(s.mean_particle_steps_per_s, 3) << "/s); rate "
+              << " s each; speed against the reference " << text::significant(s.speedup, 3)
+              << "x by wall time, " << text::significant(s.work_speedup, 3) << "x by work ("
+              << text::significant(s.mean_particle_steps, 3) << " particle-steps at "
+              << text::significant(s.mean_particle_steps_per_s, 3) << "/s); rate "
               << text::significant(s.mean_rate, 4);
-    if (s.rate_ci95_half_width) std::cout << " +/- " << text::significant(*s.rate_ci95_half_width, 2);
-    std::cout << ' ' << report.rate_unit << ", deviation " << text::significant(100 * s.deviation, 3) << "%";
+    if (s.rate_ci95_half_width)
+      std::cout << " +/- " << text::significant(*s.rate_ci95_half_width, 2);
+    std::cout << ' ' << report.rate_unit << ", deviation "
+              << text::significant(100 * s.deviation, 3) << "%";
     if (s.deviation_ci95_half_width) {
       std::cout << " +/- " << text::significant(100 * *s.deviation_ci95_half_width, 2) << "% ("
                 << (s.paired ? "paired by seed: the same runs read over another window; " : "")
@@ -472,16 +503,19 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
   }
   for (const auto& [setting, count] : without_rate) {
     std::cout << "  no rate from " << count << " run(s) of " << setting
-              << " (not finished, failed, or jammed before the window: see hopper jobs " << sweep_id << ")\n";
+              << " (not finished, failed, or jammed before the window: see hopper jobs " << sweep_id
+              << ")\n";
   }
   for (const std::string& note : report.notes) std::cout << "note: " << note << '\n';
   if (report.recommended) {
     const auto& r = report.settings[*report.recommended];
-    std::cout << "Recommended (the cheapest within " << text::significant(100 * report.tolerance, 3) << "% of the reference): "
-              << *report.recommended << ", " << text::significant(r.speedup, 3) << "x the reference's speed at "
+    std::cout << "Recommended (the cheapest within " << text::significant(100 * report.tolerance, 3)
+              << "% of the reference): " << *report.recommended << ", "
+              << text::significant(r.speedup, 3) << "x the reference's speed at "
               << text::significant(100 * r.deviation, 3) << "% deviation\n";
   } else {
-    std::cout << "No setting is within " << text::significant(100 * report.tolerance, 3) << "% of the reference\n";
+    std::cout << "No setting is within " << text::significant(100 * report.tolerance, 3)
+              << "% of the reference\n";
   }
   return write_figure();
 }

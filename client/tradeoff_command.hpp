@@ -37,7 +37,7 @@ struct TradeoffPlan {
   // skin, the steady window, the thickness boundary), whose settings are alternatives.
   bool most_accurate_last = false;
   int seeds = 0;
-  std::int64_t first_seed = 1;  // the replicates are seeds first_seed .. first_seed + seeds - 1
+  std::int64_t first_seed = 1;      // the replicates are seeds first_seed .. first_seed + seeds - 1
   std::vector<std::string> errors;  // "--vary ...: why" for a knob that cannot be varied
   std::vector<std::string> warnings;  // a plan that may not ask what the user means
 };

@@ -1,9 +1,9 @@
-#include "number_text.hpp"
 #include "watch_display.hpp"
 
 #include <algorithm>
 #include <cstdio>
 
+#include "number_text.hpp"
 #include "wire/job_state.hpp"
 
 namespace hopper {

@@ -2,7 +2,6 @@
 
 #include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,8 +10,8 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
-#include <memory>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <tuple>
 #include <type_traits>
@@ -110,7 +109,8 @@ CREATE TRIGGER jobs_state_machine BEFORE UPDATE OF state ON jobs
 CREATE TRIGGER jobs_inserted_queued_or_cached BEFORE INSERT ON jobs
   WHEN NEW.state NOT IN ('queued', 'succeeded')
   BEGIN SELECT RAISE(ABORT, 'a new job is queued or reuses a result'); END;
-)sql" + states + transitions,
+)sql" + states +
+          transitions,
       // 1 -> 2: a queued job reuses a result that appeared while it waited, unless forced.
       R"sql(
 INSERT INTO job_transitions VALUES ('queued', 'succeeded');
@@ -217,7 +217,9 @@ const StoreOptions& require_writable_location(const StoreOptions& options) {
 
 }  // namespace
 
-int job_store_schema_version() { return static_cast<int>(migrations().size()); }
+int job_store_schema_version() {
+  return static_cast<int>(migrations().size());
+}
 
 struct JobStore::Impl {
   StoreOptions options;
@@ -377,7 +379,8 @@ struct JobStore::Impl {
       throw StoreError(StoreError::Code::internal,
                        "the stored scene of job " + std::to_string(job_id) + " no longer parses");
     }
-    sqlite::Statement& source = db.prepare("SELECT summary, discharge_events FROM results WHERE job_id = ?");
+    sqlite::Statement& source =
+        db.prepare("SELECT summary, discharge_events FROM results WHERE job_id = ?");
     source.bind(source_job_id);
     source.step();
     v1::RunSummary summary;
@@ -414,12 +417,13 @@ struct JobStore::Impl {
   }
   static std::string reused_result_note(const Reuse& reuse) {
     const std::string source = std::to_string(reuse.source_job_id);
-    return reuse.read_over_own_window ? "read the run of job " + source + " over this scene's steady window"
-                                      : "reused the result of job " + source;
+    return reuse.read_over_own_window
+               ? "read the run of job " + source + " over this scene's steady window"
+               : "reused the result of job " + source;
   }
   // A queued job takes the result of another job's run.
-  void settle_from_result(std::int64_t job_id, std::int64_t sweep_id, int attempts, const Reuse& reuse,
-                          double now) {
+  void settle_from_result(std::int64_t job_id, std::int64_t sweep_id, int attempts,
+                          const Reuse& reuse, double now) {
     take_result(job_id, reuse);
     db.prepare("UPDATE jobs SET from_cache = 1 WHERE id = ?").bind(job_id).run();
     move(job_id, sweep_id, v1::QUEUED, v1::SUCCEEDED, attempts, "", reused_result_note(reuse), now,
@@ -449,8 +453,8 @@ struct JobStore::Impl {
     }
     update.run();
     if (db.changes() != 1) {
-      throw StoreError(StoreError::Code::internal, "job " + std::to_string(job_id) +
-                                                       " was not " + job_state_name(from));
+      throw StoreError(StoreError::Code::internal,
+                       "job " + std::to_string(job_id) + " was not " + job_state_name(from));
     }
     Event event;
     auto* transition = event.mutable_transition();
@@ -476,11 +480,13 @@ struct JobStore::Impl {
     if (state != v1::RUNNING || row.text(2) != lease.lease_id()) {
       throw StoreError(StoreError::Code::failed_precondition,
                        "lease " + lease.lease_id() + " is not the current lease of job " +
-                           std::to_string(lease.job_id()) + " (the job is " + job_state_name(state) +
+                           std::to_string(lease.job_id()) + " (the job is " +
+                           job_state_name(state) +
                            (state == v1::RUNNING ? " under another lease)" : ")"));
     }
-    LeasedJob job{row.integer(0), static_cast<int>(row.integer(3)), row.integer(4) != 0,
-                  row.text(5), row.text(6), row.text(7)};
+    LeasedJob job{row.integer(0),      static_cast<int>(row.integer(3)),
+                  row.integer(4) != 0, row.text(5),
+                  row.text(6),         row.text(7)};
     row.reset();
     return job;
   }
@@ -609,7 +615,7 @@ JobStore::JobStore(const StoreOptions& options)
   check_version();
   db.execute("PRAGMA journal_mode = WAL");
   db.execute(options.durability == Durability::full ? "PRAGMA synchronous = FULL"
-                                                     : "PRAGMA synchronous = NORMAL");
+                                                    : "PRAGMA synchronous = NORMAL");
   db.execute("PRAGMA foreign_keys = ON");
   sqlite::Transaction transaction(db);
   const std::size_t version = check_version();  // again, under the write lock
@@ -620,7 +626,9 @@ JobStore::JobStore(const StoreOptions& options)
 
 JobStore::~JobStore() = default;
 
-const StoreOptions& JobStore::options() const { return impl_->options; }
+const StoreOptions& JobStore::options() const {
+  return impl_->options;
+}
 
 SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::SweepSpec& spec,
                                      const std::vector<wire::ExpandedJob>& jobs, bool force,

@@ -34,11 +34,10 @@ struct Transition {
 // queued job's scene got a result while it waited (an equal scene of another sweep ran first);
 // RUNNING -> QUEUED when a lease expires or a worker hands its job back; the rest end the job.
 inline constexpr Transition kJobTransitions[] = {
-    {hopper::v1::QUEUED, hopper::v1::RUNNING},     {hopper::v1::QUEUED, hopper::v1::CANCELLED},
-    {hopper::v1::QUEUED, hopper::v1::SUCCEEDED},
-    {hopper::v1::RUNNING, hopper::v1::QUEUED},     {hopper::v1::RUNNING, hopper::v1::SUCCEEDED},
-    {hopper::v1::RUNNING, hopper::v1::FAILED},     {hopper::v1::RUNNING, hopper::v1::CANCELLED},
-    {hopper::v1::RUNNING, hopper::v1::DEAD},
+    {hopper::v1::QUEUED, hopper::v1::RUNNING},    {hopper::v1::QUEUED, hopper::v1::CANCELLED},
+    {hopper::v1::QUEUED, hopper::v1::SUCCEEDED},  {hopper::v1::RUNNING, hopper::v1::QUEUED},
+    {hopper::v1::RUNNING, hopper::v1::SUCCEEDED}, {hopper::v1::RUNNING, hopper::v1::FAILED},
+    {hopper::v1::RUNNING, hopper::v1::CANCELLED}, {hopper::v1::RUNNING, hopper::v1::DEAD},
 };
 using wire::is_terminal;
 using wire::job_state_name;
@@ -73,12 +72,12 @@ struct TransitionRecord {
 struct StoreOptions {
   std::string path;
   Durability durability = Durability::full;
-  int max_attempts = 3;            // leases of one job before it is dead
-  double lease_duration_s = 30;    // a lease not renewed for this long expires
+  int max_attempts = 3;              // leases of one job before it is dead
+  double lease_duration_s = 30;      // a lease not renewed for this long expires
   double min_sample_interval_s = 1;  // of the worker's wall clock between stored samples of a job
   int max_samples_per_job = 2000;    // stored progress samples; the M(t) curve is kept whole
   int busy_timeout_ms = 5000;
-  std::string solver_version;      // results of other versions are not reused
+  std::string solver_version;  // results of other versions are not reused
   // Called after each committed transaction, once per transition it made (never for one that
   // rolled back).
   std::function<void(const TransitionRecord&)> on_transition;
@@ -122,8 +121,8 @@ class JobStore {
 
   hopper::v1::Sweep get_sweep(std::int64_t sweep_id);  // not_found
   std::vector<hopper::v1::Sweep> list_sweeps(int limit);
-  std::vector<hopper::v1::Job> list_jobs(std::int64_t sweep_id);  // not_found
-  hopper::v1::Job get_job(std::int64_t job_id);                   // not_found
+  std::vector<hopper::v1::Job> list_jobs(std::int64_t sweep_id);      // not_found
+  hopper::v1::Job get_job(std::int64_t job_id);                       // not_found
   std::vector<hopper::v1::JobResult> results(std::int64_t sweep_id);  // not_found
   // Events of the sweep with a cursor above after_cursor, oldest first, at most limit.
   std::vector<hopper::v1::Event> events_after(std::int64_t sweep_id, std::int64_t after_cursor,
@@ -142,8 +141,8 @@ class JobStore {
                                         const std::string& solver_version, double now);
   // Each of these presents a lease: not_found for an unknown job, failed_precondition unless it
   // is the job's current lease.
-  HeartbeatOutcome heartbeat(const hopper::v1::Lease& lease, const hopper::v1::MetricSample& progress,
-                             double now);
+  HeartbeatOutcome heartbeat(const hopper::v1::Lease& lease,
+                             const hopper::v1::MetricSample& progress, double now);
   int store_samples(const hopper::v1::Lease& lease,
                     const std::vector<hopper::v1::MetricSample>& samples, double now);
   // Stores the result of a completed or jammed run with its discharge events, if they are

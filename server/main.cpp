@@ -58,14 +58,16 @@ std::shared_ptr<grpc::ServerCredentials> credentials(const Flags& flags) {
   if (flags.tls_cert.empty()) return grpc::InsecureServerCredentials();
   grpc::SslServerCredentialsOptions ssl;
   wire::require_private_file(flags.tls_key, "the TLS key");
-  ssl.pem_key_cert_pairs.push_back({wire::read_file(flags.tls_key), wire::read_file(flags.tls_cert)});
+  ssl.pem_key_cert_pairs.push_back(
+      {wire::read_file(flags.tls_key), wire::read_file(flags.tls_cert)});
   return grpc::SslServerCredentials(ssl);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"hopper-server: queues hopper scenes in SQLite and serves them to workers over gRPC"};
+  CLI::App app{
+      "hopper-server: queues hopper scenes in SQLite and serves them to workers over gRPC"};
   Flags flags;
   app.add_option("--db", flags.db, "SQLite file of the job store (created if absent)")->required();
   app.add_option("--listen", flags.listen, "HOST:PORT to listen on; port 0 picks a free one")
@@ -155,8 +157,8 @@ int main(int argc, char** argv) {
     options.solver_version = HOPPER_VERSION;
     options.on_transition = [](const server::TransitionRecord& t) {
       spdlog::info("job {} (sweep {}): {} -> {}, worker '{}', attempt {}{}{}", t.job_id, t.sweep_id,
-                   server::job_state_name(t.from), server::job_state_name(t.to), t.worker, t.attempt,
-                   t.error.empty() ? "" : ": ", t.error);
+                   server::job_state_name(t.from), server::job_state_name(t.to), t.worker,
+                   t.attempt, t.error.empty() ? "" : ": ", t.error);
     };
     store = std::make_unique<server::JobStore>(options);
   } catch (const std::exception& e) {
@@ -187,7 +189,8 @@ int main(int argc, char** argv) {
   // gRPC's synchronous server keeps 2 idle threads by default and starts a thread for each call
   // beyond them, which ends when its call does: with 64 workers, a profile showed the server
   // creating and tearing down threads on every call. Keep enough of them.
-  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, kKeptServerThreads);
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS,
+                              kKeptServerThreads);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
   interceptors.push_back(server::malformed_request_interceptor_factory());
   builder.experimental().SetInterceptorCreators(std::move(interceptors));

@@ -17,10 +17,12 @@ class MalformedRequestInterceptor final : public grpc::experimental::Interceptor
         methods->GetRecvMessage() == nullptr) {
       malformed_ = true;
     }
-    if (malformed_ && methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
+    if (malformed_ &&
+        methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
       methods->ModifySendStatus(
           {grpc::StatusCode::INVALID_ARGUMENT,
-           method_ + ": the request is not a valid message of this method (its bytes do not parse)"});
+           method_ +
+               ": the request is not a valid message of this method (its bytes do not parse)"});
     }
     methods->Proceed();
   }

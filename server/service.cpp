@@ -1,5 +1,7 @@
 #include "service.hpp"
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
 #include <spdlog/spdlog.h>
 #include <sqlite3.h>
 
@@ -8,9 +10,6 @@
 #include <cstdio>
 #include <optional>
 #include <set>
-
-#include <google/protobuf/descriptor.h>
-#include <google/protobuf/message.h>
 
 #include "dem/scene.hpp"
 #include "sqlite.hpp"
@@ -32,15 +31,20 @@ constexpr std::size_t kMaxTextLength = 64 * 1024;
 constexpr int kMaxSamplesPerReport = 1000;
 constexpr int kWatchBatch = 500;
 
-Status invalid(const std::string& message) { return {StatusCode::INVALID_ARGUMENT, message}; }
+Status invalid(const std::string& message) {
+  return {StatusCode::INVALID_ARGUMENT, message};
+}
 
 Status from_store_error(const StoreError& error) {
   switch (error.code()) {
-    case StoreError::Code::not_found: return {StatusCode::NOT_FOUND, error.what()};
+    case StoreError::Code::not_found:
+      return {StatusCode::NOT_FOUND, error.what()};
     case StoreError::Code::failed_precondition:
       return {StatusCode::FAILED_PRECONDITION, error.what()};
-    case StoreError::Code::already_exists: return {StatusCode::ALREADY_EXISTS, error.what()};
-    case StoreError::Code::internal: break;
+    case StoreError::Code::already_exists:
+      return {StatusCode::ALREADY_EXISTS, error.what()};
+    case StoreError::Code::internal:
+      break;
   }
   return {StatusCode::INTERNAL, error.what()};
 }
@@ -63,9 +67,10 @@ Status guarded(const char* method, Body&& body) {
       case SQLITE_BUSY:
       case SQLITE_READONLY:
       case SQLITE_IOERR:
-        return {StatusCode::UNAVAILABLE, std::string(method) + ": the server cannot write its "
-                                                               "database now (" + error.what() +
-                                             "); nothing was stored"};
+        return {StatusCode::UNAVAILABLE, std::string(method) +
+                                             ": the server cannot write its "
+                                             "database now (" +
+                                             error.what() + "); nothing was stored"};
       default:
         return {StatusCode::INTERNAL, std::string(method) + ": " + error.what()};
     }
@@ -76,14 +81,15 @@ Status guarded(const char* method, Body&& body) {
 }
 
 Status check_id(std::int64_t id, const char* field) {
-  if (id <= 0) return invalid(std::string(field) + ": " + std::to_string(id) + " is not an id (> 0)");
+  if (id <= 0)
+    return invalid(std::string(field) + ": " + std::to_string(id) + " is not an id (> 0)");
   return Status::OK;
 }
 
 Status check_text(const std::string& text, const char* field, std::size_t min, std::size_t max) {
   if (text.size() < min || text.size() > max) {
-    return invalid(std::string(field) + ": " + std::to_string(text.size()) +
-                   " bytes; allowed " + std::to_string(min) + " to " + std::to_string(max));
+    return invalid(std::string(field) + ": " + std::to_string(text.size()) + " bytes; allowed " +
+                   std::to_string(min) + " to " + std::to_string(max));
   }
   return Status::OK;
 }
@@ -98,9 +104,10 @@ Status check_discharge_events(const v1::DischargeEvents& events, const v1::RunSu
   }
   if (times == 0) return Status::OK;
   if (times != summary.discharged_particles()) {
-    return invalid("discharge_events: " + std::to_string(times) + " events for " +
-                   std::to_string(summary.discharged_particles()) +
-                   " discharged particles (summary.discharged_particles); send one per particle or none");
+    return invalid(
+        "discharge_events: " + std::to_string(times) + " events for " +
+        std::to_string(summary.discharged_particles()) +
+        " discharged particles (summary.discharged_particles); send one per particle or none");
   }
   for (int i = 0; i < times; ++i) {
     const double time = events.exit_times_s(i);
@@ -110,8 +117,8 @@ Status check_discharge_events(const v1::DischargeEvents& events, const v1::RunSu
                      text::significant(time, 6) + " s; allowed: finite, not before the one before");
     }
     if (!std::isfinite(mass) || mass <= 0) {
-      return invalid("discharge_events.exit_masses_kg[" + std::to_string(i) + "]: " +
-                     text::significant(mass, 6) + " kg; allowed: finite and above 0");
+      return invalid("discharge_events.exit_masses_kg[" + std::to_string(i) +
+                     "]: " + text::significant(mass, 6) + " kg; allowed: finite and above 0");
     }
   }
   return Status::OK;
@@ -134,8 +141,9 @@ Status check_numbers(const google::protobuf::Message& message, const std::string
       double value = 0;
       switch (field->cpp_type()) {
         case FieldDescriptor::CPPTYPE_MESSAGE: {
-          const auto& inner = field->is_repeated() ? reflection.GetRepeatedMessage(message, field, i)
-                                                   : reflection.GetMessage(message, field);
+          const auto& inner = field->is_repeated()
+                                  ? reflection.GetRepeatedMessage(message, field, i)
+                                  : reflection.GetMessage(message, field);
           if (Status s = check_numbers(inner, where, non_negative); !s.ok()) return s;
           continue;
         }
@@ -155,7 +163,8 @@ Status check_numbers(const google::protobuf::Message& message, const std::string
         default:
           continue;
       }
-      if (!std::isfinite(value)) return invalid(where + ": " + text::significant(value, 6) + "; allowed: finite");
+      if (!std::isfinite(value))
+        return invalid(where + ": " + text::significant(value, 6) + "; allowed: finite");
       if (non_negative && value < 0) {
         return invalid(where + ": " + text::significant(value, 6) + "; allowed: at least 0");
       }
@@ -178,9 +187,10 @@ Status check_sample(const v1::MetricSample& sample, const std::string& field, bo
   constexpr double kRounding = 1e-9;
   if (sample.filled_mass_kg() > 0 &&
       sample.discharged_mass_kg() > sample.filled_mass_kg() * (1 + kRounding)) {
-    return invalid(field + ".discharged_mass_kg: " + text::significant(sample.discharged_mass_kg(), 6) +
-                   " kg; allowed: at most filled_mass_kg (" + text::significant(sample.filled_mass_kg(), 6) +
-                   " kg)");
+    return invalid(field +
+                   ".discharged_mass_kg: " + text::significant(sample.discharged_mass_kg(), 6) +
+                   " kg; allowed: at most filled_mass_kg (" +
+                   text::significant(sample.filled_mass_kg(), 6) + " kg)");
   }
   return Status::OK;
 }
@@ -243,7 +253,8 @@ class Services::Client final : public v1::HopperService::Service {
                      v1::SubmitSweepResponse* response) override {
     if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
     if (Status u = s_.unavailable_if_stopping(); !u.ok()) return u;
-    if (Status c = check_text(request->request_id(), "request_id", 1, kMaxIdLength); !c.ok()) return c;
+    if (Status c = check_text(request->request_id(), "request_id", 1, kMaxIdLength); !c.ok())
+      return c;
     if (Status c = check_text(request->sweep().name(), "sweep.name", 0, kMaxNameLength); !c.ok()) {
       return c;
     }
@@ -297,7 +308,8 @@ class Services::Client final : public v1::HopperService::Service {
     if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
     if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
     return guarded("ListJobs", [&] {
-      for (auto& job : s_.store.list_jobs(request->sweep_id())) *response->add_jobs() = std::move(job);
+      for (auto& job : s_.store.list_jobs(request->sweep_id()))
+        *response->add_jobs() = std::move(job);
       return Status::OK;
     });
   }
@@ -391,7 +403,8 @@ class Services::Client final : public v1::HopperService::Service {
     if (request->has_angle_threshold_fraction()) {
       const double fraction = request->angle_threshold_fraction();
       if (!(fraction >= 0.001 && fraction <= 10)) {
-        return invalid("angle_threshold_fraction: " + text::significant(fraction, 6) + "; allowed 0.001 to 10");
+        return invalid("angle_threshold_fraction: " + text::significant(fraction, 6) +
+                       "; allowed 0.001 to 10");
       }
       angle_options.threshold_fraction = fraction;
     }
@@ -400,7 +413,8 @@ class Services::Client final : public v1::HopperService::Service {
       for (auto& r : s_.store.results(request->sweep_id())) *results.add_results() = std::move(r);
       const wire::SweepRuns runs = wire::sweep_runs(results);
       if (!runs.error.empty()) return Status(StatusCode::INTERNAL, runs.error);
-      *response = wire::to_proto(analysis::fit_sweep(runs.runs, form, angle_options), runs.runs.size());
+      *response =
+          wire::to_proto(analysis::fit_sweep(runs.runs, form, angle_options), runs.runs.size());
       return Status::OK;
     });
   }
@@ -417,14 +431,16 @@ class Services::Worker final : public v1::WorkerService::Service {
                   v1::LeaseJobResponse* response) override {
     if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
     if (Status u = s_.unavailable_if_stopping(); !u.ok()) return u;
-    if (Status c = check_text(request->worker_id(), "worker_id", 1, kMaxIdLength); !c.ok()) return c;
+    if (Status c = check_text(request->worker_id(), "worker_id", 1, kMaxIdLength); !c.ok())
+      return c;
     if (Status c = check_text(request->host(), "host", 0, kMaxNameLength); !c.ok()) return c;
     if (Status c = check_text(request->solver_version(), "solver_version", 0, kMaxNameLength);
         !c.ok()) {
       return c;
     }
     if (request->free_slots() < 1 || request->free_slots() > 1024) {
-      return invalid("free_slots: " + std::to_string(request->free_slots()) + "; allowed 1 to 1024");
+      return invalid("free_slots: " + std::to_string(request->free_slots()) +
+                     "; allowed 1 to 1024");
     }
     return guarded("LeaseJob", [&] {
       auto granted = s_.store.lease_job(request->worker_id(), request->host(),
@@ -492,16 +508,17 @@ class Services::Worker final : public v1::WorkerService::Service {
     if (Status c = check_text(summary.message(), "summary.message", 0, kMaxTextLength); !c.ok()) {
       return c;
     }
-    for (const auto& [text, field] : {std::pair{&summary.end_reason(), "summary.end_reason"},
-                                      std::pair{&summary.fidelity(), "summary.fidelity"},
-                                      std::pair{&summary.time_step_fraction_from(),
-                                                "summary.time_step_fraction_from"},
-                                      std::pair{&request->worker_host(), "worker_host"}}) {
+    for (const auto& [text, field] :
+         {std::pair{&summary.end_reason(), "summary.end_reason"},
+          std::pair{&summary.fidelity(), "summary.fidelity"},
+          std::pair{&summary.time_step_fraction_from(), "summary.time_step_fraction_from"},
+          std::pair{&request->worker_host(), "worker_host"}}) {
       if (Status c = check_text(*text, field, 0, kMaxNameLength); !c.ok()) return c;
     }
     if (Status c = check_numbers(summary, "summary", false); !c.ok()) return c;
     if (!std::isfinite(request->started_at())) {
-      return invalid("started_at: " + text::significant(request->started_at(), 6) + "; allowed: finite");
+      return invalid("started_at: " + text::significant(request->started_at(), 6) +
+                     "; allowed: finite");
     }
     if (Status e = check_discharge_events(request->discharge_events(), request->summary());
         !e.ok()) {
@@ -551,9 +568,15 @@ Services::Services(JobStore& store, TokenTable tokens, ServiceLimits limits)
 
 Services::~Services() = default;
 
-grpc::Service* Services::client_service() { return client_.get(); }
-grpc::Service* Services::worker_service() { return worker_.get(); }
-ChangeSignal& Services::changes() { return state_->changes; }
+grpc::Service* Services::client_service() {
+  return client_.get();
+}
+grpc::Service* Services::worker_service() {
+  return worker_.get();
+}
+ChangeSignal& Services::changes() {
+  return state_->changes;
+}
 
 void Services::begin_shutdown() {
   state_->shutting_down = true;

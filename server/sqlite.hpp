@@ -44,9 +44,9 @@ class Statement {
     (bind_one(++index, values), ...);
     return *this;
   }
-  bool step();  // true while a row is available
+  bool step();   // true while a row is available
   void reset();  // ends a read early, releasing its snapshot
-  void run();   // steps to completion, expecting no rows
+  void run();    // steps to completion, expecting no rows
 
   bool is_null(int column) const;
   std::int64_t integer(int column) const;
@@ -84,7 +84,7 @@ class Database {
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
 
-  void execute(const std::string& sql);  // one or more statements, no parameters, no rows
+  void execute(const std::string& sql);        // one or more statements, no parameters, no rows
   Statement& prepare(const std::string& sql);  // cached: prepared once per connection
   std::int64_t last_insert_rowid() const;
   int changes() const;

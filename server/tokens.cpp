@@ -30,10 +30,11 @@ TokenTable TokenTable::parse(const std::string& text, const std::string& source_
       throw std::runtime_error(where + "role '" + role + "' is not client or worker");
     }
     if (token.size() < kMinTokenLength) {
-      throw std::runtime_error(where + "a token needs at least " +
-                               std::to_string(kMinTokenLength) + " characters");
+      throw std::runtime_error(where + "a token needs at least " + std::to_string(kMinTokenLength) +
+                               " characters");
     }
-    if (!table.roles_.emplace(wire::sha256_hex(token), role == "client" ? Role::client : Role::worker)
+    if (!table.roles_
+             .emplace(wire::sha256_hex(token), role == "client" ? Role::client : Role::worker)
              .second) {
       throw std::runtime_error(where + "token given twice");
     }

@@ -4,12 +4,12 @@
 // core file does not hand them out.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
-
-#include <grpcpp/grpcpp.h>
 
 namespace server {
 

@@ -22,8 +22,9 @@ using Clock = std::chrono::steady_clock;
 
 constexpr auto kCallDeadline = std::chrono::seconds(10);
 // The discharge events ride with the result up to this size (16 bytes a discharged particle:
-// 262 144 of them), so that a CompleteJob stays well inside the server's default --max-message-bytes
-// (16 MiB). A larger run's result is whole; only a re-reading of it over another window needs them.
+// 262 144 of them), so that a CompleteJob stays well inside the server's default
+// --max-message-bytes (16 MiB). A larger run's result is whole; only a re-reading of it over
+// another window needs them.
 constexpr std::size_t kMaxDischargeEventBytes = 4u << 20;
 
 // Calls that hold a lease wait for the channel to be ready (up to their deadline) rather than
@@ -232,8 +233,8 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
       grpc::ClientContext context;
       prepare_lease_call(context, options_.token, kCallDeadline);
       const grpc::Status status = call(context);
-      const bool stop = status.ok() || !transient(status) || Clock::now() > give_up ||
-                        hand_back_ || job.abandoned;
+      const bool stop = status.ok() || !transient(status) || Clock::now() > give_up || hand_back_ ||
+                        job.abandoned;
       if (stop) {
         if (!status.ok()) {
           spdlog::warn("job {}: {} failed: {}", job_id, what, status.error_message());
@@ -251,8 +252,9 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     request.set_error(error);
     request.set_retryable(retryable);
     v1::JobStateResponse response;
-    report("FailJob", [&](grpc::ClientContext& c) { return stub_->FailJob(&c, request, &response); },
-           options_.report_give_up_s);
+    report(
+        "FailJob", [&](grpc::ClientContext& c) { return stub_->FailJob(&c, request, &response); },
+        options_.report_give_up_s);
   };
 
   const dem::SceneParseResult parsed = wire::parse_wire_scene(granted.scene());
@@ -322,8 +324,9 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     v1::ReleaseJobRequest request;
     *request.mutable_lease() = lease;
     v1::JobStateResponse response;
-    report("ReleaseJob",
-           [&](grpc::ClientContext& c) { return stub_->ReleaseJob(&c, request, &response); }, 5);
+    report(
+        "ReleaseJob",
+        [&](grpc::ClientContext& c) { return stub_->ReleaseJob(&c, request, &response); }, 5);
     spdlog::info("job {}: handed back", job_id);
     return;
   }
@@ -346,9 +349,10 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   grpc::Status status = complete();
   // Larger than the server takes: no retry would pass. Without the events the result is whole.
   if (too_large(status) && request.has_discharge_events()) {
-    spdlog::warn("job {}: the result with its discharge events is too large for the server ({} "
-                 "bytes); sending it without them",
-                 job_id, request.ByteSizeLong());
+    spdlog::warn(
+        "job {}: the result with its discharge events is too large for the server ({} "
+        "bytes); sending it without them",
+        job_id, request.ByteSizeLong());
     request.clear_discharge_events();
     status = complete();
   }

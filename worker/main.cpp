@@ -107,9 +107,10 @@ int main(int argc, char** argv) {
                options.slots, options.threads, options.solver_version);
   const unsigned cores = std::thread::hardware_concurrency();
   if (cores > 0 && static_cast<unsigned>(options.slots * options.threads) > cores) {
-    spdlog::warn("{} slot(s) x {} thread(s) = {} solver threads on {} cores: oversubscribed, each "
-                 "job runs slower than it would with fewer",
-                 options.slots, options.threads, options.slots * options.threads, cores);
+    spdlog::warn(
+        "{} slot(s) x {} thread(s) = {} solver threads on {} cores: oversubscribed, each "
+        "job runs slower than it would with fewer",
+        options.slots, options.threads, options.slots * options.threads, cores);
   }
   worker.run();
   spdlog::info("stopped");

@@ -1,6 +1,4 @@
 #include "analysis/beverloo.hpp"
-#include "levenberg_marquardt.hpp"
-#include "text/number_text.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -11,6 +9,8 @@
 
 #include "analysis/discharge_rate.hpp"
 #include "analysis/statistics.hpp"
+#include "levenberg_marquardt.hpp"
+#include "text/number_text.hpp"
 
 namespace analysis {
 namespace {
@@ -113,10 +113,12 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
     const BeverlooPoint& point = points[i];
     if (!(point.outlet_width_m > 0.0 && std::isfinite(point.outlet_width_m))) {
       return refuse("point " + std::to_string(i) + " has outlet width " +
-                    text::significant(point.outlet_width_m, 6) + " m; widths must be finite and > 0");
+                    text::significant(point.outlet_width_m, 6) +
+                    " m; widths must be finite and > 0");
     }
     if (!(point.rate_kg_s > 0.0 && std::isfinite(point.rate_kg_s))) {
-      return refuse("point " + std::to_string(i) + " has rate " + text::significant(point.rate_kg_s, 6) +
+      return refuse("point " + std::to_string(i) + " has rate " +
+                    text::significant(point.rate_kg_s, 6) +
                     " kg/s; every rate must be finite and > 0 (the 3/2 law has no flow to fit at "
                     "a jammed or empty outlet)");
     }
@@ -179,11 +181,12 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
   for (std::size_t i = 0; i < n; ++i) {
     const double width_m = data.outlet_widths_m[static_cast<Eigen::Index>(i)];
     if (width_m - empty_annulus_coefficient * d_m <= 0.0) {
-      return refuse("the least-squares solution (C = " + text::significant(discharge_coefficient, 6) +
-                    ", k = " + text::significant(empty_annulus_coefficient, 6) + ") puts point " +
-                    std::to_string(i) + " (W_o = " + text::significant(width_m, 6) +
-                    " m) at or below k d = " + text::significant(empty_annulus_coefficient * d_m, 6) +
-                    " m, outside the law's domain");
+      return refuse(
+          "the least-squares solution (C = " + text::significant(discharge_coefficient, 6) +
+          ", k = " + text::significant(empty_annulus_coefficient, 6) + ") puts point " +
+          std::to_string(i) + " (W_o = " + text::significant(width_m, 6) +
+          " m) at or below k d = " + text::significant(empty_annulus_coefficient * d_m, 6) +
+          " m, outside the law's domain");
     }
   }
 

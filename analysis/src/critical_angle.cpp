@@ -1,11 +1,12 @@
 #include "analysis/critical_angle.hpp"
-#include "text/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string_view>
 #include <utility>
+
+#include "text/number_text.hpp"
 
 namespace analysis {
 namespace {
@@ -16,8 +17,7 @@ constexpr std::size_t min_plateau_angles = 2;
 constexpr double same_angle_tolerance_deg = 1e-9;
 
 CriticalAngleOutcome refuse(std::string_view reason) {
-  return CriticalAngleOutcome{std::nullopt,
-                              "critical angle refused: " + std::string(reason)};
+  return CriticalAngleOutcome{std::nullopt, "critical angle refused: " + std::string(reason)};
 }
 
 // The distinct angles in ascending order, each with the mean of its runs' rates.
@@ -52,8 +52,8 @@ std::size_t first_plateau_index(const std::vector<AngleMeanRate>& angles,
                                 const CriticalAngleOptions& options) {
   const double smallest_deg = angles.front().half_angle_deg;
   const double largest_deg = angles.back().half_angle_deg;
-  const double plateau_min_deg = options.plateau_min_angle_deg.value_or(
-      largest_deg - (largest_deg - smallest_deg) / 3.0);
+  const double plateau_min_deg =
+      options.plateau_min_angle_deg.value_or(largest_deg - (largest_deg - smallest_deg) / 3.0);
   std::size_t first = angles.size();
   while (first > 0 && angles[first - 1].half_angle_deg >= plateau_min_deg) --first;
   if (!options.plateau_min_angle_deg && angles.size() - first < min_plateau_angles) {
@@ -68,7 +68,8 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
                                              const CriticalAngleOptions& options) {
   const double fraction = options.threshold_fraction;
   if (!(fraction > 0.0 && std::isfinite(fraction))) {
-    return refuse("the threshold fraction must be finite and > 0, got " + text::significant(fraction, 6));
+    return refuse("the threshold fraction must be finite and > 0, got " +
+                  text::significant(fraction, 6));
   }
   if (options.plateau_min_angle_deg && !std::isfinite(*options.plateau_min_angle_deg)) {
     return refuse("the plateau's smallest angle must be finite, got " +
@@ -78,10 +79,12 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
     const AngleRatePoint& point = points[i];
     if (!(point.half_angle_deg > 0.0 && point.half_angle_deg <= 90.0)) {
       return refuse("point " + std::to_string(i) + " has half-angle " +
-                    text::significant(point.half_angle_deg, 6) + " deg; half-angles lie in (0, 90]");
+                    text::significant(point.half_angle_deg, 6) +
+                    " deg; half-angles lie in (0, 90]");
     }
     if (!(point.rate_kg_s > 0.0 && std::isfinite(point.rate_kg_s))) {
-      return refuse("point " + std::to_string(i) + " has rate " + text::significant(point.rate_kg_s, 6) +
+      return refuse("point " + std::to_string(i) + " has rate " +
+                    text::significant(point.rate_kg_s, 6) +
                     " kg/s; every rate must be finite and > 0 (a jammed run has no steady rate)");
     }
   }
@@ -97,13 +100,14 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
   // The default plateau always holds at least 2 angles and, with at least 4 distinct angles,
   // leaves the smallest below it; only a chosen plateau_min_angle_deg can fail these two.
   if (plateau_angle_count < min_plateau_angles) {
-    return refuse("the plateau (half-angles >= " + text::significant(*options.plateau_min_angle_deg, 6) +
-                  " deg) holds " + std::to_string(plateau_angle_count) +
-                  " angle(s); it needs at least 2");
+    return refuse(
+        "the plateau (half-angles >= " + text::significant(*options.plateau_min_angle_deg, 6) +
+        " deg) holds " + std::to_string(plateau_angle_count) + " angle(s); it needs at least 2");
   }
   if (plateau_begin == 0) {
-    return refuse("the plateau (half-angles >= " + text::significant(*options.plateau_min_angle_deg, 6) +
-                  " deg) holds every angle sampled, leaving none below it to scan");
+    return refuse(
+        "the plateau (half-angles >= " + text::significant(*options.plateau_min_angle_deg, 6) +
+        " deg) holds every angle sampled, leaving none below it to scan");
   }
 
   double plateau_rate_kg_s = 0.0;
@@ -139,8 +143,9 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
     estimate.angles = std::move(angles);
     return CriticalAngleOutcome{std::move(estimate), ""};
   }
-  return refuse("the rate never rises above the plateau (" + text::significant(plateau_rate_kg_s, 6) +
-                " kg/s) by " + text::significant(100.0 * fraction, 6) +
+  return refuse("the rate never rises above the plateau (" +
+                text::significant(plateau_rate_kg_s, 6) + " kg/s) by " +
+                text::significant(100.0 * fraction, 6) +
                 "% within the sampled angles: theta_c is below the smallest angle sampled (" +
                 text::significant(angles.front().half_angle_deg, 6) + " deg)");
 }

@@ -1,6 +1,4 @@
 #include "analysis/modified_beverloo.hpp"
-#include "levenberg_marquardt.hpp"
-#include "text/number_text.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -10,6 +8,8 @@
 #include <utility>
 
 #include "analysis/statistics.hpp"
+#include "levenberg_marquardt.hpp"
+#include "text/number_text.hpp"
 
 namespace analysis {
 namespace {
@@ -22,7 +22,9 @@ constexpr double same_bond_tolerance = 1e-9;
 // of its length: the test that ends fits of near-exact data.
 constexpr double step_tolerance = 1e-10;
 
-bool finite_positive(double value) { return value > 0.0 && std::isfinite(value); }
+bool finite_positive(double value) {
+  return value > 0.0 && std::isfinite(value);
+}
 
 FittedParameter with_interval(double value, double standard_error, double t_quantile) {
   return FittedParameter{value, standard_error, value - t_quantile * standard_error,
@@ -198,10 +200,9 @@ CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data
   fit.dry_coefficient = with_interval(parameters[0], std::sqrt(covariance(0, 0)), t_quantile);
   if (form == CoefficientBondForm::exponential) {
     const double decay_bond_number = 1.0 / parameters[1];
-    fit.bond_parameter =
-        with_interval(decay_bond_number,
-                      std::sqrt(covariance(1, 1)) * decay_bond_number * decay_bond_number,
-                      t_quantile);
+    fit.bond_parameter = with_interval(
+        decay_bond_number, std::sqrt(covariance(1, 1)) * decay_bond_number * decay_bond_number,
+        t_quantile);
   } else {
     fit.bond_parameter = with_interval(parameters[1], std::sqrt(covariance(1, 1)), t_quantile);
   }
@@ -265,10 +266,10 @@ DischargeCoefficientFitOutcome fit_discharge_coefficient(std::span<const Beverlo
     }
     const double open_width_m = point.outlet_width_m - annulus_m;
     if (!(open_width_m > 0.0)) {
-      return refuse_coefficient("point " + std::to_string(i) + " (W_o = " +
-                                text::significant(point.outlet_width_m, 6) + " m) is at or below k d = " +
-                                text::significant(annulus_m, 6) + " m (k = " +
-                                text::significant(empty_annulus_coefficient, 6) +
+      return refuse_coefficient("point " + std::to_string(i) +
+                                " (W_o = " + text::significant(point.outlet_width_m, 6) +
+                                " m) is at or below k d = " + text::significant(annulus_m, 6) +
+                                " m (k = " + text::significant(empty_annulus_coefficient, 6) +
                                 "), where the law has no flow");
     }
     unit_coefficient_rates_kg_s[index] =
@@ -306,8 +307,7 @@ DischargeCoefficientFitOutcome fit_discharge_coefficient(std::span<const Beverlo
   }
   const double residual_variance =
       weighted_sum_squared_residuals / static_cast<double>(fit.degrees_of_freedom);
-  const double t_quantile =
-      student_t_quantile(0.975, static_cast<double>(fit.degrees_of_freedom));
+  const double t_quantile = student_t_quantile(0.975, static_cast<double>(fit.degrees_of_freedom));
   fit.discharge_coefficient = with_interval(
       discharge_coefficient, std::sqrt(residual_variance / weighted_x_squared), t_quantile);
 
@@ -351,8 +351,8 @@ std::string_view bond_parameter_symbol(CoefficientBondForm form) {
   return "unknown";
 }
 
-double coefficient_at_bond(CoefficientBondForm form, double dry_coefficient,
-                           double bond_parameter, double bond_number) {
+double coefficient_at_bond(CoefficientBondForm form, double dry_coefficient, double bond_parameter,
+                           double bond_number) {
   switch (form) {
     case CoefficientBondForm::linear:
       return dry_coefficient + bond_parameter * bond_number;

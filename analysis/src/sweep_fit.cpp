@@ -62,14 +62,16 @@ OutletSeriesFit fit_outlet_series(const SeriesKey& key, const std::vector<const 
 }
 
 // Ordinary least squares of the runs' rates on ln(V/V_p): the slope and its interval.
-ContentSeriesFit fit_content_series(const SeriesKey& key, const std::vector<const SweepRun*>& runs) {
+ContentSeriesFit fit_content_series(const SeriesKey& key,
+                                    const std::vector<const SweepRun*>& runs) {
   ContentSeriesFit series;
   std::tie(series.bond_number, series.outlet_width_m, series.half_angle_deg) = key;
   std::map<double, std::vector<double>> rates_by_content;
   for (const SweepRun* run : runs) rates_by_content[run->liquid_content].push_back(run->rate_kg_s);
   for (const auto& [content, rates] : rates_by_content) {
     const ReplicateMean mean = replicate_mean(rates);
-    series.points.push_back({content, mean.mean, mean.standard_error, static_cast<int>(rates.size())});
+    series.points.push_back(
+        {content, mean.mean, mean.standard_error, static_cast<int>(rates.size())});
   }
   const auto n = static_cast<double>(runs.size());
   double mean_x = 0, mean_y = 0;
@@ -88,7 +90,8 @@ ContentSeriesFit fit_content_series(const SeriesKey& key, const std::vector<cons
   const double slope = sxy / sxx;
   double residual_squares = 0;
   for (const SweepRun* run : runs) {
-    const double residual = run->rate_kg_s - mean_y - slope * (std::log(run->liquid_content) - mean_x);
+    const double residual =
+        run->rate_kg_s - mean_y - slope * (std::log(run->liquid_content) - mean_x);
     residual_squares += residual * residual;
   }
   if (runs.size() < 3) {
@@ -97,7 +100,8 @@ ContentSeriesFit fit_content_series(const SeriesKey& key, const std::vector<cons
   }
   const double standard_error = std::sqrt(residual_squares / (n - 2) / sxx);
   const double half_width = student_t_quantile(0.975, n - 2) * standard_error;
-  series.slope_kg_s_per_ln_content = {slope, standard_error, slope - half_width, slope + half_width};
+  series.slope_kg_s_per_ln_content = {slope, standard_error, slope - half_width,
+                                      slope + half_width};
   series.intercept_kg_s = mean_y - slope * mean_x;
   return series;
 }
@@ -163,7 +167,8 @@ SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBond
   }
   // C per Bo at one half-angle and one liquid content; the dry C (content 0) belongs to every
   // content's curve, as its Bo = 0 point.
-  std::map<std::pair<double, double>, std::vector<BondCoefficient>> coefficients;  // (angle, content)
+  std::map<std::pair<double, double>, std::vector<BondCoefficient>>
+      coefficients;  // (angle, content)
   std::map<double, BondCoefficient> dry_coefficient_by_angle;
   for (OutletSeriesFit& series : result.outlet_series) {
     const auto k = dry_k_by_angle.find(series.half_angle_deg);

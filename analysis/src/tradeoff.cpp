@@ -40,8 +40,8 @@ bool only_the_reading_differs(const TradeoffSetting& setting, const TradeoffSett
   if (setting.size() != reference.size()) return false;
   for (std::size_t k = 0; k < setting.size(); ++k) {
     if (setting[k].first != reference[k].first) return false;
-    const bool reading = std::find(std::begin(kReadingKeys), std::end(kReadingKeys), setting[k].first) !=
-                         std::end(kReadingKeys);
+    const bool reading = std::find(std::begin(kReadingKeys), std::end(kReadingKeys),
+                                   setting[k].first) != std::end(kReadingKeys);
     if (setting[k].second != reference[k].second && !reading) return false;
   }
   return true;
@@ -52,7 +52,8 @@ bool only_the_reading_differs(const TradeoffSetting& setting, const TradeoffSett
 std::optional<double> paired_half_width(const Group& group, const Group& reference) {
   if (group.runs.size() != reference.runs.size() || group.runs.size() < 2) return std::nullopt;
   std::map<std::int64_t, double> reference_rates;
-  for (const TradeoffRun* run : reference.runs) reference_rates[run->seed] = compared_rate(reference.setting, *run);
+  for (const TradeoffRun* run : reference.runs)
+    reference_rates[run->seed] = compared_rate(reference.setting, *run);
   std::vector<double> differences;
   for (const TradeoffRun* run : group.runs) {
     const auto found = reference_rates.find(run->seed);
@@ -77,7 +78,8 @@ TradeoffSettingResult summarise(const Group& group) {
     r.mean_rate += compared_rate(group.setting, *run) / n;
     if (run->jammed_at_fraction) {
       ++r.jammed_runs;
-      r.earliest_jam_fraction = std::min(r.earliest_jam_fraction.value_or(1.0), *run->jammed_at_fraction);
+      r.earliest_jam_fraction =
+          std::min(r.earliest_jam_fraction.value_or(1.0), *run->jammed_at_fraction);
     }
     r.mean_wall_s += run->wall_s / n;
     r.mean_particle_steps_per_s += run->particle_steps_per_s / n;
@@ -100,13 +102,15 @@ TradeoffSettingResult summarise(const Group& group) {
 TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const TradeoffOptions& options) {
   if (runs.empty()) return refuse("no runs to report");
   if (!(options.tolerance >= 0 && std::isfinite(options.tolerance))) {
-    return refuse("the tolerance must be finite and >= 0, got " + text::significant(options.tolerance, 6));
+    return refuse("the tolerance must be finite and >= 0, got " +
+                  text::significant(options.tolerance, 6));
   }
   std::vector<Group> groups;
   for (const TradeoffRun& run : runs) {
     if (!(run.rate_kg_s > 0 && std::isfinite(run.rate_kg_s)) || !(run.wall_s > 0)) {
-      return refuse("a run has rate " + text::significant(run.rate_kg_s, 6) + " kg/s and wall time " +
-                    text::significant(run.wall_s, 6) + " s; both must be > 0");
+      return refuse("a run has rate " + text::significant(run.rate_kg_s, 6) +
+                    " kg/s and wall time " + text::significant(run.wall_s, 6) +
+                    " s; both must be > 0");
     }
     Group* group = nullptr;
     for (Group& g : groups) {
@@ -126,8 +130,9 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
   auto& settings = report.settings;
   if (options.reference) {
     if (*options.reference >= settings.size()) {
-      return refuse("reference setting " + std::to_string(*options.reference) + " does not exist; the study has " +
-                    std::to_string(settings.size()) + " settings (0 to " + std::to_string(settings.size() - 1) + ")");
+      return refuse("reference setting " + std::to_string(*options.reference) +
+                    " does not exist; the study has " + std::to_string(settings.size()) +
+                    " settings (0 to " + std::to_string(settings.size() - 1) + ")");
     }
     report.reference = *options.reference;
   } else {
@@ -136,9 +141,12 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
     constexpr double kSameWork = 1.05;
     for (std::size_t i = 1; i < settings.size(); ++i) {
       const TradeoffSettingResult& current = settings[report.reference];
-      const bool more_work = settings[i].mean_particle_steps > kSameWork * current.mean_particle_steps;
-      const bool same_work = !more_work && settings[i].mean_particle_steps * kSameWork >= current.mean_particle_steps;
-      if (more_work || (same_work && settings[i].mean_wall_s > current.mean_wall_s)) report.reference = i;
+      const bool more_work =
+          settings[i].mean_particle_steps > kSameWork * current.mean_particle_steps;
+      const bool same_work =
+          !more_work && settings[i].mean_particle_steps * kSameWork >= current.mean_particle_steps;
+      if (more_work || (same_work && settings[i].mean_wall_s > current.mean_wall_s))
+        report.reference = i;
     }
   }
 
@@ -169,23 +177,28 @@ TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const Tradeoff
     for (const TradeoffSettingResult& other : settings) {
       const bool as_cheap = other.cost_s <= s.cost_s;
       const bool as_close = std::abs(other.deviation) <= std::abs(s.deviation);
-      const bool better = other.cost_s < s.cost_s || std::abs(other.deviation) < std::abs(s.deviation);
+      const bool better =
+          other.cost_s < s.cost_s || std::abs(other.deviation) < std::abs(s.deviation);
       if (&other != &s && as_cheap && as_close && better) s.pareto = false;
     }
   }
   if (!reference.deviation_ci95_half_width) {
-    report.notes.push_back("the reference has one run: no interval, so no deviation can be told from the noise");
+    report.notes.push_back(
+        "the reference has one run: no interval, so no deviation can be told from the noise");
   } else if (*reference.deviation_ci95_half_width > options.tolerance) {
-    report.notes.push_back("the reference's own 95% interval, +/- " +
-                           text::significant(100 * *reference.deviation_ci95_half_width, 6) +
-                           "% of its rate, is wider than the tolerance " + text::significant(100 * options.tolerance, 6) +
-                           "%: deviations at the tolerance's level are not resolved; run more seeds");
+    report.notes.push_back(
+        "the reference's own 95% interval, +/- " +
+        text::significant(100 * *reference.deviation_ci95_half_width, 6) +
+        "% of its rate, is wider than the tolerance " +
+        text::significant(100 * options.tolerance, 6) +
+        "%: deviations at the tolerance's level are not resolved; run more seeds");
   }
   if (reference.jammed_runs > 0) {
-    report.notes.push_back(std::to_string(reference.jammed_runs) + " of the reference's " +
-                           std::to_string(reference.replicates) + " runs jammed, the earliest with " +
-                           text::significant(100 * *reference.earliest_jam_fraction, 6) +
-                           "% of the fill discharged: a jammed run's rate is that of the flow before the jam");
+    report.notes.push_back(
+        std::to_string(reference.jammed_runs) + " of the reference's " +
+        std::to_string(reference.replicates) + " runs jammed, the earliest with " +
+        text::significant(100 * *reference.earliest_jam_fraction, 6) +
+        "% of the fill discharged: a jammed run's rate is that of the flow before the jam");
   }
   for (std::size_t i = 0; i < settings.size(); ++i) {
     if (std::abs(settings[i].deviation) > options.tolerance) continue;

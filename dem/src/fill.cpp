@@ -70,7 +70,9 @@ FillLattice::Layer FillLattice::layer(std::int64_t index) const {
           std::max<std::int64_t>(0, end - first)};
 }
 
-std::int64_t FillLattice::capacity() const { return capacity_; }
+std::int64_t FillLattice::capacity() const {
+  return capacity_;
+}
 
 double FillLattice::top_height_m(std::int64_t count) const {
   double top_m = margin_m_;
@@ -94,7 +96,8 @@ std::vector<PlacedParticle> FillLattice::place() const {
     for (std::int64_t column = 0; column < layer.columns && std::ssize(placed) < count; ++column) {
       for (std::int64_t row = 0; row < rows_y_ && std::ssize(placed) < count; ++row) {
         const Vec3 position{
-            layer.x_first_m + static_cast<double>(column) * spacing_m_ + jitter_m_ * random.symmetric(),
+            layer.x_first_m + static_cast<double>(column) * spacing_m_ +
+                jitter_m_ * random.symmetric(),
             y_start_m_ + static_cast<double>(row) * y_spacing_m_ + jitter_m_ * random.symmetric(),
             layer.z_m + jitter_m_ * random.symmetric()};
         placed.push_back({position, radius * (1 + spread * random.symmetric())});

@@ -72,8 +72,8 @@ class ContactForceKernel final : public ForceKernel {
   using CohesionParams = typename Cohesion::Params;
 
   ContactForceKernel(Params particle_particle, Params particle_wall,
-                     CohesionParams cohesion_particle_particle, CohesionParams cohesion_particle_wall,
-                     VectorWidth width, int threads)
+                     CohesionParams cohesion_particle_particle,
+                     CohesionParams cohesion_particle_wall, VectorWidth width, int threads)
       : particle_particle_(particle_particle),
         particle_wall_(particle_wall),
         cohesion_particle_particle_(cohesion_particle_particle),
@@ -107,8 +107,8 @@ class ContactForceKernel final : public ForceKernel {
       {
 #pragma omp for schedule(static, 1)
         for (int t = 0; t < threads; ++t) work(chunks_[t]);
-        // The forces that earlier chunks' pairs put on a chunk's particles, added by its own
-        // thread in the chunks' order: the result depends on the thread count only.
+          // The forces that earlier chunks' pairs put on a chunk's particles, added by its own
+          // thread in the chunks' order: the result depends on the thread count only.
 #pragma omp for schedule(static, 1)
         for (int u = 1; u < threads; ++u) {
           for (int t = 0; t < u; ++t) chunks_[u].add_spill_of(chunks_[t], p);
@@ -186,11 +186,14 @@ class ContactForceKernel final : public ForceKernel {
       }
     }
     void add_spill_of(const Chunk& earlier, ParticleStore& p) const {
-      const std::size_t first = std::max(begin, earlier.end), last = std::min(end, earlier.spill_end);
+      const std::size_t first = std::max(begin, earlier.end),
+                        last = std::min(end, earlier.spill_end);
       for (std::size_t j = first; j < last; ++j) {
         const std::size_t s = j - earlier.end;
-        p.fx[j] += earlier.spill_fx[s], p.fy[j] += earlier.spill_fy[s], p.fz[j] += earlier.spill_fz[s];
-        p.tx[j] += earlier.spill_tx[s], p.ty[j] += earlier.spill_ty[s], p.tz[j] += earlier.spill_tz[s];
+        p.fx[j] += earlier.spill_fx[s], p.fy[j] += earlier.spill_fy[s],
+            p.fz[j] += earlier.spill_fz[s];
+        p.tx[j] += earlier.spill_tx[s], p.ty[j] += earlier.spill_ty[s],
+            p.tz[j] += earlier.spill_tz[s];
       }
     }
   };
@@ -203,12 +206,12 @@ class ContactForceKernel final : public ForceKernel {
     std::size_t begin = 0;
     for (std::size_t t = 0; t < threads; ++t) {
       const auto target = static_cast<std::int32_t>(pairs * (t + 1) / threads);
-      std::size_t end = t + 1 == threads
-                            ? n
-                            : static_cast<std::size_t>(
-                                  std::lower_bound(list.offsets.begin() + begin,
-                                                   list.offsets.begin() + n, target) -
-                                  list.offsets.begin());
+      std::size_t end =
+          t + 1 == threads
+              ? n
+              : static_cast<std::size_t>(std::lower_bound(list.offsets.begin() + begin,
+                                                          list.offsets.begin() + n, target) -
+                                         list.offsets.begin());
       Chunk& c = chunks_[t];
       c.begin = begin;
       c.end = std::max(begin, end);
@@ -248,8 +251,8 @@ class ContactForceKernel final : public ForceKernel {
         }
         if constexpr (Cohesion::enabled) {
           c.stretched_bridges[stretched] = pair;
-          stretched += !in_contact && Cohesion::may_hold_bridge(list.bridge[k] != 0,
-                                                                s.at_or_inside_contact());
+          stretched += !in_contact &&
+                       Cohesion::may_hold_bridge(list.bridge[k] != 0, s.at_or_inside_contact());
         }
       }
     }
@@ -318,7 +321,8 @@ class ContactForceKernel final : public ForceKernel {
         wj = {b.wx_j[t], b.wy_j[t], b.wz_j[t]};
         spring = {b.spring_x[t], b.spring_y[t], b.spring_z[t]};
       }
-      const ContactResult r = evaluate_contact(g, ContactMotion{vi, vj, wi, wj}, params, dt, spring);
+      const ContactResult r =
+          evaluate_contact(g, ContactMotion{vi, vj, wi, wj}, params, dt, spring);
       Vec3 force = r.force_on_i;
       if constexpr (Cohesion::enabled) {
         force += Cohesion::touching_normal_force_n(
@@ -399,9 +403,9 @@ class ContactForceKernel final : public ForceKernel {
             bridge = 0;
           } else {
             bridge = 1;
-            force_i += Cohesion::normal_force_n(cohesion_particle_wall_, gap, ri, ri,
-                                                dot(vi, c.normal)) *
-                       c.normal;
+            force_i +=
+                Cohesion::normal_force_n(cohesion_particle_wall_, gap, ri, ri, dot(vi, c.normal)) *
+                c.normal;
           }
         }
       }

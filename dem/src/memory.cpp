@@ -35,8 +35,8 @@ std::int64_t run_memory_bytes(const Scene& scene) {
   const double walls =
       5 + (scene.hopper.thickness_boundary == ThicknessBoundary::walls ? 2.0 : 0.0);
   const auto n = static_cast<double>(scene.particles.count);
-  const double per_particle_bytes =
-      kBytesPerParticle + walls * kBytesPerWallSlot + kListCopies * pairs_per_particle * kBytesPerPair;
+  const double per_particle_bytes = kBytesPerParticle + walls * kBytesPerWallSlot +
+                                    kListCopies * pairs_per_particle * kBytesPerPair;
   const double grid_bytes = 4 * grid_cells_of_one_diameter(scene);
   return static_cast<std::int64_t>(std::ceil(n * per_particle_bytes + grid_bytes));
 }

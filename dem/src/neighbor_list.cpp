@@ -78,9 +78,9 @@ void NeighborListBuilder::collect_bridged_partners(const NeighborList& previous,
     for (std::size_t old_i = 0; old_i + 1 < previous.offsets.size(); ++old_i) {
       for (std::int32_t k = previous.offsets[old_i]; k < previous.offsets[old_i + 1]; ++k) {
         if (!previous.bridge[k]) continue;
-        const RenumberedPair pair = renumber(static_cast<std::int32_t>(old_i),
-                                             previous.neighbors[k], previous.image[k],
-                                             old_to_new, wrap_shift);
+        const RenumberedPair pair =
+            renumber(static_cast<std::int32_t>(old_i), previous.neighbors[k], previous.image[k],
+                     old_to_new, wrap_shift);
         if (pair.first < 0) continue;
         if (pass == 0) {
           ++bridged_offsets_[pair.first + 1];
@@ -117,8 +117,10 @@ void NeighborListBuilder::order_by_cell(const ParticleStore& p,
   }
 }
 
-void NeighborListBuilder::list_pairs_of(std::size_t i, const ParticleStore& p, ListPart& out) const {
-  const double half_length_y = periodic_y_ ? 0.5 * length_y_ : std::numeric_limits<double>::infinity();
+void NeighborListBuilder::list_pairs_of(std::size_t i, const ParticleStore& p,
+                                        ListPart& out) const {
+  const double half_length_y =
+      periodic_y_ ? 0.5 * length_y_ : std::numeric_limits<double>::infinity();
   // One cell layer along a periodic y: every image of a candidate may be within reach.
   const bool all_images = periodic_y_ && cells_[1] == 1;
   const std::int32_t c = particle_cell_[i];
@@ -256,9 +258,9 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
         const Vec3& s = previous.spring[k];
         const std::uint8_t bridge = previous.bridge[k];
         if (s.x == 0 && s.y == 0 && s.z == 0 && !bridge) continue;
-        const RenumberedPair pair = renumber(static_cast<std::int32_t>(old_i),
-                                             previous.neighbors[k], previous.image[k],
-                                             old_to_new, wrap_shift);
+        const RenumberedPair pair =
+            renumber(static_cast<std::int32_t>(old_i), previous.neighbors[k], previous.image[k],
+                     old_to_new, wrap_shift);
         if (pair.first < 0) continue;
         for (std::int32_t m = list.offsets[pair.first]; m < list.offsets[pair.first + 1]; ++m) {
           if (list.neighbors[m] == pair.second && list.image[m] == pair.image) {

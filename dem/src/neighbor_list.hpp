@@ -23,12 +23,12 @@ struct NeighborList {
   // Periodic image of j: dy = y_i - y_j + image * L_y. A thin periodic slab can hold two images
   // of one neighbour within reach, each its own entry with its own spring and bridge.
   std::vector<std::int8_t> image;
-  std::vector<Vec3> spring;             // tangential displacement of the pair, m
+  std::vector<Vec3> spring;  // tangential displacement of the pair, m
   // Whether the pair's surfaces overlapped at the last force evaluation. A pair's spring is reset
   // when it separates, and only then: a separated pair's spring is zero, so the pair loop writes
   // a spring at the step a contact ends instead of at every step of every separated pair.
   std::vector<std::uint8_t> touching;
-  std::vector<std::uint8_t> bridge;     // whether a liquid bridge joins the pair (wet scenes)
+  std::vector<std::uint8_t> bridge;  // whether a liquid bridge joins the pair (wet scenes)
 
   std::vector<std::int32_t> wall_offsets;
   std::vector<std::uint8_t> walls;  // indices into Walls (segments first, then planes)
@@ -50,8 +50,8 @@ class NeighborListBuilder {
   // (any permutation, -1 for a dropped particle; empty: unchanged) and before particle i (new
   // index) was wrapped by wrap_shift[i] periods along y (y_new = y_old - wrap_shift * L_y).
   void build(const ParticleStore& particles, const Walls& walls, const NeighborList& previous,
-             const std::vector<std::int32_t>& old_to_new, const std::vector<std::int8_t>& wrap_shift,
-             NeighborList& list);
+             const std::vector<std::int32_t>& old_to_new,
+             const std::vector<std::int8_t>& wrap_shift, NeighborList& list);
 
  private:
   // One thread's share of a build: the pairs and walls of a contiguous range of particles.

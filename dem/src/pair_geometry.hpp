@@ -41,8 +41,8 @@ inline PairSeparation pair_separation(const ParticleStore& p, std::size_t i, std
 // (negative: the surface gap), levers, reduced radius R* = R_i R_j / (R_i + R_j) and reduced mass
 // m* = m_i m_j / (m_i + m_j) (docs/physics.md, Contact).
 inline ContactGeometry pair_contact_geometry(const PairSeparation& s, double distance,
-                                             double radius_i_m, double radius_j_m,
-                                             double mass_i_kg, double mass_j_kg) {
+                                             double radius_i_m, double radius_j_m, double mass_i_kg,
+                                             double mass_j_kg) {
   const double inv_distance = 1 / distance;
   ContactGeometry g;
   g.normal = {s.dx * inv_distance, s.dy * inv_distance, s.dz * inv_distance};

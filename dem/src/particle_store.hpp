@@ -11,15 +11,15 @@
 namespace dem {
 
 struct ParticleStore {
-  std::vector<double> x, y, z;     // position, m
-  std::vector<double> vx, vy, vz;  // velocity, m/s
-  std::vector<double> wx, wy, wz;  // angular velocity, rad/s
-  std::vector<double> fx, fy, fz;  // contact force, N
-  std::vector<double> tx, ty, tz;  // contact torque, N m
-  std::vector<double> radius;      // m
-  std::vector<double> mass;        // kg
-  std::vector<double> inv_mass;    // 1/kg
-  std::vector<double> inv_inertia; // 1/(kg m^2), sphere I = m d^2 / 10
+  std::vector<double> x, y, z;      // position, m
+  std::vector<double> vx, vy, vz;   // velocity, m/s
+  std::vector<double> wx, wy, wz;   // angular velocity, rad/s
+  std::vector<double> fx, fy, fz;   // contact force, N
+  std::vector<double> tx, ty, tz;   // contact torque, N m
+  std::vector<double> radius;       // m
+  std::vector<double> mass;         // kg
+  std::vector<double> inv_mass;     // 1/kg
+  std::vector<double> inv_inertia;  // 1/(kg m^2), sphere I = m d^2 / 10
   std::vector<std::int64_t> id;
   // Positions when the neighbour list was last built, m.
   std::vector<double> x_built, y_built, z_built;
@@ -33,8 +33,9 @@ struct ParticleStore {
 
   static constexpr std::size_t kColumns = 22;  // the double columns above
   std::array<std::vector<double>*, kColumns> columns() {
-    return {&x,  &y,  &z,  &vx,     &vy,   &vz,       &wx,          &wy,      &wz,      &fx,      &fy,
-            &fz, &tx, &ty, &tz,     &radius, &mass,   &inv_mass,    &inv_inertia, &x_built, &y_built, &z_built};
+    return {&x,    &y,        &z,           &vx,      &vy,      &vz,     &wx, &wy,
+            &wz,   &fx,       &fy,          &fz,      &tx,      &ty,     &tz, &radius,
+            &mass, &inv_mass, &inv_inertia, &x_built, &y_built, &z_built};
   }
 
   void push(const Vec3& position, const Vec3& velocity, const Vec3& spin, double r, double m,
@@ -89,7 +90,8 @@ struct ParticleStore {
   }
 
  private:
-  std::array<std::vector<double>, kColumns> scratch_;  // one per column, so columns move in parallel
+  std::array<std::vector<double>, kColumns>
+      scratch_;  // one per column, so columns move in parallel
   std::vector<std::int64_t> scratch_ids_;
   std::vector<Vec3> scratch_springs_;
   std::vector<std::uint8_t> scratch_bridges_;

@@ -82,17 +82,18 @@ std::string range_text(const Field& field) {
     return text;
   }
   if (!field.lower && !field.upper) return "any";
-  std::string text = field.lower ? (field.lower->inclusive ? "[" : "(") + format_number(field.lower->value)
-                                 : std::string("(-inf");
+  std::string text = field.lower
+                         ? (field.lower->inclusive ? "[" : "(") + format_number(field.lower->value)
+                         : std::string("(-inf");
   text += ", ";
   text += field.upper ? format_number(field.upper->value) + (field.upper->inclusive ? "]" : ")")
                       : std::string("inf)");
   return text;
 }
 
-Field real(std::string key, std::string unit, std::optional<Bound> lower, std::optional<Bound> upper,
-           Presence presence, std::string default_text, RealAccess access,
-           std::string description) {
+Field real(std::string key, std::string unit, std::optional<Bound> lower,
+           std::optional<Bound> upper, Presence presence, std::string default_text,
+           RealAccess access, std::string description) {
   Field f;
   f.key = std::move(key);
   f.unit = std::move(unit);
@@ -126,10 +127,18 @@ Field choice(std::string key, std::vector<std::string> choices, std::string defa
   return f;
 }
 
-constexpr Bound above(double v) { return {v, false}; }
-constexpr Bound at_least(double v) { return {v, true}; }
-constexpr Bound below(double v) { return {v, false}; }
-constexpr Bound at_most(double v) { return {v, true}; }
+constexpr Bound above(double v) {
+  return {v, false};
+}
+constexpr Bound at_least(double v) {
+  return {v, true};
+}
+constexpr Bound below(double v) {
+  return {v, false};
+}
+constexpr Bound at_most(double v) {
+  return {v, true};
+}
 
 // The largest particle count accepted: memory per particle is about 1 KiB with its neighbour
 // list, so this bounds one scene to a few GiB on the 24 GiB machines we run on.
@@ -142,15 +151,18 @@ std::vector<Field> contact_fields(const std::string& prefix, const std::string& 
                                   const std::string& mu_default) {
   auto spec = [member](Scene& s) -> ContactSpec& { return s.material.*member; };
   return {
-      real(prefix + "restitution", "1", above(0), at_most(1), Presence::defaulted, e_default,
-           [spec](Scene& s) -> double& { return spec(s).restitution; },
-           "Coefficient of normal restitution, " + label + "."),
-      real(prefix + "friction", "1", at_least(0), at_most(10), Presence::defaulted, mu_default,
-           [spec](Scene& s) -> double& { return spec(s).friction; },
-           "Coulomb sliding friction coefficient, " + label + "."),
-      real(prefix + "rolling_friction", "1", at_least(0), at_most(1), Presence::defaulted, "0",
-           [spec](Scene& s) -> double& { return spec(s).rolling_friction; },
-           "Constant-torque rolling resistance coefficient, " + label + "; 0 turns it off."),
+      real(
+          prefix + "restitution", "1", above(0), at_most(1), Presence::defaulted, e_default,
+          [spec](Scene& s) -> double& { return spec(s).restitution; },
+          "Coefficient of normal restitution, " + label + "."),
+      real(
+          prefix + "friction", "1", at_least(0), at_most(10), Presence::defaulted, mu_default,
+          [spec](Scene& s) -> double& { return spec(s).friction; },
+          "Coulomb sliding friction coefficient, " + label + "."),
+      real(
+          prefix + "rolling_friction", "1", at_least(0), at_most(1), Presence::defaulted, "0",
+          [spec](Scene& s) -> double& { return spec(s).rolling_friction; },
+          "Constant-torque rolling resistance coefficient, " + label + "; 0 turns it off."),
   };
 }
 
@@ -166,53 +178,60 @@ const std::vector<Field>& schema() {
     name.access = TextAccess([](Scene& s) -> std::string& { return s.name; });
     name.description = "Free text naming the scene in reports.";
     f.push_back(name);
-    f.push_back(choice("fidelity",
-                       {to_string(Fidelity::fast), to_string(Fidelity::balanced),
-                        to_string(Fidelity::accurate)},
-                       to_string(Fidelity::balanced),
-                       {[](Scene& s, int v) { s.fidelity = Fidelity(v); },
-                        [](const Scene& s) { return int(s.fidelity); }},
-                       "Numerical settings the scene does not give itself: the time-step fraction "
-                       "0.4, 0.2 or 0.1 (Hertz; 0.1, 0.05, 0.025 linear), chosen from measured "
-                       "trades (docs/speed-accuracy.md)."));
-    f.push_back(integer("seed", 0, 9.007199254740992e15, Presence::defaulted, "1",
-                        [](Scene& s) -> std::int64_t& { return s.seed; },
-                        "Seed of the deterministic fill; the same seed gives the same run."));
-    f.push_back(real("gravity_m_s2", "m/s^2", above(0), at_most(1000), Presence::defaulted, "9.81",
-                     [](Scene& s) -> double& { return s.gravity_m_s2; },
-                     "Magnitude of gravity, pointing along -z."));
+    f.push_back(choice(
+        "fidelity",
+        {to_string(Fidelity::fast), to_string(Fidelity::balanced), to_string(Fidelity::accurate)},
+        to_string(Fidelity::balanced),
+        {[](Scene& s, int v) { s.fidelity = Fidelity(v); },
+         [](const Scene& s) { return int(s.fidelity); }},
+        "Numerical settings the scene does not give itself: the time-step fraction "
+        "0.4, 0.2 or 0.1 (Hertz; 0.1, 0.05, 0.025 linear), chosen from measured "
+        "trades (docs/speed-accuracy.md)."));
+    f.push_back(integer(
+        "seed", 0, 9.007199254740992e15, Presence::defaulted, "1",
+        [](Scene& s) -> std::int64_t& { return s.seed; },
+        "Seed of the deterministic fill; the same seed gives the same run."));
+    f.push_back(real(
+        "gravity_m_s2", "m/s^2", above(0), at_most(1000), Presence::defaulted, "9.81",
+        [](Scene& s) -> double& { return s.gravity_m_s2; },
+        "Magnitude of gravity, pointing along -z."));
 
-    f.push_back(integer("particles.count", 1, kMaxParticles, Presence::required, "",
-                        [](Scene& s) -> std::int64_t& { return s.particles.count; },
-                        "Number of particles filled into the bin."));
-    f.push_back(real("particles.diameter_m", "m", above(0), at_most(1), Presence::required, "",
-                     [](Scene& s) -> double& { return s.particles.diameter_m; },
-                     "Nominal particle diameter d."));
-    f.push_back(real("particles.diameter_spread", "1", at_least(0), at_most(0.5),
-                     Presence::defaulted, "0",
-                     [](Scene& s) -> double& { return s.particles.diameter_spread; },
-                     "Diameters are uniform in [d(1-s), d(1+s)]; 0 is mono-disperse."));
-    f.push_back(real("particles.density_kg_m3", "kg/m^3", above(0), at_most(1e5),
-                     Presence::required, "",
-                     [](Scene& s) -> double& { return s.particles.density_kg_m3; },
-                     "Particle material density rho."));
+    f.push_back(integer(
+        "particles.count", 1, kMaxParticles, Presence::required, "",
+        [](Scene& s) -> std::int64_t& { return s.particles.count; },
+        "Number of particles filled into the bin."));
+    f.push_back(real(
+        "particles.diameter_m", "m", above(0), at_most(1), Presence::required, "",
+        [](Scene& s) -> double& { return s.particles.diameter_m; },
+        "Nominal particle diameter d."));
+    f.push_back(real(
+        "particles.diameter_spread", "1", at_least(0), at_most(0.5), Presence::defaulted, "0",
+        [](Scene& s) -> double& { return s.particles.diameter_spread; },
+        "Diameters are uniform in [d(1-s), d(1+s)]; 0 is mono-disperse."));
+    f.push_back(real(
+        "particles.density_kg_m3", "kg/m^3", above(0), at_most(1e5), Presence::required, "",
+        [](Scene& s) -> double& { return s.particles.density_kg_m3; },
+        "Particle material density rho."));
 
     f.push_back(choice("material.contact_model", {"hertz_mindlin", "linear_spring_dashpot"},
                        "hertz_mindlin",
                        {[](Scene& s, int v) { s.material.contact_model = ContactModel(v); },
                         [](const Scene& s) { return int(s.material.contact_model); }},
                        "Normal/tangential contact law (docs/physics.md, Contact)."));
-    f.push_back(real("material.youngs_modulus_pa", "Pa", at_least(1e4), at_most(1e12),
-                     Presence::derived, "required for hertz_mindlin",
-                     [](Scene& s) -> double& { return s.material.youngs_modulus_pa; },
-                     "Young's modulus E of particles and walls (Hertz-Mindlin)."));
-    f.push_back(real("material.poisson_ratio", "1", at_least(0), below(0.5), Presence::defaulted,
-                     "0.3", [](Scene& s) -> double& { return s.material.poisson_ratio; },
-                     "Poisson's ratio of particles and walls (Hertz-Mindlin)."));
-    f.push_back(real("material.normal_stiffness_n_m", "N/m", above(0), at_most(1e12),
-                     Presence::derived, "required for linear_spring_dashpot",
-                     [](Scene& s) -> double& { return s.material.normal_stiffness_n_m; },
-                     "Normal spring constant k_n (linear); k_t = (2/7) k_n."));
+    f.push_back(real(
+        "material.youngs_modulus_pa", "Pa", at_least(1e4), at_most(1e12), Presence::derived,
+        "required for hertz_mindlin",
+        [](Scene& s) -> double& { return s.material.youngs_modulus_pa; },
+        "Young's modulus E of particles and walls (Hertz-Mindlin)."));
+    f.push_back(real(
+        "material.poisson_ratio", "1", at_least(0), below(0.5), Presence::defaulted, "0.3",
+        [](Scene& s) -> double& { return s.material.poisson_ratio; },
+        "Poisson's ratio of particles and walls (Hertz-Mindlin)."));
+    f.push_back(real(
+        "material.normal_stiffness_n_m", "N/m", above(0), at_most(1e12), Presence::derived,
+        "required for linear_spring_dashpot",
+        [](Scene& s) -> double& { return s.material.normal_stiffness_n_m; },
+        "Normal spring constant k_n (linear); k_t = (2/7) k_n."));
     for (auto& c : contact_fields("material.particle_particle.", "particle-particle",
                                   &MaterialSpec::particle_particle, "0.94", "0.2")) {
       f.push_back(std::move(c));
@@ -222,113 +241,127 @@ const std::vector<Field>& schema() {
       f.push_back(std::move(c));
     }
 
-    f.push_back(real("hopper.bin_width_m", "m", above(0), at_most(10), Presence::required, "",
-                     [](Scene& s) -> double& { return s.hopper.bin_width_m; },
-                     "Width W of the vertical bin (side walls at x = +-W/2)."));
-    f.push_back(real("hopper.bin_height_m", "m", above(0), at_most(100), Presence::required, "",
-                     [](Scene& s) -> double& { return s.hopper.bin_height_m; },
-                     "Height of the top of the side walls above the outlet plane z = 0."));
-    f.push_back(real("hopper.outlet_width_m", "m", above(0), at_most(10), Presence::required, "",
-                     [](Scene& s) -> double& { return s.hopper.outlet_width_m; },
-                     "Width W_o of the slot outlet at z = 0; must exceed the largest diameter."));
-    f.push_back(real("hopper.half_angle_deg", "deg", above(0), at_most(90), Presence::required,
-                     "", [](Scene& s) -> double& { return s.hopper.half_angle_deg; },
-                     "Half-angle theta of the inclined walls from the vertical; 90 is flat."));
-    f.push_back(real("hopper.thickness_m", "m", above(0), at_most(10), Presence::required, "",
-                     [](Scene& s) -> double& { return s.hopper.thickness_m; },
-                     "Thickness T of the quasi-3-D hopper along y."));
+    f.push_back(real(
+        "hopper.bin_width_m", "m", above(0), at_most(10), Presence::required, "",
+        [](Scene& s) -> double& { return s.hopper.bin_width_m; },
+        "Width W of the vertical bin (side walls at x = +-W/2)."));
+    f.push_back(real(
+        "hopper.bin_height_m", "m", above(0), at_most(100), Presence::required, "",
+        [](Scene& s) -> double& { return s.hopper.bin_height_m; },
+        "Height of the top of the side walls above the outlet plane z = 0."));
+    f.push_back(real(
+        "hopper.outlet_width_m", "m", above(0), at_most(10), Presence::required, "",
+        [](Scene& s) -> double& { return s.hopper.outlet_width_m; },
+        "Width W_o of the slot outlet at z = 0; must exceed the largest diameter."));
+    f.push_back(real(
+        "hopper.half_angle_deg", "deg", above(0), at_most(90), Presence::required, "",
+        [](Scene& s) -> double& { return s.hopper.half_angle_deg; },
+        "Half-angle theta of the inclined walls from the vertical; 90 is flat."));
+    f.push_back(real(
+        "hopper.thickness_m", "m", above(0), at_most(10), Presence::required, "",
+        [](Scene& s) -> double& { return s.hopper.thickness_m; },
+        "Thickness T of the quasi-3-D hopper along y."));
     f.push_back(choice("hopper.thickness_boundary", {"periodic", "walls"}, "periodic",
                        {[](Scene& s, int v) { s.hopper.thickness_boundary = ThicknessBoundary(v); },
                         [](const Scene& s) { return int(s.hopper.thickness_boundary); }},
                        "Periodic along y, or frictional front/back walls at y = 0 and y = T."));
 
-    f.push_back(real("fill.settle_kinetic_energy_ratio", "1", above(0), at_most(1),
-                     Presence::defaulted, "1e-4",
-                     [](Scene& s) -> double& { return s.fill.settle_kinetic_energy_ratio; },
-                     "Fill ends when the mean kinetic energy per particle is below this times m g d."));
-    f.push_back(real("fill.max_settle_time_s", "s", above(0), at_most(1e4), Presence::defaulted,
-                     "2", [](Scene& s) -> double& { return s.fill.max_settle_time_s; },
-                     "Fill ends after this simulated time even if not settled."));
+    f.push_back(real(
+        "fill.settle_kinetic_energy_ratio", "1", above(0), at_most(1), Presence::defaulted, "1e-4",
+        [](Scene& s) -> double& { return s.fill.settle_kinetic_energy_ratio; },
+        "Fill ends when the mean kinetic energy per particle is below this times m g d."));
+    f.push_back(real(
+        "fill.max_settle_time_s", "s", above(0), at_most(1e4), Presence::defaulted, "2",
+        [](Scene& s) -> double& { return s.fill.max_settle_time_s; },
+        "Fill ends after this simulated time even if not settled."));
 
-    f.push_back(real("discharge.removal_depth_m", "m", above(0), at_most(100), Presence::derived,
-                     "2 d", [](Scene& s) -> double& { return s.discharge.removal_depth_m; },
-                     "A particle whose centre falls this far below z = 0 is counted and removed."));
-    f.push_back(real("discharge.end_mass_fraction", "1", above(0), at_most(1),
-                     Presence::defaulted, "1",
-                     [](Scene& s) -> double& { return s.discharge.end_mass_fraction; },
-                     "Discharge ends when this fraction of the filled mass has left."));
-    f.push_back(real("discharge.max_time_s", "s", above(0), at_most(1e5), Presence::defaulted,
-                     "30", [](Scene& s) -> double& { return s.discharge.max_time_s; },
-                     "Discharge ends after this simulated time."));
-    f.push_back(real("discharge.jam_time_s", "s", above(0), at_most(1e5), Presence::defaulted,
-                     "1", [](Scene& s) -> double& { return s.discharge.jam_time_s; },
-                     "No particle leaving for this long while some remain is a jam."));
-    f.push_back(real("discharge.steady_window_start", "1", at_least(0), below(1),
-                     Presence::defaulted, "0.2",
-                     [](Scene& s) -> double& { return s.discharge.steady_window_start; },
-                     "Start of the rate fit, as a fraction of the discharged mass."));
-    f.push_back(real("discharge.steady_window_end", "1", above(0), at_most(1),
-                     Presence::defaulted, "0.8",
-                     [](Scene& s) -> double& { return s.discharge.steady_window_end; },
-                     "End of the rate fit, as a fraction of the discharged mass."));
+    f.push_back(real(
+        "discharge.removal_depth_m", "m", above(0), at_most(100), Presence::derived, "2 d",
+        [](Scene& s) -> double& { return s.discharge.removal_depth_m; },
+        "A particle whose centre falls this far below z = 0 is counted and removed."));
+    f.push_back(real(
+        "discharge.end_mass_fraction", "1", above(0), at_most(1), Presence::defaulted, "1",
+        [](Scene& s) -> double& { return s.discharge.end_mass_fraction; },
+        "Discharge ends when this fraction of the filled mass has left."));
+    f.push_back(real(
+        "discharge.max_time_s", "s", above(0), at_most(1e5), Presence::defaulted, "30",
+        [](Scene& s) -> double& { return s.discharge.max_time_s; },
+        "Discharge ends after this simulated time."));
+    f.push_back(real(
+        "discharge.jam_time_s", "s", above(0), at_most(1e5), Presence::defaulted, "1",
+        [](Scene& s) -> double& { return s.discharge.jam_time_s; },
+        "No particle leaving for this long while some remain is a jam."));
+    f.push_back(real(
+        "discharge.steady_window_start", "1", at_least(0), below(1), Presence::defaulted, "0.2",
+        [](Scene& s) -> double& { return s.discharge.steady_window_start; },
+        "Start of the rate fit, as a fraction of the discharged mass."));
+    f.push_back(real(
+        "discharge.steady_window_end", "1", above(0), at_most(1), Presence::defaulted, "0.8",
+        [](Scene& s) -> double& { return s.discharge.steady_window_end; },
+        "End of the rate fit, as a fraction of the discharged mass."));
 
-    f.push_back(real("numerics.time_step_fraction", "1", above(0), std::nullopt,
-                     Presence::derived, "from fidelity: 0.2 (hertz_mindlin), 0.05 (linear) when balanced",
-                     [](Scene& s) -> double& { return s.numerics.time_step_fraction; },
-                     "Time step as a fraction of the Rayleigh time (Hertz) or of the contact "
-                     "time pi sqrt(m*/k_n) (linear); at most 0.4 (Hertz) or 0.2 (linear)."));
-    f.push_back(real("numerics.neighbor_skin_m", "m", above(0), at_most(10), Presence::derived,
-                     "0.2 d", [](Scene& s) -> double& { return s.numerics.neighbor_skin_m; },
-                     "Verlet-list skin; lists are rebuilt when a particle moved half of it."));
-    f.push_back(integer("numerics.health_check_interval_steps", 1, 1e9, Presence::defaulted,
-                        "200",
-                        [](Scene& s) -> std::int64_t& {
-                          return s.numerics.health_check_interval_steps;
-                        },
-                        "Steps between checks for NaN, overlap, escape and energy growth."));
-    f.push_back(real("numerics.max_overlap_fraction", "1", above(0), at_most(1),
-                     Presence::defaulted, "0.05",
-                     [](Scene& s) -> double& { return s.numerics.max_overlap_fraction; },
-                     "An overlap above this fraction of the smaller diameter is divergence."));
+    f.push_back(real(
+        "numerics.time_step_fraction", "1", above(0), std::nullopt, Presence::derived,
+        "from fidelity: 0.2 (hertz_mindlin), 0.05 (linear) when balanced",
+        [](Scene& s) -> double& { return s.numerics.time_step_fraction; },
+        "Time step as a fraction of the Rayleigh time (Hertz) or of the contact "
+        "time pi sqrt(m*/k_n) (linear); at most 0.4 (Hertz) or 0.2 (linear)."));
+    f.push_back(real(
+        "numerics.neighbor_skin_m", "m", above(0), at_most(10), Presence::derived, "0.2 d",
+        [](Scene& s) -> double& { return s.numerics.neighbor_skin_m; },
+        "Verlet-list skin; lists are rebuilt when a particle moved half of it."));
+    f.push_back(integer(
+        "numerics.health_check_interval_steps", 1, 1e9, Presence::defaulted, "200",
+        [](Scene& s) -> std::int64_t& { return s.numerics.health_check_interval_steps; },
+        "Steps between checks for NaN, overlap, escape and energy growth."));
+    f.push_back(real(
+        "numerics.max_overlap_fraction", "1", above(0), at_most(1), Presence::defaulted, "0.05",
+        [](Scene& s) -> double& { return s.numerics.max_overlap_fraction; },
+        "An overlap above this fraction of the smaller diameter is divergence."));
 
-    f.push_back(real("liquid.surface_tension_n_m", "N/m", above(0), at_most(10), Presence::derived,
-                     "give it or liquid.bond_number",
-                     [](Scene& s) -> double& { return s.liquid.surface_tension_n_m; },
-                     "Surface tension gamma of the bridging liquid; any liquid.* key makes the "
-                     "scene wet."));
-    f.push_back(real("liquid.bond_number", "1", above(0), at_most(1e5), Presence::derived,
-                     "give it or liquid.surface_tension_n_m",
-                     [](Scene& s) -> double& { return s.liquid.bond_number; },
-                     "Bond number Bo = 3 gamma / (2 R^2 rho g) (eq. 8) at the nominal radius; "
-                     "gamma is derived from it."));
-    f.push_back(real("liquid.contact_angle_deg", "deg", at_least(0), below(90),
-                     Presence::defaulted, "0",
-                     [](Scene& s) -> double& { return s.liquid.contact_angle_deg; },
-                     "Contact angle beta of the liquid on the solid; above 40 a warning (outside "
-                     "the regression's small-angle fit)."));
-    f.push_back(real("liquid.content", "1", above(0), at_most(0.5), Presence::derived,
-                     "give it or liquid.volume_ratio",
-                     [](Scene& s) -> double& { return s.liquid.content; },
-                     "Volume of each bridge over the nominal particle volume, V/V_p; above 0.05 (the "
-                     "study's range) a warning."));
-    f.push_back(real("liquid.volume_ratio", "1", above(0), at_most(2), Presence::derived,
-                     "give it or liquid.content",
-                     [](Scene& s) -> double& { return s.liquid.volume_ratio; },
-                     "Volume of each bridge over the nominal radius cubed, V/R^3 = (4 pi/3) V/V_p."));
-    f.push_back(real("liquid.viscosity_pa_s", "Pa s", at_least(0), at_most(1e3), Presence::derived,
-                     "required when wet",
-                     [](Scene& s) -> double& { return s.liquid.viscosity_pa_s; },
-                     "Viscosity eta of the squeeze film (eq. 6); 0 turns the film off."));
-    f.push_back(real("liquid.min_gap_m", "m", above(0), at_most(1), Presence::derived, "d/100",
-                     [](Scene& s) -> double& { return s.liquid.min_gap_m; },
-                     "Asperity height h_min flooring the squeeze film's gap."));
+    f.push_back(real(
+        "liquid.surface_tension_n_m", "N/m", above(0), at_most(10), Presence::derived,
+        "give it or liquid.bond_number",
+        [](Scene& s) -> double& { return s.liquid.surface_tension_n_m; },
+        "Surface tension gamma of the bridging liquid; any liquid.* key makes the "
+        "scene wet."));
+    f.push_back(real(
+        "liquid.bond_number", "1", above(0), at_most(1e5), Presence::derived,
+        "give it or liquid.surface_tension_n_m",
+        [](Scene& s) -> double& { return s.liquid.bond_number; },
+        "Bond number Bo = 3 gamma / (2 R^2 rho g) (eq. 8) at the nominal radius; "
+        "gamma is derived from it."));
+    f.push_back(real(
+        "liquid.contact_angle_deg", "deg", at_least(0), below(90), Presence::defaulted, "0",
+        [](Scene& s) -> double& { return s.liquid.contact_angle_deg; },
+        "Contact angle beta of the liquid on the solid; above 40 a warning (outside "
+        "the regression's small-angle fit)."));
+    f.push_back(real(
+        "liquid.content", "1", above(0), at_most(0.5), Presence::derived,
+        "give it or liquid.volume_ratio", [](Scene& s) -> double& { return s.liquid.content; },
+        "Volume of each bridge over the nominal particle volume, V/V_p; above 0.05 (the "
+        "study's range) a warning."));
+    f.push_back(real(
+        "liquid.volume_ratio", "1", above(0), at_most(2), Presence::derived,
+        "give it or liquid.content", [](Scene& s) -> double& { return s.liquid.volume_ratio; },
+        "Volume of each bridge over the nominal radius cubed, V/R^3 = (4 pi/3) V/V_p."));
+    f.push_back(real(
+        "liquid.viscosity_pa_s", "Pa s", at_least(0), at_most(1e3), Presence::derived,
+        "required when wet", [](Scene& s) -> double& { return s.liquid.viscosity_pa_s; },
+        "Viscosity eta of the squeeze film (eq. 6); 0 turns the film off."));
+    f.push_back(real(
+        "liquid.min_gap_m", "m", above(0), at_most(1), Presence::derived, "d/100",
+        [](Scene& s) -> double& { return s.liquid.min_gap_m; },
+        "Asperity height h_min flooring the squeeze film's gap."));
 
-    f.push_back(real("output.sample_interval_s", "s", above(0), at_most(100), Presence::defaulted,
-                     "0.01", [](Scene& s) -> double& { return s.output.sample_interval_s; },
-                     "Interval of the M(t) samples and progress reports (simulated time)."));
-    f.push_back(real("output.vtk_interval_s", "s", at_least(0), at_most(100), Presence::defaulted,
-                     "0", [](Scene& s) -> double& { return s.output.vtk_interval_s; },
-                     "Interval of VTK particle frames (simulated time); 0 writes none."));
+    f.push_back(real(
+        "output.sample_interval_s", "s", above(0), at_most(100), Presence::defaulted, "0.01",
+        [](Scene& s) -> double& { return s.output.sample_interval_s; },
+        "Interval of the M(t) samples and progress reports (simulated time)."));
+    f.push_back(real(
+        "output.vtk_interval_s", "s", at_least(0), at_most(100), Presence::defaulted, "0",
+        [](Scene& s) -> double& { return s.output.vtk_interval_s; },
+        "Interval of VTK particle frames (simulated time); 0 writes none."));
     return f;
   }();
   return fields;
@@ -344,12 +377,12 @@ std::optional<double> parse_real(const std::string& text) {
 }
 
 bool in_range(const Field& field, double value) {
-  if (field.lower && (field.lower->inclusive ? value < field.lower->value
-                                             : value <= field.lower->value)) {
+  if (field.lower &&
+      (field.lower->inclusive ? value < field.lower->value : value <= field.lower->value)) {
     return false;
   }
-  if (field.upper && (field.upper->inclusive ? value > field.upper->value
-                                             : value >= field.upper->value)) {
+  if (field.upper &&
+      (field.upper->inclusive ? value > field.upper->value : value >= field.upper->value)) {
     return false;
   }
   return true;
@@ -382,7 +415,8 @@ std::optional<std::string> assign(const Field& field, const std::string& text, S
     if (ec != std::errc() || ptr != text.data() + text.size()) {
       const auto value = parse_real(text);
       if (!value) return quoted_for_message(text) + " is not a finite number; " + allowed;
-      if (*value != std::floor(*value)) return clipped_for_message(text) + " is not a whole number; " + allowed;
+      if (*value != std::floor(*value))
+        return clipped_for_message(text) + " is not a whole number; " + allowed;
       if (std::abs(*value) > 9.007199254740992e15) {
         return clipped_for_message(text) + " is outside the " + allowed;
       }
@@ -430,7 +464,8 @@ void resolve_liquid(Scene& s, const std::set<std::string>& given,
     if (has_first && has_second) {
       errors.push_back({second, std::string("give ") + first + " or " + second + ", not both"});
     } else if (!has_first && !has_second) {
-      errors.push_back({first, std::string("missing: a wet scene needs ") + first + " or " + second});
+      errors.push_back(
+          {first, std::string("missing: a wet scene needs ") + first + " or " + second});
     }
     return has_first;
   };
@@ -462,10 +497,10 @@ void resolve_liquid(Scene& s, const std::set<std::string>& given,
                             "cos beta there"});
   }
   if (liquid.content > 0.05) {
-    warnings.push_back({"liquid.content",
-                        "V/V_p = " + text::significant(liquid.content, 4) +
-                            " is above the study's 0.05: bridges of neighbours would merge and "
-                            "the pendular model may not hold"});
+    warnings.push_back(
+        {"liquid.content", "V/V_p = " + text::significant(liquid.content, 4) +
+                               " is above the study's 0.05: bridges of neighbours would merge and "
+                               "the pendular model may not hold"});
   }
 }
 
@@ -487,32 +522,33 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   const bool diameter_valid = valid({"particles.diameter_m", "particles.diameter_spread"});
   if (s.material.contact_model == ContactModel::hertz_mindlin &&
       !given.count("material.youngs_modulus_pa")) {
-    add("material.youngs_modulus_pa", "missing: required when material.contact_model is "
-                                      "hertz_mindlin (range [10000, 1e+12] Pa)");
+    add("material.youngs_modulus_pa",
+        "missing: required when material.contact_model is "
+        "hertz_mindlin (range [10000, 1e+12] Pa)");
   }
   if (s.material.contact_model == ContactModel::linear_spring_dashpot &&
       !given.count("material.normal_stiffness_n_m")) {
-    add("material.normal_stiffness_n_m", "missing: required when material.contact_model is "
-                                         "linear_spring_dashpot (range (0, 1e+12] N/m)");
+    add("material.normal_stiffness_n_m",
+        "missing: required when material.contact_model is "
+        "linear_spring_dashpot (range (0, 1e+12] N/m)");
   }
   if (diameter_valid && valid({"hopper.outlet_width_m"}) && h.outlet_width_m <= d_max) {
     add("hopper.outlet_width_m", format_number(h.outlet_width_m) +
                                      " m is not wider than the largest particle diameter " +
                                      text::significant(d_max, 4) + " m");
   }
-  if (valid({"hopper.outlet_width_m", "hopper.bin_width_m"}) &&
-      h.outlet_width_m >= h.bin_width_m) {
-    add("hopper.outlet_width_m", format_number(h.outlet_width_m) +
-                                     " m must be narrower than hopper.bin_width_m = " +
-                                     format_number(h.bin_width_m) + " m");
+  if (valid({"hopper.outlet_width_m", "hopper.bin_width_m"}) && h.outlet_width_m >= h.bin_width_m) {
+    add("hopper.outlet_width_m",
+        format_number(h.outlet_width_m) +
+            " m must be narrower than hopper.bin_width_m = " + format_number(h.bin_width_m) + " m");
   }
   if (diameter_valid && valid({"hopper.bin_width_m"}) && h.bin_width_m < 3 * d_max) {
     add("hopper.bin_width_m", format_number(h.bin_width_m) +
                                   " m is narrower than three particle diameters (" +
                                   text::significant(3 * d_max, 4) + " m)");
   }
-  const bool thickness_valid = diameter_valid && valid({"hopper.thickness_m",
-                                                        "hopper.thickness_boundary"});
+  const bool thickness_valid =
+      diameter_valid && valid({"hopper.thickness_m", "hopper.thickness_boundary"});
   // Neighbours' images are all seen; a particle's own image must stay out of its reach.
   const double reach = d_max + bridge_rupture_distance_m(s);
   if (thickness_valid && h.thickness_boundary == ThicknessBoundary::periodic &&
@@ -531,15 +567,14 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   }
   if (valid({"discharge.steady_window_start", "discharge.steady_window_end"}) &&
       s.discharge.steady_window_start >= s.discharge.steady_window_end) {
-    add("discharge.steady_window_start",
-        format_number(s.discharge.steady_window_start) +
-            " must be below discharge.steady_window_end = " +
-            format_number(s.discharge.steady_window_end));
+    add("discharge.steady_window_start", format_number(s.discharge.steady_window_start) +
+                                             " must be below discharge.steady_window_end = " +
+                                             format_number(s.discharge.steady_window_end));
   }
   const double max_fraction = max_time_step_fraction(s.material.contact_model);
   const bool stiffness_given = s.material.contact_model == ContactModel::hertz_mindlin
-                                  ? given.count("material.youngs_modulus_pa") > 0
-                                  : given.count("material.normal_stiffness_n_m") > 0;
+                                   ? given.count("material.youngs_modulus_pa") > 0
+                                   : given.count("material.normal_stiffness_n_m") > 0;
   if (failed.empty() && stiffness_given && s.numerics.time_step_fraction > max_fraction) {
     add("numerics.time_step_fraction",
         format_number(s.numerics.time_step_fraction) + " gives dt = " +
@@ -552,27 +587,27 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   const double viscous_limit = viscous_time_step_limit_s(s);
   if (failed.empty() && stiffness_given && s.liquid.wet && time_step_s(s) >= viscous_limit) {
     add("numerics.time_step_fraction",
-        format_number(s.numerics.time_step_fraction) + " gives dt = " +
-            text::significant(time_step_s(s), 4) +
-            " s, not below the squeeze-film limit m*/c = " +
-            text::significant(viscous_limit, 4) + " s (c = 6 pi eta R*^2 / h_min with liquid.viscosity_pa_s = " +
-            format_number(s.liquid.viscosity_pa_s) + " and liquid.min_gap_m = " +
-            text::significant(s.liquid.min_gap_m, 4) + "); use a fraction below " +
-            text::significant(viscous_limit / reference_time_s(s), 4) +
+        format_number(s.numerics.time_step_fraction) +
+            " gives dt = " + text::significant(time_step_s(s), 4) +
+            " s, not below the squeeze-film limit m*/c = " + text::significant(viscous_limit, 4) +
+            " s (c = 6 pi eta R*^2 / h_min with liquid.viscosity_pa_s = " +
+            format_number(s.liquid.viscosity_pa_s) +
+            " and liquid.min_gap_m = " + text::significant(s.liquid.min_gap_m, 4) +
+            "); use a fraction below " + text::significant(viscous_limit / reference_time_s(s), 4) +
             ", a larger min_gap_m or a smaller viscosity");
   }
   const double incline_height_m = HopperGeometry::transition_height_m(h);
   if (errors.empty() && incline_height_m >= h.bin_height_m) {
     add("hopper.half_angle_deg",
         format_number(h.half_angle_deg) + " deg gives inclined walls " +
-            text::significant(incline_height_m, 4) +
-            " m high, not below hopper.bin_height_m = " + format_number(h.bin_height_m) +
-            " m (raise the bin or the angle)");
+            text::significant(incline_height_m, 4) + " m high, not below hopper.bin_height_m = " +
+            format_number(h.bin_height_m) + " m (raise the bin or the angle)");
   }
   const double grid_cells = grid_cells_of_one_diameter(s);
   if (errors.empty() && grid_cells > kMaxGridCells) {
     add("particles.diameter_m",
-        format_number(s.particles.diameter_m) + " m is too small for this hopper: its domain spans " +
+        format_number(s.particles.diameter_m) +
+            " m is too small for this hopper: its domain spans " +
             text::significant(grid_cells, 4) +
             " cells of the largest diameter, and the neighbour grid indexes at most " +
             text::significant(kMaxGridCells, 4) + " (a bin of at most that many particle volumes)");
@@ -580,9 +615,10 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
   if (errors.empty()) {
     const std::int64_t capacity = bin_capacity(s);
     if (s.particles.count > capacity) {
-      add("particles.count",
-          std::to_string(s.particles.count) + " particles do not fit in the bin: the fill places at most " +
-              std::to_string(capacity) + " (raise hopper.bin_height_m or lower particles.count)");
+      add("particles.count", std::to_string(s.particles.count) +
+                                 " particles do not fit in the bin: the fill places at most " +
+                                 std::to_string(capacity) +
+                                 " (raise hopper.bin_height_m or lower particles.count)");
     }
   }
 }
@@ -600,8 +636,9 @@ SceneParseResult parse_scene(const RawScene& raw) {
   }
   for (const auto& [key, text] : raw) {
     if (!known.count(key)) {
-      result.errors.push_back({clipped_for_message(key),
-                               "unknown key" + text::did_you_mean(key, {known.begin(), known.end()})});
+      result.errors.push_back(
+          {clipped_for_message(key),
+           "unknown key" + text::did_you_mean(key, {known.begin(), known.end()})});
     }
   }
   for (const Field& field : schema()) {
@@ -712,15 +749,20 @@ double viscous_time_step_limit_s(const Scene& scene) {
 }
 
 double preset_time_step_fraction(Fidelity fidelity, ContactModel model) {
-  const double hertz = fidelity == Fidelity::fast ? 0.4 : fidelity == Fidelity::balanced ? 0.2 : 0.1;
+  const double hertz = fidelity == Fidelity::fast       ? 0.4
+                       : fidelity == Fidelity::balanced ? 0.2
+                                                        : 0.1;
   return model == ContactModel::hertz_mindlin ? hertz : hertz / 4;
 }
 
 const char* to_string(Fidelity fidelity) {
   switch (fidelity) {
-    case Fidelity::fast: return "fast";
-    case Fidelity::balanced: return "balanced";
-    case Fidelity::accurate: return "accurate";
+    case Fidelity::fast:
+      return "fast";
+    case Fidelity::balanced:
+      return "balanced";
+    case Fidelity::accurate:
+      return "accurate";
   }
   return "balanced";
 }
@@ -736,7 +778,9 @@ double max_time_step_fraction(ContactModel model) {
   return model == ContactModel::hertz_mindlin ? 0.4 : 0.2;
 }
 
-std::int64_t bin_capacity(const Scene& scene) { return FillLattice(scene).capacity(); }
+std::int64_t bin_capacity(const Scene& scene) {
+  return FillLattice(scene).capacity();
+}
 
 double grid_cells_of_one_diameter(const Scene& scene) {
   const double d_max = scene.particles.diameter_m * (1 + scene.particles.diameter_spread);

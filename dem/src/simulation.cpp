@@ -13,27 +13,40 @@
 
 namespace dem {
 
-const char* to_string(Phase phase) { return phase == Phase::fill ? "fill" : "discharge"; }
+const char* to_string(Phase phase) {
+  return phase == Phase::fill ? "fill" : "discharge";
+}
 
 const char* to_string(RunStatus status) {
   switch (status) {
-    case RunStatus::completed: return "completed";
-    case RunStatus::jammed: return "jammed";
-    case RunStatus::diverged: return "diverged";
-    case RunStatus::cancelled: return "cancelled";
+    case RunStatus::completed:
+      return "completed";
+    case RunStatus::jammed:
+      return "jammed";
+    case RunStatus::diverged:
+      return "diverged";
+    case RunStatus::cancelled:
+      return "cancelled";
   }
   return "unknown";
 }
 
 const char* to_string(EndReason reason) {
   switch (reason) {
-    case EndReason::empty: return "empty";
-    case EndReason::mass_fraction: return "mass_fraction";
-    case EndReason::time_limit: return "time_limit";
-    case EndReason::flow_stopped: return "flow_stopped";
-    case EndReason::jammed: return "jammed";
-    case EndReason::diverged: return "diverged";
-    case EndReason::cancelled: return "cancelled";
+    case EndReason::empty:
+      return "empty";
+    case EndReason::mass_fraction:
+      return "mass_fraction";
+    case EndReason::time_limit:
+      return "time_limit";
+    case EndReason::flow_stopped:
+      return "flow_stopped";
+    case EndReason::jammed:
+      return "jammed";
+    case EndReason::diverged:
+      return "diverged";
+    case EndReason::cancelled:
+      return "cancelled";
   }
   return "unknown";
 }
@@ -68,7 +81,8 @@ SystemConfig system_config(const Scene& s, const SolverOptions& options) {
   c.neighbor_skin_m = s.numerics.neighbor_skin_m;
   const double d_max = s.particles.diameter_m * (1 + s.particles.diameter_spread);
   c.domain.min_m = {-0.5 * s.hopper.bin_width_m, 0, -s.discharge.removal_depth_m - d_max};
-  c.domain.max_m = {0.5 * s.hopper.bin_width_m, s.hopper.thickness_m, s.hopper.bin_height_m + d_max};
+  c.domain.max_m = {0.5 * s.hopper.bin_width_m, s.hopper.thickness_m,
+                    s.hopper.bin_height_m + d_max};
   c.periodic_y = s.hopper.thickness_boundary == ThicknessBoundary::periodic;
   c.segment_walls = HopperGeometry::segment_walls(s.hopper);
   c.plane_walls = HopperGeometry::plane_walls(s.hopper);
@@ -103,8 +117,8 @@ struct Simulation::Engine {
         energy_reference_z_m(system.config().domain.min_m.z) {}
 
   ParticleView view(Phase phase, double time_s) const {
-    return {phase,         time_s,        system.x(),      system.y(),  system.z(),
-            system.vx(),   system.vy(),   system.vz(),     system.radius(), system.ids()};
+    return {phase,       time_s,      system.x(),  system.y(),      system.z(),
+            system.vx(), system.vy(), system.vz(), system.radius(), system.ids()};
   }
 
   // Kinetic plus gravitational energy can only fall in a dissipative system (every contact law
@@ -112,7 +126,8 @@ struct Simulation::Engine {
   // bridge can add energy only while it pulls touching surfaces into overlap, at most its
   // largest force over the largest allowed overlap per contact (cohesion_allowance_j).
   std::optional<HealthIssue> check_energy() const {
-    const double energy = system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m);
+    const double energy =
+        system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m);
     if (energy <= energy_limit_j) return std::nullopt;
     std::size_t fastest = 0;
     double fastest_speed2 = -1;
@@ -167,7 +182,9 @@ Simulation::Simulation(const Scene& scene, SolverOptions options)
     : engine_(std::make_unique<Engine>(scene, options)) {}
 Simulation::~Simulation() = default;
 
-RunResult Simulation::run(RunObserver* observer) { return engine_->run(observer); }
+RunResult Simulation::run(RunObserver* observer) {
+  return engine_->run(observer);
+}
 
 RunResult Simulation::Engine::run(RunObserver* observer) {
   RunResult result;
@@ -205,8 +222,8 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
   const double settle_energy_j =
       scene.fill.settle_kinetic_energy_ratio * particle_mass_kg(scene) * g * d;
   // Before the top layer could have fallen to the bottom, a low kinetic energy means nothing.
-  const double fall_height_m =
-      lattice.top_height_m(scene.particles.count) - HopperGeometry::transition_height_m(scene.hopper);
+  const double fall_height_m = lattice.top_height_m(scene.particles.count) -
+                               HopperGeometry::transition_height_m(scene.hopper);
   const double min_settle_time_s = std::sqrt(2 * std::max(fall_height_m, d) / g);
   const std::int64_t health_steps = scene.numerics.health_check_interval_steps;
 

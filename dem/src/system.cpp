@@ -55,8 +55,9 @@ std::unique_ptr<ForceKernel> make_kernel_for(const SystemConfig& c) {
     return p;
   };
   return std::make_unique<ContactForceKernel<Law, Rolling, Cohesion, Friction>>(
-      params(c.particle_particle), params(c.particle_wall), cohesion_params<Cohesion>(c.liquid, false),
-      cohesion_params<Cohesion>(c.liquid, true), c.vector_width, c.threads);
+      params(c.particle_particle), params(c.particle_wall),
+      cohesion_params<Cohesion>(c.liquid, false), cohesion_params<Cohesion>(c.liquid, true),
+      c.vector_width, c.threads);
 }
 
 template <class Law, class Rolling, class Friction>
@@ -93,7 +94,7 @@ struct ParticleSystem::Impl {
   ParticleStore particles;
   NeighborList list, previous_list;
   std::unique_ptr<NeighborListBuilder> builder;
-  std::vector<std::uint8_t> keep;  // 0 for a particle that left and awaits removal
+  std::vector<std::uint8_t> keep;            // 0 for a particle that left and awaits removal
   const std::vector<std::uint8_t> all_kept;  // empty: every particle stays
   std::size_t pending_exits = 0;
   std::vector<std::int32_t> old_to_new;
@@ -112,8 +113,7 @@ struct ParticleSystem::Impl {
   bool forces_valid = false;
   bool rebuild_pending = true;
 
-  explicit Impl(SystemConfig c)
-      : config(std::move(c)), walls(config), kernel(make_kernel(config)) {
+  explicit Impl(SystemConfig c) : config(std::move(c)), walls(config), kernel(make_kernel(config)) {
     particles.walls_per_particle = walls.count();
     length_y = config.domain.max_m.y - config.domain.min_m.y;
     if (config.periodic_y) periodic_length_y = length_y;
@@ -207,7 +207,9 @@ struct ParticleSystem::Impl {
     bool newly_below_sink = false;
     // Each particle moves alone; the maximum and the "or" do not depend on the order.
 #pragma omp parallel for num_threads(config.threads) if (config.threads > 1) schedule(static) \
-    reduction(max : max_displacement2) reduction(|| : newly_below_sink)
+    reduction(max                                                                             \
+              : max_displacement2) reduction(||                                               \
+                                             : newly_below_sink)
     for (std::size_t i = 0; i < n; ++i) {
       p.x[i] += dt * p.vx[i];
       p.y[i] += dt * p.vy[i];
@@ -274,10 +276,18 @@ void ParticleSystem::advance(std::int64_t steps) {
   if (s.pending_exits > 0) s.rebuild(true);
 }
 
-std::size_t ParticleSystem::size() const { return impl_->particles.size(); }
-std::int64_t ParticleSystem::steps_taken() const { return impl_->steps; }
-std::int64_t ParticleSystem::neighbor_rebuilds() const { return impl_->rebuilds; }
-const SystemConfig& ParticleSystem::config() const { return impl_->config; }
+std::size_t ParticleSystem::size() const {
+  return impl_->particles.size();
+}
+std::int64_t ParticleSystem::steps_taken() const {
+  return impl_->steps;
+}
+std::int64_t ParticleSystem::neighbor_rebuilds() const {
+  return impl_->rebuilds;
+}
+const SystemConfig& ParticleSystem::config() const {
+  return impl_->config;
+}
 
 ParticleState ParticleSystem::particle(std::size_t i) const {
   const ParticleStore& p = impl_->particles;
@@ -293,14 +303,30 @@ ParticleState ParticleSystem::particle(std::size_t i) const {
   return s;
 }
 
-std::span<const double> ParticleSystem::x() const { return impl_->particles.x; }
-std::span<const double> ParticleSystem::y() const { return impl_->particles.y; }
-std::span<const double> ParticleSystem::z() const { return impl_->particles.z; }
-std::span<const double> ParticleSystem::vx() const { return impl_->particles.vx; }
-std::span<const double> ParticleSystem::vy() const { return impl_->particles.vy; }
-std::span<const double> ParticleSystem::vz() const { return impl_->particles.vz; }
-std::span<const double> ParticleSystem::radius() const { return impl_->particles.radius; }
-std::span<const std::int64_t> ParticleSystem::ids() const { return impl_->particles.id; }
+std::span<const double> ParticleSystem::x() const {
+  return impl_->particles.x;
+}
+std::span<const double> ParticleSystem::y() const {
+  return impl_->particles.y;
+}
+std::span<const double> ParticleSystem::z() const {
+  return impl_->particles.z;
+}
+std::span<const double> ParticleSystem::vx() const {
+  return impl_->particles.vx;
+}
+std::span<const double> ParticleSystem::vy() const {
+  return impl_->particles.vy;
+}
+std::span<const double> ParticleSystem::vz() const {
+  return impl_->particles.vz;
+}
+std::span<const double> ParticleSystem::radius() const {
+  return impl_->particles.radius;
+}
+std::span<const std::int64_t> ParticleSystem::ids() const {
+  return impl_->particles.id;
+}
 
 void ParticleSystem::set_segment_wall_enabled(std::size_t wall, bool enabled) {
   Impl& s = *impl_;
@@ -363,16 +389,17 @@ std::optional<HealthIssue> ParticleSystem::check_health() {
     return HealthIssue{s.steps, id, std::move(quantity)};
   };
   for (std::size_t i = 0; i < p.size(); ++i) {
-    for (double value : {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i],
-                         p.wz[i]}) {
+    for (double value :
+         {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]}) {
       if (!std::isfinite(value)) return issue(p.id[i], "position, velocity or spin is not finite");
     }
-    const bool outside_y = !s.config.periodic_y && (p.y[i] < box.min_m.y - margin ||
-                                                    p.y[i] > box.max_m.y + margin);
+    const bool outside_y =
+        !s.config.periodic_y && (p.y[i] < box.min_m.y - margin || p.y[i] > box.max_m.y + margin);
     if (p.x[i] < box.min_m.x - margin || p.x[i] > box.max_m.x + margin || outside_y ||
         p.z[i] > box.max_m.z + margin) {
-      return issue(p.id[i], "position (" + text::significant(p.x[i], 4) + ", " + text::significant(p.y[i], 4) +
-                                ", " + text::significant(p.z[i], 4) + ") m is outside the domain");
+      return issue(p.id[i], "position (" + text::significant(p.x[i], 4) + ", " +
+                                text::significant(p.y[i], 4) + ", " + text::significant(p.z[i], 4) +
+                                ") m is outside the domain");
     }
   }
   OverlapMonitor& m = s.monitor;

@@ -18,9 +18,9 @@ struct WallContactPoint {
 };
 
 struct Segment {
-  double x0, z0;        // start, m
-  double dx, dz;        // end minus start, m
-  double inv_length2;   // 1/m^2
+  double x0, z0;              // start, m
+  double dx, dz;              // end minus start, m
+  double inv_length2;         // 1/m^2
   double normal_x, normal_z;  // unit normal towards the particles' side (left of start -> end)
 
   explicit Segment(const SegmentWall& w)

@@ -24,7 +24,8 @@ void set_outlet_series(const analysis::OutletSeriesFit& from, v1::OutletSeries* 
     v1::OutletPoint* point = to->add_points();
     point->set_outlet_width_m(from.points[i].outlet_width_m);
     point->set_rate_kg_s(from.points[i].rate_kg_s);
-    if (const auto& se = from.points[i].rate_standard_error_kg_s) point->set_rate_standard_error_kg_s(*se);
+    if (const auto& se = from.points[i].rate_standard_error_kg_s)
+      point->set_rate_standard_error_kg_s(*se);
     point->set_replicates(from.replicates[i]);
     if (fit) point->set_residual_kg_s(fit->residuals_kg_s[i]);
   }
@@ -96,7 +97,8 @@ void set_content_series(const analysis::ContentSeriesFit& from, v1::ContentSerie
     v1::ContentPoint* point = to->add_points();
     point->set_liquid_content(p.liquid_content);
     point->set_rate_kg_s(p.rate_kg_s);
-    if (p.rate_standard_error_kg_s) point->set_rate_standard_error_kg_s(*p.rate_standard_error_kg_s);
+    if (p.rate_standard_error_kg_s)
+      point->set_rate_standard_error_kg_s(*p.rate_standard_error_kg_s);
     point->set_replicates(p.replicates);
   }
   if (from.slope_kg_s_per_ln_content) {
@@ -116,8 +118,9 @@ SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
     if (!parsed.scene) {
       out.runs.clear();
       out.error = "job " + std::to_string(r.job().job_id()) + ": its scene is not valid: " +
-                  (parsed.errors.empty() ? std::string("no reason given")
-                                         : parsed.errors.front().key + ": " + parsed.errors.front().message);
+                  (parsed.errors.empty()
+                       ? std::string("no reason given")
+                       : parsed.errors.front().key + ": " + parsed.errors.front().message);
       return out;
     }
     const dem::Scene& s = *parsed.scene;
@@ -135,7 +138,8 @@ v1::SweepFit to_proto(const analysis::SweepFit& fit, std::size_t runs) {
   out.set_runs(static_cast<std::int32_t>(runs));
   for (const auto& s : fit.outlet_series) set_outlet_series(s, out.add_beverloo());
   if (fit.dry_empty_annulus_coefficient) out.set_dry_k(*fit.dry_empty_annulus_coefficient);
-  if (fit.coefficient_vs_bond) set_coefficient_vs_bond(*fit.coefficient_vs_bond, out.mutable_coefficient_vs_bond());
+  if (fit.coefficient_vs_bond)
+    set_coefficient_vs_bond(*fit.coefficient_vs_bond, out.mutable_coefficient_vs_bond());
   for (const auto& s : fit.angle_series) set_angle_series(s, out.add_critical_angle());
   for (const auto& s : fit.content_series) set_content_series(s, out.add_liquid_content());
   for (const auto& note : fit.notes) out.add_notes(note);

@@ -8,13 +8,20 @@ namespace wire {
 // "queued", "running", "succeeded", "failed", "cancelled", "dead"; "unspecified" otherwise.
 inline const char* job_state_name(hopper::v1::JobState state) {
   switch (state) {
-    case hopper::v1::QUEUED: return "queued";
-    case hopper::v1::RUNNING: return "running";
-    case hopper::v1::SUCCEEDED: return "succeeded";
-    case hopper::v1::FAILED: return "failed";
-    case hopper::v1::CANCELLED: return "cancelled";
-    case hopper::v1::DEAD: return "dead";
-    default: return "unspecified";
+    case hopper::v1::QUEUED:
+      return "queued";
+    case hopper::v1::RUNNING:
+      return "running";
+    case hopper::v1::SUCCEEDED:
+      return "succeeded";
+    case hopper::v1::FAILED:
+      return "failed";
+    case hopper::v1::CANCELLED:
+      return "cancelled";
+    case hopper::v1::DEAD:
+      return "dead";
+    default:
+      return "unspecified";
   }
 }
 

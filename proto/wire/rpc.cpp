@@ -101,8 +101,8 @@ bool is_loopback_address(const std::string& address) {
   std::string host = address;
   if (!host.empty() && host[0] == '[') {
     host = host.substr(1, host.find(']') - 1);
-  } else if (const auto colon = host.rfind(':'); colon != std::string::npos &&
-                                                  host.find(':') == colon) {
+  } else if (const auto colon = host.rfind(':');
+             colon != std::string::npos && host.find(':') == colon) {
     host = host.substr(0, colon);
   }
   if (host == "localhost") return true;

@@ -19,8 +19,8 @@ namespace wire {
 std::string read_token_file(const std::filesystem::path& path);
 
 struct ChannelOptions {
-  std::string address;       // HOST:PORT
-  std::string tls_ca_file;   // PEM roots to verify the server by; empty: plain TCP
+  std::string address;          // HOST:PORT
+  std::string tls_ca_file;      // PEM roots to verify the server by; empty: plain TCP
   std::string tls_server_name;  // overrides the name checked in the server's certificate
 };
 std::shared_ptr<grpc::Channel> make_channel(const ChannelOptions& options);

@@ -1,10 +1,10 @@
 #include "wire/scene_codec.hpp"
 
-#include <charconv>
-#include <cmath>
-
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
+
+#include <charconv>
+#include <cmath>
 
 #include "text/closest_name.hpp"
 #include "text/number_text.hpp"

@@ -50,7 +50,8 @@ void apply(dem::RawScene& keys, const std::string& key, double value) {
 
 // Bo = 0 is the dry limit: no liquid at all, so the dry kernel runs. Applied after every axis, so
 // that a later liquid axis cannot bring one liquid key back.
-void dry_if_no_bond(dem::RawScene& keys, const std::vector<std::pair<std::string, double>>& parameters) {
+void dry_if_no_bond(dem::RawScene& keys,
+                    const std::vector<std::pair<std::string, double>>& parameters) {
   for (const auto& [key, value] : parameters) {
     if (key == "liquid.bond_number" && value == 0) {
       std::erase_if(keys, [](const auto& entry) { return entry.first.rfind("liquid.", 0) == 0; });
@@ -63,7 +64,8 @@ std::string describe(const std::vector<std::pair<std::string, double>>& paramete
   std::string text = "job (";
   for (std::size_t i = 0; i < parameters.size(); ++i) {
     if (i) text += ", ";
-    text += parameters[i].first + " = " + axis_value_text(parameters[i].first, parameters[i].second);
+    text +=
+        parameters[i].first + " = " + axis_value_text(parameters[i].first, parameters[i].second);
   }
   return text + ")";
 }
@@ -90,7 +92,8 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
     const std::string where = "axes[" + std::to_string(a) + "]";
     if (!alternatives().count(axis.key())) {
       std::string allowed;
-      for (const std::string& key : sweep_axis_keys()) allowed += (allowed.empty() ? "" : ", ") + key;
+      for (const std::string& key : sweep_axis_keys())
+        allowed += (allowed.empty() ? "" : ", ") + key;
       const auto meant = text::closest_name(axis.key(), sweep_axis_keys());
       out.errors.push_back({where + ".key", dem::quoted_for_message(axis.key()) +
                                                 " cannot be varied" +
@@ -128,10 +131,10 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
   for (const auto& axis : axes) {
     if (list) {
       if (axis.values_size() != axes[0].values_size()) {
-        out.errors.push_back({"axes", "a list sweep needs axes of equal length; " +
-                                          axes[0].key() + " has " +
-                                          std::to_string(axes[0].values_size()) + " values, " +
-                                          axis.key() + " " + std::to_string(axis.values_size())});
+        out.errors.push_back({"axes", "a list sweep needs axes of equal length; " + axes[0].key() +
+                                          " has " + std::to_string(axes[0].values_size()) +
+                                          " values, " + axis.key() + " " +
+                                          std::to_string(axis.values_size())});
         return 0;
       }
       jobs = axis.values_size();

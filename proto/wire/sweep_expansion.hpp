@@ -16,9 +16,9 @@
 namespace wire {
 
 struct ExpandedJob {
-  int index = 0;                                          // position in the expansion
+  int index = 0;                                           // position in the expansion
   std::vector<std::pair<std::string, double>> parameters;  // axis key -> value, in axis order
-  hopper::v1::Scene scene;  // the base with this job's values
+  hopper::v1::Scene scene;                                 // the base with this job's values
   dem::Scene resolved;
   std::string scene_hash;
   std::string run_hash;  // wire::run_hash: shared by the scenes that differ only in their window

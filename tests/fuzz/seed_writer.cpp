@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
     const auto text = hopper::read_text_file(path);
     if (!text) continue;
     hopper::v1::Scene message;
-    if (!wire::scene_from_keys(hopper::read_scene_keys(*text, name).keys, message).empty()) continue;
+    if (!wire::scene_from_keys(hopper::read_scene_keys(*text, name).keys, message).empty())
+      continue;
     written += write_message(message, out / "scene" / (name + ".pb"));
   }
   if (written == 0) {

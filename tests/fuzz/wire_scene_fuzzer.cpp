@@ -6,12 +6,12 @@
 //   numbers, which the converter refuses (and names);
 // - a message with a non-finite number never becomes a scene;
 // - a scene comes back exactly when there are no errors.
+#include <google/protobuf/stubs/logging.h>
+
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-
-#include <google/protobuf/stubs/logging.h>
 
 #include "fuzz_check.hpp"
 #include "wire/scene_codec.hpp"

@@ -3,10 +3,10 @@
 //
 // Properties, beyond "no crash, leak, hang or undefined behaviour": jobs come back exactly when
 // there are no errors, never more than the limit, and every job's scene is valid and hashed.
+#include <google/protobuf/stubs/logging.h>
+
 #include <cstddef>
 #include <cstdint>
-
-#include <google/protobuf/stubs/logging.h>
 
 #include "fuzz_check.hpp"
 #include "wire/sweep_expansion.hpp"

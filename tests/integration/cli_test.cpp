@@ -62,8 +62,8 @@ output: {sample_interval_s: 0.01}
 
 TEST_F(HopperCli, HelpOnEveryCommand) {
   for (const char* command : {"--help", "run --help", "scene-keys --help", "submit --help",
-                              "watch --help", "results --help", "fit --help", "cancel --help", "cancel-job --help",
-                              "jobs --help", "sweeps --help", "demo --help"}) {
+                              "watch --help", "results --help", "fit --help", "cancel --help",
+                              "cancel-job --help", "jobs --help", "sweeps --help", "demo --help"}) {
     const Outcome o = run(command);
     EXPECT_EQ(o.exit_code, 0) << command;
     EXPECT_THAT(o.out, HasSubstr("Usage")) << command;
@@ -75,9 +75,9 @@ TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {
                         (dir_ / "out").string() + " " + write_scene(kTinyScene).string());
   ASSERT_EQ(o.exit_code, 0) << o.err;
   const auto summary = nlohmann::json::parse(o.out);  // throws if anything else is on stdout
-  for (const char* key : {"status", "particles", "dt_s", "steps", "wall_s", "particle_steps_per_s",
-                          "bulk_density_kg_m3", "discharge_rate_kg_s",
-                          "discharge_rate_standard_error_kg_s"}) {
+  for (const char* key :
+       {"status", "particles", "dt_s", "steps", "wall_s", "particle_steps_per_s",
+        "bulk_density_kg_m3", "discharge_rate_kg_s", "discharge_rate_standard_error_kg_s"}) {
     EXPECT_TRUE(summary.contains(key)) << key;
   }
   EXPECT_EQ(summary["status"], "completed");
@@ -101,19 +101,23 @@ TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {
 TEST_F(HopperCli, ProgressStartsBeforeTheFirstSampleAndNamesTheEnd) {
   const Outcome o = run("run " + write_scene(kTinyScene).string());
   ASSERT_EQ(o.exit_code, 0) << o.err;
-  EXPECT_THAT(o.err, ::testing::StartsWith("tiny: 150 particles, 1 thread; filling (a sample every"))
+  EXPECT_THAT(o.err,
+              ::testing::StartsWith("tiny: 150 particles, 1 thread; filling (a sample every"))
       << o.err;
   EXPECT_THAT(o.err, HasSubstr("ends at 60% discharged)"));
 }
 
 TEST_F(HopperCli, InvalidSceneExitsTwoNamingEveryProblem) {
-  const Outcome o = run("run " + write_scene(R"(particles: {count: 150, diameter_m: 2.24e-3, density_kg_m3: 2500}
+  const Outcome o =
+      run("run " + write_scene(R"(particles: {count: 150, diameter_m: 2.24e-3, density_kg_m3: 2500}
 material: {youngs_modulus_pa: 5.0e7, colour: red}
 hopper: {bin_width_m: 0.03, bin_height_m: 0.05, outlet_width_m: 0.001, half_angle_deg: 95, thickness_m: 5.6e-3}
-)").string());
+)")
+                       .string());
   EXPECT_EQ(o.exit_code, 2);
   EXPECT_THAT(o.err, HasSubstr("material.colour: unknown key"));
-  EXPECT_THAT(o.err, HasSubstr("hopper.half_angle_deg: 95 is outside the allowed range (0, 90] deg"));
+  EXPECT_THAT(o.err,
+              HasSubstr("hopper.half_angle_deg: 95 is outside the allowed range (0, 90] deg"));
   EXPECT_TRUE(o.out.empty());
 }
 
@@ -139,7 +143,10 @@ TEST_F(HopperCli, MissingOrUnreadableSceneExitsOneSayingWhy) {
 
 // A binary file is named as such, not quoted byte by byte by the YAML parser.
 TEST_F(HopperCli, ABinarySceneIsSaidToBeNotText) {
-  const Outcome o = run("run " + write_scene(std::string("seed: 1\n\x7f" "ELF\0\1", 14)).string());
+  const Outcome o = run("run " + write_scene(std::string("seed: 1\n\x7f"
+                                                         "ELF\0\1",
+                                                         14))
+                                     .string());
   EXPECT_EQ(o.exit_code, 2);
   EXPECT_THAT(o.err, HasSubstr(": not a text file: byte 12 is 0; a scene file is YAML text"));
 }

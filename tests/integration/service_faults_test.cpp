@@ -23,8 +23,8 @@ void expect_each_job_succeeded_once(ServiceFixture& fixture, v1::HopperService::
   ASSERT_EQ(all.size(), jobs);
   const auto by_job = transitions_by_job(watch(stub, sweep_id, 0));
   for (const auto& r : all) {
-    EXPECT_EQ(r.job().state(), v1::SUCCEEDED) << "job " << r.job().job_id() << ": "
-                                               << r.job().last_error();
+    EXPECT_EQ(r.job().state(), v1::SUCCEEDED)
+        << "job " << r.job().job_id() << ": " << r.job().last_error();
     EXPECT_TRUE(r.has_result());
     EXPECT_EQ(terminal_transitions(by_job.at(r.job().job_id())), 1) << "job " << r.job().job_id();
   }
@@ -61,10 +61,12 @@ TEST_F(ServiceFaults, ALiveWorkerKeepsItsShortLeaseWhileTheServerIsKilledAndRest
   start_server(short_lease);
   Process& worker = start_worker();
   const auto submitted = submit(seed_sweep(1, slow_scene(1500)), "short-lease");
-  ASSERT_TRUE(eventually([&] {
-    const auto job = job_at(*client_, submitted.sweep_id(), 0);
-    return job && job->state() == v1::RUNNING;
-  }, 30s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto job = job_at(*client_, submitted.sweep_id(), 0);
+        return job && job->state() == v1::RUNNING;
+      },
+      30s));
   int kills = 0;
   for (; kills < 5; ++kills) {
     std::this_thread::sleep_for(1500ms);
@@ -88,18 +90,20 @@ TEST_F(ServiceFaults, JobWhoseWorkerAlwaysCrashesEndsDeadWhileTheRestComplete) {
   Process* worker = &start_worker();
   const auto submitted = submit(seed_sweep(3, slow_scene()), "crashing");
   int killed_attempts = 0;
-  ASSERT_TRUE(eventually([&] {
-    const auto job = job_at(*client_, submitted.sweep_id(), 0);
-    if (!job) return false;
-    if (job->state() == v1::RUNNING && job->attempts() > killed_attempts) {
-      // The worker dies whenever it runs job 0; a fresh one takes its place.
-      worker->signal(SIGKILL);
-      worker->wait_exit(5s);
-      killed_attempts = job->attempts();
-      worker = &start_worker();
-    }
-    return job->state() == v1::DEAD;
-  }, 90s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto job = job_at(*client_, submitted.sweep_id(), 0);
+        if (!job) return false;
+        if (job->state() == v1::RUNNING && job->attempts() > killed_attempts) {
+          // The worker dies whenever it runs job 0; a fresh one takes its place.
+          worker->signal(SIGKILL);
+          worker->wait_exit(5s);
+          killed_attempts = job->attempts();
+          worker = &start_worker();
+        }
+        return job->state() == v1::DEAD;
+      },
+      90s));
   ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s));
   const auto all = results(submitted.sweep_id());
   EXPECT_EQ(all[0].job().state(), v1::DEAD);
@@ -113,10 +117,12 @@ TEST_F(ServiceFaults, CancelledSweepEndsQueuedJobsAtOnceAndRunningOnesWithinSeco
   start_server({"--lease-s", "3"});
   Process& worker = start_worker();
   const auto submitted = submit(seed_sweep(3, slow_scene(800)), "cancel");
-  ASSERT_TRUE(eventually([&] {
-    const auto job = job_at(*client_, submitted.sweep_id(), 0);
-    return job && job->state() == v1::RUNNING;
-  }, 30s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto job = job_at(*client_, submitted.sweep_id(), 0);
+        return job && job->state() == v1::RUNNING;
+      },
+      30s));
   v1::CancelSweepRequest request;
   request.set_sweep_id(submitted.sweep_id());
   v1::Sweep after;
@@ -162,10 +168,12 @@ TEST_F(ServiceFaults, ServerSigtermExitsCleanlyAndRunningJobsGoOnAfterRestart) {
   start_server();
   start_worker();
   const auto submitted = submit(seed_sweep(1, slow_scene(800)), "sigterm-server");
-  ASSERT_TRUE(eventually([&] {
-    const auto job = job_at(*client_, submitted.sweep_id(), 0);
-    return job && job->state() == v1::RUNNING;
-  }, 30s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto job = job_at(*client_, submitted.sweep_id(), 0);
+        return job && job->state() == v1::RUNNING;
+      },
+      30s));
   server_->signal(SIGTERM);
   EXPECT_EQ(server_->wait_exit(10s), 0) << server_->log();
   EXPECT_THAT(server_->log(), HasSubstr("shutting down"));
@@ -196,12 +204,13 @@ TEST_F(ServiceFaults, IdleWorkersKeepLeasingThroughAGracefulServerRestart) {
 
 TEST_F(ServiceFaults, ASecondServerOnABusyPortRefusesAndNamesTheHolder) {
   start_server();
-  Process second({HOPPER_SERVER_BINARY, "--db", (dir_ / "other.db").string(), "--listen",
-                  address(), "--tokens", (dir_ / "tokens").string()},
+  Process second({HOPPER_SERVER_BINARY, "--db", (dir_ / "other.db").string(), "--listen", address(),
+                  "--tokens", (dir_ / "tokens").string()},
                  dir_ / "second.log");
   EXPECT_EQ(second.wait_exit(20s), 1) << second.log();
-  EXPECT_THAT(second.log(), HasSubstr("port " + std::to_string(port_) + " is already in use by pid " +
-                                      std::to_string(server_->pid())));
+  EXPECT_THAT(second.log(),
+              HasSubstr("port " + std::to_string(port_) + " is already in use by pid " +
+                        std::to_string(server_->pid())));
   // The first server still holds the port and serves.
   EXPECT_EQ(sweep(submit(seed_sweep(1), "still-serving").sweep_id()).jobs(), 1);
 }
@@ -254,8 +263,10 @@ wait
 TEST_F(ServiceFaults, AFullDiskTurnsHealthNotServingRefusesWritesAndRecoversWhenSpaceReturns) {
   const auto disk = dir_ / "disk";
   std::filesystem::create_directories(disk);
-  const std::string probe = "/usr/bin/unshare -rmpf --kill-child /bin/sh -c 'mount -t tmpfs -o "
-                            "size=64k tmpfs \"$0\"' " + disk.string() + " >/dev/null 2>&1";
+  const std::string probe =
+      "/usr/bin/unshare -rmpf --kill-child /bin/sh -c 'mount -t tmpfs -o "
+      "size=64k tmpfs \"$0\"' " +
+      disk.string() + " >/dev/null 2>&1";
   if (std::system(probe.c_str()) != 0) {
     GTEST_SKIP() << "needs user, mount and pid namespaces (unshare -rmpf) and a tmpfs mount in "
                     "them for a small file system of its own; this machine refuses them";
@@ -327,10 +338,12 @@ TEST_F(ServiceFaults, WorkerSigtermHandsItsJobBackWithoutCountingTheAttempt) {
   start_server();
   Process& leaving = start_worker({"--grace-s", "0.2"});
   const auto submitted = submit(seed_sweep(1, slow_scene(800)), "sigterm-worker");
-  ASSERT_TRUE(eventually([&] {
-    const auto job = job_at(*client_, submitted.sweep_id(), 0);
-    return job && job->state() == v1::RUNNING;
-  }, 30s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto job = job_at(*client_, submitted.sweep_id(), 0);
+        return job && job->state() == v1::RUNNING;
+      },
+      30s));
   leaving.signal(SIGTERM);
   EXPECT_EQ(leaving.wait_exit(10s), 0) << leaving.log();
   const auto job = job_at(*client_, submitted.sweep_id(), 0);

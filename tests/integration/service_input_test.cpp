@@ -1,9 +1,8 @@
 // Hostile and malformed input at the service's boundary, with a real server: who may call, what a
 // request may carry, and what the server answers when it may not.
 #include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <grpcpp/generic/generic_stub.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <future>
@@ -30,15 +29,16 @@ TEST_F(ServiceInput, TwoAuthorizationHeadersAreRefusedEvenWhenTheFirstIsValid) {
 }
 
 TEST_F(ServiceInput, AServerRefusesATokensFileOtherUsersCanRead) {
-  std::filesystem::permissions(dir_ / "tokens", std::filesystem::perms::group_read |
-                                                    std::filesystem::perms::others_read,
-                               std::filesystem::perm_options::add);
+  std::filesystem::permissions(
+      dir_ / "tokens", std::filesystem::perms::group_read | std::filesystem::perms::others_read,
+      std::filesystem::perm_options::add);
   Process server({HOPPER_SERVER_BINARY, "--db", (dir_ / "jobs.db").string(), "--listen",
                   "127.0.0.1:0", "--tokens", (dir_ / "tokens").string()},
                  dir_ / "refused.log");
   EXPECT_EQ(server.wait_exit(20s), 2) << server.log();
-  EXPECT_THAT(server.log(), HasSubstr((dir_ / "tokens").string() +
-                                      ": the tokens file is accessible by other users (mode 0644)"));
+  EXPECT_THAT(server.log(),
+              HasSubstr((dir_ / "tokens").string() +
+                        ": the tokens file is accessible by other users (mode 0644)"));
 }
 
 // A job leased by hand, for calls a real worker would never make.
@@ -60,7 +60,8 @@ TEST_F(ServiceInput, ASceneNameOfAMegabyteIsRefusedNotCopiedIntoEveryJob) {
   const grpc::Status status = try_submit(spec, "huge-name", response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(status.error_message(), HasSubstr("name: "));
-  EXPECT_THAT(status.error_message(), HasSubstr("1048576 bytes; allowed text of at most 200 bytes"));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("1048576 bytes; allowed text of at most 200 bytes"));
   EXPECT_LT(status.error_message().size(), 2000u);
   EXPECT_LT(std::filesystem::file_size(dir_ / "jobs.db"), 1u << 20);
 }
@@ -107,7 +108,8 @@ TEST_F(ServiceInput, AHeartbeatWithNanOrImpossibleProgressIsRefusedNamingTheFiel
   v1::MetricSample negative = progress;
   negative.set_particles_left(-5);
   status = heartbeat(negative);
-  EXPECT_THAT(status.error_message(), HasSubstr("progress.particles_left: -5; allowed: at least 0"));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("progress.particles_left: -5; allowed: at least 0"));
 
   v1::MetricSample unknown_phase = progress;
   unknown_phase.set_phase("settle");
@@ -178,7 +180,9 @@ TEST_F(ServiceInput, WatchStreamsPastTheLimitAreRefusedAndASlotFreesWhenAWatcher
 TEST_F(ServiceInput, MalformedRequestBytesAnswerInvalidArgumentNamingTheMethod) {
   start_server();
   grpc::GenericStub stub(channel_);
-  const std::string garbage = "\x0a\x05" "ab";
+  const std::string garbage =
+      "\x0a\x05"
+      "ab";
   for (const auto& [method, token] :
        {std::pair{"/hopper.v1.HopperService/SubmitSweep", kClientToken},
         std::pair{"/hopper.v1.HopperService/WatchSweep", kClientToken},

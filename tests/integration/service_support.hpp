@@ -14,8 +14,8 @@
 #include <functional>
 #include <future>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -73,14 +73,15 @@ inline int health_status(const std::shared_ptr<grpc::Channel>& channel,
   grpc::Slice encoded(request_bytes);
   request = grpc::ByteBuffer(&encoded, 1);
   std::promise<grpc::Status> done;
-  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
-                 &response, [&](grpc::Status status) { done.set_value(status); });
+  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                 [&](grpc::Status status) { done.set_value(status); });
   const grpc::Status status = done.get_future().get();
   if (!status.ok()) return -1;
   std::vector<grpc::Slice> slices;
   response.Dump(&slices);
   std::string bytes;
-  for (const auto& slice : slices) bytes.append(reinterpret_cast<const char*>(slice.begin()), slice.size());
+  for (const auto& slice : slices)
+    bytes.append(reinterpret_cast<const char*>(slice.begin()), slice.size());
   return bytes.size() == 2 && bytes[0] == 0x08 ? bytes[1] : 0;
 }
 
@@ -93,13 +94,13 @@ class ServiceFixture : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
-    std::ofstream(dir_ / "tokens") << "# role token\nclient " << kClientToken << "\nworker "
-                                   << kWorkerToken << "\n";
+    std::ofstream(dir_ / "tokens")
+        << "# role token\nclient " << kClientToken << "\nworker " << kWorkerToken << "\n";
     std::ofstream(dir_ / "client.token") << kClientToken << "\n";
     std::ofstream(dir_ / "worker.token") << kWorkerToken << "\n";
     for (const char* name : {"tokens", "client.token", "worker.token"}) {
-      std::filesystem::permissions(dir_ / name, std::filesystem::perms::owner_read |
-                                                    std::filesystem::perms::owner_write);
+      std::filesystem::permissions(
+          dir_ / name, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
     }
   }
   void TearDown() override {
@@ -115,16 +116,22 @@ class ServiceFixture : public ::testing::Test {
                     const std::filesystem::path& database = {}) {
     std::filesystem::remove(dir_ / "port");
     std::vector<std::string> args = launcher;
-    const std::vector<std::string> own = {HOPPER_SERVER_BINARY, "--db",
+    const std::vector<std::string> own = {HOPPER_SERVER_BINARY,
+                                          "--db",
                                           (database.empty() ? dir_ / "jobs.db" : database).string(),
-                                     "--listen", "127.0.0.1:" + std::to_string(port_),
-                                     "--tokens", (dir_ / "tokens").string(),
-                                     "--port-file", (dir_ / "port").string(),
-                                     "--log-level", "debug"};
+                                          "--listen",
+                                          "127.0.0.1:" + std::to_string(port_),
+                                          "--tokens",
+                                          (dir_ / "tokens").string(),
+                                          "--port-file",
+                                          (dir_ / "port").string(),
+                                          "--log-level",
+                                          "debug"};
     args.insert(args.end(), own.begin(), own.end());
     args.insert(args.end(), extra.begin(), extra.end());
     server_ = std::make_unique<Process>(args, dir_ / "server.log");
-    ASSERT_TRUE(eventually([&] { return !slurp(dir_ / "port").empty() || !server_->running(); }, 20s))
+    ASSERT_TRUE(
+        eventually([&] { return !slurp(dir_ / "port").empty() || !server_->running(); }, 20s))
         << server_->log();
     ASSERT_TRUE(server_->running()) << server_->log();
     port_ = std::stoi(slurp(dir_ / "port"));
@@ -141,10 +148,19 @@ class ServiceFixture : public ::testing::Test {
     std::string log = "worker";
     log += n;
     log += ".log";
-    std::vector<std::string> args = {HOPPER_WORKER_BINARY, "--server", address(), "--token-file",
-                                     (dir_ / "worker.token").string(), "--worker-id", id,
-                                     "--idle-poll-s", "0.1", "--sample-interval-s", "0.1",
-                                     "--log-level", "debug"};
+    std::vector<std::string> args = {HOPPER_WORKER_BINARY,
+                                     "--server",
+                                     address(),
+                                     "--token-file",
+                                     (dir_ / "worker.token").string(),
+                                     "--worker-id",
+                                     id,
+                                     "--idle-poll-s",
+                                     "0.1",
+                                     "--sample-interval-s",
+                                     "0.1",
+                                     "--log-level",
+                                     "debug"};
     args.insert(args.end(), extra.begin(), extra.end());
     workers_.push_back(std::make_unique<Process>(args, dir_ / log));
     return *workers_.back();
@@ -247,8 +263,8 @@ inline v1::SweepSpec seed_sweep(int jobs, const v1::Scene& base = tiny_scene()) 
 
 // Every event of a sweep from the cursor until the server ends the stream.
 inline std::vector<v1::Event> watch(v1::HopperService::Stub& stub, std::int64_t sweep_id,
-                             std::int64_t after_cursor, grpc::Status* status = nullptr,
-                             std::chrono::milliseconds deadline = 120s) {
+                                    std::int64_t after_cursor, grpc::Status* status = nullptr,
+                                    std::chrono::milliseconds deadline = 120s) {
   auto context = call(kClientToken, deadline);
   v1::WatchSweepRequest request;
   request.set_sweep_id(sweep_id);
@@ -291,7 +307,8 @@ inline v1::Scene slow_scene(int particles = 500) {
   return scene;
 }
 
-inline std::optional<v1::Job> job_at(v1::HopperService::Stub& stub, std::int64_t sweep_id, int index) {
+inline std::optional<v1::Job> job_at(v1::HopperService::Stub& stub, std::int64_t sweep_id,
+                                     int index) {
   v1::ListJobsRequest request;
   request.set_sweep_id(sweep_id);
   v1::ListJobsResponse response;

@@ -2,19 +2,18 @@
 // hopper-worker processes, the test as the client. The promise under test: every accepted job ends
 // in exactly one terminal state with exactly one result, whatever crashes.
 #include <gmock/gmock.h>
+#include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
 
-#include <nlohmann/json.hpp>
 #include <fstream>
-#include <iterator>
-#include <sstream>
 #include <future>
-#include <grpcpp/generic/generic_stub.h>
-
+#include <iterator>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "service_support.hpp"
 
@@ -65,7 +64,8 @@ TEST_F(ServiceFixture, SweepOnTwoWorkersSucceedsWithOneResultPerJobStreamedInOrd
   int samples = 0;
   for (const v1::Event& e : events) {
     if (e.has_transition()) {
-      phase[e.job_id()] = e.transition().to() == v1::RUNNING ? 1 : (e.transition().to() == v1::QUEUED ? 0 : 2);
+      phase[e.job_id()] =
+          e.transition().to() == v1::RUNNING ? 1 : (e.transition().to() == v1::QUEUED ? 0 : 2);
     } else {
       ++samples;
       EXPECT_EQ(phase[e.job_id()], 1) << "a sample outside its job's run";
@@ -128,14 +128,16 @@ TEST_F(ServiceFixture, EveryRefusalHasItsStatusAndNothingIsStored) {
   v1::CancelJobRequest cancel;
   cancel.set_job_id(42);
   v1::Job job;
-  EXPECT_EQ(client_->CancelJob(call().get(), cancel, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(client_->CancelJob(call().get(), cancel, &job).error_code(),
+            grpc::StatusCode::NOT_FOUND);
   get.set_sweep_id(0);
   EXPECT_EQ(client_->GetSweep(call().get(), get, &found).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
   v1::GetFitRequest fit_request;
   fit_request.set_sweep_id(42);
   v1::SweepFit fit;
-  EXPECT_EQ(client_->GetFit(call().get(), fit_request, &fit).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(client_->GetFit(call().get(), fit_request, &fit).error_code(),
+            grpc::StatusCode::NOT_FOUND);
   fit_request.set_form("cubic");
   status = client_->GetFit(call().get(), fit_request, &fit);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -144,7 +146,8 @@ TEST_F(ServiceFixture, EveryRefusalHasItsStatusAndNothingIsStored) {
   fit_request.set_angle_threshold_fraction(0);
   status = client_->GetFit(call().get(), fit_request, &fit);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_THAT(status.error_message(), HasSubstr("angle_threshold_fraction: 0; allowed 0.001 to 10"));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("angle_threshold_fraction: 0; allowed 0.001 to 10"));
 
   // A worker's discharge events that do not pair with its summary name the field.
   v1::CompleteJobRequest complete;
@@ -157,7 +160,8 @@ TEST_F(ServiceFixture, EveryRefusalHasItsStatusAndNothingIsStored) {
   v1::JobStateResponse completed;
   status = worker_stub_->CompleteJob(call(kWorkerToken).get(), complete, &completed);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_THAT(status.error_message(), HasSubstr("discharge_events: 1 events for 2 discharged particles"));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("discharge_events: 1 events for 2 discharged particles"));
   complete.mutable_summary()->set_discharged_particles(1);
   complete.mutable_discharge_events()->set_exit_masses_kg(0, -1);
   status = worker_stub_->CompleteJob(call(kWorkerToken).get(), complete, &completed);
@@ -254,7 +258,8 @@ TEST_F(ServiceFixture, AnotherSteadyWindowIsReadFromTheStoredRunAsARunWouldReadI
             run_summary.discharge_rate_standard_error_kg_s());
   EXPECT_EQ(read_summary.discharged_particles(), run_summary.discharged_particles());
   // The windows read different parts of one discharge, so they need not agree.
-  EXPECT_NE(read_summary.discharge_rate_kg_s(), original[0].result().summary().discharge_rate_kg_s());
+  EXPECT_NE(read_summary.discharge_rate_kg_s(),
+            original[0].result().summary().discharge_rate_kg_s());
 }
 
 TEST_F(ServiceFixture, DivergingSceneFailsAtOnceWithoutRetry) {
@@ -277,10 +282,12 @@ TEST_F(ServiceFixture, KilledWorkersJobIsLeasedAgainAndFinishesOnce) {
   start_server({"--lease-s", "1.5"});
   Process& doomed = start_worker();
   const auto submitted = submit(seed_sweep(1, slow_scene()), "kill-worker");
-  ASSERT_TRUE(eventually([&] {
-    auto job = job_at(*client_, submitted.sweep_id(), 0);
-    return job && job->state() == v1::RUNNING;
-  }, 30s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto job = job_at(*client_, submitted.sweep_id(), 0);
+        return job && job->state() == v1::RUNNING;
+      },
+      30s));
   doomed.signal(SIGKILL);
   EXPECT_EQ(doomed.wait_exit(5s), 128 + SIGKILL);
   start_worker();
@@ -298,10 +305,12 @@ TEST_F(ServiceFixture, StoppedWorkersLateReportIsRefusedAndTheCurrentResultKept)
   start_server({"--lease-s", "1"});
   Process& frozen = start_worker();
   const auto submitted = submit(seed_sweep(1, slow_scene()), "sigstop");
-  ASSERT_TRUE(eventually([&] {
-    auto job = job_at(*client_, submitted.sweep_id(), 0);
-    return job && job->state() == v1::RUNNING;
-  }, 30s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto job = job_at(*client_, submitted.sweep_id(), 0);
+        return job && job->state() == v1::RUNNING;
+      },
+      30s));
   frozen.signal(SIGSTOP);
   start_worker();
   ASSERT_TRUE(finished_within(submitted.sweep_id(), 60s));
@@ -312,9 +321,9 @@ TEST_F(ServiceFixture, StoppedWorkersLateReportIsRefusedAndTheCurrentResultKept)
   // The thawed worker's next heartbeat or report presents the stale lease: refused. 90 s: once,
   // under ASan with another heavy test beside it, 30 s were not enough (the worker had been
   // stopped between its lease call and its first log line; see the closing note of that stop).
-  ASSERT_TRUE(eventually([&] {
-    return frozen.log().find("not the current lease") != std::string::npos;
-  }, 90s)) << frozen.log();
+  ASSERT_TRUE(eventually(
+      [&] { return frozen.log().find("not the current lease") != std::string::npos; }, 90s))
+      << frozen.log();
   const auto after = results(submitted.sweep_id());
   ASSERT_EQ(after.size(), 1u);
   EXPECT_EQ(after[0].result().attempt(), 2);
@@ -342,19 +351,20 @@ CliOutcome hopper_cli(const std::filesystem::path& dir, const std::string& argum
                       const std::string& environment = "") {
   const auto out = dir / "cli.out", err = dir / "cli.err";
   const std::string command = "env " + environment + " " + std::string(HOPPER_BINARY) + " " +
-                              arguments + " >" + out.string() +
-                              " 2>" + err.string() + " </dev/null";
+                              arguments + " >" + out.string() + " 2>" + err.string() +
+                              " </dev/null";
   const int status = std::system(command.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
 
 // tiny_scene() as a scene file, for the CLI.
 void write_tiny_scene_file(const std::filesystem::path& path) {
-  std::ofstream(path) << "name: tiny\nparticles: {count: 120, diameter_m: 0.002, density_kg_m3: 2500}\n"
-                         "material: {youngs_modulus_pa: 5e7}\n"
-                         "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, outlet_width_m: 0.01, "
-                         "half_angle_deg: 90, thickness_m: 0.005}\n"
-                         "fill: {max_settle_time_s: 0.5}\ndischarge: {end_mass_fraction: 0.6}\n";
+  std::ofstream(path)
+      << "name: tiny\nparticles: {count: 120, diameter_m: 0.002, density_kg_m3: 2500}\n"
+         "material: {youngs_modulus_pa: 5e7}\n"
+         "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, outlet_width_m: 0.01, "
+         "half_angle_deg: 90, thickness_m: 0.005}\n"
+         "fill: {max_settle_time_s: 0.5}\ndischarge: {end_mass_fraction: 0.6}\n";
 }
 
 // The connection may be given before the command's name or after it, or by the environment; an
@@ -367,13 +377,15 @@ TEST_F(ServiceFixture, CliConnectionFlagsBeforeTheCommandAfterItAndFromTheEnviro
   EXPECT_EQ(hopper_cli(dir_, good.substr(1) + " sweeps").exit_code, 0) << "before the name";
   EXPECT_EQ(hopper_cli(dir_, "--server " + unreachable + " sweeps" + good).exit_code, 0)
       << "after the name beats before it";
-  EXPECT_EQ(hopper_cli(dir_, good.substr(1) + " sweeps", "HOPPER_SERVER=" + unreachable).exit_code, 0)
+  EXPECT_EQ(hopper_cli(dir_, good.substr(1) + " sweeps", "HOPPER_SERVER=" + unreachable).exit_code,
+            0)
       << "a flag beats the environment";
   EXPECT_EQ(hopper_cli(dir_, "sweeps", "HOPPER_SERVER=" + address() + " HOPPER_TOKEN_FILE=" + token)
                 .exit_code,
             0)
       << "the environment alone";
-  const CliOutcome refused = hopper_cli(dir_, "--server " + unreachable + " sweeps --token-file " + token);
+  const CliOutcome refused =
+      hopper_cli(dir_, "--server " + unreachable + " sweeps --token-file " + token);
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_THAT(refused.err, HasSubstr("127.0.0.1:1"));
 }
@@ -382,12 +394,14 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   start_server();
   start_worker();
   write_tiny_scene_file(dir_ / "base.yaml");
-  std::ofstream(dir_ / "s.sweep.yaml") << "name: cli\nscene: base.yaml\naxes:\n"
-                                          "  hopper.outlet_width_m: [0.008, 0.01, 0.012]\n  seed: [1, 2]\n";
+  std::ofstream(dir_ / "s.sweep.yaml")
+      << "name: cli\nscene: base.yaml\naxes:\n"
+         "  hopper.outlet_width_m: [0.008, 0.01, 0.012]\n  seed: [1, 2]\n";
   const std::string connection =
       " --server " + address() + " --token-file " + (dir_ / "client.token").string();
 
-  const CliOutcome submitted = hopper_cli(dir_, "submit --json " + (dir_ / "s.sweep.yaml").string() + connection);
+  const CliOutcome submitted =
+      hopper_cli(dir_, "submit --json " + (dir_ / "s.sweep.yaml").string() + connection);
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
   const auto reply = nlohmann::json::parse(submitted.out);
   EXPECT_EQ(reply["jobs"], 6);
@@ -396,7 +410,8 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   const CliOutcome watched = hopper_cli(dir_, "watch " + id + connection);
   EXPECT_EQ(watched.exit_code, 0) << watched.err;
   EXPECT_THAT(watched.out, HasSubstr("finished: 6 succeeded"));
-  EXPECT_THAT(watched.out, HasSubstr("[hopper.outlet_width_m=0.008, seed=2]: running -> succeeded"));
+  EXPECT_THAT(watched.out,
+              HasSubstr("[hopper.outlet_width_m=0.008, seed=2]: running -> succeeded"));
   EXPECT_THAT(watched.out, HasSubstr("seed=2]: submitted -> queued"));
   EXPECT_THAT(watched.out, Not(HasSubstr("unspecified")));
 
@@ -405,7 +420,8 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   std::istringstream lines(csv.out);
   std::string line;
   std::getline(lines, line);
-  EXPECT_THAT(line, HasSubstr("job_id,index,hopper.outlet_width_m,seed,state,status,discharge_rate_kg_s"));
+  EXPECT_THAT(
+      line, HasSubstr("job_id,index,hopper.outlet_width_m,seed,state,status,discharge_rate_kg_s"));
   EXPECT_THAT(line, HasSubstr(",attempts,from_cache,scene_hash"));
   // The CSV and the JSON carry the same numbers, digit for digit.
   const CliOutcome json = hopper_cli(dir_, "results " + id + " --format json" + connection);
@@ -442,7 +458,8 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
 
   // Figures: M(t) with one line per run; the rate against the outlet width with one marker per
   // width (three) plus the legend's.
-  const CliOutcome plotted = hopper_cli(dir_, "plot " + id + " --out " + (dir_ / "plots").string() + connection);
+  const CliOutcome plotted =
+      hopper_cli(dir_, "plot " + id + " --out " + (dir_ / "plots").string() + connection);
   ASSERT_EQ(plotted.exit_code, 0) << plotted.err;
   const std::string curves = slurp(dir_ / "plots" / "discharge-curves.svg");
   auto occurrences = [](const std::string& text, const std::string& what) {
@@ -457,12 +474,15 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   EXPECT_GE(occurrences(rates, "<circle"), 3);
 
   // Refusals: an invalid sweep never reaches the server; a wrong token is the server's refusal.
-  std::ofstream(dir_ / "bad.sweep.yaml") << "scene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.001]\n";
-  const CliOutcome invalid = hopper_cli(dir_, "submit " + (dir_ / "bad.sweep.yaml").string() + connection);
+  std::ofstream(dir_ / "bad.sweep.yaml")
+      << "scene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.001]\n";
+  const CliOutcome invalid =
+      hopper_cli(dir_, "submit " + (dir_ / "bad.sweep.yaml").string() + connection);
   EXPECT_EQ(invalid.exit_code, 2);
   EXPECT_THAT(invalid.err, HasSubstr("hopper.outlet_width_m"));
-  const CliOutcome denied = hopper_cli(dir_, "results " + id + " --server " + address() +
-                                                 " --token-file " + (dir_ / "worker.token").string());
+  const CliOutcome denied =
+      hopper_cli(dir_, "results " + id + " --server " + address() + " --token-file " +
+                           (dir_ / "worker.token").string());
   EXPECT_EQ(denied.exit_code, 1);
   EXPECT_THAT(denied.err, HasSubstr("worker token"));
 }
@@ -476,9 +496,9 @@ TEST_F(ServiceFixture, WallsAgainstPeriodicIsOneStudyReportedByName) {
   write_tiny_scene_file(dir_ / "base.yaml");
   const std::string connection =
       " --server " + address() + " --token-file " + (dir_ / "client.token").string();
-  const CliOutcome submitted = hopper_cli(
-      dir_, "tradeoff " + (dir_ / "base.yaml").string() +
-                " --vary hopper.thickness_boundary=walls --seeds 1 --json" + connection);
+  const CliOutcome submitted =
+      hopper_cli(dir_, "tradeoff " + (dir_ / "base.yaml").string() +
+                           " --vary hopper.thickness_boundary=walls --seeds 1 --json" + connection);
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
   EXPECT_THAT(submitted.out, HasSubstr("1: thickness_boundary=walls\n"));
   const auto reply = nlohmann::json::parse(submitted.out.substr(submitted.out.rfind('{')));
@@ -510,9 +530,9 @@ TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
   write_tiny_scene_file(dir_ / "base.yaml");
   const std::string connection =
       " --server " + address() + " --token-file " + (dir_ / "client.token").string();
-  const CliOutcome planned = hopper_cli(
-      dir_, "tradeoff " + (dir_ / "base.yaml").string() +
-                " --vary numerics.time_step_fraction=0.1,0.4 --seeds 2 --dry-run");
+  const CliOutcome planned =
+      hopper_cli(dir_, "tradeoff " + (dir_ / "base.yaml").string() +
+                           " --vary numerics.time_step_fraction=0.1,0.4 --seeds 2 --dry-run");
   ASSERT_EQ(planned.exit_code, 0) << planned.err;
   EXPECT_THAT(planned.out, HasSubstr("3 settings x 2 seeds (1 to 2) = 6 jobs"));
   EXPECT_THAT(planned.out, HasSubstr("2: time_step_fraction=0.1  (most accurate)"));
@@ -529,13 +549,15 @@ TEST_F(ServiceFixture, TradeoffStudyIsSubmittedRunAndReported) {
 
   // With --plot the figure is written too, and stdout stays the JSON alone.
   const std::filesystem::path figure = dir_ / "plots" / "tradeoff.svg";
-  const CliOutcome reported = hopper_cli(
-      dir_, "tradeoff-report " + id + " --json --tolerance 1 --plot " + figure.string() + connection);
+  const CliOutcome reported =
+      hopper_cli(dir_, "tradeoff-report " + id + " --json --tolerance 1 --plot " + figure.string() +
+                           connection);
   ASSERT_EQ(reported.exit_code, 0) << reported.err;
   const auto report = nlohmann::json::parse(reported.out);
   EXPECT_THAT(reported.err, HasSubstr("wrote " + figure.string()));
   std::ifstream svg_file(figure);
-  const std::string svg((std::istreambuf_iterator<char>(svg_file)), std::istreambuf_iterator<char>());
+  const std::string svg((std::istreambuf_iterator<char>(svg_file)),
+                        std::istreambuf_iterator<char>());
   EXPECT_THAT(svg, HasSubstr("</svg>"));
   std::size_t labels = 0;
   for (std::size_t at = svg.find("class=\"point-label\""); at != std::string::npos;
@@ -589,7 +611,8 @@ TEST_F(ServiceFixture, CancelJobFromTheCliCancelsOneQueuedJob) {
 bool make_certificates(const std::filesystem::path& dir) {
   const std::string d = dir.string();
   const std::string script =
-      "cd " + d + " && openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=test-ca "
+      "cd " + d +
+      " && openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=test-ca "
       "-keyout ca.key -out ca.crt && openssl req -newkey rsa:2048 -nodes -subj /CN=localhost "
       "-keyout server.key -out server.csr && printf 'subjectAltName=DNS:localhost' > san && "
       "openssl x509 -req -in server.csr -CA ca.crt -CAkey ca.key -CAcreateserial -days 2 "
@@ -599,8 +622,8 @@ bool make_certificates(const std::filesystem::path& dir) {
 
 TEST_F(ServiceFixture, TlsServerServesVerifyingClientsAndRefusesPlainOnes) {
   ASSERT_TRUE(make_certificates(dir_)) << slurp(dir_ / "openssl.log");
-  start_server({"--tls-cert", (dir_ / "server.crt").string(), "--tls-key",
-                (dir_ / "server.key").string()});
+  start_server(
+      {"--tls-cert", (dir_ / "server.crt").string(), "--tls-key", (dir_ / "server.key").string()});
   const auto tls = wire::make_channel({address(), (dir_ / "ca.crt").string(), "localhost"});
   auto client = v1::HopperService::NewStub(tls);
   v1::ListSweepsRequest list;
@@ -624,12 +647,14 @@ TEST_F(ServiceFixture, TlsServerServesVerifyingClientsAndRefusesPlainOnes) {
   *submit.mutable_sweep() = seed_sweep(1);
   v1::SubmitSweepResponse submitted;
   ASSERT_TRUE(client->SubmitSweep(call().get(), submit, &submitted).ok());
-  ASSERT_TRUE(eventually([&] {
-    v1::GetSweepRequest get;
-    get.set_sweep_id(submitted.sweep_id());
-    v1::Sweep sweep;
-    return client->GetSweep(call().get(), get, &sweep).ok() && sweep.finished();
-  }, 60s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        v1::GetSweepRequest get;
+        get.set_sweep_id(submitted.sweep_id());
+        v1::Sweep sweep;
+        return client->GetSweep(call().get(), get, &sweep).ok() && sweep.finished();
+      },
+      60s));
 }
 
 }  // namespace

@@ -22,7 +22,8 @@ dem::Scene small_scene(double half_angle_deg, dem::ThicknessBoundary boundary) {
   // the open top of the bin.
   scene.hopper.bin_height_m = 0.25;
   scene.hopper.thickness_boundary = boundary;
-  if (boundary == dem::ThicknessBoundary::walls) scene.hopper.thickness_m = 3 * scene.particles.diameter_m;
+  if (boundary == dem::ThicknessBoundary::walls)
+    scene.hopper.thickness_m = 3 * scene.particles.diameter_m;
   return scene;
 }
 
@@ -36,8 +37,9 @@ dem::ParticleSystem filled_system(const dem::Scene& scene) {
   c.time_step_s = dem::time_step_s(scene);
   c.neighbor_skin_m = scene.numerics.neighbor_skin_m;
   const double d = scene.particles.diameter_m;
-  c.domain = {{-0.5 * scene.hopper.bin_width_m, 0, -scene.discharge.removal_depth_m - d},
-              {0.5 * scene.hopper.bin_width_m, scene.hopper.thickness_m, scene.hopper.bin_height_m + d}};
+  c.domain = {
+      {-0.5 * scene.hopper.bin_width_m, 0, -scene.discharge.removal_depth_m - d},
+      {0.5 * scene.hopper.bin_width_m, scene.hopper.thickness_m, scene.hopper.bin_height_m + d}};
   c.periodic_y = scene.hopper.thickness_boundary == dem::ThicknessBoundary::periodic;
   c.segment_walls = dem::HopperGeometry::segment_walls(scene.hopper);
   c.plane_walls = dem::HopperGeometry::plane_walls(scene.hopper);
@@ -110,7 +112,8 @@ TEST(Fill, EverySiteIsClearOfTheWallsAndOfTheOthers) {
           if (boundary == dem::ThicknessBoundary::periodic) {
             gap.y -= scene.hopper.thickness_m * std::round(gap.y / scene.hopper.thickness_m);
           }
-          ASSERT_GT(norm(gap), placed[i].radius_m + placed[j].radius_m) << where << ", sites " << i << ", " << j;
+          ASSERT_GT(norm(gap), placed[i].radius_m + placed[j].radius_m)
+              << where << ", sites " << i << ", " << j;
         }
       }
       EXPECT_LT(lowest_z, scene.particles.diameter_m) << where;
@@ -153,15 +156,17 @@ TEST_P(Containment, ShakenHopperKeepsEveryParticleInside) {
   EXPECT_EQ(system.size(), static_cast<std::size_t>(scene.particles.count));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    FlatAndWedge, Containment,
-    ::testing::Values(std::make_tuple(90.0, dem::ThicknessBoundary::periodic),
-                      std::make_tuple(45.0, dem::ThicknessBoundary::periodic),
-                      std::make_tuple(45.0, dem::ThicknessBoundary::walls)),
-    [](const ::testing::TestParamInfo<Containment::ParamType>& info) {
-      return "HalfAngle" + std::to_string(static_cast<int>(std::get<0>(info.param))) +
-             (std::get<1>(info.param) == dem::ThicknessBoundary::periodic ? "Periodic" : "Walls");
-    });
+INSTANTIATE_TEST_SUITE_P(FlatAndWedge, Containment,
+                         ::testing::Values(std::make_tuple(90.0, dem::ThicknessBoundary::periodic),
+                                           std::make_tuple(45.0, dem::ThicknessBoundary::periodic),
+                                           std::make_tuple(45.0, dem::ThicknessBoundary::walls)),
+                         [](const ::testing::TestParamInfo<Containment::ParamType>& info) {
+                           return "HalfAngle" +
+                                  std::to_string(static_cast<int>(std::get<0>(info.param))) +
+                                  (std::get<1>(info.param) == dem::ThicknessBoundary::periodic
+                                       ? "Periodic"
+                                       : "Walls");
+                         });
 
 // With the gate open, no particle passes through the floor: below the outlet plane and beyond the
 // rim, a particle is one that left through the opening and drifted sideways as it fell.
@@ -178,12 +183,12 @@ TEST(Containment, ParticlesLeaveOnlyThroughTheOutlet) {
     for (std::size_t i = 0; i < system.size(); ++i) {
       const auto p = system.particle(i);
       // Beyond the rim a particle below the floor line must be clear of the floor (more than its
-      // radius, less the largest overlap health allows, below it): one that came through the floor would
-      // be seen inside it, since it moves far less than a radius between two looks. One that left
-      // through the slot may drift sideways as it falls to the sink (2 d down), and passes.
+      // radius, less the largest overlap health allows, below it): one that came through the floor
+      // would be seen inside it, since it moves far less than a radius between two looks. One that
+      // left through the slot may drift sideways as it falls to the sink (2 d down), and passes.
       if (p.position_m.z < 0 && std::abs(p.position_m.x) >= half_outlet) {
-        ASSERT_LT(p.position_m.z, -(p.radius_m - scene.numerics.max_overlap_fraction *
-                                                      scene.particles.diameter_m))
+        ASSERT_LT(p.position_m.z,
+                  -(p.radius_m - scene.numerics.max_overlap_fraction * scene.particles.diameter_m))
             << "particle " << p.id << " inside the floor at x = " << p.position_m.x << " m";
       }
     }

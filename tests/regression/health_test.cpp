@@ -33,7 +33,8 @@ dem::SystemConfig open_box() {
 TEST(Health, NonFiniteVelocityNamesTheParticle) {
   dem::ParticleSystem system(open_box());
   system.add_particle({0, 0, 0.005}, {}, 1e-3, 2500);
-  const auto bad = system.add_particle({0.005, 0, 0.005}, {std::numeric_limits<double>::quiet_NaN(), 0, 0}, 1e-3, 2500);
+  const auto bad = system.add_particle(
+      {0.005, 0, 0.005}, {std::numeric_limits<double>::quiet_NaN(), 0, 0}, 1e-3, 2500);
   system.advance(1);
   const auto issue = system.check_health();
   ASSERT_TRUE(issue.has_value());
@@ -47,7 +48,7 @@ TEST(Health, ParticleLeavingTheDomainIsReported) {
   const auto rocket = system.add_particle({0, 0, 0.005}, {0, 0, 20}, 1e-3, 2500);
   system.advance(10);
   EXPECT_FALSE(system.check_health().has_value());  // still inside after 1 mm
-  system.advance(400);                               // 40 mm up: past the top of the box
+  system.advance(400);                              // 40 mm up: past the top of the box
   const auto issue = system.check_health();
   ASSERT_TRUE(issue.has_value());
   EXPECT_EQ(issue->particle_id, rocket);

@@ -32,7 +32,8 @@ TEST(KernelPaths, BaselineAndAvx2GiveTheSameRunToTheBit) {
     scene.discharge.end_mass_fraction = 0.15;
     const dem::RunResult baseline =
         dem::Simulation(scene, {.vector_width = dem::VectorWidth::baseline}).run();
-    const dem::RunResult wide = dem::Simulation(scene, {.vector_width = dem::VectorWidth::best}).run();
+    const dem::RunResult wide =
+        dem::Simulation(scene, {.vector_width = dem::VectorWidth::best}).run();
     ASSERT_GT(baseline.discharged_particles, 0);
     expect_same_run(baseline, wide);
   }

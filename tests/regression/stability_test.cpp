@@ -49,10 +49,12 @@ constexpr double kYoungs = 5.0e7;
 constexpr double kPoisson = 0.3;
 constexpr double kGravity = 9.81;
 constexpr double kWater = 0.072;
-constexpr double kContent = 0.01;  // V/V_p
+constexpr double kContent = 0.01;                                     // V/V_p
 constexpr double kVolumeRatio = 4 * std::numbers::pi / 3 * kContent;  // V/R^3
 
-double particle_mass() { return kDensity * std::numbers::pi * kDiameter * kDiameter * kDiameter / 6; }
+double particle_mass() {
+  return kDensity * std::numbers::pi * kDiameter * kDiameter * kDiameter / 6;
+}
 
 // Rayleigh time of the beads (docs/physics.md, Contact), s.
 double rayleigh_time() {
@@ -158,7 +160,9 @@ std::string to_yaml(const Keys& keys) {
   return out;
 }
 
-std::string dry() { return "<dry>"; }  // marker: remove every liquid.* key
+std::string dry() {
+  return "<dry>";
+}  // marker: remove every liquid.* key
 
 Keys apply(const Changes& changes) {
   Keys keys = base_keys();
@@ -192,7 +196,9 @@ struct SceneCase {
   std::vector<Number> numbers;  // refused: the numbers the message must give
 };
 
-std::ostream& operator<<(std::ostream& os, const SceneCase& c) { return os << c.name; }
+std::ostream& operator<<(std::ostream& os, const SceneCase& c) {
+  return os << c.name;
+}
 
 std::string text(double value) {
   char buffer[32];
@@ -226,7 +232,9 @@ std::vector<SceneCase> scene_cases() {
   for (const char* bo : {"1", "10", "100", "300"}) {
     c.push_back({std::string("Bo_") + bo,
                  {{"liquid.surface_tension_n_m", ""}, {"liquid.bond_number", bo}},
-                 Expect::runs, {}, {}});
+                 Expect::runs,
+                 {},
+                 {}});
   }
   c.push_back({"Bo_3_5_water_base_beta_0", {}, Expect::runs, {}, {}});
   // Liquid content V/R^3 from 1e-5 to 0.1, and V/V_p = 0.1 (V/R^3 = 0.42). A periodic
@@ -235,7 +243,8 @@ std::vector<SceneCase> scene_cases() {
   // (2.352 mm < 2.688 mm) but not 0.1 (2.760 mm).
   for (const auto& [name, ratio] : std::vector<std::pair<std::string, std::string>>{
            {"VR3_1em5", "1e-5"}, {"VR3_1em3", "1e-3"}, {"VR3_0_1", "0.1"}}) {
-    c.push_back({name, {{"liquid.content", ""}, {"liquid.volume_ratio", ratio}}, Expect::runs, {}, {}});
+    c.push_back(
+        {name, {{"liquid.content", ""}, {"liquid.volume_ratio", ratio}}, Expect::runs, {}, {}});
   }
   // Past the study's liquid contents (V/V_p > 0.05): a warning, and it still runs.
   c.push_back({"content_0_1_VR3_0_42_warns",
@@ -243,20 +252,30 @@ std::vector<SceneCase> scene_cases() {
                Expect::runs,
                {"liquid.content: V/V_p = 0.1 is above the study's 0.05"},
                {}});
-  c.push_back({"VR3_1em3_thin_periodic_1_2d",
-               {{"liquid.content", ""}, {"liquid.volume_ratio", "1e-3"}, {"hopper.thickness_m", thin}},
-               Expect::runs, {}, {}});
-  c.push_back({"VR3_0_1_thin_periodic_1_2d_refused",
-               {{"liquid.content", ""}, {"liquid.volume_ratio", "0.1"}, {"hopper.thickness_m", thin}},
-               Expect::refused,
-               {"hopper.thickness_m: 0.002688 m ", kPeriodic},
-               {{kPeriodic, interaction_range(0.1, 0)}}});
+  c.push_back(
+      {"VR3_1em3_thin_periodic_1_2d",
+       {{"liquid.content", ""}, {"liquid.volume_ratio", "1e-3"}, {"hopper.thickness_m", thin}},
+       Expect::runs,
+       {},
+       {}});
+  c.push_back(
+      {"VR3_0_1_thin_periodic_1_2d_refused",
+       {{"liquid.content", ""}, {"liquid.volume_ratio", "0.1"}, {"hopper.thickness_m", thin}},
+       Expect::refused,
+       {"hopper.thickness_m: 0.002688 m ", kPeriodic},
+       {{kPeriodic, interaction_range(0.1, 0)}}});
   // Contact angle 0 to 80 deg at the base thickness; a warning above 40 deg.
   c.push_back({"beta_40deg", {{"liquid.contact_angle_deg", "40"}}, Expect::runs, {}, {}});
-  c.push_back({"beta_60deg_warns", {{"liquid.contact_angle_deg", "60"}}, Expect::runs,
-               {contact_warning("60")}, {}});
-  c.push_back({"beta_80deg_warns", {{"liquid.contact_angle_deg", "80"}}, Expect::runs,
-               {contact_warning("80")}, {}});
+  c.push_back({"beta_60deg_warns",
+               {{"liquid.contact_angle_deg", "60"}},
+               Expect::runs,
+               {contact_warning("60")},
+               {}});
+  c.push_back({"beta_80deg_warns",
+               {{"liquid.contact_angle_deg", "80"}},
+               Expect::runs,
+               {contact_warning("80")},
+               {}});
   // h_rupture grows with beta: at 80 deg the 1.2 d slab is too thin (2.901 mm > 2.688 mm).
   c.push_back({"beta_80deg_thin_periodic_1_2d_refused",
                {{"liquid.contact_angle_deg", "80"}, {"hopper.thickness_m", thin}},
@@ -275,12 +294,16 @@ std::vector<SceneCase> scene_cases() {
                {{"liquid.viscosity_pa_s", "1"},
                 {"liquid.min_gap_m", text(d / 200)},
                 {"numerics.time_step_fraction", "0.08"}},
-               Expect::runs, {}, {}});
+               Expect::runs,
+               {},
+               {}});
   c.push_back({"eta_1_hmin_d200_fraction_0_16_below_limit",
                {{"liquid.viscosity_pa_s", "1"},
                 {"liquid.min_gap_m", text(d / 200)},
                 {"numerics.time_step_fraction", "0.16"}},
-               Expect::runs, {}, {}});
+               Expect::runs,
+               {},
+               {}});
   c.push_back({"eta_1_hmin_d200_fraction_0_17_above_limit_refused",
                {{"liquid.viscosity_pa_s", "1"},
                 {"liquid.min_gap_m", text(d / 200)},
@@ -308,9 +331,12 @@ std::vector<SceneCase> scene_cases() {
   }
   c.push_back({"hmin_d10_eta_1",
                {{"liquid.viscosity_pa_s", "1"}, {"liquid.min_gap_m", text(d / 10)}},
-               Expect::runs, {}, {}});
+               Expect::runs,
+               {},
+               {}});
   // The largest fraction the selector allows (Hertz 0.4) with water, and just above it.
-  c.push_back({"fraction_0_40_hertz_cap", {{"numerics.time_step_fraction", "0.4"}}, Expect::runs, {}, {}});
+  c.push_back(
+      {"fraction_0_40_hertz_cap", {{"numerics.time_step_fraction", "0.4"}}, Expect::runs, {}, {}});
   c.push_back({"fraction_0_41_above_cap_refused",
                {{"numerics.time_step_fraction", "0.41"}},
                Expect::refused,
@@ -326,10 +352,11 @@ std::vector<SceneCase> scene_cases() {
 // scene without liquid.
 std::vector<SceneCase> dry_scene_cases() {
   const double t_r = rayleigh_time();
-  auto dry_case = [](std::string name, Changes changes, Expect expect, std::vector<std::string> parts = {},
-                     std::vector<Number> numbers = {}) {
+  auto dry_case = [](std::string name, Changes changes, Expect expect,
+                     std::vector<std::string> parts = {}, std::vector<Number> numbers = {}) {
     changes.insert(changes.begin(), {dry(), ""});
-    return SceneCase{std::move(name), std::move(changes), expect, std::move(parts), std::move(numbers)};
+    return SceneCase{std::move(name), std::move(changes), expect, std::move(parts),
+                     std::move(numbers)};
   };
   std::vector<SceneCase> c;
   // Real glass: dt is 0.2 of a Rayleigh time 1/sqrt(63e9 / 5e7) = 1/35.5 of the softened one,
@@ -342,7 +369,8 @@ std::vector<SceneCase> dry_scene_cases() {
   // Heavy softening: the fill's impacts press 1 MPa beads 3% of d into each other (measured).
   c.push_back(dry_case("E_1MPa_softened", {{"material.youngs_modulus_pa", "1e6"}}, Expect::runs));
   // Restitution and friction of both pairs (particle-particle and particle-wall) at their ends.
-  for (const auto& [name, property, value] : std::vector<std::tuple<std::string, std::string, std::string>>{
+  for (const auto& [name, property, value] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
            {"restitution_0_05", "restitution", "0.05"},
            {"restitution_0_99", "restitution", "0.99"},
            {"friction_0", "friction", "0"},
@@ -352,18 +380,20 @@ std::vector<SceneCase> dry_scene_cases() {
                           {"material.particle_wall." + property, value}},
                          Expect::runs));
   }
-  c.push_back(dry_case("fraction_0_40_hertz_cap", {{"numerics.time_step_fraction", "0.4"}}, Expect::runs));
-  c.push_back(dry_case("fraction_0_41_above_cap_refused", {{"numerics.time_step_fraction", "0.41"}},
-                       Expect::refused,
-                       {"numerics.time_step_fraction: 0.41 gives dt = ", "above the stability limit ",
-                        "(fraction at most 0.4 of the Rayleigh time "},
-                       {{"gives dt = ", 0.41 * t_r},
-                        {"above the stability limit ", 0.4 * t_r},
-                        {"of the Rayleigh time ", t_r}}));
+  c.push_back(
+      dry_case("fraction_0_40_hertz_cap", {{"numerics.time_step_fraction", "0.4"}}, Expect::runs));
+  c.push_back(dry_case(
+      "fraction_0_41_above_cap_refused", {{"numerics.time_step_fraction", "0.41"}}, Expect::refused,
+      {"numerics.time_step_fraction: 0.41 gives dt = ", "above the stability limit ",
+       "(fraction at most 0.4 of the Rayleigh time "},
+      {{"gives dt = ", 0.41 * t_r},
+       {"above the stability limit ", 0.4 * t_r},
+       {"of the Rayleigh time ", t_r}}));
   // An outlet of 1.5 d: a three-particle arch closes it (Beverloo's k d is about 1.5 d).
   c.push_back(dry_case("outlet_1_5d_jams", {{"hopper.outlet_width_m", "3.36e-3"}}, Expect::jams));
   c.push_back(dry_case("single_particle", {{"particles.count", "1"}}, Expect::runs));
-  c.push_back(dry_case("count_above_limit_refused", {{"particles.count", "2000001"}}, Expect::refused,
+  c.push_back(dry_case("count_above_limit_refused", {{"particles.count", "2000001"}},
+                       Expect::refused,
                        {"particles.count: 2000001 is outside the allowed range [1, 2000000]"}));
   return c;
 }
@@ -418,7 +448,8 @@ TEST_P(Scene, RunsStablyOrIsRefusedWithTheNumbers) {
   if (c.expect == Expect::jams) {
     EXPECT_EQ(result.status, dem::RunStatus::jammed) << dem::to_string(result.status);
   } else {
-    EXPECT_TRUE(result.status == dem::RunStatus::completed || result.status == dem::RunStatus::jammed)
+    EXPECT_TRUE(result.status == dem::RunStatus::completed ||
+                result.status == dem::RunStatus::jammed)
         << dem::to_string(result.status) << ": " << result.message;
   }
   EXPECT_TRUE(std::isfinite(result.max_overlap_fraction));
@@ -430,11 +461,10 @@ TEST_P(Scene, RunsStablyOrIsRefusedWithTheNumbers) {
     EXPECT_EQ(result.max_bridges, 0);
   }
   std::cout << "[stability] " << c.name << ": " << dem::to_string(result.status) << " ("
-            << dem::to_string(result.end_reason) << "), dt " << result.time_step_s
-            << " s, Bo " << scene.liquid.bond_number << ", max overlap "
-            << result.max_overlap_fraction << " d, settled max overlap "
-            << result.settled_max_overlap_fraction << " d, discharged "
-            << result.discharged_particles << "/" << result.particles << " in "
+            << dem::to_string(result.end_reason) << "), dt " << result.time_step_s << " s, Bo "
+            << scene.liquid.bond_number << ", max overlap " << result.max_overlap_fraction
+            << " d, settled max overlap " << result.settled_max_overlap_fraction
+            << " d, discharged " << result.discharged_particles << "/" << result.particles << " in "
             << result.discharge_time_s << " s, bridges at gate " << result.bridges_at_gate_opening
             << ", wall " << result.wall_s << " s" << (warnings.empty() ? "" : "; warning: ")
             << warnings << (warnings.empty() ? "\n" : "");
@@ -445,17 +475,20 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   return info.param.name;
 }
 
-INSTANTIATE_TEST_SUITE_P(WetStability, Scene, ::testing::ValuesIn(scene_cases()), case_name<SceneCase>);
+INSTANTIATE_TEST_SUITE_P(WetStability, Scene, ::testing::ValuesIn(scene_cases()),
+                         case_name<SceneCase>);
 
-INSTANTIATE_TEST_SUITE_P(DryStability, Scene, ::testing::ValuesIn(dry_scene_cases()), case_name<SceneCase>);
+INSTANTIATE_TEST_SUITE_P(DryStability, Scene, ::testing::ValuesIn(dry_scene_cases()),
+                         case_name<SceneCase>);
 
 // The limits the matrix straddles are where the table says: at the default fraction dt = 8.66
 // us; the squeeze-film limit at eta = 1 Pa s and h_min = d/200 is a fraction 0.1608 of t_R.
 TEST(WetStabilityLimits, TableStraddlesTheSelectorsLimits) {
-  const auto file = hopper::read_scene_text(to_yaml(apply({{"liquid.viscosity_pa_s", "1"},
-                                                           {"liquid.min_gap_m", text(kDiameter / 200)},
-                                                           {"numerics.time_step_fraction", "0.1"}})),
-                                            "limits.yaml");
+  const auto file =
+      hopper::read_scene_text(to_yaml(apply({{"liquid.viscosity_pa_s", "1"},
+                                             {"liquid.min_gap_m", text(kDiameter / 200)},
+                                             {"numerics.time_step_fraction", "0.1"}})),
+                              "limits.yaml");
   ASSERT_TRUE(file.scene.has_value()) << joined(file.errors);
   const dem::Scene& scene = *file.scene;
   const double t_r = dem::time_step_s(scene) / scene.numerics.time_step_fraction;
@@ -496,7 +529,9 @@ struct BoundCase {
   double contact_angle_deg = 0;
 };
 
-std::ostream& operator<<(std::ostream& os, const BoundCase& c) { return os << c.name; }
+std::ostream& operator<<(std::ostream& os, const BoundCase& c) {
+  return os << c.name;
+}
 
 std::vector<BoundCase> bound_cases() {
   const double dt = 0.2 * rayleigh_time();  // the scene default, 8.66 us
@@ -628,8 +663,8 @@ TEST_P(BoundState, SettlesAtTheHertzOverlapUnderTheBridge) {
   if (!c.wall) {
     EXPECT_NEAR(system.x()[0] + system.x()[1], 0, 1e-12);
   }
-  std::cout << "[stability] " << c.name << ": bridges " << system.bridge_count()
-            << ", overlap " << final_overlap << " m vs Hertz " << hertz_overlap << " m ("
+  std::cout << "[stability] " << c.name << ": bridges " << system.bridge_count() << ", overlap "
+            << final_overlap << " m vs Hertz " << hertz_overlap << " m ("
             << (final_overlap / hertz_overlap - 1) * 100 << "%), max KE " << max_kinetic
             << " J (bound " << energy_bound << " J), final KE " << final_kinetic
             << " J, max overlap fraction " << system.max_overlap_fraction_seen() << "\n";

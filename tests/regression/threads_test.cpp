@@ -40,7 +40,8 @@ TEST(Threads, TwoThreadsDischargeAtTheRateOfOne) {
   ASSERT_EQ(two.status, dem::RunStatus::completed) << two.message;
   const double rate_one = steady_rate_kg_s(scene, one), rate_two = steady_rate_kg_s(scene, two);
   EXPECT_NEAR(rate_two / rate_one, 1, 0.15) << rate_one << " against " << rate_two << " kg/s";
-  // The settled density scatters by 1.4% (21 of 1544 kg/m^3), a difference by 2%: 5% is 2.5 of them.
+  // The settled density scatters by 1.4% (21 of 1544 kg/m^3), a difference by 2%: 5% is 2.5 of
+  // them.
   EXPECT_NEAR(two.bulk_density_kg_m3 / one.bulk_density_kg_m3, 1, 0.05);
   EXPECT_NE(one.exit_times_s, two.exit_times_s) << "two threads should sum in another order";
   // The summaries say which count gave which bits.

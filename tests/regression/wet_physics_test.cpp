@@ -25,14 +25,17 @@ constexpr double kDiameter = 2.24e-3;  // m
 
 dem::Scene small_hopper(const std::string& liquid_yaml, double outlet_diameters,
                         double end_mass_fraction, std::int64_t seed) {
-  std::string yaml = "particles: {count: 600, diameter_m: 2.24e-3, density_kg_m3: 2500}\n"
-                     "material: {youngs_modulus_pa: 5.0e7}\n"
-                     "hopper: {bin_width_m: 0.0448, bin_height_m: 0.12, outlet_width_m: " +
-                     std::to_string(outlet_diameters * kDiameter) +
-                     ", half_angle_deg: 90, thickness_m: 5.6e-3}\n"
-                     "discharge: {end_mass_fraction: " + std::to_string(end_mass_fraction) +
-                     ", jam_time_s: 0.2}\n"
-                     "seed: " + std::to_string(seed) + "\n";
+  std::string yaml =
+      "particles: {count: 600, diameter_m: 2.24e-3, density_kg_m3: 2500}\n"
+      "material: {youngs_modulus_pa: 5.0e7}\n"
+      "hopper: {bin_width_m: 0.0448, bin_height_m: 0.12, outlet_width_m: " +
+      std::to_string(outlet_diameters * kDiameter) +
+      ", half_angle_deg: 90, thickness_m: 5.6e-3}\n"
+      "discharge: {end_mass_fraction: " +
+      std::to_string(end_mass_fraction) +
+      ", jam_time_s: 0.2}\n"
+      "seed: " +
+      std::to_string(seed) + "\n";
   if (!liquid_yaml.empty()) yaml += "liquid: {" + liquid_yaml + "}\n";
   const auto file = hopper::read_scene_text(yaml, "wet-physics");
   EXPECT_TRUE(file.errors.empty()) << file.errors.front();
@@ -107,8 +110,8 @@ TEST(WetPhysics, RateFallsAsTheBondNumberRises) {
     report += "Bo " + std::to_string(bo) + ": " + std::to_string(means.back()) + " kg/s; ";
   }
   const Trend trend = fitted_trend(parameter, rates);
-  report += "slope " + std::to_string(trend.slope) + " +/- " + std::to_string(trend.standard_error) +
-            " kg/s per unit Bo";
+  report += "slope " + std::to_string(trend.slope) + " +/- " +
+            std::to_string(trend.standard_error) + " kg/s per unit Bo";
   std::cout << "[ rates    ] " << report << '\n';
   EXPECT_LT(trend.slope, -trend.t_threshold * trend.standard_error) << report;
   // Recorded: 0.0406 (dry), 0.0385, 0.0338, 0.0302 kg/s, slope -0.00238 +/- 0.00032 kg/s (7.5
@@ -133,8 +136,8 @@ TEST(WetPhysics, RateFallsAsTheLiquidContentRises) {
     report += "V/V_p " + std::to_string(content) + ": " + std::to_string(mean(runs)) + " kg/s; ";
   }
   const Trend trend = fitted_trend(parameter, rates);
-  report += "slope " + std::to_string(trend.slope) + " +/- " + std::to_string(trend.standard_error) +
-            " kg/s per decade";
+  report += "slope " + std::to_string(trend.slope) + " +/- " +
+            std::to_string(trend.standard_error) + " kg/s per decade";
   std::cout << "[ rates    ] " << report << '\n';
   EXPECT_LT(trend.slope, -trend.t_threshold * trend.standard_error) << report;
 }
@@ -144,7 +147,8 @@ TEST(WetPhysics, RateFallsAsTheLiquidContentRises) {
 double heel_angle_deg(const dem::Scene& scene, const dem::RunResult& result) {
   const double base = 0.5 * (scene.hopper.bin_width_m - scene.hopper.outlet_width_m);
   const double heel_mass = result.filled_mass_kg - result.discharged_mass_kg;
-  return std::atan(heel_mass / (result.bulk_density_kg_m3 * scene.hopper.thickness_m * base * base)) *
+  return std::atan(heel_mass /
+                   (result.bulk_density_kg_m3 * scene.hopper.thickness_m * base * base)) *
          180 / std::numbers::pi;
 }
 

@@ -42,8 +42,8 @@ class AccessFiles : public ::testing::Test {
     return path;
   }
   fs::path tokens_file(fs::perms mode) {
-    return write("tokens", std::string("client ") + kClientToken + "\nworker " + kWorkerToken + "\n",
-                 mode);
+    return write("tokens",
+                 std::string("client ") + kClientToken + "\nworker " + kWorkerToken + "\n", mode);
   }
 
   fs::path dir_;
@@ -61,7 +61,8 @@ std::string load_error(const fs::path& path) {
 constexpr fs::perms kOwnerReadWrite = fs::perms::owner_read | fs::perms::owner_write;
 
 TEST_F(AccessFiles, ATokensFileOthersCanReadIsRefusedNamingTheFileAndItsMode) {
-  const fs::path path = tokens_file(kOwnerReadWrite | fs::perms::group_read | fs::perms::others_read);
+  const fs::path path =
+      tokens_file(kOwnerReadWrite | fs::perms::group_read | fs::perms::others_read);
   const std::string error = load_error(path);
   EXPECT_NE(error.find(path.string()), std::string::npos) << error;
   EXPECT_NE(error.find("0644"), std::string::npos) << error;
@@ -100,8 +101,9 @@ TEST_F(AccessFiles, TheBearerTokenNamesItsRole) {
   EXPECT_TRUE(table.authorize(Metadata{{"authorization", client}}, server::Role::client).ok());
   EXPECT_EQ(table.authorize(Metadata{{"authorization", client}}, server::Role::worker).error_code(),
             grpc::StatusCode::PERMISSION_DENIED);
-  EXPECT_EQ(table.authorize(Metadata{{"authorization", unknown}}, server::Role::client).error_code(),
-            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(
+      table.authorize(Metadata{{"authorization", unknown}}, server::Role::client).error_code(),
+      grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(table.authorize(Metadata{}, server::Role::client).error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
 }

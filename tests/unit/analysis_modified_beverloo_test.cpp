@@ -94,8 +94,8 @@ TEST(ModifiedBeverlooCoefficient, RecoversExactSyntheticData) {
   for (const double residual_kg_s : fit.residuals_kg_s) EXPECT_NEAR(residual_kg_s, 0.0, 1e-14);
 }
 
-// One seeded sweep with 1.5% (of the mean rate) noise: C lies in its 95% interval, and the interval is the
-// standard error times t_{0.975, 5} = 2.5706.
+// One seeded sweep with 1.5% (of the mean rate) noise: C lies in its 95% interval, and the interval
+// is the standard error times t_{0.975, 5} = 2.5706.
 TEST(ModifiedBeverlooCoefficient, RecoversANoisyCoefficientWithinItsInterval) {
   std::mt19937_64 engine(7);
   const auto outcome =
@@ -220,10 +220,10 @@ const double bond_numbers[] = {0.0, 0.5, 1.0, 2.0, 4.0, 8.0};
 std::vector<BondCoefficient> exact_coefficients(const Truth& truth) {
   std::vector<BondCoefficient> points;
   for (const double bond_number : bond_numbers) {
-    points.push_back({bond_number,
-                      coefficient_at_bond(truth.form, truth.dry_coefficient, truth.bond_parameter,
-                                          bond_number),
-                      std::nullopt});
+    points.push_back(
+        {bond_number,
+         coefficient_at_bond(truth.form, truth.dry_coefficient, truth.bond_parameter, bond_number),
+         std::nullopt});
   }
   return points;
 }
@@ -306,8 +306,8 @@ TEST(ModifiedBeverlooBond, RecoversEachFormFromNoisyDataWithinItsIntervals) {
     ASSERT_TRUE(generating.fit) << generating.error;
     EXPECT_TRUE(generating.fit->weighted);
     EXPECT_TRUE(inside(generating.fit->dry_coefficient, truth.dry_coefficient))
-        << to_string(truth.form) << ": C0 " << generating.fit->dry_coefficient.ci95_lower
-        << " .. " << generating.fit->dry_coefficient.ci95_upper;
+        << to_string(truth.form) << ": C0 " << generating.fit->dry_coefficient.ci95_lower << " .. "
+        << generating.fit->dry_coefficient.ci95_upper;
     EXPECT_TRUE(inside(generating.fit->bond_parameter, truth.bond_parameter))
         << to_string(truth.form) << ": " << generating.fit->bond_parameter.ci95_lower << " .. "
         << generating.fit->bond_parameter.ci95_upper;
@@ -381,8 +381,8 @@ void expect_every_form_refused(const std::vector<BondCoefficient>& points,
   ASSERT_EQ(outcome.candidates.size(), 3u);
   for (const auto& candidate : outcome.candidates) {
     EXPECT_FALSE(candidate.fit);
-    EXPECT_NE(candidate.error.find(std::string(to_string(candidate.form)) + " form refused: " +
-                                   message_part),
+    EXPECT_NE(candidate.error.find(std::string(to_string(candidate.form)) +
+                                   " form refused: " + message_part),
               std::string::npos)
         << candidate.error;
   }

@@ -42,7 +42,8 @@ TEST(SweepFit, OutletSeriesPerBondGiveCAndKAndTheirCoefficientsGiveCOfBo) {
   for (const auto& series : fit.outlet_series) {
     ASSERT_TRUE(series.beverloo.fit) << series.beverloo.error;
     EXPECT_NEAR(series.beverloo.fit->empty_annulus_coefficient.value, k, 1e-6);
-    EXPECT_NEAR(series.beverloo.fit->discharge_coefficient.value, std::exp(-series.bond_number / 4), 1e-6);
+    EXPECT_NEAR(series.beverloo.fit->discharge_coefficient.value, std::exp(-series.bond_number / 4),
+                1e-6);
     EXPECT_THAT(series.replicates, ::testing::Each(2));
     ASSERT_TRUE(series.points[0].rate_standard_error_kg_s.has_value());
   }
@@ -66,7 +67,8 @@ TEST(SweepFit, AngleSeriesPerBondGiveTheCriticalAngle) {
   }
   const analysis::SweepFit fit = analysis::fit_sweep(runs);
   ASSERT_EQ(fit.angle_series.size(), 1u);
-  ASSERT_TRUE(fit.angle_series[0].critical_angle.estimate) << fit.angle_series[0].critical_angle.error;
+  ASSERT_TRUE(fit.angle_series[0].critical_angle.estimate)
+      << fit.angle_series[0].critical_angle.error;
   // Threshold 10% above the plateau: 40 - 0.10 / 0.02 = 35 degrees, on the rising line.
   EXPECT_NEAR(fit.angle_series[0].critical_angle.estimate->critical_angle_deg, 35.0, 1e-9);
   EXPECT_TRUE(fit.outlet_series.empty());
@@ -102,7 +104,8 @@ TEST(SweepFit, CriticalAngleSpreadOverTheSeedsThatRanEveryAngle) {
   EXPECT_NEAR(series.critical_angle_per_seed_deg[2], 55, 1e-9);
   ASSERT_TRUE(series.critical_angle_per_seed_mean_deg && series.critical_angle_ci95_half_width_deg);
   EXPECT_NEAR(*series.critical_angle_per_seed_mean_deg, 45, 1e-9);
-  EXPECT_NEAR(*series.critical_angle_ci95_half_width_deg, 4.302652729911275 * 10 / std::sqrt(3.0), 1e-9);
+  EXPECT_NEAR(*series.critical_angle_ci95_half_width_deg, 4.302652729911275 * 10 / std::sqrt(3.0),
+              1e-9);
   // The mean rates cross the threshold elsewhere: between 40 degrees (0.05 (1 + (0.2 + 0.4) / 3))
   // and 50 (0.05 (1 + 0.2 / 3)), at 47.5.
   EXPECT_NEAR(series.critical_angle.estimate->critical_angle_deg, 47.5, 1e-9);
@@ -111,17 +114,20 @@ TEST(SweepFit, CriticalAngleSpreadOverTheSeedsThatRanEveryAngle) {
 // Without two seeds that each give theta_c there is no spread, and the fit says why.
 TEST(SweepFit, CriticalAngleSpreadNeedsTwoSeedsThatEachGiveAnAngle) {
   std::vector<analysis::SweepRun> one_seed;
-  for (double angle : {20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0}) one_seed.push_back(knee_run(angle, 40, 1));
+  for (double angle : {20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0})
+    one_seed.push_back(knee_run(angle, 40, 1));
   const analysis::SweepFit single = analysis::fit_sweep(one_seed);
   ASSERT_EQ(single.angle_series.size(), 1u);
   EXPECT_TRUE(single.angle_series[0].critical_angle.estimate);
   EXPECT_FALSE(single.angle_series[0].critical_angle_ci95_half_width_deg);
   EXPECT_FALSE(single.angle_series[0].critical_angle_per_seed_mean_deg);
-  EXPECT_THAT(single.angle_series[0].spread_error, HasSubstr("2 or more seeds that ran all 8 angles; this series has 1"));
+  EXPECT_THAT(single.angle_series[0].spread_error,
+              HasSubstr("2 or more seeds that ran all 8 angles; this series has 1"));
 
   // Seed 2 is flat at every angle: alone it never rises above its plateau.
   std::vector<analysis::SweepRun> runs = one_seed;
-  for (double angle : {20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0}) runs.push_back(knee_run(angle, 0, 2));
+  for (double angle : {20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0})
+    runs.push_back(knee_run(angle, 0, 2));
   const analysis::SweepFit fit = analysis::fit_sweep(runs);
   ASSERT_EQ(fit.angle_series.size(), 1u);
   EXPECT_TRUE(fit.angle_series[0].critical_angle.estimate);
@@ -133,12 +139,14 @@ TEST(SweepFit, CriticalAngleSpreadNeedsTwoSeedsThatEachGiveAnAngle) {
 TEST(SweepFit, TwoBondNumbersGiveCPerBondButNoCOfBo) {
   std::vector<analysis::SweepRun> runs;
   for (double bond : {0.0, 3.0}) {
-    for (double width : {0.010, 0.012, 0.014}) runs.push_back(run(bond, width, 90, law_rate(0.9, 1.5, width)));
+    for (double width : {0.010, 0.012, 0.014})
+      runs.push_back(run(bond, width, 90, law_rate(0.9, 1.5, width)));
   }
   const analysis::SweepFit fit = analysis::fit_sweep(runs);
   EXPECT_EQ(fit.outlet_series.size(), 2u);
   EXPECT_FALSE(fit.coefficient_vs_bond.has_value());
-  EXPECT_THAT(fit.notes, ::testing::Contains(HasSubstr("3 or more Bond numbers; this sweep gives 2")));
+  EXPECT_THAT(fit.notes,
+              ::testing::Contains(HasSubstr("3 or more Bond numbers; this sweep gives 2")));
 }
 
 }  // namespace
@@ -195,7 +203,9 @@ TEST(SweepFit, OutletSeriesOfEachContentFittedApart) {
   ASSERT_EQ(fit.outlet_series.size(), 3u);
   for (const auto& series : fit.outlet_series) {
     ASSERT_TRUE(series.beverloo.fit) << series.beverloo.error;
-    const double expected_c = series.bond_number == 0 ? 1.0 : series.liquid_content == 0.01 ? 0.8 : 0.6;
+    const double expected_c = series.bond_number == 0         ? 1.0
+                              : series.liquid_content == 0.01 ? 0.8
+                                                              : 0.6;
     EXPECT_NEAR(series.beverloo.fit->discharge_coefficient.value, expected_c, 1e-6);
   }
   EXPECT_TRUE(fit.content_series.empty()) << "two wet contents are not a series";

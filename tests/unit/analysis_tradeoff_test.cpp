@@ -11,7 +11,9 @@ namespace {
 
 using ::testing::HasSubstr;
 
-analysis::TradeoffSetting fraction(double f) { return {{"numerics.time_step_fraction", f}}; }
+analysis::TradeoffSetting fraction(double f) {
+  return {{"numerics.time_step_fraction", f}};
+}
 
 // Four settings of three replicates: a costly reference (10 s per run, rate 1.00 kg/s with a
 // standard deviation of 0.01), a close and cheaper one (5 s, +0.5%), a dominated one (6 s, -4%)
@@ -19,7 +21,8 @@ analysis::TradeoffSetting fraction(double f) { return {{"numerics.time_step_frac
 std::vector<analysis::TradeoffRun> study() {
   std::vector<analysis::TradeoffRun> runs;
   auto add = [&runs](double f, double wall, double mean, double spread) {
-    for (double offset : {-spread, 0.0, spread}) runs.push_back({fraction(f), mean + offset, wall, 1e6 / wall});
+    for (double offset : {-spread, 0.0, spread})
+      runs.push_back({fraction(f), mean + offset, wall, 1e6 / wall});
   };
   add(0.05, 10, 1.00, 0.01);
   add(0.1, 5, 1.005, 0.01);
@@ -60,7 +63,7 @@ TEST(Tradeoff, EachSettingsMeansIntervalDeviationAndSpeedup) {
 TEST(Tradeoff, WorkSpeedupIsTheRatioOfParticleStepsWhateverTheLoad) {
   std::vector<analysis::TradeoffRun> runs;
   for (double rate : {0.99, 1.01}) {
-    runs.push_back({fraction(0.1), rate, 10, 2e5});  // 2e6 particle-steps, quiet machine
+    runs.push_back({fraction(0.1), rate, 10, 2e5});    // 2e6 particle-steps, quiet machine
     runs.push_back({fraction(0.2), rate, 8, 1.25e5});  // 1e6 particle-steps, loaded
   }
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
@@ -128,11 +131,13 @@ TEST(Tradeoff, AnExplicitReferenceIsUsedAndOneOutsideTheStudyRefused) {
   options.reference = 4;
   const analysis::TradeoffReport refused = analysis::report_tradeoff(runs, options);
   EXPECT_TRUE(refused.settings.empty());
-  EXPECT_THAT(refused.error, HasSubstr("reference setting 4 does not exist; the study has 4 settings"));
+  EXPECT_THAT(refused.error,
+              HasSubstr("reference setting 4 does not exist; the study has 4 settings"));
 }
 
 TEST(Tradeoff, SingleRunsHaveNoIntervalAndAreNeverWithinNoise) {
-  const std::vector<analysis::TradeoffRun> runs = {{fraction(0.1), 1.0, 4, 1e6}, {fraction(0.2), 1.001, 2, 2e6}};
+  const std::vector<analysis::TradeoffRun> runs = {{fraction(0.1), 1.0, 4, 1e6},
+                                                   {fraction(0.2), 1.001, 2, 2e6}};
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
   ASSERT_EQ(report.settings.size(), 2u);
   EXPECT_FALSE(report.settings[1].rate_ci95_half_width.has_value());
@@ -145,9 +150,13 @@ TEST(Tradeoff, SingleRunsHaveNoIntervalAndAreNeverWithinNoise) {
 // same rate per unit thickness, hence no deviation. Without the thickness among the settings the
 // rates themselves are compared.
 TEST(Tradeoff, AStudyOfTheThicknessComparesTheRatePerUnitThickness) {
-  const auto slab = [](double thickness_m) { return analysis::TradeoffSetting{{"hopper.thickness_m", thickness_m}}; };
-  const std::vector<analysis::TradeoffRun> runs = {{slab(0.005), 0.099, 10, 1e6}, {slab(0.005), 0.101, 10, 1e6},
-                                                   {slab(0.01), 0.198, 20, 1e6}, {slab(0.01), 0.202, 20, 1e6}};
+  const auto slab = [](double thickness_m) {
+    return analysis::TradeoffSetting{{"hopper.thickness_m", thickness_m}};
+  };
+  const std::vector<analysis::TradeoffRun> runs = {{slab(0.005), 0.099, 10, 1e6},
+                                                   {slab(0.005), 0.101, 10, 1e6},
+                                                   {slab(0.01), 0.198, 20, 1e6},
+                                                   {slab(0.01), 0.202, 20, 1e6}};
   const analysis::TradeoffReport report = analysis::report_tradeoff(runs);
   ASSERT_EQ(report.error, "");
   EXPECT_TRUE(report.per_unit_thickness);
@@ -157,21 +166,24 @@ TEST(Tradeoff, AStudyOfTheThicknessComparesTheRatePerUnitThickness) {
   EXPECT_NEAR(report.settings[1].mean_rate, 20.0, 1e-12);
   EXPECT_NEAR(report.settings[0].deviation, 0.0, 1e-12);
   // 19.8 and 20.2 kg/(s m): a standard error of 0.2 kg/(s m).
-  EXPECT_NEAR(*report.settings[0].rate_ci95_half_width, analysis::student_t_quantile(0.975, 1) * 0.2, 1e-9);
+  EXPECT_NEAR(*report.settings[0].rate_ci95_half_width,
+              analysis::student_t_quantile(0.975, 1) * 0.2, 1e-9);
   const analysis::TradeoffReport plain = analysis::report_tradeoff(study());
   EXPECT_FALSE(plain.per_unit_thickness);
   EXPECT_STREQ(plain.rate_unit, "kg/s");
 }
 
 // A steady window is a reading of the same runs: seed by seed, the window's runs are the
-// reference's. Their rates scatter by 2% across seeds, yet each seed reads 0.001 kg/s (1%) higher over
-// the other window, so the paired interval is zero wide and the 1% is resolved, while the
+// reference's. Their rates scatter by 2% across seeds, yet each seed reads 0.001 kg/s (1%) higher
+// over the other window, so the paired interval is zero wide and the 1% is resolved, while the
 // unpaired one (about 5%) would call it noise. A setting that changes the run is not paired.
 TEST(Tradeoff, AWindowIsPairedWithTheReferenceSeedBySeed) {
   const auto window = [](double start) {
-    return analysis::TradeoffSetting{{"numerics.time_step_fraction", 0.2}, {"discharge.steady_window_start", start}};
+    return analysis::TradeoffSetting{{"numerics.time_step_fraction", 0.2},
+                                     {"discharge.steady_window_start", start}};
   };
-  const analysis::TradeoffSetting finer{{"numerics.time_step_fraction", 0.1}, {"discharge.steady_window_start", 0.2}};
+  const analysis::TradeoffSetting finer{{"numerics.time_step_fraction", 0.1},
+                                        {"discharge.steady_window_start", 0.2}};
   std::vector<analysis::TradeoffRun> runs;
   const double rates[] = {0.098, 0.100, 0.102};
   for (std::int64_t seed = 1; seed <= 3; ++seed) {
@@ -229,7 +241,8 @@ TEST(Tradeoff, JammedRunsAreCountedWithHowFarTheEarliestGot) {
   EXPECT_EQ(report.settings[2].jammed_runs, 0u);
   EXPECT_FALSE(report.settings[2].earliest_jam_fraction.has_value());
   EXPECT_THAT(report.notes,
-              ::testing::Contains(HasSubstr("1 of the reference's 3 runs jammed, the earliest with 79.7% of the fill")));
+              ::testing::Contains(HasSubstr(
+                  "1 of the reference's 3 runs jammed, the earliest with 79.7% of the fill")));
 }
 
 TEST(Tradeoff, EmptyStudiesAndRunsWithoutARateAreRefused) {

@@ -2,9 +2,10 @@
 // expiry, the job state machine (enforced by the database itself), cancellation, fair leasing,
 // result reuse, sample downsampling, and reopening a file. Every test works on a fresh file in a
 // temporary directory; time is passed explicitly, so lease expiry needs no sleeping.
+#include "job_store.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -21,9 +22,8 @@
 #include <thread>
 #include <vector>
 
-#include "minimal_scene.hpp"
 #include "hopper/v1/service.pb.h"
-#include "job_store.hpp"
+#include "minimal_scene.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/steady_rate.hpp"
 #include "wire/sweep_expansion.hpp"
@@ -31,7 +31,7 @@
 // gtest's own protobuf printer trips GCC 12's -Wrestrict false positive; this one prints the same.
 namespace hopper::v1 {
 template <typename Message>
-  requires std::is_base_of_v<google::protobuf::Message, Message>
+requires std::is_base_of_v<google::protobuf::Message, Message>
 void PrintTo(const Message& message, std::ostream* os) {
   *os << message.ShortDebugString();
 }
@@ -51,7 +51,9 @@ using ::testing::SizeIs;
 
 constexpr double kT0 = 1'700'000'000;  // a Unix time to start the tests' clocks at
 
-dem::RawScene minimal_keys() { return hopper_test::minimal_scene_keys(); }
+dem::RawScene minimal_keys() {
+  return hopper_test::minimal_scene_keys();
+}
 
 // A sweep of `jobs` outlet widths (0.006, 0.007, ... m) on the minimal scene; no axis for one job.
 v1::SweepSpec sweep_spec(int jobs, const std::string& name = "sweep") {
@@ -68,7 +70,8 @@ v1::SweepSpec sweep_spec(int jobs, const std::string& name = "sweep") {
 
 std::vector<wire::ExpandedJob> expand(const v1::SweepSpec& spec) {
   wire::SweepExpansion out = wire::expand_sweep(spec, {});
-  for (const dem::FieldError& error : out.errors) ADD_FAILURE() << error.key << ": " << error.message;
+  for (const dem::FieldError& error : out.errors)
+    ADD_FAILURE() << error.key << ": " << error.message;
   return out.jobs;
 }
 
@@ -164,8 +167,8 @@ class JobStoreTest : public ::testing::Test {
     static std::atomic<int> counter{0};
     std::random_device random;
     std::string name = "hopper_job_store_test_";
-    for (const auto part : {static_cast<unsigned>(::getpid()), static_cast<unsigned>(counter++),
-                            random()}) {
+    for (const auto part :
+         {static_cast<unsigned>(::getpid()), static_cast<unsigned>(counter++), random()}) {
       name += std::to_string(part);
       name += '_';
     }
@@ -496,8 +499,9 @@ TEST_F(JobStoreTest, ExpiredLeaseIsRequeuedAndTheStaleLeaseIsRefused) {
             StoreError::Code::failed_precondition);
   EXPECT_EQ(store_error([&] { store().release(first->lease, kT0 + 41); }),
             StoreError::Code::failed_precondition);
-  EXPECT_EQ(store_error([&] { store().store_samples(first->lease, {progress("fill", 1)}, kT0 + 41); }),
-            StoreError::Code::failed_precondition);
+  EXPECT_EQ(
+      store_error([&] { store().store_samples(first->lease, {progress("fill", 1)}, kT0 + 41); }),
+      StoreError::Code::failed_precondition);
   job = store().get_job(job_id);
   EXPECT_EQ(job.state(), v1::RUNNING);
   EXPECT_EQ(job.worker(), "w2");
@@ -713,7 +717,8 @@ TEST_F(JobStoreTest, CancelSweepFlagsARunningJobUntilItsWorkerReports) {
   EXPECT_THAT(states_of(jobs), ElementsAre(v1::RUNNING, v1::CANCELLED));
   EXPECT_TRUE(jobs[0].cancel_requested());
 
-  EXPECT_TRUE(store().heartbeat(granted->lease, progress("discharge", 3), kT0 + 2).cancel_requested);
+  EXPECT_TRUE(
+      store().heartbeat(granted->lease, progress("discharge", 3), kT0 + 2).cancel_requested);
   EXPECT_EQ(store().complete(granted->lease, summary("cancelled"), "host-w1", kT0, kT0 + 3),
             v1::CANCELLED);
   jobs = store().list_jobs(outcome.sweep_id);
@@ -878,7 +883,8 @@ TEST_F(JobStoreTest, SweepReusesOnlyTheScenesThatSucceeded) {
   axis->add_values(0.01);
   const auto second = submit("req-2", spec, kT0 + 2);
   EXPECT_EQ(second.from_cache, 1);
-  EXPECT_THAT(states_of(store().list_jobs(second.sweep_id)), ElementsAre(v1::QUEUED, v1::SUCCEEDED));
+  EXPECT_THAT(states_of(store().list_jobs(second.sweep_id)),
+              ElementsAre(v1::QUEUED, v1::SUCCEEDED));
   EXPECT_EQ(store().results(second.sweep_id)[1].result().source_job_id(),
             only_job(first.sweep_id).job_id());
 }
@@ -1019,7 +1025,8 @@ TEST_F(JobStoreTest, ASceneDifferingOnlyInItsWindowIsReadFromTheStoredRun) {
   ASSERT_TRUE(granted);
   const v1::DischargeEvents events = two_rate_events();
   const v1::RunSummary run = summary_of(events);
-  ASSERT_EQ(store().complete(granted->lease, run, "host-w1", kT0, kT0 + 100, events), v1::SUCCEEDED);
+  ASSERT_EQ(store().complete(granted->lease, run, "host-w1", kT0, kT0 + 100, events),
+            v1::SUCCEEDED);
   const std::int64_t original = granted->lease.job_id();
 
   const auto second = submit("req-2", window_spec("late window", {0.6}), kT0 + 200);
@@ -1037,11 +1044,13 @@ TEST_F(JobStoreTest, ASceneDifferingOnlyInItsWindowIsReadFromTheStoredRun) {
   // 0.6-0.8 of the mass left in the second half, at 0.01 kg/s; the run's own window reads more.
   EXPECT_NEAR(result.summary().discharge_rate_kg_s(), 0.01, 1e-12);
   EXPECT_GT(run.discharge_rate_kg_s(), 0.0105);
-  EXPECT_EQ(without_rate(result.summary()).SerializeAsString(), without_rate(run).SerializeAsString());
+  EXPECT_EQ(without_rate(result.summary()).SerializeAsString(),
+            without_rate(run).SerializeAsString());
   const std::vector<v1::Event> log = store().events_after(second.sweep_id, 0, 1000);
   ASSERT_THAT(log, SizeIs(1));
   EXPECT_THAT(log[0].transition().error(),
-              HasSubstr("read the run of job " + std::to_string(original) + " over this scene's steady window"));
+              HasSubstr("read the run of job " + std::to_string(original) +
+                        " over this scene's steady window"));
 
   // The run's own scene is still copied whole, not read again.
   const auto third = submit("req-3", sweep_spec(1, "third"), kT0 + 300);
@@ -1058,9 +1067,11 @@ TEST_F(JobStoreTest, WindowTwinsWaitForTheirRunAndAreReadWhenItLands) {
   EXPECT_EQ(store().get_job(granted->lease.job_id()).index(), 0);
   EXPECT_FALSE(lease("w2", kT0 + 2));  // the 0.6 window waits for the same run
   const v1::DischargeEvents events = two_rate_events();
-  ASSERT_EQ(store().complete(granted->lease, summary_of(events), "host-w1", kT0 + 1, kT0 + 50, events),
-            v1::SUCCEEDED);
-  EXPECT_THAT(states_of(store().list_jobs(study.sweep_id)), ElementsAre(v1::SUCCEEDED, v1::SUCCEEDED));
+  ASSERT_EQ(
+      store().complete(granted->lease, summary_of(events), "host-w1", kT0 + 1, kT0 + 50, events),
+      v1::SUCCEEDED);
+  EXPECT_THAT(states_of(store().list_jobs(study.sweep_id)),
+              ElementsAre(v1::SUCCEEDED, v1::SUCCEEDED));
   EXPECT_TRUE(store().get_sweep(study.sweep_id).finished());
   const std::vector<v1::JobResult> results = store().results(study.sweep_id);
   ASSERT_THAT(results, SizeIs(2));
@@ -1075,8 +1086,9 @@ TEST_F(JobStoreTest, ARunWithoutItsEventsIsNotReadAgain) {
   const auto study = submit("req-1", window_spec("windows", {0.2, 0.6}));
   const auto granted = lease("w1", kT0 + 1);
   ASSERT_TRUE(granted);
-  ASSERT_EQ(store().complete(granted->lease, summary_of(two_rate_events()), "host-w1", kT0 + 1, kT0 + 50),
-            v1::SUCCEEDED);
+  ASSERT_EQ(
+      store().complete(granted->lease, summary_of(two_rate_events()), "host-w1", kT0 + 1, kT0 + 50),
+      v1::SUCCEEDED);
   EXPECT_THAT(states_of(store().list_jobs(study.sweep_id)), ElementsAre(v1::SUCCEEDED, v1::QUEUED));
   const auto twin = lease("w2", kT0 + 51);
   ASSERT_TRUE(twin);
@@ -1276,7 +1288,8 @@ TEST_F(JobStoreTest, DatabaseTransitionsAreTheStateMachinesTable) {
 
 // What schema versions 5 (the write probe) and 4 (the run hashes and the discharge events) added.
 constexpr const char* kUndoSinceVersionThree =
-    "DROP TABLE write_probe; DROP INDEX jobs_by_run; ALTER TABLE jobs DROP COLUMN run_hash; DROP INDEX results_by_run; "
+    "DROP TABLE write_probe; DROP INDEX jobs_by_run; ALTER TABLE jobs DROP COLUMN run_hash; DROP "
+    "INDEX results_by_run; "
     "ALTER TABLE results DROP COLUMN run_hash; ALTER TABLE results DROP COLUMN discharge_events; ";
 
 // A file of schema version 3 is migrated in place. Its jobs and results have no run hash, so an
@@ -1287,8 +1300,9 @@ TEST_F(JobStoreTest, VersionThreeFileIsMigrated) {
   const auto granted = lease("w1", kT0 + 1);
   ASSERT_TRUE(granted);
   const v1::DischargeEvents events = two_rate_events();
-  ASSERT_EQ(store().complete(granted->lease, summary_of(events), "host-w1", kT0 + 1, kT0 + 2, events),
-            v1::SUCCEEDED);
+  ASSERT_EQ(
+      store().complete(granted->lease, summary_of(events), "host-w1", kT0 + 1, kT0 + 2, events),
+      v1::SUCCEEDED);
   store_.reset();
   {
     RawDb raw(path_);
@@ -1318,8 +1332,8 @@ TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
     RawDb raw(path_);
     ASSERT_EQ(raw.exec("DELETE FROM job_transitions WHERE from_state = 'queued' AND "
                        "to_state = 'succeeded'; ALTER TABLE jobs DROP COLUMN forced; "
-                       "DROP INDEX jobs_by_scene; " + std::string(kUndoSinceVersionThree) +
-                       "PRAGMA user_version = 1"),
+                       "DROP INDEX jobs_by_scene; " +
+                       std::string(kUndoSinceVersionThree) + "PRAGMA user_version = 1"),
               "");
   }
   open();
@@ -1358,7 +1372,8 @@ TEST_F(JobStoreTest, ReopenedStoreHasEverything) {
   EXPECT_EQ(store().integrity_check(), "ok");
   EXPECT_EQ(store().last_cursor(), cursor);
   std::string jobs_after;
-  for (const v1::Job& job : store().list_jobs(outcome.sweep_id)) jobs_after += job.SerializeAsString();
+  for (const v1::Job& job : store().list_jobs(outcome.sweep_id))
+    jobs_after += job.SerializeAsString();
   EXPECT_EQ(jobs_after, jobs_before);
   EXPECT_TRUE(store().results(outcome.sweep_id)[0].has_result());
   EXPECT_EQ(store().get_sweep(outcome.sweep_id).request_id(), "req-1");
@@ -1386,9 +1401,9 @@ TEST_F(JobStoreTest, NewerSchemaVersionIsRefused) {
   store_.reset();
   {
     RawDb raw(path_);
-    ASSERT_EQ(raw.exec("PRAGMA user_version = " +
-                       std::to_string(server::job_store_schema_version() + 1)),
-              "");
+    ASSERT_EQ(
+        raw.exec("PRAGMA user_version = " + std::to_string(server::job_store_schema_version() + 1)),
+        "");
   }
   EXPECT_THAT(runtime_error_message([&] { open(); }), HasSubstr("newer"));
 }
@@ -1436,7 +1451,8 @@ TEST_F(JobStoreTest, UnknownIdsAreNotFound) {
   EXPECT_EQ(store_error([&] { store().get_sweep(no_sweep); }), StoreError::Code::not_found);
   EXPECT_EQ(store_error([&] { store().list_jobs(no_sweep); }), StoreError::Code::not_found);
   EXPECT_EQ(store_error([&] { store().results(no_sweep); }), StoreError::Code::not_found);
-  EXPECT_EQ(store_error([&] { store().events_after(no_sweep, 0, 10); }), StoreError::Code::not_found);
+  EXPECT_EQ(store_error([&] { store().events_after(no_sweep, 0, 10); }),
+            StoreError::Code::not_found);
   EXPECT_EQ(store_error([&] { store().cancel_sweep(no_sweep, kT0); }), StoreError::Code::not_found);
   EXPECT_EQ(store_error([&] { store().get_job(no_job); }), StoreError::Code::not_found);
   EXPECT_EQ(store_error([&] { store().cancel_job(no_job, kT0); }), StoreError::Code::not_found);

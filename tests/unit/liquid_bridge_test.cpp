@@ -1,6 +1,8 @@
 // Unit tests of the wet-cohesion laws (docs/physics.md, Wet cohesion): the Mikami liquid-bridge
 // force, the Lian rupture distance and the viscous squeeze film, each checked against the published
 // formulas written out again here, independently of dem/laws/*.hpp.
+#include "dem/laws/liquid_bridge.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,7 +13,6 @@
 #include <vector>
 
 #include "dem/laws/cohesion.hpp"
-#include "dem/laws/liquid_bridge.hpp"
 #include "dem/laws/squeeze_film.hpp"
 #include "dem/system.hpp"
 
@@ -46,7 +47,9 @@ double spec_force(const Coefficients& k, double gamma, double h, double r) {
   return kPi * gamma * r * (std::exp(k.a * gap / r + k.b) + k.c);
 }
 
-double spec_rupture(double volume, double beta) { return (1 + 0.5 * beta) * std::cbrt(volume); }
+double spec_rupture(double volume, double beta) {
+  return (1 + 0.5 * beta) * std::cbrt(volume);
+}
 
 enum class Geometry { sphere_sphere, sphere_wall };
 
@@ -112,12 +115,14 @@ TEST(LiquidBridge, CoefficientsAreTheSpecRegression) {
 }
 
 TEST(LiquidBridge, ForceIsLinearInSurfaceTension) {
-  const dem::LiquidBridge::Params p1 = bridge_params(Geometry::sphere_sphere, 0.04, 0, kRadius, 0.072);
-  const dem::LiquidBridge::Params p2 = bridge_params(Geometry::sphere_sphere, 0.04, 0, kRadius, 0.144);
+  const dem::LiquidBridge::Params p1 =
+      bridge_params(Geometry::sphere_sphere, 0.04, 0, kRadius, 0.072);
+  const dem::LiquidBridge::Params p2 =
+      bridge_params(Geometry::sphere_sphere, 0.04, 0, kRadius, 0.144);
   for (double h : {0.0, 1e-5, 1e-4}) {
-    EXPECT_NEAR(dem::LiquidBridge::force_n(p2, h, kRadius) /
-                    dem::LiquidBridge::force_n(p1, h, kRadius),
-                2.0, 1e-14);
+    EXPECT_NEAR(
+        dem::LiquidBridge::force_n(p2, h, kRadius) / dem::LiquidBridge::force_n(p1, h, kRadius),
+        2.0, 1e-14);
   }
 }
 
@@ -162,8 +167,10 @@ TEST(LiquidBridge, PhysicalLimitsAtContact) {
   for (double v_star : {1e-4, 1e-3, 4e-3, 0.01}) {
     const dem::LiquidBridge::Params ss = bridge_params(Geometry::sphere_sphere, v_star, 0, kRadius);
     const dem::LiquidBridge::Params sw = bridge_params(Geometry::sphere_wall, v_star, 0, kRadius);
-    const double ratio_ss = dem::LiquidBridge::force_n(ss, 0, kRadius) / (2 * kPi * kGamma * kRadius);
-    const double ratio_sw = dem::LiquidBridge::force_n(sw, 0, kRadius) / (4 * kPi * kGamma * kRadius);
+    const double ratio_ss =
+        dem::LiquidBridge::force_n(ss, 0, kRadius) / (2 * kPi * kGamma * kRadius);
+    const double ratio_sw =
+        dem::LiquidBridge::force_n(sw, 0, kRadius) / (4 * kPi * kGamma * kRadius);
     std::printf("[ limits   ] V* = %-7g  F_ss/(2 pi gamma R) = %.4f  F_sw/(4 pi gamma R) = %.4f\n",
                 v_star, ratio_ss, ratio_sw);
     char key[64];
@@ -179,8 +186,9 @@ TEST(LiquidBridge, PhysicalLimitsAtContact) {
 TEST(LiquidBridge, RuptureDistanceIsLian) {
   for (double volume : {1e-13, 4e-11, 1e-10}) {
     for (double beta : kContactAngles) {
-      EXPECT_NEAR(dem::rupture_distance_m(volume, beta) / ((1 + 0.5 * beta) * std::pow(volume, 1.0 / 3)),
-                  1.0, 1e-14);
+      EXPECT_NEAR(
+          dem::rupture_distance_m(volume, beta) / ((1 + 0.5 * beta) * std::pow(volume, 1.0 / 3)),
+          1.0, 1e-14);
     }
   }
   // Lian's factor (1 + beta/2) with beta in radians, checked on one number: V = 1e-9 m^3 (cube
@@ -215,12 +223,13 @@ TEST(LiquidBridge, SeedMisprintWouldNotDecayImplementedLawDoes) {
   const dem::LiquidBridge::Params p = bridge_params(Geometry::sphere_sphere, v_star, 0, kRadius);
   const double ratio = dem::LiquidBridge::force_n(p, p.rupture_distance_m, kRadius) /
                        dem::LiquidBridge::force_n(p, 0, kRadius);
-  const Coefficients misprint{-1.1 * std::pow(v_star, +0.53),
-                              -0.0019 * std::log(v_star) + 0.48, 0.0042 * std::log(v_star) + 0.078};
+  const Coefficients misprint{-1.1 * std::pow(v_star, +0.53), -0.0019 * std::log(v_star) + 0.48,
+                              0.0042 * std::log(v_star) + 0.078};
   const double misprint_ratio = spec_force(misprint, kGamma, p.rupture_distance_m, kRadius) /
                                 spec_force(misprint, kGamma, 0, kRadius);
-  std::printf("[ misprint ] V* = 0.04: F(h_r)/F(0) = %.4f implemented, %.4f with the seed's misprint\n",
-              ratio, misprint_ratio);
+  std::printf(
+      "[ misprint ] V* = 0.04: F(h_r)/F(0) = %.4f implemented, %.4f with the seed's misprint\n",
+      ratio, misprint_ratio);
   ::testing::Test::RecordProperty("rupture_over_contact_implemented", std::to_string(ratio));
   ::testing::Test::RecordProperty("rupture_over_contact_misprint", std::to_string(misprint_ratio));
   EXPECT_LT(ratio, 0.7);
@@ -260,7 +269,8 @@ TEST(SqueezeFilm, BoundedAtAndBelowMinimumGap) {
   const double r_star = 0.5e-3, v = -0.01;
   const double at_floor = spec_squeeze(1e-3, r_star, v, 2e-5, 2e-5);
   for (double h : {2e-5, 1e-5, 1e-9, 0.0, -1e-9, -1e-5}) {
-    EXPECT_NEAR(dem::SqueezeFilm::normal_force_n(p, h, r_star, v), at_floor, 1e-15 * std::abs(at_floor))
+    EXPECT_NEAR(dem::SqueezeFilm::normal_force_n(p, h, r_star, v), at_floor,
+                1e-15 * std::abs(at_floor))
         << h;
     EXPECT_TRUE(std::isfinite(dem::SqueezeFilm::normal_force_n(p, h, r_star, v)));
   }
@@ -312,7 +322,8 @@ TEST(LiquidBridge, PendularBridgeCombinesAttractionAndSqueezeFilm) {
     for (double v : {-0.01, 0.0, 0.004}) {
       const double attraction = spec_force(spec_sphere_sphere(0.04, 0), kGamma, h, kRadius);
       const double film = spec_squeeze(1e-3, r_star, v, h, 2e-5);
-      const double total = dem::PendularBridges<true>::normal_force_n(viscous, h, kRadius, r_star, v);
+      const double total =
+          dem::PendularBridges<true>::normal_force_n(viscous, h, kRadius, r_star, v);
       EXPECT_NEAR(total, -attraction + film, 1e-12 * attraction) << h << " " << v;
       EXPECT_NEAR(dem::PendularBridges<false>::normal_force_n(inviscid, h, kRadius, r_star, v),
                   -attraction, 1e-12 * attraction)

@@ -1,9 +1,10 @@
 // The neighbour list's carry-over of contact history when the particles are renumbered (in space,
 // at every rebuild): a pair whose order flips is listed under its other particle, where its image
 // and its tangential spring change sign, and its bridge stays.
+#include "neighbor_list.hpp"
+
 #include <gtest/gtest.h>
 
-#include "neighbor_list.hpp"
 #include "particle_store.hpp"
 #include "walls.hpp"
 

@@ -1,5 +1,7 @@
 // Scene files: YAML syntax and structure, "file:line: key: message" locations, the shipped
 // reference scene (docs/physics.md, Reference scenes) and the generated key table of docs/scene.md.
+#include "scene_file.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -10,7 +12,6 @@
 #include <vector>
 
 #include "dem/scene.hpp"
-#include "scene_file.hpp"
 
 namespace {
 
@@ -29,20 +30,20 @@ using ::testing::UnorderedElementsAre;
 
 // A valid scene; the line numbers are used by the tests below.
 const std::string kBase =
-    "name: test\n"                                                //  1
-    "particles:\n"                                                //  2
-    "  count: 100\n"                                              //  3
-    "  diameter_m: 0.002\n"                                       //  4
-    "  density_kg_m3: 2500\n"                                     //  5
-    "material:\n"                                                 //  6
-    "  youngs_modulus_pa: 5e7\n"                                  //  7
+    "name: test\n"                                               //  1
+    "particles:\n"                                               //  2
+    "  count: 100\n"                                             //  3
+    "  diameter_m: 0.002\n"                                      //  4
+    "  density_kg_m3: 2500\n"                                    //  5
+    "material:\n"                                                //  6
+    "  youngs_modulus_pa: 5e7\n"                                 //  7
     "  particle_particle: {restitution: 0.94, friction: 0.2}\n"  //  8
-    "hopper:\n"                                                   //  9
-    "  bin_width_m: 0.04\n"                                       // 10
-    "  bin_height_m: 0.08\n"                                      // 11
-    "  outlet_width_m: 0.01\n"                                    // 12
-    "  half_angle_deg: 60\n"                                      // 13
-    "  thickness_m: 0.005\n";                                     // 14
+    "hopper:\n"                                                  //  9
+    "  bin_width_m: 0.04\n"                                      // 10
+    "  bin_height_m: 0.08\n"                                     // 11
+    "  outlet_width_m: 0.01\n"                                   // 12
+    "  half_angle_deg: 60\n"                                     // 13
+    "  thickness_m: 0.005\n";                                    // 14
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
@@ -137,9 +138,10 @@ TEST(SceneFile, UnreadableFileReported) {
 TEST(SceneFile, BytesThatAreNotUtf8TextAreNamedWithTheirOffset) {
   EXPECT_THAT(hopper::read_scene_text(std::string("seed: 1\0", 8), "a.yaml").errors,
               ElementsAre("a.yaml: not a text file: byte 7 is 0; a scene file is YAML text"));
-  EXPECT_THAT(hopper::read_scene_text("name: caf\xE9\n", "b.yaml").errors,
-              ElementsAre("b.yaml: not UTF-8 text: byte 9 (0xE9) is not part of a UTF-8 character; a "
-                          "scene file is YAML text"));
+  EXPECT_THAT(
+      hopper::read_scene_text("name: caf\xE9\n", "b.yaml").errors,
+      ElementsAre("b.yaml: not UTF-8 text: byte 9 (0xE9) is not part of a UTF-8 character; a "
+                  "scene file is YAML text"));
   // Well-formed UTF-8 is text: a name in Greek reads as a name.
   EXPECT_THAT(hopper::read_scene_keys("name: \xCE\xB8\n", "c.yaml").errors, IsEmpty());
 }
@@ -197,18 +199,19 @@ TEST(SceneFile, KeyGivenTwiceRefused) {
   EXPECT_THAT(errors_of(kBase + "particles.count: 300\n"),
               ElementsAre(StartsWith("test.yaml:15: particles.count: given twice")));
   // Inside a flow mapping.
-  EXPECT_THAT(errors_of(replace_line(8, "  particle_particle: {restitution: 0.94, restitution: "
-                                        "0.5}")),
+  EXPECT_THAT(errors_of(replace_line(8,
+                                     "  particle_particle: {restitution: 0.94, restitution: "
+                                     "0.5}")),
               ElementsAre(StartsWith("test.yaml:8: material.particle_particle.restitution: given "
                                      "twice")));
 }
 
 TEST(SceneFile, FileThatIsNotAMappingRefused) {
-  for (const std::string text : {"- 1\n- 2\n", "just some text\n", "42\n", "", "# only a comment\n"}) {
+  for (const std::string text :
+       {"- 1\n- 2\n", "just some text\n", "42\n", "", "# only a comment\n"}) {
     SCOPED_TRACE(text);
-    EXPECT_THAT(errors_of(text),
-                ElementsAre(AllOf(StartsWith("test.yaml: "),
-                                  HasSubstr("a scene file is a YAML mapping"))));
+    EXPECT_THAT(errors_of(text), ElementsAre(AllOf(StartsWith("test.yaml: "),
+                                                   HasSubstr("a scene file is a YAML mapping"))));
   }
 }
 
@@ -222,9 +225,10 @@ TEST(SceneFile, NonScalarKeyRefusedWithoutCrashing) {
 // Line numbers of schema errors
 
 TEST(SceneFile, LineNumberPointsAtTheOffendingKey) {
-  EXPECT_THAT(errors_of(replace_line(13, "  half_angle_deg: 0")),
-              ElementsAre(StartsWith("test.yaml:13: hopper.half_angle_deg: 0 is outside the allowed "
-                                     "range (0, 90] deg")));
+  EXPECT_THAT(
+      errors_of(replace_line(13, "  half_angle_deg: 0")),
+      ElementsAre(StartsWith("test.yaml:13: hopper.half_angle_deg: 0 is outside the allowed "
+                             "range (0, 90] deg")));
   EXPECT_THAT(errors_of(replace_line(5, "  density_kg_m3: heavy")),
               ElementsAre(StartsWith("test.yaml:5: particles.density_kg_m3: 'heavy'")));
   EXPECT_THAT(errors_of(replace_line(1, "nme: test")),
@@ -239,16 +243,18 @@ TEST(SceneFile, LineNumberPointsAtTheOffendingKey) {
 }
 
 TEST(SceneFile, MissingKeyHasNoLineNumber) {
-  EXPECT_THAT(errors_of(replace_line(11, "  bin_heigth_m: 0.08")),
-              UnorderedElementsAre(StartsWith("test.yaml:11: hopper.bin_heigth_m: unknown key"),
-                                   StartsWith("test.yaml: hopper.bin_height_m: missing: required")));
+  EXPECT_THAT(
+      errors_of(replace_line(11, "  bin_heigth_m: 0.08")),
+      UnorderedElementsAre(StartsWith("test.yaml:11: hopper.bin_heigth_m: unknown key"),
+                           StartsWith("test.yaml: hopper.bin_height_m: missing: required")));
 }
 
 TEST(SceneFile, CrossFieldErrorPointsAtTheNamedKey) {
   EXPECT_THAT(errors_of(replace_line(12, "  outlet_width_m: 0.002")),
               ElementsAre(StartsWith("test.yaml:12: hopper.outlet_width_m: 0.002 m is not wider")));
-  EXPECT_THAT(errors_of(replace_line(3, "  count: 2000000")),
-              ElementsAre(StartsWith("test.yaml:3: particles.count: 2000000 particles do not fit")));
+  EXPECT_THAT(
+      errors_of(replace_line(3, "  count: 2000000")),
+      ElementsAre(StartsWith("test.yaml:3: particles.count: 2000000 particles do not fit")));
   EXPECT_THAT(errors_of(replace_line(14, "  thickness_m: 0.001")),
               ElementsAre(StartsWith("test.yaml:14: hopper.thickness_m: 0.001 m is not above")));
 }
@@ -321,8 +327,10 @@ TEST(SceneDocs, SchemaTableListsEveryKeyOnce) {
 // The fill-height study's scene (docs/speed-accuracy.md) is the base hopper in a bin 1.5 times
 // taller, with room for 1.5 times the fill: nothing else differs.
 TEST(SceneFile, TallBaseSceneIsTheBaseSceneInATallerBin) {
-  const hopper::SceneFileResult base = hopper::read_scene_file(source_path("scenes/anand2008-base.yaml"));
-  const hopper::SceneFileResult tall = hopper::read_scene_file(source_path("scenes/anand2008-base-tall.yaml"));
+  const hopper::SceneFileResult base =
+      hopper::read_scene_file(source_path("scenes/anand2008-base.yaml"));
+  const hopper::SceneFileResult tall =
+      hopper::read_scene_file(source_path("scenes/anand2008-base-tall.yaml"));
   ASSERT_TRUE(base.scene.has_value());
   ASSERT_TRUE(tall.scene.has_value());
   EXPECT_DOUBLE_EQ(tall.scene->hopper.bin_height_m, 1.5 * base.scene->hopper.bin_height_m);

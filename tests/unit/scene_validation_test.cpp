@@ -16,8 +16,8 @@
 #include <utility>
 #include <vector>
 
-#include "minimal_scene.hpp"
 #include "dem/scene.hpp"
+#include "minimal_scene.hpp"
 #include "scene_file.hpp"
 
 namespace {
@@ -39,7 +39,9 @@ using Keys = std::map<std::string, std::string>;
 
 constexpr double kD = 0.002;  // particle diameter of the test scenes, m
 
-Keys minimal_hertz() { return hopper_test::minimal_scene_keys(); }
+Keys minimal_hertz() {
+  return hopper_test::minimal_scene_keys();
+}
 
 Keys minimal_linear() {
   Keys keys = minimal_hertz();
@@ -166,9 +168,10 @@ TEST(SceneDefaults, MinimalHertzSceneParsesWithDefaults) {
 }
 
 TEST(SceneDefaults, DerivedDefaultsFollowTheDiameter) {
-  const std::optional<dem::Scene> parsed = scene_of(with(minimal_hertz(), {
-                                                             {"particles.diameter_m", "0.001"},
-                                                         }));
+  const std::optional<dem::Scene> parsed =
+      scene_of(with(minimal_hertz(), {
+                                         {"particles.diameter_m", "0.001"},
+                                     }));
   ASSERT_TRUE(parsed.has_value());
   EXPECT_DOUBLE_EQ(parsed->numerics.neighbor_skin_m, 0.2 * 0.001);
   EXPECT_DOUBLE_EQ(parsed->discharge.removal_depth_m, 2 * 0.001);
@@ -267,9 +270,9 @@ TEST(SceneKeys, UnknownKeyAtParseSceneLevelNamesTheKey) {
   const dem::SceneParseResult result =
       dem::parse_scene(with(minimal_hertz(), {{"particles.colour", "red"}}));
   EXPECT_FALSE(result.scene.has_value());
-  EXPECT_THAT(result.errors, ElementsAre(AllOf(Field(&dem::FieldError::key, "particles.colour"),
-                                               Field(&dem::FieldError::message,
-                                                     HasSubstr("unknown")))));
+  EXPECT_THAT(result.errors,
+              ElementsAre(AllOf(Field(&dem::FieldError::key, "particles.colour"),
+                                Field(&dem::FieldError::message, HasSubstr("unknown")))));
 }
 
 TEST(SceneKeys, ThreeMissingRequiredKeysAllReported) {
@@ -286,17 +289,15 @@ TEST(SceneKeys, ThreeMissingRequiredKeysAllReported) {
 TEST(SceneKeys, EmptyMappingReportsEveryRequiredKey) {
   const hopper::SceneFileResult result = hopper::read_scene_text("{}\n", "test.yaml");
   EXPECT_FALSE(result.scene.has_value());
-  EXPECT_THAT(result.errors,
-              UnorderedElementsAre(HasSubstr("particles.count: missing"),
-                                   HasSubstr("particles.diameter_m: missing"),
-                                   HasSubstr("particles.density_kg_m3: missing"),
-                                   HasSubstr("hopper.bin_width_m: missing"),
-                                   HasSubstr("hopper.bin_height_m: missing"),
-                                   HasSubstr("hopper.outlet_width_m: missing"),
-                                   HasSubstr("hopper.half_angle_deg: missing"),
-                                   HasSubstr("hopper.thickness_m: missing"),
-                                   // The default contact model needs a Young's modulus too.
-                                   HasSubstr("material.youngs_modulus_pa: missing")));
+  EXPECT_THAT(
+      result.errors,
+      UnorderedElementsAre(
+          HasSubstr("particles.count: missing"), HasSubstr("particles.diameter_m: missing"),
+          HasSubstr("particles.density_kg_m3: missing"), HasSubstr("hopper.bin_width_m: missing"),
+          HasSubstr("hopper.bin_height_m: missing"), HasSubstr("hopper.outlet_width_m: missing"),
+          HasSubstr("hopper.half_angle_deg: missing"), HasSubstr("hopper.thickness_m: missing"),
+          // The default contact model needs a Young's modulus too.
+          HasSubstr("material.youngs_modulus_pa: missing")));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -316,17 +317,16 @@ TEST(SceneNumbers, NonNumericTextRefused) {
 // The header promises that every message names the allowed range (FieldError::message).
 TEST(SceneNumbers, NonNumericTextMessageNamesTheRange) {
   EXPECT_THAT(errors_of(with(minimal_hertz(), {{"particles.diameter_m", "2 mm"}})),
-              ElementsAre(AllOf(HasSubstr("particles.diameter_m: '2 mm'"),
-                                HasSubstr("(0, 1] m"))));
+              ElementsAre(AllOf(HasSubstr("particles.diameter_m: '2 mm'"), HasSubstr("(0, 1] m"))));
 }
 
 TEST(SceneNumbers, NanAndInfinityRefused) {
-  for (const std::string text : {"nan", "NaN", ".nan", "inf", "-inf", ".inf", "infinity",
-                                 "1e999"}) {
+  for (const std::string text :
+       {"nan", "NaN", ".nan", "inf", "-inf", ".inf", "infinity", "1e999"}) {
     SCOPED_TRACE(text);
-    EXPECT_THAT(errors_of(with(minimal_hertz(), {{"particles.density_kg_m3", text}})),
-                ElementsAre(HasSubstr("particles.density_kg_m3: '" + text +
-                                      "' is not a finite number")));
+    EXPECT_THAT(
+        errors_of(with(minimal_hertz(), {{"particles.density_kg_m3", text}})),
+        ElementsAre(HasSubstr("particles.density_kg_m3: '" + text + "' is not a finite number")));
   }
 }
 
@@ -380,7 +380,8 @@ INSTANTIATE_TEST_SUITE_P(
     SceneBounds, SceneRange,
     ::testing::Values(
         // Below the lower bound.
-        OutOfRange{"particles.diameter_m", "-0.002", "-0.002 is outside the allowed range (0, 1] m"},
+        OutOfRange{"particles.diameter_m", "-0.002",
+                   "-0.002 is outside the allowed range (0, 1] m"},
         OutOfRange{"particles.density_kg_m3", "-2500",
                    "-2500 is outside the allowed range (0, 100000] kg/m^3"},
         OutOfRange{"particles.count", "0", "0 is outside the allowed range [1, 2000000]"},
@@ -406,7 +407,8 @@ INSTANTIATE_TEST_SUITE_P(
         OutOfRange{"particles.count", "2000001",
                    "2000001 is outside the allowed range [1, 2000000]"},
         OutOfRange{"particles.diameter_spread", "0.6", "0.6 is outside the allowed range [0, 0.5]"},
-        OutOfRange{"hopper.half_angle_deg", "90.5", "90.5 is outside the allowed range (0, 90] deg"},
+        OutOfRange{"hopper.half_angle_deg", "90.5",
+                   "90.5 is outside the allowed range (0, 90] deg"},
         OutOfRange{"material.particle_wall.restitution", "1.1",
                    "1.1 is outside the allowed range (0, 1]"},
         OutOfRange{"material.particle_wall.rolling_friction", "2",
@@ -415,8 +417,7 @@ INSTANTIATE_TEST_SUITE_P(
         OutOfRange{"hopper.bin_height_m", "101", "101 is outside the allowed range (0, 100] m"},
         // Exclusive upper bound hit exactly.
         OutOfRange{"material.poisson_ratio", "0.5", "0.5 is outside the allowed range [0, 0.5)"},
-        OutOfRange{"discharge.steady_window_start", "1",
-                   "1 is outside the allowed range [0, 1)"}),
+        OutOfRange{"discharge.steady_window_start", "1", "1 is outside the allowed range [0, 1)"}),
     [](const ::testing::TestParamInfo<OutOfRange>& info) {
       std::string name = std::to_string(info.index) + "_" + info.param.key;
       for (char& c : name) {
@@ -479,7 +480,8 @@ TEST(SceneBounds, SeedRangeIsPrintedExactly) {
 // Integers are read through a double, so 2^53 + 1 rounds to 2^53 and is accepted (as a different
 // seed) although it is above the upper bound.
 TEST(SceneBounds, SeedAboveTwoToTheFiftyThreeRefused) {
-  const hopper::SceneFileResult result = read(with(minimal_hertz(), {{"seed", "9007199254740993"}}));
+  const hopper::SceneFileResult result =
+      read(with(minimal_hertz(), {{"seed", "9007199254740993"}}));
   EXPECT_THAT(result.errors, Contains(HasSubstr("seed: ")));
   if (result.scene) {
     EXPECT_EQ(result.scene->seed, 9007199254740993) << "the seed read is not the seed written";
@@ -539,8 +541,8 @@ TEST(SceneCrossField, OutletEqualToDiameterRefused) {
 
 TEST(SceneCrossField, OutletComparedWithTheLargestDiameterOfASpread) {
   // d_max = 0.002 * 1.2 = 0.0024 m; the thickness is raised to keep the periodic rule quiet.
-  const Keys spread = with(minimal_hertz(), {{"particles.diameter_spread", "0.2"},
-                                             {"hopper.thickness_m", "0.006"}});
+  const Keys spread = with(minimal_hertz(),
+                           {{"particles.diameter_spread", "0.2"}, {"hopper.thickness_m", "0.006"}});
   EXPECT_THAT(errors_of(with(spread, {{"hopper.outlet_width_m", "0.0022"}})),
               ElementsAre(HasSubstr("hopper.outlet_width_m: 0.0022 m is not wider than the largest "
                                     "particle diameter 0.0024 m")));
@@ -639,10 +641,10 @@ TEST(SceneCrossField, HertzTimeStepFractionAboveLimitRefused) {
   EXPECT_THAT(dt_s, DoubleNear(0.41 * t_r, 1e-9 * t_r));
 
   EXPECT_THAT(errors_of(with(minimal_hertz(), {{"numerics.time_step_fraction", "0.41"}})),
-              ElementsAre(AllOf(HasSubstr("numerics.time_step_fraction: 0.41 gives dt = " +
-                                          number(dt_s) + " s"),
-                                HasSubstr("above the stability limit " + number(limit_s) + " s"),
-                                HasSubstr("Rayleigh"))));
+              ElementsAre(AllOf(
+                  HasSubstr("numerics.time_step_fraction: 0.41 gives dt = " + number(dt_s) + " s"),
+                  HasSubstr("above the stability limit " + number(limit_s) + " s"),
+                  HasSubstr("Rayleigh"))));
 }
 
 TEST(SceneCrossField, LinearTimeStepFractionAboveLimitRefused) {
@@ -662,10 +664,10 @@ TEST(SceneCrossField, LinearTimeStepFractionAboveLimitRefused) {
   EXPECT_THAT(dt_s, DoubleNear(0.21 * t_c, 1e-9 * t_c));
 
   EXPECT_THAT(errors_of(with(minimal_linear(), {{"numerics.time_step_fraction", "0.21"}})),
-              ElementsAre(AllOf(HasSubstr("numerics.time_step_fraction: 0.21 gives dt = " +
-                                          number(dt_s) + " s"),
-                                HasSubstr("above the stability limit " + number(limit_s) + " s"),
-                                HasSubstr("contact time"))));
+              ElementsAre(AllOf(
+                  HasSubstr("numerics.time_step_fraction: 0.21 gives dt = " + number(dt_s) + " s"),
+                  HasSubstr("above the stability limit " + number(limit_s) + " s"),
+                  HasSubstr("contact time"))));
   // 0.3 is below the Hertz limit but above the linear one.
   EXPECT_THAT(errors_of(with(minimal_linear(), {{"numerics.time_step_fraction", "0.3"}})),
               ElementsAre(HasSubstr("numerics.time_step_fraction: 0.3 gives dt")));
@@ -708,13 +710,14 @@ TEST(SceneCrossField, SeveralFieldErrorsReportedAtOnce) {
                                      {"material.contact_model", "hertz"},
                                      {"hopper.outlet_widht_m", "0.01"}});
   keys.erase("particles.density_kg_m3");
-  EXPECT_THAT(errors_of(keys),
-              UnorderedElementsAre(HasSubstr("material.particle_particle.restitution: 2 is outside"),
-                                   HasSubstr("particles.count: 10.5 is not a whole number"),
-                                   HasSubstr("hopper.half_angle_deg: 0 is outside"),
-                                   HasSubstr("material.contact_model: 'hertz' is not one of"),
-                                   HasSubstr("hopper.outlet_widht_m: unknown key"),
-                                   HasSubstr("particles.density_kg_m3: missing")));
+  EXPECT_THAT(
+      errors_of(keys),
+      UnorderedElementsAre(HasSubstr("material.particle_particle.restitution: 2 is outside"),
+                           HasSubstr("particles.count: 10.5 is not a whole number"),
+                           HasSubstr("hopper.half_angle_deg: 0 is outside"),
+                           HasSubstr("material.contact_model: 'hertz' is not one of"),
+                           HasSubstr("hopper.outlet_widht_m: unknown key"),
+                           HasSubstr("particles.density_kg_m3: missing")));
 }
 
 // "Reports all problems at once" (scene.hpp): an error in one key must not hide a cross-field
@@ -731,7 +734,9 @@ TEST(SceneCrossField, FieldErrorDoesNotHideIndependentCrossFieldError) {
 // ---------------------------------------------------------------------------------------------
 // Canonical text: the job store's content key
 
-std::string canonical(const Keys& keys) { return dem::canonical_scene_text(*scene_of(keys)); }
+std::string canonical(const Keys& keys) {
+  return dem::canonical_scene_text(*scene_of(keys));
+}
 
 TEST(SceneCanonicalText, DefaultsWrittenOutEqualLeavingThemOut) {
   EXPECT_EQ(canonical(minimal_hertz()),
@@ -748,8 +753,10 @@ TEST(SceneCanonicalText, NameIsNotPartOfTheKey) {
 TEST(SceneCanonicalText, PresetIsTheSameSceneAsItsSettings) {
   EXPECT_EQ(canonical(with(minimal_hertz(), {{"fidelity", "fast"}})),
             canonical(with(minimal_hertz(), {{"numerics.time_step_fraction", "0.4"}})));
-  EXPECT_EQ(canonical(minimal_hertz()), canonical(with(minimal_hertz(), {{"fidelity", "balanced"}})));
-  EXPECT_NE(canonical(minimal_hertz()), canonical(with(minimal_hertz(), {{"fidelity", "accurate"}})));
+  EXPECT_EQ(canonical(minimal_hertz()),
+            canonical(with(minimal_hertz(), {{"fidelity", "balanced"}})));
+  EXPECT_NE(canonical(minimal_hertz()),
+            canonical(with(minimal_hertz(), {{"fidelity", "accurate"}})));
 }
 
 TEST(SceneCanonicalText, AnyChangedValueChangesTheText) {
@@ -785,8 +792,9 @@ namespace {
 TEST(SceneCrossField, InclinedWallsAboveTheBinRefused) {
   // (40 - 10) / 2 mm over tan(10 deg): 85 mm of incline in an 80 mm bin.
   EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.half_angle_deg", "10"}})),
-              ElementsAre(AllOf(HasSubstr("hopper.half_angle_deg: 10 deg gives inclined walls 0.08507 m high"),
-                                HasSubstr("not below hopper.bin_height_m = 0.08 m"))));
+              ElementsAre(AllOf(
+                  HasSubstr("hopper.half_angle_deg: 10 deg gives inclined walls 0.08507 m high"),
+                  HasSubstr("not below hopper.bin_height_m = 0.08 m"))));
   EXPECT_THAT(errors_of(with(minimal_hertz(), {{"hopper.half_angle_deg", "11"}})), IsEmpty());
 }
 
@@ -799,9 +807,10 @@ TEST(SceneCrossField, BinOfMoreGridCellsThanTheIndexHoldsRefused) {
                                            {"hopper.thickness_m", "10"},
                                            {"hopper.outlet_width_m", "1"},
                                            {"particles.diameter_m", "0.001"}});
-  EXPECT_THAT(errors_of(huge),
-              ElementsAre(AllOf(HasSubstr("particles.diameter_m: 0.001 m is too small for this hopper"),
-                                HasSubstr("neighbour grid indexes at most 2.147e+09"))));
+  EXPECT_THAT(
+      errors_of(huge),
+      ElementsAre(AllOf(HasSubstr("particles.diameter_m: 0.001 m is too small for this hopper"),
+                        HasSubstr("neighbour grid indexes at most 2.147e+09"))));
   // 1 m x 1 m x 0.1 m over 1 mm: 1.0e8 cells, allowed.
   EXPECT_THAT(errors_of(with(huge, {{"hopper.bin_width_m", "1"},
                                     {"hopper.bin_height_m", "1"},

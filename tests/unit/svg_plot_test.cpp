@@ -398,7 +398,8 @@ TEST(SvgPlotLegend, GoesInsideInACornerTheDataLeavesFree) {
   }
 }
 
-// Markers on every point of an 11 x 11 grid: data in every corner, so a legend goes beside the plot.
+// Markers on every point of an 11 x 11 grid: data in every corner, so a legend goes beside the
+// plot.
 Series grid_of_markers(const std::string& label) {
   std::vector<double> x, y;
   for (int i = 0; i <= 10; ++i) {
@@ -438,7 +439,8 @@ TEST(SvgPlotText, ALongTitleStaysInsideTheDocumentBesideAnOutsideLegend) {
   Figure figure;
   figure.title = "Discharge rate vs outlet width, Beverloo fit per Bond number";
   figure.series.push_back(grid_of_markers("Bo = 3.51, V/Vp 0.01 (runs)"));
-  figure.series.push_back(series_of({0, 10}, {0, 10}, Series::Style::line, "Bo = 3.51, V/Vp 0.01: C = 1.181"));
+  figure.series.push_back(
+      series_of({0, 10}, {0, 10}, Series::Style::line, "Bo = 3.51, V/Vp 0.01: C = 1.181"));
   const std::string svg = hopper::plot::render_svg(figure);
   const Box frame = rect_after(svg, "<g class=\"frame\"");
   ASSERT_LT(frame.right, 500);  // the legend is beside the plot

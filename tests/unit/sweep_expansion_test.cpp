@@ -2,8 +2,11 @@
 // a fixed order, each validated by the solver's schema; the axes themselves, the server's limits
 // and the alternative keys (Bond number or surface tension, content or volume ratio) are checked,
 // and each distinct problem is reported once. Also the scene hash that keys jobs and results.
+#include "wire/sweep_expansion.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <openssl/evp.h>
 
 #include <cctype>
 #include <optional>
@@ -13,14 +16,11 @@
 #include <utility>
 #include <vector>
 
-#include <openssl/evp.h>
-
-#include "minimal_scene.hpp"
 #include "dem/scene.hpp"
 #include "hopper/v1/service.pb.h"
+#include "minimal_scene.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/scene_hash.hpp"
-#include "wire/sweep_expansion.hpp"
 
 namespace {
 
@@ -33,7 +33,9 @@ using ::testing::StartsWith;
 
 using Parameters = std::vector<std::pair<std::string, double>>;
 
-dem::RawScene minimal_keys() { return hopper_test::minimal_scene_keys(); }
+dem::RawScene minimal_keys() {
+  return hopper_test::minimal_scene_keys();
+}
 
 dem::RawScene wet_keys() {
   dem::RawScene keys = minimal_keys();
@@ -103,8 +105,8 @@ TEST(SweepExpansionGrid, TwoByThreeGivesSixJobsLastAxisFastest) {
   ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   EXPECT_FALSE(out.over_limit);
   ASSERT_THAT(out.jobs, SizeIs(6));
-  const std::vector<std::pair<double, double>> expected = {
-      {0.008, 30}, {0.008, 45}, {0.008, 60}, {0.012, 30}, {0.012, 45}, {0.012, 60}};
+  const std::vector<std::pair<double, double>> expected = {{0.008, 30}, {0.008, 45}, {0.008, 60},
+                                                           {0.012, 30}, {0.012, 45}, {0.012, 60}};
   for (std::size_t i = 0; i < expected.size(); ++i) {
     SCOPED_TRACE("job " + std::to_string(i));
     const wire::ExpandedJob& job = out.jobs[i];
@@ -125,10 +127,10 @@ TEST(SweepExpansionGrid, TwoByThreeGivesSixJobsLastAxisFastest) {
 
 // UNSPECIFIED is documented as GRID.
 TEST(SweepExpansionGrid, UnspecifiedCombinationIsAGrid) {
-  const wire::SweepExpansion out = expand(
-      spec_of(minimal_keys(),
-              {axis("hopper.outlet_width_m", {0.008, 0.012}), axis("hopper.half_angle_deg", {30, 45})},
-              hopper::v1::COMBINATION_UNSPECIFIED));
+  const wire::SweepExpansion out = expand(spec_of(
+      minimal_keys(),
+      {axis("hopper.outlet_width_m", {0.008, 0.012}), axis("hopper.half_angle_deg", {30, 45})},
+      hopper::v1::COMBINATION_UNSPECIFIED));
   ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   EXPECT_THAT(out.jobs, SizeIs(4));
 }
@@ -144,11 +146,11 @@ TEST(SweepExpansionGrid, NoAxesGivesTheBaseAsOneJob) {
 
 // LIST zips the axes: job i takes the i-th value of every axis.
 TEST(SweepExpansionList, ListZipsTheAxes) {
-  const wire::SweepExpansion out = expand(
-      spec_of(minimal_keys(),
-              {axis("hopper.outlet_width_m", {0.008, 0.01, 0.012}),
-               axis("hopper.half_angle_deg", {30, 45, 60})},
-              hopper::v1::LIST));
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(),
+                     {axis("hopper.outlet_width_m", {0.008, 0.01, 0.012}),
+                      axis("hopper.half_angle_deg", {30, 45, 60})},
+                     hopper::v1::LIST));
   ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(3));
   EXPECT_EQ(out.jobs[0].parameters,
@@ -162,11 +164,11 @@ TEST(SweepExpansionList, ListZipsTheAxes) {
 }
 
 TEST(SweepExpansionList, UnequalLengthsAreRefusedNamingBothAxes) {
-  const wire::SweepExpansion out = expand(
-      spec_of(minimal_keys(),
-              {axis("hopper.outlet_width_m", {0.008, 0.01, 0.012}),
-               axis("hopper.half_angle_deg", {30, 45})},
-              hopper::v1::LIST));
+  const wire::SweepExpansion out =
+      expand(spec_of(minimal_keys(),
+                     {axis("hopper.outlet_width_m", {0.008, 0.01, 0.012}),
+                      axis("hopper.half_angle_deg", {30, 45})},
+                     hopper::v1::LIST));
   EXPECT_THAT(out.jobs, IsEmpty());
   EXPECT_FALSE(out.over_limit);
   ASSERT_THAT(out.errors, SizeIs(1));
@@ -181,7 +183,8 @@ TEST(SweepExpansionList, UnequalLengthsAreRefusedNamingBothAxes) {
 TEST(SweepExpansionAxes, FractionalSeedOrParticleCountIsRefused) {
   for (const std::string key : {"seed", "particles.count"}) {
     SCOPED_TRACE(key);
-    const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis(key, {100, 150.5, 200})}));
+    const wire::SweepExpansion out =
+        expand(spec_of(minimal_keys(), {axis(key, {100, 150.5, 200})}));
     EXPECT_THAT(out.jobs, IsEmpty());
     ASSERT_THAT(out.errors, SizeIs(1));
     EXPECT_EQ(out.errors[0].key, "axes[0].values[1]");
@@ -221,15 +224,14 @@ TEST(SweepExpansionAxes, UnknownAxisKeyIsRefusedListingTheAllowedKeys) {
 // The documented set of axis keys (service.proto, Axis.key).
 TEST(SweepExpansionAxes, AxisKeysAreTheDocumentedOnes) {
   const std::vector<std::string>& keys = wire::sweep_axis_keys();
-  EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()),
-            (std::set<std::string>{"hopper.outlet_width_m", "hopper.half_angle_deg",
-                                   "liquid.bond_number", "liquid.surface_tension_n_m",
-                                   "liquid.content", "liquid.volume_ratio", "seed",
-                                   "numerics.time_step_fraction", "numerics.neighbor_skin_m",
-                                   "material.youngs_modulus_pa", "material.normal_stiffness_n_m",
-                                   "hopper.thickness_m", "hopper.thickness_boundary",
-                                   "particles.count", "discharge.steady_window_start",
-                                   "discharge.steady_window_end"}));
+  EXPECT_EQ(
+      std::set<std::string>(keys.begin(), keys.end()),
+      (std::set<std::string>{"hopper.outlet_width_m", "hopper.half_angle_deg", "liquid.bond_number",
+                             "liquid.surface_tension_n_m", "liquid.content", "liquid.volume_ratio",
+                             "seed", "numerics.time_step_fraction", "numerics.neighbor_skin_m",
+                             "material.youngs_modulus_pa", "material.normal_stiffness_n_m",
+                             "hopper.thickness_m", "hopper.thickness_boundary", "particles.count",
+                             "discharge.steady_window_start", "discharge.steady_window_end"}));
 }
 
 // The thickness boundary is an enumerated key: its axis carries the positions of its names, 0
@@ -243,7 +245,8 @@ TEST(SweepExpansionAxes, ThicknessBoundaryIsAnAxisOfNamedValues) {
   EXPECT_EQ(out.jobs[0].resolved.hopper.thickness_boundary, dem::ThicknessBoundary::periodic);
   EXPECT_EQ(out.jobs[1].resolved.hopper.thickness_boundary, dem::ThicknessBoundary::walls);
   EXPECT_NE(out.jobs[0].scene_hash, out.jobs[1].scene_hash);
-  EXPECT_THAT(wire::axis_value_names("hopper.thickness_boundary"), ElementsAre("periodic", "walls"));
+  EXPECT_THAT(wire::axis_value_names("hopper.thickness_boundary"),
+              ElementsAre("periodic", "walls"));
   EXPECT_EQ(wire::axis_value_of_name("hopper.thickness_boundary", "walls"), 1.0);
   EXPECT_EQ(wire::axis_value_of_name("hopper.thickness_boundary", "wall"), std::nullopt);
   EXPECT_EQ(wire::axis_value_of_name("hopper.thickness_m", "walls"), std::nullopt);
@@ -257,8 +260,9 @@ TEST(SweepExpansionAxes, ThicknessBoundaryIsAnAxisOfNamedValues) {
     EXPECT_THAT(refused.jobs, IsEmpty());
     ASSERT_THAT(refused.errors, SizeIs(1)) << bad;
     EXPECT_EQ(refused.errors[0].key, "axes[0].values[0]");
-    EXPECT_THAT(refused.errors[0].message,
-                HasSubstr("is not a valid hopper.thickness_boundary; one of 0 (periodic), 1 (walls)"));
+    EXPECT_THAT(
+        refused.errors[0].message,
+        HasSubstr("is not a valid hopper.thickness_boundary; one of 0 (periodic), 1 (walls)"));
   }
 }
 
@@ -266,8 +270,9 @@ TEST(SweepExpansionAxes, ThicknessBoundaryIsAnAxisOfNamedValues) {
 // solver's schema: a time-step fraction above the Hertz cap is refused naming the job.
 TEST(SweepExpansionAxes, NumericalSettingsAreAxesCheckedByTheSchema) {
   const wire::SweepExpansion ok = expand(spec_of(
-      minimal_keys(), {axis("numerics.time_step_fraction", {0.1, 0.4}),
-                       axis("material.youngs_modulus_pa", {1e7, 6.3e10}), axis("particles.count", {50, 100})},
+      minimal_keys(),
+      {axis("numerics.time_step_fraction", {0.1, 0.4}),
+       axis("material.youngs_modulus_pa", {1e7, 6.3e10}), axis("particles.count", {50, 100})},
       hopper::v1::LIST));
   ASSERT_THAT(ok.errors, IsEmpty()) << text_of(ok.errors);
   ASSERT_THAT(ok.jobs, SizeIs(2));
@@ -305,9 +310,9 @@ TEST(SweepExpansionAxes, AxisWithoutValuesIsRefused) {
 // Limits of the server
 
 TEST(SweepExpansionLimits, MoreThanMaxJobsIsRefusedAsOverLimit) {
-  const hopper::v1::SweepSpec spec =
-      spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008, 0.012}),
-                               axis("hopper.half_angle_deg", {30, 45, 60})});
+  const hopper::v1::SweepSpec spec = spec_of(
+      minimal_keys(),
+      {axis("hopper.outlet_width_m", {0.008, 0.012}), axis("hopper.half_angle_deg", {30, 45, 60})});
   wire::SweepLimits limits;
   limits.max_jobs = 5;
   const wire::SweepExpansion out = expand(spec, limits);
@@ -387,7 +392,8 @@ TEST(SweepExpansionLiquid, SurfaceTensionAxisReplacesTheBaseBondNumber) {
 
 // Bo = 0 is the dry limit: every liquid key goes, so the job runs the dry kernel.
 TEST(SweepExpansionLiquid, BondNumberZeroMakesTheJobDry) {
-  const wire::SweepExpansion out = expand(spec_of(wet_keys(), {axis("liquid.bond_number", {0, 1})}));
+  const wire::SweepExpansion out =
+      expand(spec_of(wet_keys(), {axis("liquid.bond_number", {0, 1})}));
   ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   ASSERT_THAT(out.jobs, SizeIs(2));
   EXPECT_FALSE(out.jobs[0].resolved.liquid.wet);
@@ -409,9 +415,8 @@ TEST(SweepExpansionLiquid, BondNumberZeroIsDryWhateverTheAxisOrder) {
   const hopper::v1::Axis content = axis("liquid.content", {0.001, 0.002});
   for (const bool bond_first : {false, true}) {
     SCOPED_TRACE(bond_first ? "bond axis first" : "content axis first");
-    const wire::SweepExpansion out =
-        expand(spec_of(wet_keys(), bond_first ? std::vector{bond, content}
-                                              : std::vector{content, bond}));
+    const wire::SweepExpansion out = expand(
+        spec_of(wet_keys(), bond_first ? std::vector{bond, content} : std::vector{content, bond}));
     EXPECT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
     ASSERT_THAT(out.jobs, SizeIs(4));
     for (const wire::ExpandedJob& job : out.jobs) {
@@ -481,9 +486,8 @@ TEST(SweepExpansionErrors, ErrorOfASweepWithoutAxesNamesTheBaseScene) {
 
 // Warnings (valid but outside a model's fitted range) do not stop the sweep.
 TEST(SweepExpansionErrors, WarningsAreReportedOnceAndKeepTheJobs) {
-  const wire::SweepExpansion out =
-      expand(spec_of(wet_keys(), {axis("liquid.content", {0.06}),
-                                  axis("hopper.half_angle_deg", {30, 60})}));
+  const wire::SweepExpansion out = expand(spec_of(
+      wet_keys(), {axis("liquid.content", {0.06}), axis("hopper.half_angle_deg", {30, 60})}));
   ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
   EXPECT_THAT(out.jobs, SizeIs(2));
   EXPECT_THAT(keys_of(out.warnings), ElementsAre("liquid.content"));

@@ -1,12 +1,12 @@
 // Sweep files: the YAML front of SweepSpec, checked by the server's own expansion.
+#include "sweep_file.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include "sweep_file.hpp"
 
 namespace {
 
@@ -56,12 +56,14 @@ TEST_F(SweepFile, ListCombinationZipsTheAxes) {
 
 // An enumerated key is written by its names; the spec carries their positions.
 TEST_F(SweepFile, ThicknessBoundaryIsGivenByName) {
-  const auto result = read("scene: base.yaml\naxes:\n  hopper.thickness_boundary: [walls, periodic]\n");
+  const auto result =
+      read("scene: base.yaml\naxes:\n  hopper.thickness_boundary: [walls, periodic]\n");
   ASSERT_THAT(result.errors, IsEmpty());
   EXPECT_EQ(result.jobs, 2u);
   EXPECT_THAT(result.spec->axes(0).values(), ElementsAre(1.0, 0.0));
   EXPECT_THAT(read("scene: base.yaml\naxes:\n  hopper.thickness_boundary: [walls, 1]\n").errors,
-              ElementsAre(HasSubstr(":3: axes.hopper.thickness_boundary: '1' is not one of periodic, walls")));
+              ElementsAre(HasSubstr(
+                  ":3: axes.hopper.thickness_boundary: '1' is not one of periodic, walls")));
 }
 
 TEST_F(SweepFile, ProblemsNameTheLineAndTheKey) {
@@ -72,8 +74,9 @@ TEST_F(SweepFile, ProblemsNameTheLineAndTheKey) {
   EXPECT_THAT(read("scene: base.yaml\naxes:\n  seed: [1, two]\n").errors,
               ElementsAre(HasSubstr(":3: axes.seed: 'two' is not a number")));
   EXPECT_THAT(read("axes:\n  seed: [1]\n").errors, ElementsAre(HasSubstr("scene: missing")));
-  EXPECT_THAT(read("scene: nowhere.yaml\n").errors,
-              ElementsAre(HasSubstr("scene: " + (dir_ / "nowhere.yaml").string() + ": no such file")));
+  EXPECT_THAT(
+      read("scene: nowhere.yaml\n").errors,
+      ElementsAre(HasSubstr("scene: " + (dir_ / "nowhere.yaml").string() + ": no such file")));
 }
 
 // Found by the sweep-file fuzzer: a key that is a list or a mapping threw out of the reader and
@@ -89,7 +92,8 @@ TEST_F(SweepFile, InvalidJobIsRefusedWithTheServersMessage) {
   const auto result = read("scene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.001]\n");
   EXPECT_FALSE(result.spec.has_value());
   ASSERT_EQ(result.errors.size(), 1u);
-  EXPECT_THAT(result.errors[0], HasSubstr("hopper.outlet_width_m: job (hopper.outlet_width_m = 0.001)"));
+  EXPECT_THAT(result.errors[0],
+              HasSubstr("hopper.outlet_width_m: job (hopper.outlet_width_m = 0.001)"));
 }
 
 TEST(ShippedSweeps, EverySweepFileIsValid) {

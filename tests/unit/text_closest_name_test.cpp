@@ -12,10 +12,10 @@ namespace {
 TEST(EditDistance, CountsInsertionsDeletionsReplacementsAndSwaps) {
   EXPECT_EQ(text::edit_distance("", ""), 0u);
   EXPECT_EQ(text::edit_distance("seed", "seed"), 0u);
-  EXPECT_EQ(text::edit_distance("sed", "seed"), 1u);      // one insertion
-  EXPECT_EQ(text::edit_distance("seeds", "seed"), 1u);    // one deletion
-  EXPECT_EQ(text::edit_distance("seef", "seed"), 1u);     // one replacement
-  EXPECT_EQ(text::edit_distance("widht", "width"), 1u);   // one swap of neighbours
+  EXPECT_EQ(text::edit_distance("sed", "seed"), 1u);     // one insertion
+  EXPECT_EQ(text::edit_distance("seeds", "seed"), 1u);   // one deletion
+  EXPECT_EQ(text::edit_distance("seef", "seed"), 1u);    // one replacement
+  EXPECT_EQ(text::edit_distance("widht", "width"), 1u);  // one swap of neighbours
   EXPECT_EQ(text::edit_distance("kitten", "sitting"), 3u);
   EXPECT_EQ(text::edit_distance("", "abc"), 3u);
 }

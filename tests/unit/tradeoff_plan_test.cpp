@@ -159,8 +159,8 @@ TEST(TradeoffPlan, KnobsThatAreNotNumericalSettingsOrNotNumbersAreRefused) {
 // interval, the Pareto front through its settings in order of cost, and the tolerance band.
 TEST(TradeoffFigure, ShowsEverySettingTheParetoFrontAndTheTolerance) {
   using Setting = analysis::TradeoffSetting;
-  const Setting fine{{"numerics.time_step_fraction", 0.1}}, base{{"numerics.time_step_fraction", 0.2}},
-      coarse{{"numerics.time_step_fraction", 0.4}};
+  const Setting fine{{"numerics.time_step_fraction", 0.1}},
+      base{{"numerics.time_step_fraction", 0.2}}, coarse{{"numerics.time_step_fraction", 0.4}};
   std::vector<analysis::TradeoffRun> runs;
   for (double noise : {-0.001, 0.0, 0.001}) {
     runs.push_back({base, 0.100 + noise, 20, 1e6});
@@ -178,8 +178,8 @@ TEST(TradeoffFigure, ShowsEverySettingTheParetoFrontAndTheTolerance) {
   EXPECT_NEAR(settings.y[0], 0, 1e-9);
   EXPECT_NEAR(settings.y[1], -3, 1e-9);  // 0.097 against 0.100
   EXPECT_NEAR(settings.y[2], 0, 1e-9);
-  EXPECT_THAT(settings.point_labels,
-              ElementsAre("0: time_step_fraction=0.2", "1: time_step_fraction=0.4", "2: reference"));
+  EXPECT_THAT(settings.point_labels, ElementsAre("0: time_step_fraction=0.2",
+                                                 "1: time_step_fraction=0.4", "2: reference"));
   ASSERT_EQ(settings.y_error.size(), 3u);
   EXPECT_NEAR(settings.y_error[0], 100 * *report.settings[0].deviation_ci95_half_width, 1e-9);
   // Cheapest first: the 10 s setting (-3%), then the 20 s one (0%); the 40 s reference is no
@@ -202,7 +202,8 @@ TEST(TradeoffFigure, ShowsEverySettingTheParetoFrontAndTheTolerance) {
 // cost, labelled by the window it changes, and the tolerance band still has a width to show.
 TEST(TradeoffFigure, AStudyOfOneCostStillShowsItsToleranceBand) {
   using Setting = analysis::TradeoffSetting;
-  const Setting own{{"discharge.steady_window_end", 0.8}}, shorter{{"discharge.steady_window_end", 0.6}};
+  const Setting own{{"discharge.steady_window_end", 0.8}},
+      shorter{{"discharge.steady_window_end", 0.6}};
   std::vector<analysis::TradeoffRun> runs;
   for (std::int64_t seed = 1; seed <= 2; ++seed) {
     runs.push_back({own, 0.100 + 0.001 * seed, 20, 1e6, seed});
@@ -210,9 +211,11 @@ TEST(TradeoffFigure, AStudyOfOneCostStillShowsItsToleranceBand) {
   }
   analysis::TradeoffOptions options;
   options.reference = 0;
-  const hopper::plot::Figure figure = hopper::tradeoff_figure(analysis::report_tradeoff(runs, options), "window");
+  const hopper::plot::Figure figure =
+      hopper::tradeoff_figure(analysis::report_tradeoff(runs, options), "window");
   EXPECT_THAT(figure.series[0].x, ElementsAre(20, 20));
-  EXPECT_THAT(figure.series[0].point_labels, ElementsAre("0: reference", "1: steady_window_end=0.6"));
+  EXPECT_THAT(figure.series[0].point_labels,
+              ElementsAre("0: reference", "1: steady_window_end=0.6"));
   const hopper::plot::Series& band = figure.series[2];
   EXPECT_LT(band.x.front(), 20);
   EXPECT_GT(band.x[1], 20);

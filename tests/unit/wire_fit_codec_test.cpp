@@ -107,7 +107,8 @@ TEST(WireFitToProto, EverySeriesCandidateAndNoteArrivesUnchanged) {
     EXPECT_EQ(to.bulk_density_kg_m3(), kRho);
     ASSERT_TRUE(from.beverloo.fit && to.has_beverloo());
     expect_same(from.beverloo.fit->discharge_coefficient, to.beverloo().discharge_coefficient());
-    expect_same(from.beverloo.fit->empty_annulus_coefficient, to.beverloo().empty_annulus_coefficient());
+    expect_same(from.beverloo.fit->empty_annulus_coefficient,
+                to.beverloo().empty_annulus_coefficient());
     EXPECT_EQ(to.beverloo().r_squared(), from.beverloo.fit->r_squared);
     EXPECT_EQ(to.beverloo().weighted(), from.beverloo.fit->weighted);
     ASSERT_EQ(to.points_size(), 4);
@@ -138,7 +139,8 @@ TEST(WireFitToProto, EverySeriesCandidateAndNoteArrivesUnchanged) {
   const auto& chosen = outcome.candidates[*outcome.selected];
   expect_same(chosen.fit->bond_parameter, c.candidates(c.selected()).bond_parameter());
   EXPECT_EQ(c.candidates(c.selected()).aic(), chosen.fit->aic);
-  EXPECT_THAT(c.candidates(c.selected()).residuals(), ::testing::ElementsAreArray(chosen.fit->residuals));
+  EXPECT_THAT(c.candidates(c.selected()).residuals(),
+              ::testing::ElementsAreArray(chosen.fit->residuals));
 
   EXPECT_EQ(wire.critical_angle_size(), 0);
   ASSERT_EQ(wire.notes_size(), 1);
@@ -164,9 +166,11 @@ TEST(WireFitToProto, CriticalAngleCarriesItsSpreadOverTheSeeds) {
   EXPECT_THAT(series.critical_angle_per_seed_deg(),
               ::testing::ElementsAreArray(fit.angle_series[0].critical_angle_per_seed_deg));
   ASSERT_TRUE(series.has_critical_angle_per_seed_mean_deg());
-  EXPECT_EQ(series.critical_angle_per_seed_mean_deg(), *fit.angle_series[0].critical_angle_per_seed_mean_deg);
+  EXPECT_EQ(series.critical_angle_per_seed_mean_deg(),
+            *fit.angle_series[0].critical_angle_per_seed_mean_deg);
   ASSERT_TRUE(series.has_critical_angle_ci95_half_width_deg());
-  EXPECT_EQ(series.critical_angle_ci95_half_width_deg(), *fit.angle_series[0].critical_angle_ci95_half_width_deg);
+  EXPECT_EQ(series.critical_angle_ci95_half_width_deg(),
+            *fit.angle_series[0].critical_angle_ci95_half_width_deg);
   EXPECT_EQ(series.spread_error(), "");
 }
 
@@ -183,7 +187,8 @@ TEST(WireFitToProto, RefusalsCarryTheirReasons) {
   EXPECT_FALSE(wire.has_dry_k());
   ASSERT_EQ(wire.notes_size(), static_cast<int>(fit.notes.size()));
   ASSERT_GE(wire.notes_size(), 1);
-  for (int i = 0; i < wire.notes_size(); ++i) EXPECT_EQ(wire.notes(i), fit.notes[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < wire.notes_size(); ++i)
+    EXPECT_EQ(wire.notes(i), fit.notes[static_cast<std::size_t>(i)]);
 }
 
 }  // namespace

@@ -2,35 +2,36 @@
 // (proto/wire/scene_codec.hpp): the proto and the schema name the same keys, numbers survive the
 // trip exactly, bad keys and bad text are reported with their key, and validation is the solver's.
 #include <gmock/gmock.h>
+#include <google/protobuf/descriptor.h>
 #include <gtest/gtest.h>
 
 #include <charconv>
 #include <cstdint>
 #include <map>
-#include <ostream>
 #include <optional>
+#include <ostream>
 #include <set>
 #include <string>
 #include <vector>
 
-#include <google/protobuf/descriptor.h>
-
-#include "minimal_scene.hpp"
 #include "dem/scene.hpp"
 #include "hopper/v1/scene.pb.h"
+#include "minimal_scene.hpp"
 #include "wire/scene_codec.hpp"
 
 namespace {
 
+using google::protobuf::FieldDescriptor;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 using ::testing::SizeIs;
 using ::testing::StartsWith;
-using google::protobuf::FieldDescriptor;
 
 // Only the keys without a default, plus the Young's modulus Hertz-Mindlin needs.
-dem::RawScene minimal_keys() { return hopper_test::minimal_scene_keys(); }
+dem::RawScene minimal_keys() {
+  return hopper_test::minimal_scene_keys();
+}
 
 // "key: message" lines, to show in a failure (gtest would print a FieldError as raw bytes).
 std::string text_of(const std::vector<dem::FieldError>& errors) {
@@ -117,9 +118,17 @@ TEST(WireSceneSchema, EveryWireKeyIsAnOptionalScalarOfASupportedType) {
 // decimal form, extremes of the double range, 2^53): each must come back as text that reads as the
 // identical double (or the identical whole number or string).
 TEST(WireSceneRoundTrip, EveryFieldSurvivesKeysToSceneToKeys) {
-  const std::vector<std::string> doubles = {
-      "0.1",  "1e-7", "2500", "0.30000000000000004", "5e7", "1.7976931348623157e308",
-      "2.2250738585072014e-308", "0.3333333333333333", "-3.5", "123456789.12345679", "0"};
+  const std::vector<std::string> doubles = {"0.1",
+                                            "1e-7",
+                                            "2500",
+                                            "0.30000000000000004",
+                                            "5e7",
+                                            "1.7976931348623157e308",
+                                            "2.2250738585072014e-308",
+                                            "0.3333333333333333",
+                                            "-3.5",
+                                            "123456789.12345679",
+                                            "0"};
   const std::vector<std::string> integers = {"9007199254740992", "100", "0", "-7"};
   const std::vector<std::string> strings = {"a name with spaces", "hertz_mindlin", "walls", ""};
   dem::RawScene keys;
@@ -128,9 +137,15 @@ TEST(WireSceneRoundTrip, EveryFieldSurvivesKeysToSceneToKeys) {
     const FieldDescriptor* field = wire_field(key);
     ASSERT_NE(field, nullptr) << key;
     switch (field->cpp_type()) {
-      case FieldDescriptor::CPPTYPE_DOUBLE: keys[key] = doubles[d++ % doubles.size()]; break;
-      case FieldDescriptor::CPPTYPE_INT64: keys[key] = integers[i++ % integers.size()]; break;
-      default: keys[key] = strings[s++ % strings.size()]; break;
+      case FieldDescriptor::CPPTYPE_DOUBLE:
+        keys[key] = doubles[d++ % doubles.size()];
+        break;
+      case FieldDescriptor::CPPTYPE_INT64:
+        keys[key] = integers[i++ % integers.size()];
+        break;
+      default:
+        keys[key] = strings[s++ % strings.size()];
+        break;
     }
   }
 
@@ -158,39 +173,39 @@ TEST(WireSceneRoundTrip, EveryFieldSurvivesKeysToSceneToKeys) {
 TEST(WireSceneRoundTrip, ResolvedSceneIsUnchangedByTheWire) {
   dem::RawScene keys = minimal_keys();
   for (const auto& [key, text] : dem::RawScene{
-      {"name", "round trip"},
-      {"seed", "9007199254740992"},
-      {"gravity_m_s2", "9.80665"},
-      {"particles.diameter_spread", "0.1"},
-      {"particles.density_kg_m3", "2500.0000000000005"},
-      {"material.poisson_ratio", "0.30000000000000004"},
-      {"material.particle_particle.restitution", "0.94"},
-      {"material.particle_particle.friction", "0.2"},
-      {"material.particle_particle.rolling_friction", "1e-7"},
-      {"material.particle_wall.restitution", "0.9"},
-      {"material.particle_wall.friction", "0.1"},
-      {"material.particle_wall.rolling_friction", "0.001"},
-      {"hopper.thickness_boundary", "walls"},
-      {"fill.settle_kinetic_energy_ratio", "1e-4"},
-      {"fill.max_settle_time_s", "2"},
-      {"discharge.removal_depth_m", "0.004"},
-      {"discharge.end_mass_fraction", "0.9"},
-      {"discharge.max_time_s", "30"},
-      {"discharge.jam_time_s", "1"},
-      {"discharge.steady_window_start", "0.2"},
-      {"discharge.steady_window_end", "0.8"},
-      {"numerics.time_step_fraction", "0.1"},
-      {"numerics.neighbor_skin_m", "0.0004"},
-      {"numerics.health_check_interval_steps", "200"},
-      {"numerics.max_overlap_fraction", "0.05"},
-      {"liquid.bond_number", "1"},
-      {"liquid.contact_angle_deg", "10"},
-      {"liquid.volume_ratio", "0.01"},
-      {"liquid.viscosity_pa_s", "0"},
-      {"liquid.min_gap_m", "2e-5"},
-      {"output.sample_interval_s", "0.01"},
-      {"output.vtk_interval_s", "0"},
-  }) {
+           {"name", "round trip"},
+           {"seed", "9007199254740992"},
+           {"gravity_m_s2", "9.80665"},
+           {"particles.diameter_spread", "0.1"},
+           {"particles.density_kg_m3", "2500.0000000000005"},
+           {"material.poisson_ratio", "0.30000000000000004"},
+           {"material.particle_particle.restitution", "0.94"},
+           {"material.particle_particle.friction", "0.2"},
+           {"material.particle_particle.rolling_friction", "1e-7"},
+           {"material.particle_wall.restitution", "0.9"},
+           {"material.particle_wall.friction", "0.1"},
+           {"material.particle_wall.rolling_friction", "0.001"},
+           {"hopper.thickness_boundary", "walls"},
+           {"fill.settle_kinetic_energy_ratio", "1e-4"},
+           {"fill.max_settle_time_s", "2"},
+           {"discharge.removal_depth_m", "0.004"},
+           {"discharge.end_mass_fraction", "0.9"},
+           {"discharge.max_time_s", "30"},
+           {"discharge.jam_time_s", "1"},
+           {"discharge.steady_window_start", "0.2"},
+           {"discharge.steady_window_end", "0.8"},
+           {"numerics.time_step_fraction", "0.1"},
+           {"numerics.neighbor_skin_m", "0.0004"},
+           {"numerics.health_check_interval_steps", "200"},
+           {"numerics.max_overlap_fraction", "0.05"},
+           {"liquid.bond_number", "1"},
+           {"liquid.contact_angle_deg", "10"},
+           {"liquid.volume_ratio", "0.01"},
+           {"liquid.viscosity_pa_s", "0"},
+           {"liquid.min_gap_m", "2e-5"},
+           {"output.sample_interval_s", "0.01"},
+           {"output.vtk_interval_s", "0"},
+       }) {
     keys[key] = text;
   }
   const dem::SceneParseResult direct = dem::parse_scene(keys);
@@ -215,7 +230,8 @@ TEST(WireSceneRoundTrip, SceneToKeysToSceneGivesAnEqualMessage) {
   scene.mutable_liquid()->set_bond_number(2500);
 
   hopper::v1::Scene back;
-  const std::vector<dem::FieldError> errors = wire::scene_from_keys(wire::scene_to_keys(scene), back);
+  const std::vector<dem::FieldError> errors =
+      wire::scene_from_keys(wire::scene_to_keys(scene), back);
   EXPECT_THAT(errors, IsEmpty()) << text_of(errors);
   EXPECT_EQ(back.SerializeAsString(), scene.SerializeAsString());
 }
@@ -238,10 +254,9 @@ TEST(WireSceneUnset, FieldSetToZeroIsPresent) {
   scene.set_seed(0);
   scene.mutable_particles()->set_diameter_spread(0);
   scene.mutable_material()->set_contact_model("");
-  EXPECT_EQ(wire::scene_to_keys(scene),
-            (dem::RawScene{{"seed", "0"},
-                           {"particles.diameter_spread", "0"},
-                           {"material.contact_model", ""}}));
+  EXPECT_EQ(wire::scene_to_keys(scene), (dem::RawScene{{"seed", "0"},
+                                                       {"particles.diameter_spread", "0"},
+                                                       {"material.contact_model", ""}}));
 }
 
 // An empty Liquid message gives no keys: the scene stays dry (any liquid key would make it wet).

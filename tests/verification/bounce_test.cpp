@@ -57,8 +57,7 @@ double reference_contact_time(dem::ContactModel model, double restitution) {
   if (model == dem::ContactModel::linear_spring_dashpot) {
     return linear_contact_time(kLinearStiffness, m, restitution);
   }
-  return hertz_impact(m, kRadius, effective_youngs_modulus(),
-                      std::sqrt(2 * kGravity * kDropHeight))
+  return hertz_impact(m, kRadius, effective_youngs_modulus(), std::sqrt(2 * kGravity * kDropHeight))
       .contact_time_s;
 }
 
@@ -71,8 +70,7 @@ double speed_at_contact_height(const dem::ParticleState& p, double gravity) {
 // One sphere released at height z0 with vertical velocity vz0, followed through its first
 // contact with the floor and up to its rebound apex (or, without gravity, until it has left).
 Bounce bounce(const BounceCase& c, double dt, double gravity, double z0, double vz0) {
-  dem::SystemConfig config =
-      base_config(c.model, dt, {{-0.01, -0.01, -0.005}, {0.01, 0.01, 0.03}});
+  dem::SystemConfig config = base_config(c.model, dt, {{-0.01, -0.01, -0.005}, {0.01, 0.01, 0.03}});
   config.gravity_m_s2 = gravity;
   config.particle_wall = {c.restitution, 0.0, 0.0};
   config.segment_walls = {floor_wall()};
@@ -143,18 +141,17 @@ TEST_P(BounceTest, ReboundApexIsRestitutionSquaredTimesDropHeight) {
   // The overlaps stay small (the soft-contact premise).
   EXPECT_LT(b.max_overlap_m, 0.02 * kDiameter);
 
-  std::printf("  e = %.2f: measured e = %.6f (%+.3f%%), h1/h0 = %.6f vs e^2 = %.6f (%+.3f%%), "
-              "t_c = %.4g s, max overlap %.3g d\n",
-              c.restitution, restitution, 100 * (restitution / c.restitution - 1), height_ratio,
-              expected, 100 * (height_ratio / expected - 1), b.contact_time_s,
-              b.max_overlap_m / kDiameter);
+  std::printf(
+      "  e = %.2f: measured e = %.6f (%+.3f%%), h1/h0 = %.6f vs e^2 = %.6f (%+.3f%%), "
+      "t_c = %.4g s, max overlap %.3g d\n",
+      c.restitution, restitution, 100 * (restitution / c.restitution - 1), height_ratio, expected,
+      100 * (height_ratio / expected - 1), b.contact_time_s, b.max_overlap_m / kDiameter);
 }
 
 std::string case_name(const ::testing::TestParamInfo<BounceCase>& info) {
   const std::string model =
       info.param.model == dem::ContactModel::hertz_mindlin ? "Hertz" : "Linear";
-  return model + "_e0" +
-         std::to_string(static_cast<int>(std::lround(info.param.restitution * 10)));
+  return model + "_e0" + std::to_string(static_cast<int>(std::lround(info.param.restitution * 10)));
 }
 
 INSTANTIATE_TEST_SUITE_P(

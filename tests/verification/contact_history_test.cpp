@@ -78,9 +78,10 @@ TEST(ContactHistory, FirstStepSpringHoldsOneIncrement) {
       dem::evaluate_contact(g, dem::ContactMotion{va, vb, wa, wb}, params, dt, spring);
 
   ASSERT_GT(std::abs(expected.force_on_i.y), 0);
-  std::printf("  tangential force after one step: engine %.6g N, one increment %.6g N "
-              "(ratio %.4f)\n",
-              a.force_n.y, expected.force_on_i.y, a.force_n.y / expected.force_on_i.y);
+  std::printf(
+      "  tangential force after one step: engine %.6g N, one increment %.6g N "
+      "(ratio %.4f)\n",
+      a.force_n.y, expected.force_on_i.y, a.force_n.y / expected.force_on_i.y);
   EXPECT_NEAR(a.force_n.y / expected.force_on_i.y, 1.0, 1e-9)
       << "the spring received more than one increment during the first step";
   // The normal force has no history: it matches to rounding.

@@ -47,12 +47,10 @@ struct GasRun {
 };
 
 GasRun run_gas(dem::ContactModel model, double dt, double duration_s) {
-  dem::SystemConfig config = base_config(model, dt, {{-2e-3, -2e-3, -2e-3},
-                                                     {kBoxX + 2e-3, kBoxY + 2e-3, kBoxZ + 2e-3}});
-  config.segment_walls = {{0, 0, kBoxX, 0},
-                          {kBoxX, 0, kBoxX, kBoxZ},
-                          {kBoxX, kBoxZ, 0, kBoxZ},
-                          {0, kBoxZ, 0, 0}};
+  dem::SystemConfig config =
+      base_config(model, dt, {{-2e-3, -2e-3, -2e-3}, {kBoxX + 2e-3, kBoxY + 2e-3, kBoxZ + 2e-3}});
+  config.segment_walls = {
+      {0, 0, kBoxX, 0}, {kBoxX, 0, kBoxX, kBoxZ}, {kBoxX, kBoxZ, 0, kBoxZ}, {0, kBoxZ, 0, 0}};
   config.plane_walls = {{0, 1}, {kBoxY, -1}};
   dem::ParticleSystem system(config);
 
@@ -108,10 +106,10 @@ class ElasticGas : public ::testing::TestWithParam<dem::ContactModel> {};
 TEST_P(ElasticGas, KineticEnergyIsConservedBetweenCollisions) {
   const dem::ContactModel model = GetParam();
   // dt = 0.02 t_R (Hertz: about t_c/200 at 1 m/s) or t_c/100 of a particle pair (linear).
-  const double dt = model == dem::ContactModel::hertz_mindlin
-                        ? 0.02 * rayleigh_time()
-                        : linear_contact_time(kLinearStiffness, 0.5 * sphere_mass(kRadius), 1.0) /
-                              100;
+  const double dt =
+      model == dem::ContactModel::hertz_mindlin
+          ? 0.02 * rayleigh_time()
+          : linear_contact_time(kLinearStiffness, 0.5 * sphere_mass(kRadius), 1.0) / 100;
   const GasRun r = run_gas(model, dt, 0.1);
 
   EXPECT_GE(r.min_collisions, 5) << "too dilute: some particle hardly collided";
@@ -120,12 +118,12 @@ TEST_P(ElasticGas, KineticEnergyIsConservedBetweenCollisions) {
   EXPECT_LT(std::abs(r.final_relative_error), 2e-4);
   EXPECT_LT(r.max_overlap_fraction, 0.05);
 
-  std::printf("  %zu-particle gas: %lld collisions (min %lld per particle), %lld contact-free "
-              "samples, max |dKE/KE| %.2e, final %.2e, max overlap %.3g d\n",
-              r.particles, static_cast<long long>(r.total_collisions),
-              static_cast<long long>(r.min_collisions),
-              static_cast<long long>(r.contact_free_samples), r.max_relative_error,
-              r.final_relative_error, r.max_overlap_fraction);
+  std::printf(
+      "  %zu-particle gas: %lld collisions (min %lld per particle), %lld contact-free "
+      "samples, max |dKE/KE| %.2e, final %.2e, max overlap %.3g d\n",
+      r.particles, static_cast<long long>(r.total_collisions),
+      static_cast<long long>(r.min_collisions), static_cast<long long>(r.contact_free_samples),
+      r.max_relative_error, r.final_relative_error, r.max_overlap_fraction);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothModels, ElasticGas,
@@ -136,13 +134,12 @@ INSTANTIATE_TEST_SUITE_P(BothModels, ElasticGas,
 // The same gas with dissipation (e = 0.8) must lose energy: the sampling above would detect a
 // non-conservative scheme.
 TEST(DissipativeGas, LosesEnergy) {
-  dem::SystemConfig config = base_config(dem::ContactModel::hertz_mindlin,
-                                         0.02 * rayleigh_time(),
+  dem::SystemConfig config = base_config(dem::ContactModel::hertz_mindlin, 0.02 * rayleigh_time(),
                                          {{-2e-3, -2e-3, -2e-3}, {12e-3, 12e-3, 12e-3}});
   config.particle_particle.restitution = 0.8;
   config.particle_wall.restitution = 0.8;
-  config.segment_walls = {{0, 0, 10e-3, 0}, {10e-3, 0, 10e-3, 10e-3}, {10e-3, 10e-3, 0, 10e-3},
-                          {0, 10e-3, 0, 0}};
+  config.segment_walls = {
+      {0, 0, 10e-3, 0}, {10e-3, 0, 10e-3, 10e-3}, {10e-3, 10e-3, 0, 10e-3}, {0, 10e-3, 0, 0}};
   config.plane_walls = {{0, 1}, {10e-3, -1}};
   dem::ParticleSystem system(config);
   dem::SplitMix64 random(7);

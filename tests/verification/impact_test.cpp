@@ -95,14 +95,15 @@ void expect_hertz_solution(const ImpactMeasurement& measured, const HertzImpact&
   EXPECT_NEAR(measured.velocity_after_1 / -v1_before, 1.0, 1e-4);
   EXPECT_NEAR(measured.momentum_after, 0, 1e-14 * momentum_scale);
 
-  std::printf("    t_c %.5g s vs %.5g (%+.4f%%), F_max %.5g N vs %.5g (%+.4f%%), "
-              "delta_max %.5g m vs %.5g (%+.4f%%), v_out/v_in %.7f\n",
-              measured.contact_time_s, expected.contact_time_s,
-              100 * (measured.contact_time_s / expected.contact_time_s - 1), measured.peak_force_n,
-              expected.peak_force_n, 100 * (measured.peak_force_n / expected.peak_force_n - 1),
-              measured.max_overlap_m, expected.max_overlap_m,
-              100 * (measured.max_overlap_m / expected.max_overlap_m - 1),
-              measured.velocity_after_1 / -v1_before);
+  std::printf(
+      "    t_c %.5g s vs %.5g (%+.4f%%), F_max %.5g N vs %.5g (%+.4f%%), "
+      "delta_max %.5g m vs %.5g (%+.4f%%), v_out/v_in %.7f\n",
+      measured.contact_time_s, expected.contact_time_s,
+      100 * (measured.contact_time_s / expected.contact_time_s - 1), measured.peak_force_n,
+      expected.peak_force_n, 100 * (measured.peak_force_n / expected.peak_force_n - 1),
+      measured.max_overlap_m, expected.max_overlap_m,
+      100 * (measured.max_overlap_m / expected.max_overlap_m - 1),
+      measured.velocity_after_1 / -v1_before);
 }
 
 class HertzImpactSpeed : public ::testing::TestWithParam<double> {};

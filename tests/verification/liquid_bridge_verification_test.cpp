@@ -33,13 +33,19 @@ using namespace verification::wet;
 constexpr double kPi = std::numbers::pi;
 constexpr double kInitialOverlap = 1e-9;  // m: touching, so that the bridge forms (h < 0)
 
-double time_step() { return 0.1 * rayleigh_time(); }  // 2.7 us
+double time_step() {
+  return 0.1 * rayleigh_time();
+}  // 2.7 us
 
-dem::Box open_box() { return {{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}}; }
+dem::Box open_box() {
+  return {{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}};
+}
 
 enum class Geometry { pair, wall };
 
-std::string geometry_name(Geometry g) { return g == Geometry::pair ? "Pair" : "Wall"; }
+std::string geometry_name(Geometry g) {
+  return g == Geometry::pair ? "Pair" : "Wall";
+}
 
 // A pair on the x axis touching at the origin (particle 0 at -x), or one sphere on the floor
 // z = 0, each overlapping by kInitialOverlap.
@@ -58,7 +64,8 @@ dem::ParticleSystem touching_system(Geometry g, const dem::SystemConfig& base) {
 
 // The surface gap, computed as the engine computes it.
 double gap_of(Geometry g, const dem::ParticleSystem& s) {
-  if (g == Geometry::pair) return std::abs(s.particle(0).position_m.x - s.particle(1).position_m.x) - 2 * kRadius;
+  if (g == Geometry::pair)
+    return std::abs(s.particle(0).position_m.x - s.particle(1).position_m.x) - 2 * kRadius;
   return s.particle(0).position_m.z - kRadius;
 }
 
@@ -79,9 +86,15 @@ double normal_force_of(Geometry g, const dem::ParticleSystem& s) {
 }
 
 // Mikami's radius (2R* = R for the pair, R for the wall), the squeeze film's R*, coefficients.
-double bridge_radius(Geometry) { return kRadius; }
-double effective_radius(Geometry g) { return g == Geometry::pair ? 0.5 * kRadius : kRadius; }
-Mikami coefficients(Geometry g) { return g == Geometry::pair ? sphere_sphere() : sphere_wall(); }
+double bridge_radius(Geometry) {
+  return kRadius;
+}
+double effective_radius(Geometry g) {
+  return g == Geometry::pair ? 0.5 * kRadius : kRadius;
+}
+Mikami coefficients(Geometry g) {
+  return g == Geometry::pair ? sphere_sphere() : sphere_wall();
+}
 
 // ---------------------------------------------------------------------------------------------
 // 1. Touching surfaces pulled apart at constant speed: the force follows the law at the current
@@ -125,9 +138,8 @@ TEST_P(WetPullApart, ForceFollowsTheLawUntilRupture) {
     if (gap <= 0) continue;  // still in Hertz contact (the first step only)
     if (gap <= h_r) {
       ASSERT_EQ(s.bridge_count(), 1) << "gap " << gap << " <= h_rupture " << h_r;
-      const double expected =
-          -bridge_force(k, kSurfaceTension, gap, bridge_radius(g)) +
-          squeeze_force(eta, effective_radius(g), speed, gap);
+      const double expected = -bridge_force(k, kSurfaceTension, gap, bridge_radius(g)) +
+                              squeeze_force(eta, effective_radius(g), speed, gap);
       const double measured = normal_force_of(g, s);
       worst = std::max(worst, relative_error(measured, expected));
       ASSERT_NEAR(measured / expected, 1, 1e-9) << "gap " << gap;
@@ -143,11 +155,12 @@ TEST_P(WetPullApart, ForceFollowsTheLawUntilRupture) {
       if (gap > h_r + 1000 * step_gap) break;
     }
   }
-  std::printf("[ pull     ] %s eta=%g: %lld samples, worst relative error %.2e, rupture between "
-              "%.9g and %.9g mm (h_r = %.9g mm), %lld rebuilds\n",
-              geometry_name(g).c_str(), eta, static_cast<long long>(compared), worst,
-              1e3 * last_bridged_gap, 1e3 * first_free_gap, 1e3 * h_r,
-              static_cast<long long>(s.neighbor_rebuilds()));
+  std::printf(
+      "[ pull     ] %s eta=%g: %lld samples, worst relative error %.2e, rupture between "
+      "%.9g and %.9g mm (h_r = %.9g mm), %lld rebuilds\n",
+      geometry_name(g).c_str(), eta, static_cast<long long>(compared), worst,
+      1e3 * last_bridged_gap, 1e3 * first_free_gap, 1e3 * h_r,
+      static_cast<long long>(s.neighbor_rebuilds()));
   EXPECT_GT(compared, 1000);
   // The bridge snaps within one step's gap of h_rupture.
   EXPECT_LE(last_bridged_gap, h_r);
@@ -161,8 +174,10 @@ TEST_P(WetPullApart, ForceFollowsTheLawUntilRupture) {
 }
 
 INSTANTIATE_TEST_SUITE_P(, WetPullApart,
-                         ::testing::Values(PullCase{Geometry::pair, 0}, PullCase{Geometry::pair, kViscosity},
-                                           PullCase{Geometry::wall, 0}, PullCase{Geometry::wall, kViscosity}),
+                         ::testing::Values(PullCase{Geometry::pair, 0},
+                                           PullCase{Geometry::pair, kViscosity},
+                                           PullCase{Geometry::wall, 0},
+                                           PullCase{Geometry::wall, kViscosity}),
                          [](const ::testing::TestParamInfo<PullCase>& info) {
                            return geometry_name(info.param.geometry) +
                                   (info.param.viscosity > 0 ? "Viscous" : "Inviscid");
@@ -217,8 +232,8 @@ TEST(WetContact, UnequalPairUsesTwiceTheEffectiveRadius) {
       break;
     }
     ASSERT_EQ(s.bridge_count(), 1);
-    const double expected =
-        -bridge_force(sphere_sphere(), kSurfaceTension, gap, 2 * r_star) + squeeze_force(kViscosity, r_star, speed, gap);
+    const double expected = -bridge_force(sphere_sphere(), kSurfaceTension, gap, 2 * r_star) +
+                            squeeze_force(kViscosity, r_star, speed, gap);
     ASSERT_NEAR(-s.particle(0).force_n.x / expected, 1, 1e-9) << "gap " << gap;
     ASSERT_EQ(s.particle(0).force_n.x, -s.particle(1).force_n.x);
     ++compared;
@@ -281,8 +296,11 @@ TEST(WetContact, BridgeSurvivesRenumberingWhenAParticleLeaves) {
     const double gap = (s.particle(a + 1).position_m.x - s.particle(a).position_m.x) - 2 * kRadius;
     if (gap <= 0) continue;
     if (gap > 0.9 * h_r) break;
-    ASSERT_EQ(s.bridge_count(), 1) << "gap " << gap << (removed ? " after" : " before") << " the removal";
-    ASSERT_NEAR(-s.particle(a).force_n.x / -bridge_force(sphere_sphere(), kSurfaceTension, gap, kRadius), 1, 1e-9);
+    ASSERT_EQ(s.bridge_count(), 1)
+        << "gap " << gap << (removed ? " after" : " before") << " the removal";
+    ASSERT_NEAR(
+        -s.particle(a).force_n.x / -bridge_force(sphere_sphere(), kSurfaceTension, gap, kRadius), 1,
+        1e-9);
     if (removed) ++compared_after;
   }
   EXPECT_TRUE(removed);
@@ -391,7 +409,8 @@ struct Hanging {
 };
 
 Hanging hanging_sphere(double gamma) {
-  dem::SystemConfig config = wet_config(time_step(), {{-0.01, -0.01, -0.01}, {0.01, 0.01, 0.012}}, gamma);
+  dem::SystemConfig config =
+      wet_config(time_step(), {{-0.01, -0.01, -0.01}, {0.01, 0.01, 0.012}}, gamma);
   config.gravity_m_s2 = kGravity;
   config.particle_wall.restitution = 0.3;  // damped, so that an attached sphere settles
   config.segment_walls = {{0.1, kCeiling, -0.1, kCeiling}};  // normal -z
@@ -423,17 +442,20 @@ void expect_attached(double gamma) {
   // After 0.2 s (~500 periods of the contact oscillation, damped with e = 0.3) the residual
   // motion is far below 1e-6 of the equilibrium.
   const double overlap = -ceiling_gap(s);
-  const double expected_overlap =
-      std::pow((pull - weight) / (4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius)), 2.0 / 3.0);
-  std::printf("[ ceiling  ] gamma = %.5g N/m, F_w(0)/mg = %.4f: attached, overlap %.6g m (Hertz "
-              "equilibrium %.6g m), largest gap %.3g m\n",
-              gamma, pull / weight, overlap, expected_overlap, max_gap);
+  const double expected_overlap = std::pow(
+      (pull - weight) / (4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius)), 2.0 / 3.0);
+  std::printf(
+      "[ ceiling  ] gamma = %.5g N/m, F_w(0)/mg = %.4f: attached, overlap %.6g m (Hertz "
+      "equilibrium %.6g m), largest gap %.3g m\n",
+      gamma, pull / weight, overlap, expected_overlap, max_gap);
   EXPECT_NEAR(overlap / expected_overlap, 1, 1e-6);
   EXPECT_NEAR(s.particle(0).force_n.z / weight, 1, 1e-6);
   EXPECT_LT(max_gap, 0.01 * rupture_distance());
 }
 
-TEST(WetCeiling, WaterBridgeHoldsTheSphere) { expect_attached(kSurfaceTension); }
+TEST(WetCeiling, WaterBridgeHoldsTheSphere) {
+  expect_attached(kSurfaceTension);
+}
 
 TEST(WetCeiling, HoldsWhenContactForceIs125PercentOfWeight) {
   expect_attached(gamma_for_force_over_weight(1.25));
@@ -472,9 +494,10 @@ TEST(WetCeiling, FallsWhenContactForceIs80PercentOfWeight) {
   // error is O((omega dt)^2) with omega = sqrt(|dF/dh|/m) ~ 300 rad/s, i.e. ~1e-6: 1e-4 is wide.
   const double expected_kinetic = mass * kGravity * last_bridged_gap -
                                   bridge_work(sphere_wall(), gamma, last_bridged_gap, kRadius);
-  std::printf("[ ceiling  ] gamma = %.5g N/m, F_w(0)/mg = 0.8: fell, kinetic energy at gap %.6g m: "
-              "%.6g J (expected %.6g J)\n",
-              gamma, last_bridged_gap, kinetic_at_last, expected_kinetic);
+  std::printf(
+      "[ ceiling  ] gamma = %.5g N/m, F_w(0)/mg = 0.8: fell, kinetic energy at gap %.6g m: "
+      "%.6g J (expected %.6g J)\n",
+      gamma, last_bridged_gap, kinetic_at_last, expected_kinetic);
   EXPECT_NEAR(kinetic_at_last / expected_kinetic, 1, 1e-4);
 }
 
@@ -537,8 +560,8 @@ TEST(WetFloorUnderside, SphereTouchingTheRimFromBelowBridgesToIt) {
   // F_w(0) less the 1 nm overlap's Hertz repulsion (4/3) E* sqrt(R) delta^(3/2), which is 1e-4
   // of it; at rest, no damping.
   const double pull = bridge_force(sphere_wall(), kSurfaceTension, 0, kRadius);
-  const double repulsion = 4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius) *
-                           std::pow(kInitialOverlap, 1.5);
+  const double repulsion =
+      4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius) * std::pow(kInitialOverlap, 1.5);
   EXPECT_NEAR(s.particle(0).force_n.z / (pull - repulsion), 1, 1e-9);
   EXPECT_EQ(s.particle(0).force_n.x, 0);
 }
@@ -560,7 +583,8 @@ class WetViscousWork : public ::testing::TestWithParam<Geometry> {};
 TEST_P(WetViscousWork, SqueezeFilmWorkMatchesLubricationIntegral) {
   const Geometry g = GetParam();
   const double dt = time_step();
-  dem::ParticleSystem s = touching_system(g, wet_config(dt, open_box(), kSurfaceTension, kViscosity));
+  dem::ParticleSystem s =
+      touching_system(g, wet_config(dt, open_box(), kSurfaceTension, kViscosity));
   s.advance(0);
   ASSERT_EQ(s.bridge_count(), 1);
   const double speed = 0.01;  // relative normal speed, m/s
@@ -582,7 +606,8 @@ TEST_P(WetViscousWork, SqueezeFilmWorkMatchesLubricationIntegral) {
       const double gap = gap_of(g, s);
       if (gap <= 0) continue;  // Hertz contact at the start
       ASSERT_EQ(s.bridge_count(), 1) << "gap " << gap;
-      const double film = normal_force_of(g, s) + bridge_force(k, kSurfaceTension, gap, bridge_radius(g));
+      const double film =
+          normal_force_of(g, s) + bridge_force(k, kSurfaceTension, gap, bridge_radius(g));
       leg.gap.push_back(gap);
       leg.power_engine.push_back(film * leg.v);
       leg.power_law.push_back(squeeze_force(kViscosity, r_star, leg.v, gap) * leg.v);
@@ -602,11 +627,11 @@ TEST_P(WetViscousWork, SqueezeFilmWorkMatchesLubricationIntegral) {
     // dt = dh / v: int F v dt = -6 pi eta R*^2 |v| int dh / max(h, h_min).
     const double exact = -6 * kPi * kViscosity * r_star * r_star * std::abs(leg.v) *
                          std::abs(inverse_gap_integral(leg.gap.front(), leg.gap.back()));
-    std::printf("[ viscous  ] %s %s from %.4g to %.4g mm: engine %.9e J, law %.9e J, exact %.9e J "
-                "(rel. %.2e, bound %.1e)\n",
-                geometry_name(g).c_str(), leg.v > 0 ? "separating" : "approaching",
-                1e3 * leg.gap.front(), 1e3 * leg.gap.back(), engine, law, exact,
-                relative_error(engine, exact), quadrature_bound);
+    std::printf(
+        "[ viscous  ] %s %s from %.4g to %.4g mm: engine %.9e J, law %.9e J, exact %.9e J "
+        "(rel. %.2e, bound %.1e)\n",
+        geometry_name(g).c_str(), leg.v > 0 ? "separating" : "approaching", 1e3 * leg.gap.front(),
+        1e3 * leg.gap.back(), engine, law, exact, relative_error(engine, exact), quadrature_bound);
     EXPECT_LT(engine, 0);  // the film dissipates on both legs
     EXPECT_NEAR(engine / law, 1, 1e-9);
     EXPECT_NEAR(engine / exact, 1, quadrature_bound);
@@ -636,8 +661,8 @@ struct PeriodicPair {
 PeriodicPair periodic_pair(double viscosity, const dem::Vec3& v0, const dem::Vec3& v1) {
   const double y0 = 0.3 * kDiameter;
   const double y1 = y0 + kPeriodicLength - 2 * kRadius + kInitialOverlap;
-  dem::SystemConfig periodic = wet_config(time_step(), {{-0.01, 0, -0.01}, {0.01, kPeriodicLength, 0.01}},
-                                          kSurfaceTension, viscosity);
+  dem::SystemConfig periodic = wet_config(
+      time_step(), {{-0.01, 0, -0.01}, {0.01, kPeriodicLength, 0.01}}, kSurfaceTension, viscosity);
   periodic.periodic_y = true;
   dem::SystemConfig open = wet_config(time_step(), {{-0.01, -0.05, -0.01}, {0.01, 0.05, 0.01}},
                                       kSurfaceTension, viscosity);
@@ -689,8 +714,8 @@ TEST(WetPeriodic, BridgeThroughBoundaryMatchesOpenSpace) {
     if (gap <= h_r) {
       ASSERT_EQ(p.periodic.bridge_count(), 1) << "gap " << gap;
       // Particle 0 (image above particle 1) is pulled down (-y) by the bridge and the film.
-      const double expected =
-          -bridge_force(k, kSurfaceTension, gap, kRadius) + squeeze_force(kViscosity, 0.5 * kRadius, separation, gap);
+      const double expected = -bridge_force(k, kSurfaceTension, gap, kRadius) +
+                              squeeze_force(kViscosity, 0.5 * kRadius, separation, gap);
       ASSERT_NEAR(a.force_n.y / expected, 1, 1e-9) << "gap " << gap;
       ASSERT_NEAR(a.force_n.y / b.force_n.y, 1, 1e-9) << "gap " << gap;
       ASSERT_EQ(a.force_n.x, 0);
@@ -703,10 +728,11 @@ TEST(WetPeriodic, BridgeThroughBoundaryMatchesOpenSpace) {
       break;
     }
   }
-  std::printf("[ periodic ] %lld samples, particle 0 visited y in [%.4g, %.4g] mm (L = %.4g mm), "
-              "%lld rebuilds\n",
-              static_cast<long long>(compared), 1e3 * min_y, 1e3 * max_y, 1e3 * kPeriodicLength,
-              static_cast<long long>(p.periodic.neighbor_rebuilds()));
+  std::printf(
+      "[ periodic ] %lld samples, particle 0 visited y in [%.4g, %.4g] mm (L = %.4g mm), "
+      "%lld rebuilds\n",
+      static_cast<long long>(compared), 1e3 * min_y, 1e3 * max_y, 1e3 * kPeriodicLength,
+      static_cast<long long>(p.periodic.neighbor_rebuilds()));
   EXPECT_TRUE(ruptured);
   EXPECT_GT(compared, 1000);
   // Both particles wrapped: particle 0 drifted ~6.8 mm = 1.4 L in -y.
@@ -780,10 +806,12 @@ TEST(WetPeriodic, BridgeHoldsABoundPairAndReleasesAFastOne) {
     const double expected = std::sqrt(2 * work / reduced_mass);
     // The force stops within one step's gap dh = v dt past h_r: the work then misses up to
     // F_lb(h_r) dh, relative to the final energy W. The speed error is half the energy's.
-    const double tolerance = 0.5 * bridge_force(k, kSurfaceTension, h_r, kRadius) * v * time_step() / work + 1e-5;
-    std::printf("[ periodic ] escaping pair: final relative speed %.6g m/s (energy: %.6g m/s, "
-                "open space %.6g m/s, tolerance %.1e)\n",
-                periodic.final_relative_speed, expected, open.final_relative_speed, tolerance);
+    const double tolerance =
+        0.5 * bridge_force(k, kSurfaceTension, h_r, kRadius) * v * time_step() / work + 1e-5;
+    std::printf(
+        "[ periodic ] escaping pair: final relative speed %.6g m/s (energy: %.6g m/s, "
+        "open space %.6g m/s, tolerance %.1e)\n",
+        periodic.final_relative_speed, expected, open.final_relative_speed, tolerance);
     EXPECT_TRUE(periodic.ruptured);
     EXPECT_EQ(p.periodic.bridge_count(), 0);
     EXPECT_NEAR(periodic.final_relative_speed / expected, 1, tolerance);

@@ -162,8 +162,12 @@ void check_cluster(bool periodic_y) {
   EXPECT_LT(dem::norm(total_momentum(system) - momentum_0), 1e-12 * momentum_scale);
 }
 
-TEST(NewtonThirdLaw, DenseClusterContactForcesSumToZero) { check_cluster(false); }
-TEST(NewtonThirdLaw, DensePeriodicClusterContactForcesSumToZero) { check_cluster(true); }
+TEST(NewtonThirdLaw, DenseClusterContactForcesSumToZero) {
+  check_cluster(false);
+}
+TEST(NewtonThirdLaw, DensePeriodicClusterContactForcesSumToZero) {
+  check_cluster(true);
+}
 
 // evaluate_contact on its own, with the Hertz-Mindlin law and no rolling resistance.
 using Params = dem::ContactParams<dem::HertzMindlin, dem::NoRollingResistance>;
@@ -272,7 +276,8 @@ TEST(EvaluateContact, RollingWithoutSlipFeelsNoFriction) {
 TEST(EvaluateContact, FrictionlessIsTheNormalForceOfZeroFriction) {
   const dem::ContactGeometry g = pair_geometry(kOblique, 1e-5);
   const Vec3 slip = (1 / dem::norm(Vec3{1, 2, 0})) * Vec3{1, 2, 0};
-  const dem::ContactMotion m{0.4 * slip - 0.3 * kOblique, 0.1 * kOblique, {30, -20, 10}, {0, 40, 5}};
+  const dem::ContactMotion m{
+      0.4 * slip - 0.3 * kOblique, 0.1 * kOblique, {30, -20, 10}, {0, 40, 5}};
   dem::ContactParams<dem::HertzMindlin, dem::NoRollingResistance, dem::Frictionless> frictionless;
   frictionless.law = hertz_params(0, 0.6).law;
   Vec3 coulomb_spring{}, frictionless_spring{};
@@ -299,8 +304,8 @@ TEST(EvaluateContact, StickingSpringAndDashpotMatchMindlin) {
   const double dt = 1e-6, e = 0.6;
   const dem::ContactResult r = dem::evaluate_contact(g, m, hertz_params(0.5, e), dt, spring);
   const double k_t = 8 * effective_shear_modulus() * std::sqrt(g.effective_radius_m * 1e-5);
-  const double c_t = 2 * std::sqrt(5.0 / 6.0) * damping_ratio(e) *
-                     std::sqrt(k_t * g.effective_mass_kg);
+  const double c_t =
+      2 * std::sqrt(5.0 / 6.0) * damping_ratio(e) * std::sqrt(k_t * g.effective_mass_kg);
   EXPECT_NEAR(spring.y / (v_t.y * dt), 1.0, 1e-15);
   EXPECT_NEAR(r.force_on_i.y / (-(k_t * dt + c_t) * v_t.y), 1.0, 1e-12);
   EXPECT_EQ(r.force_on_i.z, 0);
@@ -311,16 +316,16 @@ TEST(EvaluateContact, StickingSpringAndDashpotMatchMindlin) {
 TEST(EvaluateContact, LinearLawMatchesSpringDashpot) {
   const double e = 0.5, m_star = 0.5 * sphere_mass(kRadius), overlap = 2e-5;
   const auto law = dem::LinearSpringDashpot::Params::from_material(kLinearStiffness, e);
-  const dem::ContactStiffness k = dem::LinearSpringDashpot::evaluate(law, overlap, 0.5 * kRadius,
-                                                                     m_star);
+  const dem::ContactStiffness k =
+      dem::LinearSpringDashpot::evaluate(law, overlap, 0.5 * kRadius, m_star);
   const double zeta = damping_ratio(e);
   EXPECT_NEAR(k.normal_elastic_force_n / (kLinearStiffness * overlap), 1.0, 1e-15);
   EXPECT_NEAR(k.normal_damping_n_s_m / (2 * zeta * std::sqrt(m_star * kLinearStiffness)), 1.0,
               1e-15);
   EXPECT_NEAR(k.tangential_stiffness_n_m / (2.0 / 7.0 * kLinearStiffness), 1.0, 1e-15);
-  EXPECT_NEAR(k.tangential_damping_n_s_m / (2 * zeta * std::sqrt(m_star * 2.0 / 7.0 *
-                                                                  kLinearStiffness)),
-              1.0, 1e-15);
+  EXPECT_NEAR(
+      k.tangential_damping_n_s_m / (2 * zeta * std::sqrt(m_star * 2.0 / 7.0 * kLinearStiffness)),
+      1.0, 1e-15);
 }
 
 }  // namespace

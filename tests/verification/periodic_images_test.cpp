@@ -18,15 +18,16 @@ double hertz_force(double overlap_m, double effective_radius_m) {
 // 0.3 d (pushing A towards -y), through image +1 by 0.2 d (pushing A towards +y).
 TEST(PeriodicImages, BothImagesOfANeighbourInReachAct) {
   const double length = 1.5 * kDiameter;
-  dem::SystemConfig c = base_config(dem::ContactModel::hertz_mindlin, 1e-7,
-                                    {{-5 * kDiameter, 0, -5 * kDiameter}, {5 * kDiameter, length, 5 * kDiameter}});
+  dem::SystemConfig c =
+      base_config(dem::ContactModel::hertz_mindlin, 1e-7,
+                  {{-5 * kDiameter, 0, -5 * kDiameter}, {5 * kDiameter, length, 5 * kDiameter}});
   c.periodic_y = true;
   dem::ParticleSystem system(c);
   system.add_particle({0, 0.5 * kDiameter, 0}, {}, kRadius, kDensity);
   system.add_particle({0, 1.2 * kDiameter, 0}, {}, kRadius, kDensity);
   system.advance(0);  // forces at rest, nothing moves
-  const double expected = hertz_force(0.2 * kDiameter, 0.5 * kRadius) -
-                          hertz_force(0.3 * kDiameter, 0.5 * kRadius);
+  const double expected =
+      hertz_force(0.2 * kDiameter, 0.5 * kRadius) - hertz_force(0.3 * kDiameter, 0.5 * kRadius);
   const dem::ParticleState a = system.particle(0), b = system.particle(1);
   EXPECT_NEAR(a.force_n.y, expected, 1e-12 * std::abs(expected));
   EXPECT_EQ(b.force_n.y, -a.force_n.y);
@@ -39,8 +40,9 @@ TEST(PeriodicImages, BothImagesOfANeighbourInReachAct) {
 // periodic boundary, where the rebuild wraps the particles' y and renumbers their images.
 TEST(PeriodicImages, BridgeSurvivesWrappingAcrossTheBoundary) {
   const double length = 2.5 * kDiameter;
-  dem::SystemConfig c = base_config(dem::ContactModel::hertz_mindlin, 0.02 * rayleigh_time(),
-                                    {{-5 * kDiameter, 0, -5 * kDiameter}, {5 * kDiameter, length, 5 * kDiameter}});
+  dem::SystemConfig c =
+      base_config(dem::ContactModel::hertz_mindlin, 0.02 * rayleigh_time(),
+                  {{-5 * kDiameter, 0, -5 * kDiameter}, {5 * kDiameter, length, 5 * kDiameter}});
   c.periodic_y = true;
   c.liquid.surface_tension_n_m = 0.072;
   c.liquid.reference_radius_m = kRadius;

@@ -13,8 +13,8 @@ using namespace verification;
 
 dem::ParticleSystem rolling_sphere(double rolling_coefficient, double speed_m_s) {
   const double dt = 0.02 * rayleigh_time();
-  dem::SystemConfig c = base_config(dem::ContactModel::hertz_mindlin, dt,
-                                    {{-0.1, -0.01, -0.01}, {0.1, 0.01, 0.01}});
+  dem::SystemConfig c =
+      base_config(dem::ContactModel::hertz_mindlin, dt, {{-0.1, -0.01, -0.01}, {0.1, 0.01, 0.01}});
   c.gravity_m_s2 = kGravity;
   c.particle_wall = {0.5, 0.5, rolling_coefficient};
   c.particle_particle = c.particle_wall;
@@ -22,7 +22,8 @@ dem::ParticleSystem rolling_sphere(double rolling_coefficient, double speed_m_s)
   dem::ParticleSystem system(c);
   // Resting at its static Hertz overlap, rolling: v = w R, spin about -y for motion along +x.
   const double weight = sphere_mass(kRadius) * kGravity;
-  const double overlap = std::pow(weight / (4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius)), 2.0 / 3.0);
+  const double overlap =
+      std::pow(weight / (4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius)), 2.0 / 3.0);
   system.add_particle({-0.05, 0, kRadius - overlap}, {speed_m_s, 0, 0}, kRadius, kDensity,
                       {0, speed_m_s / kRadius, 0});
   return system;

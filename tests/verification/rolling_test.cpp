@@ -35,9 +35,9 @@ constexpr double kFriction = 0.3;
 constexpr double kWallRestitution = 0.5;
 
 struct Slide {
-  double roll_time_s = -1;       // first zero of the slip velocity v - omega R, interpolated
-  double speed_at_roll_m_s = 0;  // v at that step
-  double speed_half_way_m_s = 0; // v at t_roll / 2 (analytic t_roll)
+  double roll_time_s = -1;        // first zero of the slip velocity v - omega R, interpolated
+  double speed_at_roll_m_s = 0;   // v at that step
+  double speed_half_way_m_s = 0;  // v at t_roll / 2 (analytic t_roll)
   double final_speed_m_s = 0;
   double final_surface_speed_m_s = 0;  // omega_y R
   double max_angular_momentum_error = 0;
@@ -60,8 +60,7 @@ double time_step_for(dem::ContactModel model) {
 
 Slide slide(dem::ContactModel model) {
   const double dt = time_step_for(model);
-  dem::SystemConfig config =
-      base_config(model, dt, {{-0.01, -0.01, -0.005}, {0.02, 0.01, 0.01}});
+  dem::SystemConfig config = base_config(model, dt, {{-0.01, -0.01, -0.005}, {0.02, 0.01, 0.01}});
   config.gravity_m_s2 = kGravity;
   config.particle_wall = {kWallRestitution, kFriction, 0.0};
   config.segment_walls = {floor_wall()};
@@ -92,8 +91,7 @@ Slide slide(dem::ContactModel model) {
     if (step == half_way_step) s.speed_half_way_m_s = v;
     const double angular_momentum = m * v * kRadius + inertia * p.spin_rad_s.y;
     s.max_angular_momentum_error =
-        std::max(s.max_angular_momentum_error,
-                 std::abs(angular_momentum / angular_momentum_0 - 1));
+        std::max(s.max_angular_momentum_error, std::abs(angular_momentum / angular_momentum_0 - 1));
     for (double lateral : {p.velocity_m_s.y, p.spin_rad_s.x * kRadius, p.spin_rad_s.z * kRadius}) {
       s.max_lateral = std::max(s.max_lateral, std::abs(lateral));
     }
@@ -128,13 +126,13 @@ TEST_P(SlideToRoll, ReachesFiveSeventhsOfLaunchSpeed) {
   EXPECT_EQ(s.max_lateral, 0);
   EXPECT_LT(s.max_vertical_speed, 1e-4 * kSlideSpeed);
 
-  std::printf("  t_roll %.5g s vs %.5g (%+.3f%%), v_roll %.6g vs %.6g (%+.3f%%), final v %.6g "
-              "(%+.3f%%), omega R / v %.6f, max |dL/L| %.2g, max |v_z| %.2g\n",
-              s.roll_time_s, t_roll, 100 * (s.roll_time_s / t_roll - 1), s.speed_at_roll_m_s,
-              v_roll, 100 * (s.speed_at_roll_m_s / v_roll - 1), s.final_speed_m_s,
-              100 * (s.final_speed_m_s / v_roll - 1),
-              s.final_surface_speed_m_s / s.final_speed_m_s, s.max_angular_momentum_error,
-              s.max_vertical_speed);
+  std::printf(
+      "  t_roll %.5g s vs %.5g (%+.3f%%), v_roll %.6g vs %.6g (%+.3f%%), final v %.6g "
+      "(%+.3f%%), omega R / v %.6f, max |dL/L| %.2g, max |v_z| %.2g\n",
+      s.roll_time_s, t_roll, 100 * (s.roll_time_s / t_roll - 1), s.speed_at_roll_m_s, v_roll,
+      100 * (s.speed_at_roll_m_s / v_roll - 1), s.final_speed_m_s,
+      100 * (s.final_speed_m_s / v_roll - 1), s.final_surface_speed_m_s / s.final_speed_m_s,
+      s.max_angular_momentum_error, s.max_vertical_speed);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothModels, SlideToRoll,

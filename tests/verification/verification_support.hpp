@@ -2,12 +2,11 @@
 // results they are compared with, and small helpers to build and observe a ParticleSystem.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstddef>
 #include <numbers>
-
-#include <gtest/gtest.h>
-
 #include <string>
 
 #include "dem/scene.hpp"
@@ -19,13 +18,13 @@ namespace verification {
 // Glass-like beads with a softened modulus (docs/physics.md, Contact): d = 2 mm, rho = 2500 kg/m^3,
 // E = 100 MPa, nu = 0.3; a linear spring of 1e4 N/m gives overlaps of the same order (~1% of d
 // at 0.6 m/s).
-inline constexpr double kDiameter = 2e-3;                 // m
-inline constexpr double kRadius = 0.5 * kDiameter;        // m
-inline constexpr double kDensity = 2500;                  // kg/m^3
-inline constexpr double kYoungsModulus = 1e8;             // Pa
-inline constexpr double kPoissonRatio = 0.3;              // -
-inline constexpr double kLinearStiffness = 1e4;           // N/m
-inline constexpr double kGravity = 9.81;                  // m/s^2
+inline constexpr double kDiameter = 2e-3;           // m
+inline constexpr double kRadius = 0.5 * kDiameter;  // m
+inline constexpr double kDensity = 2500;            // kg/m^3
+inline constexpr double kYoungsModulus = 1e8;       // Pa
+inline constexpr double kPoissonRatio = 0.3;        // -
+inline constexpr double kLinearStiffness = 1e4;     // N/m
+inline constexpr double kGravity = 9.81;            // m/s^2
 
 inline double sphere_mass(double radius_m, double density_kg_m3 = kDensity) {
   return density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * radius_m * radius_m * radius_m;
@@ -122,7 +121,9 @@ inline dem::SegmentWall floor_wall(double half_length_m = 0.1) {
   return {-half_length_m, 0, half_length_m, 0};
 }
 
-inline bool is_zero(const dem::Vec3& v) { return v.x == 0 && v.y == 0 && v.z == 0; }
+inline bool is_zero(const dem::Vec3& v) {
+  return v.x == 0 && v.y == 0 && v.z == 0;
+}
 
 // True when some particle felt a contact force at the last force evaluation (evaluated at the
 // current positions: no overlap anywhere means all the energy is kinetic).
@@ -143,7 +144,8 @@ inline dem::Vec3 total_momentum(const dem::ParticleSystem& s) {
 }
 
 // Names the instances of a test parameterised on the contact model.
-inline std::string contact_model_test_name(const ::testing::TestParamInfo<dem::ContactModel>& info) {
+inline std::string contact_model_test_name(
+    const ::testing::TestParamInfo<dem::ContactModel>& info) {
   return info.param == dem::ContactModel::hertz_mindlin ? "Hertz" : "Linear";
 }
 

@@ -15,9 +15,9 @@
 
 namespace verification::wet {
 
-inline constexpr double kSurfaceTension = 0.072;  // water, N/m
-inline constexpr double kVolumeRatio = 0.04;      // V/R^3
-inline constexpr double kViscosity = 1e-3;        // water, Pa s
+inline constexpr double kSurfaceTension = 0.072;    // water, N/m
+inline constexpr double kVolumeRatio = 0.04;        // V/R^3
+inline constexpr double kViscosity = 1e-3;          // water, Pa s
 inline constexpr double kMinGap = kDiameter / 100;  // the specification default h_min, m
 
 inline double bridge_volume(double radius_m = kRadius) {

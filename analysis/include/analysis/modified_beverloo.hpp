@@ -67,8 +67,7 @@ DischargeCoefficientFitOutcome fit_discharge_coefficient(std::span<const Beverlo
 enum class CoefficientBondForm { linear, exponential, power_law };
 
 inline constexpr CoefficientBondForm all_coefficient_bond_forms[] = {
-    CoefficientBondForm::linear, CoefficientBondForm::exponential,
-    CoefficientBondForm::power_law};
+    CoefficientBondForm::linear, CoefficientBondForm::exponential, CoefficientBondForm::power_law};
 
 // "linear", "exponential", "power_law".
 std::string_view to_string(CoefficientBondForm form);
@@ -78,8 +77,8 @@ std::optional<CoefficientBondForm> parse_coefficient_bond_form(std::string_view 
 std::string_view bond_parameter_symbol(CoefficientBondForm form);
 
 // C(Bo) of the form for C0 = dry_coefficient and its second parameter (a, Bo_c or n).
-double coefficient_at_bond(CoefficientBondForm form, double dry_coefficient,
-                           double bond_parameter, double bond_number);
+double coefficient_at_bond(CoefficientBondForm form, double dry_coefficient, double bond_parameter,
+                           double bond_number);
 
 // One Bo group's result of stage 1.
 struct BondCoefficient {

@@ -84,13 +84,14 @@ struct ContentSeriesFit {
   double half_angle_deg = 0;
   std::vector<ContentPoint> points;  // by content
   std::optional<FittedParameter> slope_kg_s_per_ln_content;
-  double intercept_kg_s = 0;  // the line's rate at ln(V/V_p) = 0, with the slope: W = a + b ln(V/V_p)
+  double intercept_kg_s =
+      0;  // the line's rate at ln(V/V_p) = 0, with the slope: W = a + b ln(V/V_p)
   std::string error;
 };
 
 struct SweepFit {
-  std::vector<OutletSeriesFit> outlet_series;  // series with at least 3 outlet widths
-  std::vector<AngleSeriesFit> angle_series;    // series with at least 4 half-angles
+  std::vector<OutletSeriesFit> outlet_series;    // series with at least 3 outlet widths
+  std::vector<AngleSeriesFit> angle_series;      // series with at least 4 half-angles
   std::vector<ContentSeriesFit> content_series;  // series with at least 3 liquid contents
   // The cohesionless k held fixed for C(Bo): from the series of the smallest Bond number (0 when
   // the sweep has dry runs) at the same half-angle.

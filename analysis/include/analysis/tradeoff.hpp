@@ -23,14 +23,15 @@ using TradeoffSetting = std::vector<std::pair<std::string, double>>;
 // question of whether the rate per metre has converged.
 inline constexpr const char* kThicknessKey = "hopper.thickness_m";
 // The keys that change how a run's M(t) is read, not the run.
-inline constexpr const char* kReadingKeys[] = {"discharge.steady_window_start", "discharge.steady_window_end"};
+inline constexpr const char* kReadingKeys[] = {"discharge.steady_window_start",
+                                               "discharge.steady_window_end"};
 
 struct TradeoffRun {
   TradeoffSetting setting;
   double rate_kg_s = 0;
   double wall_s = 0;                // the run's wall time, s
   double particle_steps_per_s = 0;  // its throughput, particle-steps per wall second
-  std::int64_t seed = 0;            // the replicate's seed; pairs runs that differ only in their reading
+  std::int64_t seed = 0;  // the replicate's seed; pairs runs that differ only in their reading
   // Where the run ended jammed (an arch stopped the flow before the scene's end), the fraction of
   // the filled mass it had discharged: its rate is of the flow before the jam, which may be all of
   // the discharge but its last grains (a wet bed can hang at 79.7% of an 80% end) or a tenth of it.
@@ -58,9 +59,9 @@ struct TradeoffSettingResult {
   // Half-width of the rate's 95% interval, t(0.975, n - 1) s / sqrt(n), in rate_unit; absent for
   // one run.
   std::optional<double> rate_ci95_half_width;
-  std::size_t jammed_runs = 0;  // of the replicates
+  std::size_t jammed_runs = 0;                  // of the replicates
   std::optional<double> earliest_jam_fraction;  // the least jammed_at_fraction of those runs
-  double mean_wall_s = 0;  // mean over the replicates, s
+  double mean_wall_s = 0;                       // mean over the replicates, s
   // The cost that the speed-ups, the Pareto front and the recommendation compare, s: the mean wall
   // time, or the reference's where `paired`, whose runs are the reference's own.
   double cost_s = 0;
@@ -68,7 +69,7 @@ struct TradeoffSettingResult {
   // The work of a run, particle-steps (wall time times throughput), mean over the replicates.
   // Unlike the wall time it does not depend on what else the machine ran.
   double mean_particle_steps = 0;
-  double speedup = 0;    // the reference's cost over this setting's
+  double speedup = 0;  // the reference's cost over this setting's
   // The reference's mean work over this setting's: the load-free speed-up wherever a step costs
   // the same in both settings (time-step fraction, stiffness), not where the knob changes a
   // step's cost (the neighbour skin).
@@ -105,6 +106,7 @@ struct TradeoffReport {
   std::string error;  // set, and settings empty, when the runs cannot be reported
 };
 
-TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs, const TradeoffOptions& options = {});
+TradeoffReport report_tradeoff(std::span<const TradeoffRun> runs,
+                               const TradeoffOptions& options = {});
 
 }  // namespace analysis

@@ -68,7 +68,7 @@ struct DischargeSpec {
   double removal_depth_m = 0;  // a particle whose centre is this far below z = 0 leaves
   double end_mass_fraction = 0;
   double max_time_s = 0;
-  double jam_time_s = 0;  // no particle left for this long while some remain: jammed
+  double jam_time_s = 0;           // no particle left for this long while some remain: jammed
   double steady_window_start = 0;  // fraction of the discharged mass where the rate fit starts
   double steady_window_end = 0;
 };

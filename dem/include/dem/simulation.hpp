@@ -16,7 +16,15 @@ namespace dem {
 enum class Phase { fill, discharge };
 enum class RunStatus { completed, jammed, diverged, cancelled };
 // Why a run that did not diverge ended.
-enum class EndReason { empty, mass_fraction, time_limit, flow_stopped, jammed, diverged, cancelled };
+enum class EndReason {
+  empty,
+  mass_fraction,
+  time_limit,
+  flow_stopped,
+  jammed,
+  diverged,
+  cancelled
+};
 
 const char* to_string(Phase phase);
 const char* to_string(RunStatus status);
@@ -24,7 +32,7 @@ const char* to_string(EndReason reason);
 
 struct Progress {
   Phase phase = Phase::fill;
-  double time_s = 0;  // simulated time since the start of the phase
+  double time_s = 0;      // simulated time since the start of the phase
   std::int64_t step = 0;  // steps since the start of the run
   std::int64_t particles_left = 0;
   std::int64_t bridges = 0;

@@ -26,11 +26,16 @@ struct PendularBridges {
   // forms when the surfaces touch (h <= 0, tangency included) and lives until the gap exceeds the
   // rupture distance. An existing bridge, or surfaces that touch, may hold one; the gap then
   // decides.
-  static bool may_hold_bridge(bool bridged, bool surfaces_touch) { return bridged || surfaces_touch; }
-  static bool ruptured(const Params& p, double gap_m) { return gap_m > p.bridge.rupture_distance_m; }
+  static bool may_hold_bridge(bool bridged, bool surfaces_touch) {
+    return bridged || surfaces_touch;
+  }
+  static bool ruptured(const Params& p, double gap_m) {
+    return gap_m > p.bridge.rupture_distance_m;
+  }
 
-  // Mikami, Kamiya and Horio (1998) fit the bridge between equal spheres of radius R; unequal spheres are
-  // read at R = 2 R* (R* = R_i R_j / (R_i + R_j), which is R for equal ones), a wall at R_i.
+  // Mikami, Kamiya and Horio (1998) fit the bridge between equal spheres of radius R; unequal
+  // spheres are read at R = 2 R* (R* = R_i R_j / (R_i + R_j), which is R for equal ones), a wall at
+  // R_i.
   static double pair_bridge_radius_m(double effective_radius_m) { return 2 * effective_radius_m; }
 
   // Normal force on i along n (from j to i) of a live bridge at surface gap h, N: the attraction

@@ -11,13 +11,13 @@
 namespace dem {
 
 struct ContactGeometry {
-  Vec3 normal;          // unit vector from body j (or the wall) to particle i
-  double overlap_m = 0; // > 0 in contact
-  double lever_i_m = 0; // centre of i to contact point (its radius)
-  double lever_j_m = 0; // centre of j to contact point; 0 for a wall
+  Vec3 normal;           // unit vector from body j (or the wall) to particle i
+  double overlap_m = 0;  // > 0 in contact
+  double lever_i_m = 0;  // centre of i to contact point (its radius)
+  double lever_j_m = 0;  // centre of j to contact point; 0 for a wall
   double effective_radius_m =
       0;  // R* = R_i R_j / (R_i + R_j), R for a wall (docs/physics.md, Contact)
-  double effective_mass_kg = 0;   // m* = m_i m_j / (m_i + m_j), m for a wall
+  double effective_mass_kg = 0;  // m* = m_i m_j / (m_i + m_j), m for a wall
 };
 
 struct ContactMotion {
@@ -35,9 +35,9 @@ struct ContactParams {
 };
 
 struct ContactResult {
-  Vec3 force_on_i;  // N; particle j receives the opposite
-  Vec3 torque_on_i; // N m
-  Vec3 torque_on_j; // N m
+  Vec3 force_on_i;   // N; particle j receives the opposite
+  Vec3 torque_on_i;  // N m
+  Vec3 torque_on_j;  // N m
   double normal_force_n = 0;
 };
 
@@ -55,8 +55,8 @@ inline ContactResult evaluate_contact(const ContactGeometry& g, const ContactMot
     return {normal_force * n, {}, {}, normal_force};
   }
   // Velocity of i's surface relative to j's at the contact point.
-  const Vec3 relative = (m.velocity_i - m.velocity_j) -
-                        cross(g.lever_i_m * m.spin_i + g.lever_j_m * m.spin_j, n);
+  const Vec3 relative =
+      (m.velocity_i - m.velocity_j) - cross(g.lever_i_m * m.spin_i + g.lever_j_m * m.spin_j, n);
   const double normal_speed = dot(relative, n);
   const Vec3 tangential_velocity = relative - normal_speed * n;
 
@@ -75,8 +75,8 @@ inline ContactResult evaluate_contact(const ContactGeometry& g, const ContactMot
   r.torque_on_i = -g.lever_i_m * n_cross_t;
   r.torque_on_j = -g.lever_j_m * n_cross_t;
   if constexpr (Rolling::enabled) {
-    const Vec3 rolling = Rolling::torque_on_i(p.rolling, n, m.spin_i - m.spin_j,
-                                              g.effective_radius_m, normal_force);
+    const Vec3 rolling =
+        Rolling::torque_on_i(p.rolling, n, m.spin_i - m.spin_j, g.effective_radius_m, normal_force);
     r.torque_on_i += rolling;
     r.torque_on_j -= rolling;
   }

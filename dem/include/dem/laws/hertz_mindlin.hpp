@@ -40,7 +40,8 @@ struct HertzMindlin {
                                    double effective_mass_kg) {
     const double contact_radius_m = std::sqrt(effective_radius_m * overlap_m);
     const double normal_stiffness = 2 * p.effective_youngs_modulus_pa * contact_radius_m;
-    const double normal_damping = p.damping_factor * std::sqrt(normal_stiffness * effective_mass_kg);
+    const double normal_damping =
+        p.damping_factor * std::sqrt(normal_stiffness * effective_mass_kg);
     return {(2.0 / 3.0) * normal_stiffness * overlap_m, normal_damping,
             8 * p.effective_shear_modulus_pa * contact_radius_m,
             p.tangential_damping_ratio * normal_damping};

@@ -25,8 +25,8 @@ struct LinearSpringDashpot {
     }
   };
 
-  static ContactStiffness evaluate(const Params& p, double overlap_m,
-                                   double /*effective_radius_m*/, double effective_mass_kg) {
+  static ContactStiffness evaluate(const Params& p, double overlap_m, double /*effective_radius_m*/,
+                                   double effective_mass_kg) {
     // c_t = c_n sqrt(k_t / k_n) = c_n sqrt(2/7).
     const double normal_damping =
         2 * p.damping_ratio * std::sqrt(p.normal_stiffness_n_m * effective_mass_kg);

@@ -29,15 +29,15 @@ struct MikamiCoefficients {
   static MikamiCoefficients sphere_sphere(double volume_ratio, double contact_angle_rad) {
     const double ln_v = std::log(volume_ratio);
     const double beta2 = contact_angle_rad * contact_angle_rad;
-    return {-1.1 * std::pow(volume_ratio, -0.53), (-0.34 * ln_v - 0.96) * beta2 - 0.019 * ln_v + 0.48,
-            0.0042 * ln_v + 0.078};
+    return {-1.1 * std::pow(volume_ratio, -0.53),
+            (-0.34 * ln_v - 0.96) * beta2 - 0.019 * ln_v + 0.48, 0.0042 * ln_v + 0.078};
   }
 
   static MikamiCoefficients sphere_wall(double volume_ratio, double contact_angle_rad) {
     const double ln_v = std::log(volume_ratio);
     const double beta2 = contact_angle_rad * contact_angle_rad;
-    return {-1.9 * std::pow(volume_ratio, -0.51), (-0.016 * ln_v - 0.76) * beta2 - 0.012 * ln_v + 1.2,
-            0.013 * ln_v + 0.18};
+    return {-1.9 * std::pow(volume_ratio, -0.51),
+            (-0.016 * ln_v - 0.76) * beta2 - 0.012 * ln_v + 1.2, 0.013 * ln_v + 0.18};
   }
 };
 

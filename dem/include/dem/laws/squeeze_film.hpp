@@ -28,7 +28,8 @@ struct SqueezeFilm {
   }
 
   // The same at touching or overlapping surfaces, whose gap is floored at h_min, N.
-  static double contact_force_n(const Params& p, double effective_radius_m, double normal_speed_m_s) {
+  static double contact_force_n(const Params& p, double effective_radius_m,
+                                double normal_speed_m_s) {
     return force_at_floored_gap_n(p, p.min_gap_m, effective_radius_m, normal_speed_m_s);
   }
 
