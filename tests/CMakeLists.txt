@@ -23,3 +23,7 @@ if(TARGET integration_tests)
     HOPPER_WORKER_BINARY="$<TARGET_FILE:hopper-worker>")
   add_dependencies(integration_tests hopper hopper-server hopper-worker)
 endif()
+
+# The tree's C++ and proto files as .clang-format says (a fast check, with the unit tests).
+add_test(NAME format.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format)
+set_tests_properties(format.clang_format PROPERTIES LABELS unit)
