@@ -58,6 +58,19 @@ struct Server {
   }
 };
 
+// A fresh temp folder for one measurement, with the tokens file the server reads (private to
+// its owner, as the server requires).
+std::filesystem::path bench_directory(const std::string& suffix) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("hopper-bench-" + std::to_string(getpid()) + "-" + suffix);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
+  std::filesystem::permissions(
+      dir / "tokens", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  return dir;
+}
+
 void start_server(Server& server, const std::filesystem::path& dir, const std::string& durability,
                   int max_watch_streams = 256) {
   const auto port_file = dir / "port";
@@ -141,13 +154,7 @@ double process_memory_mib(pid_t pid, const std::string& field) {
 
 Figures measure(const std::string& durability, int workers, int jobs, int samples_per_report,
                 int reports_per_worker, int samples_per_job) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("hopper-bench-" + std::to_string(getpid()) + "-" + durability);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
-  std::filesystem::permissions(
-      dir / "tokens", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  const auto dir = bench_directory(durability);
   Figures figures;
   {
     Server server;
@@ -299,13 +306,7 @@ double process_cpu_s(pid_t pid) {
 }
 
 int measure_idle_watchers(int watchers) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("hopper-bench-" + std::to_string(getpid()) + "-watchers");
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
-  std::filesystem::permissions(
-      dir / "tokens", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  const auto dir = bench_directory("watchers");
   int opened = 0;
   double cpu_share = 0, rss_mib = 0;
   {
@@ -353,13 +354,7 @@ int measure_idle_watchers(int watchers) {
 // 10 s, the completion), for `run_s`. Prints what they asked of the server, what it did, and how
 // long the workers waited for it.
 int measure_load(int workers, double job_s, double run_s) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("hopper-bench-" + std::to_string(getpid()) + "-load");
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "tokens") << "client " << kClient << "\nworker " << kWorker << "\n";
-  std::filesystem::permissions(
-      dir / "tokens", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  const auto dir = bench_directory("load");
   Server server;
   start_server(server, dir, "full");
   if (server.port == 0) {

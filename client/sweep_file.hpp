@@ -21,9 +21,9 @@ struct SweepFileResult {
 
 SweepFileResult read_sweep_file(const std::filesystem::path& path,
                                 const wire::SweepLimits& limits = {});
-// The same on a sweep file's text: `source_name` prefixes each message, and a relative `scene`
-// is read from `base_directory`.
-SweepFileResult read_sweep_text(const std::string& text, const std::string& source_name,
+// The same on a sweep file's text: `source` (a file name) prefixes each message, and a relative
+// `scene` is read from `base_directory`.
+SweepFileResult read_sweep_text(const std::string& text, const std::string& source,
                                 const std::filesystem::path& base_directory,
                                 const wire::SweepLimits& limits = {});
 

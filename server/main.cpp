@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "hopper/v1/service.grpc.pb.h"
 #include "job_store.hpp"
 #include "malformed_request.hpp"
 #include "port_holder.hpp"
@@ -213,7 +214,8 @@ int main(int argc, char** argv) {
   }
   // By name too, as probes ask (`grpc_health_probe -service hopper.v1.HopperService`); the
   // calls below without a name then set every one of them.
-  for (const char* service : {"hopper.v1.HopperService", "hopper.v1.WorkerService"}) {
+  for (const char* service : {hopper::v1::HopperService::service_full_name(),
+                              hopper::v1::WorkerService::service_full_name()}) {
     server->GetHealthCheckService()->SetServingStatus(service, true);
   }
   server->GetHealthCheckService()->SetServingStatus(true);
