@@ -235,24 +235,33 @@ class ContactForceKernel final : public ForceKernel {
     if constexpr (Cohesion::enabled) {
       if (c.stretched_bridges.size() < listed) c.stretched_bridges.resize(listed);
     }
+    const PositionColumns columns(p);
+    const std::int32_t* neighbors = list.neighbors.data();
+    const std::int8_t* image = list.image.data();
+    std::uint8_t* was_touching = list.touching.data();
+    const std::uint8_t* bridged = list.bridge.data();
+    ListedPair* touching_pairs = c.touching.data();
+    ListedPair* stretched_pairs = c.stretched_bridges.data();
     std::size_t touching = 0, stretched = 0;
     for (std::size_t i = c.begin; i < c.end; ++i) {
-      for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const PairOrigin origin(columns, i);
+      const std::int32_t first = list.offsets[i], last = list.offsets[i + 1];
+      for (std::int32_t k = first; k < last; ++k) {
         const PairSeparation s =
-            pair_separation(p, i, list.neighbors[k], list.image[k], periodic_length_y_m);
+            pair_separation(origin, columns, neighbors[k], image[k], periodic_length_y_m);
         const bool in_contact = s.touching();
         const ListedPair pair{static_cast<std::int32_t>(i), k};
-        c.touching[touching] = pair;
+        touching_pairs[touching] = pair;
         touching += in_contact;
         if constexpr (Friction::enabled) {
-          const bool separated_now = list.touching[k] && !in_contact;
-          list.touching[k] = in_contact;
+          const bool separated_now = was_touching[k] && !in_contact;
+          was_touching[k] = in_contact;
           if (separated_now) list.spring[k] = Vec3{};
         }
         if constexpr (Cohesion::enabled) {
-          c.stretched_bridges[stretched] = pair;
-          stretched += !in_contact &&
-                       Cohesion::may_hold_bridge(list.bridge[k] != 0, s.at_or_inside_contact());
+          stretched_pairs[stretched] = pair;
+          stretched +=
+              !in_contact && Cohesion::may_hold_bridge(bridged[k] != 0, s.at_or_inside_contact());
         }
       }
     }

@@ -23,17 +23,42 @@ struct PairSeparation {
   bool at_or_inside_contact() const { return distance2 <= contact_distance * contact_distance; }
 };
 
+// The position and radius columns, read through pointers the pair loops hold in registers: the
+// loops store bytes (a pair's touching and bridge flags), which C++ lets alias anything, and
+// through the vectors every such store would make the compiler reload each column's address.
+struct PositionColumns {
+  const double* x;
+  const double* y;
+  const double* z;
+  const double* radius;
+  explicit PositionColumns(const ParticleStore& p)
+      : x(p.x.data()), y(p.y.data()), z(p.z.data()), radius(p.radius.data()) {}
+};
+
+// Particle i's position and radius, read once for all its pairs.
+struct PairOrigin {
+  double x, y, z, radius;
+  PairOrigin(const PositionColumns& c, std::size_t i)
+      : x(c.x[i]), y(c.y[i]), z(c.z[i]), radius(c.radius[i]) {}
+};
+
 // image: how many periods L_y along y j's image is shifted (dy = y_i - y_j + image L_y); L_y is 0
 // when y is not periodic.
-inline PairSeparation pair_separation(const ParticleStore& p, std::size_t i, std::int32_t j,
+inline PairSeparation pair_separation(const PairOrigin& i, const PositionColumns& c, std::int32_t j,
                                       std::int8_t image, double periodic_length_y_m) {
   PairSeparation s;
-  s.dx = p.x[i] - p.x[j];
-  s.dy = p.y[i] - p.y[j] + image * periodic_length_y_m;
-  s.dz = p.z[i] - p.z[j];
+  s.dx = i.x - c.x[j];
+  s.dy = i.y - c.y[j] + image * periodic_length_y_m;
+  s.dz = i.z - c.z[j];
   s.distance2 = s.dx * s.dx + s.dy * s.dy + s.dz * s.dz;
-  s.contact_distance = p.radius[i] + p.radius[j];
+  s.contact_distance = i.radius + c.radius[j];
   return s;
+}
+
+inline PairSeparation pair_separation(const ParticleStore& p, std::size_t i, std::int32_t j,
+                                      std::int8_t image, double periodic_length_y_m) {
+  const PositionColumns columns(p);
+  return pair_separation(PairOrigin(columns, i), columns, j, image, periodic_length_y_m);
 }
 
 // The contact geometry of a separated (or touching) pair at distance `distance` (the square root
