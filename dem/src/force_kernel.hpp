@@ -54,6 +54,18 @@ inline bool processor_has_avx2() {
 #endif
 }
 
+// The force and torque columns, through pointers held in registers (see PositionColumns).
+struct ForceColumns {
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  explicit ForceColumns(ParticleStore& p)
+      : fx(p.fx.data()),
+        fy(p.fy.data()),
+        fz(p.fz.data()),
+        tx(p.tx.data()),
+        ty(p.ty.data()),
+        tz(p.tz.data()) {}
+};
+
 class ForceKernel {
  public:
   virtual ~ForceKernel() = default;
@@ -171,16 +183,16 @@ class ContactForceKernel final : public ForceKernel {
     std::array<std::vector<double>*, 6> spill_columns() {
       return {&spill_fx, &spill_fy, &spill_fz, &spill_tx, &spill_ty, &spill_tz};
     }
-    void add_force(ParticleStore& p, std::size_t j, double x, double y, double z) {
+    void add_force(const ForceColumns& f, std::size_t j, double x, double y, double z) {
       if (j < end) {
-        p.fx[j] += x, p.fy[j] += y, p.fz[j] += z;
+        f.fx[j] += x, f.fy[j] += y, f.fz[j] += z;
       } else {
         spill_fx[j - end] += x, spill_fy[j - end] += y, spill_fz[j - end] += z;
       }
     }
-    void add_torque(ParticleStore& p, std::size_t j, double x, double y, double z) {
+    void add_torque(const ForceColumns& f, std::size_t j, double x, double y, double z) {
       if (j < end) {
-        p.tx[j] += x, p.ty[j] += y, p.tz[j] += z;
+        f.tx[j] += x, f.ty[j] += y, f.tz[j] += z;
       } else {
         spill_tx[j - end] += x, spill_ty[j - end] += y, spill_tz[j - end] += z;
       }
@@ -352,19 +364,25 @@ class ContactForceKernel final : public ForceKernel {
   void scatter_block(Chunk& c, ParticleStore& p, NeighborList& list, std::size_t first,
                      int count) const {
     const ContactBlock& b = c.block;
+    const ForceColumns f(p);
+    const std::int64_t* ids = p.id.data();
+    const std::int32_t* neighbors = list.neighbors.data();
+    Vec3* springs = list.spring.data();
+    std::uint8_t* bridged = list.bridge.data();
+    const ListedPair* pairs = c.touching.data() + first;
     for (int t = 0; t < count; ++t) {
-      const auto i = static_cast<std::size_t>(c.touching[first + t].particle);
-      const std::int32_t k = c.touching[first + t].entry;
-      const auto j = static_cast<std::size_t>(list.neighbors[k]);
-      c.monitor.observe(b.overlap[t], p.id[i]);
-      p.fx[i] += b.fx[t], p.fy[i] += b.fy[t], p.fz[i] += b.fz[t];
-      c.add_force(p, j, -b.fx[t], -b.fy[t], -b.fz[t]);
+      const auto i = static_cast<std::size_t>(pairs[t].particle);
+      const std::int32_t k = pairs[t].entry;
+      const auto j = static_cast<std::size_t>(neighbors[k]);
+      c.monitor.observe(b.overlap[t], ids[i]);
+      f.fx[i] += b.fx[t], f.fy[i] += b.fy[t], f.fz[i] += b.fz[t];
+      c.add_force(f, j, -b.fx[t], -b.fy[t], -b.fz[t]);
       if constexpr (Friction::enabled) {
-        p.tx[i] += b.tx_i[t], p.ty[i] += b.ty_i[t], p.tz[i] += b.tz_i[t];
-        c.add_torque(p, j, b.tx_j[t], b.ty_j[t], b.tz_j[t]);
-        list.spring[k] = {b.spring_x[t], b.spring_y[t], b.spring_z[t]};
+        f.tx[i] += b.tx_i[t], f.ty[i] += b.ty_i[t], f.tz[i] += b.tz_i[t];
+        c.add_torque(f, j, b.tx_j[t], b.ty_j[t], b.tz_j[t]);
+        springs[k] = {b.spring_x[t], b.spring_y[t], b.spring_z[t]};
       }
-      if constexpr (Cohesion::enabled) list.bridge[k] = 1;
+      if constexpr (Cohesion::enabled) bridged[k] = 1;
     }
   }
 
@@ -434,31 +452,36 @@ class ContactForceKernel final : public ForceKernel {
   // exponential's libm call would spill), so that the contacts cost what they cost dry.
   void compute_stretched_bridges(Chunk& c, ParticleStore& p, NeighborList& list,
                                  double periodic_length_y_m) const {
+    const PositionColumns columns(p);
+    const ForceColumns f(p);
+    const double *vx = p.vx.data(), *vy = p.vy.data(), *vz = p.vz.data(), *mass = p.mass.data();
+    const std::int32_t* neighbors = list.neighbors.data();
+    const std::int8_t* image = list.image.data();
+    std::uint8_t* bridged = list.bridge.data();
     for (std::size_t n = 0; n < c.stretched_count; ++n) {
       const ListedPair& b = c.stretched_bridges[n];
       const auto i = static_cast<std::size_t>(b.particle);
-      const auto j = static_cast<std::size_t>(list.neighbors[b.entry]);
+      const std::int32_t j = neighbors[b.entry];
       const PairSeparation s =
-          pair_separation(p, i, list.neighbors[b.entry], list.image[b.entry], periodic_length_y_m);
+          pair_separation(PairOrigin(columns, i), columns, j, image[b.entry], periodic_length_y_m);
       const double distance = std::sqrt(s.distance2);
       const double gap = distance - s.contact_distance;
       if (Cohesion::ruptured(cohesion_particle_particle_, gap)) {
-        list.bridge[b.entry] = 0;
+        bridged[b.entry] = 0;
         continue;
       }
-      list.bridge[b.entry] = 1;
-      const ContactGeometry g =
-          pair_contact_geometry(s, distance, p.radius[i], p.radius[j], p.mass[i], p.mass[j]);
-      const double normal_speed = (p.vx[i] - p.vx[j]) * g.normal.x +
-                                  (p.vy[i] - p.vy[j]) * g.normal.y +
-                                  (p.vz[i] - p.vz[j]) * g.normal.z;
+      bridged[b.entry] = 1;
+      const ContactGeometry g = pair_contact_geometry(s, distance, columns.radius[i],
+                                                      columns.radius[j], mass[i], mass[j]);
+      const double normal_speed = (vx[i] - vx[j]) * g.normal.x + (vy[i] - vy[j]) * g.normal.y +
+                                  (vz[i] - vz[j]) * g.normal.z;
       const Vec3 force =
           Cohesion::normal_force_n(cohesion_particle_particle_, gap,
                                    Cohesion::pair_bridge_radius_m(g.effective_radius_m),
                                    g.effective_radius_m, normal_speed) *
           g.normal;
-      p.fx[i] += force.x, p.fy[i] += force.y, p.fz[i] += force.z;
-      c.add_force(p, j, -force.x, -force.y, -force.z);
+      f.fx[i] += force.x, f.fy[i] += force.y, f.fz[i] += force.z;
+      c.add_force(f, static_cast<std::size_t>(j), -force.x, -force.y, -force.z);
     }
   }
 
