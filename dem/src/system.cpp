@@ -1,9 +1,12 @@
 #include "dem/system.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "dem/laws/cohesion.hpp"
 #include "dem/laws/hertz_mindlin.hpp"
@@ -18,6 +21,13 @@
 
 namespace dem {
 namespace {
+
+// The calling OpenMP thread's contiguous share of [0, n): all of it outside a parallel region.
+std::pair<std::size_t, std::size_t> thread_share(std::size_t n) {
+  const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+  const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+  return {n * thread / threads, n * (thread + 1) / threads};
+}
 
 template <class Law, class Rolling>
 typename Law::Params law_params(const SystemConfig& c, const ContactSpec& spec) {
@@ -180,17 +190,26 @@ struct ParticleSystem::Impl {
     ParticleStore& p = particles;
     const std::size_t n = p.size();
     const double gravity_kick = config.gravity_m_s2 * half_dt;
-#pragma omp parallel for num_threads(config.threads) if (config.threads > 1) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a = half_dt * p.inv_mass[i];
-      p.vx[i] += a * p.fx[i];
-      p.vy[i] += a * p.fy[i];
-      p.vz[i] += a * p.fz[i] - gravity_kick;
-      if constexpr (Spins) {
-        const double b = half_dt * p.inv_inertia[i];
-        p.wx[i] += b * p.tx[i];
-        p.wy[i] += b * p.ty[i];
-        p.wz[i] += b * p.tz[i];
+    double *vx = p.vx.data(), *vy = p.vy.data(), *vz = p.vz.data();
+    double *wx = p.wx.data(), *wy = p.wy.data(), *wz = p.wz.data();
+    const double *fx = p.fx.data(), *fy = p.fy.data(), *fz = p.fz.data();
+    const double *tx = p.tx.data(), *ty = p.ty.data(), *tz = p.tz.data();
+    const double *inv_mass = p.inv_mass.data(), *inv_inertia = p.inv_inertia.data();
+#pragma omp parallel num_threads(config.threads) if (config.threads > 1)
+    {
+      const auto [begin, end] = thread_share(n);
+#pragma GCC ivdep
+      for (std::size_t i = begin; i < end; ++i) {
+        const double a = half_dt * inv_mass[i];
+        vx[i] += a * fx[i];
+        vy[i] += a * fy[i];
+        vz[i] += a * fz[i] - gravity_kick;
+        if constexpr (Spins) {
+          const double b = half_dt * inv_inertia[i];
+          wx[i] += b * tx[i];
+          wy[i] += b * ty[i];
+          wz[i] += b * tz[i];
+        }
       }
     }
   }
