@@ -12,7 +12,10 @@ add_library(hopper_dem
 target_include_directories(hopper_dem PUBLIC include PRIVATE src)
 target_compile_features(hopper_dem PUBLIC cxx_std_20)
 # Threads for one scene (SystemConfig::threads): OpenMP from the compiler's own runtime (libgomp).
-target_link_libraries(hopper_dem PUBLIC OpenMP::OpenMP_CXX PRIVATE hopper_text)
+# SLEEF's deterministic vector exponential for the wet pair kernel (src/block_exp.hpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SLEEF REQUIRED IMPORTED_TARGET sleef)
+target_link_libraries(hopper_dem PUBLIC OpenMP::OpenMP_CXX PRIVATE hopper_text PkgConfig::SLEEF)
 # The solver never reads errno nor traps on floating-point exceptions. Without errno a square root
 # is one instruction, not a compare and a branch to libm; without traps the compiler may compute
 # both sides of a select, which is what lets the contact law's loop run as vector code. Neither

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "block_exp.hpp"
 #include "dem/laws/cohesion.hpp"
 #include "dem/laws/contact.hpp"
 #include "neighbor_list.hpp"
@@ -156,6 +157,22 @@ class ContactForceKernel final : public ForceKernel {
     double overlap[kSize];
   };
 
+  // The stretched bridges (separated surfaces, a live bridge) a block at a time, for the same
+  // reason: the bridge's force runs as vector code, its exponentials a block at once.
+  struct BridgeBlock {
+    static constexpr int kSize = 64;
+    // In: separation x_i - x_j (m), radii (m), velocities (m/s).
+    double dx[kSize], dy[kSize], dz[kSize], distance2[kSize];
+    double radius_i[kSize], radius_j[kSize];
+    double vx_i[kSize], vy_i[kSize], vz_i[kSize], vx_j[kSize], vy_j[kSize], vz_j[kSize];
+    // Between the two halves: surface gap (m), unit normal, R* (m), normal speed (m/s), the
+    // exponent and then its exponential.
+    double gap[kSize], nx[kSize], ny[kSize], nz[kSize], effective_radius[kSize];
+    double normal_speed[kSize], decay[kSize];
+    // Out: force on i (N; j gets its opposite), zero for a bridge that ruptured.
+    double fx[kSize], fy[kSize], fz[kSize];
+  };
+
   // One thread's share of a step: the particles [begin, end) and their pairs (i, j > i). Forces
   // and torques on its own particles go straight into the store; those on a later chunk's
   // particles j (in [end, spill_end)) go to its spill arrays and are added after the threads
@@ -170,6 +187,7 @@ class ContactForceKernel final : public ForceKernel {
     std::vector<ListedPair> stretched_bridges;
     std::size_t touching_count = 0, stretched_count = 0;
     ContactBlock block;
+    BridgeBlock bridges;
     OverlapMonitor monitor;
 
     void begin_step(ParticleStore& p, double alarm_overlap_m) {
@@ -448,40 +466,109 @@ class ContactForceKernel final : public ForceKernel {
   }
 
   // The second pass of a wet scene: the bridges whose surfaces do not touch. Kept out of the
-  // contact pass, whose register pressure it would raise (and whose live values the
-  // exponential's libm call would spill), so that the contacts cost what they cost dry.
+  // contact pass, whose register pressure it would raise, so that the contacts cost what they
+  // cost dry.
   void compute_stretched_bridges(Chunk& c, ParticleStore& p, NeighborList& list,
                                  double periodic_length_y_m) const {
+    for (std::size_t first = 0; first < c.stretched_count; first += BridgeBlock::kSize) {
+      const int count =
+          static_cast<int>(std::min<std::size_t>(BridgeBlock::kSize, c.stretched_count - first));
+      gather_bridge_block(c, p, list, first, count, periodic_length_y_m);
+      evaluate_bridge_block(c.bridges, count);
+      scatter_bridge_block(c, p, list, first, count);
+    }
+  }
+
+  void gather_bridge_block(Chunk& c, const ParticleStore& p, const NeighborList& list,
+                           std::size_t first, int count, double periodic_length_y_m) const {
+    BridgeBlock& b = c.bridges;
     const PositionColumns columns(p);
-    const ForceColumns f(p);
-    const double *vx = p.vx.data(), *vy = p.vy.data(), *vz = p.vz.data(), *mass = p.mass.data();
+    const double *vx = p.vx.data(), *vy = p.vy.data(), *vz = p.vz.data();
     const std::int32_t* neighbors = list.neighbors.data();
     const std::int8_t* image = list.image.data();
-    std::uint8_t* bridged = list.bridge.data();
-    for (std::size_t n = 0; n < c.stretched_count; ++n) {
-      const ListedPair& b = c.stretched_bridges[n];
-      const auto i = static_cast<std::size_t>(b.particle);
-      const std::int32_t j = neighbors[b.entry];
+    const ListedPair* pairs = c.stretched_bridges.data() + first;
+    for (int t = 0; t < count; ++t) {
+      const auto i = static_cast<std::size_t>(pairs[t].particle);
+      const std::int32_t k = pairs[t].entry;
+      const std::int32_t j = neighbors[k];
       const PairSeparation s =
-          pair_separation(PairOrigin(columns, i), columns, j, image[b.entry], periodic_length_y_m);
+          pair_separation(PairOrigin(columns, i), columns, j, image[k], periodic_length_y_m);
+      b.dx[t] = s.dx, b.dy[t] = s.dy, b.dz[t] = s.dz, b.distance2[t] = s.distance2;
+      b.radius_i[t] = columns.radius[i], b.radius_j[t] = columns.radius[j];
+      b.vx_i[t] = vx[i], b.vy_i[t] = vy[i], b.vz_i[t] = vz[i];
+      b.vx_j[t] = vx[j], b.vy_j[t] = vy[j], b.vz_j[t] = vz[j];
+    }
+  }
+
+  // As evaluate_block: compiled for the baseline and for AVX2, the same bits on both.
+  void evaluate_bridge_block(BridgeBlock& b, int count) const {
+#if defined(__x86_64__)
+    if (wide_vectors_) {
+      evaluate_bridge_block_avx2(b, count);
+      return;
+    }
+#endif
+    bridge_exponents(b, count);
+    exp_in_place_baseline(b.decay, count);
+    bridge_forces(b, count);
+  }
+#if defined(__x86_64__)
+  [[gnu::target("avx2")]] void evaluate_bridge_block_avx2(BridgeBlock& b, int count) const {
+    bridge_exponents(b, count);
+    exp_in_place_avx2(b.decay, count);
+    bridge_forces(b, count);
+  }
+#endif
+
+  [[gnu::always_inline]] inline void bridge_exponents(BridgeBlock& b, int count) const {
+    const CohesionParams cohesion = cohesion_particle_particle_;
+    for (int t = 0; t < count; ++t) {
+      PairSeparation s;
+      s.dx = b.dx[t], s.dy = b.dy[t], s.dz = b.dz[t], s.distance2 = b.distance2[t];
+      s.contact_distance = b.radius_i[t] + b.radius_j[t];
       const double distance = std::sqrt(s.distance2);
-      const double gap = distance - s.contact_distance;
-      if (Cohesion::ruptured(cohesion_particle_particle_, gap)) {
-        bridged[b.entry] = 0;
-        continue;
-      }
-      bridged[b.entry] = 1;
-      const ContactGeometry g = pair_contact_geometry(s, distance, columns.radius[i],
-                                                      columns.radius[j], mass[i], mass[j]);
-      const double normal_speed = (vx[i] - vx[j]) * g.normal.x + (vy[i] - vy[j]) * g.normal.y +
-                                  (vz[i] - vz[j]) * g.normal.z;
-      const Vec3 force =
-          Cohesion::normal_force_n(cohesion_particle_particle_, gap,
-                                   Cohesion::pair_bridge_radius_m(g.effective_radius_m),
-                                   g.effective_radius_m, normal_speed) *
-          g.normal;
-      f.fx[i] += force.x, f.fy[i] += force.y, f.fz[i] += force.z;
-      c.add_force(f, static_cast<std::size_t>(j), -force.x, -force.y, -force.z);
+      // Masses do not enter a bridge's force: the geometry's reduced mass is left unused.
+      const ContactGeometry g =
+          pair_contact_geometry(s, distance, b.radius_i[t], b.radius_j[t], 1.0, 1.0);
+      b.gap[t] = distance - s.contact_distance;
+      b.nx[t] = g.normal.x, b.ny[t] = g.normal.y, b.nz[t] = g.normal.z;
+      b.effective_radius[t] = g.effective_radius_m;
+      b.normal_speed[t] = (b.vx_i[t] - b.vx_j[t]) * g.normal.x +
+                          (b.vy_i[t] - b.vy_j[t]) * g.normal.y +
+                          (b.vz_i[t] - b.vz_j[t]) * g.normal.z;
+      b.decay[t] = Cohesion::decay_exponent(cohesion, b.gap[t],
+                                            Cohesion::pair_bridge_radius_m(g.effective_radius_m));
+    }
+  }
+
+  [[gnu::always_inline]] inline void bridge_forces(BridgeBlock& b, int count) const {
+    const CohesionParams cohesion = cohesion_particle_particle_;
+    for (int t = 0; t < count; ++t) {
+      const double force = Cohesion::normal_force_from_decay_n(
+          cohesion, b.decay[t], b.gap[t], Cohesion::pair_bridge_radius_m(b.effective_radius[t]),
+          b.effective_radius[t], b.normal_speed[t]);
+      const double live_force = Cohesion::ruptured(cohesion, b.gap[t]) ? 0.0 : force;
+      b.fx[t] = live_force * b.nx[t], b.fy[t] = live_force * b.ny[t],
+      b.fz[t] = live_force * b.nz[t];
+    }
+  }
+
+  void scatter_bridge_block(Chunk& c, ParticleStore& p, NeighborList& list, std::size_t first,
+                            int count) const {
+    const BridgeBlock& b = c.bridges;
+    const ForceColumns f(p);
+    const std::int32_t* neighbors = list.neighbors.data();
+    std::uint8_t* bridged = list.bridge.data();
+    const ListedPair* pairs = c.stretched_bridges.data() + first;
+    for (int t = 0; t < count; ++t) {
+      const auto i = static_cast<std::size_t>(pairs[t].particle);
+      const std::int32_t k = pairs[t].entry;
+      const bool ruptured = Cohesion::ruptured(cohesion_particle_particle_, b.gap[t]);
+      bridged[k] = !ruptured;
+      if (ruptured) continue;
+      const auto j = static_cast<std::size_t>(neighbors[k]);
+      f.fx[i] += b.fx[t], f.fy[i] += b.fy[t], f.fz[i] += b.fz[t];
+      c.add_force(f, j, -b.fx[t], -b.fy[t], -b.fz[t]);
     }
   }
 

@@ -97,6 +97,22 @@ TEST(LiquidBridge, ForceMatchesMikamiFormulaSphereSphereAndSphereWall) {
   }
 }
 
+// The pair kernel takes the force in two halves around a block of exponentials: with std::exp
+// between them they are force_n to the bit, at a gap and at touching surfaces (where the exponent
+// is floored at 0 and exp(0) = 1 gives the contact value).
+TEST(LiquidBridge, TheTwoHalvesAroundTheExponentialAreTheForce) {
+  for (double v_star : kVolumeRatios) {
+    const dem::LiquidBridge::Params p = bridge_params(Geometry::sphere_sphere, v_star, 0, kRadius);
+    for (double fraction : {-0.1, 0.0, 1e-6, 0.3, 1.0}) {
+      const double h = fraction * p.rupture_distance_m;
+      const double decay = std::exp(dem::LiquidBridge::decay_exponent(p, h, kRadius));
+      EXPECT_EQ(dem::LiquidBridge::force_from_decay_n(p, decay, kRadius),
+                dem::LiquidBridge::force_n(p, h, kRadius))
+          << "V*=" << v_star << " h/h_r=" << fraction;
+    }
+  }
+}
+
 TEST(LiquidBridge, CoefficientsAreTheSpecRegression) {
   for (double v_star : kVolumeRatios) {
     for (double beta : kContactAngles) {

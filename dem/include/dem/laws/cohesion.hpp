@@ -49,6 +49,21 @@ struct PendularBridges {
     return force;
   }
 
+  // normal_force_n in two halves around the bridge's exponential (LiquidBridge::decay_exponent):
+  // the exponent, then the force from decay = exp(exponent).
+  static double decay_exponent(const Params& p, double gap_m, double bridge_radius_m) {
+    return LiquidBridge::decay_exponent(p.bridge, gap_m, bridge_radius_m);
+  }
+  static double normal_force_from_decay_n(const Params& p, double decay, double gap_m,
+                                          double bridge_radius_m, double effective_radius_m,
+                                          double normal_speed_m_s) {
+    double force = -LiquidBridge::force_from_decay_n(p.bridge, decay, bridge_radius_m);
+    if constexpr (Viscous) {
+      force += SqueezeFilm::normal_force_n(p.film, gap_m, effective_radius_m, normal_speed_m_s);
+    }
+    return force;
+  }
+
   // The same for touching or overlapping surfaces (h <= 0): the bridge at its contact value and
   // the film at h_min, with no branch on the gap.
   static double touching_normal_force_n(const Params& p, double bridge_radius_m,

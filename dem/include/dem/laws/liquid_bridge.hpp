@@ -72,6 +72,16 @@ struct LiquidBridge {
     return attraction_n(p, p.exp_b, radius_m);
   }
 
+  // force_n in two halves around its exponential, for a loop that takes the exponentials of a
+  // whole block of bridges at once: the exponent A h/R (h floored at 0, where exp(0) = 1 gives the
+  // contact value), then the force from decay = exp(exponent), N.
+  static double decay_exponent(const Params& p, double gap_m, double radius_m) {
+    return p.coefficients.a * (gap_m > 0 ? gap_m : 0) / radius_m;
+  }
+  static double force_from_decay_n(const Params& p, double decay, double radius_m) {
+    return attraction_n(p, decay * p.exp_b, radius_m);
+  }
+
  private:
   // pi gamma R [shape + C] with shape = exp(A h/R + B).
   static double attraction_n(const Params& p, double shape, double radius_m) {
