@@ -1,5 +1,6 @@
 #include "dem/scene.hpp"
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -18,6 +19,33 @@ namespace dem {
 
 namespace {
 constexpr std::size_t kShownBytes = 64;
+
+// The fidelity presets' time-step fractions: of the Rayleigh time for Hertz-Mindlin, and a quarter
+// of each of the contact time for a linear spring. The schema's prose, the validation, the run
+// summaries and the tradeoff plan all read them from here.
+struct FidelityPreset {
+  Fidelity fidelity;
+  const char* name;
+  double hertz_time_step_fraction;
+};
+constexpr std::array<FidelityPreset, 3> kFidelityPresets{{
+    {Fidelity::fast, "fast", 0.4},
+    {Fidelity::balanced, "balanced", 0.2},
+    {Fidelity::accurate, "accurate", 0.1},
+}};
+constexpr double kLinearShareOfHertzFraction = 0.25;
+
+// The largest time-step fraction the selector accepts: 0.4 of the Rayleigh time (the fast preset's,
+// Hertz-Mindlin), 0.2 of the contact time (linear; docs/physics.md, Time step).
+constexpr double kMaxHertzTimeStepFraction = 0.4;
+constexpr double kMaxLinearTimeStepFraction = 0.2;
+
+const FidelityPreset& preset_of(Fidelity fidelity) {
+  for (const FidelityPreset& preset : kFidelityPresets) {
+    if (preset.fidelity == fidelity) return preset;
+  }
+  return kFidelityPresets[1];
+}
 }  // namespace
 
 std::string clipped_for_message(const std::string& text) {
@@ -68,6 +96,21 @@ std::string format_number(double value) {
     return std::to_string(static_cast<std::int64_t>(value));
   }
   return text::shortest(value);
+}
+
+// The presets' fractions as the schema's prose gives them: "0.4, 0.2 or 0.1 (Hertz; 0.1, 0.05,
+// 0.025 linear)".
+std::string preset_fractions_text() {
+  std::string hertz, linear;
+  for (std::size_t k = 0; k < kFidelityPresets.size(); ++k) {
+    const double fraction = kFidelityPresets[k].hertz_time_step_fraction;
+    hertz += (k == 0                             ? ""
+              : k + 1 == kFidelityPresets.size() ? " or "
+                                                 : ", ") +
+             format_number(fraction);
+    linear += (k == 0 ? "" : ", ") + format_number(fraction * kLinearShareOfHertzFraction);
+  }
+  return hertz + " (Hertz; " + linear + " linear)";
 }
 
 std::string range_text(const Field& field) {
@@ -184,9 +227,8 @@ const std::vector<Field>& schema() {
         to_string(Fidelity::balanced),
         {[](Scene& s, int v) { s.fidelity = Fidelity(v); },
          [](const Scene& s) { return int(s.fidelity); }},
-        "Numerical settings the scene does not give itself: the time-step fraction "
-        "0.4, 0.2 or 0.1 (Hertz; 0.1, 0.05, 0.025 linear), chosen from measured "
-        "trades (docs/speed-accuracy.md)."));
+        "Numerical settings the scene does not give itself: the time-step fraction " +
+            preset_fractions_text() + ", chosen from measured trades (docs/speed-accuracy.md)."));
     f.push_back(integer(
         "seed", 0, 9.007199254740992e15, Presence::defaulted, "1",
         [](Scene& s) -> std::int64_t& { return s.seed; },
@@ -302,10 +344,18 @@ const std::vector<Field>& schema() {
 
     f.push_back(real(
         "numerics.time_step_fraction", "1", above(0), std::nullopt, Presence::derived,
-        "from fidelity: 0.2 (hertz_mindlin), 0.05 (linear) when balanced",
+        "from fidelity: " +
+            format_number(
+                preset_time_step_fraction(Fidelity::balanced, ContactModel::hertz_mindlin)) +
+            " (hertz_mindlin), " +
+            format_number(preset_time_step_fraction(Fidelity::balanced,
+                                                    ContactModel::linear_spring_dashpot)) +
+            " (linear) when balanced",
         [](Scene& s) -> double& { return s.numerics.time_step_fraction; },
-        "Time step as a fraction of the Rayleigh time (Hertz) or of the contact "
-        "time pi sqrt(m*/k_n) (linear); at most 0.4 (Hertz) or 0.2 (linear)."));
+        "Time step as a fraction of the Rayleigh time (Hertz) or of the contact time pi "
+        "sqrt(m*/k_n) (linear); at most " +
+            format_number(kMaxHertzTimeStepFraction) + " (Hertz) or " +
+            format_number(kMaxLinearTimeStepFraction) + " (linear)."));
     f.push_back(real(
         "numerics.neighbor_skin_m", "m", above(0), at_most(10), Presence::derived, "0.2 d",
         [](Scene& s) -> double& { return s.numerics.neighbor_skin_m; },
@@ -749,22 +799,12 @@ double viscous_time_step_limit_s(const Scene& scene) {
 }
 
 double preset_time_step_fraction(Fidelity fidelity, ContactModel model) {
-  const double hertz = fidelity == Fidelity::fast       ? 0.4
-                       : fidelity == Fidelity::balanced ? 0.2
-                                                        : 0.1;
-  return model == ContactModel::hertz_mindlin ? hertz : hertz / 4;
+  const double hertz = preset_of(fidelity).hertz_time_step_fraction;
+  return model == ContactModel::hertz_mindlin ? hertz : hertz * kLinearShareOfHertzFraction;
 }
 
 const char* to_string(Fidelity fidelity) {
-  switch (fidelity) {
-    case Fidelity::fast:
-      return "fast";
-    case Fidelity::balanced:
-      return "balanced";
-    case Fidelity::accurate:
-      return "accurate";
-  }
-  return "balanced";
+  return preset_of(fidelity).name;
 }
 
 const char* time_step_fraction_source(const Scene& scene) {
@@ -775,7 +815,8 @@ const char* time_step_fraction_source(const Scene& scene) {
 }
 
 double max_time_step_fraction(ContactModel model) {
-  return model == ContactModel::hertz_mindlin ? 0.4 : 0.2;
+  return model == ContactModel::hertz_mindlin ? kMaxHertzTimeStepFraction
+                                              : kMaxLinearTimeStepFraction;
 }
 
 std::int64_t bin_capacity(const Scene& scene) {

@@ -176,8 +176,8 @@ double bridge_rupture_distance_m(const Scene& scene);
 // film's velocity update overshoots (flips the approach speed's sign each step) and the measured
 // discharge depends on dt (docs/stability.md), so we refuse from m*/c.
 double viscous_time_step_limit_s(const Scene& scene);
-// The time-step fraction of a fidelity preset: accurate 0.1, balanced 0.2, fast 0.4 of the
-// Rayleigh time (Hertz, 0.4 is its cap); a quarter of those of the contact time (linear).
+// The time-step fraction of a fidelity preset, of the Rayleigh time (Hertz) or of the contact time
+// (linear): the presets' table is kFidelityPresets in scene.cpp, the one place the numbers live.
 double preset_time_step_fraction(Fidelity fidelity, ContactModel model);
 const char* to_string(Fidelity fidelity);
 // Where the scene's time-step fraction came from, for its run summary: "fidelity" when it is the
