@@ -121,14 +121,19 @@ TEST(WetPhysics, RateFallsAsTheBondNumberRises) {
 }
 
 TEST(WetPhysics, RateFallsAsTheLiquidContentRises) {
-  // Against log10(V/V_p): the contents span 1.7 decades. Four seeds, as the steps are smaller
-  // than the Bond number's. Recorded: means 0.0352, 0.0331, 0.0285 kg/s (19% over the range),
-  // slope -0.0038 +/- 0.0008 kg/s per decade (4.7 standard errors; the threshold is 2.8).
-  const std::vector<double> contents{0.001, 0.01, 0.05};
+  // Against log10(V/V_p), the two ends of the range (1.7 decades apart), nine seeds each. Sized by
+  // the measured scatter: one run's rate scatters by about 0.0028 kg/s at V/V_p = 0.05 (12 seeds,
+  // 2026-12-18), and the trend is about -0.003 to -0.004 kg/s per decade, so nine seeds at each
+  // end put it 3.6 to 5 standard errors below zero against a threshold of 2.6. The first design
+  // (three contents, four seeds) expected under 3 standard errors: it passed one realisation of
+  // the noise at 4.7 and failed the next, after the bridges' exponential changed by an ulp, at
+  // 2.4. Recorded: means 0.0358 and 0.0308 kg/s (14% lower at the wetter end), slope -0.0029 +/-
+  // 0.0007 kg/s per decade (4.3 standard errors).
+  const std::vector<double> contents{0.001, 0.05};
   std::vector<double> parameter, rates;
   std::string report;
   for (double content : contents) {
-    const std::vector<double> runs = replicate_rates(water_like(3, content), 4);
+    const std::vector<double> runs = replicate_rates(water_like(3, content), 9);
     for (double rate : runs) {
       parameter.push_back(std::log10(content));
       rates.push_back(rate);
