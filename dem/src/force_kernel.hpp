@@ -98,8 +98,12 @@ class ContactForceKernel final : public ForceKernel {
 
   void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
                double periodic_length_y_m, OverlapMonitor& monitor) const override {
-    split_into_chunks(p.size(), list);
+    if (list.build_id != chunks_build_id_) {
+      split_into_chunks(p.size(), list);
+      chunks_build_id_ = list.build_id;
+    }
     const auto work = [&](Chunk& c) {
+      if (!c.spill_known) c.find_spill_end(list);
       c.begin_step(p, monitor.alarm_overlap_m);
       collect_touching_pairs(c, p, list, periodic_length_y_m);
       for (std::size_t first = 0; first < c.touching_count; first += ContactBlock::kSize) {
@@ -180,6 +184,7 @@ class ContactForceKernel final : public ForceKernel {
   // of space and its spill a thin layer beyond it.
   struct Chunk {
     std::size_t begin = 0, end = 0, spill_end = 0;
+    bool spill_known = false;  // spill_end is found by the chunk's own thread, once per list
     std::vector<double> spill_fx, spill_fy, spill_fz, spill_tx, spill_ty, spill_tz;
     // The first touching_count (stretched_count) entries are this step's; the vectors only grow,
     // so that no step value-initialises entries it is about to overwrite.
@@ -215,6 +220,13 @@ class ContactForceKernel final : public ForceKernel {
         spill_tx[j - end] += x, spill_ty[j - end] += y, spill_tz[j - end] += z;
       }
     }
+    // One past the last particle a pair of this chunk reaches.
+    void find_spill_end(const NeighborList& list) {
+      for (std::int32_t k = list.offsets[begin]; k < list.offsets[end]; ++k) {
+        spill_end = std::max(spill_end, static_cast<std::size_t>(list.neighbors[k]) + 1);
+      }
+      spill_known = true;
+    }
     void add_spill_of(const Chunk& earlier, ParticleStore& p) const {
       const std::size_t first = std::max(begin, earlier.end),
                         last = std::min(end, earlier.spill_end);
@@ -245,11 +257,10 @@ class ContactForceKernel final : public ForceKernel {
       Chunk& c = chunks_[t];
       c.begin = begin;
       c.end = std::max(begin, end);
-      c.spill_end = c.end;
       // One thread owns every partner: nothing to spill, and no pass over the list to learn so.
-      for (std::int32_t k = list.offsets[c.begin]; threads > 1 && k < list.offsets[c.end]; ++k) {
-        c.spill_end = std::max(c.spill_end, static_cast<std::size_t>(list.neighbors[k]) + 1);
-      }
+      // Else its own thread finds the chunk's spill at the next step.
+      c.spill_end = c.end;
+      c.spill_known = threads == 1;
       begin = c.end;
     }
   }
@@ -575,6 +586,8 @@ class ContactForceKernel final : public ForceKernel {
   // Scratch of compute(), one per thread, refilled every step; their capacity is kept, so no step
   // allocates once the bed's contact and bridge counts have been reached.
   mutable std::vector<Chunk> chunks_;
+  // The list chunks_ was split for; builds are numbered from 1, so the first list is split too.
+  mutable std::uint64_t chunks_build_id_ = 0;
 
   Params particle_particle_;
   Params particle_wall_;

@@ -1,6 +1,7 @@
 #include "neighbor_list.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -191,6 +192,8 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
                                 const NeighborList& previous,
                                 const std::vector<std::int32_t>& old_to_new,
                                 const std::vector<std::int8_t>& wrap_shift, NeighborList& list) {
+  static std::atomic<std::uint64_t> builds{0};
+  list.build_id = ++builds;
   const std::size_t n = p.size();
   const std::size_t cell_count = cell_start_.size() - 1;
 

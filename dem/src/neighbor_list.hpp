@@ -32,6 +32,10 @@ struct NeighborList {
 
   std::vector<std::int32_t> wall_offsets;
   std::vector<std::uint8_t> walls;  // indices into Walls (segments first, then planes)
+
+  // Which build this is, unique in the process: what is derived from a list's shape (the force
+  // kernel's split into threads) is derived again only when it changes.
+  std::uint64_t build_id = 0;
 };
 
 class NeighborListBuilder {
