@@ -240,20 +240,35 @@ class ContactForceKernel final : public ForceKernel {
     }
   };
 
-  // Contiguous ranges of particles with about equal numbers of listed pairs, one per thread.
+  // Contiguous ranges of particles with about equal work, one per thread. A listed pair costs one
+  // distance; a touching one (as it touched when the list was built) the contact law besides,
+  // about three times more (the profile's shares of the list walk and of the gather, law and
+  // scatter), and so does a listed wall. The estimate reads the state, never a clock, so the
+  // split, and with it the sums' order, depends on the thread count only.
   void split_into_chunks(std::size_t n, const NeighborList& list) const {
+    constexpr std::int64_t kContactWork = 3;  // a touching pair or a listed wall, in listed pairs
     const auto threads = static_cast<std::size_t>(threads_);
     chunks_.resize(threads);
-    const auto pairs = static_cast<std::size_t>(list.offsets[n]);
+    work_before_.resize(n + 1);
+    work_before_[0] = 0;
+    for (std::size_t i = 0; i < n && threads > 1; ++i) {
+      std::int64_t work = list.offsets[i + 1] - list.offsets[i] +
+                          kContactWork * (list.wall_offsets[i + 1] - list.wall_offsets[i]);
+      for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+        work += kContactWork * list.touching[k];
+      }
+      work_before_[i + 1] = work_before_[i] + work;
+    }
     std::size_t begin = 0;
     for (std::size_t t = 0; t < threads; ++t) {
-      const auto target = static_cast<std::int32_t>(pairs * (t + 1) / threads);
-      std::size_t end =
+      const std::int64_t target =
+          work_before_[n] * static_cast<std::int64_t>(t + 1) / static_cast<std::int64_t>(threads);
+      const std::size_t end =
           t + 1 == threads
               ? n
-              : static_cast<std::size_t>(std::lower_bound(list.offsets.begin() + begin,
-                                                          list.offsets.begin() + n, target) -
-                                         list.offsets.begin());
+              : static_cast<std::size_t>(std::lower_bound(work_before_.begin() + begin,
+                                                          work_before_.begin() + n, target) -
+                                         work_before_.begin());
       Chunk& c = chunks_[t];
       c.begin = begin;
       c.end = std::max(begin, end);
@@ -588,6 +603,7 @@ class ContactForceKernel final : public ForceKernel {
   mutable std::vector<Chunk> chunks_;
   // The list chunks_ was split for; builds are numbered from 1, so the first list is split too.
   mutable std::uint64_t chunks_build_id_ = 0;
+  mutable std::vector<std::int64_t> work_before_;  // estimated work of particles [0, i)
 
   Params particle_particle_;
   Params particle_wall_;
