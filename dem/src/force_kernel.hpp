@@ -173,7 +173,7 @@ class ContactForceKernel final : public ForceKernel {
     // exponent and then its exponential.
     double gap[kSize], nx[kSize], ny[kSize], nz[kSize], effective_radius[kSize];
     double normal_speed[kSize], decay[kSize];
-    // Out: force on i (N; j gets its opposite), zero for a bridge that ruptured.
+    // Out: force on i (N; j gets its opposite); the scatter skips a bridge that ruptured.
     double fx[kSize], fy[kSize], fz[kSize];
   };
 
@@ -573,9 +573,7 @@ class ContactForceKernel final : public ForceKernel {
       const double force = Cohesion::normal_force_from_decay_n(
           cohesion, b.decay[t], b.gap[t], Cohesion::pair_bridge_radius_m(b.effective_radius[t]),
           b.effective_radius[t], b.normal_speed[t]);
-      const double live_force = Cohesion::ruptured(cohesion, b.gap[t]) ? 0.0 : force;
-      b.fx[t] = live_force * b.nx[t], b.fy[t] = live_force * b.ny[t],
-      b.fz[t] = live_force * b.nz[t];
+      b.fx[t] = force * b.nx[t], b.fy[t] = force * b.ny[t], b.fz[t] = force * b.nz[t];
     }
   }
 
