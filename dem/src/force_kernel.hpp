@@ -246,12 +246,18 @@ class ContactForceKernel final : public ForceKernel {
   // scatter), and so does a listed wall. The estimate reads the state, never a clock, so the
   // split, and with it the sums' order, depends on the thread count only.
   void split_into_chunks(std::size_t n, const NeighborList& list) const {
-    constexpr std::int64_t kContactWork = 3;  // a touching pair or a listed wall, in listed pairs
     const auto threads = static_cast<std::size_t>(threads_);
     chunks_.resize(threads);
+    if (threads == 1) {
+      // One thread owns every partner: nothing to spill, and no pass over the list to learn so.
+      Chunk& c = chunks_[0];
+      c.begin = 0, c.end = n, c.spill_end = n, c.spill_known = true;
+      return;
+    }
+    constexpr std::int64_t kContactWork = 3;  // a touching pair or a listed wall, in listed pairs
     work_before_.resize(n + 1);
     work_before_[0] = 0;
-    for (std::size_t i = 0; i < n && threads > 1; ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
       std::int64_t work = list.offsets[i + 1] - list.offsets[i] +
                           kContactWork * (list.wall_offsets[i + 1] - list.wall_offsets[i]);
       for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
@@ -272,10 +278,9 @@ class ContactForceKernel final : public ForceKernel {
       Chunk& c = chunks_[t];
       c.begin = begin;
       c.end = std::max(begin, end);
-      // One thread owns every partner: nothing to spill, and no pass over the list to learn so.
-      // Else its own thread finds the chunk's spill at the next step.
+      // Its own thread finds the chunk's spill at the next step.
       c.spill_end = c.end;
-      c.spill_known = threads == 1;
+      c.spill_known = false;
       begin = c.end;
     }
   }
