@@ -86,20 +86,19 @@ class ContactForceKernel final : public ForceKernel {
 
   ContactForceKernel(Params particle_particle, Params particle_wall,
                      CohesionParams cohesion_particle_particle,
-                     CohesionParams cohesion_particle_wall, VectorWidth width, int threads)
+                     CohesionParams cohesion_particle_wall, VectorWidth width)
       : particle_particle_(particle_particle),
         particle_wall_(particle_wall),
         cohesion_particle_particle_(cohesion_particle_particle),
         cohesion_particle_wall_(cohesion_particle_wall),
-        wide_vectors_(width == VectorWidth::best && processor_has_avx2()),
-        threads_(threads) {}
+        wide_vectors_(width == VectorWidth::best && processor_has_avx2()) {}
 
   bool exerts_torques() const override { return Friction::enabled; }
 
   void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
                double periodic_length_y_m, OverlapMonitor& monitor) const override {
     if (list.build_id != chunks_build_id_) {
-      split_into_chunks(p.size(), list);
+      split_into_chunks(list);
       chunks_build_id_ = list.build_id;
     }
     const auto work = [&](Chunk& c) {
@@ -240,48 +239,18 @@ class ContactForceKernel final : public ForceKernel {
     }
   };
 
-  // Contiguous ranges of particles with about equal work, one per thread. A listed pair costs one
-  // distance; a touching one (as it touched when the list was built) the contact law besides,
-  // about three times more (the profile's shares of the list walk and of the gather, law and
-  // scatter), and so does a listed wall. The estimate reads the state, never a clock, so the
-  // split, and with it the sums' order, depends on the thread count only.
-  void split_into_chunks(std::size_t n, const NeighborList& list) const {
-    const auto threads = static_cast<std::size_t>(threads_);
+  // One chunk per thread, over the list's split of the particles, which the integrator shares.
+  void split_into_chunks(const NeighborList& list) const {
+    const std::size_t threads = list.thread_bounds.size() - 1;
     chunks_.resize(threads);
-    if (threads == 1) {
-      // One thread owns every partner: nothing to spill, and no pass over the list to learn so.
-      Chunk& c = chunks_[0];
-      c.begin = 0, c.end = n, c.spill_end = n, c.spill_known = true;
-      return;
-    }
-    constexpr std::int64_t kContactWork = 3;  // a touching pair or a listed wall, in listed pairs
-    work_before_.resize(n + 1);
-    work_before_[0] = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      std::int64_t work = list.offsets[i + 1] - list.offsets[i] +
-                          kContactWork * (list.wall_offsets[i + 1] - list.wall_offsets[i]);
-      for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        work += kContactWork * list.touching[k];
-      }
-      work_before_[i + 1] = work_before_[i] + work;
-    }
-    std::size_t begin = 0;
     for (std::size_t t = 0; t < threads; ++t) {
-      const std::int64_t target =
-          work_before_[n] * static_cast<std::int64_t>(t + 1) / static_cast<std::int64_t>(threads);
-      const std::size_t end =
-          t + 1 == threads
-              ? n
-              : static_cast<std::size_t>(std::lower_bound(work_before_.begin() + begin,
-                                                          work_before_.begin() + n, target) -
-                                         work_before_.begin());
       Chunk& c = chunks_[t];
-      c.begin = begin;
-      c.end = std::max(begin, end);
-      // Its own thread finds the chunk's spill at the next step.
+      c.begin = list.thread_bounds[t];
+      c.end = list.thread_bounds[t + 1];
+      // One thread owns every partner: nothing to spill, and no pass over the list to learn so.
+      // Otherwise the chunk's own thread finds its spill at the next step.
       c.spill_end = c.end;
-      c.spill_known = false;
-      begin = c.end;
+      c.spill_known = threads == 1;
     }
   }
 
@@ -606,14 +575,12 @@ class ContactForceKernel final : public ForceKernel {
   mutable std::vector<Chunk> chunks_;
   // The list chunks_ was split for; builds are numbered from 1, so the first list is split too.
   mutable std::uint64_t chunks_build_id_ = 0;
-  mutable std::vector<std::int64_t> work_before_;  // estimated work of particles [0, i)
 
   Params particle_particle_;
   Params particle_wall_;
   [[no_unique_address]] CohesionParams cohesion_particle_particle_;
   [[no_unique_address]] CohesionParams cohesion_particle_wall_;
   bool wide_vectors_ = false;
-  int threads_ = 1;
 };
 
 }  // namespace dem

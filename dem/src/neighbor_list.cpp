@@ -278,6 +278,43 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
   }
 
   list.wall_offsets[n] = static_cast<std::int32_t>(list.walls.size());
+  split_by_estimated_work(list);
+}
+
+// A listed pair costs one distance in the force kernel's list walk (3-7 ns); a touching one (as
+// it touched when the list was built) the gather, the law and the scatter besides (25-50 ns); a
+// listed wall its closest point and, in contact, the scalar law (70-120 ns). Those are the
+// kernel's phases timed per thread on the base and the thick scenes (bench/README.md); a weight
+// of 3 for both, as before, left one thread of a filling bed twice the other's time. The estimate
+// reads the state, never a clock, so the split, and with it the order of the force sums, depends
+// on the thread count only.
+void NeighborListBuilder::split_by_estimated_work(NeighborList& list) {
+  const std::size_t n = list.offsets.size() - 1;
+  const auto threads = static_cast<std::size_t>(threads_);
+  list.thread_bounds.assign(threads + 1, n);
+  list.thread_bounds[0] = 0;
+  if (threads == 1) return;
+  constexpr std::int64_t kTouchingPairWork = 8, kListedWallWork = 20;  // in listed pairs
+  work_before_.resize(n + 1);
+  work_before_[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int64_t work = list.offsets[i + 1] - list.offsets[i] +
+                        kListedWallWork * (list.wall_offsets[i + 1] - list.wall_offsets[i]);
+    for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      work += kTouchingPairWork * list.touching[k];
+    }
+    work_before_[i + 1] = work_before_[i] + work;
+  }
+  for (std::size_t t = 1; t < threads; ++t) {
+    const std::int64_t target =
+        work_before_[n] * static_cast<std::int64_t>(t) / static_cast<std::int64_t>(threads);
+    const auto end = static_cast<std::size_t>(
+        std::lower_bound(
+            work_before_.begin() + static_cast<std::ptrdiff_t>(list.thread_bounds[t - 1]),
+            work_before_.begin() + static_cast<std::ptrdiff_t>(n), target) -
+        work_before_.begin());
+    list.thread_bounds[t] = std::max(list.thread_bounds[t - 1], end);
+  }
 }
 
 }  // namespace dem

@@ -33,8 +33,13 @@ struct NeighborList {
   std::vector<std::int32_t> wall_offsets;
   std::vector<std::uint8_t> walls;  // indices into Walls (segments first, then planes)
 
-  // Which build this is, unique in the process: what is derived from a list's shape (the force
-  // kernel's split into threads) is derived again only when it changes.
+  // Thread t's particles are [thread_bounds[t], thread_bounds[t + 1]): contiguous, of about equal
+  // estimated force work, in the force kernel and in the integrator alike, so that a thread
+  // integrates the particles whose forces it has just summed, from its own cache.
+  std::vector<std::size_t> thread_bounds;
+
+  // Which build this is, unique in the process: what the force kernel derives from a list's shape
+  // (its chunks) is derived again only when it changes.
   std::uint64_t build_id = 0;
 };
 
@@ -66,6 +71,7 @@ class NeighborListBuilder {
   };
   std::int32_t cell_of(double x, double y, double z) const;
   void list_pairs_of(std::size_t i, const ParticleStore& particles, ListPart& out) const;
+  void split_by_estimated_work(NeighborList& list);
   void list_walls_of(std::size_t i, const ParticleStore& particles, const Walls& walls,
                      ListPart& out) const;
   void collect_bridged_partners(const NeighborList& previous,
@@ -90,6 +96,7 @@ class NeighborListBuilder {
   std::vector<std::int32_t> cursor_;  // fill position per cell or per particle
   int threads_ = 1;
   std::vector<ListPart> parts_;
+  std::vector<std::int64_t> work_before_;  // estimated force work of particles [0, i)
 };
 
 }  // namespace dem

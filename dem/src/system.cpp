@@ -22,11 +22,10 @@
 namespace dem {
 namespace {
 
-// The calling OpenMP thread's contiguous share of [0, n): all of it outside a parallel region.
-std::pair<std::size_t, std::size_t> thread_share(std::size_t n) {
-  const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+// The calling OpenMP thread's particles, as the neighbour list splits them between threads.
+std::pair<std::size_t, std::size_t> thread_share(const NeighborList& list) {
   const auto thread = static_cast<std::size_t>(omp_get_thread_num());
-  return {n * thread / threads, n * (thread + 1) / threads};
+  return {list.thread_bounds[thread], list.thread_bounds[thread + 1]};
 }
 
 template <class Law, class Rolling>
@@ -67,7 +66,7 @@ std::unique_ptr<ForceKernel> make_kernel_for(const SystemConfig& c) {
   return std::make_unique<ContactForceKernel<Law, Rolling, Cohesion, Friction>>(
       params(c.particle_particle), params(c.particle_wall),
       cohesion_params<Cohesion>(c.liquid, false), cohesion_params<Cohesion>(c.liquid, true),
-      c.vector_width, c.threads);
+      c.vector_width);
 }
 
 template <class Law, class Rolling, class Friction>
@@ -188,7 +187,6 @@ struct ParticleSystem::Impl {
   template <bool Spins>
   void half_kick_with(double half_dt) {
     ParticleStore& p = particles;
-    const std::size_t n = p.size();
     const double gravity_kick = config.gravity_m_s2 * half_dt;
     double *vx = p.vx.data(), *vy = p.vy.data(), *vz = p.vz.data();
     double *wx = p.wx.data(), *wy = p.wy.data(), *wz = p.wz.data();
@@ -197,7 +195,7 @@ struct ParticleSystem::Impl {
     const double *inv_mass = p.inv_mass.data(), *inv_inertia = p.inv_inertia.data();
 #pragma omp parallel num_threads(config.threads) if (config.threads > 1)
     {
-      const auto [begin, end] = thread_share(n);
+      const auto [begin, end] = thread_share(list);
 #pragma GCC ivdep
       for (std::size_t i = begin; i < end; ++i) {
         const double a = half_dt * inv_mass[i];
@@ -225,19 +223,22 @@ struct ParticleSystem::Impl {
     double max_displacement2 = 0;
     bool newly_below_sink = false;
     // Each particle moves alone; the maximum and the "or" do not depend on the order.
-#pragma omp parallel for num_threads(config.threads) if (config.threads > 1) schedule(static) \
-    reduction(max                                                                             \
-              : max_displacement2) reduction(||                                               \
+#pragma omp parallel num_threads(config.threads) if (config.threads > 1) \
+    reduction(max                                                        \
+              : max_displacement2) reduction(||                          \
                                              : newly_below_sink)
-    for (std::size_t i = 0; i < n; ++i) {
-      p.x[i] += dt * p.vx[i];
-      p.y[i] += dt * p.vy[i];
-      p.z[i] += dt * p.vz[i];
-      const double dx = p.x[i] - p.x_built[i];
-      const double dy = p.y[i] - p.y_built[i];
-      const double dz = p.z[i] - p.z_built[i];
-      max_displacement2 = std::max(max_displacement2, dx * dx + dy * dy + dz * dz);
-      newly_below_sink = newly_below_sink || (p.z[i] < config.sink_z_m && keep[i] != 0);
+    {
+      const auto [begin, end] = thread_share(list);
+      for (std::size_t i = begin; i < end; ++i) {
+        p.x[i] += dt * p.vx[i];
+        p.y[i] += dt * p.vy[i];
+        p.z[i] += dt * p.vz[i];
+        const double dx = p.x[i] - p.x_built[i];
+        const double dy = p.y[i] - p.y_built[i];
+        const double dz = p.z[i] - p.z_built[i];
+        max_displacement2 = std::max(max_displacement2, dx * dx + dy * dy + dz * dz);
+        newly_below_sink = newly_below_sink || (p.z[i] < config.sink_z_m && keep[i] != 0);
+      }
     }
     if (newly_below_sink) {
       for (std::size_t i = 0; i < n; ++i) {

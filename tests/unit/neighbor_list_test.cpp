@@ -1,6 +1,7 @@
 // The neighbour list's carry-over of contact history when the particles are renumbered (in space,
 // at every rebuild): a pair whose order flips is listed under its other particle, where its image
-// and its tangential spring change sign, and its bridge stays.
+// and its tangential spring change sign, and its bridge stays. And its split of the particles
+// between threads.
 #include "neighbor_list.hpp"
 
 #include <gtest/gtest.h>
@@ -81,6 +82,60 @@ TEST(NeighborList, OrderByCellDropsTheParticlesNotKeptAndSortsTheRestByCell) {
   builder.order_by_cell(slab.particles, {}, order);
   ASSERT_EQ(order.size(), 3u);
   EXPECT_EQ(order.back(), 2);
+}
+
+// Twenty spheres in a row, each within reach of the next (19 listed pairs), then twenty alone.
+struct RowThenLoners {
+  SystemConfig config;
+  ParticleStore particles;
+  explicit RowThenLoners(int threads) {
+    config.domain = {{-200 * kRadius, -10 * kRadius, -10 * kRadius},
+                     {200 * kRadius, 10 * kRadius, 10 * kRadius}};
+    config.neighbor_skin_m = 0.2 * kRadius;
+    config.threads = threads;
+    for (int i = 0; i < 20; ++i)
+      particles.push({-100 * kRadius + 2.1 * kRadius * i, 0, 0}, {}, {}, kRadius, 1e-5, i);
+    for (int i = 0; i < 20; ++i)
+      particles.push({10 * kRadius * i, 0, 0}, {}, {}, kRadius, 1e-5, 20 + i);
+  }
+};
+
+std::int32_t pairs_of(const NeighborList& list, std::size_t begin, std::size_t end) {
+  return list.offsets[end] - list.offsets[begin];
+}
+
+TEST(NeighborList, ThreadsGetContiguousRangesOfEqualEstimatedWorkNotOfEqualCount) {
+  RowThenLoners one(1);
+  NeighborListBuilder single(one.config, kRadius);
+  NeighborList list;
+  single.build(one.particles, Walls(one.config), {}, {}, std::vector<std::int8_t>(40, 0), list);
+  ASSERT_EQ(pairs_of(list, 0, 40), 19);
+  EXPECT_EQ(list.thread_bounds, (std::vector<std::size_t>{0, 40}));
+
+  RowThenLoners two(2);
+  const Walls walls(two.config);
+  const std::vector<std::int8_t> no_wrap(40, 0);
+  NeighborListBuilder builder(two.config, kRadius);
+  NeighborList before;
+  builder.build(two.particles, walls, {}, {}, no_wrap, before);
+  ASSERT_EQ(before.thread_bounds.size(), 3u);
+  EXPECT_EQ(before.thread_bounds.front(), 0u);
+  EXPECT_EQ(before.thread_bounds.back(), 40u);
+  // An equal count would give the first thread all 19 pairs.
+  const std::size_t middle = before.thread_bounds[1];
+  EXPECT_LE(std::abs(pairs_of(before, 0, middle) - pairs_of(before, middle, 40)), 1);
+
+  // The row's last nine pairs touch: each costs a contact law besides its distance, so the
+  // first thread takes more of the row's pairs, and the second fewer, than when none touched.
+  for (std::int32_t k = before.offsets[10]; k < before.offsets[19]; ++k) {
+    before.touching[k] = 1;
+    before.spring[k] = {1e-9, 0, 0};  // carried over only with a spring or a bridge
+  }
+  NeighborList after;
+  builder.build(two.particles, walls, before, {}, no_wrap, after);
+  ASSERT_EQ(after.thread_bounds.size(), 3u);
+  EXPECT_GT(after.thread_bounds[1], middle);
+  EXPECT_LT(after.thread_bounds[1], 19u) << "the touching pairs are split between the threads";
 }
 
 }  // namespace
