@@ -213,43 +213,63 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
 
   collect_bridged_partners(previous, old_to_new, wrap_shift, n);
 
-  // Each thread lists a contiguous range of particles into its own part; the parts are joined in
-  // order, so the list is the same whatever the thread count.
+  // Each thread lists a contiguous range of particles into its own part, then copies it to its
+  // place in the list; the parts are joined in order, so the list is the same whatever the thread
+  // count. The list's columns only grow (resize grows them geometrically), so a list that grows
+  // with the bed does not reallocate, and fault in fresh pages, at every build.
   list.offsets.resize(n + 1);
   list.wall_offsets.resize(n + 1);
   parts_.resize(static_cast<std::size_t>(threads_));
-#pragma omp parallel for num_threads(threads_) if (threads_ > 1) schedule(static, 1)
-  for (int t = 0; t < threads_; ++t) {
-    ListPart& part = parts_[t];
-    part.neighbors.clear();
-    part.image.clear();
-    part.walls.clear();
-    for (std::size_t i = n * t / threads_; i < n * (t + 1) / threads_; ++i) {
-      list.offsets[i] = static_cast<std::int32_t>(part.neighbors.size());
-      list.wall_offsets[i] = static_cast<std::int32_t>(part.walls.size());
-      list_pairs_of(i, p, part);
-      list_walls_of(i, p, walls, part);
+  const auto begin_of = [&](int t) { return n * static_cast<std::size_t>(t) / parts_.size(); };
+#pragma omp parallel num_threads(threads_) if (threads_ > 1)
+  {
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < threads_; ++t) {
+      ListPart& part = parts_[t];
+      part.neighbors.clear();
+      part.image.clear();
+      part.walls.clear();
+      for (std::size_t i = begin_of(t); i < begin_of(t + 1); ++i) {
+        list.offsets[i] = static_cast<std::int32_t>(part.neighbors.size());
+        list.wall_offsets[i] = static_cast<std::int32_t>(part.walls.size());
+        list_pairs_of(i, p, part);
+        list_walls_of(i, p, walls, part);
+      }
+    }
+#pragma omp single
+    {
+      std::size_t pairs = 0, wall_entries = 0;
+      for (ListPart& other : parts_) {
+        other.pair_base = pairs, other.wall_base = wall_entries;
+        pairs += other.neighbors.size(), wall_entries += other.walls.size();
+      }
+      list.neighbors.resize(pairs);
+      list.image.resize(pairs);
+      list.spring.resize(pairs);
+      list.touching.resize(pairs);
+      list.bridge.resize(pairs);
+      list.walls.resize(wall_entries);
+      list.offsets[n] = static_cast<std::int32_t>(pairs);
+      list.wall_offsets[n] = static_cast<std::int32_t>(wall_entries);
+    }
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < threads_; ++t) {
+      const ListPart& part = parts_[t];
+      for (std::size_t i = begin_of(t); i < begin_of(t + 1); ++i) {
+        list.offsets[i] += static_cast<std::int32_t>(part.pair_base);
+        list.wall_offsets[i] += static_cast<std::int32_t>(part.wall_base);
+      }
+      const auto pair_base = static_cast<std::ptrdiff_t>(part.pair_base);
+      std::copy(part.neighbors.begin(), part.neighbors.end(), list.neighbors.begin() + pair_base);
+      std::copy(part.image.begin(), part.image.end(), list.image.begin() + pair_base);
+      std::copy(part.walls.begin(), part.walls.end(),
+                list.walls.begin() + static_cast<std::ptrdiff_t>(part.wall_base));
+      const auto entries = static_cast<std::ptrdiff_t>(part.neighbors.size());
+      std::fill_n(list.spring.begin() + pair_base, entries, Vec3{});
+      std::fill_n(list.touching.begin() + pair_base, entries, 0);
+      std::fill_n(list.bridge.begin() + pair_base, entries, 0);
     }
   }
-  list.neighbors.clear();
-  list.image.clear();
-  list.walls.clear();
-  for (int t = 0; t < threads_; ++t) {
-    const auto pair_base = static_cast<std::int32_t>(list.neighbors.size());
-    const auto wall_base = static_cast<std::int32_t>(list.walls.size());
-    for (std::size_t i = n * t / threads_; i < n * (t + 1) / threads_; ++i) {
-      list.offsets[i] += pair_base;
-      list.wall_offsets[i] += wall_base;
-    }
-    const ListPart& part = parts_[t];
-    list.neighbors.insert(list.neighbors.end(), part.neighbors.begin(), part.neighbors.end());
-    list.image.insert(list.image.end(), part.image.begin(), part.image.end());
-    list.walls.insert(list.walls.end(), part.walls.begin(), part.walls.end());
-  }
-  list.offsets[n] = static_cast<std::int32_t>(list.neighbors.size());
-  list.spring.assign(list.neighbors.size(), Vec3{});
-  list.touching.assign(list.neighbors.size(), 0);
-  list.bridge.assign(list.neighbors.size(), 0);
 
   // Carry the springs and contact states of touching pairs and the bridges over.
   // Each old pair lands on its own new entry, so the threads never write one entry twice.
@@ -277,7 +297,6 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
     }
   }
 
-  list.wall_offsets[n] = static_cast<std::int32_t>(list.walls.size());
   split_by_estimated_work(list);
 }
 

@@ -68,6 +68,7 @@ class NeighborListBuilder {
     std::vector<std::int32_t> neighbors;
     std::vector<std::int8_t> image;
     std::vector<std::uint8_t> walls;
+    std::size_t pair_base = 0, wall_base = 0;  // where the part lands in the list
   };
   std::int32_t cell_of(double x, double y, double z) const;
   void list_pairs_of(std::size_t i, const ParticleStore& particles, ListPart& out) const;

@@ -22,10 +22,10 @@
 namespace dem {
 namespace {
 
-// The calling OpenMP thread's particles, as the neighbour list splits them between threads.
-std::pair<std::size_t, std::size_t> thread_share(const NeighborList& list) {
-  const auto thread = static_cast<std::size_t>(omp_get_thread_num());
-  return {list.thread_bounds[thread], list.thread_bounds[thread + 1]};
+// The number of ranges the neighbour list splits the particles into, one per thread, as an
+// OpenMP loop count: `omp for schedule(static, 1)` over them gives thread t range t.
+int thread_ranges(const NeighborList& list) {
+  return static_cast<int>(list.thread_bounds.size()) - 1;
 }
 
 template <class Law, class Rolling>
@@ -193,9 +193,9 @@ struct ParticleSystem::Impl {
     const double *fx = p.fx.data(), *fy = p.fy.data(), *fz = p.fz.data();
     const double *tx = p.tx.data(), *ty = p.ty.data(), *tz = p.tz.data();
     const double *inv_mass = p.inv_mass.data(), *inv_inertia = p.inv_inertia.data();
-#pragma omp parallel num_threads(config.threads) if (config.threads > 1)
-    {
-      const auto [begin, end] = thread_share(list);
+#pragma omp parallel for num_threads(config.threads) if (config.threads > 1) schedule(static, 1)
+    for (int t = 0; t < thread_ranges(list); ++t) {
+      const std::size_t begin = list.thread_bounds[t], end = list.thread_bounds[t + 1];
 #pragma GCC ivdep
       for (std::size_t i = begin; i < end; ++i) {
         const double a = half_dt * inv_mass[i];
@@ -223,13 +223,12 @@ struct ParticleSystem::Impl {
     double max_displacement2 = 0;
     bool newly_below_sink = false;
     // Each particle moves alone; the maximum and the "or" do not depend on the order.
-#pragma omp parallel num_threads(config.threads) if (config.threads > 1) \
-    reduction(max                                                        \
-              : max_displacement2) reduction(||                          \
+#pragma omp parallel for num_threads(config.threads) if (config.threads > 1) schedule(static, 1) \
+    reduction(max                                                                                \
+              : max_displacement2) reduction(||                                                  \
                                              : newly_below_sink)
-    {
-      const auto [begin, end] = thread_share(list);
-      for (std::size_t i = begin; i < end; ++i) {
+    for (int t = 0; t < thread_ranges(list); ++t) {
+      for (std::size_t i = list.thread_bounds[t]; i < list.thread_bounds[t + 1]; ++i) {
         p.x[i] += dt * p.vx[i];
         p.y[i] += dt * p.vy[i];
         p.z[i] += dt * p.vz[i];
