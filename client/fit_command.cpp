@@ -25,14 +25,29 @@ std::string liquid_label(double bond, double content) {
   return "Bo = " + text::significant(bond, 4) + ", V/V_p = " + text::significant(content, 4);
 }
 
+// " (2 jammed runs left out)", or nothing when the series has none.
+std::string jammed_label(int jammed_runs, bool included) {
+  if (jammed_runs == 0) return "";
+  return " (" + std::to_string(jammed_runs) + " jammed run" + (jammed_runs == 1 ? "" : "s") +
+         (included ? " included)" : " left out)");
+}
+
 void print_text(const v1::SweepFit& fit, std::ostream& out) {
-  out << "Fits of " << fit.runs() << " runs (replicates averaged; docs/physics.md, Correlations)\n";
+  out << "Fits of " << fit.runs() << " runs (replicates averaged; docs/physics.md, Correlations)";
+  if (fit.jammed_runs() > 0) {
+    out << (fit.jammed_included() ? ", jammed runs included"
+                                  : "; " + std::to_string(fit.jammed_runs()) +
+                                        " jammed runs left out (--include-jammed fits them)");
+  }
+  out << '\n';
+  const bool included = fit.jammed_included();
   if (fit.beverloo_size() > 0) {
     out << "\nBeverloo slot law W = C rho_b sqrt(g) T (W_o - k d)^(3/2), C and k fitted, 95% CI:\n";
     for (const auto& s : fit.beverloo()) {
       out << "  " << liquid_label(s.bond_number(), s.liquid_content()) << ", half-angle "
           << text::significant(s.half_angle_deg(), 4) << " deg, " << s.points_size()
-          << " widths, rho_b = " << text::significant(s.bulk_density_kg_m3(), 4) << " kg/m^3: ";
+          << " widths, rho_b = " << text::significant(s.bulk_density_kg_m3(), 4) << " kg/m^3"
+          << jammed_label(s.jammed_runs(), included) << ": ";
       if (s.has_beverloo()) {
         const auto& f = s.beverloo();
         out << "C = " << with_interval(f.discharge_coefficient())
@@ -86,7 +101,8 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     out << "\nCritical half-angle (rate above the high-angle plateau by the threshold):\n";
     for (const auto& s : fit.critical_angle()) {
       out << "  " << liquid_label(s.bond_number(), s.liquid_content())
-          << ", W_o = " << text::significant(s.outlet_width_m(), 4) << " m: ";
+          << ", W_o = " << text::significant(s.outlet_width_m(), 4) << " m"
+          << jammed_label(s.jammed_runs(), included) << ": ";
       if (s.has_critical_angle_deg()) {
         out << "theta_c = " << text::significant(s.critical_angle_deg(), 3) << " deg (plateau "
             << text::significant(s.plateau_rate_kg_s(), 4) << " kg/s over " << s.plateau_angles()
@@ -111,7 +127,8 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     for (const auto& s : fit.liquid_content()) {
       out << "  Bo = " << text::significant(s.bond_number(), 4)
           << ", W_o = " << text::significant(s.outlet_width_m(), 4) << " m, half-angle "
-          << text::significant(s.half_angle_deg(), 4) << " deg: ";
+          << text::significant(s.half_angle_deg(), 4) << " deg"
+          << jammed_label(s.jammed_runs(), included) << ": ";
       if (s.has_slope_kg_s_per_ln_content()) {
         out << "dW/dln(V/V_p) = " << with_interval(s.slope_kg_s_per_ln_content()) << " kg/s\n";
       } else {
@@ -155,6 +172,7 @@ int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOp
   request.set_sweep_id(sweep_id);
   request.set_form(options.form);
   request.set_angle_threshold_fraction(options.angle_threshold);
+  request.set_include_jammed(options.include_jammed);
   v1::SweepFit fit;
   const grpc::Status status = client->stub->GetFit(client->context().get(), request, &fit);
   if (!status.ok()) {

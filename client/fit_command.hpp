@@ -15,6 +15,7 @@ struct FitOptions {
   bool json = false;
   std::string form = "best";     // best (by AIC), linear, exponential or power_law
   double angle_threshold = 0.1;  // fraction above the high-angle plateau that marks theta_c
+  bool include_jammed = false;   // fit the jammed runs too
 };
 
 // Exit 3 when the sweep has no series that any fit applies to.

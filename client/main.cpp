@@ -96,6 +96,9 @@ int main(int argc, char** argv) {
                    "Fraction above the high-angle plateau that marks the critical angle")
       ->check(CLI::Range(0.001, 10.0))
       ->capture_default_str();
+  fit_cmd->add_flag("--include-jammed", fit.include_jammed,
+                    "Fit the jammed runs too (left out by default: an arch slowed each before it "
+                    "stopped the flow)");
   std::string plot_dir = "plots";
   CLI::App* plot_cmd = app.add_subcommand(
       "plot", "Write the sweep's figures as SVG (PNG too where rsvg-convert is installed)");

@@ -413,8 +413,10 @@ class Services::Client final : public v1::HopperService::Service {
       for (auto& r : s_.store.results(request->sweep_id())) *results.add_results() = std::move(r);
       const wire::SweepRuns runs = wire::sweep_runs(results);
       if (!runs.error.empty()) return Status(StatusCode::INTERNAL, runs.error);
-      *response =
-          wire::to_proto(analysis::fit_sweep(runs.runs, form, angle_options), runs.runs.size());
+      *response = wire::to_proto(analysis::fit_sweep(runs.runs, form, angle_options,
+                                                     request->include_jammed()
+                                                         ? analysis::JammedRuns::included
+                                                         : analysis::JammedRuns::excluded));
       return Status::OK;
     });
   }

@@ -23,6 +23,24 @@ std::map<SeriesKey, std::vector<const SweepRun*>> group(std::span<const SweepRun
   return groups;
 }
 
+// The jammed runs of the series `series` of the sweep (all of its runs, fitted or not).
+template <typename KeyOf>
+int jammed_runs_of(std::span<const SweepRun> runs, KeyOf key, const SeriesKey& series) {
+  int jammed = 0;
+  for (const SweepRun& run : runs) jammed += run.jammed && key(run) == series;
+  return jammed;
+}
+
+SeriesKey bond_content_and_angle(const SweepRun& r) {
+  return {r.bond_number, r.liquid_content, r.half_angle_deg};
+}
+SeriesKey bond_content_and_width(const SweepRun& r) {
+  return {r.bond_number, r.liquid_content, r.outlet_width_m};
+}
+SeriesKey bond_width_and_angle(const SweepRun& r) {
+  return {r.bond_number, r.outlet_width_m, r.half_angle_deg};
+}
+
 struct ReplicateMean {
   double mean = 0;
   std::optional<double> standard_error;  // the replicates' standard deviation over sqrt(n), n >= 2
@@ -141,16 +159,31 @@ void spread_over_seeds(AngleSeriesFit& series, const std::vector<const SweepRun*
 
 }  // namespace
 
-SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBondForm> forced_form,
-                   const CriticalAngleOptions& angle_options) {
+SweepFit fit_sweep(std::span<const SweepRun> all_runs,
+                   std::optional<CoefficientBondForm> forced_form,
+                   const CriticalAngleOptions& angle_options, JammedRuns jammed) {
   SweepFit result;
-  const auto by_bond_content_and_angle = group(runs, [](const SweepRun& r) {
-    return SeriesKey{r.bond_number, r.liquid_content, r.half_angle_deg};
-  });
-  for (const auto& [key, series_runs] : by_bond_content_and_angle) {
+  result.jammed = jammed;
+  std::vector<SweepRun> fitted;
+  for (const SweepRun& run : all_runs) {
+    result.jammed_runs += run.jammed;
+    if (!run.jammed || jammed == JammedRuns::included) fitted.push_back(run);
+  }
+  result.fitted_runs = fitted.size();
+  if (jammed == JammedRuns::excluded && result.jammed_runs > 0) {
+    result.notes.push_back(std::to_string(result.jammed_runs) +
+                           " jammed runs are left out of the fits: an arch over the outlet slowed "
+                           "each run's flow before it stopped it");
+  }
+  const std::span<const SweepRun> runs = fitted;
+  for (const auto& [key, series_runs] : group(runs, bond_content_and_angle)) {
     std::set<double> widths;
     for (const SweepRun* run : series_runs) widths.insert(run->outlet_width_m);
-    if (widths.size() >= 3) result.outlet_series.push_back(fit_outlet_series(key, series_runs));
+    if (widths.size() >= 3) {
+      result.outlet_series.push_back(fit_outlet_series(key, series_runs));
+      result.outlet_series.back().jammed_runs =
+          jammed_runs_of(all_runs, bond_content_and_angle, key);
+    }
   }
   if (result.outlet_series.empty()) {
     result.notes.push_back(
@@ -210,10 +243,7 @@ SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBond
                            std::to_string(widest ? widest->size() : 0));
   }
 
-  const auto by_bond_content_and_width = group(runs, [](const SweepRun& r) {
-    return SeriesKey{r.bond_number, r.liquid_content, r.outlet_width_m};
-  });
-  for (const auto& [key, series_runs] : by_bond_content_and_width) {
+  for (const auto& [key, series_runs] : group(runs, bond_content_and_width)) {
     std::vector<AngleRatePoint> points;
     std::set<double> angles;
     for (const SweepRun* run : series_runs) {
@@ -223,6 +253,7 @@ SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBond
     if (angles.size() >= 4) {
       AngleSeriesFit series;
       std::tie(series.bond_number, series.liquid_content, series.outlet_width_m) = key;
+      series.jammed_runs = jammed_runs_of(all_runs, bond_content_and_width, key);
       series.critical_angle = estimate_critical_angle(points, angle_options);
       if (series.critical_angle.estimate) {
         spread_over_seeds(series, series_runs, angles.size(), angle_options);
@@ -236,14 +267,13 @@ SweepFit fit_sweep(std::span<const SweepRun> runs, std::optional<CoefficientBond
         "or more half-angles");
   }
 
-  const auto by_bond_width_and_angle = group(runs, [](const SweepRun& r) {
-    return SeriesKey{r.bond_number, r.outlet_width_m, r.half_angle_deg};
-  });
-  for (const auto& [key, series_runs] : by_bond_width_and_angle) {
+  for (const auto& [key, series_runs] : group(runs, bond_width_and_angle)) {
     std::set<double> contents;
     for (const SweepRun* run : series_runs) contents.insert(run->liquid_content);
     if (std::get<0>(key) > 0 && contents.size() >= 3) {
       result.content_series.push_back(fit_content_series(key, series_runs));
+      result.content_series.back().jammed_runs =
+          jammed_runs_of(all_runs, bond_width_and_angle, key);
     }
   }
   return result;

@@ -1,5 +1,6 @@
 #include "wire/fit_codec.hpp"
 
+#include "dem/simulation.hpp"
 #include "wire/scene_codec.hpp"
 
 namespace wire {
@@ -38,6 +39,7 @@ void set_outlet_series(const analysis::OutletSeriesFit& from, v1::OutletSeries* 
   } else {
     to->set_beverloo_error(from.beverloo.error);
   }
+  to->set_jammed_runs(from.jammed_runs);
   if (from.coefficient_at_dry_k) {
     if (const auto& c = from.coefficient_at_dry_k->fit) {
       set_parameter(c->discharge_coefficient, to->mutable_coefficient_at_dry_k());
@@ -87,6 +89,7 @@ void set_angle_series(const analysis::AngleSeriesFit& from, v1::AngleSeries* to)
     to->set_critical_angle_ci95_half_width_deg(*from.critical_angle_ci95_half_width_deg);
   }
   to->set_spread_error(from.spread_error);
+  to->set_jammed_runs(from.jammed_runs);
 }
 
 void set_content_series(const analysis::ContentSeriesFit& from, v1::ContentSeries* to) {
@@ -101,6 +104,7 @@ void set_content_series(const analysis::ContentSeriesFit& from, v1::ContentSerie
       point->set_rate_standard_error_kg_s(*p.rate_standard_error_kg_s);
     point->set_replicates(p.replicates);
   }
+  to->set_jammed_runs(from.jammed_runs);
   if (from.slope_kg_s_per_ln_content) {
     set_parameter(*from.slope_kg_s_per_ln_content, to->mutable_slope_kg_s_per_ln_content());
     to->set_intercept_kg_s(from.intercept_kg_s);
@@ -128,14 +132,17 @@ SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
     out.runs.push_back({s.liquid.wet ? s.liquid.bond_number : 0.0, s.hopper.outlet_width_m,
                         s.hopper.half_angle_deg, summary.discharge_rate_kg_s(),
                         summary.bulk_density_kg_m3(), s.particles.diameter_m, s.hopper.thickness_m,
-                        s.gravity_m_s2, s.liquid.wet ? s.liquid.content : 0.0, s.seed});
+                        s.gravity_m_s2, s.liquid.wet ? s.liquid.content : 0.0, s.seed,
+                        summary.status() == dem::to_string(dem::RunStatus::jammed)});
   }
   return out;
 }
 
-v1::SweepFit to_proto(const analysis::SweepFit& fit, std::size_t runs) {
+v1::SweepFit to_proto(const analysis::SweepFit& fit) {
   v1::SweepFit out;
-  out.set_runs(static_cast<std::int32_t>(runs));
+  out.set_runs(static_cast<std::int32_t>(fit.fitted_runs));
+  out.set_jammed_runs(fit.jammed_runs);
+  out.set_jammed_included(fit.jammed == analysis::JammedRuns::included);
   for (const auto& s : fit.outlet_series) set_outlet_series(s, out.add_beverloo());
   if (fit.dry_empty_annulus_coefficient) out.set_dry_k(*fit.dry_empty_annulus_coefficient);
   if (fit.coefficient_vs_bond)

@@ -3,7 +3,6 @@
 // runs the same way through sweep_runs.
 #pragma once
 
-#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -20,6 +19,6 @@ struct SweepRuns {
 
 SweepRuns sweep_runs(const hopper::v1::GetResultsResponse& results);
 
-hopper::v1::SweepFit to_proto(const analysis::SweepFit& fit, std::size_t runs);
+hopper::v1::SweepFit to_proto(const analysis::SweepFit& fit);
 
 }  // namespace wire

@@ -26,6 +26,47 @@ double law_rate(double c, double k, double width) {
   return c * kRho * std::sqrt(kG) * kT * std::pow(width - k * kD, 1.5);
 }
 
+TEST(SweepFit, JammedRunsAreLeftOutUnlessIncludedAndCountedPerSeries) {
+  const double c = 0.6, k = 1.4;
+  std::vector<analysis::SweepRun> flowing;
+  for (double width : {0.010, 0.012, 0.014, 0.016}) {
+    flowing.push_back(run(0, width, 90, law_rate(c, k, width) * 1.01));
+    flowing.push_back(run(0, width, 90, law_rate(c, k, width) * 0.99));
+  }
+  std::vector<analysis::SweepRun> runs = flowing;
+  for (int replicate = 0; replicate < 2; ++replicate) {
+    analysis::SweepRun jammed = run(0, 0.012, 90, law_rate(c, k, 0.012) * 0.5);
+    jammed.jammed = true;
+    runs.push_back(jammed);
+  }
+
+  const analysis::SweepFit left_out = analysis::fit_sweep(runs);
+  const analysis::SweepFit without = analysis::fit_sweep(flowing);
+  EXPECT_EQ(left_out.jammed, analysis::JammedRuns::excluded);
+  EXPECT_EQ(left_out.jammed_runs, 2);
+  EXPECT_EQ(left_out.fitted_runs, 8u);
+  ASSERT_EQ(left_out.outlet_series.size(), 1u);
+  EXPECT_EQ(left_out.outlet_series[0].jammed_runs, 2);
+  EXPECT_THAT(left_out.outlet_series[0].replicates, ::testing::Each(2));
+  ASSERT_TRUE(left_out.outlet_series[0].beverloo.fit && without.outlet_series[0].beverloo.fit);
+  EXPECT_EQ(left_out.outlet_series[0].beverloo.fit->discharge_coefficient.value,
+            without.outlet_series[0].beverloo.fit->discharge_coefficient.value);
+  EXPECT_NEAR(left_out.outlet_series[0].beverloo.fit->discharge_coefficient.value, c, 1e-6);
+  EXPECT_THAT(left_out.notes, ::testing::Contains(HasSubstr("2 jammed runs are left out")));
+  EXPECT_THAT(without.notes, ::testing::Not(::testing::Contains(HasSubstr("jammed"))));
+
+  const analysis::SweepFit included =
+      analysis::fit_sweep(runs, std::nullopt, {}, analysis::JammedRuns::included);
+  EXPECT_EQ(included.jammed_runs, 2);
+  EXPECT_EQ(included.fitted_runs, 10u);
+  ASSERT_EQ(included.outlet_series.size(), 1u);
+  EXPECT_EQ(included.outlet_series[0].jammed_runs, 2);
+  EXPECT_EQ(included.outlet_series[0].replicates[1], 4);
+  // The jammed runs' half rates pull the 12 mm point a quarter below the law.
+  EXPECT_NEAR(included.outlet_series[0].points[1].rate_kg_s, 0.75 * law_rate(c, k, 0.012), 1e-12);
+  EXPECT_THAT(included.notes, ::testing::Not(::testing::Contains(HasSubstr("jammed"))));
+}
+
 TEST(SweepFit, OutletSeriesPerBondGiveCAndKAndTheirCoefficientsGiveCOfBo) {
   const double k = 1.4;
   std::vector<analysis::SweepRun> runs;

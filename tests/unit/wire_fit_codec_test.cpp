@@ -56,6 +56,37 @@ TEST(WireSweepRuns, SucceededJobsBecomeRunsWithTheirScenesQuantities) {
   EXPECT_EQ(out.runs[0].seed, 1);  // the schema's default
 }
 
+TEST(WireSweepRuns, AJammedRunIsMarkedAndItsCountsReachTheWire) {
+  v1::GetResultsResponse results;
+  const dem::RawScene keys = hopper_test::minimal_scene_keys();
+  for (std::int64_t job = 1; job <= 3; ++job) {
+    dem::RawScene scene = keys;
+    scene["hopper.outlet_width_m"] = std::to_string(0.008 + 0.002 * static_cast<double>(job));
+    *results.add_results() = succeeded_job(job, scene, 0.01 * static_cast<double>(job));
+    results.mutable_results(static_cast<int>(job - 1))
+        ->mutable_result()
+        ->mutable_summary()
+        ->set_status(job == 2 ? "jammed" : "completed");
+  }
+  const wire::SweepRuns out = wire::sweep_runs(results);
+  ASSERT_EQ(out.runs.size(), 3u);
+  EXPECT_FALSE(out.runs[0].jammed);
+  EXPECT_TRUE(out.runs[1].jammed);
+  EXPECT_FALSE(out.runs[2].jammed);
+
+  const v1::SweepFit left_out = wire::to_proto(analysis::fit_sweep(out.runs));
+  EXPECT_EQ(left_out.runs(), 2);
+  EXPECT_EQ(left_out.jammed_runs(), 1);
+  EXPECT_FALSE(left_out.jammed_included());
+  const v1::SweepFit included = wire::to_proto(
+      analysis::fit_sweep(out.runs, std::nullopt, {}, analysis::JammedRuns::included));
+  EXPECT_EQ(included.runs(), 3);
+  EXPECT_EQ(included.jammed_runs(), 1);
+  EXPECT_TRUE(included.jammed_included());
+  ASSERT_EQ(included.beverloo_size(), 1);  // three widths: one outlet series
+  EXPECT_EQ(included.beverloo(0).jammed_runs(), 1);
+}
+
 TEST(WireSweepRuns, AnInvalidSceneIsReportedWithItsJobAndKey) {
   v1::GetResultsResponse results;
   dem::RawScene keys = hopper_test::minimal_scene_keys();
@@ -95,7 +126,7 @@ TEST(WireFitToProto, EverySeriesCandidateAndNoteArrivesUnchanged) {
     }
   }
   const analysis::SweepFit fit = analysis::fit_sweep(runs);
-  const v1::SweepFit wire = wire::to_proto(fit, runs.size());
+  const v1::SweepFit wire = wire::to_proto(fit);
 
   EXPECT_EQ(wire.runs(), 32);
   ASSERT_EQ(wire.beverloo_size(), 4);
@@ -160,7 +191,7 @@ TEST(WireFitToProto, CriticalAngleCarriesItsSpreadOverTheSeeds) {
   const analysis::SweepFit fit = analysis::fit_sweep(runs);
   ASSERT_EQ(fit.angle_series.size(), 1u);
   ASSERT_TRUE(fit.angle_series[0].critical_angle_ci95_half_width_deg);
-  const v1::SweepFit wire = wire::to_proto(fit, runs.size());
+  const v1::SweepFit wire = wire::to_proto(fit);
   ASSERT_EQ(wire.critical_angle_size(), 1);
   const v1::AngleSeries& series = wire.critical_angle(0);
   EXPECT_THAT(series.critical_angle_per_seed_deg(),
@@ -181,7 +212,7 @@ TEST(WireFitToProto, RefusalsCarryTheirReasons) {
                                           {0, 0.014, 90, 0.04, kRho, kD, kT, kG}};
   runs.pop_back();
   const analysis::SweepFit fit = analysis::fit_sweep(runs);
-  const v1::SweepFit wire = wire::to_proto(fit, runs.size());
+  const v1::SweepFit wire = wire::to_proto(fit);
   EXPECT_EQ(wire.beverloo_size(), static_cast<int>(fit.outlet_series.size()));
   EXPECT_FALSE(wire.has_coefficient_vs_bond());
   EXPECT_FALSE(wire.has_dry_k());

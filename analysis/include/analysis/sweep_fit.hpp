@@ -6,6 +6,11 @@
 // over its replicates, and its standard error the replicates' standard deviation over sqrt(n)
 // when there are at least two (the honest uncertainty, see discharge_rate.hpp); single runs carry
 // none, and a group whose points do not all carry one is fitted unweighted.
+//
+// A jammed run (an arch over the outlet stopped its flow) is left out of every fit unless asked
+// for: its rate was measured while the arch formed, so it includes the slowdown before it and
+// would bias the fits low. Each series says how many of its runs jammed, and the whole fit how
+// many were left out.
 #pragma once
 
 #include <cstdint>
@@ -32,7 +37,10 @@ struct SweepRun {
   double gravity_m_s2 = 0;
   double liquid_content = 0;  // bridge volume over particle volume V/V_p; 0 for a dry run
   std::int64_t seed = 0;      // the fill's seed: runs that differ only in it are replicates
+  bool jammed = false;        // the run ended in an arch over the outlet
 };
+
+enum class JammedRuns { excluded, included };
 
 // Runs of one Bond number, liquid content and half-angle: the outlet-width series.
 struct OutletSeriesFit {
@@ -46,6 +54,7 @@ struct OutletSeriesFit {
   // C with k held at the cohesionless value (the modified Beverloo's first stage); set when a
   // cohesionless k exists at this half-angle.
   std::optional<DischargeCoefficientFitOutcome> coefficient_at_dry_k;
+  int jammed_runs = 0;  // of this series: left out of its fit, or fitted with the rest if included
 };
 
 // Runs of one Bond number, liquid content and outlet width: the half-angle series.
@@ -64,6 +73,7 @@ struct AngleSeriesFit {
   std::optional<double> critical_angle_per_seed_mean_deg;
   std::optional<double> critical_angle_ci95_half_width_deg;
   std::string spread_error;
+  int jammed_runs = 0;  // of this series: left out of its fit, or fitted with the rest if included
 };
 
 // The replicate mean of the runs at one liquid content.
@@ -87,6 +97,7 @@ struct ContentSeriesFit {
   double intercept_kg_s =
       0;  // the line's rate at ln(V/V_p) = 0, with the slope: W = a + b ln(V/V_p)
   std::string error;
+  int jammed_runs = 0;  // of this series: left out of its fit, or fitted with the rest if included
 };
 
 struct SweepFit {
@@ -98,10 +109,14 @@ struct SweepFit {
   std::optional<double> dry_empty_annulus_coefficient;
   std::optional<CoefficientBondFitOutcome> coefficient_vs_bond;  // set with 3 or more Bo values
   std::vector<std::string> notes;  // what could not be fitted from this sweep, and why
+  std::size_t fitted_runs = 0;     // the runs the fits read
+  JammedRuns jammed = JammedRuns::excluded;
+  int jammed_runs = 0;  // of the whole sweep: left out of every fit, or fitted if included
 };
 
 SweepFit fit_sweep(std::span<const SweepRun> runs,
                    std::optional<CoefficientBondForm> forced_form = std::nullopt,
-                   const CriticalAngleOptions& angle_options = {});
+                   const CriticalAngleOptions& angle_options = {},
+                   JammedRuns jammed = JammedRuns::excluded);
 
 }  // namespace analysis
