@@ -36,15 +36,15 @@ struct WeightedData {
 
 // The law extended by zero flow for W_o <= k d. The extension is continuously differentiable, so
 // the iteration may wander there and come back; a solution that stays there is refused later.
-TwoParameterModel slot_rate_model(const Eigen::VectorXd& outlet_widths_m,
-                                  double rate_prefactor_kg_s_m1_5, double particle_diameter_m) {
+Model<2> slot_rate_model(const Eigen::VectorXd& outlet_widths_m, double rate_prefactor_kg_s_m1_5,
+                         double particle_diameter_m) {
   return [&outlet_widths_m, rate_prefactor_kg_s_m1_5, particle_diameter_m](
              const Eigen::Vector2d& parameters, Eigen::Index point) {
     const double discharge_coefficient = parameters[0];
     const double empty_annulus_coefficient = parameters[1];
     const double open_width_m =
         outlet_widths_m[point] - empty_annulus_coefficient * particle_diameter_m;
-    TwoParameterModelPoint rate_kg_s;
+    ModelPoint<2> rate_kg_s;
     if (open_width_m > 0.0) {
       const double root_width = std::sqrt(open_width_m);
       const double d_rate_d_c = rate_prefactor_kg_s_m1_5 * open_width_m * root_width;
@@ -161,15 +161,15 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
                                             -line->intercept / (line->slope * d_m)};
 
   const auto step_is_negligible = [](const Eigen::Vector2d& gauss_newton_step,
-                                     const WeightedLeastSquaresState& state) {
+                                     const WeightedLeastSquaresState<2>& state) {
     return std::abs(gauss_newton_step[0]) <= step_tolerance * std::abs(state.parameters[0]) &&
            std::abs(gauss_newton_step[1]) <=
                step_tolerance * std::max(1.0, std::abs(state.parameters[1]));
   };
-  const TwoParameterMinimum minimum = minimise_weighted_least_squares(
+  const LeastSquaresMinimum<2> minimum = minimise_weighted_least_squares<2>(
       slot_rate_model(data.outlet_widths_m, rate_prefactor_kg_s_m1_5, d_m), data.rates_kg_s,
       data.sqrt_weights, starting_parameters, step_is_negligible);
-  const WeightedLeastSquaresState& solution = minimum.state;
+  const WeightedLeastSquaresState<2>& solution = minimum.state;
   if (!minimum.converged) {
     return refuse("the least-squares iteration did not converge (last C = " +
                   text::significant(solution.parameters[0], 6) +

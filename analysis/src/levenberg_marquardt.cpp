@@ -6,7 +6,6 @@
 namespace analysis {
 namespace {
 
-constexpr double fitted_parameter_count = 2;
 // Noisy data need this test: along the valley of strongly correlated parameters the cost is too
 // flat for double precision to locate its minimum much further, but there the remaining step is
 // statistically nil.
@@ -21,15 +20,17 @@ constexpr double max_damping = 1e15;
 constexpr double damping_decrease = 0.1;
 constexpr double damping_increase = 10.0;
 
-WeightedLeastSquaresState evaluate(const TwoParameterModel& model,
-                                   const Eigen::VectorXd& observations,
-                                   const Eigen::VectorXd& sqrt_weights,
-                                   const Eigen::Vector2d& parameters) {
+template <int Parameters>
+WeightedLeastSquaresState<Parameters> evaluate(const Model<Parameters>& model,
+                                               const Eigen::VectorXd& observations,
+                                               const Eigen::VectorXd& sqrt_weights,
+                                               const ParameterVector<Parameters>& parameters) {
   const Eigen::Index n = observations.size();
-  WeightedLeastSquaresState state{parameters, Eigen::VectorXd(n), Eigen::MatrixX2d(n, 2),
-                                  Eigen::VectorXd(n), 0.0};
+  WeightedLeastSquaresState<Parameters> state{
+      parameters, Eigen::VectorXd(n),
+      Eigen::Matrix<double, Eigen::Dynamic, Parameters>(n, Parameters), Eigen::VectorXd(n), 0.0};
   for (Eigen::Index i = 0; i < n; ++i) {
-    const TwoParameterModelPoint at_point = model(parameters, i);
+    const ModelPoint<Parameters> at_point = model(parameters, i);
     state.weighted_residuals[i] = sqrt_weights[i] * (observations[i] - at_point.value);
     state.weighted_jacobian.row(i) = sqrt_weights[i] * at_point.gradient;
     state.weighted_model[i] = sqrt_weights[i] * at_point.value;
@@ -38,53 +39,55 @@ WeightedLeastSquaresState evaluate(const TwoParameterModel& model,
   return state;
 }
 
-std::optional<Eigen::Matrix2d> covariance(const Eigen::Matrix2d& normal, double cost,
-                                          double degrees_of_freedom) {
+template <int Parameters>
+std::optional<Eigen::Matrix<double, Parameters, Parameters>> covariance(
+    const Eigen::Matrix<double, Parameters, Parameters>& normal, double cost,
+    double degrees_of_freedom) {
   // Fitted parameters are often strongly correlated, but only a (near-)singular normal matrix
-  // means the data cannot separate them at all.
-  if (!(normal.determinant() > 1e-12 * normal(0, 0) * normal(1, 1))) return std::nullopt;
+  // means the data cannot separate them at all: its determinant against the product of its
+  // diagonal, which is 1 for uncorrelated parameters and 0 for inseparable ones.
+  if (!(normal.determinant() > 1e-12 * normal.diagonal().prod())) return std::nullopt;
   const double residual_variance = cost / degrees_of_freedom;
   return residual_variance * normal.inverse();
 }
 
 }  // namespace
 
-TwoParameterMinimum minimise_weighted_least_squares(const TwoParameterModel& model,
-                                                    const Eigen::VectorXd& observations,
-                                                    const Eigen::VectorXd& sqrt_weights,
-                                                    const Eigen::Vector2d& start,
-                                                    const NegligibleStepTest& step_is_negligible) {
-  const double degrees_of_freedom =
-      static_cast<double>(observations.size()) - fitted_parameter_count;
-  TwoParameterMinimum minimum{evaluate(model, observations, sqrt_weights, start), 0, false,
-                              std::nullopt};
-  WeightedLeastSquaresState& current = minimum.state;
+template <int Parameters>
+LeastSquaresMinimum<Parameters> minimise_weighted_least_squares(
+    const Model<Parameters>& model, const Eigen::VectorXd& observations,
+    const Eigen::VectorXd& sqrt_weights, const ParameterVector<Parameters>& start,
+    const NegligibleStepTest<Parameters>& step_is_negligible) {
+  using Matrix = Eigen::Matrix<double, Parameters, Parameters>;
+  using Vector = ParameterVector<Parameters>;
+  const double degrees_of_freedom = static_cast<double>(observations.size() - Parameters);
+  LeastSquaresMinimum<Parameters> minimum{
+      evaluate<Parameters>(model, observations, sqrt_weights, start), 0, false, std::nullopt};
+  WeightedLeastSquaresState<Parameters>& current = minimum.state;
   double damping = initial_damping;
   for (; minimum.iterations < max_iterations; ++minimum.iterations) {
-    const Eigen::Matrix2d normal =
-        current.weighted_jacobian.transpose() * current.weighted_jacobian;
-    const Eigen::Vector2d gradient =
-        current.weighted_jacobian.transpose() * current.weighted_residuals;
+    const Matrix normal = current.weighted_jacobian.transpose() * current.weighted_jacobian;
+    const Vector gradient = current.weighted_jacobian.transpose() * current.weighted_residuals;
     // The undamped step measures the distance to the minimum; a damped one is short by design.
-    const Eigen::Vector2d gauss_newton_step = normal.ldlt().solve(gradient);
+    const Vector gauss_newton_step = normal.ldlt().solve(gradient);
     if (!gauss_newton_step.allFinite()) return minimum;
     // step' H step is the cost the step would remove; divided by the residual variance
-    // cost / (n - 2) it is the step's squared length in standard errors.
+    // cost / (n - parameters) it is the step's squared length in standard errors.
     const bool step_within_noise =
         gauss_newton_step.dot(gradient) * degrees_of_freedom <=
         step_in_standard_errors_tolerance * step_in_standard_errors_tolerance * current.cost;
     if (step_is_negligible(gauss_newton_step, current) || step_within_noise) {
       minimum.converged = true;
-      minimum.covariance = covariance(normal, current.cost, degrees_of_freedom);
+      minimum.covariance = covariance<Parameters>(normal, current.cost, degrees_of_freedom);
       return minimum;
     }
     while (damping <= max_damping) {
-      Eigen::Matrix2d damped = normal;
+      Matrix damped = normal;
       damped.diagonal() += damping * normal.diagonal();
-      const Eigen::Vector2d trial_parameters = current.parameters + damped.ldlt().solve(gradient);
+      const Vector trial_parameters = current.parameters + damped.ldlt().solve(gradient);
       if (trial_parameters.allFinite()) {
-        WeightedLeastSquaresState trial =
-            evaluate(model, observations, sqrt_weights, trial_parameters);
+        WeightedLeastSquaresState<Parameters> trial =
+            evaluate<Parameters>(model, observations, sqrt_weights, trial_parameters);
         if (trial.cost <= current.cost) {
           current = std::move(trial);
           damping = std::max(damping * damping_decrease, min_damping);
@@ -97,5 +100,16 @@ TwoParameterMinimum minimise_weighted_least_squares(const TwoParameterModel& mod
   }
   return minimum;
 }
+
+template LeastSquaresMinimum<2> minimise_weighted_least_squares<2>(const Model<2>&,
+                                                                   const Eigen::VectorXd&,
+                                                                   const Eigen::VectorXd&,
+                                                                   const ParameterVector<2>&,
+                                                                   const NegligibleStepTest<2>&);
+template LeastSquaresMinimum<3> minimise_weighted_least_squares<3>(const Model<3>&,
+                                                                   const Eigen::VectorXd&,
+                                                                   const Eigen::VectorXd&,
+                                                                   const ParameterVector<3>&,
+                                                                   const NegligibleStepTest<3>&);
 
 }  // namespace analysis

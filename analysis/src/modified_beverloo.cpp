@@ -55,8 +55,8 @@ std::optional<std::string> setup_problem(const SlotBeverlooSetup& setup) {
 
 // The form as fitted: C(Bo) and its derivatives with respect to the two fitted parameters. The
 // exponential is fitted in the decay rate 1/Bo_c rather than Bo_c.
-TwoParameterModelPoint evaluate_form(CoefficientBondForm form, const Eigen::Vector2d& parameters,
-                                     double bond_number) {
+ModelPoint<2> evaluate_form(CoefficientBondForm form, const Eigen::Vector2d& parameters,
+                            double bond_number) {
   const double dry_coefficient = parameters[0];
   switch (form) {
     case CoefficientBondForm::linear: {
@@ -150,18 +150,18 @@ std::optional<std::string> common_problem(std::span<const BondCoefficient> point
 }
 
 // Levenberg-Marquardt on C itself, from the form's starting point.
-TwoParameterMinimum minimise(CoefficientBondForm form, const Eigen::Vector2d& start,
-                             const BondData& data) {
+LeastSquaresMinimum<2> minimise(CoefficientBondForm form, const Eigen::Vector2d& start,
+                                const BondData& data) {
   const auto form_at_point = [form, &data](const Eigen::Vector2d& parameters, Eigen::Index point) {
     return evaluate_form(form, parameters, data.bond_numbers[point]);
   };
   const auto step_is_negligible = [](const Eigen::Vector2d& gauss_newton_step,
-                                     const WeightedLeastSquaresState& state) {
+                                     const WeightedLeastSquaresState<2>& state) {
     return (state.weighted_jacobian * gauss_newton_step).norm() <=
            step_tolerance * state.weighted_model.norm();
   };
-  return minimise_weighted_least_squares(form_at_point, data.coefficients, data.sqrt_weights, start,
-                                         step_is_negligible);
+  return minimise_weighted_least_squares<2>(form_at_point, data.coefficients, data.sqrt_weights,
+                                            start, step_is_negligible);
 }
 
 CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data) {
@@ -173,14 +173,14 @@ CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data
   };
   const Eigen::Vector2d start = starting_parameters(form, data);
   if (!start.allFinite()) return refuse("no starting point could be derived from the data");
-  const TwoParameterMinimum minimum = minimise(form, start, data);
+  const LeastSquaresMinimum<2> minimum = minimise(form, start, data);
   if (!minimum.converged) {
     return refuse("the least-squares iteration did not converge (started from C0 = " +
                   text::significant(start[0], 6) + ", " + std::string(bond_parameter_symbol(form)) +
                   (form == CoefficientBondForm::exponential ? " = 1/" : " = ") +
                   text::significant(start[1], 6) + ")");
   }
-  const WeightedLeastSquaresState& solution = minimum.state;
+  const WeightedLeastSquaresState<2>& solution = minimum.state;
   const Eigen::Vector2d& parameters = solution.parameters;
   if (form == CoefficientBondForm::exponential && !(parameters[1] > 0.0)) {
     return refuse("C does not decay with Bo: the best decay rate 1/Bo_c is " +
