@@ -56,6 +56,34 @@ Model<2> slot_rate_model(const Eigen::VectorXd& outlet_widths_m, double rate_pre
   };
 }
 
+WeightedData weighted_data(std::span<const BeverlooPoint> points) {
+  const auto n = static_cast<Eigen::Index>(points.size());
+  WeightedData data{Eigen::VectorXd(n), Eigen::VectorXd(n), Eigen::VectorXd::Ones(n), true};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const BeverlooPoint& point = points[static_cast<std::size_t>(i)];
+    data.outlet_widths_m[i] = point.outlet_width_m;
+    data.rates_kg_s[i] = point.rate_kg_s;
+    const std::optional<double>& se_kg_s = point.rate_standard_error_kg_s;
+    if (se_kg_s && *se_kg_s > 0.0 && std::isfinite(*se_kg_s)) {
+      data.sqrt_weights[i] = 1.0 / *se_kg_s;
+    } else {
+      data.weighted = false;
+    }
+  }
+  if (!data.weighted) data.sqrt_weights.setOnes();
+  return data;
+}
+
+// 1 - (residual sum of squares) / (total sum of squares about the mean), both weighted as the
+// fit was.
+double weighted_r_squared(const WeightedData& data, double weighted_cost) {
+  const Eigen::VectorXd weights = data.sqrt_weights.array().square();
+  const double weighted_mean_rate_kg_s = weights.dot(data.rates_kg_s) / weights.sum();
+  const double total_sum_of_squares =
+      weights.dot((data.rates_kg_s.array() - weighted_mean_rate_kg_s).square().matrix());
+  return 1.0 - weighted_cost / total_sum_of_squares;
+}
+
 std::optional<std::string> setup_problem(const SlotBeverlooSetup& setup) {
   const auto check = [](double value, std::string_view name,
                         std::string_view unit) -> std::optional<std::string> {
@@ -108,7 +136,6 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
   }
   if (auto problem = setup_problem(setup)) return refuse(*problem);
 
-  WeightedData data{Eigen::VectorXd(n), Eigen::VectorXd(n), Eigen::VectorXd::Ones(n), true};
   for (std::size_t i = 0; i < n; ++i) {
     const BeverlooPoint& point = points[i];
     if (!(point.outlet_width_m > 0.0 && std::isfinite(point.outlet_width_m))) {
@@ -122,17 +149,8 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
                     " kg/s; every rate must be finite and > 0 (the 3/2 law has no flow to fit at "
                     "a jammed or empty outlet)");
     }
-    const auto index = static_cast<Eigen::Index>(i);
-    data.outlet_widths_m[index] = point.outlet_width_m;
-    data.rates_kg_s[index] = point.rate_kg_s;
-    const std::optional<double>& se_kg_s = point.rate_standard_error_kg_s;
-    if (se_kg_s && *se_kg_s > 0.0 && std::isfinite(*se_kg_s)) {
-      data.sqrt_weights[index] = 1.0 / *se_kg_s;
-    } else {
-      data.weighted = false;
-    }
   }
-  if (!data.weighted) data.sqrt_weights.setOnes();
+  const WeightedData data = weighted_data(points);
 
   const std::size_t distinct_widths = count_distinct_widths(data.outlet_widths_m);
   if (distinct_widths < fitted_parameter_count + 1) {
@@ -210,12 +228,84 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
     fit.residuals_kg_s[i] = solution.weighted_residuals[index] / data.sqrt_weights[index];
     fit.sum_squared_residuals_kg2_s2 += fit.residuals_kg_s[i] * fit.residuals_kg_s[i];
   }
-  const Eigen::VectorXd weights = data.sqrt_weights.array().square();
-  const double weighted_mean_rate_kg_s = weights.dot(data.rates_kg_s) / weights.sum();
-  const double total_sum_of_squares =
-      weights.dot((data.rates_kg_s.array() - weighted_mean_rate_kg_s).square().matrix());
-  fit.r_squared = 1.0 - solution.cost / total_sum_of_squares;
+  fit.r_squared = weighted_r_squared(data, solution.cost);
   return BeverlooFitOutcome{std::move(fit), ""};
+}
+
+BeverlooFreeExponentFitOutcome fit_beverloo_slot_free_exponent(
+    std::span<const BeverlooPoint> points, const SlotBeverlooSetup& setup) {
+  const auto refuse_free = [](const std::string& reason) {
+    return BeverlooFreeExponentFitOutcome{std::nullopt,
+                                          "free-exponent Beverloo fit refused: " + reason};
+  };
+  const BeverlooFitOutcome fixed = fit_beverloo_slot(points, setup);
+  if (!fixed.fit) return refuse_free("it starts from the 3/2 fit, and " + fixed.error);
+  const WeightedData data = weighted_data(points);
+  constexpr std::size_t free_parameter_count = 3;  // C, k and n
+  const std::size_t distinct_widths = count_distinct_widths(data.outlet_widths_m);
+  if (distinct_widths < free_parameter_count + 1) {
+    return refuse_free("needs at least 4 distinct outlet widths (3 fitted parameters + 1), got " +
+                       std::to_string(distinct_widths));
+  }
+  const double d_m = setup.particle_diameter_m;
+  const double rate_prefactor_kg_s_m1_5 =
+      setup.bulk_density_kg_m3 * std::sqrt(setup.gravity_m_s2) * setup.slot_thickness_m;
+  // W = C P d^(3/2 - n) u^n = C P d^(3/2) (u/d)^n with u = W_o - k d: dW/dn = W ln(u/d).
+  const Model<3> model = [&data, rate_prefactor_kg_s_m1_5, d_m](const ParameterVector<3>& p,
+                                                                Eigen::Index point) {
+    const double discharge_coefficient = p[0], empty_annulus_coefficient = p[1], exponent = p[2];
+    const double open_width_m = data.outlet_widths_m[point] - empty_annulus_coefficient * d_m;
+    ModelPoint<3> rate_kg_s;
+    if (open_width_m > 0.0) {
+      const double open_widths_in_d = open_width_m / d_m;
+      const double d_rate_d_c =
+          rate_prefactor_kg_s_m1_5 * d_m * std::sqrt(d_m) * std::pow(open_widths_in_d, exponent);
+      rate_kg_s.value = discharge_coefficient * d_rate_d_c;
+      rate_kg_s.gradient = {d_rate_d_c, -exponent * rate_kg_s.value / open_widths_in_d,
+                            rate_kg_s.value * std::log(open_widths_in_d)};
+    }
+    return rate_kg_s;
+  };
+  const auto step_is_negligible = [](const ParameterVector<3>& step,
+                                     const WeightedLeastSquaresState<3>& state) {
+    return std::abs(step[0]) <= step_tolerance * std::abs(state.parameters[0]) &&
+           std::abs(step[1]) <= step_tolerance * std::max(1.0, std::abs(state.parameters[1])) &&
+           std::abs(step[2]) <= step_tolerance * std::max(1.0, std::abs(state.parameters[2]));
+  };
+  const ParameterVector<3> start{fixed.fit->discharge_coefficient.value,
+                                 fixed.fit->empty_annulus_coefficient.value, 1.5};
+  const LeastSquaresMinimum<3> minimum = minimise_weighted_least_squares<3>(
+      model, data.rates_kg_s, data.sqrt_weights, start, step_is_negligible);
+  const ParameterVector<3>& solution = minimum.state.parameters;
+  if (!minimum.converged) {
+    return refuse_free("the least-squares iteration did not converge (last C = " +
+                       text::significant(solution[0], 6) +
+                       ", k = " + text::significant(solution[1], 6) +
+                       ", n = " + text::significant(solution[2], 6) + ")");
+  }
+  for (Eigen::Index i = 0; i < data.outlet_widths_m.size(); ++i) {
+    if (data.outlet_widths_m[i] - solution[1] * d_m <= 0.0) {
+      return refuse_free("the least-squares solution (k = " + text::significant(solution[1], 6) +
+                         ") puts point " + std::to_string(i) +
+                         " at or below k d, outside the law's domain");
+    }
+  }
+  if (!minimum.covariance) {
+    return refuse_free(
+        "C, k and n cannot be separated by these outlet widths (singular normal matrix)");
+  }
+  const Eigen::Matrix3d& covariance = *minimum.covariance;
+  const std::size_t degrees_of_freedom = points.size() - free_parameter_count;
+  const double t_quantile = student_t_quantile(0.975, static_cast<double>(degrees_of_freedom));
+  BeverlooFreeExponentFit fit;
+  fit.discharge_coefficient = with_interval(solution[0], covariance(0, 0), t_quantile);
+  fit.empty_annulus_coefficient = with_interval(solution[1], covariance(1, 1), t_quantile);
+  fit.exponent = with_interval(solution[2], covariance(2, 2), t_quantile);
+  fit.r_squared = weighted_r_squared(data, minimum.state.cost);
+  fit.points = points.size();
+  fit.degrees_of_freedom = degrees_of_freedom;
+  fit.weighted = data.weighted;
+  return BeverlooFreeExponentFitOutcome{std::move(fit), ""};
 }
 
 }  // namespace analysis

@@ -212,3 +212,71 @@ TEST(BeverlooSlotRate, IsZeroWhereTheOutletIsNarrowerThanTheAnnulus) {
 }
 
 }  // namespace
+
+namespace {
+
+using analysis::fit_beverloo_slot_free_exponent;
+
+// W = C rho_b sqrt(g) T d^(3/2 - n) (W_o - k d)^n, the free-exponent law, at the sweep's widths.
+std::vector<BeverlooPoint> exact_points_with_exponent(double c, double k, double exponent) {
+  const double d = setup.particle_diameter_m;
+  std::vector<BeverlooPoint> points;
+  for (const double width_m : sweep_widths_m()) {
+    const double rate_kg_s = c * setup.bulk_density_kg_m3 * std::sqrt(setup.gravity_m_s2) *
+                             setup.slot_thickness_m * std::pow(d, 1.5 - exponent) *
+                             std::pow(width_m - k * d, exponent);
+    points.push_back({width_m, rate_kg_s, std::nullopt});
+  }
+  return points;
+}
+
+TEST(BeverlooFreeExponentFit, GivesBackThreeHalvesAndTheFixedFitOnDataOfTheThreeHalvesLaw) {
+  const auto free = fit_beverloo_slot_free_exponent(exact_points(true_c, true_k), setup);
+  ASSERT_TRUE(free.fit) << free.error;
+  EXPECT_NEAR(free.fit->exponent.value, 1.5, 1e-8);
+  EXPECT_NEAR(free.fit->discharge_coefficient.value, true_c, 1e-8);
+  EXPECT_NEAR(free.fit->empty_annulus_coefficient.value, true_k, 1e-7);
+  EXPECT_EQ(free.fit->degrees_of_freedom, sweep_widths_m().size() - 3);
+}
+
+TEST(BeverlooFreeExponentFit, RecoversAnotherExponentWhereTheFixedFitCannot) {
+  const auto points = exact_points_with_exponent(0.7, 1.2, 2.0);
+  const auto free = fit_beverloo_slot_free_exponent(points, setup);
+  ASSERT_TRUE(free.fit) << free.error;
+  EXPECT_NEAR(free.fit->exponent.value, 2.0, 1e-7);
+  EXPECT_NEAR(free.fit->discharge_coefficient.value, 0.7, 1e-7);
+  EXPECT_NEAR(free.fit->empty_annulus_coefficient.value, 1.2, 1e-6);
+  EXPECT_GT(free.fit->r_squared, 1 - 1e-12);
+  const auto fixed = fit_beverloo_slot(points, setup);
+  ASSERT_TRUE(fixed.fit) << fixed.error;
+  EXPECT_LT(fixed.fit->r_squared, free.fit->r_squared);
+}
+
+TEST(BeverlooFreeExponentFit, ItsIntervalCoversThreeHalvesOnNoisyDataOfTheThreeHalvesLaw) {
+  // 2% multiplicative noise on 400 seeded sweeps: a 95% interval covers n = 3/2 in 95% of them,
+  // give or take the binomial scatter of 400 draws (1.1%) and the model's curvature over the
+  // interval, which the linearised covariance ignores.
+  constexpr int sweeps = 400;
+  std::mt19937_64 engine(2026);
+  int covered = 0;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    std::vector<BeverlooPoint> points = exact_points(true_c, true_k);
+    for (BeverlooPoint& p : points) p.rate_kg_s *= 1 + 0.02 * standard_normal(engine);
+    const auto free = fit_beverloo_slot_free_exponent(points, setup);
+    ASSERT_TRUE(free.fit) << free.error;
+    covered += inside(free.fit->exponent, 1.5);
+  }
+  const double coverage = static_cast<double>(covered) / sweeps;
+  EXPECT_GE(coverage, 0.91);
+  EXPECT_LE(coverage, 0.99);
+}
+
+TEST(BeverlooFreeExponentFit, NeedsFourOutletWidths) {
+  std::vector<BeverlooPoint> points = exact_points(true_c, true_k);
+  points.resize(3);
+  const auto free = fit_beverloo_slot_free_exponent(points, setup);
+  EXPECT_FALSE(free.fit);
+  EXPECT_NE(free.error.find("at least 4 distinct outlet widths"), std::string::npos) << free.error;
+}
+
+}  // namespace

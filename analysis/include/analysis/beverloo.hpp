@@ -72,4 +72,29 @@ double beverloo_slot_rate_kg_s(double discharge_coefficient, double empty_annulu
 BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
                                      const SlotBeverlooSetup& setup);
 
+// The law with its exponent free, to tell whether 3/2 holds on the data:
+//   W = C * rho_b * sqrt(g) * T * d^(3/2 - n) * (W_o - k d)^n
+// (C stays dimensionless; at n = 3/2 this is the law above). C, k and n are fitted together from
+// the 3/2 fit's C and k and n = 3/2; intervals use Student t with points - 3 degrees of freedom.
+struct BeverlooFreeExponentFit {
+  FittedParameter discharge_coefficient;      // C, dimensionless
+  FittedParameter empty_annulus_coefficient;  // k, multiples of d
+  FittedParameter exponent;                   // n, dimensionless
+  double r_squared = 0;                       // weighted as the fit was
+  std::size_t points = 0;
+  std::size_t degrees_of_freedom = 0;  // points - 3
+  bool weighted = false;               // points weighted by 1/se^2, as in the 3/2 fit
+};
+
+// Exactly one of the two is set.
+struct BeverlooFreeExponentFitOutcome {
+  std::optional<BeverlooFreeExponentFit> fit;
+  std::string error;
+};
+
+// Refused where the 3/2 fit is, with fewer than 4 distinct outlet widths, and where the solution
+// leaves the law's domain, does not converge or cannot separate the three parameters.
+BeverlooFreeExponentFitOutcome fit_beverloo_slot_free_exponent(
+    std::span<const BeverlooPoint> points, const SlotBeverlooSetup& setup);
+
 }  // namespace analysis
