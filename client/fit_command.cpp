@@ -62,6 +62,17 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
       } else {
         out << "not fitted: " << s.beverloo_error() << '\n';
       }
+      if (s.has_free_exponent()) {
+        const auto& f = s.free_exponent();
+        const bool three_halves_inside =
+            f.exponent().ci95_lower() <= 1.5 && 1.5 <= f.exponent().ci95_upper();
+        out << "      exponent free: n = " << with_interval(f.exponent())
+            << " (C = " << with_interval(f.discharge_coefficient())
+            << ", k = " << with_interval(f.empty_annulus_coefficient()) << "): 3/2 "
+            << (three_halves_inside ? "inside" : "outside") << " n's interval\n";
+      } else if (!s.free_exponent_error().empty()) {
+        out << "      exponent free: " << s.free_exponent_error() << '\n';
+      }
     }
   }
   if (fit.has_dry_k()) {

@@ -281,7 +281,10 @@ BeverlooFreeExponentFitOutcome fit_beverloo_slot_free_exponent(
     return refuse_free("the least-squares iteration did not converge (last C = " +
                        text::significant(solution[0], 6) +
                        ", k = " + text::significant(solution[1], 6) +
-                       ", n = " + text::significant(solution[2], 6) + ")");
+                       ", n = " + text::significant(solution[2], 6) + "): these " +
+                       std::to_string(distinct_widths) +
+                       " widths let C, k and n trade off; more widths, or a wider range of "
+                       "them, pin n down");
   }
   for (Eigen::Index i = 0; i < data.outlet_widths_m.size(); ++i) {
     if (data.outlet_widths_m[i] - solution[1] * d_m <= 0.0) {

@@ -40,6 +40,16 @@ void set_outlet_series(const analysis::OutletSeriesFit& from, v1::OutletSeries* 
     to->set_beverloo_error(from.beverloo.error);
   }
   to->set_jammed_runs(from.jammed_runs);
+  if (const auto& free = from.free_exponent.fit) {
+    v1::BeverlooFreeExponentFit* out = to->mutable_free_exponent();
+    set_parameter(free->discharge_coefficient, out->mutable_discharge_coefficient());
+    set_parameter(free->empty_annulus_coefficient, out->mutable_empty_annulus_coefficient());
+    set_parameter(free->exponent, out->mutable_exponent());
+    out->set_r_squared(free->r_squared);
+    out->set_weighted(free->weighted);
+  } else {
+    to->set_free_exponent_error(from.free_exponent.error);
+  }
   if (from.coefficient_at_dry_k) {
     if (const auto& c = from.coefficient_at_dry_k->fit) {
       set_parameter(c->discharge_coefficient, to->mutable_coefficient_at_dry_k());

@@ -455,6 +455,15 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   EXPECT_EQ(fit["beverloo"][0]["bond_number"], 0.0);
   ASSERT_EQ(fit["beverloo"][0]["points"].size(), 3u);
   for (const auto& point : fit["beverloo"][0]["points"]) EXPECT_EQ(point["replicates"], 2);
+  EXPECT_EQ(fit["jammed_runs"], 0);
+  EXPECT_EQ(fit["jammed_included"], false);
+  // The tiny scene reports no bulk density, so the 3/2 fit is refused, and with it the free
+  // exponent, which starts from it: each says so.
+  EXPECT_THAT(fit["beverloo"][0]["free_exponent_error"].get<std::string>(),
+              HasSubstr("it starts from the 3/2 fit"));
+  const CliOutcome fitted_text = hopper_cli(dir_, "fit --include-jammed " + id + connection);
+  ASSERT_EQ(fitted_text.exit_code, 0) << fitted_text.err;
+  EXPECT_THAT(fitted_text.out, HasSubstr("exponent free: free-exponent Beverloo fit refused"));
 
   // Figures: M(t) with one line per run; the rate against the outlet width with one marker per
   // width (three) plus the legend's.

@@ -85,6 +85,9 @@ TEST(WireSweepRuns, AJammedRunIsMarkedAndItsCountsReachTheWire) {
   EXPECT_TRUE(included.jammed_included());
   ASSERT_EQ(included.beverloo_size(), 1);  // three widths: one outlet series
   EXPECT_EQ(included.beverloo(0).jammed_runs(), 1);
+  EXPECT_FALSE(included.beverloo(0).has_free_exponent());
+  EXPECT_THAT(included.beverloo(0).free_exponent_error(),
+              HasSubstr("at least 4 distinct outlet widths"));
 }
 
 TEST(WireSweepRuns, AnInvalidSceneIsReportedWithItsJobAndKey) {
@@ -142,6 +145,14 @@ TEST(WireFitToProto, EverySeriesCandidateAndNoteArrivesUnchanged) {
                 to.beverloo().empty_annulus_coefficient());
     EXPECT_EQ(to.beverloo().r_squared(), from.beverloo.fit->r_squared);
     EXPECT_EQ(to.beverloo().weighted(), from.beverloo.fit->weighted);
+    ASSERT_TRUE(from.free_exponent.fit && to.has_free_exponent()) << from.free_exponent.error;
+    expect_same(from.free_exponent.fit->exponent, to.free_exponent().exponent());
+    expect_same(from.free_exponent.fit->discharge_coefficient,
+                to.free_exponent().discharge_coefficient());
+    expect_same(from.free_exponent.fit->empty_annulus_coefficient,
+                to.free_exponent().empty_annulus_coefficient());
+    EXPECT_EQ(to.free_exponent().r_squared(), from.free_exponent.fit->r_squared);
+    EXPECT_EQ(to.free_exponent_error(), "");
     ASSERT_EQ(to.points_size(), 4);
     for (int p = 0; p < 4; ++p) {
       const auto q = static_cast<std::size_t>(p);

@@ -51,6 +51,8 @@ struct OutletSeriesFit {
   std::vector<int> replicates;        // runs averaged into each point
   SlotBeverlooSetup setup;            // bulk density: the mean over the series' runs
   BeverlooFitOutcome beverloo;        // C and k both fitted
+  // C, k and the exponent n fitted together: whether the law's 3/2 holds on this series.
+  BeverlooFreeExponentFitOutcome free_exponent;
   // C with k held at the cohesionless value (the modified Beverloo's first stage); set when a
   // cohesionless k exists at this half-angle.
   std::optional<DischargeCoefficientFitOutcome> coefficient_at_dry_k;
