@@ -33,14 +33,14 @@ std::string jammed_label(int jammed_runs, bool included) {
 }
 
 void print_text(const v1::SweepFit& fit, std::ostream& out) {
+  const bool included = fit.jammed_included();
   out << "Fits of " << fit.runs() << " runs (replicates averaged; docs/physics.md, Correlations)";
   if (fit.jammed_runs() > 0) {
-    out << (fit.jammed_included() ? ", jammed runs included"
-                                  : "; " + std::to_string(fit.jammed_runs()) +
-                                        " jammed runs left out (--include-jammed fits them)");
+    out << (included ? ", jammed runs included"
+                     : "; " + std::to_string(fit.jammed_runs()) +
+                           " jammed runs left out (--include-jammed fits them)");
   }
   out << '\n';
-  const bool included = fit.jammed_included();
   if (fit.beverloo_size() > 0) {
     out << "\nBeverloo slot law W = C rho_b sqrt(g) T (W_o - k d)^(3/2), C and k fitted, 95% CI:\n";
     for (const auto& s : fit.beverloo()) {

@@ -233,13 +233,14 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
 }
 
 BeverlooFreeExponentFitOutcome fit_beverloo_slot_free_exponent(
-    std::span<const BeverlooPoint> points, const SlotBeverlooSetup& setup) {
+    std::span<const BeverlooPoint> points, const SlotBeverlooSetup& setup,
+    const BeverlooFitOutcome& three_halves) {
   const auto refuse_free = [](const std::string& reason) {
     return BeverlooFreeExponentFitOutcome{std::nullopt,
                                           "free-exponent Beverloo fit refused: " + reason};
   };
-  const BeverlooFitOutcome fixed = fit_beverloo_slot(points, setup);
-  if (!fixed.fit) return refuse_free("it starts from the 3/2 fit, and " + fixed.error);
+  if (!three_halves.fit)
+    return refuse_free("it starts from the 3/2 fit, and " + three_halves.error);
   const WeightedData data = weighted_data(points);
   constexpr std::size_t free_parameter_count = 3;  // C, k and n
   const std::size_t distinct_widths = count_distinct_widths(data.outlet_widths_m);
@@ -272,8 +273,8 @@ BeverlooFreeExponentFitOutcome fit_beverloo_slot_free_exponent(
            std::abs(step[1]) <= step_tolerance * std::max(1.0, std::abs(state.parameters[1])) &&
            std::abs(step[2]) <= step_tolerance * std::max(1.0, std::abs(state.parameters[2]));
   };
-  const ParameterVector<3> start{fixed.fit->discharge_coefficient.value,
-                                 fixed.fit->empty_annulus_coefficient.value, 1.5};
+  const ParameterVector<3> start{three_halves.fit->discharge_coefficient.value,
+                                 three_halves.fit->empty_annulus_coefficient.value, 1.5};
   const LeastSquaresMinimum<3> minimum = minimise_weighted_least_squares<3>(
       model, data.rates_kg_s, data.sqrt_weights, start, step_is_negligible);
   const ParameterVector<3>& solution = minimum.state.parameters;

@@ -76,7 +76,8 @@ OutletSeriesFit fit_outlet_series(const SeriesKey& key, const std::vector<const 
   series.setup = {density_sum / static_cast<double>(runs.size()), runs.front()->gravity_m_s2,
                   runs.front()->slot_thickness_m, runs.front()->particle_diameter_m};
   series.beverloo = fit_beverloo_slot(series.points, series.setup);
-  series.free_exponent = fit_beverloo_slot_free_exponent(series.points, series.setup);
+  series.free_exponent =
+      fit_beverloo_slot_free_exponent(series.points, series.setup, series.beverloo);
   return series;
 }
 

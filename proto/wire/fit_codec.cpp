@@ -15,6 +15,15 @@ void set_parameter(const analysis::FittedParameter& from, v1::FittedParameter* t
   to->set_ci95_upper(from.ci95_upper);
 }
 
+// C, k, R^2 and the weighting, which the 3/2 and the free-exponent fits share.
+template <class From, class To>
+void set_beverloo_common(const From& from, To* to) {
+  set_parameter(from.discharge_coefficient, to->mutable_discharge_coefficient());
+  set_parameter(from.empty_annulus_coefficient, to->mutable_empty_annulus_coefficient());
+  to->set_r_squared(from.r_squared);
+  to->set_weighted(from.weighted);
+}
+
 void set_outlet_series(const analysis::OutletSeriesFit& from, v1::OutletSeries* to) {
   to->set_bond_number(from.bond_number);
   to->set_liquid_content(from.liquid_content);
@@ -31,22 +40,14 @@ void set_outlet_series(const analysis::OutletSeriesFit& from, v1::OutletSeries* 
     if (fit) point->set_residual_kg_s(fit->residuals_kg_s[i]);
   }
   if (fit) {
-    v1::BeverlooFit* beverloo = to->mutable_beverloo();
-    set_parameter(fit->discharge_coefficient, beverloo->mutable_discharge_coefficient());
-    set_parameter(fit->empty_annulus_coefficient, beverloo->mutable_empty_annulus_coefficient());
-    beverloo->set_r_squared(fit->r_squared);
-    beverloo->set_weighted(fit->weighted);
+    set_beverloo_common(*fit, to->mutable_beverloo());
   } else {
     to->set_beverloo_error(from.beverloo.error);
   }
   to->set_jammed_runs(from.jammed_runs);
   if (const auto& free = from.free_exponent.fit) {
-    v1::BeverlooFreeExponentFit* out = to->mutable_free_exponent();
-    set_parameter(free->discharge_coefficient, out->mutable_discharge_coefficient());
-    set_parameter(free->empty_annulus_coefficient, out->mutable_empty_annulus_coefficient());
-    set_parameter(free->exponent, out->mutable_exponent());
-    out->set_r_squared(free->r_squared);
-    out->set_weighted(free->weighted);
+    set_beverloo_common(*free, to->mutable_free_exponent());
+    set_parameter(free->exponent, to->mutable_free_exponent()->mutable_exponent());
   } else {
     to->set_free_exponent_error(from.free_exponent.error);
   }

@@ -215,7 +215,11 @@ TEST(BeverlooSlotRate, IsZeroWhereTheOutletIsNarrowerThanTheAnnulus) {
 
 namespace {
 
-using analysis::fit_beverloo_slot_free_exponent;
+// The free-exponent fit from the 3/2 fit of the same points, as fit_sweep calls it.
+analysis::BeverlooFreeExponentFitOutcome fit_free_exponent(
+    const std::vector<BeverlooPoint>& points) {
+  return analysis::fit_beverloo_slot_free_exponent(points, setup, fit_beverloo_slot(points, setup));
+}
 
 // W = C rho_b sqrt(g) T d^(3/2 - n) (W_o - k d)^n, the free-exponent law, at the sweep's widths.
 std::vector<BeverlooPoint> exact_points_with_exponent(double c, double k, double exponent) {
@@ -231,7 +235,7 @@ std::vector<BeverlooPoint> exact_points_with_exponent(double c, double k, double
 }
 
 TEST(BeverlooFreeExponentFit, GivesBackThreeHalvesAndTheFixedFitOnDataOfTheThreeHalvesLaw) {
-  const auto free = fit_beverloo_slot_free_exponent(exact_points(true_c, true_k), setup);
+  const auto free = fit_free_exponent(exact_points(true_c, true_k));
   ASSERT_TRUE(free.fit) << free.error;
   EXPECT_NEAR(free.fit->exponent.value, 1.5, 1e-8);
   EXPECT_NEAR(free.fit->discharge_coefficient.value, true_c, 1e-8);
@@ -241,7 +245,7 @@ TEST(BeverlooFreeExponentFit, GivesBackThreeHalvesAndTheFixedFitOnDataOfTheThree
 
 TEST(BeverlooFreeExponentFit, RecoversAnotherExponentWhereTheFixedFitCannot) {
   const auto points = exact_points_with_exponent(0.7, 1.2, 2.0);
-  const auto free = fit_beverloo_slot_free_exponent(points, setup);
+  const auto free = fit_free_exponent(points);
   ASSERT_TRUE(free.fit) << free.error;
   EXPECT_NEAR(free.fit->exponent.value, 2.0, 1e-7);
   EXPECT_NEAR(free.fit->discharge_coefficient.value, 0.7, 1e-7);
@@ -262,7 +266,7 @@ TEST(BeverlooFreeExponentFit, ItsIntervalCoversThreeHalvesOnNoisyDataOfTheThreeH
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     std::vector<BeverlooPoint> points = exact_points(true_c, true_k);
     for (BeverlooPoint& p : points) p.rate_kg_s *= 1 + 0.02 * standard_normal(engine);
-    const auto free = fit_beverloo_slot_free_exponent(points, setup);
+    const auto free = fit_free_exponent(points);
     ASSERT_TRUE(free.fit) << free.error;
     covered += inside(free.fit->exponent, 1.5);
   }
@@ -274,7 +278,7 @@ TEST(BeverlooFreeExponentFit, ItsIntervalCoversThreeHalvesOnNoisyDataOfTheThreeH
 TEST(BeverlooFreeExponentFit, NeedsFourOutletWidths) {
   std::vector<BeverlooPoint> points = exact_points(true_c, true_k);
   points.resize(3);
-  const auto free = fit_beverloo_slot_free_exponent(points, setup);
+  const auto free = fit_free_exponent(points);
   EXPECT_FALSE(free.fit);
   EXPECT_NE(free.error.find("at least 4 distinct outlet widths"), std::string::npos) << free.error;
 }

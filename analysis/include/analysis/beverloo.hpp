@@ -92,9 +92,11 @@ struct BeverlooFreeExponentFitOutcome {
   std::string error;
 };
 
-// Refused where the 3/2 fit is, with fewer than 4 distinct outlet widths, and where the solution
-// leaves the law's domain, does not converge or cannot separate the three parameters.
+// three_halves is fit_beverloo_slot's outcome on the same points and setup, the start. Refused
+// where it was, with fewer than 4 distinct outlet widths, and where the solution leaves the law's
+// domain, does not converge or cannot separate the three parameters.
 BeverlooFreeExponentFitOutcome fit_beverloo_slot_free_exponent(
-    std::span<const BeverlooPoint> points, const SlotBeverlooSetup& setup);
+    std::span<const BeverlooPoint> points, const SlotBeverlooSetup& setup,
+    const BeverlooFitOutcome& three_halves);
 
 }  // namespace analysis
