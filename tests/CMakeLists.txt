@@ -22,6 +22,9 @@ if(TARGET integration_tests)
     HOPPER_SERVER_BINARY="$<TARGET_FILE:hopper-server>"
     HOPPER_WORKER_BINARY="$<TARGET_FILE:hopper-worker>")
   add_dependencies(integration_tests hopper hopper-server hopper-worker)
+  if(HOPPER_SANITIZE)
+    target_compile_definitions(integration_tests PRIVATE HOPPER_SANITIZED_BUILD)
+  endif()
 endif()
 
 # The tree's C++ and proto files as .clang-format says (a fast check, with the unit tests).

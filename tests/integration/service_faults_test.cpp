@@ -55,12 +55,15 @@ TEST_F(ServiceFaults, ServerKilledRepeatedlyMidSweepLosesAndDuplicatesNothing) {
 // A short lease and a server that is killed and back within a second, again and again: the
 // worker's heartbeat must reach the restarted server before the lease runs out, so the job keeps
 // its first lease. Before the worker's lease-holding calls waited for the channel to be ready,
-// they failed fast while it reconnected and the lease expired (issue 20's outside probe).
+// they failed fast while it reconnected and the lease expired (issue 20's outside probe). The job
+// must outlast five restarts (about 12 s); the sanitized build's slower solver needs fewer
+// particles for that, and with the Release build's 1500 it ran for two minutes.
 TEST_F(ServiceFaults, ALiveWorkerKeepsItsShortLeaseWhileTheServerIsKilledAndRestarted) {
   const std::vector<std::string> short_lease = {"--lease-s", "3"};
   start_server(short_lease);
   Process& worker = start_worker();
-  const auto submitted = submit(seed_sweep(1, slow_scene(1500)), "short-lease");
+  const int particles = kSanitizedBuild ? 500 : 1500;
+  const auto submitted = submit(seed_sweep(1, slow_scene(particles)), "short-lease");
   ASSERT_TRUE(eventually(
       [&] {
         const auto job = job_at(*client_, submitted.sweep_id(), 0);

@@ -297,6 +297,15 @@ inline int terminal_transitions(const std::vector<v1::JobTransition>& transition
   return terminal;
 }
 
+// The sanitized build runs the solver about twelve times slower (measured: a 1500-particle job of
+// 10 s in the Release build took 115 s there). A test whose scene must outlast seconds of faults,
+// and then finish, sizes it by the build it runs in.
+#ifdef HOPPER_SANITIZED_BUILD
+inline constexpr bool kSanitizedBuild = true;
+#else
+inline constexpr bool kSanitizedBuild = false;
+#endif
+
 // A scene of about 1.5 s of solver time (500 particles), long enough to be caught running.
 inline v1::Scene slow_scene(int particles = 500) {
   v1::Scene scene = tiny_scene();
