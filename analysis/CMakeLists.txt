@@ -5,6 +5,7 @@ add_library(hopper_analysis
   src/modified_beverloo.cpp
   src/critical_angle.cpp
   src/sweep_fit.cpp
+  src/prediction.cpp
   src/tradeoff.cpp
   src/statistics.cpp)
 target_include_directories(hopper_analysis PUBLIC include PRIVATE src)

@@ -219,6 +219,7 @@ BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
   fit.discharge_coefficient = with_interval(discharge_coefficient, covariance(0, 0), t_quantile);
   fit.empty_annulus_coefficient =
       with_interval(empty_annulus_coefficient, covariance(1, 1), t_quantile);
+  fit.coefficient_covariance = covariance(0, 1);
   fit.points = n;
   fit.degrees_of_freedom = degrees_of_freedom;
   fit.weighted = data.weighted;

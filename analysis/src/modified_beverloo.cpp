@@ -199,12 +199,15 @@ CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data
   CoefficientBondFit fit;
   fit.dry_coefficient = with_interval(parameters[0], std::sqrt(covariance(0, 0)), t_quantile);
   if (form == CoefficientBondForm::exponential) {
+    // Bo_c = 1/r: d(Bo_c)/dr = -Bo_c^2, the delta method for both moments.
     const double decay_bond_number = 1.0 / parameters[1];
-    fit.bond_parameter = with_interval(
-        decay_bond_number, std::sqrt(covariance(1, 1)) * decay_bond_number * decay_bond_number,
-        t_quantile);
+    const double d_bond_parameter = -decay_bond_number * decay_bond_number;
+    fit.bond_parameter = with_interval(decay_bond_number,
+                                       std::sqrt(covariance(1, 1)) * -d_bond_parameter, t_quantile);
+    fit.parameter_covariance = covariance(0, 1) * d_bond_parameter;
   } else {
     fit.bond_parameter = with_interval(parameters[1], std::sqrt(covariance(1, 1)), t_quantile);
+    fit.parameter_covariance = covariance(0, 1);
   }
   fit.residuals.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -213,6 +216,10 @@ CoefficientBondCandidate fit_form(CoefficientBondForm form, const BondData& data
     fit.sum_squared_residuals += fit.residuals[i] * fit.residuals[i];
   }
   fit.weighted_sum_squared_residuals = solution.cost;
+  const double mean_point_variance =
+      data.weighted ? (1.0 / data.sqrt_weights.array().square()).mean() : 1.0;
+  fit.new_point_variance =
+      solution.cost / static_cast<double>(degrees_of_freedom) * mean_point_variance;
   const double points = static_cast<double>(n);
   fit.aic = solution.cost > 0.0
                 ? points * std::log(solution.cost / points) + 2.0 * bond_form_parameter_count
@@ -362,6 +369,35 @@ double coefficient_at_bond(CoefficientBondForm form, double dry_coefficient, dou
       return dry_coefficient * std::pow(1.0 + bond_number, -bond_parameter);
   }
   return std::numeric_limits<double>::quiet_NaN();
+}
+
+CoefficientEstimate coefficient_on_curve(CoefficientBondForm form, const CoefficientBondFit& fit,
+                                         double bond_number) {
+  const double dry_coefficient = fit.dry_coefficient.value;
+  const double bond_parameter = fit.bond_parameter.value;
+  const double value = coefficient_at_bond(form, dry_coefficient, bond_parameter, bond_number);
+  // dC/dC0 is C/C0 in the two multiplicative forms; dC/d(second parameter) is in the parameter as
+  // reported.
+  double d_dry = value / dry_coefficient;
+  double d_bond_parameter = 0;
+  switch (form) {
+    case CoefficientBondForm::linear:
+      d_dry = 1.0;
+      d_bond_parameter = bond_number;
+      break;
+    case CoefficientBondForm::exponential:
+      d_bond_parameter = value * bond_number / (bond_parameter * bond_parameter);
+      break;
+    case CoefficientBondForm::power_law:
+      d_bond_parameter = -value * std::log1p(bond_number);
+      break;
+  }
+  const double se_dry = fit.dry_coefficient.standard_error;
+  const double se_bond = fit.bond_parameter.standard_error;
+  const double variance = d_dry * d_dry * se_dry * se_dry +
+                          2.0 * d_dry * d_bond_parameter * fit.parameter_covariance +
+                          d_bond_parameter * d_bond_parameter * se_bond * se_bond;
+  return {value, std::sqrt(std::max(0.0, variance))};
 }
 
 CoefficientBondFitOutcome fit_coefficient_vs_bond(std::span<const BondCoefficient> points,

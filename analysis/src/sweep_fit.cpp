@@ -195,9 +195,12 @@ SweepFit fit_sweep(std::span<const SweepRun> all_runs,
 
   // The modified Beverloo: k from the least cohesive series at each half-angle, C per Bo with it.
   std::map<double, double> dry_k_by_angle;
-  for (const OutletSeriesFit& series : result.outlet_series) {  // ascending Bo within an angle
+  std::map<double, std::size_t> dry_series_by_angle;
+  for (std::size_t i = 0; i < result.outlet_series.size(); ++i) {  // ascending Bo within an angle
+    const OutletSeriesFit& series = result.outlet_series[i];
     if (series.beverloo.fit && !dry_k_by_angle.count(series.half_angle_deg)) {
       dry_k_by_angle[series.half_angle_deg] = series.beverloo.fit->empty_annulus_coefficient.value;
+      dry_series_by_angle[series.half_angle_deg] = i;
     }
   }
   // C per Bo at one half-angle and one liquid content; the dry C (content 0) belongs to every
@@ -236,6 +239,9 @@ SweepFit fit_sweep(std::span<const SweepRun> all_runs,
     if (!widest || curve.size() > widest->size()) {
       widest = &curve;
       result.dry_empty_annulus_coefficient = dry_k_by_angle.at(angle_and_content.first);
+      result.dry_k_series = dry_series_by_angle.at(angle_and_content.first);
+      std::tie(result.coefficient_vs_bond_half_angle_deg,
+               result.coefficient_vs_bond_liquid_content) = angle_and_content;
     }
   }
   if (widest && widest->size() >= 3) {

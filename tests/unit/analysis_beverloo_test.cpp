@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/beverloo.hpp"
+#include "standard_normal.hpp"
 
 namespace {
 
@@ -41,15 +42,7 @@ std::vector<BeverlooPoint> exact_points(double c, double k) {
   return points;
 }
 
-// Box-Muller from the raw 64-bit engine output, so the noise is the same on every standard
-// library (std::normal_distribution is not specified bit-for-bit).
-double standard_normal(std::mt19937_64& engine) {
-  const auto open_unit = [&engine] {
-    return (static_cast<double>(engine() >> 11) + 0.5) * 0x1.0p-53;  // in (0, 1)
-  };
-  const double radius = std::sqrt(-2.0 * std::log(open_unit()));
-  return radius * std::cos(2.0 * std::numbers::pi * open_unit());
-}
+using test_noise::standard_normal;
 
 bool inside(const analysis::FittedParameter& parameter, double truth) {
   return parameter.ci95_lower <= truth && truth <= parameter.ci95_upper;

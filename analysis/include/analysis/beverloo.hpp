@@ -42,6 +42,9 @@ struct FittedParameter {
 struct BeverlooFit {
   FittedParameter discharge_coefficient;      // C, dimensionless
   FittedParameter empty_annulus_coefficient;  // k, dimensionless (multiples of d)
+  // cov(C, k), scaled as the standard errors are: with their squares, the parameters' covariance
+  // matrix, which a prediction at a new outlet width needs (C and k are strongly correlated).
+  double coefficient_covariance = 0;
   // 1 - (residual sum of squares) / (total sum of squares about the mean), both weighted as the
   // fit was.
   double r_squared = 0;

@@ -80,6 +80,18 @@ std::string_view bond_parameter_symbol(CoefficientBondForm form);
 double coefficient_at_bond(CoefficientBondForm form, double dry_coefficient, double bond_parameter,
                            double bond_number);
 
+// C(Bo) of a fitted form and the standard error of the curve there, from the parameters'
+// covariance (first-order error propagation); the scatter of a further group about the curve,
+// new_point_variance, is not in it.
+struct CoefficientEstimate {
+  double value = 0;
+  double standard_error = 0;
+};
+
+struct CoefficientBondFit;
+CoefficientEstimate coefficient_on_curve(CoefficientBondForm form, const CoefficientBondFit& fit,
+                                         double bond_number);
+
 // One Bo group's result of stage 1.
 struct BondCoefficient {
   double bond_number = 0;            // Bo >= 0, dimensionless
@@ -97,6 +109,12 @@ struct CoefficientBondFit {
   // exponential is fitted in the decay rate 1/Bo_c, which stays finite when C hardly falls;
   // Bo_c's standard error follows by the delta method, se(1/Bo_c) * Bo_c^2.
   FittedParameter bond_parameter;
+  // cov(C0, bond_parameter), bond_parameter as reported (Bo_c, not 1/Bo_c), scaled as the
+  // standard errors are.
+  double parameter_covariance = 0;
+  // The variance of a further Bo group's C about the curve: the residual variance, the weighted
+  // sum of squares over the degrees of freedom, times the mean se^2 of the points when weighted.
+  double new_point_variance = 0;
   std::vector<double> residuals;  // observed - fitted C, in the order of the input points
   // Unweighted sum of residuals squared, and the weighted one the fit minimised (equal when
   // unweighted).

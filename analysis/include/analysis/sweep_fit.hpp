@@ -109,7 +109,11 @@ struct SweepFit {
   // The cohesionless k held fixed for C(Bo): from the series of the smallest Bond number (0 when
   // the sweep has dry runs) at the same half-angle.
   std::optional<double> dry_empty_annulus_coefficient;
+  std::size_t dry_k_series = 0;  // index into outlet_series of the fit that gave it
   std::optional<CoefficientBondFitOutcome> coefficient_vs_bond;  // set with 3 or more Bo values
+  // The half-angle and liquid content of the series whose C make the C(Bo) curve.
+  double coefficient_vs_bond_half_angle_deg = 0;
+  double coefficient_vs_bond_liquid_content = 0;
   std::vector<std::string> notes;  // what could not be fitted from this sweep, and why
   std::size_t fitted_runs = 0;     // the runs the fits read
   JammedRuns jammed = JammedRuns::excluded;
