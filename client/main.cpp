@@ -8,6 +8,7 @@
 #include "demo_command.hpp"
 #include "fit_command.hpp"
 #include "plot_command.hpp"
+#include "predict_command.hpp"
 #include "run_command.hpp"
 #include "service_commands.hpp"
 #include "tradeoff_command.hpp"
@@ -99,6 +100,46 @@ int main(int argc, char** argv) {
   fit_cmd->add_flag("--include-jammed", fit.include_jammed,
                     "Fit the jammed runs too (left out by default: an arch slowed each before it "
                     "stopped the flow)");
+  hopper::PredictOptions predict;
+  CLI::App* predict_cmd = app.add_subcommand(
+      "predict",
+      "The rate the sweep's fitted correlation gives at a Bond number and outlet width, with its "
+      "95% prediction interval, or the outlet width for a rate");
+  add_sweep_id(predict_cmd);
+  predict_cmd->add_option("--bond-number", predict.bond_number, "Bond number Bo (0 for dry)")
+      ->required()
+      ->check(CLI::Range(0.0, 1e6));
+  CLI::Option* width_option =
+      predict_cmd->add_option("--outlet-width-m", predict.outlet_width_m, "Outlet width W_o, m")
+          ->check(CLI::Range(1e-9, 100.0));
+  CLI::Option* rate_option =
+      predict_cmd
+          ->add_option("--rate-kg-s", predict.rate_kg_s,
+                       "Target discharge rate, kg/s: predict the outlet width that gives it")
+          ->check(CLI::Range(1e-12, 1e9))
+          ->excludes(width_option);
+  width_option->excludes(rate_option);
+  predict_cmd
+      ->add_option("--half-angle-deg", predict.half_angle_deg,
+                   "Hopper half-angle, degrees; needed when the sweep has several")
+      ->check(CLI::Range(0.0, 90.0));
+  predict_cmd
+      ->add_option("--liquid-content", predict.liquid_content,
+                   "Liquid content V/V_p; needed when the sweep has several at that Bo")
+      ->check(CLI::Range(0.0, 1.0));
+  predict_cmd
+      ->add_option("--form", predict.form,
+                   "C(Bo) form: best (by AIC), linear, exponential, power_law")
+      ->check(CLI::IsMember({"best", "linear", "exponential", "power_law"}))
+      ->capture_default_str();
+  predict_cmd->add_flag("--include-jammed", predict.include_jammed,
+                        "Fit the jammed runs too, as hopper fit --include-jammed");
+  predict_cmd->add_flag("--json", predict.json, "Print the prediction as JSON");
+  predict_cmd->callback([&] {
+    if (width_option->count() == 0 && rate_option->count() == 0) {
+      throw CLI::RequiredError("--outlet-width-m or --rate-kg-s (one of them)");
+    }
+  });
   std::string plot_dir = "plots";
   CLI::App* plot_cmd = app.add_subcommand(
       "plot", "Write the sweep's figures as SVG (PNG too where rsvg-convert is installed)");
@@ -219,6 +260,7 @@ int main(int argc, char** argv) {
   if (*cancel_job_cmd) return hopper::cancel_job_command(connection, job_id);
   if (*fit_cmd) return hopper::fit_command(connection, sweep_id, fit);
   if (*plot_cmd) return hopper::plot_command(connection, sweep_id, plot_dir);
+  if (*predict_cmd) return hopper::predict_command(connection, sweep_id, predict);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
   if (*sweeps_cmd) return hopper::sweeps_command(connection);
   if (*tradeoff_cmd) return hopper::tradeoff_command(connection, tradeoff);

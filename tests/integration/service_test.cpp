@@ -7,6 +7,7 @@
 #include <sqlite3.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <fstream>
 #include <future>
 #include <iterator>
@@ -627,6 +628,72 @@ bool make_certificates(const std::filesystem::path& dir) {
       "openssl x509 -req -in server.csr -CA ca.crt -CAkey ca.key -CAcreateserial -days 2 "
       "-extfile san -out server.crt";
   return std::system((script + " >openssl.log 2>&1").c_str()) == 0;
+}
+
+// `hopper predict` against a real server, on results completed by hand as a worker would, whose
+// rates follow Beverloo's law with two seeds 1% either side of it at five widths: at a width the
+// sweep did not run the prediction is the law's rate inside its interval, and the inverse gives
+// the width back.
+TEST_F(ServiceFixture, PredictGivesTheLawsRateAtAWidthTheSweepDidNotRunAndInvertsIt) {
+  start_server();
+  v1::SweepSpec spec = seed_sweep(2);
+  spec.mutable_base()->mutable_hopper()->set_bin_width_m(0.04);
+  auto* widths = spec.add_axes();
+  widths->set_key("hopper.outlet_width_m");
+  for (const double width_m : {0.010, 0.012, 0.016, 0.018, 0.022}) widths->add_values(width_m);
+  const auto submitted = submit(spec, "predict");
+  ASSERT_EQ(submitted.jobs(), 10);
+  // tiny_scene's d and T, and g's default.
+  const double c = 0.6, k = 1.4, d_m = 0.002, t_m = 0.005, rho_kg_m3 = 1500, g_m_s2 = 9.81;
+  const auto law_kg_s = [&](double width_m) {
+    return c * rho_kg_m3 * std::sqrt(g_m_s2) * t_m * std::pow(width_m - k * d_m, 1.5);
+  };
+  for (int job = 0; job < 10; ++job) {
+    v1::LeaseJobRequest lease;
+    lease.set_worker_id("by-hand");
+    lease.set_free_slots(1);
+    v1::LeaseJobResponse granted;
+    ASSERT_TRUE(worker_stub_->LeaseJob(call(kWorkerToken).get(), lease, &granted).ok());
+    ASSERT_TRUE(granted.granted());
+    v1::CompleteJobRequest done;
+    *done.mutable_lease() = granted.lease();
+    done.mutable_summary()->set_status("completed");
+    const double scatter = granted.scene().seed() == 1 ? 1.01 : 0.99;
+    done.mutable_summary()->set_discharge_rate_kg_s(
+        law_kg_s(granted.scene().hopper().outlet_width_m()) * scatter);
+    done.mutable_summary()->set_bulk_density_kg_m3(rho_kg_m3);
+    v1::JobStateResponse state;
+    ASSERT_TRUE(worker_stub_->CompleteJob(call(kWorkerToken).get(), done, &state).ok());
+  }
+  const std::string connection =
+      " --server " + address() + " --token-file " + (dir_ / "client.token").string();
+  const std::string id = std::to_string(submitted.sweep_id());
+
+  const CliOutcome rate = hopper_cli(
+      dir_, "predict " + id + " --bond-number 0 --outlet-width-m 0.014 --json" + connection);
+  ASSERT_EQ(rate.exit_code, 0) << rate.err;
+  const auto predicted = nlohmann::json::parse(rate.out);
+  const double truth_kg_s = law_kg_s(0.014);
+  EXPECT_NEAR(predicted["rate_kg_s"].get<double>(), truth_kg_s, 1e-9 * truth_kg_s);
+  EXPECT_LT(predicted["prediction_interval_95"]["lower"].get<double>(), 0.99 * truth_kg_s);
+  EXPECT_GT(predicted["prediction_interval_95"]["upper"].get<double>(), 1.01 * truth_kg_s);
+  // The runs' 1.15% standard deviation, times t, sets the interval; not a blanket.
+  EXPECT_LT(predicted["prediction_interval_95"]["upper"].get<double>(), 1.05 * truth_kg_s);
+  EXPECT_EQ(predicted["correlation"], "series_beverloo");
+  EXPECT_EQ(predicted["extrapolated"], false);
+
+  const CliOutcome width = hopper_cli(dir_, "predict " + id + " --bond-number 0 --rate-kg-s " +
+                                                std::to_string(truth_kg_s) + connection);
+  ASSERT_EQ(width.exit_code, 0) << width.err;
+  EXPECT_THAT(width.out, HasSubstr("W_o = 0.014 m, 95% interval 0.01"));
+
+  const CliOutcome wet =
+      hopper_cli(dir_, "predict " + id + " --bond-number 2 --outlet-width-m 0.014" + connection);
+  EXPECT_EQ(wet.exit_code, 3);
+  EXPECT_THAT(wet.err, HasSubstr("no series has Bo = 2 (the series have Bo = 0)"));
+  const CliOutcome neither = hopper_cli(dir_, "predict " + id + " --bond-number 0" + connection);
+  EXPECT_EQ(neither.exit_code, 64);
+  EXPECT_THAT(neither.err, HasSubstr("--outlet-width-m or --rate-kg-s"));
 }
 
 TEST_F(ServiceFixture, TlsServerServesVerifyingClientsAndRefusesPlainOnes) {
