@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -60,11 +61,21 @@ discharge: {end_mass_fraction: 0.6}
 output: {sample_interval_s: 0.01}
 )";
 
+// Every command the top-level help lists, so that a new command cannot be left without.
 TEST_F(HopperCli, HelpOnEveryCommand) {
-  for (const char* command : {"--help", "run --help", "scene-keys --help", "submit --help",
-                              "watch --help", "results --help", "fit --help", "cancel --help",
-                              "cancel-job --help", "jobs --help", "sweeps --help", "demo --help"}) {
-    const Outcome o = run(command);
+  const Outcome top = run("--help");
+  ASSERT_EQ(top.exit_code, 0);
+  std::istringstream lines(top.out.substr(top.out.find("Subcommands:")));
+  std::vector<std::string> commands;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  ", 0) == 0 && line.size() > 2 && line[2] != ' ') {
+      commands.push_back(line.substr(2, line.find(' ', 2) - 2));
+    }
+  }
+  EXPECT_THAT(commands, ::testing::IsSupersetOf({"run", "submit", "fit", "predict", "plot",
+                                                 "tradeoff", "tradeoff-report", "demo"}));
+  for (const std::string& command : commands) {
+    const Outcome o = run(command + " --help");
     EXPECT_EQ(o.exit_code, 0) << command;
     EXPECT_THAT(o.out, HasSubstr("Usage")) << command;
   }
