@@ -1,6 +1,7 @@
 # The small hopper with the linear spring-dashpot contact (a linear spring and a viscous dashpot,
 # docs/physics.md, Contact). Not the published study's contact: that is Walton and Braun's
-# hysteretic spring (loading stiffness k1, unloading k2 = k1/e^2), which hopper does not model yet.
+# hysteretic spring (loading stiffness k1, unloading k2 = k1/e^2), material.contact_model:
+# walton_braun (scenes/small-walton-braun.yaml).
 name: small-linear
 seed: 1
 particles: {count: 1000, diameter_m: 2.24e-3, density_kg_m3: 2500}

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "block_exp.hpp"
@@ -152,8 +153,12 @@ class ContactForceKernel final : public ForceKernel {
     double radius_i[kSize], radius_j[kSize], mass_i[kSize], mass_j[kSize];
     double vx_i[kSize], vy_i[kSize], vz_i[kSize], vx_j[kSize], vy_j[kSize], vz_j[kSize];
     double wx_i[kSize], wy_i[kSize], wz_i[kSize], wx_j[kSize], wy_j[kSize], wz_j[kSize];
-    // In and out: the tangential spring, m.
+    // In and out: the tangential spring, m; the largest overlap so far, m, for a law with history
+    // only (the others' blocks stay the size they were, for the L1 cache).
     double spring_x[kSize], spring_y[kSize], spring_z[kSize];
+    struct NoHistory {};
+    [[no_unique_address]] std::conditional_t<Law::has_history, std::array<double, kSize>, NoHistory>
+        max_overlap;
     // Out: force on i (N; j gets its opposite), torques on i and j (N m), overlap (m).
     double fx[kSize], fy[kSize], fz[kSize];
     double tx_i[kSize], ty_i[kSize], tz_i[kSize], tx_j[kSize], ty_j[kSize], tz_j[kSize];
@@ -283,10 +288,13 @@ class ContactForceKernel final : public ForceKernel {
         const ListedPair pair{static_cast<std::int32_t>(i), k};
         touching_pairs[touching] = pair;
         touching += in_contact;
-        if constexpr (Friction::enabled) {
+        if constexpr (Friction::enabled || Law::has_history) {
           const bool separated_now = was_touching[k] && !in_contact;
           was_touching[k] = in_contact;
-          if (separated_now) list.spring[k] = Vec3{};
+          if (separated_now) {
+            if constexpr (Friction::enabled) list.spring[k] = Vec3{};
+            if constexpr (Law::has_history) list.max_overlap[k] = 0;
+          }
         }
         if constexpr (Cohesion::enabled) {
           stretched_pairs[stretched] = pair;
@@ -318,6 +326,7 @@ class ContactForceKernel final : public ForceKernel {
         const Vec3& spring = list.spring[k];
         b.spring_x[t] = spring.x, b.spring_y[t] = spring.y, b.spring_z[t] = spring.z;
       }
+      if constexpr (Law::has_history) b.max_overlap[t] = list.max_overlap[k];
     }
   }
 
@@ -360,8 +369,11 @@ class ContactForceKernel final : public ForceKernel {
         wj = {b.wx_j[t], b.wy_j[t], b.wz_j[t]};
         spring = {b.spring_x[t], b.spring_y[t], b.spring_z[t]};
       }
+      double max_overlap_m = 0;
+      if constexpr (Law::has_history) max_overlap_m = b.max_overlap[t];
       const ContactResult r =
-          evaluate_contact(g, ContactMotion{vi, vj, wi, wj}, params, dt, spring);
+          evaluate_contact(g, ContactMotion{vi, vj, wi, wj}, params, dt, spring, max_overlap_m);
+      if constexpr (Law::has_history) b.max_overlap[t] = max_overlap_m;
       Vec3 force = r.force_on_i;
       if constexpr (Cohesion::enabled) {
         force += Cohesion::touching_normal_force_n(
@@ -400,6 +412,7 @@ class ContactForceKernel final : public ForceKernel {
         c.add_torque(f, j, b.tx_j[t], b.ty_j[t], b.tz_j[t]);
         springs[k] = {b.spring_x[t], b.spring_y[t], b.spring_z[t]};
       }
+      if constexpr (Law::has_history) list.max_overlap[k] = b.max_overlap[t];
       if constexpr (Cohesion::enabled) bridged[k] = 1;
     }
   }
@@ -417,10 +430,15 @@ class ContactForceKernel final : public ForceKernel {
       for (std::int32_t k = list.wall_offsets[i]; k < list.wall_offsets[i + 1]; ++k) {
         const std::size_t w = list.walls[k];
         Vec3& spring = p.wall_spring[slots + w];
+        double unused_history_m = 0;
+        double& max_overlap_m = Law::has_history ? p.wall_max_overlap[slots + w] : unused_history_m;
         const WallContactPoint c = walls.closest(w, xi, yi, zi);
         const bool touching = c.distance_m < ri;
         if constexpr (Friction::enabled) {
           if (!touching) spring = Vec3{};
+        }
+        if constexpr (Law::has_history) {
+          if (!touching) max_overlap_m = 0;
         }
         if constexpr (Cohesion::enabled) {
           if (!Cohesion::may_hold_bridge(p.wall_bridge[slots + w], c.distance_m <= ri)) continue;
@@ -436,8 +454,8 @@ class ContactForceKernel final : public ForceKernel {
           g.effective_radius_m = ri;
           g.effective_mass_kg = p.mass[i];
           chunk.monitor.observe(g.overlap_m, p.id[i]);
-          const ContactResult r =
-              evaluate_contact(g, ContactMotion{vi, {}, wi, {}}, particle_wall_, dt, spring);
+          const ContactResult r = evaluate_contact(g, ContactMotion{vi, {}, wi, {}}, particle_wall_,
+                                                   dt, spring, max_overlap_m);
           force_i += r.force_on_i;
           if constexpr (Friction::enabled) torque_i += r.torque_on_i;
         }

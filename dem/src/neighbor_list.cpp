@@ -37,6 +37,7 @@ NeighborListBuilder::NeighborListBuilder(const SystemConfig& config, double max_
       length_y_(config.domain.max_m.y - config.domain.min_m.y),
       skin_(config.neighbor_skin_m),
       rupture_(config.liquid.rupture_distance_m()),
+      keeps_max_overlap_(config.contact_model == ContactModel::walton_braun),
       threads_(std::max(1, config.threads)) {
   const double cutoff = 2 * max_radius_m + rupture_ + skin_;
   const double extent[3] = {domain_.max_m.x - domain_.min_m.x, length_y_,
@@ -246,6 +247,7 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
       list.neighbors.resize(pairs);
       list.image.resize(pairs);
       list.spring.resize(pairs);
+      if (keeps_max_overlap_) list.max_overlap.resize(pairs);
       list.touching.resize(pairs);
       list.bridge.resize(pairs);
       list.walls.resize(wall_entries);
@@ -266,12 +268,13 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
                 list.walls.begin() + static_cast<std::ptrdiff_t>(part.wall_base));
       const auto entries = static_cast<std::ptrdiff_t>(part.neighbors.size());
       std::fill_n(list.spring.begin() + pair_base, entries, Vec3{});
+      if (keeps_max_overlap_) std::fill_n(list.max_overlap.begin() + pair_base, entries, 0.0);
       std::fill_n(list.touching.begin() + pair_base, entries, 0);
       std::fill_n(list.bridge.begin() + pair_base, entries, 0);
     }
   }
 
-  // Carry the springs and contact states of touching pairs and the bridges over.
+  // Carry the springs, largest overlaps and contact states of touching pairs and the bridges over.
   // Each old pair lands on its own new entry, so the threads never write one entry twice.
   if (!previous.offsets.empty()) {
     const auto old_count = static_cast<std::int64_t>(previous.offsets.size()) - 1;
@@ -280,7 +283,8 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
       for (std::int32_t k = previous.offsets[old_i]; k < previous.offsets[old_i + 1]; ++k) {
         const Vec3& s = previous.spring[k];
         const std::uint8_t bridge = previous.bridge[k];
-        if (s.x == 0 && s.y == 0 && s.z == 0 && !bridge) continue;
+        const double max_overlap_m = keeps_max_overlap_ ? previous.max_overlap[k] : 0.0;
+        if (s.x == 0 && s.y == 0 && s.z == 0 && !bridge && max_overlap_m == 0) continue;
         const RenumberedPair pair =
             renumber(static_cast<std::int32_t>(old_i), previous.neighbors[k], previous.image[k],
                      old_to_new, wrap_shift);
@@ -288,6 +292,7 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
         for (std::int32_t m = list.offsets[pair.first]; m < list.offsets[pair.first + 1]; ++m) {
           if (list.neighbors[m] == pair.second && list.image[m] == pair.image) {
             list.spring[m] = pair.orientation * s;
+            if (keeps_max_overlap_) list.max_overlap[m] = max_overlap_m;
             list.touching[m] = previous.touching[k];
             list.bridge[m] = bridge;
             break;

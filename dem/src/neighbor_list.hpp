@@ -4,8 +4,8 @@
 // beyond that: a bridge forms only at contact, so the pairs that are not bridged need no more
 // reach than in a dry scene, and the wet list stays as short as the dry one plus the stretched
 // bridges.
-// Rebuilt only when a particle has moved half the skin or particles left; tangential springs of
-// pairs in contact are carried over to the new list.
+// Rebuilt only when a particle has moved half the skin or particles left; the contact histories
+// of pairs in contact (tangential springs, largest overlaps) are carried over to the new list.
 #pragma once
 
 #include <cstdint>
@@ -24,6 +24,9 @@ struct NeighborList {
   // of one neighbour within reach, each its own entry with its own spring and bridge.
   std::vector<std::int8_t> image;
   std::vector<Vec3> spring;  // tangential displacement of the pair, m
+  // The largest overlap of the pair's contact so far, m, for a law with history (Walton-Braun's
+  // hysteresis); empty for the others. Reset, as the spring is, when the pair separates.
+  std::vector<double> max_overlap;
   // Whether the pair's surfaces overlapped at the last force evaluation. A pair's spring is reset
   // when it separates, and only then: a separated pair's spring is zero, so the pair loop writes
   // a spring at the step a contact ends instead of at every step of every separated pair.
@@ -82,8 +85,9 @@ class NeighborListBuilder {
   Box domain_;
   bool periodic_y_;
   double length_y_;
-  double skin_;     // m
-  double rupture_;  // bridge rupture distance, 0 when dry, m
+  double skin_;             // m
+  double rupture_;          // bridge rupture distance, 0 when dry, m
+  bool keeps_max_overlap_;  // the contact law has history (NeighborList::max_overlap)
   // Bridged partners (new indices) of each particle in `previous`: [bridged_offsets_[i],
   // bridged_offsets_[i+1]) of bridged_partner_ and bridged_image_.
   std::vector<std::int32_t> bridged_offsets_;

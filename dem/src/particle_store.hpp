@@ -27,7 +27,11 @@ struct ParticleStore {
   std::vector<Vec3> wall_spring;
   // Whether a liquid bridge joins the particle to each wall (same slots as wall_spring).
   std::vector<std::uint8_t> wall_bridge;
+  // The largest overlap of each particle-wall contact so far, m (same slots), kept only for a
+  // contact law with history (keeps_wall_max_overlap): empty otherwise.
+  std::vector<double> wall_max_overlap;
   std::size_t walls_per_particle = 0;
+  bool keeps_wall_max_overlap = false;
 
   std::size_t size() const { return x.size(); }
 
@@ -53,6 +57,8 @@ struct ParticleStore {
     x_built.push_back(position.x), y_built.push_back(position.y), z_built.push_back(position.z);
     wall_spring.resize(wall_spring.size() + walls_per_particle);
     wall_bridge.resize(wall_bridge.size() + walls_per_particle);
+    if (keeps_wall_max_overlap)
+      wall_max_overlap.resize(wall_max_overlap.size() + walls_per_particle);
   }
 
   // Renumbers the particles: new particle k is old particle order[k]; particles not in `order`
@@ -87,6 +93,15 @@ struct ParticleStore {
     }
     wall_spring.swap(scratch_springs_);
     wall_bridge.swap(scratch_bridges_);
+    if (keeps_wall_max_overlap) {
+      scratch_overlaps_.resize(kept * stride);
+      for (std::size_t k = 0; k < kept; ++k) {
+        for (std::size_t w = 0; w < stride; ++w) {
+          scratch_overlaps_[k * stride + w] = wall_max_overlap[order[k] * stride + w];
+        }
+      }
+      wall_max_overlap.swap(scratch_overlaps_);
+    }
   }
 
  private:
@@ -95,6 +110,7 @@ struct ParticleStore {
   std::vector<std::int64_t> scratch_ids_;
   std::vector<Vec3> scratch_springs_;
   std::vector<std::uint8_t> scratch_bridges_;
+  std::vector<double> scratch_overlaps_;
 };
 
 }  // namespace dem

@@ -255,8 +255,8 @@ const std::vector<Field>& schema() {
         [](Scene& s) -> double& { return s.particles.density_kg_m3; },
         "Particle material density rho."));
 
-    f.push_back(choice("material.contact_model", {"hertz_mindlin", "linear_spring_dashpot"},
-                       "hertz_mindlin",
+    f.push_back(choice("material.contact_model",
+                       {"hertz_mindlin", "linear_spring_dashpot", "walton_braun"}, "hertz_mindlin",
                        {[](Scene& s, int v) { s.material.contact_model = ContactModel(v); },
                         [](const Scene& s) { return int(s.material.contact_model); }},
                        "Normal/tangential contact law (docs/physics.md, Contact)."));
@@ -271,9 +271,10 @@ const std::vector<Field>& schema() {
         "Poisson's ratio of particles and walls (Hertz-Mindlin)."));
     f.push_back(real(
         "material.normal_stiffness_n_m", "N/m", above(0), at_most(1e12), Presence::derived,
-        "required for linear_spring_dashpot",
+        "required for linear_spring_dashpot and walton_braun",
         [](Scene& s) -> double& { return s.material.normal_stiffness_n_m; },
-        "Normal spring constant k_n (linear); k_t = (2/7) k_n."));
+        "Normal spring constant k_n (linear), or Walton-Braun's loading stiffness k1 (its "
+        "unloading k2 = k1/e^2); k_t = (2/7) k_n."));
     for (auto& c : contact_fields("material.particle_particle.", "particle-particle",
                                   &MaterialSpec::particle_particle, "0.94", "0.2")) {
       f.push_back(std::move(c));
@@ -350,12 +351,13 @@ const std::vector<Field>& schema() {
             " (hertz_mindlin), " +
             format_number(preset_time_step_fraction(Fidelity::balanced,
                                                     ContactModel::linear_spring_dashpot)) +
-            " (linear) when balanced",
+            " (linear, walton_braun) when balanced",
         [](Scene& s) -> double& { return s.numerics.time_step_fraction; },
         "Time step as a fraction of the Rayleigh time (Hertz) or of the contact time pi "
-        "sqrt(m*/k_n) (linear); at most " +
+        "sqrt(m*/k_n) (linear; for walton_braun with its stiffest, unloading k2 = k1/e^2 of the "
+        "smaller restitution); at most " +
             format_number(kMaxHertzTimeStepFraction) + " (Hertz) or " +
-            format_number(kMaxLinearTimeStepFraction) + " (linear)."));
+            format_number(kMaxLinearTimeStepFraction) + " (linear, walton_braun)."));
     f.push_back(real(
         "numerics.neighbor_skin_m", "m", above(0), at_most(10), Presence::derived, "0.2 d",
         [](Scene& s) -> double& { return s.numerics.neighbor_skin_m; },
@@ -576,11 +578,13 @@ void check_cross_field(const Scene& s, const std::set<std::string>& given,
         "missing: required when material.contact_model is "
         "hertz_mindlin (range [10000, 1e+12] Pa)");
   }
-  if (s.material.contact_model == ContactModel::linear_spring_dashpot &&
+  if (s.material.contact_model != ContactModel::hertz_mindlin &&
       !given.count("material.normal_stiffness_n_m")) {
     add("material.normal_stiffness_n_m",
-        "missing: required when material.contact_model is "
-        "linear_spring_dashpot (range (0, 1e+12] N/m)");
+        std::string("missing: required when material.contact_model is ") +
+            (s.material.contact_model == ContactModel::walton_braun ? "walton_braun"
+                                                                    : "linear_spring_dashpot") +
+            " (range (0, 1e+12] N/m)");
   }
   if (diameter_valid && valid({"hopper.outlet_width_m"}) && h.outlet_width_m <= d_max) {
     add("hopper.outlet_width_m", format_number(h.outlet_width_m) +

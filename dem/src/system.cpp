@@ -13,6 +13,7 @@
 #include "dem/laws/linear_spring_dashpot.hpp"
 #include "dem/laws/rolling_resistance.hpp"
 #include "dem/laws/tangential_friction.hpp"
+#include "dem/laws/walton_braun.hpp"
 #include "force_kernel.hpp"
 #include "neighbor_list.hpp"
 #include "particle_store.hpp"
@@ -34,7 +35,7 @@ typename Law::Params law_params(const SystemConfig& c, const ContactSpec& spec) 
     return HertzMindlin::Params::from_material(c.youngs_modulus_pa, c.poisson_ratio,
                                                spec.restitution);
   } else {
-    return LinearSpringDashpot::Params::from_material(c.normal_stiffness_n_m, spec.restitution);
+    return Law::Params::from_material(c.normal_stiffness_n_m, spec.restitution);
   }
 }
 
@@ -89,9 +90,15 @@ std::unique_ptr<ForceKernel> make_kernel_with_tangential(const SystemConfig& c) 
 
 // The only place where the scene's model choices become types.
 std::unique_ptr<ForceKernel> make_kernel(const SystemConfig& c) {
-  return c.contact_model == ContactModel::hertz_mindlin
-             ? make_kernel_with_tangential<HertzMindlin>(c)
-             : make_kernel_with_tangential<LinearSpringDashpot>(c);
+  switch (c.contact_model) {
+    case ContactModel::hertz_mindlin:
+      return make_kernel_with_tangential<HertzMindlin>(c);
+    case ContactModel::linear_spring_dashpot:
+      return make_kernel_with_tangential<LinearSpringDashpot>(c);
+    case ContactModel::walton_braun:
+      return make_kernel_with_tangential<WaltonBraun>(c);
+  }
+  return nullptr;
 }
 
 }  // namespace
@@ -124,6 +131,7 @@ struct ParticleSystem::Impl {
 
   explicit Impl(SystemConfig c) : config(std::move(c)), walls(config), kernel(make_kernel(config)) {
     particles.walls_per_particle = walls.count();
+    particles.keeps_wall_max_overlap = config.contact_model == ContactModel::walton_braun;
     length_y = config.domain.max_m.y - config.domain.min_m.y;
     if (config.periodic_y) periodic_length_y = length_y;
   }

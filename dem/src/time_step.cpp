@@ -1,5 +1,6 @@
 #include "time_step.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -17,7 +18,14 @@ double reference_time_s(const Scene& scene) {
   }
   const double smallest_mass_kg =
       rho * 4.0 / 3.0 * std::numbers::pi * std::pow(smallest_radius_m, 3);
-  return std::numbers::pi * std::sqrt(0.5 * smallest_mass_kg / scene.material.normal_stiffness_n_m);
+  double stiffest_n_m = scene.material.normal_stiffness_n_m;
+  if (scene.material.contact_model == ContactModel::walton_braun) {
+    // Unloading runs on k2 = k1/e^2, stiffest for the smaller restitution.
+    const double e = std::min(scene.material.particle_particle.restitution,
+                              scene.material.particle_wall.restitution);
+    stiffest_n_m /= e * e;
+  }
+  return std::numbers::pi * std::sqrt(0.5 * smallest_mass_kg / stiffest_n_m);
 }
 
 }  // namespace dem

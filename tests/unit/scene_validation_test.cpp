@@ -579,6 +579,14 @@ TEST(SceneCrossField, LinearWithoutNormalStiffnessRefused) {
                                 HasSubstr("(0, 1e+12] N/m"))));
 }
 
+TEST(SceneCrossField, WaltonBraunWithoutItsLoadingStiffnessRefused) {
+  const Keys walton_braun = with(minimal_linear(), {{"material.contact_model", "walton_braun"}});
+  EXPECT_THAT(errors_of(walton_braun), IsEmpty());
+  EXPECT_THAT(errors_of(without(walton_braun, {"material.normal_stiffness_n_m"})),
+              ElementsAre(HasSubstr("material.normal_stiffness_n_m: missing: required when "
+                                    "material.contact_model is walton_braun")));
+}
+
 TEST(SceneCrossField, EachModelNeedsOnlyItsOwnStiffness) {
   EXPECT_THAT(errors_of(minimal_linear()), IsEmpty());  // no Young's modulus
   EXPECT_THAT(errors_of(minimal_hertz()), IsEmpty());   // no normal stiffness
@@ -671,6 +679,20 @@ TEST(SceneCrossField, LinearTimeStepFractionAboveLimitRefused) {
   // 0.3 is below the Hertz limit but above the linear one.
   EXPECT_THAT(errors_of(with(minimal_linear(), {{"numerics.time_step_fraction", "0.3"}})),
               ElementsAre(HasSubstr("numerics.time_step_fraction: 0.3 gives dt")));
+}
+
+// Walton-Braun unloads on k2 = k1/e^2: its contact time, and with it the step, is that of the
+// stiffer spring, for the smaller of the two restitutions.
+TEST(SceneCrossField, WaltonBraunTimeStepIsAFractionOfTheUnloadingContactTime) {
+  const std::optional<dem::Scene> scene =
+      scene_of(with(minimal_linear(), {{"material.contact_model", "walton_braun"},
+                                       {"material.particle_particle.restitution", "0.8"},
+                                       {"material.particle_wall.restitution", "0.5"},
+                                       {"numerics.time_step_fraction", "0.2"}}));
+  ASSERT_TRUE(scene.has_value());
+  const double mass = 2500 * std::numbers::pi * kD * kD * kD / 6;
+  const double t_c = std::numbers::pi * std::sqrt(0.5 * mass * 0.5 * 0.5 / 1e4);
+  EXPECT_THAT(dem::time_step_s(*scene), DoubleNear(0.2 * t_c, 1e-9 * t_c));
 }
 
 TEST(SceneCrossField, MoreParticlesThanTheBinHoldsRefused) {

@@ -1,4 +1,6 @@
-// A sphere dropped onto a floor: the restitution of the normal dashpot, for both contact models.
+// A sphere dropped onto a floor: the restitution of the normal dashpot, for the dashpot contact
+// models, and of the hysteresis, for Walton-Braun's (which has e = sqrt(k1/k2) by construction
+// and no dashpot; its closed forms are in walton_braun_test.cpp).
 //
 // A sphere falls from rest through h0 onto the floor z = 0 (contact when its centre is below
 // z = R). Free flight under constant gravity is integrated exactly by velocity Verlet, so the
@@ -50,12 +52,15 @@ struct Bounce {
   bool left_floor = false;
 };
 
-// Duration of the impact at the drop's impact speed: exact for the linear model, the elastic
+// Duration of the impact at the drop's impact speed: exact for the linear models, the elastic
 // Hertz value for Hertz-Mindlin (the damped contact lasts up to 20% longer).
 double reference_contact_time(dem::ContactModel model, double restitution) {
   const double m = sphere_mass(kRadius);
   if (model == dem::ContactModel::linear_spring_dashpot) {
     return linear_contact_time(kLinearStiffness, m, restitution);
+  }
+  if (model == dem::ContactModel::walton_braun) {
+    return walton_braun_contact_time(kLinearStiffness, m, restitution);
   }
   return hertz_impact(m, kRadius, effective_youngs_modulus(), std::sqrt(2 * kGravity * kDropHeight))
       .contact_time_s;
@@ -122,6 +127,20 @@ Bounce drop(const BounceCase& c, double dt) {
 
 class BounceTest : public ::testing::TestWithParam<BounceCase> {};
 
+// The restitution the drop should show. A Walton-Braun contact lets go at delta_0 =
+// delta_max (1 - e^2), still indented, and the sphere then rises through delta_0 against gravity
+// before it reaches z = R: v_out^2 = (e v)^2 - 2 g delta_0 with delta_max = v sqrt(m/k1). At e =
+// 0.3 that is -0.51% on e, above the dashpot models' -0.2% from gravity during the contact.
+double expected_restitution(const BounceCase& c, double impact_speed_m_s) {
+  if (c.model != dem::ContactModel::walton_braun) return c.restitution;
+  const double max_overlap_m =
+      impact_speed_m_s * std::sqrt(sphere_mass(kRadius) / kLinearStiffness);
+  const double release_overlap_m = max_overlap_m * (1 - c.restitution * c.restitution);
+  const double release_speed_m_s = c.restitution * impact_speed_m_s;
+  return std::sqrt(release_speed_m_s * release_speed_m_s - 2 * kGravity * release_overlap_m) /
+         impact_speed_m_s;
+}
+
 TEST_P(BounceTest, ReboundApexIsRestitutionSquaredTimesDropHeight) {
   const BounceCase c = GetParam();
   const double dt = reference_contact_time(c.model, c.restitution) / 1000;
@@ -130,11 +149,16 @@ TEST_P(BounceTest, ReboundApexIsRestitutionSquaredTimesDropHeight) {
   // The fall is integrated exactly: the impact speed is sqrt(2 g h0) to rounding.
   EXPECT_NEAR(b.impact_speed_m_s / std::sqrt(2 * kGravity * kDropHeight), 1.0, 1e-9);
 
+  const double expected_e = expected_restitution(c, b.impact_speed_m_s);
   const double restitution = b.rebound_speed_m_s / b.impact_speed_m_s;
-  EXPECT_NEAR(restitution / c.restitution, 1.0, 5e-3) << "measured e = " << restitution;
+  EXPECT_NEAR(restitution / expected_e, 1.0, 5e-3) << "measured e = " << restitution;
+  if (c.model == dem::ContactModel::walton_braun) {
+    // No dashpot jumps where the contact opens and closes: the closed form holds far closer.
+    EXPECT_NEAR(restitution / expected_e, 1.0, 1e-4) << "measured e = " << restitution;
+  }
 
   const double height_ratio = b.apex_height_m / kDropHeight;
-  const double expected = c.restitution * c.restitution;
+  const double expected = expected_e * expected_e;
   EXPECT_NEAR(height_ratio / expected, 1.0, 1e-2)
       << "h1/h0 = " << height_ratio << ", e^2 = " << expected;
 
@@ -144,24 +168,26 @@ TEST_P(BounceTest, ReboundApexIsRestitutionSquaredTimesDropHeight) {
   std::printf(
       "  e = %.2f: measured e = %.6f (%+.3f%%), h1/h0 = %.6f vs e^2 = %.6f (%+.3f%%), "
       "t_c = %.4g s, max overlap %.3g d\n",
-      c.restitution, restitution, 100 * (restitution / c.restitution - 1), height_ratio, expected,
+      c.restitution, restitution, 100 * (restitution / expected_e - 1), height_ratio, expected,
       100 * (height_ratio / expected - 1), b.contact_time_s, b.max_overlap_m / kDiameter);
 }
 
 std::string case_name(const ::testing::TestParamInfo<BounceCase>& info) {
-  const std::string model =
-      info.param.model == dem::ContactModel::hertz_mindlin ? "Hertz" : "Linear";
-  return model + "_e0" + std::to_string(static_cast<int>(std::lround(info.param.restitution * 10)));
+  return contact_model_name(info.param.model) + "_e0" +
+         std::to_string(static_cast<int>(std::lround(info.param.restitution * 10)));
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    BothModels, BounceTest,
+    EveryModel, BounceTest,
     ::testing::Values(BounceCase{dem::ContactModel::hertz_mindlin, 0.3},
                       BounceCase{dem::ContactModel::hertz_mindlin, 0.6},
                       BounceCase{dem::ContactModel::hertz_mindlin, 0.9},
                       BounceCase{dem::ContactModel::linear_spring_dashpot, 0.3},
                       BounceCase{dem::ContactModel::linear_spring_dashpot, 0.6},
-                      BounceCase{dem::ContactModel::linear_spring_dashpot, 0.9}),
+                      BounceCase{dem::ContactModel::linear_spring_dashpot, 0.9},
+                      BounceCase{dem::ContactModel::walton_braun, 0.3},
+                      BounceCase{dem::ContactModel::walton_braun, 0.6},
+                      BounceCase{dem::ContactModel::walton_braun, 0.9}),
     case_name);
 
 // The linear contact lasts exactly the damped half period pi / (omega_0 sqrt(1 - zeta^2)):

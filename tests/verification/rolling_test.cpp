@@ -47,7 +47,8 @@ struct Slide {
 
 double static_overlap(dem::ContactModel model) {
   const double weight = sphere_mass(kRadius) * kGravity;
-  if (model == dem::ContactModel::linear_spring_dashpot) return weight / kLinearStiffness;
+  // Walton-Braun seated from rest is on its loading line, k1 = kLinearStiffness.
+  if (model != dem::ContactModel::hertz_mindlin) return weight / kLinearStiffness;
   // m g = (4/3) E* sqrt(R) delta^(3/2).
   return std::pow(weight / (4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius)),
                   2.0 / 3.0);
@@ -55,6 +56,10 @@ double static_overlap(dem::ContactModel model) {
 
 double time_step_for(dem::ContactModel model) {
   if (model == dem::ContactModel::hertz_mindlin) return 0.02 * rayleigh_time();
+  if (model == dem::ContactModel::walton_braun) {
+    return walton_braun_contact_time(kLinearStiffness, sphere_mass(kRadius), kWallRestitution) /
+           100;
+  }
   return linear_contact_time(kLinearStiffness, sphere_mass(kRadius), kWallRestitution) / 100;
 }
 
@@ -135,9 +140,10 @@ TEST_P(SlideToRoll, ReachesFiveSeventhsOfLaunchSpeed) {
       s.max_angular_momentum_error, s.max_vertical_speed);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothModels, SlideToRoll,
+INSTANTIATE_TEST_SUITE_P(EveryModel, SlideToRoll,
                          ::testing::Values(dem::ContactModel::hertz_mindlin,
-                                           dem::ContactModel::linear_spring_dashpot),
+                                           dem::ContactModel::linear_spring_dashpot,
+                                           dem::ContactModel::walton_braun),
                          contact_model_test_name);
 
 // A sphere released from rest on an inclined segment wall (the hopper's inclined walls are such

@@ -69,6 +69,14 @@ inline double linear_contact_time(double stiffness_n_m, double effective_mass_kg
          std::sqrt(1 - zeta * zeta);
 }
 
+// Duration of a Walton-Braun contact: a quarter period on the loading stiffness k1 and one on the
+// unloading k2 = k1/e^2, (pi/2) sqrt(m*/k1) (1 + e), s (dem/include/dem/laws/walton_braun.hpp).
+inline double walton_braun_contact_time(double loading_stiffness_n_m, double effective_mass_kg,
+                                        double restitution) {
+  return 0.5 * std::numbers::pi * std::sqrt(effective_mass_kg / loading_stiffness_n_m) *
+         (1 + restitution);
+}
+
 // Classical elastic Hertz impact at relative approach speed v (Johnson, Contact Mechanics, 11.1):
 //   (1/2) m* v^2 = (8/15) E* sqrt(R*) delta_max^(5/2)
 //   delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5)
@@ -143,10 +151,23 @@ inline dem::Vec3 total_momentum(const dem::ParticleSystem& s) {
   return p;
 }
 
+// A contact model's name in test names: Hertz, Linear, WaltonBraun.
+inline std::string contact_model_name(dem::ContactModel model) {
+  switch (model) {
+    case dem::ContactModel::hertz_mindlin:
+      return "Hertz";
+    case dem::ContactModel::linear_spring_dashpot:
+      return "Linear";
+    case dem::ContactModel::walton_braun:
+      return "WaltonBraun";
+  }
+  return "Unknown";
+}
+
 // Names the instances of a test parameterised on the contact model.
 inline std::string contact_model_test_name(
     const ::testing::TestParamInfo<dem::ContactModel>& info) {
-  return info.param == dem::ContactModel::hertz_mindlin ? "Hertz" : "Linear";
+  return contact_model_name(info.param);
 }
 
 inline double relative_error(double measured, double expected) {

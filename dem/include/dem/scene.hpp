@@ -17,7 +17,7 @@
 
 namespace dem {
 
-enum class ContactModel { hertz_mindlin, linear_spring_dashpot };
+enum class ContactModel { hertz_mindlin, linear_spring_dashpot, walton_braun };
 enum class ThicknessBoundary { periodic, walls };
 // A scene's choice of numerical settings where it sets none itself (docs/speed-accuracy.md):
 // each preset is a time-step fraction measured on the reference scenes.

@@ -1,6 +1,6 @@
 // One contact evaluated from its geometry and kinematics, composed at compile time from a contact
-// law (HertzMindlin, LinearSpringDashpot), a rolling model and a tangential model (Coulomb
-// friction, or none).
+// law (HertzMindlin, LinearSpringDashpot, WaltonBraun), a rolling model and a tangential model
+// (Coulomb friction, or none).
 // Pure: the engine's pair and wall loops call it, and tests call it without an engine.
 #pragma once
 
@@ -41,16 +41,29 @@ struct ContactResult {
   double normal_force_n = 0;
 };
 
+// The law at the contact's overlap; a law with history (Law::has_history) reads and updates the
+// contact's largest overlap so far, max_overlap_m, which the others leave alone.
+template <class Law>
+inline ContactStiffness contact_stiffness(const typename Law::Params& p, const ContactGeometry& g,
+                                          double& max_overlap_m) {
+  if constexpr (Law::has_history) {
+    return Law::evaluate(p, g.overlap_m, g.effective_radius_m, g.effective_mass_kg, max_overlap_m);
+  } else {
+    return Law::evaluate(p, g.overlap_m, g.effective_radius_m, g.effective_mass_kg);
+  }
+}
+
+// max_overlap_m: the contact's history for a law that has one (m), ignored otherwise.
 template <class Law, class Rolling, class Friction>
 inline ContactResult evaluate_contact(const ContactGeometry& g, const ContactMotion& m,
                                       const ContactParams<Law, Rolling, Friction>& p,
-                                      double time_step_s, Vec3& tangential_displacement_m) {
+                                      double time_step_s, Vec3& tangential_displacement_m,
+                                      double& max_overlap_m) {
   const Vec3& n = g.normal;
   if constexpr (!Friction::enabled) {
     // The spins' part of the relative velocity is tangential: the normal speed needs none.
     const double normal_speed = dot(m.velocity_i - m.velocity_j, n);
-    const ContactStiffness k =
-        Law::evaluate(p.law, g.overlap_m, g.effective_radius_m, g.effective_mass_kg);
+    const ContactStiffness k = contact_stiffness<Law>(p.law, g, max_overlap_m);
     const double normal_force = k.normal_elastic_force_n - k.normal_damping_n_s_m * normal_speed;
     return {normal_force * n, {}, {}, normal_force};
   }
@@ -60,8 +73,7 @@ inline ContactResult evaluate_contact(const ContactGeometry& g, const ContactMot
   const double normal_speed = dot(relative, n);
   const Vec3 tangential_velocity = relative - normal_speed * n;
 
-  const ContactStiffness k =
-      Law::evaluate(p.law, g.overlap_m, g.effective_radius_m, g.effective_mass_kg);
+  const ContactStiffness k = contact_stiffness<Law>(p.law, g, max_overlap_m);
   const double normal_force = k.normal_elastic_force_n - k.normal_damping_n_s_m * normal_speed;
   const Vec3 tangential = tangential_friction_force(
       tangential_displacement_m, n, tangential_velocity, time_step_s, k.tangential_stiffness_n_m,
@@ -81,6 +93,16 @@ inline ContactResult evaluate_contact(const ContactGeometry& g, const ContactMot
     r.torque_on_j -= rolling;
   }
   return r;
+}
+
+// A contact of a law without history.
+template <class Law, class Rolling, class Friction>
+inline ContactResult evaluate_contact(const ContactGeometry& g, const ContactMotion& m,
+                                      const ContactParams<Law, Rolling, Friction>& p,
+                                      double time_step_s, Vec3& tangential_displacement_m) {
+  static_assert(!Law::has_history, "a law with history needs the contact's largest overlap");
+  double unused_history_m = 0;
+  return evaluate_contact(g, m, p, time_step_s, tangential_displacement_m, unused_history_m);
 }
 
 }  // namespace dem

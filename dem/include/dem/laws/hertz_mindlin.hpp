@@ -18,6 +18,8 @@
 namespace dem {
 
 struct HertzMindlin {
+  static constexpr bool has_history = false;  // the force depends on the overlap alone
+
   struct Params {
     double effective_youngs_modulus_pa = 0;
     double effective_shear_modulus_pa = 0;

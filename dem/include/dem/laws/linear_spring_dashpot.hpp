@@ -14,6 +14,8 @@
 namespace dem {
 
 struct LinearSpringDashpot {
+  static constexpr bool has_history = false;  // the force depends on the overlap alone
+
   struct Params {
     double normal_stiffness_n_m = 0;
     double tangential_stiffness_n_m = 0;
