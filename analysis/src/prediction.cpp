@@ -180,6 +180,10 @@ std::optional<Correlation> modified_correlation(const SweepFit& fit, double bond
         s.coefficient_at_dry_k && s.coefficient_at_dry_k->fit;
     if (on_curve) curve_series.push_back(&s);
   }
+  if (curve_series.empty()) {
+    error = "no outlet series carries the C(Bo) curve's coefficients";
+    return std::nullopt;
+  }
   std::sort(curve_series.begin(), curve_series.end(),
             [](const auto* a, const auto* b) { return a->bond_number < b->bond_number; });
   // The two series bracketing Bo (one and the same beyond the range), for the bulk density and r.
