@@ -128,6 +128,15 @@ double beverloo_slot_rate_kg_s(double discharge_coefficient, double empty_annulu
          setup.slot_thickness_m * std::pow(open_width_m, 1.5);
 }
 
+double beverloo_slot_outlet_width_m(double discharge_coefficient, double empty_annulus_coefficient,
+                                    double rate_kg_s, const SlotBeverlooSetup& setup) {
+  const double rate_per_open_width_kg_s_m1_5 = discharge_coefficient * setup.bulk_density_kg_m3 *
+                                               std::sqrt(setup.gravity_m_s2) *
+                                               setup.slot_thickness_m;
+  return empty_annulus_coefficient * setup.particle_diameter_m +
+         std::pow(rate_kg_s / rate_per_open_width_kg_s_m1_5, 2.0 / 3.0);
+}
+
 BeverlooFitOutcome fit_beverloo_slot(std::span<const BeverlooPoint> points,
                                      const SlotBeverlooSetup& setup) {
   const std::size_t n = points.size();

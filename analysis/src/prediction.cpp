@@ -168,7 +168,7 @@ std::optional<Correlation> modified_correlation(const SweepFit& fit, double bond
   const CoefficientBondCandidate& chosen =
       fit.coefficient_vs_bond->candidates[*fit.coefficient_vs_bond->selected];
   const CoefficientBondFit& curve = *chosen.fit;
-  const OutletSeriesFit& dry = fit.outlet_series[fit.dry_k_series];
+  const OutletSeriesFit& dry = fit.outlet_series[*fit.dry_k_series];
   const BeverlooFit& dry_fit = *dry.beverloo.fit;
 
   // The series C(Bo) was fitted from, by Bo: the dry one and those at its angle and content.
@@ -302,9 +302,11 @@ std::optional<Correlation> correlation_at(const SweepFit& fit, const PredictionP
   return std::nullopt;
 }
 
-Prediction describe(const Correlation& c, double bond_number) {
+// The prediction's fields that do not depend on what was predicted, and the width's warning.
+Prediction describe(const Correlation& c, double bond_number, double outlet_width_m) {
   Prediction p;
   p.bond_number = bond_number;
+  p.outlet_width_m = outlet_width_m;
   p.half_angle_deg = c.half_angle_deg;
   p.liquid_content = c.liquid_content;
   p.correlation = c.kind;
@@ -312,16 +314,17 @@ Prediction describe(const Correlation& c, double bond_number) {
   p.empty_annulus_coefficient = c.empty_annulus_coefficient;
   p.correlation_text = c.text;
   p.warnings = c.warnings;
-  return p;
-}
-
-void warn_about_width(const Correlation& c, double outlet_width_m, Prediction& p) {
   if (outlet_width_m < c.min_width_m * (1 - same_value_tolerance) ||
       outlet_width_m > c.max_width_m * (1 + same_value_tolerance)) {
     p.warnings.push_back("W_o = " + number(outlet_width_m) +
                          " m lies outside the outlet widths fitted (" + number(c.min_width_m) +
                          " to " + number(c.max_width_m) + " m): extrapolated");
   }
+  return p;
+}
+
+PredictionOutcome refused(const std::string& why) {
+  return {std::nullopt, "no prediction: " + why};
 }
 
 }  // namespace
@@ -330,21 +333,18 @@ PredictionOutcome predict_rate(const SweepFit& fit, const PredictionPoint& point
                                double outlet_width_m) {
   std::string error;
   const std::optional<Correlation> c = correlation_at(fit, point, error);
-  if (!c) return {std::nullopt, "no prediction: " + error};
+  if (!c) return refused(error);
   const double no_flow_width_m = c->empty_annulus_coefficient * c->setup.particle_diameter_m;
   if (!(outlet_width_m > no_flow_width_m)) {
-    return {std::nullopt, "no prediction: W_o = " + number(outlet_width_m) +
-                              " m is at or below k d = " + number(no_flow_width_m) +
-                              " m, where the Beverloo law has no flow"};
+    return refused("W_o = " + number(outlet_width_m) + " m is at or below k d = " +
+                   number(no_flow_width_m) + " m, where the Beverloo law has no flow");
   }
-  Prediction p = describe(*c, point.bond_number);
+  Prediction p = describe(*c, point.bond_number, outlet_width_m);
   const Band band = band_at(*c, outlet_width_m);
-  p.outlet_width_m = outlet_width_m;
   p.rate_kg_s = band.rate_kg_s;
   p.degrees_of_freedom = band.degrees_of_freedom;
   p.lower = band.lower_kg_s;
   p.upper = band.upper_kg_s;
-  warn_about_width(*c, outlet_width_m, p);
   return {std::move(p), ""};
 }
 
@@ -352,11 +352,10 @@ PredictionOutcome predict_outlet_width(const SweepFit& fit, const PredictionPoin
                                        double rate_kg_s) {
   std::string error;
   const std::optional<Correlation> c = correlation_at(fit, point, error);
-  if (!c) return {std::nullopt, "no prediction: " + error};
+  if (!c) return refused(error);
   const double no_flow_width_m = c->empty_annulus_coefficient * c->setup.particle_diameter_m;
-  const double prefactor_kg_s_m1_5 = c->discharge_coefficient * c->setup.bulk_density_kg_m3 *
-                                     std::sqrt(c->setup.gravity_m_s2) * c->setup.slot_thickness_m;
-  const double width_m = no_flow_width_m + std::pow(rate_kg_s / prefactor_kg_s_m1_5, 2.0 / 3.0);
+  const double width_m = beverloo_slot_outlet_width_m(
+      c->discharge_coefficient, c->empty_annulus_coefficient, rate_kg_s, c->setup);
 
   // Both ends of the band rise with the width (the upper always; the lower wherever it is above
   // the rate, which is all the bisection asks of it), so each crossing is found by bisection.
@@ -378,13 +377,11 @@ PredictionOutcome predict_outlet_width(const SweepFit& fit, const PredictionPoin
       break;
     }
   }
-  Prediction p = describe(*c, point.bond_number);
-  p.outlet_width_m = width_m;
+  Prediction p = describe(*c, point.bond_number, width_m);
   p.rate_kg_s = rate_kg_s;
   p.degrees_of_freedom = band_at(*c, width_m).degrees_of_freedom;
   p.lower = lower_m;
   p.upper = upper_m;
-  warn_about_width(*c, width_m, p);
   return {std::move(p), ""};
 }
 

@@ -161,6 +161,11 @@ void spread_over_seeds(AngleSeriesFit& series, const std::vector<const SweepRun*
 
 }  // namespace
 
+std::optional<double> SweepFit::dry_empty_annulus_coefficient() const {
+  if (!dry_k_series) return std::nullopt;
+  return outlet_series[*dry_k_series].beverloo.fit->empty_annulus_coefficient.value;
+}
+
 SweepFit fit_sweep(std::span<const SweepRun> all_runs,
                    std::optional<CoefficientBondForm> forced_form,
                    const CriticalAngleOptions& angle_options, JammedRuns jammed) {
@@ -194,14 +199,10 @@ SweepFit fit_sweep(std::span<const SweepRun> all_runs,
   }
 
   // The modified Beverloo: k from the least cohesive series at each half-angle, C per Bo with it.
-  std::map<double, double> dry_k_by_angle;
   std::map<double, std::size_t> dry_series_by_angle;
   for (std::size_t i = 0; i < result.outlet_series.size(); ++i) {  // ascending Bo within an angle
     const OutletSeriesFit& series = result.outlet_series[i];
-    if (series.beverloo.fit && !dry_k_by_angle.count(series.half_angle_deg)) {
-      dry_k_by_angle[series.half_angle_deg] = series.beverloo.fit->empty_annulus_coefficient.value;
-      dry_series_by_angle[series.half_angle_deg] = i;
-    }
+    if (series.beverloo.fit) dry_series_by_angle.try_emplace(series.half_angle_deg, i);
   }
   // C per Bo at one half-angle and one liquid content; the dry C (content 0) belongs to every
   // content's curve, as its Bo = 0 point.
@@ -209,9 +210,11 @@ SweepFit fit_sweep(std::span<const SweepRun> all_runs,
       coefficients;  // (angle, content)
   std::map<double, BondCoefficient> dry_coefficient_by_angle;
   for (OutletSeriesFit& series : result.outlet_series) {
-    const auto k = dry_k_by_angle.find(series.half_angle_deg);
-    if (k == dry_k_by_angle.end()) continue;
-    series.coefficient_at_dry_k = fit_discharge_coefficient(series.points, series.setup, k->second);
+    const auto dry = dry_series_by_angle.find(series.half_angle_deg);
+    if (dry == dry_series_by_angle.end()) continue;
+    const double dry_k =
+        result.outlet_series[dry->second].beverloo.fit->empty_annulus_coefficient.value;
+    series.coefficient_at_dry_k = fit_discharge_coefficient(series.points, series.setup, dry_k);
     if (const auto& fit = series.coefficient_at_dry_k->fit) {
       const BondCoefficient c{series.bond_number, fit->discharge_coefficient.value,
                               fit->discharge_coefficient.standard_error > 0
@@ -238,7 +241,6 @@ SweepFit fit_sweep(std::span<const SweepRun> all_runs,
   for (const auto& [angle_and_content, curve] : coefficients) {
     if (!widest || curve.size() > widest->size()) {
       widest = &curve;
-      result.dry_empty_annulus_coefficient = dry_k_by_angle.at(angle_and_content.first);
       result.dry_k_series = dry_series_by_angle.at(angle_and_content.first);
       std::tie(result.coefficient_vs_bond_half_angle_deg,
                result.coefficient_vs_bond_liquid_content) = angle_and_content;

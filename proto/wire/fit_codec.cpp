@@ -155,7 +155,7 @@ v1::SweepFit to_proto(const analysis::SweepFit& fit) {
   out.set_jammed_runs(fit.jammed_runs);
   out.set_jammed_included(fit.jammed == analysis::JammedRuns::included);
   for (const auto& s : fit.outlet_series) set_outlet_series(s, out.add_beverloo());
-  if (fit.dry_empty_annulus_coefficient) out.set_dry_k(*fit.dry_empty_annulus_coefficient);
+  if (const auto dry_k = fit.dry_empty_annulus_coefficient()) out.set_dry_k(*dry_k);
   if (fit.coefficient_vs_bond)
     set_coefficient_vs_bond(*fit.coefficient_vs_bond, out.mutable_coefficient_vs_bond());
   for (const auto& s : fit.angle_series) set_angle_series(s, out.add_critical_angle());

@@ -48,6 +48,14 @@ bool inside(const analysis::FittedParameter& parameter, double truth) {
   return parameter.ci95_lower <= truth && truth <= parameter.ci95_upper;
 }
 
+TEST(BeverlooLaw, OutletWidthForARateInvertsTheRate) {
+  for (const double width_m : sweep_widths_m()) {
+    const double rate_kg_s = beverloo_slot_rate_kg_s(true_c, true_k, width_m, setup);
+    EXPECT_NEAR(analysis::beverloo_slot_outlet_width_m(true_c, true_k, rate_kg_s, setup), width_m,
+                1e-14);
+  }
+}
+
 TEST(BeverlooFit, RecoversExactSyntheticData) {
   const auto outcome = fit_beverloo_slot(exact_points(true_c, true_k), setup);
   ASSERT_TRUE(outcome.fit) << outcome.error;

@@ -88,8 +88,8 @@ TEST(SweepFit, OutletSeriesPerBondGiveCAndKAndTheirCoefficientsGiveCOfBo) {
     EXPECT_THAT(series.replicates, ::testing::Each(2));
     ASSERT_TRUE(series.points[0].rate_standard_error_kg_s.has_value());
   }
-  ASSERT_TRUE(fit.dry_empty_annulus_coefficient.has_value());
-  EXPECT_NEAR(*fit.dry_empty_annulus_coefficient, k, 1e-6);
+  ASSERT_TRUE(fit.dry_empty_annulus_coefficient().has_value());
+  EXPECT_NEAR(*fit.dry_empty_annulus_coefficient(), k, 1e-6);
   ASSERT_TRUE(fit.coefficient_vs_bond.has_value());
   const auto& outcome = *fit.coefficient_vs_bond;
   ASSERT_TRUE(outcome.selected.has_value());

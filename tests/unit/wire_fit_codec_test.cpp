@@ -167,7 +167,7 @@ TEST(WireFitToProto, EverySeriesCandidateAndNoteArrivesUnchanged) {
     expect_same(from.coefficient_at_dry_k->fit->discharge_coefficient, to.coefficient_at_dry_k());
   }
   ASSERT_TRUE(wire.has_dry_k());
-  EXPECT_EQ(wire.dry_k(), *fit.dry_empty_annulus_coefficient);
+  EXPECT_EQ(wire.dry_k(), *fit.dry_empty_annulus_coefficient());
 
   ASSERT_TRUE(wire.has_coefficient_vs_bond());
   const auto& outcome = *fit.coefficient_vs_bond;

@@ -48,7 +48,7 @@ struct Impact {
   double restitution = 0;
   double contact_time_s = 0;
   double max_overlap_m = 0;
-  std::int64_t rebuilds = 0;
+  std::int64_t rebuilds_in_contact = 0;  // neighbour-list rebuilds while the pair touched
 };
 
 // Two equal spheres approaching head-on along x at relative speed v, without gravity; with
@@ -71,7 +71,7 @@ Impact head_on(double approach_speed_m_s, double restitution, double dt, bool re
   Impact impact;
   std::int64_t contact_steps = 0;
   bool contact_seen = false;
-  const std::int64_t rebuilds_before = system.neighbor_rebuilds();
+  std::int64_t rebuilds_at_contact = 0;
   for (std::int64_t step = 0; step < 1000000; ++step) {
     system.advance(1);
     // Find the pair by id: renumbering moves them in the store.
@@ -84,16 +84,17 @@ Impact head_on(double approach_speed_m_s, double restitution, double dt, bool re
     const bool touching = left.force_n.x != 0;
     const double overlap_m = 2 * kRadius - (right.position_m.x - left.position_m.x);
     if (touching) {
+      if (!contact_seen) rebuilds_at_contact = system.neighbor_rebuilds();
       contact_seen = true;
       ++contact_steps;
       impact.max_overlap_m = std::max(impact.max_overlap_m, overlap_m);
     } else if (contact_seen) {
       impact.restitution = (right.velocity_m_s.x - left.velocity_m_s.x) / approach_speed_m_s;
+      impact.rebuilds_in_contact = system.neighbor_rebuilds() - rebuilds_at_contact;
       break;
     }
   }
   impact.contact_time_s = static_cast<double>(contact_steps) * dt;
-  impact.rebuilds = system.neighbor_rebuilds() - rebuilds_before;
   return impact;
 }
 
@@ -122,7 +123,7 @@ TEST(WaltonBraunImpact, TheLargestOverlapSurvivesNeighbourRebuildsAndRenumbering
   const double t_c = walton_braun_contact_time(kLinearStiffness, 0.5 * sphere_mass(kRadius), e);
   const Impact quiet = head_on(v, e, t_c / 2000);
   const Impact rebuilt = head_on(v, e, t_c / 2000, true);
-  EXPECT_GT(rebuilt.rebuilds, 20) << "the test must rebuild the list during the contact";
+  EXPECT_GT(rebuilt.rebuilds_in_contact, 20) << "the test must rebuild the list during the contact";
   EXPECT_EQ(rebuilt.restitution, quiet.restitution);
   EXPECT_EQ(rebuilt.max_overlap_m, quiet.max_overlap_m);
   EXPECT_EQ(rebuilt.contact_time_s, quiet.contact_time_s);

@@ -67,6 +67,10 @@ struct BeverlooFitOutcome {
 // Beverloo's slot rate (kg/s) for given C and k; 0 where W_o <= k d (the law has no flow there).
 double beverloo_slot_rate_kg_s(double discharge_coefficient, double empty_annulus_coefficient,
                                double outlet_width_m, const SlotBeverlooSetup& setup);
+// Its inverse: the outlet width (m) whose rate is rate_kg_s > 0,
+// k d + (W / (C rho_b sqrt(g) T))^(2/3).
+double beverloo_slot_outlet_width_m(double discharge_coefficient, double empty_annulus_coefficient,
+                                    double rate_kg_s, const SlotBeverlooSetup& setup);
 
 // Fits C and k. Refused (error set) for fewer than 3 points or 3 distinct outlet widths, for a
 // rate that is not > 0, for a setup or outlet width that is not > 0, when the rates do not grow

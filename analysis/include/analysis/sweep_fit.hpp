@@ -106,10 +106,12 @@ struct SweepFit {
   std::vector<OutletSeriesFit> outlet_series;    // series with at least 3 outlet widths
   std::vector<AngleSeriesFit> angle_series;      // series with at least 4 half-angles
   std::vector<ContentSeriesFit> content_series;  // series with at least 3 liquid contents
-  // The cohesionless k held fixed for C(Bo): from the series of the smallest Bond number (0 when
-  // the sweep has dry runs) at the same half-angle.
-  std::optional<double> dry_empty_annulus_coefficient;
-  std::size_t dry_k_series = 0;  // index into outlet_series of the fit that gave it
+  // The series whose k is the cohesionless k held fixed for C(Bo), as an index into
+  // outlet_series: the series of the smallest Bond number (0 when the sweep has dry runs) at the
+  // same half-angle.
+  std::optional<std::size_t> dry_k_series;
+  // That series' k, multiples of d.
+  std::optional<double> dry_empty_annulus_coefficient() const;
   std::optional<CoefficientBondFitOutcome> coefficient_vs_bond;  // set with 3 or more Bo values
   // The half-angle and liquid content of the series whose C make the C(Bo) curve.
   double coefficient_vs_bond_half_angle_deg = 0;
