@@ -32,6 +32,29 @@ std::string jammed_label(int jammed_runs, bool included) {
          (included ? " included)" : " left out)");
 }
 
+void print_broken_line(std::ostream& out, const v1::AngleSeries& series) {
+  if (!series.has_broken_line()) {
+    out << "      broken line: not fitted: " << series.broken_line_error() << '\n';
+    return;
+  }
+  const v1::BrokenLine& line = series.broken_line();
+  out << "      broken line: theta_c = " << text::significant(line.critical_angle_deg(), 3)
+      << " deg, 95% CI [" << text::significant(line.ci95_lower_deg(), 3) << ", "
+      << text::significant(line.ci95_upper_deg(), 3) << "] (profile likelihood), plateau "
+      << text::significant(line.plateau_rate_kg_s(), 4) << " kg/s, rising "
+      << text::significant(line.slope_kg_s_per_deg(), 3) << " kg/s per degree below it\n";
+  if (line.at_search_edge()) {
+    out << "      the breakpoint is at the second-smallest or second-largest angle sampled: the "
+           "knee may lie beyond them\n";
+  }
+  if (line.ci95_open_below() || line.ci95_open_above()) {
+    const char* ends = !line.ci95_open_above()   ? "the smallest angle sampled"
+                       : !line.ci95_open_below() ? "the largest angle sampled"
+                                                 : "both ends of the sampled angles";
+    out << "      the interval reaches " << ends << ": the data cannot bound the knee there\n";
+  }
+}
+
 void print_text(const v1::SweepFit& fit, std::ostream& out) {
   const bool included = fit.jammed_included();
   out << "Fits of " << fit.runs() << " runs (replicates averaged; docs/physics.md, Correlations)";
@@ -109,7 +132,8 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
     if (!outcome.error().empty()) out << "  " << outcome.error() << '\n';
   }
   if (fit.critical_angle_size() > 0) {
-    out << "\nCritical half-angle (rate above the high-angle plateau by the threshold):\n";
+    out << "\nCritical half-angle: where the rate rises above the high-angle plateau by the "
+           "threshold, and the breakpoint of the broken line through every run:\n";
     for (const auto& s : fit.critical_angle()) {
       out << "  " << liquid_label(s.bond_number(), s.liquid_content())
           << ", W_o = " << text::significant(s.outlet_width_m(), 4) << " m"
@@ -131,6 +155,7 @@ void print_text(const v1::SweepFit& fit, std::ostream& out) {
       } else {
         out << "not estimated: " << s.error() << '\n';
       }
+      print_broken_line(out, s);
     }
   }
   if (fit.liquid_content_size() > 0) {

@@ -265,6 +265,7 @@ SweepFit fit_sweep(std::span<const SweepRun> all_runs,
       std::tie(series.bond_number, series.liquid_content, series.outlet_width_m) = key;
       series.jammed_runs = jammed_runs_of(all_runs, bond_content_and_width, key);
       series.critical_angle = estimate_critical_angle(points, angle_options);
+      series.broken_line = fit_broken_line_critical_angle(points);
       if (series.critical_angle.estimate) {
         spread_over_seeds(series, series_runs, angles.size(), angle_options);
       }

@@ -101,6 +101,20 @@ void set_angle_series(const analysis::AngleSeriesFit& from, v1::AngleSeries* to)
   }
   to->set_spread_error(from.spread_error);
   to->set_jammed_runs(from.jammed_runs);
+  if (const auto& line = from.broken_line.estimate) {
+    v1::BrokenLine* wire = to->mutable_broken_line();
+    wire->set_critical_angle_deg(line->critical_angle_deg);
+    wire->set_plateau_rate_kg_s(line->plateau_rate_kg_s);
+    wire->set_slope_kg_s_per_deg(line->slope_kg_s_per_deg);
+    wire->set_residual_standard_deviation_kg_s(line->residual_standard_deviation_kg_s);
+    wire->set_at_search_edge(line->at_search_edge);
+    wire->set_ci95_lower_deg(line->ci95_lower_deg);
+    wire->set_ci95_upper_deg(line->ci95_upper_deg);
+    wire->set_ci95_open_below(line->ci95_open_below);
+    wire->set_ci95_open_above(line->ci95_open_above);
+  } else {
+    to->set_broken_line_error(from.broken_line.error);
+  }
 }
 
 void set_content_series(const analysis::ContentSeriesFit& from, v1::ContentSeries* to) {

@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstddef>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "analysis/critical_angle.hpp"
+#include "standard_normal.hpp"
 
 namespace {
 
@@ -165,6 +168,167 @@ TEST(CriticalAngle, RefusesInvalidInputs) {
   CriticalAngleOptions options;
   options.threshold_fraction = 0.0;
   expect_refused(sweep(angles_deg), options, "the threshold fraction must be finite and > 0");
+}
+
+// The broken line W = W_p + s max(0, theta_c - theta) is the synthetic sweep's own form, so
+// without noise the least squares recover it exactly: the tolerances are rounding.
+using analysis::fit_broken_line_critical_angle;
+
+constexpr double rise_kg_s_per_deg = plateau_rate_kg_s * rise_per_deg;
+
+TEST(BrokenLineCriticalAngle, RecoversABreakpointBetweenTheSampledAngles) {
+  // 35 degrees lies between the sampled 32 and 40: Hudson's interval candidate.
+  const auto outcome = fit_broken_line_critical_angle(sweep(angles_deg));
+  ASSERT_TRUE(outcome.estimate) << outcome.error;
+  const auto& line = *outcome.estimate;
+  EXPECT_NEAR(line.critical_angle_deg, kink_deg, 1e-9);
+  EXPECT_NEAR(line.plateau_rate_kg_s, plateau_rate_kg_s, 1e-14);
+  EXPECT_NEAR(line.slope_kg_s_per_deg, rise_kg_s_per_deg, 1e-14);
+  // The square root of residuals that are rounding, about 1e-20 kg^2/s^2.
+  EXPECT_NEAR(line.residual_standard_deviation_kg_s, 0.0, 1e-9);
+  EXPECT_FALSE(line.at_search_edge);
+}
+
+TEST(BrokenLineCriticalAngle, RecoversABreakpointOnASampledAngle) {
+  const auto outcome = fit_broken_line_critical_angle(sweep({10, 20, 25, 30, 35, 50, 70, 90}));
+  ASSERT_TRUE(outcome.estimate) << outcome.error;
+  EXPECT_NEAR(outcome.estimate->critical_angle_deg, kink_deg, 1e-9);
+  EXPECT_NEAR(outcome.estimate->slope_kg_s_per_deg, rise_kg_s_per_deg, 1e-14);
+}
+
+TEST(BrokenLineCriticalAngle, IsTheLeastSquaresLineThroughNoisyRuns) {
+  // Off the exact form the fit must still be the least-squares one: no breakpoint on a fine grid
+  // over the search range, with the plateau and slope fitted at it, has smaller residuals.
+  std::mt19937_64 engine(7);
+  std::vector<AngleRatePoint> points;
+  for (const double angle_deg : angles_deg) {
+    for (int replicate = 0; replicate < 3; ++replicate) {
+      points.push_back({angle_deg, synthetic_rate_kg_s(angle_deg) *
+                                       (1.0 + 0.03 * test_noise::standard_normal(engine))});
+    }
+  }
+  const auto outcome = fit_broken_line_critical_angle(points);
+  ASSERT_TRUE(outcome.estimate) << outcome.error;
+  const auto residual_squares = [&points](double breakpoint_deg) {
+    double n = 0, sx = 0, sxx = 0, sy = 0, sxy = 0, syy = 0;
+    for (const AngleRatePoint& p : points) {
+      const double x = std::max(0.0, breakpoint_deg - p.half_angle_deg);
+      n += 1;
+      sx += x;
+      sxx += x * x;
+      sy += p.rate_kg_s;
+      sxy += x * p.rate_kg_s;
+      syy += p.rate_kg_s * p.rate_kg_s;
+    }
+    const double cxx = sxx - sx * sx / n, cxy = sxy - sx * sy / n;
+    return syy - sy * sy / n - cxy * cxy / cxx;
+  };
+  const double fitted = residual_squares(outcome.estimate->critical_angle_deg);
+  EXPECT_NEAR(fitted,
+              std::pow(outcome.estimate->residual_standard_deviation_kg_s, 2) *
+                  static_cast<double>(points.size() - 3),
+              1e-12);
+  for (double breakpoint_deg = 20.0; breakpoint_deg <= 80.0; breakpoint_deg += 0.01) {
+    EXPECT_GE(residual_squares(breakpoint_deg), fitted - 1e-12) << breakpoint_deg;
+  }
+}
+
+TEST(BrokenLineCriticalAngle, FlagsABreakpointAtTheSearchEdge) {
+  // Only the smallest angle lies on the rise: the breakpoint cannot be placed below the second
+  // angle, where the search stops, and the fit says so.
+  const auto outcome = fit_broken_line_critical_angle(sweep({30, 40, 50, 60, 70}));
+  ASSERT_TRUE(outcome.estimate) << outcome.error;
+  EXPECT_DOUBLE_EQ(outcome.estimate->critical_angle_deg, 40.0);
+  EXPECT_TRUE(outcome.estimate->at_search_edge);
+}
+
+TEST(BrokenLineCriticalAngle, AnExactLineHasAnIntervalOfZeroWidth) {
+  const auto outcome = fit_broken_line_critical_angle(sweep(angles_deg));
+  ASSERT_TRUE(outcome.estimate) << outcome.error;
+  EXPECT_NEAR(outcome.estimate->ci95_lower_deg, kink_deg, 1e-6);
+  EXPECT_NEAR(outcome.estimate->ci95_upper_deg, kink_deg, 1e-6);
+  EXPECT_FALSE(outcome.estimate->ci95_open_below);
+  EXPECT_FALSE(outcome.estimate->ci95_open_above);
+}
+
+// Noisy runs drawn from W_p + s max(0, theta_c - theta) with a run-to-run scatter proportional
+// to the rate.
+std::vector<AngleRatePoint> noisy_broken_line(std::mt19937_64& engine,
+                                              const std::vector<double>& angles, int replicates,
+                                              double true_breakpoint_deg, double relative_scatter) {
+  constexpr double plateau_kg_s = 0.089;
+  constexpr double slope_kg_s_per_deg = 0.002;
+  std::vector<AngleRatePoint> points;
+  for (const double angle_deg : angles) {
+    const double rate_kg_s =
+        plateau_kg_s + slope_kg_s_per_deg * std::max(0.0, true_breakpoint_deg - angle_deg);
+    for (int replicate = 0; replicate < replicates; ++replicate) {
+      points.push_back(
+          {angle_deg, rate_kg_s * (1.0 + relative_scatter * test_noise::standard_normal(engine))});
+    }
+  }
+  return points;
+}
+
+const std::vector<double> study_angles_deg = {40, 50, 55, 60, 70, 90};
+
+// The interval's coverage over independent synthetic sweeps of docs/studies.md's design (six
+// angles, the dry wedge bin's plateau and slope, 1.5% scatter), with three replicates and with
+// one run per angle. 600 trials put the observed coverage within +-2.7% (3 binomial standard
+// deviations) of a true 95%. The interval assumes a constant scatter and these runs' grows with
+// the rate, by 25% at 40 degrees; the bound allows for that. A percentile bootstrap over the
+// replicates, measured the same way, covered 0.84 with three.
+TEST(BrokenLineCriticalAngle, ProfileIntervalCoversTheTrueBreakpoint) {
+  constexpr double true_breakpoint_deg = 52.0;
+  constexpr int trials = 600;
+  for (const int replicates : {3, 1}) {
+    std::mt19937_64 engine(2026);
+    int covered = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+      const auto outcome = fit_broken_line_critical_angle(
+          noisy_broken_line(engine, study_angles_deg, replicates, true_breakpoint_deg, 0.015));
+      ASSERT_TRUE(outcome.estimate) << outcome.error;
+      if (outcome.estimate->ci95_lower_deg <= true_breakpoint_deg &&
+          true_breakpoint_deg <= outcome.estimate->ci95_upper_deg) {
+        ++covered;
+      }
+    }
+    const double coverage = static_cast<double>(covered) / trials;
+    EXPECT_GE(coverage, 0.923) << replicates << " replicates";
+    EXPECT_LE(coverage, 0.977) << replicates << " replicates";
+  }
+}
+
+TEST(BrokenLineCriticalAngle, AnIntervalReachingTheSampledEndIsOpen) {
+  // Only the smallest angle is on the rise: any breakpoint between it and the next fits as well,
+  // so the interval runs down to the smallest angle and says it is open there.
+  std::mt19937_64 engine(5);
+  const auto outcome =
+      fit_broken_line_critical_angle(noisy_broken_line(engine, study_angles_deg, 3, 45.0, 0.015));
+  ASSERT_TRUE(outcome.estimate) << outcome.error;
+  EXPECT_TRUE(outcome.estimate->ci95_open_below);
+  EXPECT_EQ(outcome.estimate->ci95_lower_deg, 40.0);
+  EXPECT_FALSE(outcome.estimate->ci95_open_above);
+  EXPECT_GT(outcome.estimate->ci95_upper_deg, outcome.estimate->critical_angle_deg);
+}
+
+TEST(BrokenLineCriticalAngle, RefusesARateThatDoesNotRiseTowardSmallAngles) {
+  std::vector<AngleRatePoint> points;
+  for (const double angle_deg : angles_deg) points.push_back({angle_deg, 0.05 + 1e-4 * angle_deg});
+  const auto outcome = fit_broken_line_critical_angle(points);
+  EXPECT_FALSE(outcome.estimate);
+  EXPECT_NE(outcome.error.find("does not rise toward small angles"), std::string::npos)
+      << outcome.error;
+}
+
+TEST(BrokenLineCriticalAngle, RefusesWhatTheThresholdEstimatorRefuses) {
+  EXPECT_NE(fit_broken_line_critical_angle(sweep({20, 40, 60}))
+                .error.find("needs at least 4 distinct half-angles, got 3"),
+            std::string::npos);
+  std::vector<AngleRatePoint> points = sweep(angles_deg);
+  points[3].rate_kg_s = -1.0;
+  EXPECT_NE(fit_broken_line_critical_angle(points).error.find("point 3 has rate -1 kg/s"),
+            std::string::npos);
 }
 
 }  // namespace

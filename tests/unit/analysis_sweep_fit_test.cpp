@@ -112,6 +112,9 @@ TEST(SweepFit, AngleSeriesPerBondGiveTheCriticalAngle) {
       << fit.angle_series[0].critical_angle.error;
   // Threshold 10% above the plateau: 40 - 0.10 / 0.02 = 35 degrees, on the rising line.
   EXPECT_NEAR(fit.angle_series[0].critical_angle.estimate->critical_angle_deg, 35.0, 1e-9);
+  // The broken line through the runs is the rate's own form: its breakpoint is the knee.
+  ASSERT_TRUE(fit.angle_series[0].broken_line.estimate) << fit.angle_series[0].broken_line.error;
+  EXPECT_NEAR(fit.angle_series[0].broken_line.estimate->critical_angle_deg, 40.0, 1e-9);
   EXPECT_TRUE(fit.outlet_series.empty());
 }
 

@@ -214,6 +214,36 @@ TEST(WireFitToProto, CriticalAngleCarriesItsSpreadOverTheSeeds) {
   EXPECT_EQ(series.critical_angle_ci95_half_width_deg(),
             *fit.angle_series[0].critical_angle_ci95_half_width_deg);
   EXPECT_EQ(series.spread_error(), "");
+  const auto& line = fit.angle_series[0].broken_line.estimate;
+  ASSERT_TRUE(line) << fit.angle_series[0].broken_line.error;
+  ASSERT_TRUE(series.has_broken_line());
+  EXPECT_EQ(series.broken_line().critical_angle_deg(), line->critical_angle_deg);
+  EXPECT_EQ(series.broken_line().plateau_rate_kg_s(), line->plateau_rate_kg_s);
+  EXPECT_EQ(series.broken_line().slope_kg_s_per_deg(), line->slope_kg_s_per_deg);
+  EXPECT_EQ(series.broken_line().residual_standard_deviation_kg_s(),
+            line->residual_standard_deviation_kg_s);
+  EXPECT_EQ(series.broken_line().at_search_edge(), line->at_search_edge);
+  EXPECT_EQ(series.broken_line().ci95_lower_deg(), line->ci95_lower_deg);
+  EXPECT_EQ(series.broken_line().ci95_upper_deg(), line->ci95_upper_deg);
+  EXPECT_EQ(series.broken_line().ci95_open_below(), line->ci95_open_below);
+  EXPECT_EQ(series.broken_line().ci95_open_above(), line->ci95_open_above);
+  EXPECT_EQ(series.broken_line_error(), "");
+}
+
+TEST(WireFitToProto, ARefusedBrokenLineCarriesItsReason) {
+  std::vector<analysis::SweepRun> runs;
+  for (double angle : {30.0, 50.0, 70.0, 90.0}) {
+    runs.push_back({0, 0.02, angle, 0.05 + 1e-4 * angle, kRho, kD, kT, kG});
+  }
+  const analysis::SweepFit fit = analysis::fit_sweep(runs);
+  ASSERT_EQ(fit.angle_series.size(), 1u);
+  ASSERT_FALSE(fit.angle_series[0].broken_line.estimate);
+  const v1::SweepFit wire = wire::to_proto(fit);
+  ASSERT_EQ(wire.critical_angle_size(), 1);
+  EXPECT_FALSE(wire.critical_angle(0).has_broken_line());
+  EXPECT_EQ(wire.critical_angle(0).broken_line_error(), fit.angle_series[0].broken_line.error);
+  EXPECT_THAT(wire.critical_angle(0).broken_line_error(),
+              ::testing::HasSubstr("does not rise toward small angles"));
 }
 
 TEST(WireFitToProto, RefusalsCarryTheirReasons) {

@@ -10,6 +10,9 @@
 //   theta_c = theta_j + (threshold - W_j) (theta_{j+1} - theta_j) / (W_{j+1} - W_j).
 // Replicates (several runs at one angle, e.g. a seed sweep) are averaged first; every distinct
 // angle then counts once, in the plateau and in the scan.
+//
+// The second estimator, fit_broken_line_critical_angle, needs no threshold: it fits a continuous
+// two-segment line (a plateau and a rise below it) and takes its breakpoint as theta_c.
 #pragma once
 
 #include <cstddef>
@@ -71,5 +74,51 @@ struct CriticalAngleOutcome {
 // 1e-9 degrees of each other are one angle.
 CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> points,
                                              const CriticalAngleOptions& options = {});
+
+// The broken-line (continuous two-phase) regression of the rate on the half-angle,
+//   W(theta) = W_p + s * max(0, theta_c - theta),
+// a plateau W_p (kg/s) above the breakpoint theta_c (degrees) and a straight rise of slope s
+// (kg/s per degree, > 0) below it, fitted by least squares to every run (replicates are points
+// of their own). The least-squares breakpoint is found exactly, after Hudson (1966), "Fitting
+// segmented curves whose join points have to be estimated", J. Am. Stat. Assoc. 61, 1097-1129:
+// for each interval between adjacent distinct angles, the line through the runs below it and the
+// mean of the runs above it meet at one angle, a candidate if it lies inside the interval; every
+// distinct angle is a candidate too (a breakpoint on a sampled angle). The breakpoint is searched
+// between the second-smallest and the second-largest distinct angle, so that each segment rests
+// on at least two angles.
+//
+// Its 95% interval is the profile-likelihood (F) interval of the breakpoint (Lerman 1980,
+// "Fitting segmented regression models by grid search", Appl. Statist. 29, 77-84): the
+// breakpoints t whose least-squares line, W_p and s refitted with theta_c held at t, has
+//   SSE(t) <= SSE_min (1 + F(0.95; 1, N - 3) / (N - 3)),   F(0.95; 1, nu) = t(0.975, nu)^2,
+// over N runs, scanned over the whole sampled range [theta_1, theta_m] (a breakpoint below the
+// second angle is as plausible as the data allow, even if the estimate is not sought there).
+// The interval is the hull of that set. It needs no replicates (the scatter is the residuals'),
+// and on synthetic sweeps of the study's design it covers the true breakpoint 95% of the time,
+// where a bootstrap over the replicates covers 78-84% with 2-3 of them (docs/physics.md).
+struct BrokenLineAngle {
+  double critical_angle_deg = 0;                // theta_c, the breakpoint
+  double plateau_rate_kg_s = 0;                 // W_p
+  double slope_kg_s_per_deg = 0;                // s: the rate gained per degree below theta_c
+  double residual_standard_deviation_kg_s = 0;  // sqrt(SSE_min / (N - 3))
+  // theta_c is the second-smallest or second-largest distinct angle: the search's edge, so the
+  // knee may lie beyond the sampled angles.
+  bool at_search_edge = false;
+  double ci95_lower_deg = 0;  // the profile-likelihood interval of theta_c
+  double ci95_upper_deg = 0;
+  // The interval reaches the smallest (largest) angle sampled: it is open on that side, the
+  // data cannot exclude a breakpoint beyond it.
+  bool ci95_open_below = false;
+  bool ci95_open_above = false;
+};
+
+struct BrokenLineAngleOutcome {
+  std::optional<BrokenLineAngle> estimate;
+  std::string error;
+};
+
+// Fits the broken line. Refused (error set) for the points estimate_critical_angle refuses, fewer
+// than 4 distinct angles, and data whose best fit does not rise toward small angles (s <= 0).
+BrokenLineAngleOutcome fit_broken_line_critical_angle(std::span<const AngleRatePoint> points);
 
 }  // namespace analysis

@@ -65,6 +65,8 @@ struct AngleSeriesFit {
   double liquid_content = 0;
   double outlet_width_m = 0;
   CriticalAngleOutcome critical_angle;  // from the replicate means at each angle
+  // The breakpoint of the broken line through every run, with its bootstrap interval.
+  BrokenLineAngleOutcome broken_line;
   // The replicates' spread of theta_c: theta_c estimated from each seed's runs alone, for every
   // seed that ran every angle of the series (by seed, ascending), and with two or more of them
   // their mean and its 95% half-width t(0.975, n - 1) s / sqrt(n), degrees. The mean of the
