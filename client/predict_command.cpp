@@ -12,10 +12,6 @@
 namespace hopper {
 namespace {
 
-std::string number(double value) {
-  return text::significant(value, 4);
-}
-
 nlohmann::ordered_json finite_or_null(double value) {
   return std::isfinite(value) ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
 }
@@ -44,19 +40,21 @@ void print_json(std::int64_t sweep_id, const analysis::Prediction& p, bool width
 }
 
 void print_text(std::int64_t sweep_id, const analysis::Prediction& p, bool width_predicted) {
-  std::cout << "sweep " << sweep_id << ": Bo = " << number(p.bond_number) << ", half-angle "
-            << number(p.half_angle_deg) << " deg, liquid content " << number(p.liquid_content)
-            << '\n';
+  std::cout << "sweep " << sweep_id << ": Bo = " << text::figure(p.bond_number) << ", half-angle "
+            << text::figure(p.half_angle_deg) << " deg, liquid content "
+            << text::figure(p.liquid_content) << '\n';
   if (width_predicted) {
-    std::cout << "  for W = " << number(p.rate_kg_s) << " kg/s: W_o = " << number(p.outlet_width_m)
-              << " m, 95% interval " << number(p.lower) << " to "
-              << (std::isfinite(p.upper) ? number(p.upper) + " m"
+    std::cout << "  for W = " << text::figure(p.rate_kg_s)
+              << " kg/s: W_o = " << text::figure(p.outlet_width_m) << " m, 95% interval "
+              << text::figure(p.lower) << " to "
+              << (std::isfinite(p.upper) ? text::figure(p.upper) + " m"
                                          : "unbounded (no width excludes it)")
               << '\n';
   } else {
-    std::cout << "  at W_o = " << number(p.outlet_width_m) << " m: W = " << number(p.rate_kg_s)
-              << " kg/s, 95% prediction interval for one run " << number(p.lower) << " to "
-              << number(p.upper) << " kg/s\n";
+    std::cout << "  at W_o = " << text::figure(p.outlet_width_m)
+              << " m: W = " << text::figure(p.rate_kg_s)
+              << " kg/s, 95% prediction interval for one run " << text::figure(p.lower) << " to "
+              << text::figure(p.upper) << " kg/s\n";
   }
   std::cout << "  correlation: " << p.correlation_text << "; t with "
             << text::significant(p.degrees_of_freedom, 3) << " degrees of freedom\n";

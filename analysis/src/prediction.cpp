@@ -21,10 +21,6 @@ bool same(double a, double b) {
          same_value_tolerance * std::max(1.0, std::max(std::abs(a), std::abs(b)));
 }
 
-std::string number(double value) {
-  return text::significant(value, 4);
-}
-
 // The law at one Bond number, half-angle and content, with what its interval needs.
 struct Correlation {
   PredictionCorrelation kind = PredictionCorrelation::series_beverloo;
@@ -123,7 +119,7 @@ std::pair<double, double> width_range(const OutletSeriesFit& series) {
 
 std::string list_of(const std::set<double>& values) {
   std::string text;
-  for (const double v : values) text += (text.empty() ? "" : ", ") + number(v);
+  for (const double v : values) text += (text.empty() ? "" : ", ") + text::figure(v);
   return text;
 }
 
@@ -149,10 +145,11 @@ std::optional<Correlation> series_correlation(const OutletSeriesFit& series) {
   c.run_degrees_of_freedom = scatter.from_replicates ? scatter.degrees_of_freedom : 0.0;
   c.degrees_of_freedom = static_cast<double>(fit.degrees_of_freedom);
   std::tie(c.min_width_m, c.max_width_m) = width_range(series);
-  c.text = "Beverloo fit of the series at Bo = " + number(series.bond_number) + ", half-angle " +
-           number(series.half_angle_deg) + " deg: C = " + number(c.discharge_coefficient) +
-           ", k = " + number(c.empty_annulus_coefficient) + " (" + std::to_string(fit.points) +
-           " widths)";
+  c.text = "Beverloo fit of the series at Bo = " + text::figure(series.bond_number) +
+           ", half-angle " + text::figure(series.half_angle_deg) +
+           " deg: C = " + text::figure(c.discharge_coefficient) +
+           ", k = " + text::figure(c.empty_annulus_coefficient) + " (" +
+           std::to_string(fit.points) + " widths)";
   return c;
 }
 
@@ -232,17 +229,19 @@ std::optional<Correlation> modified_correlation(const SweepFit& fit, double bond
   const double lowest_bond = curve_series.front()->bond_number;
   const double highest_bond = curve_series.back()->bond_number;
   if (bond_number < lowest_bond || bond_number > highest_bond) {
-    c.warnings.push_back("Bo = " + number(bond_number) + " lies outside the Bond numbers C(Bo) " +
-                         "was fitted to (" + number(lowest_bond) + " to " + number(highest_bond) +
+    c.warnings.push_back("Bo = " + text::figure(bond_number) +
+                         " lies outside the Bond numbers C(Bo) " + "was fitted to (" +
+                         text::figure(lowest_bond) + " to " + text::figure(highest_bond) +
                          "): extrapolated");
   }
   c.text = "modified Beverloo: C(Bo) " + std::string(to_string(chosen.form)) +
-           " (C0 = " + number(curve.dry_coefficient.value) + ", " +
+           " (C0 = " + text::figure(curve.dry_coefficient.value) + ", " +
            std::string(bond_parameter_symbol(chosen.form)) + " = " +
-           number(curve.bond_parameter.value) + ") gives C = " + number(c.discharge_coefficient) +
-           ", k = " + number(c.empty_annulus_coefficient) +
-           " of the series at Bo = " + number(dry.bond_number) + ", half-angle " +
-           number(fit.coefficient_vs_bond_half_angle_deg) + " deg";
+           text::figure(curve.bond_parameter.value) +
+           ") gives C = " + text::figure(c.discharge_coefficient) +
+           ", k = " + text::figure(c.empty_annulus_coefficient) +
+           " of the series at Bo = " + text::figure(dry.bond_number) + ", half-angle " +
+           text::figure(fit.coefficient_vs_bond_half_angle_deg) + " deg";
   return c;
 }
 
@@ -271,15 +270,15 @@ std::optional<Correlation> correlation_at(const SweepFit& fit, const PredictionP
       contents.insert(s->liquid_content);
     }
     error = exact_angles.size() > 1
-                ? "the sweep has series at Bo = " + number(point.bond_number) +
+                ? "the sweep has series at Bo = " + text::figure(point.bond_number) +
                       " for several half-angles (" + list_of(exact_angles) + " deg): give one"
-                : "the sweep has series at Bo = " + number(point.bond_number) +
+                : "the sweep has series at Bo = " + text::figure(point.bond_number) +
                       " for several liquid contents (" + list_of(contents) + "): give one";
     return std::nullopt;
   }
   if (exact.size() == 1) {
     if (auto c = series_correlation(*exact.front())) return c;
-    error = "the series at Bo = " + number(point.bond_number) +
+    error = "the series at Bo = " + text::figure(point.bond_number) +
             " has no Beverloo fit: " + exact.front()->beverloo.error;
     return std::nullopt;
   }
@@ -289,15 +288,16 @@ std::optional<Correlation> correlation_at(const SweepFit& fit, const PredictionP
     const bool content_ok = point.bond_number == 0 ||
                             matches(point.liquid_content, fit.coefficient_vs_bond_liquid_content);
     if (angle_ok && content_ok) return c;
-    error = "C(Bo) was fitted at half-angle " + number(fit.coefficient_vs_bond_half_angle_deg) +
-            " deg and liquid content " + number(fit.coefficient_vs_bond_liquid_content) +
-            " only, and no series has Bo = " + number(point.bond_number) +
+    error = "C(Bo) was fitted at half-angle " +
+            text::figure(fit.coefficient_vs_bond_half_angle_deg) + " deg and liquid content " +
+            text::figure(fit.coefficient_vs_bond_liquid_content) +
+            " only, and no series has Bo = " + text::figure(point.bond_number) +
             " at the point asked (series' half-angles: " + list_of(angles) + " deg)";
     return std::nullopt;
   }
   std::set<double> bonds;
   for (const OutletSeriesFit& s : fit.outlet_series) bonds.insert(s.bond_number);
-  error = "no series has Bo = " + number(point.bond_number) +
+  error = "no series has Bo = " + text::figure(point.bond_number) +
           " (the series have Bo = " + list_of(bonds) + ") and " + modified_error;
   return std::nullopt;
 }
@@ -316,9 +316,9 @@ Prediction describe(const Correlation& c, double bond_number, double outlet_widt
   p.warnings = c.warnings;
   if (outlet_width_m < c.min_width_m * (1 - same_value_tolerance) ||
       outlet_width_m > c.max_width_m * (1 + same_value_tolerance)) {
-    p.warnings.push_back("W_o = " + number(outlet_width_m) +
-                         " m lies outside the outlet widths fitted (" + number(c.min_width_m) +
-                         " to " + number(c.max_width_m) + " m): extrapolated");
+    p.warnings.push_back(
+        "W_o = " + text::figure(outlet_width_m) + " m lies outside the outlet widths fitted (" +
+        text::figure(c.min_width_m) + " to " + text::figure(c.max_width_m) + " m): extrapolated");
   }
   return p;
 }
@@ -336,8 +336,8 @@ PredictionOutcome predict_rate(const SweepFit& fit, const PredictionPoint& point
   if (!c) return refused(error);
   const double no_flow_width_m = c->empty_annulus_coefficient * c->setup.particle_diameter_m;
   if (!(outlet_width_m > no_flow_width_m)) {
-    return refused("W_o = " + number(outlet_width_m) + " m is at or below k d = " +
-                   number(no_flow_width_m) + " m, where the Beverloo law has no flow");
+    return refused("W_o = " + text::figure(outlet_width_m) + " m is at or below k d = " +
+                   text::figure(no_flow_width_m) + " m, where the Beverloo law has no flow");
   }
   Prediction p = describe(*c, point.bond_number, outlet_width_m);
   const Band band = band_at(*c, outlet_width_m);

@@ -22,4 +22,10 @@ inline std::string significant(double value, int digits) {
   return buffer;
 }
 
+// Four significant digits: a measured or fitted figure in a table or message, where more digits
+// would be noise.
+inline std::string figure(double value) {
+  return significant(value, 4);
+}
+
 }  // namespace text
