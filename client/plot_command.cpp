@@ -187,6 +187,18 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
     }
     label += ")";
     figure.markers.push_back({e->critical_angle_deg, std::move(label)});
+    if (const auto& line = series.broken_line.estimate) {
+      plot::Series fitted;
+      // The interval is in hopper fit's table: the legend has room for the breakpoint only.
+      fitted.label = "broken line (" + name + ") " + text::significant(line->critical_angle_deg, 3);
+      fitted.style = plot::Series::Style::line;
+      const double smallest_deg = e->angles.front().half_angle_deg;
+      fitted.x = {smallest_deg, line->critical_angle_deg, e->angles.back().half_angle_deg};
+      fitted.y = {line->plateau_rate_kg_s +
+                      line->slope_kg_s_per_deg * (line->critical_angle_deg - smallest_deg),
+                  line->plateau_rate_kg_s, line->plateau_rate_kg_s};
+      figure.series.push_back(std::move(fitted));
+    }
   }
   if (figure.series.empty()) return std::nullopt;
   return figure;
