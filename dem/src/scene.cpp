@@ -89,6 +89,23 @@ struct Field {
   std::variant<RealAccess, IntegerAccess, EnumAccess, TextAccess> access;
 };
 
+// Two keys that give one quantity two ways: a wet scene gives one of them, never both.
+struct AlternativeKeys {
+  const char* first;
+  const char* second;
+};
+constexpr AlternativeKeys kSurfaceTensionOrBond{"liquid.surface_tension_n_m", "liquid.bond_number"};
+constexpr AlternativeKeys kContentOrVolumeRatio{"liquid.content", "liquid.volume_ratio"};
+constexpr std::array kAlternativeKeys{kSurfaceTensionOrBond, kContentOrVolumeRatio};
+
+std::string alternative_of(const std::string& key) {
+  for (const AlternativeKeys& pair : kAlternativeKeys) {
+    if (key == pair.first) return pair.second;
+    if (key == pair.second) return pair.first;
+  }
+  return "";
+}
+
 // Bounds in messages are exact: whole numbers as integers, others as the shortest text that reads
 // back as the same double.
 std::string format_number(double value) {
@@ -511,7 +528,9 @@ void resolve_liquid(Scene& s, const std::set<std::string>& given,
     if (key.rfind("liquid.", 0) == 0) liquid.wet = true;
   }
   if (!liquid.wet) return;
-  auto one_of = [&](const char* first, const char* second) {
+  auto one_of = [&](const AlternativeKeys& keys) {
+    const char* first = keys.first;
+    const char* second = keys.second;
     const bool has_first = given.count(first) > 0, has_second = given.count(second) > 0;
     if (has_first && has_second) {
       errors.push_back({second, std::string("give ") + first + " or " + second + ", not both"});
@@ -524,13 +543,13 @@ void resolve_liquid(Scene& s, const std::set<std::string>& given,
   const double r = 0.5 * s.particles.diameter_m;
   // gamma = Bo * (2 R^2 rho g / 3), eq. 8.
   const double gamma_per_bond = 2 * r * r * s.particles.density_kg_m3 * s.gravity_m_s2 / 3;
-  if (one_of("liquid.surface_tension_n_m", "liquid.bond_number")) {
+  if (one_of(kSurfaceTensionOrBond)) {
     liquid.bond_number = liquid.surface_tension_n_m / gamma_per_bond;
   } else {
     liquid.surface_tension_n_m = liquid.bond_number * gamma_per_bond;
   }
   constexpr double kVolumeRatioPerContent = 4 * std::numbers::pi / 3;
-  if (one_of("liquid.content", "liquid.volume_ratio")) {
+  if (one_of(kContentOrVolumeRatio)) {
     liquid.volume_ratio = kVolumeRatioPerContent * liquid.content;
   } else {
     liquid.content = liquid.volume_ratio / kVolumeRatioPerContent;
@@ -760,7 +779,10 @@ std::vector<FieldDoc> scene_field_docs() {
   for (const Field& field : schema()) {
     docs.push_back({field.key, field.unit, range_text(field),
                     field.presence == Presence::required ? "required" : field.default_text,
-                    field.description});
+                    field.description,
+                    std::holds_alternative<IntegerAccess>(field.access) ||
+                        std::holds_alternative<EnumAccess>(field.access),
+                    field.choices, alternative_of(field.key)});
   }
   return docs;
 }

@@ -18,33 +18,53 @@ constexpr std::size_t kMaxAxes = 8;
 constexpr std::size_t kMaxValuesPerAxis = 1000;
 constexpr std::size_t kMaxReportedErrors = 20;
 
-// A key an axis replaces, and the alternative key it removes so that the scene gives one of the
-// two (the schema refuses both).
-const std::map<std::string, std::string>& alternatives() {
-  static const std::map<std::string, std::string> table = {
-      {"hopper.outlet_width_m", ""},
-      {"hopper.half_angle_deg", ""},
-      {"liquid.bond_number", "liquid.surface_tension_n_m"},
-      {"liquid.surface_tension_n_m", "liquid.bond_number"},
-      {"liquid.content", "liquid.volume_ratio"},
-      {"liquid.volume_ratio", "liquid.content"},
-      {"seed", ""},
+// The keys a sweep axis may vary.
+const std::set<std::string>& sweepable_keys() {
+  static const std::set<std::string> keys = {
+      "hopper.outlet_width_m",
+      "hopper.half_angle_deg",
+      "liquid.bond_number",
+      "liquid.surface_tension_n_m",
+      "liquid.content",
+      "liquid.volume_ratio",
+      "seed",
       // The numerical settings a speed-accuracy study varies (hopper tradeoff).
-      {"numerics.time_step_fraction", ""},
-      {"numerics.neighbor_skin_m", ""},
-      {"material.youngs_modulus_pa", ""},
-      {"material.normal_stiffness_n_m", ""},
-      {"hopper.thickness_m", ""},
-      {"hopper.thickness_boundary", ""},
-      {"particles.count", ""},
-      {"discharge.steady_window_start", ""},
-      {"discharge.steady_window_end", ""},
+      "numerics.time_step_fraction",
+      "numerics.neighbor_skin_m",
+      "material.youngs_modulus_pa",
+      "material.normal_stiffness_n_m",
+      "hopper.thickness_m",
+      "hopper.thickness_boundary",
+      "particles.count",
+      "discharge.steady_window_start",
+      "discharge.steady_window_end",
   };
-  return table;
+  return keys;
+}
+
+// The schema's row of every sweepable key: whether it is whole, its choices, its alternative. A
+// key the schema lacks has no row, so it cannot be swept (and the unit tests say so).
+const std::map<std::string, dem::FieldDoc>& sweepable_rows() {
+  static const std::map<std::string, dem::FieldDoc> rows = [] {
+    std::map<std::string, dem::FieldDoc> by_key;
+    for (dem::FieldDoc& doc : dem::scene_field_docs()) {
+      if (sweepable_keys().count(doc.key)) by_key.emplace(doc.key, std::move(doc));
+    }
+    return by_key;
+  }();
+  return rows;
+}
+
+bool sweepable(const std::string& key) {
+  return sweepable_rows().count(key) > 0;
 }
 
 void apply(dem::RawScene& keys, const std::string& key, double value) {
-  if (const std::string& other = alternatives().at(key); !other.empty()) keys.erase(other);
+  // The schema refuses a scene that gives both of two alternatives: the axis's value replaces
+  // the base's other key.
+  if (const std::string& other = sweepable_rows().at(key).alternative; !other.empty()) {
+    keys.erase(other);
+  }
   keys[key] = axis_value_text(key, value);
 }
 
@@ -90,7 +110,7 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
   for (int a = 0; a < axes.size(); ++a) {
     const auto& axis = axes[a];
     const std::string where = "axes[" + std::to_string(a) + "]";
-    if (!alternatives().count(axis.key())) {
+    if (!sweepable(axis.key())) {
       std::string allowed;
       for (const std::string& key : sweep_axis_keys())
         allowed += (allowed.empty() ? "" : ", ") + key;
@@ -155,14 +175,14 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
 }  // namespace
 
 bool whole_number_key(const std::string& key) {
-  return key == "seed" || key == "particles.count" || !axis_value_names(key).empty();
+  const auto row = sweepable_rows().find(key);
+  return row != sweepable_rows().end() && row->second.whole_number;
 }
 
 const std::vector<std::string>& axis_value_names(const std::string& key) {
   static const std::vector<std::string> none;
-  // In the order of dem::ThicknessBoundary, as the scene file spells them.
-  static const std::vector<std::string> thickness_boundary = {"periodic", "walls"};
-  return key == "hopper.thickness_boundary" ? thickness_boundary : none;
+  const auto row = sweepable_rows().find(key);
+  return row == sweepable_rows().end() ? none : row->second.choices;
 }
 
 std::string axis_value_names_text(const std::string& key) {
@@ -183,16 +203,14 @@ std::string axis_value_text(const std::string& key, double value) {
   if (!names.empty() && value >= 0 && value < std::ssize(names)) {
     return names[static_cast<std::size_t>(value)];
   }
-  if (key == "seed" || key == "particles.count") {
-    return std::to_string(static_cast<std::int64_t>(value));
-  }
+  if (whole_number_key(key)) return std::to_string(static_cast<std::int64_t>(value));
   return text::shortest(value);
 }
 
 const std::vector<std::string>& sweep_axis_keys() {
   static const std::vector<std::string> keys = [] {
     std::vector<std::string> k;
-    for (const auto& [key, other] : alternatives()) k.push_back(key);
+    for (const auto& [key, row] : sweepable_rows()) k.push_back(key);
     return k;
   }();
   return keys;

@@ -9,6 +9,7 @@
 #include <openssl/evp.h>
 
 #include <cctype>
+#include <map>
 #include <optional>
 #include <ostream>
 #include <set>
@@ -219,6 +220,27 @@ TEST(SweepExpansionAxes, UnknownAxisKeyIsRefusedListingTheAllowedKeys) {
   EXPECT_THAT(typo.errors[0].message,
               HasSubstr("'hopper.outlet_widht_m' cannot be varied (did you mean "
                         "'hopper.outlet_width_m'?); one of "));
+}
+
+// What an axis key is (whole, named, one of two alternatives) is read from the scene schema's
+// rows, where the parser reads it too.
+TEST(SweepExpansion, AnAxisKeysKindIsTheSchemasRow) {
+  std::map<std::string, dem::FieldDoc> rows;
+  for (const dem::FieldDoc& doc : dem::scene_field_docs()) rows.emplace(doc.key, doc);
+  for (const std::string& key : wire::sweep_axis_keys()) {
+    ASSERT_TRUE(rows.count(key)) << key;
+    EXPECT_EQ(wire::whole_number_key(key), rows.at(key).whole_number) << key;
+    EXPECT_EQ(wire::axis_value_names(key), rows.at(key).choices) << key;
+  }
+  EXPECT_TRUE(wire::whole_number_key("seed"));
+  EXPECT_TRUE(wire::whole_number_key("particles.count"));
+  EXPECT_TRUE(wire::whole_number_key("hopper.thickness_boundary"));
+  EXPECT_FALSE(wire::whole_number_key("hopper.outlet_width_m"));
+  EXPECT_EQ(rows.at("liquid.bond_number").alternative, "liquid.surface_tension_n_m");
+  EXPECT_EQ(rows.at("liquid.surface_tension_n_m").alternative, "liquid.bond_number");
+  EXPECT_EQ(rows.at("liquid.content").alternative, "liquid.volume_ratio");
+  EXPECT_EQ(rows.at("liquid.volume_ratio").alternative, "liquid.content");
+  EXPECT_EQ(rows.at("hopper.outlet_width_m").alternative, "");
 }
 
 // The documented set of axis keys (service.proto, Axis.key).
