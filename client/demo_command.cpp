@@ -121,7 +121,7 @@ int demo_command(const DemoOptions& options) {
     std::cout << '\n';
     fit_command(connection, sweep_id, FitOptions{});
     std::cout << '\n';
-    plot_command(connection, sweep_id, (dir / "plots").string());
+    plot_command(connection, sweep_id, (dir / "plots").string(), FitChoices{});
   }
   for (auto& w : worker_processes) w->signal(SIGTERM);
   for (auto& w : worker_processes) w->wait_exit(std::chrono::seconds(40));

@@ -201,14 +201,22 @@ std::optional<SweepResults> fetch_sweep_results(const Connection& connection, st
   return results;
 }
 
+analysis::SweepFit fit_runs(std::span<const analysis::SweepRun> runs, const FitChoices& choices) {
+  analysis::CriticalAngleOptions angle_options;
+  angle_options.threshold_fraction = choices.angle_threshold;
+  return analysis::fit_sweep(
+      runs, analysis::parse_coefficient_bond_form(choices.form), angle_options,
+      choices.include_jammed ? analysis::JammedRuns::included : analysis::JammedRuns::excluded);
+}
+
 int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options) {
   auto client = connect_client(connection);
   if (!client) return 1;
   v1::GetFitRequest request;
   request.set_sweep_id(sweep_id);
-  request.set_form(options.form);
-  request.set_angle_threshold_fraction(options.angle_threshold);
-  request.set_include_jammed(options.include_jammed);
+  request.set_form(options.choices.form);
+  request.set_angle_threshold_fraction(options.choices.angle_threshold);
+  request.set_include_jammed(options.choices.include_jammed);
   v1::SweepFit fit;
   const grpc::Status status = client->stub->GetFit(client->context().get(), request, &fit);
   if (!status.ok()) {

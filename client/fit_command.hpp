@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -11,11 +12,17 @@
 
 namespace hopper {
 
-struct FitOptions {
-  bool json = false;
+// The choices a fit depends on: hopper fit sends them to the server's GetFit, and the commands
+// that fit the runs themselves (plot, predict) take the same flags and fit with fit_runs.
+struct FitChoices {
   std::string form = "best";     // best (by AIC), linear, exponential or power_law
   double angle_threshold = 0.1;  // fraction above the high-angle plateau that marks theta_c
   bool include_jammed = false;   // fit the jammed runs too
+};
+
+struct FitOptions {
+  bool json = false;
+  FitChoices choices;
 };
 
 // Exit 3 when the sweep has no series that any fit applies to.
@@ -30,6 +37,10 @@ struct SweepResults {
 // Prints why on stderr and returns nothing if the results cannot be fetched or read.
 std::optional<SweepResults> fetch_sweep_results(const Connection& connection, std::int64_t sweep_id,
                                                 const char* command);
+
+// The fit GetFit computes from the same runs for the same choices (the form is one of the four
+// names, as the command line checks).
+analysis::SweepFit fit_runs(std::span<const analysis::SweepRun> runs, const FitChoices& choices);
 
 int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options);
 

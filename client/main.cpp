@@ -33,6 +33,26 @@ void add_connection(CLI::App* command, hopper::Connection& connection) {
                       "name to check in the server's certificate, if not the --server host");
 }
 
+// The choices a fit depends on, alike on every command that fits (fit, predict, plot); the
+// angle threshold only where the critical angle is shown.
+void add_fit_choices(CLI::App* command, hopper::FitChoices& choices, bool angle_threshold = true) {
+  command
+      ->add_option("--form", choices.form,
+                   "C(Bo) form: best (by AIC), linear, exponential, power_law")
+      ->check(CLI::IsMember({"best", "linear", "exponential", "power_law"}))
+      ->capture_default_str();
+  if (angle_threshold) {
+    command
+        ->add_option("--angle-threshold", choices.angle_threshold,
+                     "Fraction above the high-angle plateau that marks the critical angle")
+        ->check(CLI::Range(0.001, 10.0))
+        ->capture_default_str();
+  }
+  command->add_flag("--include-jammed", choices.include_jammed,
+                    "Fit the jammed runs too (left out by default: an arch slowed each before it "
+                    "stopped the flow)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,18 +108,7 @@ int main(int argc, char** argv) {
       "fit", "Beverloo C and k per Bond number, C(Bo) and the critical half-angle of a sweep");
   add_sweep_id(fit_cmd);
   fit_cmd->add_flag("--json", fit.json, "Print the fits as JSON");
-  fit_cmd
-      ->add_option("--form", fit.form, "C(Bo) form: best (by AIC), linear, exponential, power_law")
-      ->check(CLI::IsMember({"best", "linear", "exponential", "power_law"}))
-      ->capture_default_str();
-  fit_cmd
-      ->add_option("--angle-threshold", fit.angle_threshold,
-                   "Fraction above the high-angle plateau that marks the critical angle")
-      ->check(CLI::Range(0.001, 10.0))
-      ->capture_default_str();
-  fit_cmd->add_flag("--include-jammed", fit.include_jammed,
-                    "Fit the jammed runs too (left out by default: an arch slowed each before it "
-                    "stopped the flow)");
+  add_fit_choices(fit_cmd, fit.choices);
   hopper::PredictOptions predict;
   CLI::App* predict_cmd = app.add_subcommand(
       "predict",
@@ -127,13 +136,7 @@ int main(int argc, char** argv) {
       ->add_option("--liquid-content", predict.liquid_content,
                    "Liquid content V/V_p; needed when the sweep has several at that Bo")
       ->check(CLI::Range(0.0, 1.0));
-  predict_cmd
-      ->add_option("--form", predict.form,
-                   "C(Bo) form: best (by AIC), linear, exponential, power_law")
-      ->check(CLI::IsMember({"best", "linear", "exponential", "power_law"}))
-      ->capture_default_str();
-  predict_cmd->add_flag("--include-jammed", predict.include_jammed,
-                        "Fit the jammed runs too, as hopper fit --include-jammed");
+  add_fit_choices(predict_cmd, predict.fit, /*angle_threshold=*/false);
   predict_cmd->add_flag("--json", predict.json, "Print the prediction as JSON");
   predict_cmd->callback([&] {
     if (width_option->count() == 0 && rate_option->count() == 0) {
@@ -145,6 +148,8 @@ int main(int argc, char** argv) {
       "plot", "Write the sweep's figures as SVG (PNG too where rsvg-convert is installed)");
   add_sweep_id(plot_cmd);
   plot_cmd->add_option("--out", plot_dir, "Directory for the figures")->capture_default_str();
+  hopper::FitChoices plot_fit;
+  add_fit_choices(plot_cmd, plot_fit);
   CLI::App* cancel_cmd = app.add_subcommand("cancel", "Cancel a sweep's queued and running jobs");
   add_sweep_id(cancel_cmd);
   std::int64_t job_id = 0;
@@ -259,7 +264,7 @@ int main(int argc, char** argv) {
   if (*cancel_cmd) return hopper::cancel_command(connection, sweep_id);
   if (*cancel_job_cmd) return hopper::cancel_job_command(connection, job_id);
   if (*fit_cmd) return hopper::fit_command(connection, sweep_id, fit);
-  if (*plot_cmd) return hopper::plot_command(connection, sweep_id, plot_dir);
+  if (*plot_cmd) return hopper::plot_command(connection, sweep_id, plot_dir, plot_fit);
   if (*predict_cmd) return hopper::predict_command(connection, sweep_id, predict);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
   if (*sweeps_cmd) return hopper::sweeps_command(connection);

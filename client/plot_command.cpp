@@ -237,10 +237,11 @@ std::optional<plot::Figure> rate_vs_content(const analysis::SweepFit& fit) {
 
 }  // namespace
 
-int plot_command(const Connection& connection, std::int64_t sweep_id, const std::string& out_dir) {
+int plot_command(const Connection& connection, std::int64_t sweep_id, const std::string& out_dir,
+                 const FitChoices& choices) {
   const auto results = fetch_sweep_results(connection, sweep_id, "plot");
   if (!results) return 1;
-  const analysis::SweepFit fit = analysis::fit_sweep(results->runs);
+  const analysis::SweepFit fit = fit_runs(results->runs, choices);
 
   std::vector<std::pair<std::string, plot::Figure>> figures = {
       {"discharge-curves", discharge_curves(results->response)}};

@@ -8,12 +8,15 @@
 #include <ostream>
 #include <string>
 
+#include "fit_command.hpp"
 #include "service_commands.hpp"
 #include "svg_plot.hpp"
 
 namespace hopper {
 
-int plot_command(const Connection& connection, std::int64_t sweep_id, const std::string& out_dir);
+// The figures draw the fit that `hopper fit` prints for the same choices.
+int plot_command(const Connection& connection, std::int64_t sweep_id, const std::string& out_dir,
+                 const FitChoices& choices);
 
 // Writes `figure` to `svg` and, where a converter is installed, a PNG beside it, saying so on
 // `log`; while `say_png_note` is true a missing PNG's reason is said too, once (it is then set

@@ -67,11 +67,9 @@ int predict_command(const Connection& connection, std::int64_t sweep_id,
                     const PredictOptions& options) {
   const auto results = fetch_sweep_results(connection, sweep_id, "predict");
   if (!results) return 1;
-  // The same fit as the server's GetFit for the same options (`hopper fit`): the prediction needs
-  // the fits' covariances and each series' measured setup, which the fit message does not carry.
-  const analysis::SweepFit fit = analysis::fit_sweep(
-      results->runs, analysis::parse_coefficient_bond_form(options.form), {},
-      options.include_jammed ? analysis::JammedRuns::included : analysis::JammedRuns::excluded);
+  // The prediction needs the fits' covariances and each series' measured setup, which the fit
+  // message does not carry.
+  const analysis::SweepFit fit = fit_runs(results->runs, options.fit);
   analysis::PredictionPoint point;
   point.bond_number = options.bond_number;
   point.half_angle_deg = options.half_angle_deg;

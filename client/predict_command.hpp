@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "fit_command.hpp"
 #include "service_commands.hpp"
 
 namespace hopper {
@@ -17,8 +18,7 @@ struct PredictOptions {
   std::optional<double> rate_kg_s;
   std::optional<double> half_angle_deg;
   std::optional<double> liquid_content;
-  std::string form = "best";  // the C(Bo) form, as `hopper fit --form`
-  bool include_jammed = false;
+  FitChoices fit;  // as `hopper fit`'s
   bool json = false;
 };
 
