@@ -179,8 +179,9 @@ SweepFit fit_sweep(std::span<const SweepRun> all_runs,
   result.fitted_runs = fitted.size();
   if (jammed == JammedRuns::excluded && result.jammed_runs > 0) {
     result.notes.push_back(std::to_string(result.jammed_runs) +
-                           " jammed runs are left out of the fits: an arch over the outlet slowed "
-                           "each run's flow before it stopped it");
+                           (result.jammed_runs == 1 ? " jammed run is" : " jammed runs are") +
+                           " left out of the fits: an arch over the outlet slowed each run's flow "
+                           "before it stopped it");
   }
   const std::span<const SweepRun> runs = fitted;
   for (const auto& [key, series_runs] : group(runs, bond_content_and_angle)) {
