@@ -176,6 +176,19 @@ SweepFit fit_sweep(std::span<const SweepRun> all_runs,
     result.jammed_runs += run.jammed;
     if (!run.jammed || jammed == JammedRuns::included) fitted.push_back(run);
   }
+  std::set<std::string> conditions;
+  for (const SweepRun& run : all_runs) conditions.insert(run.condition);
+  if (conditions.size() > 1) {
+    std::string listed;
+    for (const std::string& condition : conditions) {
+      listed += (listed.empty() ? "" : "; ") + (condition.empty() ? "none" : condition);
+    }
+    result.notes.push_back(
+        "no fit: the runs differ in parameters that no fit models (" + listed +
+        "), and the fits pool only runs that differ in seed, outlet width, half-angle, Bond "
+        "number and liquid content: submit one sweep per value");
+    return result;
+  }
   result.fitted_runs = fitted.size();
   if (jammed == JammedRuns::excluded && result.jammed_runs > 0) {
     result.notes.push_back(std::to_string(result.jammed_runs) +

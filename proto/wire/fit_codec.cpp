@@ -1,7 +1,10 @@
 #include "wire/fit_codec.hpp"
 
+#include <set>
+
 #include "dem/simulation.hpp"
 #include "wire/scene_codec.hpp"
+#include "wire/sweep_expansion.hpp"
 
 namespace wire {
 namespace {
@@ -139,6 +142,33 @@ void set_content_series(const analysis::ContentSeriesFit& from, v1::ContentSerie
 
 }  // namespace
 
+namespace {
+
+// The axis keys whose values the fits model as their variables, or as replicates (seed).
+bool fitted_variable(const std::string& key) {
+  static const std::set<std::string> keys = {"seed",
+                                             "hopper.outlet_width_m",
+                                             "hopper.half_angle_deg",
+                                             "liquid.content",
+                                             "liquid.bond_number",
+                                             "liquid.volume_ratio",
+                                             "liquid.surface_tension_n_m"};
+  return keys.count(key) > 0;
+}
+
+// The job's other axis values, "key=value, ..." in the axes' order.
+std::string condition_of(const v1::Job& job) {
+  std::string condition;
+  for (const auto& p : job.parameters()) {
+    if (fitted_variable(p.key())) continue;
+    condition +=
+        (condition.empty() ? "" : ", ") + p.key() + "=" + axis_value_text(p.key(), p.value());
+  }
+  return condition;
+}
+
+}  // namespace
+
 SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
   SweepRuns out;
   for (const auto& r : results.results()) {
@@ -158,7 +188,8 @@ SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
                         s.hopper.half_angle_deg, summary.discharge_rate_kg_s(),
                         summary.bulk_density_kg_m3(), s.particles.diameter_m, s.hopper.thickness_m,
                         s.gravity_m_s2, s.liquid.wet ? s.liquid.content : 0.0, s.seed,
-                        summary.status() == dem::to_string(dem::RunStatus::jammed)});
+                        summary.status() == dem::to_string(dem::RunStatus::jammed),
+                        condition_of(r.job())});
   }
   return out;
 }

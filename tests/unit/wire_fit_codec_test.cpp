@@ -56,6 +56,46 @@ TEST(WireSweepRuns, SucceededJobsBecomeRunsWithTheirScenesQuantities) {
   EXPECT_EQ(out.runs[0].seed, 1);  // the schema's default
 }
 
+// A parameter that no fit models (here the thickness boundary) is each run's condition, and the
+// fits do not pool runs of two conditions.
+TEST(WireSweepRuns, RunsOfTwoConditionsAreNotPooledIntoOneFit) {
+  v1::GetResultsResponse results;
+  const dem::RawScene keys = hopper_test::minimal_scene_keys();
+  std::int64_t job = 0;
+  for (const char* boundary : {"periodic", "walls"}) {
+    for (double width : {0.010, 0.012, 0.014}) {
+      dem::RawScene scene = keys;
+      scene["hopper.outlet_width_m"] = std::to_string(width);
+      scene["hopper.thickness_boundary"] = boundary;
+      v1::JobResult r = succeeded_job(++job, scene, width);
+      auto add = [&r](const char* key, double value) {
+        v1::Parameter* p = r.mutable_job()->add_parameters();
+        p->set_key(key);
+        p->set_value(value);
+      };
+      add("hopper.outlet_width_m", width);
+      add("hopper.thickness_boundary", std::string(boundary) == "walls" ? 1 : 0);
+      add("seed", 1);
+      *results.add_results() = r;
+    }
+  }
+  const wire::SweepRuns out = wire::sweep_runs(results);
+  ASSERT_EQ(out.runs.size(), 6u);
+  EXPECT_EQ(out.runs[0].condition, "hopper.thickness_boundary=periodic");
+  EXPECT_EQ(out.runs[5].condition, "hopper.thickness_boundary=walls");
+
+  const analysis::SweepFit mixed = analysis::fit_sweep(out.runs);
+  EXPECT_TRUE(mixed.outlet_series.empty());
+  EXPECT_EQ(mixed.fitted_runs, 0u);
+  ASSERT_EQ(mixed.notes.size(), 1u);
+  EXPECT_THAT(mixed.notes[0],
+              HasSubstr("the runs differ in parameters that no fit models "
+                        "(hopper.thickness_boundary=periodic; hopper.thickness_boundary=walls)"));
+  // One condition alone is fitted.
+  const std::vector<analysis::SweepRun> periodic(out.runs.begin(), out.runs.begin() + 3);
+  EXPECT_EQ(analysis::fit_sweep(periodic).outlet_series.size(), 1u);
+}
+
 TEST(WireSweepRuns, AJammedRunIsMarkedAndItsCountsReachTheWire) {
   v1::GetResultsResponse results;
   const dem::RawScene keys = hopper_test::minimal_scene_keys();

@@ -38,6 +38,9 @@ struct SweepRun {
   double liquid_content = 0;  // bridge volume over particle volume V/V_p; 0 for a dry run
   std::int64_t seed = 0;      // the fill's seed: runs that differ only in it are replicates
   bool jammed = false;        // the run ended in an arch over the outlet
+  // The sweep's other varied parameters, which no fit models ("hopper.thickness_m=0.005"): the
+  // fits pool runs of one condition only, so a sweep of several is not fitted.
+  std::string condition;
 };
 
 enum class JammedRuns { excluded, included };
