@@ -779,7 +779,7 @@ std::vector<FieldDoc> scene_field_docs() {
   for (const Field& field : schema()) {
     docs.push_back({field.key, field.unit, range_text(field),
                     field.presence == Presence::required ? "required" : field.default_text,
-                    field.description,
+                    field.description, std::holds_alternative<TextAccess>(field.access),
                     std::holds_alternative<IntegerAccess>(field.access) ||
                         std::holds_alternative<EnumAccess>(field.access),
                     field.choices, alternative_of(field.key)});

@@ -18,37 +18,13 @@ constexpr std::size_t kMaxAxes = 8;
 constexpr std::size_t kMaxValuesPerAxis = 1000;
 constexpr std::size_t kMaxReportedErrors = 20;
 
-// The keys a sweep axis may vary.
-const std::set<std::string>& sweepable_keys() {
-  static const std::set<std::string> keys = {
-      "hopper.outlet_width_m",
-      "hopper.half_angle_deg",
-      "liquid.bond_number",
-      "liquid.surface_tension_n_m",
-      "liquid.content",
-      "liquid.volume_ratio",
-      "seed",
-      // The numerical settings a speed-accuracy study varies (hopper tradeoff).
-      "numerics.time_step_fraction",
-      "numerics.neighbor_skin_m",
-      "material.youngs_modulus_pa",
-      "material.normal_stiffness_n_m",
-      "hopper.thickness_m",
-      "hopper.thickness_boundary",
-      "particles.count",
-      "discharge.steady_window_start",
-      "discharge.steady_window_end",
-  };
-  return keys;
-}
-
-// The schema's row of every sweepable key: whether it is whole, its choices, its alternative. A
-// key the schema lacks has no row, so it cannot be swept (and the unit tests say so).
+// The schema's row of every key a sweep axis may vary: every scalar key (a number or a choice),
+// with whether it is whole, its choices and its alternative.
 const std::map<std::string, dem::FieldDoc>& sweepable_rows() {
   static const std::map<std::string, dem::FieldDoc> rows = [] {
     std::map<std::string, dem::FieldDoc> by_key;
     for (dem::FieldDoc& doc : dem::scene_field_docs()) {
-      if (sweepable_keys().count(doc.key)) by_key.emplace(doc.key, std::move(doc));
+      if (!doc.text) by_key.emplace(doc.key, std::move(doc));
     }
     return by_key;
   }();
@@ -111,14 +87,12 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
     const auto& axis = axes[a];
     const std::string where = "axes[" + std::to_string(a) + "]";
     if (!sweepable(axis.key())) {
-      std::string allowed;
-      for (const std::string& key : sweep_axis_keys())
-        allowed += (allowed.empty() ? "" : ", ") + key;
       const auto meant = text::closest_name(axis.key(), sweep_axis_keys());
       out.errors.push_back({where + ".key", dem::quoted_for_message(axis.key()) +
                                                 " cannot be varied" +
                                                 (meant ? " (did you mean '" + *meant + "'?)" : "") +
-                                                "; one of " + allowed});
+                                                "; an axis varies a scalar key of the scene "
+                                                "schema (hopper scene-keys lists them)"});
       continue;
     }
     if (!seen.insert(axis.key()).second) {

@@ -202,24 +202,39 @@ TEST(SweepExpansionAxes, WholeSeedsGiveDistinctScenes) {
   EXPECT_NE(out.jobs[0].scene_hash, out.jobs[1].scene_hash);
 }
 
-TEST(SweepExpansionAxes, UnknownAxisKeyIsRefusedListingTheAllowedKeys) {
-  const wire::SweepExpansion out =
-      expand(spec_of(minimal_keys(), {axis("particles.density_kg_m3", {2500, 2600})}));
-  EXPECT_THAT(out.jobs, IsEmpty());
-  ASSERT_THAT(out.errors, SizeIs(1));
-  EXPECT_EQ(out.errors[0].key, "axes[0].key");
-  EXPECT_THAT(out.errors[0].message, HasSubstr("'particles.density_kg_m3'"));
-  ASSERT_THAT(wire::sweep_axis_keys(), SizeIs(16));
-  for (const std::string& key : wire::sweep_axis_keys()) {
-    EXPECT_THAT(out.errors[0].message, HasSubstr(key));
+TEST(SweepExpansionAxes, AKeyThatIsNotAScalarOfTheSchemaIsRefused) {
+  for (const char* key : {"hopper.paint_colour", "name"}) {
+    const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {axis(key, {1, 2})}));
+    EXPECT_THAT(out.jobs, IsEmpty());
+    ASSERT_THAT(out.errors, SizeIs(1));
+    EXPECT_EQ(out.errors[0].key, "axes[0].key");
+    EXPECT_THAT(out.errors[0].message,
+                HasSubstr(std::string("'") + key +
+                          "' cannot be varied; an axis varies a scalar key of the scene schema "
+                          "(hopper scene-keys lists them)"));
   }
-  EXPECT_THAT(out.errors[0].message, Not(HasSubstr("did you mean")));  // nothing close
   const wire::SweepExpansion typo =
       expand(spec_of(minimal_keys(), {axis("hopper.outlet_widht_m", {0.01})}));
   ASSERT_THAT(typo.errors, SizeIs(1));
   EXPECT_THAT(typo.errors[0].message,
               HasSubstr("'hopper.outlet_widht_m' cannot be varied (did you mean "
-                        "'hopper.outlet_width_m'?); one of "));
+                        "'hopper.outlet_width_m'?)"));
+}
+
+// Friction, density, a choice: any scalar key varies, each value reaching the resolved scene.
+TEST(SweepExpansionAxes, AnyScalarKeyOfTheSchemaIsAnAxis) {
+  const wire::SweepExpansion out = expand(
+      spec_of(minimal_keys(), {axis("material.particle_particle.friction", {0.1, 0.5}),
+                               axis("particles.density_kg_m3", {2500}), axis("fidelity", {0, 2})}));
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
+  ASSERT_THAT(out.jobs, SizeIs(4));
+  EXPECT_EQ(out.jobs[0].resolved.material.particle_particle.friction, 0.1);
+  EXPECT_EQ(out.jobs[3].resolved.material.particle_particle.friction, 0.5);
+  EXPECT_EQ(out.jobs[0].resolved.particles.density_kg_m3, 2500.0);
+  // fidelity 0 and 2 are fast and accurate: their time steps differ.
+  EXPECT_NE(out.jobs[0].resolved.numerics.time_step_fraction,
+            out.jobs[1].resolved.numerics.time_step_fraction);
+  EXPECT_NE(out.jobs[0].scene_hash, out.jobs[2].scene_hash);
 }
 
 // What an axis key is (whole, named, one of two alternatives) is read from the scene schema's
@@ -243,17 +258,16 @@ TEST(SweepExpansion, AnAxisKeysKindIsTheSchemasRow) {
   EXPECT_EQ(rows.at("hopper.outlet_width_m").alternative, "");
 }
 
-// The documented set of axis keys (service.proto, Axis.key).
-TEST(SweepExpansionAxes, AxisKeysAreTheDocumentedOnes) {
+// The axis keys are the schema's scalar keys, no second list.
+TEST(SweepExpansionAxes, AxisKeysAreTheSchemasScalarKeys) {
+  std::set<std::string> scalar;
+  for (const dem::FieldDoc& doc : dem::scene_field_docs()) {
+    if (!doc.text) scalar.insert(doc.key);
+  }
   const std::vector<std::string>& keys = wire::sweep_axis_keys();
-  EXPECT_EQ(
-      std::set<std::string>(keys.begin(), keys.end()),
-      (std::set<std::string>{"hopper.outlet_width_m", "hopper.half_angle_deg", "liquid.bond_number",
-                             "liquid.surface_tension_n_m", "liquid.content", "liquid.volume_ratio",
-                             "seed", "numerics.time_step_fraction", "numerics.neighbor_skin_m",
-                             "material.youngs_modulus_pa", "material.normal_stiffness_n_m",
-                             "hopper.thickness_m", "hopper.thickness_boundary", "particles.count",
-                             "discharge.steady_window_start", "discharge.steady_window_end"}));
+  EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()), scalar);
+  EXPECT_TRUE(scalar.count("material.particle_particle.friction"));
+  EXPECT_FALSE(scalar.count("name"));
 }
 
 // The thickness boundary is an enumerated key: its axis carries the positions of its names, 0

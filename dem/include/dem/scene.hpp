@@ -158,6 +158,7 @@ struct FieldDoc {
   std::string range;
   std::string default_value;  // "required" when there is none
   std::string description;
+  bool text = false;                 // free text (the name), not a number or a choice
   bool whole_number = false;         // an integer key, or a choice read as its position
   std::vector<std::string> choices;  // a choice key's spellings, in its enum's order
   // The key that gives the same quantity another way (a scene gives one of the two), or empty.
