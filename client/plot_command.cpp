@@ -262,13 +262,16 @@ int plot_command(const Connection& connection, std::int64_t sweep_id, const std:
 bool write_figure_files(const plot::Figure& figure, const std::filesystem::path& svg,
                         std::ostream& log, bool& say_png_note) {
   std::string error;
-  if (!plot::write_svg(figure, svg, &error)) {
+  std::filesystem::path csv = svg;
+  csv.replace_extension(".csv");
+  if (!plot::write_svg(figure, svg, &error) || !plot::write_csv(figure, csv, &error)) {
     std::cerr << "error: " << error << '\n';
     return false;
   }
   std::string note;
   const bool png = plot::write_png_if_possible(svg, &note);
-  log << "wrote " << svg.string() << (png ? " (and .png)" : "") << '\n';
+  log << "wrote " << svg.string() << (png ? " (and .png)" : "") << ", its data in "
+      << csv.filename().string() << '\n';
   if (!png && say_png_note) {
     log << "  " << note << '\n';
     say_png_note = false;

@@ -18,9 +18,9 @@ namespace hopper {
 int plot_command(const Connection& connection, std::int64_t sweep_id, const std::string& out_dir,
                  const FitChoices& choices);
 
-// Writes `figure` to `svg` and, where a converter is installed, a PNG beside it, saying so on
-// `log`; while `say_png_note` is true a missing PNG's reason is said too, once (it is then set
-// false). On failure says why on stderr and returns false.
+// Writes `figure` to `svg`, its data as CSV beside it (same name, .csv) and, where a converter is
+// installed, a PNG beside it, saying so on `log`; while `say_png_note` is true a missing PNG's
+// reason is said too, once (it is then set false). On failure says why on stderr and returns false.
 bool write_figure_files(const plot::Figure& figure, const std::filesystem::path& svg,
                         std::ostream& log, bool& say_png_note);
 

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <system_error>
 
+#include "text/number_text.hpp"
+
 namespace hopper::plot {
 namespace {
 
@@ -899,7 +901,10 @@ std::string render_svg(const Figure& figure) {
   return SvgWriter(figure).render();
 }
 
-bool write_svg(const Figure& figure, const std::filesystem::path& path, std::string* error) {
+namespace {
+
+bool write_document(const std::string& document, const std::filesystem::path& path,
+                    std::string* error) {
   std::error_code directory_error;
   if (path.has_parent_path())
     std::filesystem::create_directories(path.parent_path(), directory_error);
@@ -910,7 +915,7 @@ bool write_svg(const Figure& figure, const std::filesystem::path& path, std::str
     return false;
   }
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << render_svg(figure);
+  out << document;
   out.close();
   if (!out) {
     std::string message;
@@ -919,6 +924,42 @@ bool write_svg(const Figure& figure, const std::filesystem::path& path, std::str
     return false;
   }
   return true;
+}
+
+std::string csv_quoted(const std::string& text) {
+  std::string quoted = "\"";
+  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + '"';
+}
+
+}  // namespace
+
+bool write_svg(const Figure& figure, const std::filesystem::path& path, std::string* error) {
+  return write_document(render_svg(figure), path, error);
+}
+
+std::string render_csv(const Figure& figure) {
+  std::string csv = "series," + csv_quoted(figure.x_label) + "," + csv_quoted(figure.y_label) +
+                    "," + csv_quoted("error bar of " + figure.y_label) + "\n";
+  for (const Series& series : figure.series) {
+    const std::size_t points = std::min(series.x.size(), series.y.size());
+    const bool errors = series.y_error.size() == points;
+    for (std::size_t i = 0; i < points; ++i) {
+      if (!std::isfinite(series.x[i]) || !std::isfinite(series.y[i])) continue;
+      csv += csv_quoted(series.label) + "," + text::shortest(series.x[i]) + "," +
+             text::shortest(series.y[i]) + "," +
+             (errors && std::isfinite(series.y_error[i]) ? text::shortest(series.y_error[i]) : "") +
+             "\n";
+    }
+  }
+  for (const VerticalMarker& marker : figure.markers) {
+    csv += csv_quoted(marker.label) + "," + text::shortest(marker.x) + ",,\n";
+  }
+  return csv;
+}
+
+bool write_csv(const Figure& figure, const std::filesystem::path& path, std::string* error) {
+  return write_document(render_csv(figure), path, error);
 }
 
 bool write_png_if_possible(const std::filesystem::path& svg, std::string* note) {

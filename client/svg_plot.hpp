@@ -50,6 +50,15 @@ std::string render_svg(const Figure& figure);
 // where `error` is given, says why.
 bool write_svg(const Figure& figure, const std::filesystem::path& path, std::string* error);
 
+// The figure's data as CSV, one row per point with a finite x and y: the series' label, x and y in
+// the axes' units, and y's error bar where the series has one; a vertical marker is a row of its
+// label and x. The header names the axes as the figure labels them; text is quoted, numbers are
+// the shortest decimals that read back exactly.
+std::string render_csv(const Figure& figure);
+
+// Writes render_csv(figure) to `path`, as write_svg does.
+bool write_csv(const Figure& figure, const std::filesystem::path& path, std::string* error);
+
 // Converts `svg` to a PNG beside it (same name, extension .png) at twice the SVG's size with the
 // first of rsvg-convert or ImageMagick's convert on PATH that succeeds. Returns whether a PNG was
 // written; `note`, where given, says which converter wrote it or why none did. A missing PNG is

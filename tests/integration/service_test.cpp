@@ -482,6 +482,11 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
   const std::string rates = slurp(dir_ / "plots" / "rate-vs-outlet-width.svg");
   EXPECT_THAT(rates, HasSubstr("outlet width W_o (m)"));
   EXPECT_GE(occurrences(rates, "<circle"), 3);
+  // Each figure's data beside it: the header and one row per run's M(t) sample or width.
+  const std::string rate_rows = slurp(dir_ / "plots" / "rate-vs-outlet-width.csv");
+  EXPECT_THAT(rate_rows, ::testing::StartsWith("series,\"outlet width W_o (m)\","));
+  EXPECT_GE(occurrences(rate_rows, "\n"), 4);
+  EXPECT_THAT(plotted.out, HasSubstr("its data in rate-vs-outlet-width.csv"));
 
   // Refusals: an invalid sweep never reaches the server; a wrong token is the server's refusal.
   std::ofstream(dir_ / "bad.sweep.yaml")

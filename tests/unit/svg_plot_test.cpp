@@ -223,6 +223,33 @@ Figure rate_figure() {
   return figure;
 }
 
+// The plotted data as CSV: one row per finite point, error bars where given, markers by label.
+TEST(SvgPlotCsv, OneRowPerFinitePointWithTheAxesAsHeader) {
+  Figure figure;
+  figure.x_label = "half-angle theta (degrees)";
+  figure.y_label = "discharge rate W (kg/s)";
+  Series data;
+  data.label = "Bo = 7, \"wet\"";
+  data.x = {40, 50, 60};
+  data.y = {0.0916, std::nan(""), 0.0731};
+  data.y_error = {0.001, 0.002, 0.003};
+  figure.series.push_back(data);
+  Series line;
+  line.label = "broken line";
+  line.x = {40, 64};
+  line.y = {0.091, 0.068};
+  figure.series.push_back(line);
+  figure.markers.push_back({56.6, "theta_c 56.6"});
+  EXPECT_EQ(hopper::plot::render_csv(figure),
+            "series,\"half-angle theta (degrees)\",\"discharge rate W (kg/s)\",\"error bar of "
+            "discharge rate W (kg/s)\"\n"
+            "\"Bo = 7, \"\"wet\"\"\",40,0.0916,0.001\n"
+            "\"Bo = 7, \"\"wet\"\"\",60,0.0731,0.003\n"
+            "\"broken line\",40,0.091,\n"
+            "\"broken line\",64,0.068,\n"
+            "\"theta_c 56.6\",56.6,,\n");
+}
+
 TEST(SvgPlotDocument, IsAWellFormedStandaloneSvg) {
   Figure figure = rate_figure();
   figure.markers.push_back({0.011, "W_o = 6 d"});
