@@ -38,11 +38,11 @@ struct SweepExpansion {
   bool over_limit = false;  // an error is a limit of SweepLimits, not an invalid value
 };
 
-// The scene keys an axis may vary.
+// The scene keys an axis may vary: every scalar key of the schema (all but the free-text name).
 const std::vector<std::string>& sweep_axis_keys();
 
-// An axis carries numbers. An enumerated key's values are the positions of its names:
-// hopper.thickness_boundary 0 is periodic, 1 is walls. Empty for every other key.
+// An axis carries numbers. A choice key's values are the positions of its names in the schema
+// (hopper.thickness_boundary 0 is periodic, 1 is walls). Empty for every other key.
 const std::vector<std::string>& axis_value_names(const std::string& key);
 
 // Those names for a message: "periodic, walls".
@@ -51,11 +51,12 @@ std::string axis_value_names_text(const std::string& key);
 // The number of a name of an enumerated key; nullopt for a numeric key or an unknown name.
 std::optional<double> axis_value_of_name(const std::string& key, const std::string& name);
 
-// An axis whose values must be whole numbers: seed, particles.count and the enumerated keys.
+// An axis whose values must be whole numbers: the schema's integer keys (seed, particles.count,
+// ...) and its choice keys.
 bool whole_number_key(const std::string& key);
 
-// An axis value as a scene file writes it: the name of an enumerated key's value, a whole
-// number for seed and particles.count, the shortest exact decimal otherwise.
+// An axis value as a scene file writes it: the name of a choice key's value, a whole number for
+// an integer key, the shortest exact decimal otherwise.
 std::string axis_value_text(const std::string& key, double value);
 
 SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits& limits);
