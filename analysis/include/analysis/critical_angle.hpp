@@ -95,7 +95,8 @@ CriticalAngleOutcome estimate_critical_angle(std::span<const AngleRatePoint> poi
 // second angle is as plausible as the data allow, even if the estimate is not sought there).
 // The interval is the hull of that set. It needs no replicates (the scatter is the residuals'),
 // and on synthetic sweeps of the study's design it covers the true breakpoint 95% of the time,
-// where a bootstrap over the replicates covers 78-84% with 2-3 of them (docs/physics.md).
+// where a percentile bootstrap over three replicates covers 77% (84% with its deviations scaled
+// by sqrt(n / (n - 1)); docs/physics.md).
 struct BrokenLineAngle {
   double critical_angle_deg = 0;                // theta_c, the breakpoint
   double plateau_rate_kg_s = 0;                 // W_p
