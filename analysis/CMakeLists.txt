@@ -7,6 +7,7 @@ add_library(hopper_analysis
   src/sweep_fit.cpp
   src/prediction.cpp
   src/tradeoff.cpp
-  src/statistics.cpp)
+  src/statistics.cpp
+  src/replicates.cpp)
 target_include_directories(hopper_analysis PUBLIC include PRIVATE src)
 target_link_libraries(hopper_analysis PRIVATE Eigen3::Eigen hopper_text)

@@ -31,11 +31,36 @@ std::string counts_text(const v1::Sweep& sweep) {
   return text;
 }
 
+// Replicates by precision: how many points stand where, e.g. "points: 3 reached, 1 pending".
+std::string replicates_text(const google::protobuf::RepeatedPtrField<v1::ReplicatePoint>& points) {
+  if (points.empty()) return "";
+  std::map<std::string, int> by_outcome;
+  for (const auto& point : points) ++by_outcome[wire::replicates_outcome_name(point.outcome())];
+  std::string text = "; points: ";
+  bool first = true;
+  for (const auto& [outcome, count] : by_outcome) {
+    text += (first ? "" : ", ") + std::to_string(count) + " " + outcome;
+    first = false;
+  }
+  return text;
+}
+
+// Skipped seeds are the ones replicates by precision did not need.
 bool all_succeeded(const v1::Sweep& sweep) {
   for (const auto& c : sweep.counts()) {
-    if (c.state() != v1::SUCCEEDED && c.jobs() > 0) return false;
+    if (c.state() != v1::SUCCEEDED && c.state() != v1::SKIPPED && c.jobs() > 0) return false;
   }
   return true;
+}
+
+// A job's parameters but its seed: the name of its point under replicates by precision.
+std::string point_key(const google::protobuf::RepeatedPtrField<v1::Parameter>& parameters) {
+  std::string key;
+  for (const auto& p : parameters) {
+    if (p.key() == "seed") continue;
+    key += p.key() + '=' + text::shortest(p.value()) + ';';
+  }
+  return key;
 }
 
 }  // namespace
@@ -117,6 +142,12 @@ int submit_sweep_spec(const Connection& connection, const v1::SweepSpec& spec,
     std::cout << j.dump() << '\n';
   } else {
     std::cout << "sweep " << response.sweep_id() << ": " << response.jobs() << " jobs";
+    if (spec.has_replicates()) {
+      const int seeds = spec.replicates().max_seeds();
+      std::cout << " (" << response.jobs() / seeds << " points, up to " << seeds
+                << " seeds each; seeds beyond " << spec.replicates().min_seeds()
+                << " are held until their point needs them)";
+    }
     if (response.from_cache() > 0)
       std::cout << " (" << response.from_cache() << " reuse earlier results)";
     std::cout << (response.already_submitted() ? ", submitted before" : "") << '\n';
@@ -168,7 +199,8 @@ int watch_command(const Connection& connection, std::int64_t sweep_id) {
   const grpc::Status status = client->stub->GetSweep(client->context().get(), request, &sweep);
   if (!status.ok()) return client->report_error(status, "watch");
   display.finish();
-  std::cout << "sweep " << sweep_id << " finished: " << counts_text(sweep) << '\n';
+  std::cout << "sweep " << sweep_id << " finished: " << counts_text(sweep)
+            << replicates_text(sweep.replicate_points()) << '\n';
   return all_succeeded(sweep) ? 0 : kExitWatchedFailure;
 }
 
@@ -196,6 +228,10 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
   if (!response.results().empty()) {
     for (const auto& p : response.results(0).job().parameters()) axis_keys.push_back(p.key());
   }
+  std::map<std::string, const v1::ReplicatePoint*> points;
+  for (const auto& point : response.replicate_points()) {
+    points[point_key(point.parameters())] = &point;
+  }
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
   for (const auto& r : response.results()) {
     const v1::Job& job = r.job();
@@ -222,6 +258,15 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     row["from_cache"] = job.from_cache();
     row["scene_hash"] = job.scene_hash();
     row["error"] = job.last_error();
+    if (!points.empty()) {
+      const auto point = points.find(point_key(job.parameters()));
+      const bool known = point != points.end();
+      row["replicates"] =
+          known ? nlohmann::ordered_json(wire::replicates_outcome_name(point->second->outcome()))
+                : nlohmann::ordered_json(nullptr);
+      row["replicates_relative_ci95"] = optional_number(known && point->second->has_relative_ci95(),
+                                                        known ? point->second->relative_ci95() : 0);
+    }
     rows.push_back(std::move(row));
   }
   if (format == ResultsFormat::json) {
@@ -238,6 +283,10 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
         "bulk_density_kg_m3", "bond_number", "wall_s", "attempts", "from_cache", "scene_hash"}) {
     if (bond_number_is_an_axis && std::string_view(c) == "bond_number") continue;
     columns.push_back(c);
+  }
+  if (!points.empty()) {
+    columns.push_back("replicates");
+    columns.push_back("replicates_relative_ci95");
   }
   auto cell = [&](const nlohmann::ordered_json& row, const std::string& column) -> std::string {
     const auto& v = row[column];
@@ -275,6 +324,17 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     for (std::size_t c = 0; c < columns.size(); ++c) {
       const std::string text = cell(row, columns[c]);
       std::cout << (c ? "  " : "") << text << std::string(width[c] - text.size(), ' ');
+    }
+    std::cout << '\n';
+  }
+  if (!response.replicate_points().empty()) std::cout << "\nreplicates by precision:\n";
+  for (const auto& point : response.replicate_points()) {
+    std::cout << "  point " << point.point() << " [" << parameters_text(point.parameters())
+              << "]: " << wire::replicates_outcome_name(point.outcome()) << ", "
+              << point.seeds_ended() << " seeds ended, " << point.rates() << " with a rate";
+    if (point.has_relative_ci95()) {
+      std::cout << ", mean " << text::significant(point.mean_rate_kg_s(), 4) << " kg/s +-"
+                << text::significant(100 * point.relative_ci95(), 3) << "% (95%)";
     }
     std::cout << '\n';
   }
@@ -318,7 +378,8 @@ int sweeps_command(const Connection& connection) {
   if (!status.ok()) return client->report_error(status, "sweeps");
   for (const auto& s : response.sweeps()) {
     std::cout << s.sweep_id() << "  " << (s.name().empty() ? "-" : s.name()) << "  " << s.jobs()
-              << " jobs: " << counts_text(s) << (s.finished() ? "" : " (in progress)") << '\n';
+              << " jobs: " << counts_text(s) << replicates_text(s.replicate_points())
+              << (s.finished() ? "" : " (in progress)") << '\n';
   }
   return 0;
 }

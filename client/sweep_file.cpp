@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <map>
 #include <set>
 
 #include "scene_file.hpp"
@@ -11,8 +12,59 @@
 namespace hopper {
 namespace {
 
+// Replicates by precision, when the file gives only the target.
+constexpr int kDefaultMinSeeds = 5;
+constexpr int kDefaultMaxSeeds = 24;
+
 std::string at(const std::string& source, const YAML::Node& node) {
   return source + ":" + std::to_string(node.Mark().line + 1) + ": ";
+}
+
+// `seeds: {until_relative_ci: F, min: N, max: N}` (docs/sweeps.md): replicates by precision. The
+// ranges are the expansion's to check, on both sides of the wire.
+void read_replicates(const YAML::Node& node, const std::string& source,
+                     hopper::v1::Replicates& replicates, std::vector<std::string>& errors) {
+  replicates.set_min_seeds(kDefaultMinSeeds);
+  replicates.set_max_seeds(kDefaultMaxSeeds);
+  bool target = false;
+  for (const auto& entry : node) {
+    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("?");
+    const std::string text = entry.second.IsScalar() ? entry.second.Scalar() : std::string("?");
+    const std::string where = at(source, entry.second) + "seeds." + key + ": '" + text + "' ";
+    try {
+      if (key == "until_relative_ci") {
+        target = true;
+        replicates.set_until_relative_ci95(entry.second.as<double>());
+      } else if (key == "min") {
+        replicates.set_min_seeds(entry.second.as<int>());
+      } else if (key == "max") {
+        replicates.set_max_seeds(entry.second.as<int>());
+      } else {
+        errors.push_back(at(source, entry.first) + "seeds." + key + ": unknown key" +
+                         text::did_you_mean(key, {"until_relative_ci", "min", "max"}) +
+                         " (until_relative_ci, min, max)");
+      }
+    } catch (const YAML::Exception&) {
+      errors.push_back(where + (key == "until_relative_ci" ? "is not a number"
+                                                           : "is not a whole number of seeds"));
+    }
+  }
+  if (!target) {
+    errors.push_back(at(source, node) +
+                     "seeds.until_relative_ci: missing (the target half-width of each point's 95% "
+                     "interval, as a fraction of its mean rate: 0.02 is 2%)");
+  }
+}
+
+// The wire's name of a sweep field as the file spells it.
+std::string file_key(const std::string& wire_key) {
+  static const std::map<std::string, std::string> names = {
+      {"replicates", "seeds"},
+      {"replicates.until_relative_ci95", "seeds.until_relative_ci"},
+      {"replicates.min_seeds", "seeds.min"},
+      {"replicates.max_seeds", "seeds.max"}};
+  const auto name = names.find(wire_key);
+  return name == names.end() ? wire_key : name->second;
 }
 
 }  // namespace
@@ -111,13 +163,20 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
           }
         }
       }
+    } else if (key == "seeds" && value.IsMap()) {
+      read_replicates(value, source, *spec.mutable_replicates(), result.errors);
+    } else if (key == "seeds") {
+      result.errors.push_back(at(source, value) +
+                              "seeds: expected a mapping such as {until_relative_ci: 0.02, min: 3, "
+                              "max: 24}; a list of seeds is an axis (axes.seed: [1, 2, 3])");
     } else if (key == "name" || key == "scene" || key == "combination" || key == "axes") {
       result.errors.push_back(at(source, value) + key +
                               ": wrong kind of value (see docs/sweeps.md)");
     } else {
-      result.errors.push_back(at(source, entry.first) + key + ": unknown key" +
-                              text::did_you_mean(key, {"name", "scene", "combination", "axes"}) +
-                              " (name, scene, combination, axes)");
+      result.errors.push_back(
+          at(source, entry.first) + key + ": unknown key" +
+          text::did_you_mean(key, {"name", "scene", "combination", "axes", "seeds"}) +
+          " (name, scene, combination, axes, seeds)");
     }
   }
   if (scene_path.empty())
@@ -139,7 +198,7 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
 
   const wire::SweepExpansion expansion = wire::expand_sweep(spec, limits);
   for (const dem::FieldError& e : expansion.errors) {
-    result.errors.push_back(source + ": " + e.key + ": " + e.message);
+    result.errors.push_back(source + ": " + file_key(e.key) + ": " + e.message);
   }
   for (const dem::FieldError& w : expansion.warnings) {
     result.warnings.push_back(source + ": " + w.key + ": " + w.message);

@@ -30,15 +30,40 @@ std::string duration_text(double seconds) {
 
 }  // namespace
 
-std::string job_parameters_text(const v1::Job& job) {
+std::string parameters_text(const google::protobuf::RepeatedPtrField<v1::Parameter>& parameters) {
   std::string text;
-  for (const auto& p : job.parameters()) {
+  for (const auto& p : parameters) {
     if (!text.empty()) text += ", ";
     text += p.key();
     text += '=';
     text += parameter_text(p.key(), p.value(), 6);
   }
   return text;
+}
+
+std::string job_parameters_text(const v1::Job& job) {
+  return parameters_text(job.parameters());
+}
+
+std::string replicates_decision_text(const v1::ReplicatesDecision& decision) {
+  const v1::ReplicatePoint& point = decision.point();
+  std::string text = "point [" + parameters_text(point.parameters()) +
+                     "]: " + std::to_string(point.seeds_ended()) + " seeds ended, " +
+                     std::to_string(point.rates()) + " with a rate";
+  if (point.has_relative_ci95()) {
+    text += ", mean " + text::significant(point.mean_rate_kg_s(), 4) + " kg/s +-" +
+            text::significant(100 * point.relative_ci95(), 3) + "%";
+  }
+  text += " (target +-" + text::significant(100 * decision.target_relative_ci95(), 3) + "%): ";
+  switch (point.outcome()) {
+    case v1::REACHED:
+      return text + "target reached";
+    case v1::MAX_REACHED:
+      return text + "the maximum of seeds ended short of the target";
+    default:
+      return text + std::to_string(decision.seeds_added()) + " more seed" +
+             (decision.seeds_added() == 1 ? "" : "s");
+  }
 }
 
 WatchDisplay::WatchDisplay(std::map<std::int64_t, v1::Job> jobs, bool terminal, std::ostream& out)
@@ -57,6 +82,10 @@ std::string WatchDisplay::label(std::int64_t job_id) const {
 }
 
 void WatchDisplay::print_plain(const v1::Event& event) {
+  if (event.has_replicates()) {
+    out_ << replicates_decision_text(event.replicates()) << '\n';
+    return;
+  }
   out_ << label(event.job_id()) << ": ";
   if (event.has_transition()) {
     const auto& t = event.transition();
@@ -93,8 +122,10 @@ void WatchDisplay::on_event(const v1::Event& event) {
       permanent_line = true;
     }
     live.state = t.to();
-  } else {
+  } else if (event.has_sample()) {
     live.sample = event.sample();
+  } else {
+    permanent_line = true;
   }
   if (!terminal_) {
     print_plain(event);
@@ -134,12 +165,15 @@ std::string WatchDisplay::overall_line() const {
     line += wire::job_state_name(state);
   }
   const int running = counts.count(v1::RUNNING) ? counts.at(v1::RUNNING) : 0;
-  if (finished_runs_ > 0 && done < total) {
+  // Held seeds may never run: the ETA is of the queued and running jobs, and says so.
+  const int held = counts.count(v1::HELD) ? counts.at(v1::HELD) : 0;
+  if (finished_runs_ > 0 && done + held < total) {
     // Remaining jobs at the mean run time so far, shared among the jobs running now.
     const double mean_s = finished_wall_s_ / finished_runs_;
-    const double eta_s = mean_s * (total - done) / std::max(1, running);
+    const double eta_s = mean_s * (total - done - held) / std::max(1, running);
     line += ", ETA ";
     line += duration_text(eta_s);
+    if (held > 0) line += " before the held seeds";
   }
   return line;
 }

@@ -45,5 +45,10 @@ class WatchDisplay {
 };
 
 std::string job_parameters_text(const hopper::v1::Job& job);
+std::string parameters_text(
+    const google::protobuf::RepeatedPtrField<hopper::v1::Parameter>& parameters);
+// One line on a point of a sweep with replicates by precision: its seeds, mean rate and interval
+// against the target, and what was decided.
+std::string replicates_decision_text(const hopper::v1::ReplicatesDecision& decision);
 
 }  // namespace hopper

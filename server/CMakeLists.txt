@@ -1,6 +1,6 @@
 add_library(hopper_store sqlite.cpp job_store.cpp)
 target_include_directories(hopper_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hopper_store PUBLIC hopper_proto SQLite::SQLite3)
+target_link_libraries(hopper_store PUBLIC hopper_proto SQLite::SQLite3 PRIVATE hopper_analysis hopper_text)
 
 add_library(hopper_service tokens.cpp service.cpp store_health.cpp)
 target_include_directories(hopper_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

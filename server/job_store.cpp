@@ -16,7 +16,9 @@
 #include <tuple>
 #include <type_traits>
 
+#include "analysis/replicates.hpp"
 #include "sqlite.hpp"
+#include "text/number_text.hpp"
 #include "wire/rpc.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/scene_hash.hpp"
@@ -135,6 +137,29 @@ CREATE INDEX results_by_run ON results(run_hash, solver_version);
       R"sql(
 CREATE TABLE write_probe(id INTEGER PRIMARY KEY CHECK (id = 1), written_at REAL NOT NULL);
 )sql",
+      // 5 -> 6: replicates by precision. A point's seeds beyond its minimum wait held until its
+      // interval says whether they are needed (released to the queue) or not (skipped); each
+      // point's judgement is a row of replicate_points.
+      R"sql(
+INSERT INTO job_states VALUES ('held'), ('skipped');
+INSERT INTO job_transitions VALUES ('held', 'queued'), ('held', 'skipped'), ('held', 'cancelled');
+DROP TRIGGER jobs_inserted_queued_or_cached;
+CREATE TRIGGER jobs_inserted_queued_held_or_cached BEFORE INSERT ON jobs
+  WHEN NEW.state NOT IN ('queued', 'held', 'succeeded')
+  BEGIN SELECT RAISE(ABORT, 'a new job is queued, held or reuses a result'); END;
+ALTER TABLE jobs ADD COLUMN replicate_point INTEGER;
+CREATE INDEX jobs_by_point ON jobs(sweep_id, replicate_point, job_index);
+CREATE TABLE replicate_points(
+  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
+  point INTEGER NOT NULL CHECK (point >= 0),
+  parameters BLOB NOT NULL,
+  outcome TEXT NOT NULL CHECK (outcome IN ('pending', 'reached', 'max_reached', 'stopped')),
+  seeds_ended INTEGER NOT NULL DEFAULT 0,
+  rates INTEGER NOT NULL DEFAULT 0,
+  mean_rate_kg_s REAL,
+  relative_ci95 REAL,
+  PRIMARY KEY (sweep_id, point)) WITHOUT ROWID;
+)sql",
   };
 }
 
@@ -149,7 +174,8 @@ std::string deterministic_bytes(const google::protobuf::Message& message) {
 }
 
 JobState state_from_name(const std::string& name) {
-  for (JobState s : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
+  for (JobState s : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD,
+                     v1::HELD, v1::SKIPPED}) {
     if (name == job_state_name(s)) return s;
   }
   throw StoreError(StoreError::Code::internal, "unknown job state '" + name + "' in the database");
@@ -465,6 +491,192 @@ struct JobStore::Impl {
     transition->set_error(error);
     append_event(sweep_id, job_id, std::move(event), now);
     uncommitted.push_back({job_id, sweep_id, from, to, attempt, worker, error});
+    if (is_terminal(to) && from != v1::HELD) judge_replicates_after(job_id, sweep_id, now);
+  }
+
+  // Replicates by precision. A point is judged when none of its seeds is queued or running any
+  // more: after the transition that ended its last one, in the same transaction, so that a
+  // point's seeds are released or skipped exactly once, whatever crashes. Judging can end more
+  // seeds (a released seed that takes an earlier result); their points wait in this list, so
+  // that judging never nests.
+  struct PointToJudge {
+    std::int64_t sweep_id;
+    int point;
+    std::int64_t ended_job_id;
+  };
+  std::vector<PointToJudge> points_to_judge;
+  bool judging = false;
+
+  void judge_replicates_after(std::int64_t job_id, std::int64_t sweep_id, double now) {
+    sqlite::Statement& row = db.prepare("SELECT replicate_point FROM jobs WHERE id = ?");
+    row.bind(job_id);
+    row.step();
+    const bool replicate = !row.is_null(0);
+    const auto point = static_cast<int>(row.integer(0));
+    row.reset();
+    if (replicate) judge_points({{sweep_id, point, job_id}}, now);
+  }
+
+  void judge_points(std::vector<PointToJudge> points, double now) {
+    points_to_judge.insert(points_to_judge.end(), points.begin(), points.end());
+    if (judging) return;
+    judging = true;
+    try {
+      while (!points_to_judge.empty()) {
+        const PointToJudge next = points_to_judge.back();
+        points_to_judge.pop_back();
+        judge_point(next, now);
+      }
+    } catch (...) {
+      points_to_judge.clear();
+      judging = false;
+      throw;
+    }
+    judging = false;
+  }
+
+  void judge_point(const PointToJudge& at, double now) {
+    sqlite::Statement& judged = db.prepare(
+        "SELECT p.outcome, s.cancel_requested, s.spec FROM replicate_points p "
+        "JOIN sweeps s ON s.id = p.sweep_id WHERE p.sweep_id = ? AND p.point = ?");
+    judged.bind(at.sweep_id, at.point);
+    judged.step();
+    const bool pending = judged.text(0) == "pending";
+    const bool cancelled = judged.integer(1) != 0;
+    v1::SweepSpec spec;
+    spec.ParseFromString(judged.text(2));
+    judged.reset();
+    if (!pending || cancelled) return;
+
+    struct Held {
+      std::int64_t id;
+      std::string scene_hash, run_hash;
+      bool forced;
+    };
+    std::vector<Held> held;
+    std::vector<double> rates;
+    int ended = 0;
+    sqlite::Statement& seeds = db.prepare(
+        "SELECT jobs.state, jobs.id, jobs.scene_hash, jobs.run_hash, jobs.forced, r.summary "
+        "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id "
+        "WHERE jobs.sweep_id = ? AND jobs.replicate_point = ? ORDER BY jobs.job_index");
+    seeds.bind(at.sweep_id, at.point);
+    bool open = false;
+    while (seeds.step()) {
+      const JobState state = state_from_name(seeds.text(0));
+      if (state == v1::HELD) {
+        held.push_back({seeds.integer(1), seeds.text(2), seeds.text(3), seeds.integer(4) != 0});
+      } else if (!is_terminal(state)) {
+        open = true;
+      } else {
+        ++ended;
+        if (state == v1::SUCCEEDED) {
+          v1::RunSummary summary;
+          summary.ParseFromString(seeds.text(5));
+          // The fits leave jammed runs out by default (fit.proto); so does the interval.
+          if (summary.status() == "completed" && summary.has_discharge_rate_kg_s()) {
+            rates.push_back(summary.discharge_rate_kg_s());
+          }
+        }
+      }
+    }
+    seeds.reset();
+    if (open) return;
+
+    const v1::Replicates& asked = spec.replicates();
+    const analysis::ReplicateReview review = analysis::review_replicates(
+        rates, ended, {asked.until_relative_ci95(), asked.min_seeds(), asked.max_seeds()});
+    v1::ReplicatesOutcome outcome = v1::PENDING;
+    if (review.outcome == analysis::ReplicateOutcome::reached) {
+      outcome = v1::REACHED;
+    } else if (review.outcome == analysis::ReplicateOutcome::max_reached || held.empty()) {
+      outcome = v1::MAX_REACHED;
+    }
+    db.prepare(
+          "UPDATE replicate_points SET outcome = ?, seeds_ended = ?, rates = ?, mean_rate_kg_s = "
+          "?, relative_ci95 = ? WHERE sweep_id = ? AND point = ?")
+        .bind(wire::replicates_outcome_name(outcome), ended, static_cast<int>(rates.size()),
+              review.mean_kg_s, review.relative_half_width, at.sweep_id, at.point)
+        .run();
+    const auto released =
+        outcome == v1::PENDING
+            ? std::min<std::size_t>(held.size(), static_cast<std::size_t>(review.more_runs))
+            : 0;
+    Event event;
+    v1::ReplicatesDecision* decision = event.mutable_replicates();
+    *decision->mutable_point() = replicate_point(at.sweep_id, at.point);
+    decision->set_seeds_added(static_cast<int>(released));
+    decision->set_target_relative_ci95(asked.until_relative_ci95());
+    append_event(at.sweep_id, at.ended_job_id, std::move(event), now);
+
+    const std::string why = replicates_note(decision->point(), asked.until_relative_ci95());
+    for (std::size_t i = 0; i < held.size(); ++i) {
+      if (i < released) {
+        move(held[i].id, at.sweep_id, v1::HELD, v1::QUEUED, 0, "", "needed: " + why, now,
+             std::nullopt, /*error_is_note=*/true);
+      } else if (outcome != v1::PENDING) {
+        move(held[i].id, at.sweep_id, v1::HELD, v1::SKIPPED, 0, "", "not needed: " + why, now,
+             std::nullopt, /*error_is_note=*/true);
+      }
+    }
+    // A released seed whose scene already ran elsewhere takes that result now, as a queued job
+    // would at its lease; its point is then judged again (above).
+    for (std::size_t i = 0; i < released; ++i) {
+      if (held[i].forced) continue;
+      if (const auto reuse = reusable_result(held[i].scene_hash, held[i].run_hash)) {
+        settle_from_result(held[i].id, at.sweep_id, 0, *reuse, now);
+      }
+    }
+  }
+
+  static v1::ReplicatesOutcome replicates_outcome_of(const std::string& name) {
+    for (v1::ReplicatesOutcome o : {v1::PENDING, v1::REACHED, v1::MAX_REACHED, v1::STOPPED}) {
+      if (name == wire::replicates_outcome_name(o)) return o;
+    }
+    throw StoreError(StoreError::Code::internal,
+                     "unknown replicates outcome '" + name + "' in the database");
+  }
+  static std::string replicates_note(const v1::ReplicatePoint& point, double target) {
+    std::string note = std::to_string(point.seeds_ended()) + " seeds ended, " +
+                       std::to_string(point.rates()) + " with a rate";
+    if (point.has_relative_ci95()) {
+      note += "; the 95% interval of the mean is +-" +
+              text::significant(100 * point.relative_ci95(), 3) + "%";
+    }
+    return note + " (target +-" + text::significant(100 * target, 3) + "%)";
+  }
+
+  v1::ReplicatePoint replicate_point(std::int64_t sweep_id, int point) {
+    sqlite::Statement& row = db.prepare(
+        "SELECT point, parameters, outcome, seeds_ended, rates, mean_rate_kg_s, relative_ci95 "
+        "FROM replicate_points WHERE sweep_id = ? AND point = ?");
+    row.bind(sweep_id, point);
+    row.step();
+    v1::ReplicatePoint p = replicate_point_from_row(row);
+    row.reset();
+    return p;
+  }
+  static v1::ReplicatePoint replicate_point_from_row(const sqlite::Statement& row) {
+    v1::ReplicatePoint p;
+    Job parameters;
+    parameters.ParseFromString(row.text(1));
+    p.set_point(static_cast<int>(row.integer(0)));
+    *p.mutable_parameters() = parameters.parameters();
+    p.set_outcome(replicates_outcome_of(row.text(2)));
+    p.set_seeds_ended(static_cast<int>(row.integer(3)));
+    p.set_rates(static_cast<int>(row.integer(4)));
+    if (const auto mean = row.optional_real(5)) p.set_mean_rate_kg_s(*mean);
+    if (const auto width = row.optional_real(6)) p.set_relative_ci95(*width);
+    return p;
+  }
+  std::vector<v1::ReplicatePoint> replicate_points(std::int64_t sweep_id) {
+    std::vector<v1::ReplicatePoint> points;
+    sqlite::Statement& rows = db.prepare(
+        "SELECT point, parameters, outcome, seeds_ended, rates, mean_rate_kg_s, relative_ci95 "
+        "FROM replicate_points WHERE sweep_id = ? ORDER BY point");
+    rows.bind(sweep_id);
+    while (rows.step()) points.push_back(replicate_point_from_row(rows));
+    return points;
   }
 
   // The job a lease names, if the lease is its current one.
@@ -554,6 +766,9 @@ struct JobStore::Impl {
       count->set_jobs(jobs);
     }
     s.set_finished(terminal == s.jobs());
+    for (v1::ReplicatePoint& point : replicate_points(sweep_id)) {
+      *s.add_replicate_points() = std::move(point);
+    }
     return s;
   }
 
@@ -571,8 +786,8 @@ struct JobStore::Impl {
 
   void cancel_queued_or_flag(std::int64_t job_id, std::int64_t sweep_id, JobState state,
                              int attempts, double now) {
-    if (state == v1::QUEUED) {
-      move(job_id, sweep_id, v1::QUEUED, v1::CANCELLED, attempts, "", "cancelled by a client", now);
+    if (state == v1::QUEUED || state == v1::HELD) {
+      move(job_id, sweep_id, state, v1::CANCELLED, attempts, "", "cancelled by a client", now);
     } else if (state == v1::RUNNING) {
       db.prepare("UPDATE jobs SET cancel_requested = 1, updated_at = ? WHERE id = ?")
           .bind(now, job_id)
@@ -664,6 +879,7 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
     SubmitOutcome outcome;
     outcome.sweep_id = db.last_insert_rowid();
     outcome.jobs = static_cast<int>(jobs.size());
+    std::vector<Impl::PointToJudge> first_seeds;  // by point
     for (const wire::ExpandedJob& expanded : jobs) {
       Job parameters;
       for (const auto& [key, value] : expanded.parameters) {
@@ -672,27 +888,48 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
         p->set_value(value);
       }
       std::optional<Reuse> source;
-      if (!force) source = impl_->reusable_result(expanded.scene_hash, expanded.run_hash);
+      if (!force && !expanded.held) {
+        source = impl_->reusable_result(expanded.scene_hash, expanded.run_hash);
+      }
+      const JobState state = source ? v1::SUCCEEDED : expanded.held ? v1::HELD : v1::QUEUED;
       db.prepare(
             "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, run_hash, state, "
-            "from_cache, forced, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+            "from_cache, forced, replicate_point, created_at, updated_at) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
           .bind(outcome.sweep_id, expanded.index, sqlite::Blob{parameters.SerializeAsString()},
                 sqlite::Blob{expanded.scene.SerializeAsString()}, expanded.scene_hash,
-                expanded.run_hash, source ? "succeeded" : "queued", source.has_value(), force, now,
-                now)
+                expanded.run_hash, job_state_name(state), source.has_value(), force,
+                expanded.replicate_point, now, now)
           .run();
       const std::int64_t job_id = db.last_insert_rowid();
       if (source) {
         impl_->take_result(job_id, *source);
         ++outcome.from_cache;
       }
+      // Seeds vary slowest: the first `points` jobs are each point's first seed, and name the
+      // point by their parameters but the seed (the first).
+      if (expanded.replicate_point &&
+          static_cast<std::size_t>(*expanded.replicate_point) == first_seeds.size()) {
+        Job point_parameters = parameters;
+        point_parameters.mutable_parameters()->erase(
+            point_parameters.mutable_parameters()->begin());
+        db.prepare(
+              "INSERT INTO replicate_points(sweep_id, point, parameters, outcome) "
+              "VALUES (?, ?, ?, 'pending')")
+            .bind(outcome.sweep_id, *expanded.replicate_point,
+                  sqlite::Blob{point_parameters.SerializeAsString()})
+            .run();
+        first_seeds.push_back({outcome.sweep_id, *expanded.replicate_point, job_id});
+      }
       Event event;
       auto* transition = event.mutable_transition();
       transition->set_from(v1::JOB_STATE_UNSPECIFIED);
-      transition->set_to(source ? v1::SUCCEEDED : v1::QUEUED);
+      transition->set_to(state);
       if (source) transition->set_error(Impl::reused_result_note(*source));
       impl_->append_event(outcome.sweep_id, job_id, std::move(event), now);
     }
+    // A point whose first seeds all took earlier results is judged at once.
+    impl_->judge_points(std::move(first_seeds), now);
     return outcome;
   });
 }
@@ -771,6 +1008,13 @@ std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id) {
   });
 }
 
+std::vector<v1::ReplicatePoint> JobStore::replicate_points(std::int64_t sweep_id) {
+  return impl_->transact([&]() -> std::vector<v1::ReplicatePoint> {
+    impl_->sweep(sweep_id);  // not_found
+    return impl_->replicate_points(sweep_id);
+  });
+}
+
 std::vector<Event> JobStore::events_after(std::int64_t sweep_id, std::int64_t after_cursor,
                                           int limit) {
   auto& db = impl_->db;
@@ -815,7 +1059,7 @@ Sweep JobStore::cancel_sweep(std::int64_t sweep_id, double now) {
     std::vector<Open> open;
     sqlite::Statement& rows = db.prepare(
         "SELECT id, state, attempts FROM jobs WHERE sweep_id = ? AND state IN ('queued', "
-        "'running')");
+        "'running', 'held')");
     rows.bind(sweep_id);
     while (rows.step()) {
       open.push_back(
@@ -824,6 +1068,11 @@ Sweep JobStore::cancel_sweep(std::int64_t sweep_id, double now) {
     for (const Open& job : open) {
       impl_->cancel_queued_or_flag(job.id, sweep_id, job.state, job.attempts, now);
     }
+    db.prepare(
+          "UPDATE replicate_points SET outcome = 'stopped' WHERE sweep_id = ? AND "
+          "outcome = 'pending'")
+        .bind(sweep_id)
+        .run();
     Sweep s = impl_->sweep(sweep_id);
     return s;
   });

@@ -32,12 +32,15 @@ struct Transition {
 };
 // Every allowed change of a job's state. QUEUED -> RUNNING at a lease; QUEUED -> SUCCEEDED when a
 // queued job's scene got a result while it waited (an equal scene of another sweep ran first);
-// RUNNING -> QUEUED when a lease expires or a worker hands its job back; the rest end the job.
+// RUNNING -> QUEUED when a lease expires or a worker hands its job back; a replicate seed waits
+// HELD until its point needs it (QUEUED) or not (SKIPPED); the rest end the job.
 inline constexpr Transition kJobTransitions[] = {
     {hopper::v1::QUEUED, hopper::v1::RUNNING},    {hopper::v1::QUEUED, hopper::v1::CANCELLED},
     {hopper::v1::QUEUED, hopper::v1::SUCCEEDED},  {hopper::v1::RUNNING, hopper::v1::QUEUED},
     {hopper::v1::RUNNING, hopper::v1::SUCCEEDED}, {hopper::v1::RUNNING, hopper::v1::FAILED},
     {hopper::v1::RUNNING, hopper::v1::CANCELLED}, {hopper::v1::RUNNING, hopper::v1::DEAD},
+    {hopper::v1::HELD, hopper::v1::QUEUED},       {hopper::v1::HELD, hopper::v1::SKIPPED},
+    {hopper::v1::HELD, hopper::v1::CANCELLED},
 };
 using wire::is_terminal;
 using wire::job_state_name;
@@ -124,6 +127,8 @@ class JobStore {
   std::vector<hopper::v1::Job> list_jobs(std::int64_t sweep_id);      // not_found
   hopper::v1::Job get_job(std::int64_t job_id);                       // not_found
   std::vector<hopper::v1::JobResult> results(std::int64_t sweep_id);  // not_found
+  // A sweep with replicates by precision: where each point stands (empty for any other sweep).
+  std::vector<hopper::v1::ReplicatePoint> replicate_points(std::int64_t sweep_id);  // not_found
   // Events of the sweep with a cursor above after_cursor, oldest first, at most limit.
   std::vector<hopper::v1::Event> events_after(std::int64_t sweep_id, std::int64_t after_cursor,
                                               int limit);

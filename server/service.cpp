@@ -383,6 +383,9 @@ class Services::Client final : public v1::HopperService::Service {
     if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
     return guarded("GetResults", [&] {
       for (auto& r : s_.store.results(request->sweep_id())) *response->add_results() = std::move(r);
+      for (auto& p : s_.store.replicate_points(request->sweep_id())) {
+        *response->add_replicate_points() = std::move(p);
+      }
       return Status::OK;
     });
   }

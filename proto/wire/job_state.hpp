@@ -1,11 +1,13 @@
-// Job states as the store, the logs and the client spell them.
+// Job states, and the outcomes of replicates by precision, as the store, the logs and the client
+// spell them.
 #pragma once
 
 #include "hopper/v1/service.pb.h"
 
 namespace wire {
 
-// "queued", "running", "succeeded", "failed", "cancelled", "dead"; "unspecified" otherwise.
+// "queued", "running", "succeeded", "failed", "cancelled", "dead", "held", "skipped";
+// "unspecified" otherwise.
 inline const char* job_state_name(hopper::v1::JobState state) {
   switch (state) {
     case hopper::v1::QUEUED:
@@ -20,6 +22,10 @@ inline const char* job_state_name(hopper::v1::JobState state) {
       return "cancelled";
     case hopper::v1::DEAD:
       return "dead";
+    case hopper::v1::HELD:
+      return "held";
+    case hopper::v1::SKIPPED:
+      return "skipped";
     default:
       return "unspecified";
   }
@@ -27,7 +33,23 @@ inline const char* job_state_name(hopper::v1::JobState state) {
 
 inline bool is_terminal(hopper::v1::JobState state) {
   return state == hopper::v1::SUCCEEDED || state == hopper::v1::FAILED ||
-         state == hopper::v1::CANCELLED || state == hopper::v1::DEAD;
+         state == hopper::v1::CANCELLED || state == hopper::v1::DEAD ||
+         state == hopper::v1::SKIPPED;
+}
+
+// "pending", "reached", "max_reached", "stopped": a point of a sweep with replicates by precision,
+// as the store and the client spell it.
+inline const char* replicates_outcome_name(hopper::v1::ReplicatesOutcome outcome) {
+  switch (outcome) {
+    case hopper::v1::REACHED:
+      return "reached";
+    case hopper::v1::MAX_REACHED:
+      return "max_reached";
+    case hopper::v1::STOPPED:
+      return "stopped";
+    default:
+      return "pending";
+  }
 }
 
 }  // namespace wire

@@ -136,14 +136,50 @@ std::size_t check_axes(const hopper::v1::SweepSpec& spec, const SweepLimits& lim
       jobs *= axis.values_size();
     }
   }
-  if (jobs > static_cast<double>(limits.max_jobs)) {
-    out.errors.push_back({"axes", "the sweep expands to " + axis_value_text("", jobs) +
-                                      " jobs; this server accepts at most " +
-                                      std::to_string(limits.max_jobs)});
+  const int seeds = spec.has_replicates() ? spec.replicates().max_seeds() : 1;
+  if (jobs * seeds > static_cast<double>(limits.max_jobs)) {
+    out.errors.push_back(
+        {"axes", "the sweep expands to " + axis_value_text("", jobs * seeds) + " jobs" +
+                     (seeds > 1 ? " (" + axis_value_text("", jobs) + " points, up to " +
+                                      std::to_string(seeds) + " seeds each)"
+                                : std::string()) +
+                     "; this server accepts at most " + std::to_string(limits.max_jobs)});
     out.over_limit = true;
     return 0;
   }
   return static_cast<std::size_t>(jobs);
+}
+
+// Checks replicates by precision; false on an error.
+bool check_replicates(const hopper::v1::SweepSpec& spec, SweepExpansion& out) {
+  if (!spec.has_replicates()) return true;
+  const hopper::v1::Replicates& r = spec.replicates();
+  const std::size_t errors_before = out.errors.size();
+  if (!(r.until_relative_ci95() > 0 && r.until_relative_ci95() <= 1)) {
+    out.errors.push_back({"replicates.until_relative_ci95",
+                          text::shortest(r.until_relative_ci95()) +
+                              " is not a relative half-width; allowed (0, 1] (0.02 is 2% of the "
+                              "mean rate)"});
+  }
+  if (r.min_seeds() < 2 || r.min_seeds() > static_cast<int>(kMaxValuesPerAxis)) {
+    out.errors.push_back({"replicates.min_seeds", std::to_string(r.min_seeds()) +
+                                                      " seeds; allowed 2 to " +
+                                                      std::to_string(kMaxValuesPerAxis) +
+                                                      " (an interval needs two rates)"});
+  } else if (r.max_seeds() < r.min_seeds() || r.max_seeds() > static_cast<int>(kMaxValuesPerAxis)) {
+    out.errors.push_back({"replicates.max_seeds", std::to_string(r.max_seeds()) +
+                                                      " seeds; allowed min_seeds (" +
+                                                      std::to_string(r.min_seeds()) + ") to " +
+                                                      std::to_string(kMaxValuesPerAxis)});
+  }
+  for (const auto& axis : spec.axes()) {
+    if (axis.key() == "seed") {
+      out.errors.push_back({"replicates",
+                            "replicates by precision choose the seeds (1, 2, ...) and cannot be "
+                            "combined with a seed axis; remove one of them"});
+    }
+  }
+  return out.errors.size() == errors_before;
 }
 
 }  // namespace
@@ -192,8 +228,15 @@ const std::vector<std::string>& sweep_axis_keys() {
 
 SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits& limits) {
   SweepExpansion out;
-  const std::size_t job_count = check_axes(spec, limits, out);
-  if (job_count == 0) return out;
+  if (!check_replicates(spec, out)) return out;
+  const std::size_t point_count = check_axes(spec, limits, out);
+  if (point_count == 0) return out;
+  // Replicates by precision: every point once per seed, seeds varying slowest, so that the queue
+  // (in index order) runs each point's first seeds before anyone's later ones.
+  const bool replicates = spec.has_replicates();
+  const std::size_t seeds =
+      replicates ? static_cast<std::size_t>(spec.replicates().max_seeds()) : 1;
+  const std::size_t job_count = point_count * seeds;
 
   const dem::RawScene base = scene_to_keys(spec.base());
   const bool list = spec.combination() == hopper::v1::LIST;
@@ -213,12 +256,20 @@ SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits
     ExpandedJob job;
     job.index = static_cast<int>(index);
     dem::RawScene keys = base;
+    const std::size_t point = index % point_count;
+    if (replicates) {
+      const auto seed = static_cast<int>(index / point_count) + 1;
+      job.replicate_point = static_cast<int>(point);
+      job.held = seed > spec.replicates().min_seeds();
+      job.parameters.emplace_back("seed", seed);
+      apply(keys, "seed", seed);
+    }
     // Grid order: the last axis varies fastest.
-    std::size_t rest = index;
+    std::size_t rest = point;
     std::vector<int> position(spec.axes_size());
     for (int a = spec.axes_size() - 1; a >= 0; --a) {
       const int size = spec.axes(a).values_size();
-      position[a] = list ? static_cast<int>(index) : static_cast<int>(rest % size);
+      position[a] = list ? static_cast<int>(point) : static_cast<int>(rest % size);
       rest /= size;
     }
     for (int a = 0; a < spec.axes_size(); ++a) {

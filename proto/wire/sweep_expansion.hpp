@@ -22,6 +22,10 @@ struct ExpandedJob {
   dem::Scene resolved;
   std::string scene_hash;
   std::string run_hash;  // wire::run_hash: shared by the scenes that differ only in their window
+  // Replicates by precision (SweepSpec.replicates): the job's parameter point, from 0, and
+  // whether its seed (its first parameter) lies beyond min_seeds, so that it waits to be needed.
+  std::optional<int> replicate_point;
+  bool held = false;
 };
 
 struct SweepLimits {

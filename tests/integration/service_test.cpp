@@ -16,7 +16,9 @@
 #include <set>
 #include <sstream>
 
+#include "analysis/replicates.hpp"
 #include "service_support.hpp"
+#include "wire/job_state.hpp"
 
 namespace service_test {
 namespace {
@@ -366,6 +368,134 @@ void write_tiny_scene_file(const std::filesystem::path& path) {
          "hopper: {bin_width_m: 0.02, bin_height_m: 0.06, outlet_width_m: 0.01, "
          "half_angle_deg: 90, thickness_m: 0.005}\n"
          "fill: {max_settle_time_s: 0.5}\ndischarge: {end_mass_fraction: 0.6}\n";
+}
+
+// A point's judgement, checked against the runs themselves: its ended seeds are seeds 1..n, the
+// rest skipped; its interval is the one the rule computes from the rates of its completed runs.
+void expect_points_judged_from_their_runs(const v1::GetResultsResponse& response,
+                                          const v1::Replicates& asked) {
+  ASSERT_FALSE(response.replicate_points().empty());
+  for (const v1::ReplicatePoint& point : response.replicate_points()) {
+    std::vector<double> rates;
+    int ended = 0, skipped = 0, highest_ended_seed = 0;
+    for (const v1::JobResult& r : response.results()) {
+      bool same_point = true;
+      int seed = 0;
+      for (const auto& p : r.job().parameters()) {
+        if (p.key() == "seed") {
+          seed = static_cast<int>(p.value());
+        } else {
+          for (const auto& q : point.parameters()) {
+            if (q.key() == p.key() && q.value() != p.value()) same_point = false;
+          }
+        }
+      }
+      if (!same_point) continue;
+      if (r.job().state() == v1::SKIPPED) {
+        ++skipped;
+        EXPECT_GT(seed, highest_ended_seed) << "a skipped seed below a run one";
+        continue;
+      }
+      EXPECT_TRUE(wire::is_terminal(r.job().state())) << r.job().ShortDebugString();
+      ++ended;
+      highest_ended_seed = std::max(highest_ended_seed, seed);
+      const v1::RunSummary& summary = r.result().summary();
+      if (summary.status() == "completed" && summary.has_discharge_rate_kg_s()) {
+        rates.push_back(summary.discharge_rate_kg_s());
+      }
+    }
+    EXPECT_EQ(point.seeds_ended(), ended);
+    EXPECT_EQ(highest_ended_seed, ended);
+    EXPECT_EQ(ended + skipped, asked.max_seeds());
+    EXPECT_EQ(point.rates(), static_cast<int>(rates.size()));
+    const analysis::ReplicateReview review = analysis::review_replicates(
+        rates, ended, {asked.until_relative_ci95(), asked.min_seeds(), asked.max_seeds()});
+    EXPECT_EQ(point.outcome(), review.outcome == analysis::ReplicateOutcome::reached
+                                   ? v1::REACHED
+                                   : v1::MAX_REACHED);
+    ASSERT_EQ(point.has_relative_ci95(), review.relative_half_width.has_value());
+    if (review.relative_half_width) {
+      EXPECT_DOUBLE_EQ(point.relative_ci95(), *review.relative_half_width);
+    }
+    if (point.outcome() == v1::REACHED) {
+      EXPECT_LE(point.relative_ci95(), asked.until_relative_ci95());
+      EXPECT_GE(ended, asked.min_seeds());
+    }
+  }
+}
+
+// Replicates by precision with real processes. A target no run can meet makes each point run its
+// maximum of seeds, through a server killed mid-sweep; a loose one stops each point as soon as
+// it is met, taking the seeds the first sweep ran from its results. `watch` and `results` say
+// which happened.
+TEST_F(ServiceFixture, ReplicatesByPrecisionJudgeEveryPointAndSurviveAServerKill) {
+  start_server();
+  start_worker();
+  write_tiny_scene_file(dir_ / "base.yaml");
+  const std::string connection =
+      " --server " + address() + " --token-file " + (dir_ / "client.token").string();
+  std::ofstream(dir_ / "strict.sweep.yaml")
+      << "name: strict\nscene: base.yaml\nseeds: {until_relative_ci: 0.000001, min: 2, max: 3}\n"
+         "axes:\n  hopper.outlet_width_m: [0.01, 0.012]\n";
+  const CliOutcome submitted =
+      hopper_cli(dir_, "submit --json " + (dir_ / "strict.sweep.yaml").string() + connection);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const auto reply = nlohmann::json::parse(submitted.out);
+  EXPECT_EQ(reply["jobs"], 6);
+  const std::int64_t strict = reply["sweep_id"].get<std::int64_t>();
+  ASSERT_TRUE(eventually([&] { return count(sweep(strict), v1::SUCCEEDED) >= 1; }, 60s));
+  server_->signal(SIGKILL);
+  ASSERT_EQ(server_->wait_exit(5s), 128 + SIGKILL);
+  start_server();
+
+  const CliOutcome watched = hopper_cli(dir_, "watch " + std::to_string(strict) + connection);
+  EXPECT_EQ(watched.exit_code, 0) << watched.err;
+  EXPECT_THAT(watched.out, HasSubstr("point [hopper.outlet_width_m=0.01]: 2 seeds ended"));
+  EXPECT_THAT(watched.out,
+              HasSubstr("hopper.outlet_width_m=0.01]: held -> queued: needed: 2 seeds ended"));
+  EXPECT_THAT(watched.out, HasSubstr("the maximum of seeds ended short of the target"));
+  EXPECT_THAT(watched.out, HasSubstr("finished: 6 succeeded; points: 2 max_reached"));
+  v1::GetResultsRequest request;
+  request.set_sweep_id(strict);
+  v1::GetResultsResponse strict_results;
+  ASSERT_TRUE(client_->GetResults(call().get(), request, &strict_results).ok());
+  v1::Replicates asked;
+  asked.set_until_relative_ci95(0.000001);
+  asked.set_min_seeds(2);
+  asked.set_max_seeds(3);
+  expect_points_judged_from_their_runs(strict_results, asked);
+  for (const auto& point : strict_results.replicate_points()) {
+    EXPECT_EQ(point.outcome(), v1::MAX_REACHED);
+  }
+  const CliOutcome json =
+      hopper_cli(dir_, "results --format json " + std::to_string(strict) + connection);
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  for (const auto& row : nlohmann::json::parse(json.out)) {
+    EXPECT_EQ(row["replicates"], "max_reached");
+    EXPECT_TRUE(row["replicates_relative_ci95"].is_number());
+  }
+  const CliOutcome table = hopper_cli(dir_, "results " + std::to_string(strict) + connection);
+  EXPECT_THAT(table.out,
+              HasSubstr("replicates by precision:\n  point 0 [hopper.outlet_width_m=0.01]: "
+                        "max_reached, 3 seeds ended"));
+
+  std::ofstream(dir_ / "loose.sweep.yaml")
+      << "name: loose\nscene: base.yaml\nseeds: {until_relative_ci: 0.5, min: 2, max: 6}\n"
+         "axes:\n  hopper.outlet_width_m: [0.01, 0.012]\n";
+  const CliOutcome again =
+      hopper_cli(dir_, "submit --json " + (dir_ / "loose.sweep.yaml").string() + connection);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const auto again_reply = nlohmann::json::parse(again.out);
+  EXPECT_EQ(again_reply["jobs"], 12);
+  EXPECT_EQ(again_reply["from_cache"], 4);  // seeds 1 and 2 of both points
+  const std::int64_t loose = again_reply["sweep_id"].get<std::int64_t>();
+  ASSERT_TRUE(finished_within(loose, 120s)) << server_->log();
+  request.set_sweep_id(loose);
+  v1::GetResultsResponse loose_results;
+  ASSERT_TRUE(client_->GetResults(call().get(), request, &loose_results).ok());
+  asked.set_until_relative_ci95(0.5);
+  asked.set_max_seeds(6);
+  expect_points_judged_from_their_runs(loose_results, asked);
 }
 
 // The connection may be given before the command's name or after it, or by the environment; an

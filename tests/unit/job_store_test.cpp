@@ -224,10 +224,12 @@ class JobStoreTest : public ::testing::Test {
 // ---------------------------------------------------------------------------------------------
 // The state machine's table
 
-// Terminal states have no way out, and every state but QUEUED is reached only from another.
+// Terminal states have no way out.
 TEST(JobStoreStateMachine, TerminalStatesHaveNoOutgoingTransition) {
-  for (v1::JobState state : {v1::QUEUED, v1::RUNNING}) EXPECT_FALSE(server::is_terminal(state));
-  for (v1::JobState state : {v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
+  for (v1::JobState state : {v1::QUEUED, v1::RUNNING, v1::HELD}) {
+    EXPECT_FALSE(server::is_terminal(state));
+  }
+  for (v1::JobState state : {v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD, v1::SKIPPED}) {
     EXPECT_TRUE(server::is_terminal(state));
   }
   for (const server::Transition& t : server::kJobTransitions) {
@@ -1257,7 +1259,7 @@ TEST_F(JobStoreTest, DatabaseRefusesAnIllegalStateTransition) {
   (void)outcome;
 }
 
-// A job is born queued (or succeeded from the cache); never running.
+// A job is born queued, held (a replicate seed) or succeeded from the cache; never running.
 TEST_F(JobStoreTest, DatabaseRefusesInsertingARunningJob) {
   const auto outcome = submit("req-1", sweep_spec(1));
   store_.reset();
@@ -1266,7 +1268,7 @@ TEST_F(JobStoreTest, DatabaseRefusesInsertingARunningJob) {
       "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, state, lease_id, "
       "lease_expires_at, created_at, updated_at) VALUES (" +
       std::to_string(outcome.sweep_id) + ", 7, x'', x'', 'h', 'running', 'lease', 1, 0, 0)");
-  EXPECT_THAT(error, HasSubstr("a new job is queued or reuses a result"));
+  EXPECT_THAT(error, HasSubstr("a new job is queued, held or reuses a result"));
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM jobs"), "1");
 }
 
@@ -1286,8 +1288,15 @@ TEST_F(JobStoreTest, DatabaseTransitionsAreTheStateMachinesTable) {
   }
 }
 
-// What schema versions 5 (the write probe) and 4 (the run hashes and the discharge events) added.
+// What schema versions 6 (replicates by precision), 5 (the write probe) and 4 (the run hashes and
+// the discharge events) added.
 constexpr const char* kUndoSinceVersionThree =
+    "DROP TABLE replicate_points; DROP INDEX jobs_by_point; ALTER TABLE jobs DROP COLUMN "
+    "replicate_point; DROP TRIGGER jobs_inserted_queued_held_or_cached; CREATE TRIGGER "
+    "jobs_inserted_queued_or_cached BEFORE INSERT ON jobs WHEN NEW.state NOT IN ('queued', "
+    "'succeeded') BEGIN SELECT RAISE(ABORT, 'a new job is queued or reuses a result'); END; "
+    "DELETE FROM job_transitions WHERE from_state = 'held'; DELETE FROM job_states WHERE name IN "
+    "('held', 'skipped'); "
     "DROP TABLE write_probe; DROP INDEX jobs_by_run; ALTER TABLE jobs DROP COLUMN run_hash; DROP "
     "INDEX results_by_run; "
     "ALTER TABLE results DROP COLUMN run_hash; ALTER TABLE results DROP COLUMN discharge_events; ";
@@ -1546,6 +1555,142 @@ TEST_F(JobStoreTest, ConcurrentCallsLoseNothingAndAFailedCallUndoesOnlyItself) {
   }
   EXPECT_THAT(store().results(sweep_id), SizeIs(kJobs));
   EXPECT_EQ(store().integrity_check(), "ok");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Replicates by precision
+
+v1::SweepSpec replicates_spec(int outlets, double target, int min_seeds, int max_seeds) {
+  v1::SweepSpec spec = sweep_spec(outlets, "replicates");
+  v1::Replicates* replicates = spec.mutable_replicates();
+  replicates->set_until_relative_ci95(target);
+  replicates->set_min_seeds(min_seeds);
+  replicates->set_max_seeds(max_seeds);
+  return spec;
+}
+
+class ReplicatesTest : public JobStoreTest {
+ protected:
+  // Leases the next job and completes it with this rate; returns its id.
+  std::int64_t run_next(double rate_kg_s, double now, const std::string& status = "completed") {
+    const auto granted = lease("w1", now);
+    EXPECT_TRUE(granted);
+    if (!granted) return 0;
+    v1::RunSummary s = summary(status);
+    s.set_discharge_rate_kg_s(rate_kg_s);
+    EXPECT_EQ(store().complete(granted->lease, s, "host-w1", now, now + 1), v1::SUCCEEDED);
+    return granted->lease.job_id();
+  }
+  int decisions(std::int64_t sweep_id) {
+    int n = 0;
+    for (const v1::Event& e : store().events_after(sweep_id, 0, 10000)) n += e.has_replicates();
+    return n;
+  }
+};
+
+// Two outlet widths, seeds by precision (5% target, 2 to 4 seeds): the first point's two rates
+// 1% apart leave a 6.3% interval, so two held seeds are released; the second point's equal rates
+// reach the target at once and skip theirs. Seeds vary slowest in the job order.
+TEST_F(ReplicatesTest, HeldSeedsAreReleasedUntilTheIntervalIsNarrowEnough) {
+  const auto outcome = submit("req-1", replicates_spec(2, 0.05, 2, 4));
+  EXPECT_EQ(outcome.jobs, 8);
+  const std::vector<v1::Job> submitted = store().list_jobs(outcome.sweep_id);
+  EXPECT_THAT(states_of(submitted), ElementsAre(v1::QUEUED, v1::QUEUED, v1::QUEUED, v1::QUEUED,
+                                                v1::HELD, v1::HELD, v1::HELD, v1::HELD));
+  EXPECT_EQ(submitted[0].parameters(0).key(), "seed");
+  EXPECT_EQ(submitted[6].parameters(0).value(), 4);
+  EXPECT_EQ(submitted[6].parameters(1).value(), 0.006);
+
+  run_next(1.00, kT0 + 1);  // outlet 0.006, seed 1
+  run_next(2.00, kT0 + 2);  // outlet 0.007, seed 1
+  run_next(1.01, kT0 + 3);  // outlet 0.006, seed 2: its point is judged
+  run_next(2.00, kT0 + 4);  // outlet 0.007, seed 2: reached
+  EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)),
+              ElementsAre(v1::SUCCEEDED, v1::SUCCEEDED, v1::SUCCEEDED, v1::SUCCEEDED, v1::QUEUED,
+                          v1::SKIPPED, v1::QUEUED, v1::SKIPPED));
+  EXPECT_FALSE(store().get_sweep(outcome.sweep_id).finished());
+  run_next(1.00, kT0 + 5);
+  run_next(1.01, kT0 + 6);
+
+  open();  // what a restarted server finds
+  const v1::Sweep sweep = store().get_sweep(outcome.sweep_id);
+  EXPECT_TRUE(sweep.finished());
+  ASSERT_THAT(sweep.replicate_points(), SizeIs(2));
+  const v1::ReplicatePoint& first = sweep.replicate_points(0);
+  EXPECT_EQ(first.outcome(), v1::REACHED);
+  EXPECT_EQ(first.seeds_ended(), 4);
+  EXPECT_EQ(first.rates(), 4);
+  EXPECT_DOUBLE_EQ(first.mean_rate_kg_s(), 1.005);
+  // t(0.975, 3) = 3.18245, s = 0.0057735.
+  EXPECT_NEAR(first.relative_ci95(), 3.18245 * 0.0057735 / 2 / 1.005, 1e-6);
+  ASSERT_THAT(first.parameters(), SizeIs(1));
+  EXPECT_EQ(first.parameters(0).key(), "hopper.outlet_width_m");
+  const v1::ReplicatePoint& second = sweep.replicate_points(1);
+  EXPECT_EQ(second.outcome(), v1::REACHED);
+  EXPECT_EQ(second.seeds_ended(), 2);
+  EXPECT_EQ(second.relative_ci95(), 0);
+  EXPECT_EQ(decisions(outcome.sweep_id), 3);
+  EXPECT_THAT(store().replicate_points(outcome.sweep_id), SizeIs(2));
+  EXPECT_EQ(store().integrity_check(), "ok");
+}
+
+// A jammed run spends a seed but gives no rate; a point that cannot reach its target stops at
+// the maximum, and says so.
+TEST_F(ReplicatesTest, JammedRunsSpendSeedsAndTheMaximumEndsThePoint) {
+  const auto outcome = submit("req-1", replicates_spec(1, 0.001, 2, 3));
+  run_next(1.0, kT0 + 1);
+  run_next(1.0, kT0 + 2, "jammed");
+  EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)),
+              ElementsAre(v1::SUCCEEDED, v1::SUCCEEDED, v1::QUEUED));
+  v1::ReplicatePoint point = store().replicate_points(outcome.sweep_id).at(0);
+  EXPECT_EQ(point.outcome(), v1::PENDING);
+  EXPECT_EQ(point.seeds_ended(), 2);
+  EXPECT_EQ(point.rates(), 1);
+  EXPECT_FALSE(point.has_relative_ci95());
+  run_next(1.2, kT0 + 3);
+  point = store().replicate_points(outcome.sweep_id).at(0);
+  EXPECT_EQ(point.outcome(), v1::MAX_REACHED);
+  EXPECT_EQ(point.rates(), 2);
+  EXPECT_GT(point.relative_ci95(), 0.001);
+  EXPECT_TRUE(store().get_sweep(outcome.sweep_id).finished());
+}
+
+TEST_F(ReplicatesTest, CancellingTheSweepCancelsHeldSeedsAndStopsItsPoints) {
+  const auto outcome = submit("req-1", replicates_spec(2, 0.05, 2, 3));
+  run_next(1.0, kT0 + 1);
+  const v1::Sweep sweep = store().cancel_sweep(outcome.sweep_id, kT0 + 2);
+  EXPECT_TRUE(sweep.finished());
+  EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)),
+              ElementsAre(v1::SUCCEEDED, v1::CANCELLED, v1::CANCELLED, v1::CANCELLED, v1::CANCELLED,
+                          v1::CANCELLED));
+  for (const v1::ReplicatePoint& point : sweep.replicate_points()) {
+    EXPECT_EQ(point.outcome(), v1::STOPPED);
+  }
+}
+
+// A second sweep of the same scenes finds every result it needs at submission: its points are
+// judged there and then, released seeds take their earlier results, and no job is leased.
+TEST_F(ReplicatesTest, AnEqualSweepIsJudgedFromEarlierResultsAtSubmission) {
+  const v1::SweepSpec spec = replicates_spec(2, 0.05, 2, 4);
+  const auto first = submit("req-1", spec);
+  for (const double rate : {1.00, 2.00, 1.01, 2.00, 1.00, 1.01}) run_next(rate, kT0 + 1);
+  ASSERT_TRUE(store().get_sweep(first.sweep_id).finished());
+
+  const auto again = submit("req-2", spec, kT0 + 10);
+  EXPECT_EQ(again.from_cache, 4);  // the first seeds; the released ones take theirs as released
+  EXPECT_FALSE(lease("w2", kT0 + 11));
+  const v1::Sweep sweep = store().get_sweep(again.sweep_id);
+  EXPECT_TRUE(sweep.finished());
+  EXPECT_THAT(states_of(store().list_jobs(again.sweep_id)),
+              ElementsAre(v1::SUCCEEDED, v1::SUCCEEDED, v1::SUCCEEDED, v1::SUCCEEDED, v1::SUCCEEDED,
+                          v1::SKIPPED, v1::SUCCEEDED, v1::SKIPPED));
+  const auto before = store().replicate_points(first.sweep_id);
+  ASSERT_THAT(sweep.replicate_points(), SizeIs(2));
+  for (int p = 0; p < 2; ++p) {
+    EXPECT_EQ(sweep.replicate_points(p).outcome(), before[p].outcome());
+    EXPECT_EQ(sweep.replicate_points(p).seeds_ended(), before[p].seeds_ended());
+    EXPECT_EQ(sweep.replicate_points(p).relative_ci95(), before[p].relative_ci95());
+  }
 }
 
 }  // namespace

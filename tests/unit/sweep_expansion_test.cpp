@@ -585,4 +585,77 @@ TEST(SweepExpansionHash, IsTheSha256OfTheCanonicalText) {
   EXPECT_EQ(wire::scene_hash(scene), hex);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Replicates by precision
+
+hopper::v1::SweepSpec with_replicates(hopper::v1::SweepSpec spec, double target, int min_seeds,
+                                      int max_seeds) {
+  hopper::v1::Replicates* r = spec.mutable_replicates();
+  r->set_until_relative_ci95(target);
+  r->set_min_seeds(min_seeds);
+  r->set_max_seeds(max_seeds);
+  return spec;
+}
+
+// Every point once per seed 1..max, seeds slowest, the seed first among the parameters; the seeds
+// beyond the minimum are held, and each job knows its point.
+TEST(SweepExpansionReplicates, EveryPointRunsSeedsOneToMaxSeedsSlowest) {
+  const wire::SweepExpansion out = expand(with_replicates(
+      spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008, 0.012})}), 0.02, 2, 3));
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
+  ASSERT_THAT(out.jobs, SizeIs(6));
+  const std::vector<Parameters> expected = {{{"seed", 1}, {"hopper.outlet_width_m", 0.008}},
+                                            {{"seed", 1}, {"hopper.outlet_width_m", 0.012}},
+                                            {{"seed", 2}, {"hopper.outlet_width_m", 0.008}},
+                                            {{"seed", 2}, {"hopper.outlet_width_m", 0.012}},
+                                            {{"seed", 3}, {"hopper.outlet_width_m", 0.008}},
+                                            {{"seed", 3}, {"hopper.outlet_width_m", 0.012}}};
+  for (std::size_t i = 0; i < out.jobs.size(); ++i) {
+    const wire::ExpandedJob& job = out.jobs[i];
+    EXPECT_EQ(job.parameters, expected[i]) << "job " << i;
+    EXPECT_EQ(job.replicate_point, static_cast<int>(i % 2)) << "job " << i;
+    EXPECT_EQ(job.held, i >= 4) << "job " << i;
+    EXPECT_EQ(job.resolved.seed, static_cast<std::int64_t>(i / 2 + 1)) << "job " << i;
+  }
+  EXPECT_NE(out.jobs[0].scene_hash, out.jobs[2].scene_hash);
+  const wire::SweepExpansion plain =
+      expand(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008})}));
+  EXPECT_FALSE(plain.jobs.at(0).replicate_point);
+}
+
+TEST(SweepExpansionReplicates, ASeedAxisBesideThemIsRefused) {
+  const wire::SweepExpansion out =
+      expand(with_replicates(spec_of(minimal_keys(), {axis("seed", {1, 2})}), 0.02, 3, 10));
+  EXPECT_THAT(keys_of(out.errors), ElementsAre("replicates"));
+  EXPECT_THAT(text_of(out.errors), HasSubstr("cannot be combined with a seed axis"));
+  EXPECT_THAT(out.jobs, IsEmpty());
+}
+
+TEST(SweepExpansionReplicates, TargetAndSeedCountsOutsideTheirRangesAreNamed) {
+  const hopper::v1::SweepSpec base = spec_of(minimal_keys(), {});
+  EXPECT_THAT(keys_of(expand(with_replicates(base, 0, 3, 10)).errors),
+              ElementsAre("replicates.until_relative_ci95"));
+  EXPECT_THAT(keys_of(expand(with_replicates(base, 1.5, 3, 10)).errors),
+              ElementsAre("replicates.until_relative_ci95"));
+  const auto one_seed = expand(with_replicates(base, 0.02, 1, 10));
+  EXPECT_THAT(keys_of(one_seed.errors), ElementsAre("replicates.min_seeds"));
+  EXPECT_THAT(text_of(one_seed.errors), HasSubstr("1 seeds; allowed 2 to 1000"));
+  EXPECT_THAT(keys_of(expand(with_replicates(base, 0.02, 5, 4)).errors),
+              ElementsAre("replicates.max_seeds"));
+  EXPECT_THAT(keys_of(expand(with_replicates(base, 0.02, 5, 1001)).errors),
+              ElementsAre("replicates.max_seeds"));
+}
+
+// The server's job limit counts every seed a point may run.
+TEST(SweepExpansionReplicates, TheJobLimitCountsTheMaximumOfSeeds) {
+  wire::SweepLimits limits;
+  limits.max_jobs = 20;
+  const wire::SweepExpansion out = expand(
+      with_replicates(spec_of(minimal_keys(), {axis("hopper.outlet_width_m", {0.008, 0.012})}),
+                      0.02, 3, 11),
+      limits);
+  EXPECT_TRUE(out.over_limit);
+  EXPECT_THAT(text_of(out.errors), HasSubstr("22 jobs (2 points, up to 11 seeds each)"));
+}
+
 }  // namespace

@@ -110,4 +110,33 @@ TEST(ShippedSweeps, EverySweepFileIsValid) {
   EXPECT_GE(sweeps, 1u);
 }
 
+TEST_F(SweepFile, SeedsByPrecisionAreAMapping) {
+  const auto result = read(
+      "name: w\nscene: base.yaml\nseeds: {until_relative_ci: 0.02, max: 12}\naxes:\n"
+      "  hopper.outlet_width_m: [0.0112, 0.01344]\n");
+  ASSERT_THAT(result.errors, IsEmpty());
+  ASSERT_TRUE(result.spec->has_replicates());
+  EXPECT_EQ(result.spec->replicates().until_relative_ci95(), 0.02);
+  EXPECT_EQ(result.spec->replicates().min_seeds(), 5);  // the default
+  EXPECT_EQ(result.spec->replicates().max_seeds(), 12);
+  EXPECT_EQ(result.jobs, 24u);
+}
+
+TEST_F(SweepFile, SeedsByPrecisionProblemsAreNamedAsTheFileSpellsThem) {
+  const auto with_axis =
+      read("scene: base.yaml\nseeds: {until_relative_ci: 0.02}\naxes:\n  seed: [1, 2]\n");
+  ASSERT_THAT(with_axis.errors, ElementsAre(HasSubstr("seeds: replicates by precision")));
+  EXPECT_THAT(with_axis.errors[0], HasSubstr("cannot be combined with a seed axis"));
+  EXPECT_THAT(read("scene: base.yaml\nseeds: {until_relative_ci: 0.02, min: 1}\n").errors,
+              ElementsAre(HasSubstr("seeds.min: 1 seeds; allowed 2 to 1000")));
+  EXPECT_THAT(read("scene: base.yaml\nseeds: {min: 3}\n").errors,
+              ElementsAre(HasSubstr("seeds.until_relative_ci: missing")));
+  EXPECT_THAT(read("scene: base.yaml\nseeds: {until_relative_ci: 0.02, mx: 3}\n").errors,
+              ElementsAre(HasSubstr("seeds.mx: unknown key; did you mean 'max'?")));
+  EXPECT_THAT(read("scene: base.yaml\nseeds: {until_relative_ci: two}\n").errors,
+              ElementsAre(HasSubstr("seeds.until_relative_ci: 'two' is not a number")));
+  EXPECT_THAT(read("scene: base.yaml\nseeds: [1, 2, 3]\n").errors,
+              ElementsAre(HasSubstr("a list of seeds is an axis (axes.seed: [1, 2, 3])")));
+}
+
 }  // namespace
