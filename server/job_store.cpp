@@ -974,37 +974,60 @@ Job JobStore::get_job(std::int64_t job_id) {
   });
 }
 
+namespace {
+
+// A job joined with its result and its scene, as results() and job_result() read it.
+constexpr const char* kJobResultColumns =
+    ", r.source_job_id, r.scene_hash, r.solver_version, r.worker_host, r.attempt, "
+    "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL, jobs.scene "
+    "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id ";
+
+v1::JobResult job_result_from_row(const sqlite::Statement& row) {
+  v1::JobResult entry;
+  *entry.mutable_job() = job_from_row(row);
+  entry.mutable_scene()->ParseFromString(row.text(24));
+  if (row.integer(23) != 0) {
+    v1::Result* result = entry.mutable_result();
+    result->set_job_id(entry.job().job_id());
+    result->set_source_job_id(row.integer(15));
+    result->set_scene_hash(row.text(16));
+    result->set_solver_version(row.text(17));
+    result->set_worker_host(row.text(18));
+    result->set_attempt(static_cast<int>(row.integer(19)));
+    result->set_started_at(row.real(20));
+    result->set_finished_at(row.real(21));
+    result->mutable_summary()->ParseFromString(row.text(22));
+  }
+  return entry;
+}
+
+}  // namespace
+
 std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id) {
   auto& db = impl_->db;
   return impl_->transact([&]() -> std::vector<v1::JobResult> {
     impl_->sweep(sweep_id);  // not_found
     std::vector<v1::JobResult> out;
-    sqlite::Statement& rows =
-        db.prepare(std::string("SELECT ") + kJobColumns +
-                   ", r.source_job_id, r.scene_hash, r.solver_version, r.worker_host, r.attempt, "
-                   "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL, jobs.scene "
-                   "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id WHERE jobs.sweep_id = ? "
-                   "ORDER BY job_index");
+    sqlite::Statement& rows = db.prepare(std::string("SELECT ") + kJobColumns + kJobResultColumns +
+                                         "WHERE jobs.sweep_id = ? ORDER BY job_index");
     rows.bind(sweep_id);
-    while (rows.step()) {
-      v1::JobResult entry;
-      *entry.mutable_job() = job_from_row(rows);
-      entry.mutable_scene()->ParseFromString(rows.text(24));
-      if (rows.integer(23) != 0) {
-        v1::Result* result = entry.mutable_result();
-        result->set_job_id(entry.job().job_id());
-        result->set_source_job_id(rows.integer(15));
-        result->set_scene_hash(rows.text(16));
-        result->set_solver_version(rows.text(17));
-        result->set_worker_host(rows.text(18));
-        result->set_attempt(static_cast<int>(rows.integer(19)));
-        result->set_started_at(rows.real(20));
-        result->set_finished_at(rows.real(21));
-        result->mutable_summary()->ParseFromString(rows.text(22));
-      }
-      out.push_back(std::move(entry));
-    }
+    while (rows.step()) out.push_back(job_result_from_row(rows));
     return out;
+  });
+}
+
+v1::JobResult JobStore::job_result(std::int64_t job_id) {
+  auto& db = impl_->db;
+  return impl_->transact([&]() -> v1::JobResult {
+    sqlite::Statement& row =
+        db.prepare(std::string("SELECT ") + kJobColumns + kJobResultColumns + "WHERE jobs.id = ?");
+    row.bind(job_id);
+    if (!row.step()) {
+      throw StoreError(StoreError::Code::not_found, "no job " + std::to_string(job_id));
+    }
+    v1::JobResult entry = job_result_from_row(row);
+    row.reset();
+    return entry;
   });
 }
 

@@ -127,6 +127,7 @@ class JobStore {
   std::vector<hopper::v1::Job> list_jobs(std::int64_t sweep_id);      // not_found
   hopper::v1::Job get_job(std::int64_t job_id);                       // not_found
   std::vector<hopper::v1::JobResult> results(std::int64_t sweep_id);  // not_found
+  hopper::v1::JobResult job_result(std::int64_t job_id);              // not_found
   // A sweep with replicates by precision: where each point stands (empty for any other sweep).
   std::vector<hopper::v1::ReplicatePoint> replicate_points(std::int64_t sweep_id);  // not_found
   // Events of the sweep with a cursor above after_cursor, oldest first, at most limit.

@@ -377,6 +377,16 @@ class Services::Client final : public v1::HopperService::Service {
     });
   }
 
+  Status GetJob(ServerContext* context, const v1::GetJobRequest* request,
+                v1::JobResult* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->job_id(), "job_id"); !c.ok()) return c;
+    return guarded("GetJob", [&] {
+      *response = s_.store.job_result(request->job_id());
+      return Status::OK;
+    });
+  }
+
   Status GetResults(ServerContext* context, const v1::GetResultsRequest* request,
                     v1::GetResultsResponse* response) override {
     if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;

@@ -226,8 +226,48 @@ const std::vector<std::string>& sweep_axis_keys() {
   return keys;
 }
 
-SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits& limits) {
+namespace {
+
+// A choice axis may come by name (Axis.names): the same axis by the names' positions in the
+// schema's list. nullopt on an error (in `out`).
+std::optional<hopper::v1::SweepSpec> with_named_values(const hopper::v1::SweepSpec& spec,
+                                                       SweepExpansion& out) {
+  hopper::v1::SweepSpec numbered = spec;
+  for (int a = 0; a < numbered.axes_size(); ++a) {
+    hopper::v1::Axis& axis = *numbered.mutable_axes(a);
+    if (axis.names().empty()) continue;
+    const std::string where = "axes[" + std::to_string(a) + "].names";
+    if (axis_value_names(axis.key()).empty()) {
+      out.errors.push_back({where, dem::quoted_for_message(axis.key()) +
+                                       " is not a choice key; give its values as numbers"});
+      continue;
+    }
+    if (!axis.values().empty()) {
+      out.errors.push_back({where, "give " + axis.key() + " values or names, not both"});
+      continue;
+    }
+    for (int n = 0; n < axis.names_size(); ++n) {
+      if (const auto value = axis_value_of_name(axis.key(), axis.names(n))) {
+        axis.add_values(*value);
+      } else {
+        out.errors.push_back({where + "[" + std::to_string(n) + "]",
+                              dem::quoted_for_message(axis.names(n)) + " is not a " + axis.key() +
+                                  "; one of " + axis_value_names_text(axis.key())});
+      }
+    }
+    axis.clear_names();
+  }
+  if (!out.errors.empty()) return std::nullopt;
+  return numbered;
+}
+
+}  // namespace
+
+SweepExpansion expand_sweep(const hopper::v1::SweepSpec& named_spec, const SweepLimits& limits) {
   SweepExpansion out;
+  const std::optional<hopper::v1::SweepSpec> numbered = with_named_values(named_spec, out);
+  if (!numbered) return out;
+  const hopper::v1::SweepSpec& spec = *numbered;
   if (!check_replicates(spec, out)) return out;
   const std::size_t point_count = check_axes(spec, limits, out);
   if (point_count == 0) return out;

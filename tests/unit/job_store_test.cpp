@@ -445,6 +445,22 @@ TEST_F(JobStoreTest, LeaseHeartbeatCompleteStoresOneResult) {
 }
 
 // The job's history: created, leased by w1 (attempt 1), succeeded.
+// One job's entry is the one results() gives for it.
+TEST_F(JobStoreTest, JobResultIsTheResultsEntryOfOneJob) {
+  const auto outcome = submit("req-1", sweep_spec(2));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().complete(granted->lease, summary(), "host-w1", kT0, kT0 + 1);
+  const std::vector<v1::JobResult> all = store().results(outcome.sweep_id);
+  for (const v1::JobResult& entry : all) {
+    EXPECT_EQ(store().job_result(entry.job().job_id()).SerializeAsString(),
+              entry.SerializeAsString());
+  }
+  EXPECT_TRUE(all[0].has_result());
+  EXPECT_FALSE(all[1].has_result());
+  EXPECT_EQ(store_error([&] { store().job_result(999); }), StoreError::Code::not_found);
+}
+
 TEST_F(JobStoreTest, TransitionsAreRecordedAsEvents) {
   const auto outcome = submit("req-1", sweep_spec(1));
   const auto granted = lease("w1", kT0 + 1);

@@ -270,6 +270,39 @@ TEST(SweepExpansionAxes, AxisKeysAreTheSchemasScalarKeys) {
   EXPECT_FALSE(scalar.count("name"));
 }
 
+// A choice axis may also come by name: the same jobs as by position. Names on a numeric key, both
+// kinds at once and an unknown name are refused with the names.
+TEST(SweepExpansionAxes, AChoiceAxisMayComeByName) {
+  hopper::v1::Axis named;
+  named.set_key("hopper.thickness_boundary");
+  named.add_names("walls");
+  named.add_names("periodic");
+  const wire::SweepExpansion out = expand(spec_of(minimal_keys(), {named}));
+  ASSERT_THAT(out.errors, IsEmpty()) << text_of(out.errors);
+  ASSERT_THAT(out.jobs, SizeIs(2));
+  EXPECT_EQ(out.jobs[0].parameters, (Parameters{{"hopper.thickness_boundary", 1}}));
+  EXPECT_EQ(out.jobs[0].resolved.hopper.thickness_boundary, dem::ThicknessBoundary::walls);
+  EXPECT_EQ(out.jobs[1].scene_hash,
+            expand(spec_of(minimal_keys(), {axis("hopper.thickness_boundary", {0})}))
+                .jobs.at(0)
+                .scene_hash);
+
+  hopper::v1::Axis unknown = named;
+  unknown.set_names(1, "wall");
+  EXPECT_THAT(text_of(expand(spec_of(minimal_keys(), {unknown})).errors),
+              HasSubstr("axes[0].names[1]: 'wall' is not a hopper.thickness_boundary; one of "
+                        "periodic, walls"));
+  hopper::v1::Axis both = named;
+  both.add_values(0);
+  EXPECT_THAT(text_of(expand(spec_of(minimal_keys(), {both})).errors),
+              HasSubstr("values or names, not both"));
+  hopper::v1::Axis numeric;
+  numeric.set_key("hopper.thickness_m");
+  numeric.add_names("thin");
+  EXPECT_THAT(text_of(expand(spec_of(minimal_keys(), {numeric})).errors),
+              HasSubstr("axes[0].names: 'hopper.thickness_m' is not a choice key"));
+}
+
 // The thickness boundary is an enumerated key: its axis carries the positions of its names, 0
 // periodic and 1 walls, in dem::ThicknessBoundary's order (checked through the resolved scenes);
 // any other number is refused with the names.
