@@ -48,6 +48,7 @@ add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(worker)
 add_subdirectory(client)
+add_subdirectory(python)
 
 if(HOPPER_BUILD_TESTS)
   add_subdirectory(tests)

@@ -143,9 +143,10 @@ int submit_sweep_spec(const Connection& connection, const v1::SweepSpec& spec,
   } else {
     std::cout << "sweep " << response.sweep_id() << ": " << response.jobs() << " jobs";
     if (spec.has_replicates()) {
-      const int seeds = spec.replicates().max_seeds();
+      const v1::Replicates replicates = wire::effective_replicates(spec.replicates());
+      const int seeds = replicates.max_seeds();
       std::cout << " (" << response.jobs() / seeds << " points, up to " << seeds
-                << " seeds each; seeds beyond " << spec.replicates().min_seeds()
+                << " seeds each; seeds beyond " << replicates.min_seeds()
                 << " are held until their point needs them)";
     }
     if (response.from_cache() > 0)

@@ -12,20 +12,14 @@
 namespace hopper {
 namespace {
 
-// Replicates by precision, when the file gives only the target.
-constexpr int kDefaultMinSeeds = 5;
-constexpr int kDefaultMaxSeeds = 24;
-
 std::string at(const std::string& source, const YAML::Node& node) {
   return source + ":" + std::to_string(node.Mark().line + 1) + ": ";
 }
 
 // `seeds: {until_relative_ci: F, min: N, max: N}` (docs/sweeps.md): replicates by precision. The
-// ranges are the expansion's to check, on both sides of the wire.
+// defaults and the ranges are the expansion's, on both sides of the wire.
 void read_replicates(const YAML::Node& node, const std::string& source,
                      hopper::v1::Replicates& replicates, std::vector<std::string>& errors) {
-  replicates.set_min_seeds(kDefaultMinSeeds);
-  replicates.set_max_seeds(kDefaultMaxSeeds);
   bool target = false;
   for (const auto& entry : node) {
     const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("?");

@@ -583,7 +583,7 @@ struct JobStore::Impl {
     seeds.reset();
     if (open) return;
 
-    const v1::Replicates& asked = spec.replicates();
+    const v1::Replicates asked = wire::effective_replicates(spec.replicates());
     const analysis::ReplicateReview review = analysis::review_replicates(
         rates, ended, {asked.until_relative_ci95(), asked.min_seeds(), asked.max_seeds()});
     v1::ReplicatesOutcome outcome = v1::PENDING;

@@ -228,11 +228,14 @@ const std::vector<std::string>& sweep_axis_keys() {
 
 namespace {
 
-// A choice axis may come by name (Axis.names): the same axis by the names' positions in the
-// schema's list. nullopt on an error (in `out`).
-std::optional<hopper::v1::SweepSpec> with_named_values(const hopper::v1::SweepSpec& spec,
-                                                       SweepExpansion& out) {
+// The spec as it runs: a choice axis given by name (Axis.names) by the names' positions in the
+// schema's list, and the replicates' defaults filled in. nullopt on an error (in `out`).
+std::optional<hopper::v1::SweepSpec> normalized(const hopper::v1::SweepSpec& spec,
+                                                SweepExpansion& out) {
   hopper::v1::SweepSpec numbered = spec;
+  if (numbered.has_replicates()) {
+    *numbered.mutable_replicates() = effective_replicates(numbered.replicates());
+  }
   for (int a = 0; a < numbered.axes_size(); ++a) {
     hopper::v1::Axis& axis = *numbered.mutable_axes(a);
     if (axis.names().empty()) continue;
@@ -263,9 +266,18 @@ std::optional<hopper::v1::SweepSpec> with_named_values(const hopper::v1::SweepSp
 
 }  // namespace
 
+hopper::v1::Replicates effective_replicates(const hopper::v1::Replicates& asked) {
+  constexpr int kDefaultMinSeeds = 5;  // docs/sweeps.md: the coverage it buys
+  constexpr int kDefaultMaxSeeds = 24;
+  hopper::v1::Replicates effective = asked;
+  if (effective.min_seeds() == 0) effective.set_min_seeds(kDefaultMinSeeds);
+  if (effective.max_seeds() == 0) effective.set_max_seeds(kDefaultMaxSeeds);
+  return effective;
+}
+
 SweepExpansion expand_sweep(const hopper::v1::SweepSpec& named_spec, const SweepLimits& limits) {
   SweepExpansion out;
-  const std::optional<hopper::v1::SweepSpec> numbered = with_named_values(named_spec, out);
+  const std::optional<hopper::v1::SweepSpec> numbered = normalized(named_spec, out);
   if (!numbered) return out;
   const hopper::v1::SweepSpec& spec = *numbered;
   if (!check_replicates(spec, out)) return out;

@@ -63,6 +63,10 @@ bool whole_number_key(const std::string& key);
 // an integer key, the shortest exact decimal otherwise.
 std::string axis_value_text(const std::string& key, double value);
 
+// Replicates by precision as they run: min_seeds 5 and max_seeds 24 where the request leaves them
+// unset (0).
+hopper::v1::Replicates effective_replicates(const hopper::v1::Replicates& asked);
+
 SweepExpansion expand_sweep(const hopper::v1::SweepSpec& spec, const SweepLimits& limits);
 
 }  // namespace wire

@@ -117,7 +117,8 @@ TEST_F(SweepFile, SeedsByPrecisionAreAMapping) {
   ASSERT_THAT(result.errors, IsEmpty());
   ASSERT_TRUE(result.spec->has_replicates());
   EXPECT_EQ(result.spec->replicates().until_relative_ci95(), 0.02);
-  EXPECT_EQ(result.spec->replicates().min_seeds(), 5);  // the default
+  EXPECT_EQ(result.spec->replicates().min_seeds(), 0);  // the server's default, 5
+  EXPECT_EQ(wire::effective_replicates(result.spec->replicates()).min_seeds(), 5);
   EXPECT_EQ(result.spec->replicates().max_seeds(), 12);
   EXPECT_EQ(result.jobs, 24u);
 }
