@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "block_exp.hpp"
 #include "dem/laws/cohesion.hpp"
 #include "dem/laws/contact.hpp"
+#include "dem/laws/lip_bridge.hpp"
 #include "neighbor_list.hpp"
 #include "pair_geometry.hpp"
 #include "particle_store.hpp"
@@ -462,13 +464,14 @@ class ContactForceKernel final : public ForceKernel {
         if constexpr (Cohesion::enabled) {
           const double gap = c.distance_m - ri;
           std::uint8_t& bridge = p.wall_bridge[slots + w];
-          if (Cohesion::ruptured(cohesion_particle_wall_, gap) || c.back_face) {
+          if (Cohesion::ruptured(cohesion_particle_wall_, gap) || c.back_face ||
+              std::isinf(c.edge_curvature_1_m)) {
             bridge = 0;
           } else {
             bridge = 1;
             force_i +=
                 Cohesion::normal_force_n(cohesion_particle_wall_, gap, ri, ri, dot(vi, c.normal)) *
-                c.normal;
+                lip_bridge_factor(ri, c.edge_curvature_1_m) * c.normal;
           }
         }
       }

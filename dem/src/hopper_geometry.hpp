@@ -14,7 +14,9 @@ struct HopperGeometry {
   // Height of the top of the inclined walls, where the vertical bin starts, m.
   static double transition_height_m(const HopperSpec& h);
 
-  static std::vector<SegmentWall> segment_walls(const HopperSpec& h);
+  // The outlet's lips (the inclines' ends at the slot, and the gate's ends) have the curvature
+  // lip_curvature_1_m (SegmentWall); every other edge bridges as a face.
+  static std::vector<SegmentWall> segment_walls(const HopperSpec& h, double lip_curvature_1_m = 0);
   static std::vector<PlaneWallY> plane_walls(const HopperSpec& h);
 };
 

@@ -422,6 +422,11 @@ const std::vector<Field>& schema() {
         "liquid.min_gap_m", "m", above(0), at_most(1), Presence::derived, "d/100",
         [](Scene& s) -> double& { return s.liquid.min_gap_m; },
         "Asperity height h_min flooring the squeeze film's gap."));
+    f.push_back(real(
+        "liquid.outlet_lip_radius_m", "m", at_least(0), at_most(1), Presence::derived,
+        "a face's bridge", [](Scene& s) -> double& { return s.liquid.outlet_lip_radius_m; },
+        "Radius of curvature rho of the outlet's lips: a lip's bridge is the wall's times "
+        "sqrt(rho/(R+rho)) (Derjaguin); 0 is a sharp lip, which holds none."));
 
     f.push_back(real(
         "output.sample_interval_s", "s", above(0), at_most(100), Presence::defaulted, "0.01",
@@ -754,6 +759,10 @@ std::string canonical_scene_text(const Scene& scene) {
     // preset and one that gives the same settings are one scene, with one result.
     if (field.key == "name" || field.key == "fidelity") continue;
     if (field.key.rfind("liquid.", 0) == 0 && !scene.liquid.wet) continue;
+    // Not given, the lip bridges as a face: the scene as it was before the key, with its hash.
+    if (field.key == "liquid.outlet_lip_radius_m" && std::isinf(scene.liquid.outlet_lip_radius_m)) {
+      continue;
+    }
     std::string value;
     if (const auto* access = std::get_if<EnumAccess>(&field.access)) {
       value = field.choices.at(static_cast<std::size_t>(access->get(scene)));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "dem/laws/liquid_bridge.hpp"
@@ -84,7 +85,12 @@ SystemConfig system_config(const Scene& s, const SolverOptions& options) {
   c.domain.max_m = {0.5 * s.hopper.bin_width_m, s.hopper.thickness_m,
                     s.hopper.bin_height_m + d_max};
   c.periodic_y = s.hopper.thickness_boundary == ThicknessBoundary::periodic;
-  c.segment_walls = HopperGeometry::segment_walls(s.hopper);
+  // A sharp lip's curvature is infinite; a lip not given (an infinite radius) bridges as a face.
+  const double lip_radius_m = s.liquid.outlet_lip_radius_m;
+  const double lip_curvature_1_m = !s.liquid.wet       ? 0.0
+                                   : lip_radius_m == 0 ? std::numeric_limits<double>::infinity()
+                                                       : 1 / lip_radius_m;
+  c.segment_walls = HopperGeometry::segment_walls(s.hopper, lip_curvature_1_m);
   c.plane_walls = HopperGeometry::plane_walls(s.hopper);
   c.sink_z_m = -s.discharge.removal_depth_m;
   c.max_overlap_fraction = s.numerics.max_overlap_fraction;

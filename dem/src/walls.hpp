@@ -15,6 +15,8 @@ struct WallContactPoint {
   // acts there (nothing passes through a wall), a liquid bridge does not (docs/stability.md,
   // findings 5 and 6).
   bool back_face = false;
+  // The curvature of the edge the closest point is at, 1/m (SegmentWall); 0 on a face.
+  double edge_curvature_1_m = 0;
 };
 
 struct Segment {
@@ -22,9 +24,15 @@ struct Segment {
   double dx, dz;              // end minus start, m
   double inv_length2;         // 1/m^2
   double normal_x, normal_z;  // unit normal towards the particles' side (left of start -> end)
+  double start_edge_curvature_1_m, end_edge_curvature_1_m;
 
   explicit Segment(const SegmentWall& w)
-      : x0(w.x0_m), z0(w.z0_m), dx(w.x1_m - w.x0_m), dz(w.z1_m - w.z0_m) {
+      : x0(w.x0_m),
+        z0(w.z0_m),
+        dx(w.x1_m - w.x0_m),
+        dz(w.z1_m - w.z0_m),
+        start_edge_curvature_1_m(w.start_edge_curvature_1_m),
+        end_edge_curvature_1_m(w.end_edge_curvature_1_m) {
     const double length2 = dx * dx + dz * dz;
     inv_length2 = 1 / length2;
     const double inv_length = 1 / std::sqrt(length2);
@@ -42,9 +50,11 @@ struct Segment {
     const double cx = px - clamped * dx, cz = pz - clamped * dz;
     const double distance2 = cx * cx + cz * cz;
     const bool back_face = on_face && px * normal_x + pz * normal_z < 0;
-    if (distance2 == 0) return {{normal_x, 0, normal_z}, 0, false};
+    const double edge_curvature =
+        on_face ? 0 : (clamped == 0 ? start_edge_curvature_1_m : end_edge_curvature_1_m);
+    if (distance2 == 0) return {{normal_x, 0, normal_z}, 0, false, edge_curvature};
     const double distance = std::sqrt(distance2);
-    return {{cx / distance, 0, cz / distance}, distance, back_face};
+    return {{cx / distance, 0, cz / distance}, distance, back_face, edge_curvature};
   }
 };
 

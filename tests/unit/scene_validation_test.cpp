@@ -788,7 +788,7 @@ TEST(SceneCanonicalText, AnyChangedValueChangesTheText) {
   EXPECT_NE(base, canonical(with(minimal_hertz(), {{"hopper.thickness_boundary", "walls"}})));
 }
 
-TEST(SceneCanonicalText, DryTextHasEveryNonLiquidKeyOnceAndWetTextEveryKey) {
+TEST(SceneCanonicalText, DryTextHasEveryNonLiquidKeyOnceAndWetTextEveryKeyGiven) {
   const Keys wet_keys = with(minimal_hertz(), {{"liquid.bond_number", "1"},
                                                {"liquid.volume_ratio", "0.01"},
                                                {"liquid.viscosity_pa_s", "0"}});
@@ -798,8 +798,12 @@ TEST(SceneCanonicalText, DryTextHasEveryNonLiquidKeyOnceAndWetTextEveryKey) {
     if (doc.key == "name" || doc.key == "fidelity") continue;
     const bool liquid = doc.key.rfind("liquid.", 0) == 0;
     EXPECT_EQ(dry.find(doc.key + "=") != std::string::npos, !liquid) << doc.key;
-    EXPECT_NE(wet.find(doc.key + "="), std::string::npos) << doc.key;
+    // A lip not given bridges as a face, as every scene did before the key: no line, one hash.
+    const bool in_wet = doc.key != "liquid.outlet_lip_radius_m";
+    EXPECT_EQ(wet.find(doc.key + "=") != std::string::npos, in_wet) << doc.key;
   }
+  const std::string sharp_lip = canonical(with(wet_keys, {{"liquid.outlet_lip_radius_m", "0"}}));
+  EXPECT_NE(sharp_lip.find("liquid.outlet_lip_radius_m=0\n"), std::string::npos);
   // Derived values are resolved: the surface tension of Bo = 1 appears although not given.
   const dem::Scene scene = *scene_of(wet_keys);
   char gamma[32];

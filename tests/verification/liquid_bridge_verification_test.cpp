@@ -19,9 +19,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "dem/laws/lip_bridge.hpp"
 #include "verification_support.hpp"
 #include "wet_support.hpp"
 
@@ -564,6 +566,30 @@ TEST(WetFloorUnderside, SphereTouchingTheRimFromBelowBridgesToIt) {
       4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius) * std::pow(kInitialOverlap, 1.5);
   EXPECT_NEAR(s.particle(0).force_n.z / (pull - repulsion), 1, 1e-9);
   EXPECT_EQ(s.particle(0).force_n.x, 0);
+}
+
+// A rounded lip of radius rho holds the plane's bridge times sqrt(rho / (R + rho)) (Derjaguin,
+// laws/lip_bridge.hpp), here rho = R / 3, a factor of 1/2 exactly; a sharp lip holds none, and the
+// contact's repulsion alone is left. The face beside the lip bridges as a plane whatever the lip.
+TEST(WetFloorUnderside, ALipBridgesByItsCurvatureAndASharpLipNotAtAll) {
+  const double pull = bridge_force(sphere_wall(), kSurfaceTension, 0, kRadius);
+  const double repulsion =
+      4.0 / 3.0 * effective_youngs_modulus() * std::sqrt(kRadius) * std::pow(kInitialOverlap, 1.5);
+  const double lip_radius = kRadius / 3;
+  EXPECT_DOUBLE_EQ(dem::lip_bridge_factor(kRadius, 1 / lip_radius), 0.5);
+  for (const double curvature : {1 / lip_radius, std::numeric_limits<double>::infinity()}) {
+    dem::SystemConfig config = wet_config(time_step(), open_box());
+    config.segment_walls = {{-0.1, 0, 0, 0, 0, curvature}};  // the rim x = 0 is the lip
+    dem::ParticleSystem s(config);
+    s.add_particle({0, 0, -(kRadius - kInitialOverlap)}, {}, kRadius, kDensity);
+    s.add_particle({-0.05, 0, kRadius - kInitialOverlap}, {}, kRadius, kDensity);  // on the face
+    s.advance(0);
+    const bool sharp = std::isinf(curvature);
+    EXPECT_EQ(s.bridge_count(), sharp ? 1 : 2) << curvature;
+    const double lip_pull = sharp ? 0 : 0.5 * pull;
+    EXPECT_NEAR(s.particle(0).force_n.z / (lip_pull - repulsion), 1, 1e-9) << curvature;
+    EXPECT_NEAR(s.particle(1).force_n.z / (repulsion - pull), 1, 1e-9) << curvature;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -94,6 +95,10 @@ struct LiquidSpec {
   double volume_ratio = 0;         // V/R^3 = (4 pi / 3) V/V_p
   double viscosity_pa_s = 0;       // 0: no squeeze film
   double min_gap_m = 0;            // h_min of the squeeze film (asperity height)
+  // The radius of curvature of the outlet's lips, m, for the bridge a lip holds
+  // (laws/lip_bridge.hpp); 0 a sharp lip, which holds none; infinite (not given) a lip that
+  // bridges as the wall's face does.
+  double outlet_lip_radius_m = std::numeric_limits<double>::infinity();
 
   double bridge_volume_m3(double nominal_radius_m) const {
     return volume_ratio * nominal_radius_m * nominal_radius_m * nominal_radius_m;

@@ -20,6 +20,10 @@ namespace dem {
 // face or, past its ends, its edges. Its back face repels too, but holds no liquid bridge.
 struct SegmentWall {
   double x0_m = 0, z0_m = 0, x1_m = 0, z1_m = 0;
+  // The curvature 1/rho of the wall's edge at its start and at its end, 1/m, for the liquid bridge
+  // a particle holds to it there (laws/lip_bridge.hpp): 0 bridges as a face does; infinite is a
+  // sharp edge, which holds none.
+  double start_edge_curvature_1_m = 0, end_edge_curvature_1_m = 0;
 };
 
 // A plane y = y_m whose particles live on the side normal_y (+1 or -1) points to.
