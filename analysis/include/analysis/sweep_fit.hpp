@@ -40,7 +40,7 @@ struct SweepRun {
   bool jammed = false;        // the run ended in an arch over the outlet
   // The sweep's other varied parameters, which no fit models ("hopper.thickness_m=0.005"): the
   // fits pool runs of one condition only, so a sweep of several is not fitted.
-  std::string condition;
+  std::string condition{};
 };
 
 enum class JammedRuns { excluded, included };
