@@ -541,12 +541,17 @@ struct JobStore::Impl {
         "JOIN sweeps s ON s.id = p.sweep_id WHERE p.sweep_id = ? AND p.point = ?");
     judged.bind(at.sweep_id, at.point);
     judged.step();
-    const bool pending = judged.text(0) == "pending";
+    const v1::ReplicatesOutcome judged_outcome = replicates_outcome_of(judged.text(0));
     const bool cancelled = judged.integer(1) != 0;
     v1::SweepSpec spec;
     spec.ParseFromString(judged.text(2));
     judged.reset();
-    if (!pending || cancelled) return;
+    // A point that was decided by its rule has no seed left to end; a stopped one (its sweep
+    // cancelled) can, a seed that was running then: its figures are brought up to date below,
+    // its outcome not.
+    const bool stopped =
+        judged_outcome == v1::STOPPED || (cancelled && judged_outcome == v1::PENDING);
+    if (judged_outcome != v1::PENDING && !stopped) return;
 
     struct Held {
       std::int64_t id;
@@ -568,7 +573,7 @@ struct JobStore::Impl {
         held.push_back({seeds.integer(1), seeds.text(2), seeds.text(3), seeds.integer(4) != 0});
       } else if (!is_terminal(state)) {
         open = true;
-      } else {
+      } else if (state != v1::SKIPPED) {
         ++ended;
         if (state == v1::SUCCEEDED) {
           v1::RunSummary summary;
@@ -587,7 +592,9 @@ struct JobStore::Impl {
     const analysis::ReplicateReview review = analysis::review_replicates(
         rates, ended, {asked.until_relative_ci95(), asked.min_seeds(), asked.max_seeds()});
     v1::ReplicatesOutcome outcome = v1::PENDING;
-    if (review.outcome == analysis::ReplicateOutcome::reached) {
+    if (stopped) {
+      outcome = v1::STOPPED;
+    } else if (review.outcome == analysis::ReplicateOutcome::reached) {
       outcome = v1::REACHED;
     } else if (review.outcome == analysis::ReplicateOutcome::max_reached || held.empty()) {
       outcome = v1::MAX_REACHED;
@@ -598,6 +605,7 @@ struct JobStore::Impl {
         .bind(wire::replicates_outcome_name(outcome), ended, static_cast<int>(rates.size()),
               review.mean_kg_s, review.relative_half_width, at.sweep_id, at.point)
         .run();
+    if (stopped) return;
     const auto released =
         outcome == v1::PENDING
             ? std::min<std::size_t>(held.size(), static_cast<std::size_t>(review.more_runs))

@@ -1671,17 +1671,31 @@ TEST_F(ReplicatesTest, JammedRunsSpendSeedsAndTheMaximumEndsThePoint) {
   EXPECT_TRUE(store().get_sweep(outcome.sweep_id).finished());
 }
 
+// A seed running at the cancel ends afterwards: its stopped point counts it.
 TEST_F(ReplicatesTest, CancellingTheSweepCancelsHeldSeedsAndStopsItsPoints) {
   const auto outcome = submit("req-1", replicates_spec(2, 0.05, 2, 3));
   run_next(1.0, kT0 + 1);
-  const v1::Sweep sweep = store().cancel_sweep(outcome.sweep_id, kT0 + 2);
-  EXPECT_TRUE(sweep.finished());
-  EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)),
-              ElementsAre(v1::SUCCEEDED, v1::CANCELLED, v1::CANCELLED, v1::CANCELLED, v1::CANCELLED,
-                          v1::CANCELLED));
+  const auto running = lease("w1", kT0 + 2);  // the second point's first seed
+  ASSERT_TRUE(running);
+  const v1::Sweep sweep = store().cancel_sweep(outcome.sweep_id, kT0 + 3);
+  EXPECT_FALSE(sweep.finished());
   for (const v1::ReplicatePoint& point : sweep.replicate_points()) {
     EXPECT_EQ(point.outcome(), v1::STOPPED);
   }
+  v1::RunSummary late = summary();
+  late.set_discharge_rate_kg_s(2.0);
+  ASSERT_EQ(store().complete(running->lease, late, "host-w1", kT0 + 2, kT0 + 4), v1::SUCCEEDED);
+  EXPECT_TRUE(store().get_sweep(outcome.sweep_id).finished());
+  EXPECT_THAT(states_of(store().list_jobs(outcome.sweep_id)),
+              ElementsAre(v1::SUCCEEDED, v1::SUCCEEDED, v1::CANCELLED, v1::CANCELLED, v1::CANCELLED,
+                          v1::CANCELLED));
+  const auto points = store().replicate_points(outcome.sweep_id);
+  ASSERT_THAT(points, SizeIs(2));
+  for (const v1::ReplicatePoint& point : points) {
+    EXPECT_EQ(point.outcome(), v1::STOPPED);
+    EXPECT_EQ(point.rates(), 1) << point.point();
+  }
+  EXPECT_EQ(points[1].seeds_ended(), 3);  // its run, and the two seeds the cancel ended
 }
 
 // A second sweep of the same scenes finds every result it needs at submission: its points are
