@@ -610,14 +610,15 @@ struct JobStore::Impl {
         outcome == v1::PENDING
             ? std::min<std::size_t>(held.size(), static_cast<std::size_t>(review.more_runs))
             : 0;
+    const v1::ReplicatePoint judged_point = replicate_point(at.sweep_id, at.point);
     Event event;
     v1::ReplicatesDecision* decision = event.mutable_replicates();
-    *decision->mutable_point() = replicate_point(at.sweep_id, at.point);
+    *decision->mutable_point() = judged_point;
     decision->set_seeds_added(static_cast<int>(released));
     decision->set_target_relative_ci95(asked.until_relative_ci95());
     append_event(at.sweep_id, at.ended_job_id, std::move(event), now);
 
-    const std::string why = replicates_note(decision->point(), asked.until_relative_ci95());
+    const std::string why = replicates_note(judged_point, asked.until_relative_ci95());
     for (std::size_t i = 0; i < held.size(); ++i) {
       if (i < released) {
         move(held[i].id, at.sweep_id, v1::HELD, v1::QUEUED, 0, "", "needed: " + why, now,
