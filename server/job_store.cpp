@@ -656,15 +656,18 @@ struct JobStore::Impl {
   }
 
   v1::ReplicatePoint replicate_point(std::int64_t sweep_id, int point) {
-    sqlite::Statement& row = db.prepare(
-        "SELECT point, parameters, outcome, seeds_ended, rates, mean_rate_kg_s, relative_ci95 "
-        "FROM replicate_points WHERE sweep_id = ? AND point = ?");
+    sqlite::Statement& row =
+        db.prepare(std::string(kReplicatePointColumns) + "WHERE sweep_id = ? AND point = ?");
     row.bind(sweep_id, point);
     row.step();
     v1::ReplicatePoint p = replicate_point_from_row(row);
     row.reset();
     return p;
   }
+  // The columns replicate_point_from_row reads, in its order.
+  static constexpr const char* kReplicatePointColumns =
+      "SELECT point, parameters, outcome, seeds_ended, rates, mean_rate_kg_s, relative_ci95 "
+      "FROM replicate_points ";
   static v1::ReplicatePoint replicate_point_from_row(const sqlite::Statement& row) {
     v1::ReplicatePoint p;
     Job parameters;
@@ -680,9 +683,8 @@ struct JobStore::Impl {
   }
   std::vector<v1::ReplicatePoint> replicate_points(std::int64_t sweep_id) {
     std::vector<v1::ReplicatePoint> points;
-    sqlite::Statement& rows = db.prepare(
-        "SELECT point, parameters, outcome, seeds_ended, rates, mean_rate_kg_s, relative_ci95 "
-        "FROM replicate_points WHERE sweep_id = ? ORDER BY point");
+    sqlite::Statement& rows =
+        db.prepare(std::string(kReplicatePointColumns) + "WHERE sweep_id = ? ORDER BY point");
     rows.bind(sweep_id);
     while (rows.step()) points.push_back(replicate_point_from_row(rows));
     return points;
