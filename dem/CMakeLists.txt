@@ -11,6 +11,7 @@ add_library(hopper_dem
 )
 target_include_directories(hopper_dem PUBLIC include PRIVATE src)
 target_compile_features(hopper_dem PUBLIC cxx_std_20)
+target_compile_definitions(hopper_dem PRIVATE HOPPER_VERSION="${PROJECT_VERSION}")
 # Threads for one scene (SystemConfig::threads): OpenMP from the compiler's own runtime (libgomp).
 # SLEEF's deterministic vector exponential for the wet pair kernel (src/block_exp.hpp).
 find_package(PkgConfig REQUIRED)

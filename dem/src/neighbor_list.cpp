@@ -31,6 +31,11 @@ RenumberedPair renumber(std::int32_t old_i, std::int32_t old_j, int old_image,
 
 }  // namespace
 
+std::uint64_t next_list_build_id() {
+  static std::atomic<std::uint64_t> builds{0};
+  return ++builds;
+}
+
 NeighborListBuilder::NeighborListBuilder(const SystemConfig& config, double max_radius_m)
     : domain_(config.domain),
       periodic_y_(config.periodic_y),
@@ -193,8 +198,7 @@ void NeighborListBuilder::build(const ParticleStore& p, const Walls& walls,
                                 const NeighborList& previous,
                                 const std::vector<std::int32_t>& old_to_new,
                                 const std::vector<std::int8_t>& wrap_shift, NeighborList& list) {
-  static std::atomic<std::uint64_t> builds{0};
-  list.build_id = ++builds;
+  list.build_id = next_list_build_id();
   const std::size_t n = p.size();
   const std::size_t cell_count = cell_start_.size() - 1;
 

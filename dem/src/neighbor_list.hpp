@@ -46,6 +46,9 @@ struct NeighborList {
   std::uint64_t build_id = 0;
 };
 
+// A build id no list has had yet.
+std::uint64_t next_list_build_id();
+
 class NeighborListBuilder {
  public:
   NeighborListBuilder(const SystemConfig& config, double max_radius_m);

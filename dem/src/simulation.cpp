@@ -10,6 +10,7 @@
 #include "dem/system.hpp"
 #include "fill.hpp"
 #include "hopper_geometry.hpp"
+#include "state_io.hpp"
 #include "text/number_text.hpp"
 
 namespace dem {
@@ -108,9 +109,27 @@ struct Simulation::Engine {
   double dt;
   std::int64_t sample_steps;
   std::int64_t frame_steps;  // 0: no frames
-  double energy_limit_j = 0;
-  double cohesion_allowance_j = 0;
   double energy_reference_z_m;
+  std::int64_t health_steps;
+  double settle_energy_j;    // mean kinetic energy per particle below which the bed has settled
+  double min_settle_time_s;  // before the top layer could have fallen, a low energy means nothing
+
+  // Where the run stands between two stops of its loop: with the system and the result so far,
+  // all a checkpoint holds.
+  struct LoopState {
+    bool started = false;  // the fill is placed
+    Phase phase = Phase::fill;
+    std::int64_t phase_start_step = 0;
+    std::int64_t particle_steps = 0;
+    std::int64_t discharge_particle_steps = 0;
+    double last_exit_time_s = 0;
+    std::int64_t next_health = 0, next_sample = 0, next_frame = 0;
+    double energy_limit_j = 0;
+    double cohesion_allowance_j = 0;
+    // Wall time of the attempts before this one (a run resumed from a checkpoint), s.
+    double earlier_wall_s = 0, earlier_discharge_wall_s = 0;
+  } loop;
+  RunResult result;
 
   Engine(const Scene& s, const SolverOptions& options)
       : scene(s),
@@ -120,7 +139,19 @@ struct Simulation::Engine {
         frame_steps(s.output.vtk_interval_s > 0
                         ? std::max<std::int64_t>(1, std::llround(s.output.vtk_interval_s / dt))
                         : 0),
-        energy_reference_z_m(system.config().domain.min_m.z) {}
+        energy_reference_z_m(system.config().domain.min_m.z),
+        health_steps(s.numerics.health_check_interval_steps),
+        settle_energy_j(s.fill.settle_kinetic_energy_ratio * particle_mass_kg(s) * s.gravity_m_s2 *
+                        s.particles.diameter_m) {
+    const double fall_height_m = FillLattice(s).top_height_m(s.particles.count) -
+                                 HopperGeometry::transition_height_m(s.hopper);
+    min_settle_time_s =
+        std::sqrt(2 * std::max(fall_height_m, s.particles.diameter_m) / s.gravity_m_s2);
+  }
+
+  void start();
+  Checkpoint checkpoint(double wall_s, double discharge_wall_s) const;
+  void read_checkpoint(StateReader& in);
 
   ParticleView view(Phase phase, double time_s) const {
     return {phase,       time_s,      system.x(),  system.y(),      system.z(),
@@ -134,7 +165,7 @@ struct Simulation::Engine {
   std::optional<HealthIssue> check_energy() const {
     const double energy =
         system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m);
-    if (energy <= energy_limit_j) return std::nullopt;
+    if (energy <= loop.energy_limit_j) return std::nullopt;
     std::size_t fastest = 0;
     double fastest_speed2 = -1;
     for (std::size_t i = 0; i < system.size(); ++i) {
@@ -144,7 +175,7 @@ struct Simulation::Engine {
     }
     return HealthIssue{system.steps_taken(), system.ids()[fastest],
                        "kinetic + potential energy " + text::significant(energy, 4) +
-                           " J exceeds the limit " + text::significant(energy_limit_j, 4) +
+                           " J exceeds the limit " + text::significant(loop.energy_limit_j, 4) +
                            " J, 105% of the phase's initial energy plus what bridges could add "
                            "(fastest particle " +
                            text::significant(std::sqrt(fastest_speed2), 4) + " m/s)"};
@@ -192,12 +223,169 @@ RunResult Simulation::run(RunObserver* observer) {
   return engine_->run(observer);
 }
 
-RunResult Simulation::Engine::run(RunObserver* observer) {
-  RunResult result;
-  result.time_step_s = dt;
-  result.threads = system.config().threads;
-  const auto run_start = Clock::now();
+const char* solver_version() {
+  return HOPPER_VERSION;
+}
 
+namespace {
+
+constexpr char kCheckpointMagic[8] = {'H', 'O', 'P', 'P', 'E', 'R', 'C', 'P'};
+constexpr std::uint32_t kCheckpointFormat = 1;
+constexpr std::uint32_t kByteOrderMark = 0x01020304;
+
+std::uint64_t scene_fingerprint(const Scene& scene) {
+  return fnv1a_64(canonical_scene_text(scene));
+}
+
+}  // namespace
+
+// The header says whose state follows (format, byte order, solver, scene, thread count) and the
+// payload's checksum, so that a reader refuses what it cannot continue before it reads a value.
+Checkpoint Simulation::Engine::checkpoint(double wall_s, double discharge_wall_s) const {
+  StateWriter payload;
+  payload.value(loop.phase);
+  payload.value(loop.phase_start_step);
+  payload.value(loop.particle_steps);
+  payload.value(loop.discharge_particle_steps);
+  payload.value(loop.last_exit_time_s);
+  payload.value(loop.next_health);
+  payload.value(loop.next_sample);
+  payload.value(loop.next_frame);
+  payload.value(loop.energy_limit_j);
+  payload.value(loop.cohesion_allowance_j);
+  payload.value(wall_s);
+  payload.value(discharge_wall_s);
+  const RunResult& r = result;
+  payload.value(r.particles);
+  payload.value(r.filled_mass_kg);
+  payload.value(r.fill_steps);
+  payload.value(r.fill_time_s);
+  payload.flag(r.settled);
+  payload.value(r.bulk_density_kg_m3);
+  payload.value(r.settled_mean_overlap_fraction);
+  payload.value(r.settled_max_overlap_fraction);
+  payload.value(r.bridges_at_gate_opening);
+  payload.value(r.max_bridges);
+  payload.value(r.discharged_mass_kg);
+  payload.value(r.discharged_particles);
+  payload.vector(r.exit_times_s);
+  payload.vector(r.exit_masses_kg);
+  payload.vector(r.samples);
+  system.write_state(payload);
+
+  StateWriter header;
+  header.bytes().append(kCheckpointMagic, sizeof kCheckpointMagic);
+  header.value(kCheckpointFormat);
+  header.value(kByteOrderMark);
+  header.text(solver_version());
+  header.value(scene_fingerprint(scene));
+  header.value<std::int32_t>(system.config().threads);
+  header.value(fnv1a_64(payload.bytes()));
+  Checkpoint c;
+  c.phase = loop.phase;
+  c.step = system.steps_taken();
+  c.time_s = static_cast<double>(c.step - loop.phase_start_step) * dt;
+  c.bytes = std::move(header.bytes());
+  c.bytes += payload.bytes();
+  return c;
+}
+
+void Simulation::Engine::read_checkpoint(StateReader& in) {
+  loop.started = true;
+  loop.phase = in.value<Phase>();
+  if (loop.phase != Phase::fill && loop.phase != Phase::discharge) {
+    throw CorruptState("the phase is neither fill nor discharge");
+  }
+  loop.phase_start_step = in.value<std::int64_t>();
+  loop.particle_steps = in.value<std::int64_t>();
+  loop.discharge_particle_steps = in.value<std::int64_t>();
+  loop.last_exit_time_s = in.value<double>();
+  loop.next_health = in.value<std::int64_t>();
+  loop.next_sample = in.value<std::int64_t>();
+  loop.next_frame = in.value<std::int64_t>();
+  loop.energy_limit_j = in.value<double>();
+  loop.cohesion_allowance_j = in.value<double>();
+  loop.earlier_wall_s = in.value<double>();
+  loop.earlier_discharge_wall_s = in.value<double>();
+  RunResult& r = result;
+  r.particles = in.value<std::int64_t>();
+  r.filled_mass_kg = in.value<double>();
+  r.fill_steps = in.value<std::int64_t>();
+  r.fill_time_s = in.value<double>();
+  r.settled = in.flag();
+  r.bulk_density_kg_m3 = in.value<double>();
+  r.settled_mean_overlap_fraction = in.value<double>();
+  r.settled_max_overlap_fraction = in.value<double>();
+  r.bridges_at_gate_opening = in.value<std::int64_t>();
+  r.max_bridges = in.value<std::int64_t>();
+  r.discharged_mass_kg = in.value<double>();
+  r.discharged_particles = in.value<std::int64_t>();
+  in.vector(r.exit_times_s);
+  in.vector(r.exit_masses_kg);
+  in.vector(r.samples);
+  if (r.exit_masses_kg.size() != r.exit_times_s.size() ||
+      static_cast<std::int64_t>(r.exit_times_s.size()) != r.discharged_particles) {
+    throw CorruptState("the discharge record's lengths disagree");
+  }
+  system.read_state(in);
+  const std::int64_t step = system.steps_taken();
+  // The loop's next stops lie ahead of the step it stopped at, within one interval of each.
+  const bool stops_ahead =
+      step > 0 && loop.next_health > step && loop.next_health <= step + health_steps &&
+      loop.next_sample > step && loop.next_sample <= step + sample_steps &&
+      (frame_steps == 0 || (loop.next_frame > step && loop.next_frame <= step + frame_steps)) &&
+      loop.phase_start_step >= 0 && loop.phase_start_step <= step;
+  if (!stops_ahead) throw CorruptState("the loop's next stops are not ahead of its step");
+  if (in.remaining() != 0) throw CorruptState("bytes follow the state");
+}
+
+std::optional<std::string> Simulation::restore(std::string_view bytes) {
+  try {
+    StateReader in(bytes);
+    std::string magic(sizeof kCheckpointMagic, '\0');
+    for (char& c : magic) c = in.value<char>();
+    if (magic != std::string_view(kCheckpointMagic, sizeof kCheckpointMagic)) {
+      return "not a hopper checkpoint";
+    }
+    if (const auto format = in.value<std::uint32_t>(); format != kCheckpointFormat) {
+      return "checkpoint format " + std::to_string(format) + ", this solver reads format " +
+             std::to_string(kCheckpointFormat);
+    }
+    if (in.value<std::uint32_t>() != kByteOrderMark) {
+      return "the checkpoint was written on a host of the other byte order";
+    }
+    if (const std::string version = in.text(); version != solver_version()) {
+      return "the checkpoint was written by solver " + quoted_for_message(version) +
+             ", this is solver " + solver_version();
+    }
+    const Scene& scene = engine_->scene;
+    if (in.value<std::uint64_t>() != scene_fingerprint(scene)) {
+      return std::string("the checkpoint belongs to another scene");
+    }
+    const int threads = engine_->system.config().threads;
+    if (const auto written = in.value<std::int32_t>(); written != threads) {
+      return "the checkpoint was written by a run on " + std::to_string(written) +
+             " threads, this run has " + std::to_string(threads) +
+             " (the bits depend on the count)";
+    }
+    const auto checksum = in.value<std::uint64_t>();
+    const std::string_view payload = bytes.substr(bytes.size() - in.remaining());
+    if (fnv1a_64(payload) != checksum) return std::string("the checkpoint is corrupt (checksum)");
+    // A fresh engine takes the state, so a refusal half-way leaves this one as it was.
+    auto restored = std::make_unique<Engine>(
+        scene,
+        SolverOptions{.vector_width = engine_->system.config().vector_width, .threads = threads});
+    StateReader state(payload);
+    restored->read_checkpoint(state);
+    engine_ = std::move(restored);
+    return std::nullopt;
+  } catch (const CorruptState& e) {
+    return std::string("the checkpoint is corrupt: ") + e.what();
+  }
+}
+
+// Places the fill and sets the loop's first stops and the energy bound of the fill.
+void Simulation::Engine::start() {
   const FillLattice lattice(scene);
   for (const PlacedParticle& p : lattice.place()) {
     system.add_particle(p.position_m, {}, p.radius_m, scene.particles.density_kg_m3);
@@ -218,43 +406,43 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       const LiquidBridge::Params bridge{liquid.surface_tension_n_m, coefficients, 0};
       largest_bridge_force = std::max(largest_bridge_force, LiquidBridge::force_n(bridge, 0, r));
     }
-    cohesion_allowance_j = 6.0 * static_cast<double>(system.size()) * largest_bridge_force *
-                           scene.numerics.max_overlap_fraction * 2 * r;
+    loop.cohesion_allowance_j = 6.0 * static_cast<double>(system.size()) * largest_bridge_force *
+                                scene.numerics.max_overlap_fraction * 2 * r;
   }
-  energy_limit_j = 1.05 * system.potential_energy_j(energy_reference_z_m) + cohesion_allowance_j;
+  loop.energy_limit_j =
+      1.05 * system.potential_energy_j(energy_reference_z_m) + loop.cohesion_allowance_j;
+  loop.next_health = health_steps;
+  loop.next_sample = sample_steps;
+  loop.next_frame = frame_steps;
+  loop.started = true;
+}
 
-  const double g = scene.gravity_m_s2;
-  const double d = scene.particles.diameter_m;
-  const double settle_energy_j =
-      scene.fill.settle_kinetic_energy_ratio * particle_mass_kg(scene) * g * d;
-  // Before the top layer could have fallen to the bottom, a low kinetic energy means nothing.
-  const double fall_height_m = lattice.top_height_m(scene.particles.count) -
-                               HopperGeometry::transition_height_m(scene.hopper);
-  const double min_settle_time_s = std::sqrt(2 * std::max(fall_height_m, d) / g);
-  const std::int64_t health_steps = scene.numerics.health_check_interval_steps;
-
-  Phase phase = Phase::fill;
-  std::int64_t phase_start_step = 0;
-  std::int64_t particle_steps = 0;
-  std::int64_t discharge_particle_steps = 0;
-  Clock::time_point discharge_start;
-  double last_exit_time_s = 0;
-  std::int64_t next_health = health_steps;
-  std::int64_t next_sample = sample_steps;
-  std::int64_t next_frame = frame_steps;
+RunResult Simulation::Engine::run(RunObserver* observer) {
+  result.time_step_s = dt;
+  result.threads = system.config().threads;
+  const auto run_start = Clock::now();
+  const bool resumed = loop.started;
+  if (!resumed) start();
+  LoopState& l = loop;
+  // A resumed discharge counts its wall time from here, on top of the earlier attempts'.
+  Clock::time_point discharge_start = run_start;
+  auto wall_s = [&] { return l.earlier_wall_s + seconds_since(run_start); };
+  auto discharge_wall_s = [&] {
+    return l.earlier_discharge_wall_s + seconds_since(discharge_start);
+  };
   auto last_report = Clock::now();
-  std::int64_t last_report_particle_steps = 0;
+  std::int64_t last_report_particle_steps = l.particle_steps;
 
   auto finish = [&](RunStatus status, EndReason reason) {
     result.status = status;
     result.end_reason = reason;
-    result.wall_s = seconds_since(run_start);
-    result.particle_steps_per_s = particle_steps / std::max(result.wall_s, 1e-9);
-    if (phase == Phase::discharge) {
-      result.discharge_wall_s = seconds_since(discharge_start);
+    result.wall_s = wall_s();
+    result.particle_steps_per_s = l.particle_steps / std::max(result.wall_s, 1e-9);
+    if (l.phase == Phase::discharge) {
+      result.discharge_wall_s = discharge_wall_s();
       result.discharge_particle_steps_per_s =
-          discharge_particle_steps / std::max(result.discharge_wall_s, 1e-9);
-      result.discharge_steps = system.steps_taken() - phase_start_step;
+          l.discharge_particle_steps / std::max(result.discharge_wall_s, 1e-9);
+      result.discharge_steps = system.steps_taken() - l.phase_start_step;
       result.discharge_time_s = static_cast<double>(result.discharge_steps) * dt;
     } else {
       result.fill_steps = system.steps_taken();
@@ -265,28 +453,34 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
     return result;
   };
 
-  if (observer && frame_steps > 0) observer->on_frame(view(phase, 0));
+  if (observer && frame_steps > 0 && !resumed) observer->on_frame(view(l.phase, 0));
   while (true) {
     const std::int64_t now = system.steps_taken();
-    std::int64_t target = std::min(next_health, next_sample);
-    if (frame_steps > 0) target = std::min(target, next_frame);
+    // Every stop of the loop is a state a run can continue from; the first, before any step,
+    // has no forces yet and nothing worth keeping.
+    if (observer && now > 0 && observer->checkpoint_requested()) {
+      observer->on_checkpoint(
+          checkpoint(wall_s(), l.phase == Phase::discharge ? discharge_wall_s() : 0));
+    }
+    std::int64_t target = std::min(l.next_health, l.next_sample);
+    if (frame_steps > 0) target = std::min(target, l.next_frame);
     const auto live = static_cast<std::int64_t>(system.size());
     system.advance(target - now);
-    particle_steps += live * (target - now);
-    if (phase == Phase::discharge) discharge_particle_steps += live * (target - now);
-    const double phase_time_s = static_cast<double>(target - phase_start_step) * dt;
+    l.particle_steps += live * (target - now);
+    if (l.phase == Phase::discharge) l.discharge_particle_steps += live * (target - now);
+    const double phase_time_s = static_cast<double>(target - l.phase_start_step) * dt;
 
     for (const Exit& e : system.take_exits()) {
-      const double t = static_cast<double>(e.step - phase_start_step) * dt;
+      const double t = static_cast<double>(e.step - l.phase_start_step) * dt;
       result.exit_times_s.push_back(t);
       result.exit_masses_kg.push_back(e.mass_kg);
       result.discharged_mass_kg += e.mass_kg;
-      last_exit_time_s = t;
+      l.last_exit_time_s = t;
     }
     result.discharged_particles = static_cast<std::int64_t>(result.exit_times_s.size());
 
-    if (target == next_health) {
-      next_health += health_steps;
+    if (target == l.next_health) {
+      l.next_health += health_steps;
       auto issue = system.check_health();
       if (!issue) issue = check_energy();
       if (issue) {
@@ -295,13 +489,13 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
         return finish(RunStatus::diverged, EndReason::diverged);
       }
     }
-    if (frame_steps > 0 && target == next_frame) {
-      next_frame += frame_steps;
-      if (observer) observer->on_frame(view(phase, phase_time_s));
+    if (frame_steps > 0 && target == l.next_frame) {
+      l.next_frame += frame_steps;
+      if (observer) observer->on_frame(view(l.phase, phase_time_s));
     }
     // The discharge's end conditions are checked at every stop of the loop (at most
     // health_check_interval_steps apart), so a mass fraction is not overshot by a whole sample.
-    if (phase == Phase::discharge) {
+    if (l.phase == Phase::discharge) {
       const auto end = [&](RunStatus status, EndReason reason) {
         result.samples.push_back({phase_time_s, result.discharged_mass_kg,
                                   static_cast<std::int64_t>(system.size()), system.bridge_count()});
@@ -315,40 +509,40 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       if (phase_time_s >= scene.discharge.max_time_s) {
         return end(RunStatus::completed, EndReason::time_limit);
       }
-      if (phase_time_s - last_exit_time_s >= scene.discharge.jam_time_s) {
+      if (phase_time_s - l.last_exit_time_s >= scene.discharge.jam_time_s) {
         return particle_over_outlet() ? end(RunStatus::jammed, EndReason::jammed)
                                       : end(RunStatus::completed, EndReason::flow_stopped);
       }
     }
-    if (target != next_sample) continue;
-    next_sample += sample_steps;
+    if (target != l.next_sample) continue;
+    l.next_sample += sample_steps;
 
     const auto left = static_cast<std::int64_t>(system.size());
     const std::int64_t bridges = scene.liquid.wet ? system.bridge_count() : 0;
     result.max_bridges = std::max(result.max_bridges, bridges);
-    if (phase == Phase::discharge) {
+    if (l.phase == Phase::discharge) {
       result.samples.push_back({phase_time_s, result.discharged_mass_kg, left, bridges});
     }
     if (observer) {
       Progress progress;
-      progress.phase = phase;
+      progress.phase = l.phase;
       progress.time_s = phase_time_s;
       progress.step = target;
       progress.particles_left = left;
       progress.bridges = bridges;
       progress.discharged_mass_kg = result.discharged_mass_kg;
       progress.filled_mass_kg = result.filled_mass_kg;
-      progress.wall_s = seconds_since(run_start);
+      progress.wall_s = wall_s();
       const double interval_s = seconds_since(last_report);
       progress.particle_steps_per_s =
-          (particle_steps - last_report_particle_steps) / std::max(interval_s, 1e-9);
+          (l.particle_steps - last_report_particle_steps) / std::max(interval_s, 1e-9);
       last_report = Clock::now();
-      last_report_particle_steps = particle_steps;
+      last_report_particle_steps = l.particle_steps;
       observer->on_progress(progress);
       if (observer->stop_requested()) return finish(RunStatus::cancelled, EndReason::cancelled);
     }
 
-    if (phase == Phase::fill) {
+    if (l.phase == Phase::fill) {
       const double mean_kinetic_j = system.kinetic_energy_j() / static_cast<double>(left);
       const bool settled = phase_time_s >= min_settle_time_s && mean_kinetic_j < settle_energy_j;
       if (!settled && phase_time_s < scene.fill.max_settle_time_s) continue;
@@ -359,13 +553,14 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       const OverlapStatistics overlaps = system.overlap_statistics();
       result.settled_mean_overlap_fraction = overlaps.mean_fraction;
       result.settled_max_overlap_fraction = overlaps.max_fraction;
-      energy_limit_j =
+      l.energy_limit_j =
           1.05 * (system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m)) +
-          cohesion_allowance_j;
+          l.cohesion_allowance_j;
       result.bridges_at_gate_opening = system.bridge_count();
       system.set_segment_wall_enabled(HopperGeometry::kGateWall, false);
-      phase = Phase::discharge;
-      phase_start_step = target;
+      l.phase = Phase::discharge;
+      l.phase_start_step = target;
+      l.earlier_discharge_wall_s = 0;
       discharge_start = Clock::now();
       result.samples.push_back({0, 0, left, bridges});
       continue;

@@ -17,6 +17,7 @@
 #include "force_kernel.hpp"
 #include "neighbor_list.hpp"
 #include "particle_store.hpp"
+#include "state_io.hpp"
 #include "text/number_text.hpp"
 #include "walls.hpp"
 
@@ -445,6 +446,141 @@ std::int64_t ParticleSystem::bridge_count() const {
   for (std::uint8_t b : impl_->list.bridge) bridges += b;
   for (std::uint8_t b : impl_->particles.wall_bridge) bridges += b;
   return bridges;
+}
+
+namespace {
+
+// Offsets of a list into entries of `count`: n + 1 of them, from 0, never falling, to count.
+void check_offsets(const std::vector<std::int32_t>& offsets, std::size_t n, std::size_t count) {
+  if (offsets.size() != n + 1 || offsets.front() != 0 ||
+      static_cast<std::size_t>(offsets.back()) != count) {
+    throw CorruptState("the neighbour list's offsets do not span its entries");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (offsets[i + 1] < offsets[i]) throw CorruptState("the neighbour list's offsets fall");
+  }
+}
+
+void check_size(std::size_t size, std::size_t expected, const char* what) {
+  if (size != expected) throw CorruptState(std::string(what) + " has the wrong length");
+}
+
+}  // namespace
+
+void ParticleSystem::write_state(StateWriter& out) const {
+  Impl& s = *impl_;
+  // advance() returns with every exit removed, so nothing waits in keep or exits.
+  ParticleStore& p = s.particles;
+  for (std::vector<double>* column : p.columns()) out.vector(*column);
+  out.vector(p.id);
+  out.vector(p.wall_spring);
+  out.vector(p.wall_bridge);
+  out.vector(p.wall_max_overlap);
+  out.vector(s.walls.segment_enabled);
+  const NeighborList& list = s.list;
+  out.vector(list.offsets);
+  out.vector(list.neighbors);
+  out.vector(list.image);
+  out.vector(list.spring);
+  out.vector(list.max_overlap);
+  out.vector(list.touching);
+  out.vector(list.bridge);
+  out.vector(list.wall_offsets);
+  out.vector(list.walls);
+  out.vector(list.thread_bounds);
+  out.value(s.monitor.max_overlap_m);
+  out.flag(s.monitor.alarmed);
+  out.value(s.monitor.alarm_particle_id);
+  out.value(s.monitor.alarm_overlap);
+  out.value(s.max_radius);
+  out.value(s.min_radius);
+  out.value(s.steps);
+  out.value(s.rebuilds);
+  out.value(s.next_id);
+  out.flag(s.forces_valid);
+  out.flag(s.rebuild_pending);
+}
+
+void ParticleSystem::read_state(StateReader& in) {
+  Impl& s = *impl_;
+  ParticleStore& p = s.particles;
+  for (std::vector<double>* column : p.columns()) in.vector(*column);
+  in.vector(p.id);
+  in.vector(p.wall_spring);
+  in.vector(p.wall_bridge);
+  in.vector(p.wall_max_overlap);
+  std::vector<bool> segment_enabled;
+  in.vector(segment_enabled);
+  NeighborList& list = s.list;
+  in.vector(list.offsets);
+  in.vector(list.neighbors);
+  in.vector(list.image);
+  in.vector(list.spring);
+  in.vector(list.max_overlap);
+  in.vector(list.touching);
+  in.vector(list.bridge);
+  in.vector(list.wall_offsets);
+  in.vector(list.walls);
+  in.vector(list.thread_bounds);
+  s.monitor.max_overlap_m = in.value<double>();
+  s.monitor.alarmed = in.flag();
+  s.monitor.alarm_particle_id = in.value<std::int64_t>();
+  s.monitor.alarm_overlap = in.value<double>();
+  s.max_radius = in.value<double>();
+  s.min_radius = in.value<double>();
+  s.steps = in.value<std::int64_t>();
+  s.rebuilds = in.value<std::int64_t>();
+  s.next_id = in.value<std::int64_t>();
+  s.forces_valid = in.flag();
+  s.rebuild_pending = in.flag();
+
+  // Every index the kernel and the builder will follow is checked, so that no state, however
+  // damaged, reads outside the particles or the walls.
+  const std::size_t n = p.x.size();
+  for (std::vector<double>* column : p.columns())
+    check_size(column->size(), n, "a particle column");
+  check_size(p.id.size(), n, "the particle ids");
+  const std::size_t wall_slots = n * p.walls_per_particle;
+  check_size(p.wall_spring.size(), wall_slots, "the wall springs");
+  check_size(p.wall_bridge.size(), wall_slots, "the wall bridges");
+  check_size(p.wall_max_overlap.size(), p.keeps_wall_max_overlap ? wall_slots : 0,
+             "the wall overlaps");
+  check_size(segment_enabled.size(), s.walls.segments.size(), "the walls' states");
+  s.walls.segment_enabled = segment_enabled;
+  const std::size_t pairs = list.neighbors.size();
+  check_offsets(list.offsets, n, pairs);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      if (list.neighbors[k] <= static_cast<std::int32_t>(i) ||
+          static_cast<std::size_t>(list.neighbors[k]) >= n) {
+        throw CorruptState("the neighbour list names a particle out of order or range");
+      }
+    }
+  }
+  check_size(list.image.size(), pairs, "the pair images");
+  check_size(list.spring.size(), pairs, "the pair springs");
+  check_size(list.max_overlap.size(), p.keeps_wall_max_overlap ? pairs : 0, "the pair overlaps");
+  check_size(list.touching.size(), pairs, "the pair contacts");
+  check_size(list.bridge.size(), pairs, "the pair bridges");
+  check_offsets(list.wall_offsets, n, list.walls.size());
+  for (std::uint8_t w : list.walls) {
+    if (w >= s.walls.count()) throw CorruptState("the neighbour list names a wall out of range");
+  }
+  if (list.thread_bounds.size() != static_cast<std::size_t>(std::max(1, s.config.threads)) + 1 ||
+      list.thread_bounds.front() != 0 || list.thread_bounds.back() != n ||
+      !std::is_sorted(list.thread_bounds.begin(), list.thread_bounds.end())) {
+    throw CorruptState("the threads' particle ranges do not span the particles");
+  }
+  if (n > 0 && !(s.min_radius > 0 && s.max_radius >= s.min_radius)) {
+    throw CorruptState("the particle radii's bounds are not positive");
+  }
+  list.build_id = next_list_build_id();
+  s.previous_list = NeighborList{};
+  s.builder.reset();
+  s.keep.assign(n, 1);
+  s.pending_exits = 0;
+  s.exits.clear();
+  s.monitor.alarm_overlap_m = s.config.max_overlap_fraction * 2 * s.min_radius;
 }
 
 double LiquidConfig::rupture_distance_m() const {

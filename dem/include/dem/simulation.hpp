@@ -4,8 +4,10 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dem/scene.hpp"
@@ -50,6 +52,22 @@ struct ParticleView {
   std::span<const std::int64_t> id;
 };
 
+// A run's whole state at a stop of its loop: the particles, the contact and bridge histories, the
+// neighbour list, the discharge record so far and the loop's counters. The fill's placement is
+// deterministic and nothing after it draws a random number, so there is no random state to keep.
+// Simulation::restore continues a run from it to the bit.
+struct Checkpoint {
+  Phase phase = Phase::fill;
+  double time_s = 0;      // simulated time since the start of the phase, s
+  std::int64_t step = 0;  // steps since the start of the run
+  // Self-describing and checksummed: the format, the solver version, the scene and the thread
+  // count that wrote it, then the state.
+  std::string bytes;
+};
+
+// The version of this solver: what checkpoints are stamped with and what a worker reports.
+const char* solver_version();
+
 // Observer of a run. Called on the solver's thread at each output sample interval; never per
 // step or per pair.
 class RunObserver {
@@ -59,6 +77,10 @@ class RunObserver {
   virtual void on_frame(const ParticleView&) {}
   // Polled at each sample interval; returning true ends the run as cancelled.
   virtual bool stop_requested() { return false; }
+  // Polled at every stop of the run's loop (at most numerics.health_check_interval_steps apart):
+  // returning true has the run hand on_checkpoint its state there, then go on.
+  virtual bool checkpoint_requested() { return false; }
+  virtual void on_checkpoint(Checkpoint) {}
 };
 
 struct MassSample {
@@ -124,6 +146,11 @@ class Simulation {
   Simulation& operator=(const Simulation&) = delete;
 
   RunResult run(RunObserver* observer = nullptr);
+  // Has run() continue from a checkpoint written by a run of the same scene, solver version and
+  // thread count. Returns why it refuses one (not a checkpoint, another format, solver, scene or
+  // thread count, corrupt), leaving the simulation as it was; the result of the continued run is
+  // the uninterrupted run's to the bit, its wall times the sum of the attempts'.
+  std::optional<std::string> restore(std::string_view checkpoint);
 
  private:
   struct Engine;

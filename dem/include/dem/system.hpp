@@ -14,6 +14,9 @@
 
 namespace dem {
 
+class StateWriter;
+class StateReader;
+
 // A wall segment in the xz-plane from (x0, z0) to (x1, z1), extruded along y: the hopper's side,
 // inclined and gate walls. Its particles live to the left of the direction start -> end (a
 // region's boundary runs counter-clockwise, seen with x to the right and z up); they touch its
@@ -157,6 +160,13 @@ class ParticleSystem {
   OverlapStatistics overlap_statistics() const;
   // Live liquid bridges: particle-particle and particle-wall.
   std::int64_t bridge_count() const;
+
+  // The whole state between two advance() calls (particles, the gate's state, the contact and
+  // bridge histories, the neighbour list and the counters), for checkpoints. read_state takes
+  // what write_state wrote for a system of the same config and throws CorruptState (state_io.hpp)
+  // for anything it cannot trust, leaving this system unusable.
+  void write_state(StateWriter& out) const;
+  void read_state(StateReader& in);
 
  private:
   struct Impl;
