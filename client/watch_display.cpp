@@ -66,6 +66,25 @@ std::string replicates_decision_text(const v1::ReplicatesDecision& decision) {
   }
 }
 
+std::string checkpoint_event_text(const v1::CheckpointEvent& event) {
+  const v1::CheckpointInfo& c = event.checkpoint();
+  const std::string where = "the checkpoint at " + c.phase() +
+                            " t=" + text::significant(c.time_s(), 4) + " s (step " +
+                            std::to_string(c.step()) + ")";
+  const std::string attempt = "attempt " + std::to_string(event.attempt());
+  switch (event.kind()) {
+    case v1::CheckpointEvent::STORED:
+      return "stored " + where + ", " + text::significant(c.size_bytes() / 1e6, 3) + " MB (" +
+             attempt + ")";
+    case v1::CheckpointEvent::RESUMED:
+      return "resumed from " + where + " (" + attempt + ")";
+    case v1::CheckpointEvent::REFUSED:
+      return "refused " + where + ": " + event.refusal() + "; starting at t = 0 (" + attempt + ")";
+    default:
+      return "checkpoint event of an unknown kind";
+  }
+}
+
 WatchDisplay::WatchDisplay(std::map<std::int64_t, v1::Job> jobs, bool terminal, std::ostream& out)
     : jobs_(std::move(jobs)), terminal_(terminal), out_(out) {
   for (const auto& [id, job] : jobs_) live_[id].state = v1::QUEUED;
@@ -94,6 +113,8 @@ void WatchDisplay::print_plain(const v1::Event& event) {
          << " -> " << wire::job_state_name(t.to());
     if (!t.worker().empty()) out_ << " (" << t.worker() << ", attempt " << t.attempt() << ")";
     if (!t.error().empty()) out_ << ": " << t.error();
+  } else if (event.has_checkpoint()) {
+    out_ << checkpoint_event_text(event.checkpoint());
   } else {
     const auto& s = event.sample();
     out_ << s.phase() << " t=" << text::significant(s.time_s(), 4) << " s, "

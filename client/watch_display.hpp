@@ -49,6 +49,8 @@ std::string parameters_text(
     const google::protobuf::RepeatedPtrField<hopper::v1::Parameter>& parameters);
 // One line on a point of a sweep with replicates by precision: its seeds, mean rate and interval
 // against the target, and what was decided.
+// A checkpoint stored, resumed from or refused, for the watch's log.
+std::string checkpoint_event_text(const hopper::v1::CheckpointEvent& event);
 std::string replicates_decision_text(const hopper::v1::ReplicatesDecision& decision);
 
 }  // namespace hopper

@@ -160,6 +160,18 @@ CREATE TABLE replicate_points(
   relative_ci95 REAL,
   PRIMARY KEY (sweep_id, point)) WITHOUT ROWID;
 )sql",
+      // 6 -> 7: the latest checkpoint of each job that is not over (docs/service.md,
+      // "Checkpoints"), from which its next attempt continues.
+      R"sql(
+CREATE TABLE checkpoints(
+  job_id INTEGER PRIMARY KEY REFERENCES jobs(id),
+  attempt INTEGER NOT NULL CHECK (attempt >= 1),
+  phase TEXT NOT NULL CHECK (phase IN ('fill', 'discharge')),
+  time_s REAL NOT NULL CHECK (time_s >= 0),
+  step INTEGER NOT NULL CHECK (step > 0),
+  state BLOB NOT NULL,
+  stored_at REAL NOT NULL);
+)sql",
   };
 }
 
@@ -491,7 +503,10 @@ struct JobStore::Impl {
     transition->set_error(error);
     append_event(sweep_id, job_id, std::move(event), now);
     uncommitted.push_back({job_id, sweep_id, from, to, attempt, worker, error});
-    if (is_terminal(to) && from != v1::HELD) judge_replicates_after(job_id, sweep_id, now);
+    if (is_terminal(to)) {
+      db.prepare("DELETE FROM checkpoints WHERE job_id = ?").bind(job_id).run();
+      if (from != v1::HELD) judge_replicates_after(job_id, sweep_id, now);
+    }
   }
 
   // Replicates by precision. A point is judged when none of its seeds is queued or running any
@@ -688,6 +703,34 @@ struct JobStore::Impl {
     rows.bind(sweep_id);
     while (rows.step()) points.push_back(replicate_point_from_row(rows));
     return points;
+  }
+
+  std::optional<v1::CheckpointInfo> checkpoint_info(std::int64_t job_id) {
+    sqlite::Statement& row = db.prepare(
+        "SELECT length(state), phase, time_s, step, attempt FROM checkpoints WHERE job_id = ?");
+    row.bind(job_id);
+    std::optional<v1::CheckpointInfo> info;
+    if (row.step()) {
+      info.emplace();
+      info->set_size_bytes(row.integer(0));
+      info->set_phase(row.text(1));
+      info->set_time_s(row.real(2));
+      info->set_step(row.integer(3));
+      info->set_attempt(static_cast<int>(row.integer(4)));
+    }
+    row.reset();
+    return info;
+  }
+  void append_checkpoint_event(const LeasedJob& job, std::int64_t job_id,
+                               v1::CheckpointEvent::Kind kind, const v1::CheckpointInfo& info,
+                               const std::string& refusal, double now) {
+    Event event;
+    v1::CheckpointEvent* checkpoint = event.mutable_checkpoint();
+    checkpoint->set_kind(kind);
+    *checkpoint->mutable_checkpoint() = info;
+    checkpoint->set_attempt(job.attempts);
+    checkpoint->set_refusal(refusal);
+    append_event(job.sweep_id, job_id, std::move(event), now);
   }
 
   // The job a lease names, if the lease is its current one.
@@ -1198,6 +1241,7 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
         .run();
     impl_->move(job_id, sweep_id, v1::QUEUED, v1::RUNNING, granted.attempt, worker_id, "", now,
                 Impl::NewLease{granted.lease.lease_id(), now + impl_->options.lease_duration_s});
+    if (auto stored = impl_->checkpoint_info(job_id)) granted.checkpoint = *stored;
     return granted;
   });
 }
@@ -1344,6 +1388,55 @@ JobState JobStore::release(const v1::Lease& lease, double now) {
       db.prepare("UPDATE jobs SET attempts = attempts - 1 WHERE id = ?").bind(lease.job_id()).run();
     }
     return to;
+  });
+}
+
+void JobStore::put_checkpoint(const v1::Lease& lease, v1::CheckpointInfo info,
+                              const std::string& state, double now) {
+  auto& db = impl_->db;
+  impl_->transact([&] {
+    const LeasedJob job = impl_->check_lease(lease);
+    info.set_size_bytes(static_cast<std::int64_t>(state.size()));
+    info.set_attempt(job.attempts);
+    db.prepare(
+          "INSERT OR REPLACE INTO checkpoints(job_id, attempt, phase, time_s, step, state, "
+          "stored_at) VALUES (?, ?, ?, ?, ?, ?, ?)")
+        .bind(lease.job_id(), job.attempts, info.phase(), info.time_s(), info.step(),
+              sqlite::Blob{state}, now)
+        .run();
+    impl_->append_checkpoint_event(job, lease.job_id(), v1::CheckpointEvent::STORED, info, "", now);
+  });
+}
+
+std::optional<StoredCheckpoint> JobStore::checkpoint(const v1::Lease& lease) {
+  auto& db = impl_->db;
+  return impl_->transact([&]() -> std::optional<StoredCheckpoint> {
+    impl_->check_lease(lease);
+    std::optional<v1::CheckpointInfo> info = impl_->checkpoint_info(lease.job_id());
+    if (!info) return std::nullopt;
+    sqlite::Statement& row = db.prepare("SELECT state FROM checkpoints WHERE job_id = ?");
+    row.bind(lease.job_id());
+    row.step();
+    StoredCheckpoint stored{std::move(*info), row.text(0)};
+    row.reset();
+    return stored;
+  });
+}
+
+void JobStore::report_resume(const v1::Lease& lease, bool resumed, const std::string& refusal,
+                             double now) {
+  auto& db = impl_->db;
+  impl_->transact([&] {
+    const LeasedJob job = impl_->check_lease(lease);
+    const std::optional<v1::CheckpointInfo> info = impl_->checkpoint_info(lease.job_id());
+    if (!info) {
+      throw StoreError(StoreError::Code::failed_precondition,
+                       "job " + std::to_string(lease.job_id()) + " has no checkpoint to resume");
+    }
+    impl_->append_checkpoint_event(
+        job, lease.job_id(), resumed ? v1::CheckpointEvent::RESUMED : v1::CheckpointEvent::REFUSED,
+        *info, resumed ? "" : refusal, now);
+    if (!resumed) db.prepare("DELETE FROM checkpoints WHERE job_id = ?").bind(lease.job_id()).run();
   });
 }
 

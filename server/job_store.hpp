@@ -97,6 +97,12 @@ struct GrantedLease {
   hopper::v1::Lease lease;
   int attempt = 0;
   hopper::v1::Scene scene;
+  hopper::v1::CheckpointInfo checkpoint;  // the job's latest checkpoint; size_bytes 0: none
+};
+
+struct StoredCheckpoint {
+  hopper::v1::CheckpointInfo info;
+  std::string state;  // the solver's bytes, as the worker sent them
 };
 
 struct HeartbeatOutcome {
@@ -160,6 +166,16 @@ class JobStore {
                 double now);
   // The worker hands the job back: it is queued again and this attempt does not count.
   JobState release(const hopper::v1::Lease& lease, double now);
+
+  // Checkpoints: the latest per job, dropped when the job ends. put_checkpoint replaces the
+  // job's earlier one (its attempt and size set by the store); checkpoint returns it to the
+  // current lease holder (nullopt: none); report_resume records whether the attempt continues
+  // from it, and drops a refused one.
+  void put_checkpoint(const hopper::v1::Lease& lease, hopper::v1::CheckpointInfo info,
+                      const std::string& state, double now);
+  std::optional<StoredCheckpoint> checkpoint(const hopper::v1::Lease& lease);
+  void report_resume(const hopper::v1::Lease& lease, bool resumed, const std::string& refusal,
+                     double now);
 
   // Returns every job whose lease expired to the queue (or ends it dead or cancelled); the
   // number of jobs it changed.

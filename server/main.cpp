@@ -52,6 +52,7 @@ struct Flags {
   int max_samples_per_job = 2000;
   std::uint64_t min_free_disk_bytes = 64ull << 20;
   int max_watch_streams = 256;
+  std::int64_t max_checkpoint_bytes = 512ll << 20;
   std::string port_file;
 };
 
@@ -120,6 +121,10 @@ int main(int argc, char** argv) {
                  "watch streams served at once (each holds a thread); more are refused")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  app.add_option("--max-checkpoint-bytes", flags.max_checkpoint_bytes,
+                 "largest checkpoint stored per job; a larger one is refused, its job goes on")
+      ->check(CLI::Range(std::int64_t{1} << 12, std::int64_t{1000000000}))
+      ->capture_default_str();
   app.add_option("--port-file", flags.port_file, "write the port listened on to this file");
   try {
     app.parse(argc, argv);
@@ -171,6 +176,7 @@ int main(int argc, char** argv) {
   limits.sweeps.max_jobs = flags.max_sweep_jobs;
   limits.sweeps.max_particles = flags.max_particles;
   limits.max_watch_streams = flags.max_watch_streams;
+  limits.max_checkpoint_bytes = flags.max_checkpoint_bytes;
   server::Services services(*store, std::move(*tokens), limits);
 
   grpc::EnableDefaultHealthCheckService(true);

@@ -16,6 +16,7 @@
 #include "text/number_text.hpp"
 #include "wire/clock.hpp"
 #include "wire/fit_codec.hpp"
+#include "wire/rpc.hpp"
 
 namespace server {
 namespace {
@@ -198,6 +199,29 @@ Status check_sample(const v1::MetricSample& sample, const std::string& field, bo
 Status check_lease(const v1::Lease& lease) {
   if (Status s = check_id(lease.job_id(), "lease.job_id"); !s.ok()) return s;
   return check_text(lease.lease_id(), "lease.lease_id", 1, kMaxIdLength);
+}
+
+Status check_checkpoint_info(const v1::CheckpointInfo& info, std::int64_t max_bytes) {
+  if (info.size_bytes() < 1 || info.size_bytes() > max_bytes) {
+    const Status refusal{info.size_bytes() > max_bytes ? StatusCode::RESOURCE_EXHAUSTED
+                                                       : StatusCode::INVALID_ARGUMENT,
+                         "checkpoint.size_bytes: " + std::to_string(info.size_bytes()) +
+                             "; allowed 1 to " + std::to_string(max_bytes) +
+                             " (the server's --max-checkpoint-bytes)"};
+    return refusal;
+  }
+  if (info.phase() != "fill" && info.phase() != "discharge") {
+    return invalid("checkpoint.phase: " + dem::quoted_for_message(info.phase()) +
+                   "; allowed fill or discharge");
+  }
+  if (!std::isfinite(info.time_s()) || info.time_s() < 0) {
+    return invalid("checkpoint.time_s: " + text::significant(info.time_s(), 6) +
+                   " s; allowed: finite, at least 0");
+  }
+  if (info.step() < 1) {
+    return invalid("checkpoint.step: " + std::to_string(info.step()) + "; allowed: at least 1");
+  }
+  return Status::OK;
 }
 
 std::string join_errors(const std::vector<dem::FieldError>& errors) {
@@ -466,6 +490,7 @@ class Services::Worker final : public v1::WorkerService::Service {
         response->set_attempt(granted->attempt);
         *response->mutable_scene() = std::move(granted->scene);
         response->set_lease_duration_s(s_.store.options().lease_duration_s);
+        *response->mutable_checkpoint() = granted->checkpoint;
       }
       // Also without a grant: the call may have expired leases or settled queued jobs from a
       // result, and watchers should see those at once.
@@ -556,6 +581,89 @@ class Services::Worker final : public v1::WorkerService::Service {
     return guarded("FailJob", [&] {
       response->set_state(
           s_.store.fail(request->lease(), request->error(), request->retryable(), wire::now_s()));
+      s_.changes.notify();
+      return Status::OK;
+    });
+  }
+
+  Status PutCheckpoint(ServerContext* context, grpc::ServerReader<v1::CheckpointChunk>* reader,
+                       v1::PutCheckpointResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    v1::CheckpointChunk chunk;
+    if (!reader->Read(&chunk)) return invalid("the checkpoint stream holds no chunk");
+    const v1::Lease lease = chunk.lease();
+    if (Status c = check_lease(lease); !c.ok()) return c;
+    const v1::CheckpointInfo info = chunk.checkpoint();
+    if (Status c = check_checkpoint_info(info, s_.limits.max_checkpoint_bytes); !c.ok()) return c;
+    std::string state;
+    state.reserve(static_cast<std::size_t>(info.size_bytes()));
+    do {
+      if (chunk.data().size() > wire::kCheckpointChunkBytes) {
+        return invalid("data: " + std::to_string(chunk.data().size()) +
+                       " bytes in one chunk; at most " +
+                       std::to_string(wire::kCheckpointChunkBytes));
+      }
+      if (state.size() + chunk.data().size() > static_cast<std::size_t>(info.size_bytes())) {
+        return invalid("the chunks hold more than checkpoint.size_bytes (" +
+                       std::to_string(info.size_bytes()) + ")");
+      }
+      state += chunk.data();
+    } while (reader->Read(&chunk));
+    if (state.size() != static_cast<std::size_t>(info.size_bytes())) {
+      return invalid("the chunks hold " + std::to_string(state.size()) +
+                     " bytes; checkpoint.size_bytes says " + std::to_string(info.size_bytes()));
+    }
+    return guarded("PutCheckpoint", [&] {
+      s_.store.put_checkpoint(lease, info, state, wire::now_s());
+      response->set_stored_bytes(static_cast<std::int64_t>(state.size()));
+      s_.changes.notify();
+      return Status::OK;
+    });
+  }
+
+  Status GetCheckpoint(ServerContext* context, const v1::GetCheckpointRequest* request,
+                       grpc::ServerWriter<v1::CheckpointChunk>* writer) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    if (Status c = check_lease(request->lease()); !c.ok()) return c;
+    std::optional<StoredCheckpoint> stored;
+    if (Status s = guarded("GetCheckpoint",
+                           [&] {
+                             stored = s_.store.checkpoint(request->lease());
+                             return Status::OK;
+                           });
+        !s.ok()) {
+      return s;
+    }
+    if (!stored) {
+      return {StatusCode::NOT_FOUND,
+              "job " + std::to_string(request->lease().job_id()) + " has no checkpoint"};
+    }
+    const std::string_view state = stored->state;
+    std::size_t offset = 0;
+    do {
+      v1::CheckpointChunk chunk;
+      if (offset == 0) *chunk.mutable_checkpoint() = stored->info;
+      const std::size_t size = std::min(wire::kCheckpointChunkBytes, state.size() - offset);
+      chunk.set_data(std::string(state.substr(offset, size)));
+      offset += size;
+      if (!writer->Write(chunk)) return {StatusCode::CANCELLED, "the worker left the stream"};
+    } while (offset < state.size());
+    return Status::OK;
+  }
+
+  Status ReportResume(ServerContext* context, const v1::ReportResumeRequest* request,
+                      v1::JobStateResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
+    if (Status c = check_lease(request->lease()); !c.ok()) return c;
+    if (Status c =
+            check_text(request->refusal(), "refusal", request->resumed() ? 0 : 1, kMaxTextLength);
+        !c.ok()) {
+      return c;
+    }
+    return guarded("ReportResume", [&] {
+      s_.store.report_resume(request->lease(), request->resumed(), request->refusal(),
+                             wire::now_s());
+      response->set_state(v1::RUNNING);
       s_.changes.notify();
       return Status::OK;
     });

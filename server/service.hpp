@@ -34,6 +34,9 @@ struct ServiceLimits {
   // Each open watch stream holds a server thread while it waits for news; past this many a new
   // one is refused with RESOURCE_EXHAUSTED rather than the server running out of threads.
   int max_watch_streams = 256;
+  // The largest checkpoint stored (bytes): a larger one is refused with RESOURCE_EXHAUSTED and the
+  // job goes on without it. SQLite's own limit on a value is 10^9 bytes.
+  std::int64_t max_checkpoint_bytes = 512ll << 20;
 };
 
 class Services {

@@ -4,4 +4,3 @@ target_link_libraries(hopper_worker_lib PUBLIC hopper_proto hopper_dem PRIVATE h
 
 add_executable(hopper-worker main.cpp)
 target_link_libraries(hopper-worker PRIVATE hopper_worker_lib spdlog::spdlog CLI11::CLI11)
-target_compile_definitions(hopper-worker PRIVATE HOPPER_VERSION="${PROJECT_VERSION}")

@@ -21,6 +21,8 @@ namespace v1 = hopper::v1;
 using Clock = std::chrono::steady_clock;
 
 constexpr auto kCallDeadline = std::chrono::seconds(10);
+// A checkpoint of 10^6 particles is about 400 MB: a minute at the speed of a slow link.
+constexpr auto kCheckpointDeadline = std::chrono::seconds(120);
 // The discharge events ride with the result up to this size (16 bytes a discharged particle:
 // 262 144 of them), so that a CompleteJob stays well inside the server's default
 // --max-message-bytes (16 MiB). A larger run's result is whole; only a re-reading of it over
@@ -82,18 +84,24 @@ v1::MetricSample to_sample(const dem::Progress& p) {
 
 }  // namespace
 
-// One leased job: the solver's thread writes progress, the slot's thread reads it and reports.
+// One leased job: the solver's thread writes progress and checkpoints, the slot's thread reads
+// them and reports.
 struct Worker::Job final : dem::RunObserver {
   double sample_interval_s;
+  double checkpoint_interval_s;
   std::atomic<bool> cancel_requested{false};  // by a client, through a heartbeat
   std::atomic<bool> handing_back{false};      // the worker is shutting down
   std::atomic<bool> abandoned{false};         // the lease is lost
+  std::atomic<bool> final_checkpoint_taken{false};
   std::mutex mutex;
   std::vector<v1::MetricSample> unsent;
   v1::MetricSample latest;
   double last_queued_wall_s = -1e300;
+  Clock::time_point last_checkpoint = Clock::now();
+  std::optional<dem::Checkpoint> unstored;  // the latest checkpoint, until the slot sends it
 
-  explicit Job(double interval) : sample_interval_s(interval) {}
+  Job(double sample_interval, double checkpoint_interval)
+      : sample_interval_s(sample_interval), checkpoint_interval_s(checkpoint_interval) {}
 
   void on_progress(const dem::Progress& progress) override {
     std::lock_guard lock(mutex);
@@ -103,12 +111,34 @@ struct Worker::Job final : dem::RunObserver {
       last_queued_wall_s = progress.wall_s;
     }
   }
-  bool stop_requested() override { return cancel_requested || handing_back || abandoned; }
+  // A job handed back stops only once its last checkpoint is taken, so that its next attempt
+  // loses nothing.
+  bool stop_requested() override {
+    return cancel_requested || abandoned || (handing_back && final_checkpoint_taken);
+  }
+  bool checkpoint_requested() override {
+    if (cancel_requested || abandoned) return false;
+    if (handing_back) return !final_checkpoint_taken;
+    return checkpoint_interval_s > 0 &&
+           Clock::now() - last_checkpoint >= std::chrono::duration<double>(checkpoint_interval_s);
+  }
+  void on_checkpoint(dem::Checkpoint checkpoint) override {
+    std::lock_guard lock(mutex);
+    unstored = std::move(checkpoint);
+    last_checkpoint = Clock::now();
+    if (handing_back) final_checkpoint_taken = true;
+  }
 
   std::vector<v1::MetricSample> take_unsent() {
     std::lock_guard lock(mutex);
     std::vector<v1::MetricSample> out;
     out.swap(unsent);
+    return out;
+  }
+  std::optional<dem::Checkpoint> take_unstored() {
+    std::lock_guard lock(mutex);
+    std::optional<dem::Checkpoint> out;
+    out.swap(unstored);
     return out;
   }
   v1::MetricSample progress() {
@@ -187,7 +217,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   const double started_at = wire::now_s();
   spdlog::info("job {}: leased, attempt {}", job_id, granted.attempt());
 
-  Job job(options_.sample_interval_s);
+  Job job(options_.sample_interval_s, options_.checkpoint_interval_s);
   const double heartbeat_s = std::clamp(granted.lease_duration_s() / 3, 0.2, 10.0);
   const auto heartbeat_deadline = std::chrono::milliseconds(
       static_cast<std::int64_t>(1000 * std::clamp(heartbeat_s, 1.0, 10.0)));
@@ -278,15 +308,77 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   std::optional<dem::RunResult> result;
   std::string solver_error;
   std::atomic<bool> solver_done{false};
+  auto simulation =
+      std::make_unique<dem::Simulation>(scene, dem::SolverOptions{.threads = options_.threads});
+  if (granted.checkpoint().size_bytes() > 0) {
+    const v1::CheckpointInfo& info = granted.checkpoint();
+    std::string state;
+    std::optional<std::string> refusal = fetch_checkpoint(lease, state);
+    if (!refusal) refusal = simulation->restore(state);
+    v1::ReportResumeRequest request;
+    *request.mutable_lease() = lease;
+    request.set_resumed(!refusal);
+    if (refusal) {
+      spdlog::warn(
+          "job {}: not resuming from the checkpoint at {} t = {:.4g} s: {}; starting at "
+          "t = 0",
+          job_id, info.phase(), info.time_s(), *refusal);
+      request.set_refusal(*refusal);
+    } else {
+      spdlog::info("job {}: resuming from the checkpoint at {} t = {:.4g} s (step {})", job_id,
+                   info.phase(), info.time_s(), info.step());
+    }
+    v1::JobStateResponse response;
+    report(
+        "ReportResume",
+        [&](grpc::ClientContext& c) { return stub_->ReportResume(&c, request, &response); },
+        options_.report_give_up_s);
+    if (job.abandoned) return;
+  }
   std::thread solver([&] {
     try {
-      dem::Simulation simulation(scene, {.threads = options_.threads});
-      result = simulation.run(&job);
+      result = simulation->run(&job);
     } catch (const std::exception& e) {
       solver_error = e.what();
     }
     solver_done = true;
   });
+
+  // The state in chunks; a refusal (too large for the server, a lost lease) leaves the job
+  // running without it.
+  auto store_checkpoint = [&](const dem::Checkpoint& checkpoint) {
+    v1::CheckpointInfo info;
+    info.set_size_bytes(static_cast<std::int64_t>(checkpoint.bytes.size()));
+    info.set_phase(dem::to_string(checkpoint.phase));
+    info.set_time_s(checkpoint.time_s);
+    info.set_step(checkpoint.step);
+    grpc::ClientContext context;
+    prepare_lease_call(context, options_.token, kCheckpointDeadline);
+    v1::PutCheckpointResponse response;
+    std::unique_ptr<grpc::ClientWriter<v1::CheckpointChunk>> writer =
+        stub_->PutCheckpoint(&context, &response);
+    const std::string_view bytes = checkpoint.bytes;
+    for (std::size_t offset = 0; offset < bytes.size(); offset += wire::kCheckpointChunkBytes) {
+      v1::CheckpointChunk chunk;
+      if (offset == 0) {
+        *chunk.mutable_lease() = lease;
+        *chunk.mutable_checkpoint() = info;
+      }
+      chunk.set_data(std::string(bytes.substr(offset, wire::kCheckpointChunkBytes)));
+      if (!writer->Write(chunk)) break;
+    }
+    writer->WritesDone();
+    const grpc::Status status = writer->Finish();
+    if (status.ok()) {
+      spdlog::info("job {}: checkpoint stored at {} t = {:.4g} s ({} bytes)", job_id, info.phase(),
+                   info.time_s(), info.size_bytes());
+    } else if (lease_lost(status)) {
+      abandon(status);
+    } else {
+      spdlog::warn("job {}: checkpoint at {} t = {:.4g} s not stored: {}", job_id, info.phase(),
+                   info.time_s(), status.error_message());
+    }
+  };
 
   auto next_report = Clock::now() + std::chrono::duration<double>(options_.sample_interval_s);
   auto send_samples = [&] {
@@ -310,10 +402,20 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
       send_samples();
       next_report = now + std::chrono::duration<double>(options_.sample_interval_s);
     }
+    if (auto checkpoint = job.take_unstored(); checkpoint && !job.abandoned) {
+      store_checkpoint(*checkpoint);
+    }
   }
   solver.join();
   if (job.abandoned) return;
   send_samples();
+  // A job handed back leaves its last state for the next attempt.
+  if (auto checkpoint = job.take_unstored(); checkpoint && result &&
+                                             result->status == dem::RunStatus::cancelled &&
+                                             !job.cancel_requested) {
+    store_checkpoint(*checkpoint);
+    if (job.abandoned) return;
+  }
 
   if (!solver_error.empty()) {
     spdlog::error("job {}: solver failed: {}", job_id, solver_error);
@@ -363,6 +465,32 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     // The same scene would give the same result: another attempt would be refused as well.
     fail("the server refused the result: " + status.error_message(), false);
   }
+}
+
+// The job's checkpoint, assembled from its chunks; the reason when it cannot be had.
+std::optional<std::string> Worker::fetch_checkpoint(const v1::Lease& lease, std::string& state) {
+  v1::GetCheckpointRequest request;
+  *request.mutable_lease() = lease;
+  grpc::ClientContext context;
+  prepare_lease_call(context, options_.token, kCheckpointDeadline);
+  std::unique_ptr<grpc::ClientReader<v1::CheckpointChunk>> reader =
+      stub_->GetCheckpoint(&context, request);
+  v1::CheckpointChunk chunk;
+  std::int64_t expected = -1;
+  while (reader->Read(&chunk)) {
+    if (expected < 0) {
+      expected = chunk.checkpoint().size_bytes();
+      state.reserve(static_cast<std::size_t>(std::max<std::int64_t>(expected, 0)));
+    }
+    state += chunk.data();
+  }
+  const grpc::Status status = reader->Finish();
+  if (!status.ok()) return "the checkpoint could not be fetched: " + status.error_message();
+  if (static_cast<std::int64_t>(state.size()) != expected) {
+    return "the checkpoint arrived with " + std::to_string(state.size()) + " of its " +
+           std::to_string(expected) + " bytes";
+  }
+  return std::nullopt;
 }
 
 }  // namespace worker

@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "hopper/v1/service.grpc.pb.h"
@@ -23,6 +24,8 @@ struct WorkerOptions {
   double sample_interval_s = 1;   // wall seconds between progress samples sent
   double idle_poll_s = 1;         // wait between lease requests when the queue is empty
   double report_give_up_s = 600;  // keep retrying a final report this long while the server is away
+  // Wall seconds between checkpoints of a running job; 0: only when it is handed back.
+  double checkpoint_interval_s = 300;
 };
 
 class Worker {
@@ -41,6 +44,7 @@ class Worker {
   struct Job;
   void slot_loop(int slot);
   void run_job(const hopper::v1::LeaseJobResponse& granted);
+  std::optional<std::string> fetch_checkpoint(const hopper::v1::Lease& lease, std::string& state);
   bool sleep_unless_stopping(double seconds);
 
   WorkerOptions options_;

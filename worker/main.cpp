@@ -8,12 +8,9 @@
 #include <iostream>
 #include <thread>
 
+#include "dem/simulation.hpp"
 #include "lease_loop.hpp"
 #include "wire/signals.hpp"
-
-#ifndef HOPPER_VERSION
-#error "HOPPER_VERSION must be defined by the build"
-#endif
 
 namespace {
 
@@ -36,7 +33,7 @@ int main(int argc, char** argv) {
   double grace_s = 30;
   options.host = host_name();
   options.worker_id = options.host + "-" + std::to_string(getpid());
-  options.solver_version = HOPPER_VERSION;
+  options.solver_version = dem::solver_version();
   app.add_option("--server", options.channel.address, "HOST:PORT of the hopper-server")
       ->envname("HOPPER_SERVER")
       ->required();
@@ -58,8 +55,15 @@ int main(int argc, char** argv) {
                  "name to check in the server's certificate, if not the --server host");
   app.add_option("--worker-id", options.worker_id, "unique id of this worker")
       ->capture_default_str();
-  app.add_option("--grace-s", grace_s,
-                 "on SIGTERM, seconds running jobs may take to finish before they are handed back")
+  app.add_option(
+         "--grace-s", grace_s,
+         "on SIGTERM, seconds running jobs may take to finish before they are checkpointed and "
+         "handed back")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
+  app.add_option("--checkpoint-interval-s", options.checkpoint_interval_s,
+                 "wall seconds between checkpoints of a running job, from which its next attempt "
+                 "continues (0: only when a job is handed back)")
       ->check(CLI::Range(0.0, 86400.0))
       ->capture_default_str();
   app.add_option("--sample-interval-s", options.sample_interval_s,

@@ -42,6 +42,10 @@ std::string random_id();
 // `what` names the file's role in the message ("the tokens file").
 void require_private_file(const std::filesystem::path& path, std::string_view what);
 
+// The largest data field of a CheckpointChunk: a checkpoint of any size travels in pieces that pass
+// every server's --max-message-bytes.
+inline constexpr std::size_t kCheckpointChunkBytes = 1u << 20;
+
 // Reads a whole file; throws std::runtime_error naming it.
 std::string read_file(const std::filesystem::path& path);
 

@@ -106,8 +106,8 @@ class Client:
         return _as_dict(self._call("GetSweep", service_pb2.GetSweepRequest(sweep_id=sweep_id)))
 
     def watch(self, sweep_id: int, after_cursor: int = 0) -> Iterator[service_pb2.Event]:
-        """The sweep's events (hopper.v1.Event: a job's transition, a progress sample, or a
-        point's judgement), oldest first, then live ones, until the sweep has finished. A lost
+        """The sweep's events (hopper.v1.Event: a job's transition, a progress sample, a
+        point's judgement, or a checkpoint stored, resumed from or refused), oldest first, then live ones, until the sweep has finished. A lost
         connection is resumed from the last event seen, for up to five minutes."""
         cursor = after_cursor
         failing_since = None

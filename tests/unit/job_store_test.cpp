@@ -1304,10 +1304,11 @@ TEST_F(JobStoreTest, DatabaseTransitionsAreTheStateMachinesTable) {
   }
 }
 
-// What schema versions 6 (replicates by precision), 5 (the write probe) and 4 (the run hashes and
-// the discharge events) added.
+// What schema versions 7 (checkpoints), 6 (replicates by precision), 5 (the write probe) and 4
+// (the run hashes and the discharge events) added.
 constexpr const char* kUndoSinceVersionThree =
-    "DROP TABLE replicate_points; DROP INDEX jobs_by_point; ALTER TABLE jobs DROP COLUMN "
+    "DROP TABLE checkpoints; DROP TABLE replicate_points; DROP INDEX jobs_by_point; ALTER TABLE "
+    "jobs DROP COLUMN "
     "replicate_point; DROP TRIGGER jobs_inserted_queued_held_or_cached; CREATE TRIGGER "
     "jobs_inserted_queued_or_cached BEFORE INSERT ON jobs WHEN NEW.state NOT IN ('queued', "
     "'succeeded') BEGIN SELECT RAISE(ABORT, 'a new job is queued or reuses a result'); END; "
@@ -1724,3 +1725,101 @@ TEST_F(ReplicatesTest, AnEqualSweepIsJudgedFromEarlierResultsAtSubmission) {
 }
 
 }  // namespace
+
+namespace checkpoints {
+
+v1::CheckpointInfo discharge_at(double time_s, std::int64_t step) {
+  v1::CheckpointInfo info;
+  info.set_phase("discharge");
+  info.set_time_s(time_s);
+  info.set_step(step);
+  return info;
+}
+
+std::vector<v1::CheckpointEvent> checkpoint_events(server::JobStore& store, std::int64_t sweep) {
+  std::vector<v1::CheckpointEvent> out;
+  for (const v1::Event& e : store.events_after(sweep, 0, 1000)) {
+    if (e.has_checkpoint()) out.push_back(e.checkpoint());
+  }
+  return out;
+}
+
+}  // namespace checkpoints
+
+// The latest checkpoint replaces the earlier one; the next attempt is leased with it and gets its
+// bytes back; every step is an event.
+TEST_F(JobStoreTest, ALeaseAfterAHandBackCarriesTheLatestCheckpoint) {
+  using checkpoints::discharge_at;
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto first = lease("w1", kT0);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->checkpoint.size_bytes(), 0);
+  store().put_checkpoint(first->lease, discharge_at(0.2, 400), "early state", kT0 + 1);
+  store().put_checkpoint(first->lease, discharge_at(0.5, 1000), "later state", kT0 + 2);
+  ASSERT_EQ(store().release(first->lease, kT0 + 3), v1::QUEUED);
+
+  const auto second = lease("w2", kT0 + 4);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->checkpoint.size_bytes(), 11);
+  EXPECT_EQ(second->checkpoint.step(), 1000);
+  EXPECT_EQ(second->checkpoint.attempt(), 1);
+  const auto stored = store().checkpoint(second->lease);
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->state, "later state");
+  EXPECT_EQ(stored->info.time_s(), 0.5);
+  store().report_resume(second->lease, true, "", kT0 + 5);
+
+  const auto events = checkpoints::checkpoint_events(store(), outcome.sweep_id);
+  ASSERT_EQ(events.size(), 3u);
+  EXPECT_EQ(events[0].kind(), v1::CheckpointEvent::STORED);
+  EXPECT_EQ(events[1].kind(), v1::CheckpointEvent::STORED);
+  EXPECT_EQ(events[1].checkpoint().size_bytes(), 11);
+  EXPECT_EQ(events[2].kind(), v1::CheckpointEvent::RESUMED);
+  EXPECT_EQ(events[2].attempt(), 1);  // a handed-back attempt does not count
+}
+
+TEST_F(JobStoreTest, ARefusedCheckpointIsDroppedAndSaidWhy) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto first = lease("w1", kT0);
+  ASSERT_TRUE(first);
+  store().put_checkpoint(first->lease, checkpoints::discharge_at(0.5, 1000), "state", kT0 + 1);
+  ASSERT_EQ(store().fail(first->lease, "worker lost", true, kT0 + 2), v1::QUEUED);
+  const auto second = lease("w2", kT0 + 3);
+  ASSERT_TRUE(second);
+  ASSERT_GT(second->checkpoint.size_bytes(), 0);
+  store().report_resume(second->lease, false, "written by solver 0.2.0", kT0 + 4);
+  EXPECT_FALSE(store().checkpoint(second->lease));
+  const auto events = checkpoints::checkpoint_events(store(), outcome.sweep_id);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[1].kind(), v1::CheckpointEvent::REFUSED);
+  EXPECT_EQ(events[1].refusal(), "written by solver 0.2.0");
+  EXPECT_EQ(events[1].attempt(), 2);
+}
+
+TEST_F(JobStoreTest, AJobThatEndsDropsItsCheckpoint) {
+  submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  store().put_checkpoint(granted->lease, checkpoints::discharge_at(0.5, 1000), "state", kT0 + 1);
+  const v1::DischargeEvents events = two_rate_events();
+  ASSERT_EQ(store().complete(granted->lease, summary_of(events), "host-w1", kT0, kT0 + 2, events),
+            v1::SUCCEEDED);
+  store_.reset();
+  RawDb raw(path_);
+  EXPECT_EQ(raw.scalar("SELECT count(*) FROM checkpoints"), "0");
+}
+
+// Only the current lease holder stores or reads a job's checkpoint.
+TEST_F(JobStoreTest, AnExpiredLeaseNeitherStoresNorReadsACheckpoint) {
+  submit("req-1", sweep_spec(1));
+  const auto first = lease("w1", kT0);
+  ASSERT_TRUE(first);
+  store().expire_leases(kT0 + options_.lease_duration_s + 1);
+  const auto second = lease("w2", kT0 + options_.lease_duration_s + 2);
+  ASSERT_TRUE(second);
+  EXPECT_THROW(
+      store().put_checkpoint(first->lease, checkpoints::discharge_at(0.5, 10), "x", kT0 + 40),
+      server::StoreError);
+  EXPECT_THROW(store().checkpoint(first->lease), server::StoreError);
+  EXPECT_FALSE(store().checkpoint(second->lease));
+}
