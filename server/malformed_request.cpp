@@ -36,6 +36,12 @@ class Factory final : public grpc::experimental::ServerInterceptorFactoryInterfa
  public:
   grpc::experimental::Interceptor* CreateServerInterceptor(
       grpc::experimental::ServerRpcInfo* info) override {
+    // A stream of requests ends with a receive that yields none, which says nothing of the bytes;
+    // its handler checks what it assembles (PutCheckpoint: the size it was told).
+    using Type = grpc::experimental::ServerRpcInfo::Type;
+    if (info->type() == Type::CLIENT_STREAMING || info->type() == Type::BIDI_STREAMING) {
+      return nullptr;
+    }
     return new MalformedRequestInterceptor(info->method());
   }
 };
