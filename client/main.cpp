@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "dem/scene.hpp"
+#include "dem/version.hpp"
 #include "demo_command.hpp"
 #include "fit_command.hpp"
 #include "plot_command.hpp"
@@ -57,6 +58,7 @@ void add_fit_choices(CLI::App* command, hopper::FitChoices& choices, bool angle_
 
 int main(int argc, char** argv) {
   CLI::App app{"hopper: wet, cohesive granular discharge from a rectangular hopper by DEM"};
+  app.set_version_flag("--version", std::string("hopper ") + dem::version_line());
   app.require_subcommand(1);
 
   hopper::RunOptions run;

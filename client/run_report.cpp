@@ -1,12 +1,17 @@
 #include "run_report.hpp"
 
 #include "analysis/discharge_rate.hpp"
+#include "dem/version.hpp"
+#include "wire/scene_hash.hpp"
 
 namespace hopper {
 
 nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunResult& r) {
   nlohmann::ordered_json j;
   j["scene"] = scene.name;
+  j["scene_hash"] = wire::scene_hash(scene);
+  j["solver_version"] = dem::solver_version();
+  j["source_revision"] = dem::source_revision();
   j["status"] = dem::to_string(r.status);
   j["end_reason"] = dem::to_string(r.end_reason);
   j["message"] = r.message;

@@ -8,4 +8,3 @@ target_link_libraries(hopper_service PUBLIC hopper_store hopper_proto spdlog::sp
 
 add_executable(hopper-server main.cpp port_holder.cpp malformed_request.cpp)
 target_link_libraries(hopper-server PRIVATE hopper_service gRPC::grpc++_reflection CLI11::CLI11)
-target_compile_definitions(hopper-server PRIVATE HOPPER_VERSION="${PROJECT_VERSION}")

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "dem/version.hpp"
 #include "hopper/v1/service.grpc.pb.h"
 #include "job_store.hpp"
 #include "malformed_request.hpp"
@@ -23,10 +24,6 @@
 #include "wire/clock.hpp"
 #include "wire/rpc.hpp"
 #include "wire/signals.hpp"
-
-#ifndef HOPPER_VERSION
-#error "HOPPER_VERSION must be defined by the build"
-#endif
 
 namespace {
 
@@ -70,6 +67,7 @@ std::shared_ptr<grpc::ServerCredentials> credentials(const Flags& flags) {
 int main(int argc, char** argv) {
   CLI::App app{
       "hopper-server: queues hopper scenes in SQLite and serves them to workers over gRPC"};
+  app.set_version_flag("--version", std::string("hopper-server ") + dem::version_line());
   Flags flags;
   app.add_option("--db", flags.db, "SQLite file of the job store (created if absent)")->required();
   app.add_option("--listen", flags.listen, "HOST:PORT to listen on; port 0 picks a free one")
@@ -160,7 +158,7 @@ int main(int argc, char** argv) {
     options.lease_duration_s = flags.lease_s;
     options.min_sample_interval_s = flags.sample_interval_s;
     options.max_samples_per_job = flags.max_samples_per_job;
-    options.solver_version = HOPPER_VERSION;
+    options.solver_version = dem::solver_version();
     options.on_transition = [](const server::TransitionRecord& t) {
       spdlog::info("job {} (sweep {}): {} -> {}, worker '{}', attempt {}{}{}", t.job_id, t.sweep_id,
                    server::job_state_name(t.from), server::job_state_name(t.to), t.worker,
@@ -226,7 +224,7 @@ int main(int argc, char** argv) {
   }
   server->GetHealthCheckService()->SetServingStatus(true);
   spdlog::info("listening on {} (port {}), database {}, {} durability, solver {}", flags.listen,
-               port, flags.db, flags.durability, HOPPER_VERSION);
+               port, flags.db, flags.durability, dem::solver_version());
   if (!flags.port_file.empty()) std::ofstream(flags.port_file) << port << '\n';
 
   // Every second: a write to learn that the store still takes them, and the expired leases back

@@ -8,7 +8,7 @@
 #include <iostream>
 #include <thread>
 
-#include "dem/simulation.hpp"
+#include "dem/version.hpp"
 #include "lease_loop.hpp"
 #include "wire/signals.hpp"
 
@@ -27,6 +27,7 @@ std::string host_name() {
 
 int main(int argc, char** argv) {
   CLI::App app{"hopper-worker: runs hopper jobs leased from a hopper-server"};
+  app.set_version_flag("--version", std::string("hopper-worker ") + dem::version_line());
   worker::WorkerOptions options;
   std::string token_file;
   std::string log_level = "info";

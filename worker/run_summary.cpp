@@ -1,5 +1,7 @@
 #include "run_summary.hpp"
 
+#include "dem/version.hpp"
+#include "wire/scene_hash.hpp"
 #include "wire/steady_rate.hpp"
 
 namespace worker {
@@ -17,6 +19,9 @@ hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult
   s.set_time_step_fraction_from(dem::time_step_fraction_source(scene));
   s.set_steps(r.fill_steps + r.discharge_steps);
   s.set_threads(r.threads);
+  s.set_solver_version(dem::solver_version());
+  s.set_source_revision(dem::source_revision());
+  s.set_scene_hash(wire::scene_hash(scene));
   s.set_wall_s(r.wall_s);
   s.set_particle_steps_per_s(r.particle_steps_per_s);
   s.set_bulk_density_kg_m3(r.bulk_density_kg_m3);

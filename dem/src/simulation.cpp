@@ -223,10 +223,6 @@ RunResult Simulation::run(RunObserver* observer) {
   return engine_->run(observer);
 }
 
-const char* solver_version() {
-  return HOPPER_VERSION;
-}
-
 namespace {
 
 constexpr char kCheckpointMagic[8] = {'H', 'O', 'P', 'P', 'E', 'R', 'C', 'P'};

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "dem/version.hpp"
+
 namespace {
 
 using ::testing::HasSubstr;
@@ -79,6 +81,25 @@ TEST_F(HopperCli, HelpOnEveryCommand) {
     EXPECT_EQ(o.exit_code, 0) << command;
     EXPECT_THAT(o.out, HasSubstr("Usage")) << command;
   }
+}
+
+// All three programs say which version and source they were built from, the client's summaries
+// too.
+TEST_F(HopperCli, VersionNamesTheSourceRevisionOnEveryProgram) {
+  for (const char* program : {HOPPER_BINARY, HOPPER_SERVER_BINARY, HOPPER_WORKER_BINARY}) {
+    const std::string out = (dir_ / "version").string();
+    const int status = std::system((std::string(program) + " --version >" + out).c_str());
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << program;
+    EXPECT_THAT(slurp(out), HasSubstr(std::string(dem::solver_version()) + " (source " +
+                                      dem::source_revision() + ")"))
+        << program;
+  }
+  const Outcome o = run("run --json --quiet " + write_scene(kTinyScene).string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const auto summary = nlohmann::json::parse(o.out);
+  EXPECT_EQ(summary["solver_version"], dem::solver_version());
+  EXPECT_EQ(summary["source_revision"], dem::source_revision());
+  EXPECT_EQ(summary["scene_hash"].get<std::string>().size(), 64u);
 }
 
 TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {

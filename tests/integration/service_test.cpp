@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "analysis/replicates.hpp"
+#include "dem/version.hpp"
 #include "service_support.hpp"
 #include "wire/job_state.hpp"
 
@@ -49,6 +50,10 @@ TEST_F(ServiceFixture, SweepOnTwoWorkersSucceedsWithOneResultPerJobStreamedInOrd
     EXPECT_FALSE(r.result().summary().curve().empty());
     EXPECT_EQ(r.result().attempt(), 1);
     EXPECT_EQ(r.result().scene_hash(), r.job().scene_hash());
+    // Provenance rides with every summary.
+    EXPECT_EQ(r.result().summary().scene_hash(), r.job().scene_hash());
+    EXPECT_EQ(r.result().summary().solver_version(), dem::solver_version());
+    EXPECT_EQ(r.result().summary().source_revision(), dem::source_revision());
   }
 
   for (std::size_t i = 1; i < events.size(); ++i) {

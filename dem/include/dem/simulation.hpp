@@ -12,6 +12,7 @@
 
 #include "dem/scene.hpp"
 #include "dem/system.hpp"
+#include "dem/version.hpp"
 
 namespace dem {
 
@@ -64,9 +65,6 @@ struct Checkpoint {
   // count that wrote it, then the state.
   std::string bytes;
 };
-
-// The version of this solver: what checkpoints are stamped with and what a worker reports.
-const char* solver_version();
 
 // Observer of a run. Called on the solver's thread at each output sample interval; never per
 // step or per pair.
