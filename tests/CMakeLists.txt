@@ -30,3 +30,13 @@ endif()
 # The tree's C++ and proto files as .clang-format says (a fast check, with the unit tests).
 add_test(NAME format.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format)
 set_tests_properties(format.clang_format PROPERTIES LABELS unit)
+
+# Workers started only by Slurm (a single-node cluster set up by the test): needs root and Debian's
+# slurm-wlm and munge (scripts/install-deps), and says why it skips without them. Real processes
+# and timing, so it runs with the integration tests, alone.
+if(TARGET hopper-worker AND TARGET hopper-server AND TARGET hopper)
+  add_test(NAME slurm.workers_from_sbatch
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/workers_from_sbatch.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(slurm.workers_from_sbatch PROPERTIES LABELS "integration;slurm"
+                       SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()

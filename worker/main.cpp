@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--tls-ca", options.channel.tls_ca_file,
                  "PEM roots to verify the server's certificate; enables TLS")
+      ->envname("HOPPER_TLS_CA")
       ->check(CLI::ExistingFile);
   app.add_option("--tls-server-name", options.channel.tls_server_name,
                  "name to check in the server's certificate, if not the --server host");
