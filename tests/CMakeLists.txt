@@ -31,6 +31,8 @@ endif()
 add_test(NAME format.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format)
 set_tests_properties(format.clang_format PROPERTIES LABELS unit)
 
+# Tests of whole deployments, as scripts that exit 77 (skipped, with the reason) where they cannot
+# run.
 # Workers started only by Slurm (a single-node cluster set up by the test): needs root and Debian's
 # slurm-wlm and munge (scripts/install-deps), and says why it skips without them. Real processes
 # and timing, so it runs with the integration tests, alone.
@@ -38,5 +40,10 @@ if(TARGET hopper-worker AND TARGET hopper-server AND TARGET hopper)
   add_test(NAME slurm.workers_from_sbatch
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/workers_from_sbatch.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(slurm.workers_from_sbatch PROPERTIES LABELS "integration;slurm"
+                       SKIP_RETURN_CODE 77 TIMEOUT 600)
+  # Three hosts as network namespaces joined by veth pairs, TLS, a link cut mid-job: needs root.
+  add_test(NAME netns.several_hosts
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns/several_hosts.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(netns.several_hosts PROPERTIES LABELS "integration;netns"
                        SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
