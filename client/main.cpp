@@ -165,6 +165,12 @@ int main(int argc, char** argv) {
   add_sweep_id(jobs_cmd);
   CLI::App* sweeps_cmd = app.add_subcommand("sweeps", "List the server's sweeps, newest first");
   add_connection(sweeps_cmd, connection);
+  std::string health_service;
+  CLI::App* health_cmd = app.add_subcommand(
+      "health", "Ask the server's gRPC health service; exit 0 only if it is SERVING (a probe)");
+  health_cmd->add_option("--service", health_service,
+                         "one service by name (hopper.v1.HopperService); default: the server");
+  add_connection(health_cmd, connection);
 
   hopper::TradeoffOptions tradeoff;
   CLI::App* tradeoff_cmd = app.add_subcommand(
@@ -270,6 +276,7 @@ int main(int argc, char** argv) {
   if (*predict_cmd) return hopper::predict_command(connection, sweep_id, predict);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
   if (*sweeps_cmd) return hopper::sweeps_command(connection);
+  if (*health_cmd) return hopper::health_command(connection, health_service);
   if (*tradeoff_cmd) return hopper::tradeoff_command(connection, tradeoff);
   if (*tradeoff_report_cmd) {
     if (reference_option->count() > 0) tradeoff_report.reference = reference;

@@ -14,6 +14,7 @@
 #include "number_text.hpp"
 #include "sweep_file.hpp"
 #include "watch_display.hpp"
+#include "wire/health.hpp"
 #include "wire/job_state.hpp"
 
 namespace hopper {
@@ -90,6 +91,30 @@ std::optional<ServiceClient> connect_client(const Connection& connection) {
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return std::nullopt;
+  }
+}
+
+int health_command(const Connection& connection, const std::string& service) {
+  if (connection.channel.address.empty()) {
+    std::cerr << "error: no server: give --server HOST:PORT or set HOPPER_SERVER\n";
+    return kExitRpc;
+  }
+  try {
+    const wire::HealthAnswer answer = wire::check_health(wire::make_channel(connection.channel),
+                                                         service, std::chrono::seconds(5));
+    if (!answer.call.ok()) {
+      ServiceClient client;
+      client.tls = !connection.channel.tls_ca_file.empty();
+      return client.report_error(answer.call, "health");
+    }
+    std::cout << (answer.serving()             ? "SERVING"
+                  : answer.serving_status == 2 ? "NOT_SERVING"
+                                               : "UNKNOWN")
+              << '\n';
+    return answer.serving() ? 0 : kExitRpc;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kExitRpc;
   }
 }
 

@@ -64,6 +64,8 @@ int cancel_command(const Connection& connection, std::int64_t sweep_id);
 // CancelJob: prints the job's state after the request.
 int cancel_job_command(const Connection& connection, std::int64_t job_id);
 int sweeps_command(const Connection& connection);
+// Prints SERVING or NOT_SERVING (or why the call failed); needs no token. 0 only when SERVING.
+int health_command(const Connection& connection, const std::string& service);
 int jobs_command(const Connection& connection, std::int64_t sweep_id);
 
 }  // namespace hopper

@@ -2,7 +2,6 @@
 // dir, and typed gRPC stubs to drive them.
 #pragma once
 
-#include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -12,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <future>
 #include <map>
 #include <memory>
 #include <optional>
@@ -23,6 +21,7 @@
 
 #include "child_process.hpp"
 #include "hopper/v1/service.grpc.pb.h"
+#include "wire/health.hpp"
 #include "wire/rpc.hpp"
 #include "wire/scene_codec.hpp"
 
@@ -59,30 +58,12 @@ inline std::unique_ptr<grpc::ClientContext> call(const std::string& token = kCli
   return context;
 }
 
-// grpc.health.v1.Health/Check for the whole server or one service, by hand-encoded protobuf: the
-// request's field 1 is the service name (empty: the server), the reply's field 1 the serving
-// status (1 SERVING, 2 NOT_SERVING); -1 when the call fails (NOT_FOUND for an unknown name).
+// The server's health (service empty) or one service's: 1 SERVING, 2 NOT_SERVING, 0 unknown; -1
+// when the call fails (NOT_FOUND for an unknown name).
 inline int health_status(const std::shared_ptr<grpc::Channel>& channel,
                          const std::string& service = "") {
-  grpc::GenericStub stub(channel);
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + 5s);
-  grpc::ByteBuffer request, response;
-  const std::string request_bytes =
-      service.empty() ? "" : std::string(1, '\x0a') + static_cast<char>(service.size()) + service;
-  grpc::Slice encoded(request_bytes);
-  request = grpc::ByteBuffer(&encoded, 1);
-  std::promise<grpc::Status> done;
-  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
-                 [&](grpc::Status status) { done.set_value(status); });
-  const grpc::Status status = done.get_future().get();
-  if (!status.ok()) return -1;
-  std::vector<grpc::Slice> slices;
-  response.Dump(&slices);
-  std::string bytes;
-  for (const auto& slice : slices)
-    bytes.append(reinterpret_cast<const char*>(slice.begin()), slice.size());
-  return bytes.size() == 2 && bytes[0] == 0x08 ? bytes[1] : 0;
+  const wire::HealthAnswer answer = wire::check_health(channel, service, 5s);
+  return answer.call.ok() ? answer.serving_status : -1;
 }
 
 // A temp dir with a tokens file, a server on a free port, and workers on demand.

@@ -365,6 +365,26 @@ CliOutcome hopper_cli(const std::filesystem::path& dir, const std::string& argum
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
 
+// `hopper health` is a probe for scripts and containers: exit 0 only while the server serves.
+TEST_F(ServiceFixture, HealthCommandExitsZeroOnlyWhileTheServerServes) {
+  start_server();
+  const CliOutcome serving = hopper_cli(dir_, "health --server " + address());
+  EXPECT_EQ(serving.exit_code, 0) << serving.err;
+  EXPECT_EQ(serving.out, "SERVING\n");
+  const CliOutcome by_name =
+      hopper_cli(dir_, "health --service hopper.v1.HopperService --server " + address());
+  EXPECT_EQ(by_name.exit_code, 0) << by_name.err;
+  const CliOutcome unknown =
+      hopper_cli(dir_, "health --service hopper.v1.NoSuchService --server " + address());
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_THAT(unknown.err, HasSubstr("gRPC status 5"));  // NOT_FOUND
+  server_->signal(SIGTERM);
+  ASSERT_EQ(server_->wait_exit(10s), 0);
+  const CliOutcome gone = hopper_cli(dir_, "health --server " + address());
+  EXPECT_EQ(gone.exit_code, 1);
+  EXPECT_THAT(gone.err, HasSubstr("error: health"));
+}
+
 // tiny_scene() as a scene file, for the CLI.
 void write_tiny_scene_file(const std::filesystem::path& path) {
   std::ofstream(path)
