@@ -50,6 +50,18 @@ add_subdirectory(worker)
 add_subdirectory(client)
 add_subdirectory(python)
 
+# `cmake --install build/release --prefix /usr/local`: the programs, the systemd units (where
+# systemd looks under the prefix), the Slurm scripts, the tokens example and the shipped scenes;
+# deploy/README.md and the container copy these, never build outputs.
+include(GNUInstallDirs)
+install(TARGETS hopper hopper-server hopper-worker RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES deploy/systemd/hopper-server.service deploy/systemd/hopper-worker@.service
+        DESTINATION lib/systemd/system)
+install(PROGRAMS deploy/slurm/hopper-workers.sbatch deploy/slurm/single-node-cluster
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/hopper/slurm)
+install(FILES deploy/tokens.example DESTINATION ${CMAKE_INSTALL_DATADIR}/hopper)
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hopper/scenes)
+
 if(HOPPER_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

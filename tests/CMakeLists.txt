@@ -31,6 +31,20 @@ endif()
 add_test(NAME format.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format)
 set_tests_properties(format.clang_format PROPERTIES LABELS unit)
 
+# The install rules put each file where deploy/README.md says, and the container's runtime stage
+# names every library package the programs load (both read the Release tree's programs).
+add_test(NAME install.layout
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_layout.cmake)
+add_test(NAME container.runtime_packages
+         COMMAND ${PROJECT_SOURCE_DIR}/deploy/container/check-runtime-packages ${PROJECT_BINARY_DIR})
+# The Kubernetes manifests against Kubernetes' schemas (npm's kubernetes-models, fetched once into
+# the build tree); skipped, with the reason, without node, npm or kubectl.
+add_test(NAME k8s.manifests
+         COMMAND ${PROJECT_SOURCE_DIR}/deploy/k8s/validate-manifests ${PROJECT_BINARY_DIR}/k8s-validate)
+set_tests_properties(install.layout container.runtime_packages k8s.manifests PROPERTIES LABELS unit)
+set_tests_properties(k8s.manifests PROPERTIES SKIP_RETURN_CODE 77)
+
 # Tests of whole deployments, as scripts that exit 77 (skipped, with the reason) where they cannot
 # run.
 # Workers started only by Slurm (a single-node cluster set up by the test): needs root and Debian's

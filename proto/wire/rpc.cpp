@@ -2,9 +2,11 @@
 
 #include <arpa/inet.h>
 #include <sys/random.h>
+#include <sys/stat.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -41,14 +43,17 @@ std::string random_id() {
 }
 
 void require_private_file(const std::filesystem::path& path, std::string_view what) {
-  namespace fs = std::filesystem;
-  std::error_code error;
-  const fs::perms mode = fs::status(path, error).permissions();
-  if (error) throw std::runtime_error("cannot read " + path.string() + ": " + error.message());
-  const fs::perms shared = fs::perms::group_all | fs::perms::others_all;
-  if ((mode & shared) == fs::perms::none) return;
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) {
+    throw std::runtime_error("cannot read " + path.string() + ": " + std::strerror(errno));
+  }
+  const mode_t mode = info.st_mode & 07777;
+  // As PostgreSQL allows for its key: a root-owned file may be read by its group, which is how
+  // Kubernetes mounts a secret for a pod's fsGroup (root:GROUP, 0440).
+  const mode_t shared = info.st_uid == 0 ? (S_IWGRP | S_IXGRP | S_IRWXO) : (S_IRWXG | S_IRWXO);
+  if ((mode & shared) == 0) return;
   char octal[8];
-  std::snprintf(octal, sizeof octal, "%04o", static_cast<unsigned>(mode & fs::perms::mask));
+  std::snprintf(octal, sizeof octal, "%04o", static_cast<unsigned>(mode));
   throw std::runtime_error(path.string() + ": " + std::string(what) +
                            " is accessible by other users (mode " + octal + "); chmod 600 " +
                            path.string());

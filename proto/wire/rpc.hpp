@@ -38,7 +38,9 @@ bool is_loopback_address(const std::string& address);
 std::string random_id();
 
 // Throws std::runtime_error naming the file, its mode and the fix when users other than its owner
-// may read or write it (as ssh refuses a private key others can read): tokens and TLS keys.
+// may read or write it (as ssh refuses a private key others can read): tokens and TLS keys. A file
+// owned by root may also be read by its group (as PostgreSQL allows for its key): Kubernetes
+// mounts a pod's secrets so.
 // `what` names the file's role in the message ("the tokens file").
 void require_private_file(const std::filesystem::path& path, std::string_view what);
 
