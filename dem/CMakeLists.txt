@@ -9,6 +9,7 @@ add_library(hopper_dem
   src/vtk.cpp
   src/memory.cpp
   src/version.cpp
+  src/checkpoint_header.cpp
 )
 target_include_directories(hopper_dem PUBLIC include PRIVATE src)
 target_compile_features(hopper_dem PUBLIC cxx_std_20)

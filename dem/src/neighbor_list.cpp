@@ -57,9 +57,12 @@ NeighborListBuilder::NeighborListBuilder(const SystemConfig& config, double max_
 }
 
 std::int32_t NeighborListBuilder::cell_of(double x, double y, double z) const {
+  // Clamped before the cast: a particle of a run blowing up may be anywhere, or NaN, until
+  // check_health reports it, and a double beyond int32's range does not convert.
   auto index = [](double offset, double size, std::int32_t count) {
-    const auto i = static_cast<std::int32_t>(std::floor(offset / size));
-    return std::clamp<std::int32_t>(i, 0, count - 1);
+    const double cell = std::floor(offset / size);
+    if (!(cell >= 0)) return std::int32_t{0};
+    return cell >= count - 1 ? count - 1 : static_cast<std::int32_t>(cell);
   };
   const std::int32_t ix = index(x - domain_.min_m.x, cell_size_[0], cells_[0]);
   const std::int32_t iy = index(y - domain_.min_m.y, cell_size_[1], cells_[1]);

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "checkpoint_header.hpp"
 #include "dem/laws/liquid_bridge.hpp"
 #include "dem/system.hpp"
 #include "fill.hpp"
@@ -223,20 +224,6 @@ RunResult Simulation::run(RunObserver* observer) {
   return engine_->run(observer);
 }
 
-namespace {
-
-constexpr char kCheckpointMagic[8] = {'H', 'O', 'P', 'P', 'E', 'R', 'C', 'P'};
-constexpr std::uint32_t kCheckpointFormat = 1;
-constexpr std::uint32_t kByteOrderMark = 0x01020304;
-
-std::uint64_t scene_fingerprint(const Scene& scene) {
-  return fnv1a_64(canonical_scene_text(scene));
-}
-
-}  // namespace
-
-// The header says whose state follows (format, byte order, solver, scene, thread count) and the
-// payload's checksum, so that a reader refuses what it cannot continue before it reads a value.
 Checkpoint Simulation::Engine::checkpoint(double wall_s, double discharge_wall_s) const {
   StateWriter payload;
   payload.value(loop.phase);
@@ -269,19 +256,11 @@ Checkpoint Simulation::Engine::checkpoint(double wall_s, double discharge_wall_s
   payload.vector(r.samples);
   system.write_state(payload);
 
-  StateWriter header;
-  header.bytes().append(kCheckpointMagic, sizeof kCheckpointMagic);
-  header.value(kCheckpointFormat);
-  header.value(kByteOrderMark);
-  header.text(solver_version());
-  header.value(scene_fingerprint(scene));
-  header.value<std::int32_t>(system.config().threads);
-  header.value(fnv1a_64(payload.bytes()));
   Checkpoint c;
   c.phase = loop.phase;
   c.step = system.steps_taken();
   c.time_s = static_cast<double>(c.step - loop.phase_start_step) * dt;
-  c.bytes = std::move(header.bytes());
+  c.bytes = checkpoint_header(scene, system.config().threads, payload.bytes());
   c.bytes += payload.bytes();
   return c;
 }
@@ -336,42 +315,16 @@ void Simulation::Engine::read_checkpoint(StateReader& in) {
 }
 
 std::optional<std::string> Simulation::restore(std::string_view bytes) {
+  const Scene& scene = engine_->scene;
+  const int threads = engine_->system.config().threads;
+  const CheckedCheckpoint checked = check_checkpoint_header(bytes, scene, threads);
+  if (checked.refusal) return checked.refusal;
   try {
-    StateReader in(bytes);
-    std::string magic(sizeof kCheckpointMagic, '\0');
-    for (char& c : magic) c = in.value<char>();
-    if (magic != std::string_view(kCheckpointMagic, sizeof kCheckpointMagic)) {
-      return "not a hopper checkpoint";
-    }
-    if (const auto format = in.value<std::uint32_t>(); format != kCheckpointFormat) {
-      return "checkpoint format " + std::to_string(format) + ", this solver reads format " +
-             std::to_string(kCheckpointFormat);
-    }
-    if (in.value<std::uint32_t>() != kByteOrderMark) {
-      return "the checkpoint was written on a host of the other byte order";
-    }
-    if (const std::string version = in.text(); version != solver_version()) {
-      return "the checkpoint was written by solver " + quoted_for_message(version) +
-             ", this is solver " + solver_version();
-    }
-    const Scene& scene = engine_->scene;
-    if (in.value<std::uint64_t>() != scene_fingerprint(scene)) {
-      return std::string("the checkpoint belongs to another scene");
-    }
-    const int threads = engine_->system.config().threads;
-    if (const auto written = in.value<std::int32_t>(); written != threads) {
-      return "the checkpoint was written by a run on " + std::to_string(written) +
-             " threads, this run has " + std::to_string(threads) +
-             " (the bits depend on the count)";
-    }
-    const auto checksum = in.value<std::uint64_t>();
-    const std::string_view payload = bytes.substr(bytes.size() - in.remaining());
-    if (fnv1a_64(payload) != checksum) return std::string("the checkpoint is corrupt (checksum)");
     // A fresh engine takes the state, so a refusal half-way leaves this one as it was.
     auto restored = std::make_unique<Engine>(
         scene,
         SolverOptions{.vector_width = engine_->system.config().vector_width, .threads = threads});
-    StateReader state(payload);
+    StateReader state(checked.state);
     restored->read_checkpoint(state);
     engine_ = std::move(restored);
     return std::nullopt;

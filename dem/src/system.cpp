@@ -145,6 +145,9 @@ struct ParticleSystem::Impl {
       const double y0 = config.domain.min_m.y;
       for (std::size_t i = 0; i < n; ++i) {
         const double periods = std::floor((p.y[i] - y0) / length_y);
+        // A particle of a run blowing up may be anywhere, or nowhere (NaN): it stays where it is
+        // for check_health to report, rather than wrap by more periods than an int8 holds.
+        if (!(std::abs(periods) <= 100)) continue;
         p.y[i] -= length_y * periods;
         wrap_periods[i] = static_cast<std::int8_t>(periods);
       }
@@ -571,8 +574,40 @@ void ParticleSystem::read_state(StateReader& in) {
       !std::is_sorted(list.thread_bounds.begin(), list.thread_bounds.end())) {
     throw CorruptState("the threads' particle ranges do not span the particles");
   }
-  if (n > 0 && !(s.min_radius > 0 && s.max_radius >= s.min_radius)) {
-    throw CorruptState("the particle radii's bounds are not positive");
+  if (n > 0 && !(s.min_radius > 0 && s.max_radius >= s.min_radius && std::isfinite(s.max_radius))) {
+    throw CorruptState("the particle radii's bounds are not positive and finite");
+  }
+  // The values the builder turns into cell indices and the kernel divides by: finite, positions
+  // within the domain's margin (as check_health requires of a running system), radii within the
+  // recorded bounds, masses and inertias positive.
+  const Box& box = s.config.domain;
+  // check_health's margin, or the skin: as far as a particle drifts between two rebuilds.
+  const double margin = std::max(2 * s.max_radius, s.config.neighbor_skin_m);
+  for (std::vector<double>* column : p.columns()) {
+    for (double value : *column) {
+      if (!std::isfinite(value)) throw CorruptState("a particle value is not finite");
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    // A periodic y is wrapped at rebuilds, so between them it strays no further than the others.
+    const bool inside = p.x[i] >= box.min_m.x - margin && p.x[i] <= box.max_m.x + margin &&
+                        p.y[i] >= box.min_m.y - margin && p.y[i] <= box.max_m.y + margin &&
+                        p.z[i] >= box.min_m.z - margin && p.z[i] <= box.max_m.z + margin;
+    if (!inside) throw CorruptState("a particle lies outside the domain");
+    if (!(p.radius[i] >= s.min_radius && p.radius[i] <= s.max_radius && p.mass[i] > 0 &&
+          p.inv_mass[i] > 0 && p.inv_inertia[i] > 0)) {
+      throw CorruptState("a particle's radius, mass or inertia is out of range");
+    }
+  }
+  for (const Vec3& spring : p.wall_spring) {
+    if (!std::isfinite(spring.x) || !std::isfinite(spring.y) || !std::isfinite(spring.z)) {
+      throw CorruptState("a wall spring is not finite");
+    }
+  }
+  for (const Vec3& spring : list.spring) {
+    if (!std::isfinite(spring.x) || !std::isfinite(spring.y) || !std::isfinite(spring.z)) {
+      throw CorruptState("a pair spring is not finite");
+    }
   }
   list.build_id = next_list_build_id();
   s.previous_list = NeighborList{};

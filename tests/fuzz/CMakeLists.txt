@@ -6,6 +6,7 @@ set(HOPPER_FUZZ_SECONDS 30 CACHE STRING "How long ctest runs each fuzz target, i
 # Seeds of the binary targets: every shipped scene and sweep, as the client would send them.
 add_executable(fuzz_seed_writer seed_writer.cpp)
 target_link_libraries(fuzz_seed_writer PRIVATE hopper_client_lib)
+target_include_directories(fuzz_seed_writer PRIVATE ${PROJECT_SOURCE_DIR}/dem/src)
 set(wire_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 file(GLOB shipped_scenes CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/*.yaml)
 add_custom_command(
@@ -39,3 +40,5 @@ hopper_fuzzer(sweep_text LIBRARIES hopper_client_lib
 hopper_fuzzer(tokens LIBRARIES hopper_service SEEDS ${corpus}/tokens)
 hopper_fuzzer(wire_scene LIBRARIES hopper_proto SEEDS ${wire_seeds}/scene)
 hopper_fuzzer(wire_sweep LIBRARIES hopper_proto SEEDS ${wire_seeds}/sweep)
+hopper_fuzzer(checkpoint LIBRARIES hopper_dem SEEDS ${wire_seeds}/checkpoint)
+target_include_directories(checkpoint_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/dem/src)

@@ -43,6 +43,24 @@ TEST(Health, NonFiniteVelocityNamesTheParticle) {
   EXPECT_THAT(issue->quantity, HasSubstr("not finite"));
 }
 
+// A blow-up flings a particle anywhere, or to NaN, between two health checks; the rebuilds in
+// between must neither wrap it by more periods than an int8 holds nor cast its position to a cell
+// index out of int32's range (undefined behaviour the checkpoint fuzzer found; the sanitized
+// suite runs this). The run goes on to the health check, which reports the particle.
+TEST(Health, AParticleFlungFarOrToNaNIsReportedWithoutUndefinedBehaviour) {
+  dem::SystemConfig c = open_box();
+  c.periodic_y = true;
+  for (const double speed : {1e12, std::numeric_limits<double>::quiet_NaN()}) {
+    dem::ParticleSystem system(c);
+    system.add_particle({0, 0, 0.005}, {}, 1e-3, 2500);
+    const auto flung = system.add_particle({0.005, 0, 0.005}, {speed, speed, speed}, 1e-3, 2500);
+    system.advance(3);  // a rebuild at every step: the particle moves far past half the skin
+    const auto issue = system.check_health();
+    ASSERT_TRUE(issue.has_value()) << speed;
+    EXPECT_EQ(issue->particle_id, flung);
+  }
+}
+
 TEST(Health, ParticleLeavingTheDomainIsReported) {
   dem::ParticleSystem system(open_box());
   const auto rocket = system.add_particle({0, 0, 0.005}, {0, 0, 20}, 1e-3, 2500);
