@@ -12,3 +12,6 @@ target_link_libraries(bench_chaos_soak PRIVATE hopper_store hopper_client_lib CL
 target_compile_definitions(bench_chaos_soak PRIVATE HOPPER_SERVER_BINARY="$<TARGET_FILE:hopper-server>"
   HOPPER_WORKER_BINARY="$<TARGET_FILE:hopper-worker>")
 add_dependencies(bench_chaos_soak hopper-server hopper-worker)
+
+add_executable(bench_checkpoint_cost checkpoint_cost.cpp)
+target_link_libraries(bench_checkpoint_cost PRIVATE hopper_client_lib CLI11::CLI11)
