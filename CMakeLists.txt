@@ -13,8 +13,11 @@ option(HOPPER_FUZZ "Build the libFuzzer targets (clang only; tests/fuzz)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(HOPPER_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
+  # GCC leaves float-cast-overflow out of `undefined` (clang, in the fuzz preset, has it): a double
+  # beyond an integer's range cast to it is undefined, as a run blowing up can produce.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 if(HOPPER_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -21,7 +21,7 @@ namespace v1 = hopper::v1;
 using Clock = std::chrono::steady_clock;
 
 constexpr auto kCallDeadline = std::chrono::seconds(10);
-// A checkpoint of 10^6 particles is about 400 MB: a minute at the speed of a slow link.
+// A checkpoint of 10^6 particles is about 470 MB (bench/README.md): a minute on a slow link.
 constexpr auto kCheckpointDeadline = std::chrono::seconds(120);
 // The discharge events ride with the result up to this size (16 bytes a discharged particle:
 // 262 144 of them), so that a CompleteJob stays well inside the server's default
