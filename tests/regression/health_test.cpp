@@ -46,7 +46,8 @@ TEST(Health, NonFiniteVelocityNamesTheParticle) {
 // A blow-up flings a particle anywhere, or to NaN, between two health checks; the rebuilds in
 // between must neither wrap it by more periods than an int8 holds nor cast its position to a cell
 // index out of int32's range (undefined behaviour the checkpoint fuzzer found; the sanitized
-// suite, with float-cast-overflow, runs this). The run goes on to the health check, which reports the particle.
+// suite, with float-cast-overflow, runs this). The run goes on to the health check, which reports
+// the particle.
 TEST(Health, AParticleFlungFarOrToNaNIsReportedWithoutUndefinedBehaviour) {
   dem::SystemConfig c = open_box();
   c.periodic_y = true;
