@@ -79,14 +79,16 @@ TEST_F(AccessFiles, ATokensFileOnlyItsOwnerCanReadIsLoaded) {
   EXPECT_EQ(load_error(tokens_file(fs::perms::owner_read)), "");
 }
 
+// Others, whoever owns the file; a group only where root does not (PrivateFile.* in
+// private_file_test.cpp: Kubernetes mounts secrets root-owned and group-readable).
 TEST_F(AccessFiles, AWorkerTokenFileOthersCanReadIsRefused) {
   const fs::path path = write("worker.token", std::string(kWorkerToken) + "\n",
-                              kOwnerReadWrite | fs::perms::group_read);
+                              kOwnerReadWrite | fs::perms::others_read);
   try {
     wire::read_token_file(path);
-    FAIL() << "a token file the group can read was accepted";
+    FAIL() << "a token file others can read was accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("0640"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("0604"), std::string::npos) << e.what();
   }
   fs::permissions(path, kOwnerReadWrite);
   EXPECT_EQ(wire::read_token_file(path), kWorkerToken);
