@@ -36,13 +36,18 @@ set_tests_properties(format.clang_format PROPERTIES LABELS unit)
 add_test(NAME install.layout
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_layout.cmake)
-add_test(NAME container.runtime_packages
-         COMMAND ${PROJECT_SOURCE_DIR}/deploy/container/check-runtime-packages ${PROJECT_BINARY_DIR})
+# The container ships Release programs: a sanitized build's also load ASan's and UBSan's runtimes.
+if(NOT HOPPER_SANITIZE)
+  add_test(NAME container.runtime_packages
+           COMMAND ${PROJECT_SOURCE_DIR}/deploy/container/check-runtime-packages
+                   ${PROJECT_BINARY_DIR})
+  set_tests_properties(container.runtime_packages PROPERTIES LABELS unit)
+endif()
 # The Kubernetes manifests against Kubernetes' schemas (npm's kubernetes-models, fetched once into
 # the build tree); skipped, with the reason, without node, npm or kubectl.
 add_test(NAME k8s.manifests
          COMMAND ${PROJECT_SOURCE_DIR}/deploy/k8s/validate-manifests ${PROJECT_BINARY_DIR}/k8s-validate)
-set_tests_properties(install.layout container.runtime_packages k8s.manifests PROPERTIES LABELS unit)
+set_tests_properties(install.layout k8s.manifests PROPERTIES LABELS unit)
 set_tests_properties(k8s.manifests PROPERTIES SKIP_RETURN_CODE 77)
 
 # Tests of whole deployments, as scripts that exit 77 (skipped, with the reason) where they cannot
