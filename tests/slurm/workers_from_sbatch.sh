@@ -21,7 +21,14 @@ work=$(mktemp -d /tmp/hopper-slurm-test-XXXXXX)
 server_pid=""
 cleanup() {
   local status=$?
-  if [ -n "${SLURM_CONF:-}" ]; then scancel --quiet --user="$(id -un)" 2>/dev/null || true; fi
+  if [ -n "${SLURM_CONF:-}" ]; then
+    scancel --quiet --user="$(id -un)" 2>/dev/null || true
+    # slurmd must outlive its jobs' steps: stopped before them, it leaves their slurmstepd behind.
+    for _ in $(seq 150); do
+      [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break
+      sleep 0.2
+    done
+  fi
   "$source_dir/deploy/slurm/single-node-cluster" stop "$work/slurm" || true
   [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null && wait "$server_pid" 2>/dev/null
   if [ "$status" -eq 0 ]; then rm -rf "$work"; else echo "kept for inspection: $work"; fi
