@@ -224,36 +224,51 @@ RunResult Simulation::run(RunObserver* observer) {
   return engine_->run(observer);
 }
 
+namespace {
+
+// Every field of a run's progress beside its particles, in order, walked by the checkpoint's
+// writer and its reader alike (a StateWriter or a StateReader), so that no field is written
+// without being read.
+void transfer_progress(auto& io, auto& loop, auto& r) {
+  io.field(loop.phase);
+  io.field(loop.phase_start_step);
+  io.field(loop.particle_steps);
+  io.field(loop.discharge_particle_steps);
+  io.field(loop.last_exit_time_s);
+  io.field(loop.next_health);
+  io.field(loop.next_sample);
+  io.field(loop.next_frame);
+  io.field(loop.energy_limit_j);
+  io.field(loop.cohesion_allowance_j);
+  io.field(loop.earlier_wall_s);
+  io.field(loop.earlier_discharge_wall_s);
+  io.field(r.particles);
+  io.field(r.filled_mass_kg);
+  io.field(r.fill_steps);
+  io.field(r.fill_time_s);
+  io.field(r.settled);
+  io.field(r.bulk_density_kg_m3);
+  io.field(r.settled_mean_overlap_fraction);
+  io.field(r.settled_max_overlap_fraction);
+  io.field(r.bridges_at_gate_opening);
+  io.field(r.max_bridges);
+  io.field(r.discharged_mass_kg);
+  io.field(r.discharged_particles);
+  io.field(r.exit_times_s);
+  io.field(r.exit_masses_kg);
+  io.field(r.samples);
+}
+
+}  // namespace
+
+// wall_s and discharge_wall_s: what this attempt and the ones before it have spent, s; the attempt
+// that continues adds its own.
 Checkpoint Simulation::Engine::checkpoint(double wall_s, double discharge_wall_s) const {
+  LoopState saved = loop;
+  saved.earlier_wall_s = wall_s;
+  saved.earlier_discharge_wall_s = discharge_wall_s;
   StateWriter payload;
-  payload.value(loop.phase);
-  payload.value(loop.phase_start_step);
-  payload.value(loop.particle_steps);
-  payload.value(loop.discharge_particle_steps);
-  payload.value(loop.last_exit_time_s);
-  payload.value(loop.next_health);
-  payload.value(loop.next_sample);
-  payload.value(loop.next_frame);
-  payload.value(loop.energy_limit_j);
-  payload.value(loop.cohesion_allowance_j);
-  payload.value(wall_s);
-  payload.value(discharge_wall_s);
-  const RunResult& r = result;
-  payload.value(r.particles);
-  payload.value(r.filled_mass_kg);
-  payload.value(r.fill_steps);
-  payload.value(r.fill_time_s);
-  payload.flag(r.settled);
-  payload.value(r.bulk_density_kg_m3);
-  payload.value(r.settled_mean_overlap_fraction);
-  payload.value(r.settled_max_overlap_fraction);
-  payload.value(r.bridges_at_gate_opening);
-  payload.value(r.max_bridges);
-  payload.value(r.discharged_mass_kg);
-  payload.value(r.discharged_particles);
-  payload.vector(r.exit_times_s);
-  payload.vector(r.exit_masses_kg);
-  payload.vector(r.samples);
+  transfer_progress(payload, saved, result);
   system.write_state(payload);
 
   Checkpoint c;
@@ -267,37 +282,11 @@ Checkpoint Simulation::Engine::checkpoint(double wall_s, double discharge_wall_s
 
 void Simulation::Engine::read_checkpoint(StateReader& in) {
   loop.started = true;
-  loop.phase = in.value<Phase>();
+  transfer_progress(in, loop, result);
   if (loop.phase != Phase::fill && loop.phase != Phase::discharge) {
     throw CorruptState("the phase is neither fill nor discharge");
   }
-  loop.phase_start_step = in.value<std::int64_t>();
-  loop.particle_steps = in.value<std::int64_t>();
-  loop.discharge_particle_steps = in.value<std::int64_t>();
-  loop.last_exit_time_s = in.value<double>();
-  loop.next_health = in.value<std::int64_t>();
-  loop.next_sample = in.value<std::int64_t>();
-  loop.next_frame = in.value<std::int64_t>();
-  loop.energy_limit_j = in.value<double>();
-  loop.cohesion_allowance_j = in.value<double>();
-  loop.earlier_wall_s = in.value<double>();
-  loop.earlier_discharge_wall_s = in.value<double>();
-  RunResult& r = result;
-  r.particles = in.value<std::int64_t>();
-  r.filled_mass_kg = in.value<double>();
-  r.fill_steps = in.value<std::int64_t>();
-  r.fill_time_s = in.value<double>();
-  r.settled = in.flag();
-  r.bulk_density_kg_m3 = in.value<double>();
-  r.settled_mean_overlap_fraction = in.value<double>();
-  r.settled_max_overlap_fraction = in.value<double>();
-  r.bridges_at_gate_opening = in.value<std::int64_t>();
-  r.max_bridges = in.value<std::int64_t>();
-  r.discharged_mass_kg = in.value<double>();
-  r.discharged_particles = in.value<std::int64_t>();
-  in.vector(r.exit_times_s);
-  in.vector(r.exit_masses_kg);
-  in.vector(r.samples);
+  const RunResult& r = result;
   if (r.exit_masses_kg.size() != r.exit_times_s.size() ||
       static_cast<std::int64_t>(r.exit_times_s.size()) != r.discharged_particles) {
     throw CorruptState("the discharge record's lengths disagree");

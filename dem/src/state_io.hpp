@@ -41,6 +41,17 @@ class StateWriter {
     value<std::uint64_t>(s.size());
     bytes_.append(s);
   }
+  // One field of a state, written so that StateReader::field reads it back: a state's writer and
+  // reader can be one list of field() calls, walked with either.
+  template <class T>
+  void field(const T& v) {
+    value(v);
+  }
+  void field(bool b) { flag(b); }
+  template <class T>
+  void field(const std::vector<T>& v) {
+    vector(v);
+  }
   std::string& bytes() { return bytes_; }
 
  private:
@@ -74,6 +85,15 @@ class StateReader {
   std::string text() {
     const std::size_t count = length(1);
     return std::string(take(count), count);
+  }
+  template <class T>
+  void field(T& v) {
+    v = value<T>();
+  }
+  void field(bool& b) { b = flag(); }
+  template <class T>
+  void field(std::vector<T>& v) {
+    vector(v);
   }
   std::size_t remaining() const { return rest_.size(); }
 

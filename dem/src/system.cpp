@@ -468,74 +468,52 @@ void check_size(std::size_t size, std::size_t expected, const char* what) {
   if (size != expected) throw CorruptState(std::string(what) + " has the wrong length");
 }
 
+// Every field of a system's state, in order, walked by write_state and read_state alike (a
+// StateWriter or a StateReader), so that no field is written without being read.
+void transfer_state(auto& io, auto& s) {
+  auto& p = s.particles;
+  for (std::vector<double>* column : p.columns()) io.field(*column);
+  io.field(p.id);
+  io.field(p.wall_spring);
+  io.field(p.wall_bridge);
+  io.field(p.wall_max_overlap);
+  io.field(s.walls.segment_enabled);
+  auto& list = s.list;
+  io.field(list.offsets);
+  io.field(list.neighbors);
+  io.field(list.image);
+  io.field(list.spring);
+  io.field(list.max_overlap);
+  io.field(list.touching);
+  io.field(list.bridge);
+  io.field(list.wall_offsets);
+  io.field(list.walls);
+  io.field(list.thread_bounds);
+  io.field(s.monitor.max_overlap_m);
+  io.field(s.monitor.alarmed);
+  io.field(s.monitor.alarm_particle_id);
+  io.field(s.monitor.alarm_overlap);
+  io.field(s.max_radius);
+  io.field(s.min_radius);
+  io.field(s.steps);
+  io.field(s.rebuilds);
+  io.field(s.next_id);
+  io.field(s.forces_valid);
+  io.field(s.rebuild_pending);
+}
+
 }  // namespace
 
 void ParticleSystem::write_state(StateWriter& out) const {
-  Impl& s = *impl_;
   // advance() returns with every exit removed, so nothing waits in keep or exits.
-  ParticleStore& p = s.particles;
-  for (std::vector<double>* column : p.columns()) out.vector(*column);
-  out.vector(p.id);
-  out.vector(p.wall_spring);
-  out.vector(p.wall_bridge);
-  out.vector(p.wall_max_overlap);
-  out.vector(s.walls.segment_enabled);
-  const NeighborList& list = s.list;
-  out.vector(list.offsets);
-  out.vector(list.neighbors);
-  out.vector(list.image);
-  out.vector(list.spring);
-  out.vector(list.max_overlap);
-  out.vector(list.touching);
-  out.vector(list.bridge);
-  out.vector(list.wall_offsets);
-  out.vector(list.walls);
-  out.vector(list.thread_bounds);
-  out.value(s.monitor.max_overlap_m);
-  out.flag(s.monitor.alarmed);
-  out.value(s.monitor.alarm_particle_id);
-  out.value(s.monitor.alarm_overlap);
-  out.value(s.max_radius);
-  out.value(s.min_radius);
-  out.value(s.steps);
-  out.value(s.rebuilds);
-  out.value(s.next_id);
-  out.flag(s.forces_valid);
-  out.flag(s.rebuild_pending);
+  transfer_state(out, *impl_);
 }
 
 void ParticleSystem::read_state(StateReader& in) {
   Impl& s = *impl_;
+  transfer_state(in, s);
   ParticleStore& p = s.particles;
-  for (std::vector<double>* column : p.columns()) in.vector(*column);
-  in.vector(p.id);
-  in.vector(p.wall_spring);
-  in.vector(p.wall_bridge);
-  in.vector(p.wall_max_overlap);
-  std::vector<bool> segment_enabled;
-  in.vector(segment_enabled);
   NeighborList& list = s.list;
-  in.vector(list.offsets);
-  in.vector(list.neighbors);
-  in.vector(list.image);
-  in.vector(list.spring);
-  in.vector(list.max_overlap);
-  in.vector(list.touching);
-  in.vector(list.bridge);
-  in.vector(list.wall_offsets);
-  in.vector(list.walls);
-  in.vector(list.thread_bounds);
-  s.monitor.max_overlap_m = in.value<double>();
-  s.monitor.alarmed = in.flag();
-  s.monitor.alarm_particle_id = in.value<std::int64_t>();
-  s.monitor.alarm_overlap = in.value<double>();
-  s.max_radius = in.value<double>();
-  s.min_radius = in.value<double>();
-  s.steps = in.value<std::int64_t>();
-  s.rebuilds = in.value<std::int64_t>();
-  s.next_id = in.value<std::int64_t>();
-  s.forces_valid = in.flag();
-  s.rebuild_pending = in.flag();
 
   // Every index the kernel and the builder will follow is checked, so that no state, however
   // damaged, reads outside the particles or the walls.
@@ -548,8 +526,7 @@ void ParticleSystem::read_state(StateReader& in) {
   check_size(p.wall_bridge.size(), wall_slots, "the wall bridges");
   check_size(p.wall_max_overlap.size(), p.keeps_wall_max_overlap ? wall_slots : 0,
              "the wall overlaps");
-  check_size(segment_enabled.size(), s.walls.segments.size(), "the walls' states");
-  s.walls.segment_enabled = segment_enabled;
+  check_size(s.walls.segment_enabled.size(), s.walls.segments.size(), "the walls' states");
   const std::size_t pairs = list.neighbors.size();
   check_offsets(list.offsets, n, pairs);
   for (std::size_t i = 0; i < n; ++i) {

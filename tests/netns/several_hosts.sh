@@ -12,8 +12,7 @@
 set -euo pipefail
 build=$(realpath "$1")
 source_dir=$(cd "$(dirname "$0")/../.." && pwd)
-skip() { echo "SKIPPED: $*"; exit 77; }
-fail() { echo "FAILED: $*"; exit 1; }
+source "$source_dir/tests/deploy_support.sh"
 [ "$(id -u)" -eq 0 ] || skip "network namespaces need root"
 command -v ip >/dev/null || skip "ip (iproute2) is not installed"
 command -v openssl >/dev/null || skip "openssl is not installed"
@@ -30,15 +29,6 @@ cleanup() {
   if [ "$status" -eq 0 ]; then rm -rf "$work"; else echo "kept for inspection: $work"; fi
 }
 trap cleanup EXIT
-wait_for() {
-  local limit=$1
-  shift
-  local end=$((SECONDS + limit))
-  until "$@"; do
-    [ $SECONDS -lt $end ] || return 1
-    sleep 0.2
-  done
-}
 
 ip netns add "$server_ns" || skip "cannot create network namespaces here"
 ip -n "$server_ns" link set lo up
@@ -62,10 +52,7 @@ openssl req -newkey rsa:2048 -nodes -subj "/CN=$name" -keyout "$work/server.key"
   -out "$work/server.csr" 2>/dev/null
 openssl x509 -req -in "$work/server.csr" -CA "$work/ca.crt" -CAkey "$work/ca.key" \
   -CAcreateserial -days 2 -extfile <(echo "subjectAltName=DNS:$name") -out "$work/server.crt" 2>/dev/null
-echo "client netns-test-client-token-0123456789" >"$work/tokens"
-echo "worker netns-test-worker-token-0123456789" >>"$work/tokens"
-echo "netns-test-client-token-0123456789" >"$work/client.token"
-echo "netns-test-worker-token-0123456789" >"$work/worker.token"
+write_test_tokens "$work" netns-test
 
 ip netns exec "$server_ns" "$build/server/hopper-server" --db "$work/jobs.db" --listen 0.0.0.0:0 \
   --port-file "$work/port" --tokens "$work/tokens" --tls-cert "$work/server.crt" \
@@ -87,14 +74,8 @@ done
 client=(ip netns exec "$server_ns" "$build/client/hopper" --server "127.0.0.1:$port" "${tls[@]}"
   --token-file "$work/client.token")
 
-cat >"$work/seeds.sweep.yaml" <<SWEEP
-name: netns-seeds
-scene: $source_dir/scenes/small-flat.yaml
-combination: grid
-axes:
-  seed: [1, 2, 3, 4, 5, 6]
-SWEEP
-sweep_id=$("${client[@]}" submit "$work/seeds.sweep.yaml" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["sweep_id"])')
+write_seed_sweep "$work/seeds.sweep.yaml" netns-seeds 6
+sweep_id=$(submit_sweep "${client[@]}" submit "$work/seeds.sweep.yaml")
 wait_for 120 grep -qs "checkpoint stored at discharge" "$work/worker1.log" ||
   fail "worker 1 stored no checkpoint: $(cat "$work/worker1.log")"
 # The cut outlasts the lease (3 s): the server expires it and leases the job again.
@@ -106,14 +87,10 @@ timeout 300 "${client[@]}" watch "$sweep_id" >"$work/watch.log" 2>&1 ||
   fail "the sweep did not finish: $(tail -20 "$work/watch.log")"
 "${client[@]}" results "$sweep_id" --format json >"$work/results.json"
 grep -q "lease lost" "$work/worker1.log" || fail "worker 1 never learned that its lease was lost: $(cat "$work/worker1.log")"
-python3 - "$work/results.json" "$work/watch.log" <<'PY'
-import collections, json, re, sys
-rows = json.load(open(sys.argv[1]))
-watch = open(sys.argv[2]).read()
-states = collections.Counter(r["state"] for r in rows)
-assert len(rows) == 6 and states == {"succeeded": 6}, f"job states {dict(states)}"
-succeeded = collections.Counter(re.findall(r"^job (\d+) \[.*\]: running -> succeeded", watch, re.M))
-assert sorted(succeeded.values()) == [1] * 6, f"succeeded transitions per job {dict(succeeded)}"
+expect_each_job_succeeded_once "$work/results.json" "$work/watch.log" 6
+python3 - "$work/watch.log" <<'PY' || fail "a job whose lease expired with the cut link did not resume"
+import re, sys
+watch = open(sys.argv[1]).read()
 expired = re.findall(r"^job (\d+) .*running -> queued.*expired", watch, re.M)
 assert expired, "no lease expired while the link was down"
 resumed = re.findall(r"^job (\d+) .*resumed from the checkpoint", watch, re.M)

@@ -35,30 +35,6 @@ dem::Scene short_scene(const char* name) {
   return scene;
 }
 
-void expect_same_run(const dem::RunResult& resumed, const dem::RunResult& whole) {
-  EXPECT_EQ(resumed.status, whole.status);
-  EXPECT_EQ(resumed.end_reason, whole.end_reason);
-  EXPECT_EQ(resumed.fill_steps, whole.fill_steps);
-  EXPECT_EQ(resumed.discharge_steps, whole.discharge_steps);
-  EXPECT_EQ(resumed.neighbor_rebuilds, whole.neighbor_rebuilds);
-  EXPECT_EQ(resumed.settled, whole.settled);
-  EXPECT_EQ(resumed.bulk_density_kg_m3, whole.bulk_density_kg_m3);
-  EXPECT_EQ(resumed.settled_max_overlap_fraction, whole.settled_max_overlap_fraction);
-  EXPECT_EQ(resumed.max_overlap_fraction, whole.max_overlap_fraction);
-  EXPECT_EQ(resumed.bridges_at_gate_opening, whole.bridges_at_gate_opening);
-  EXPECT_EQ(resumed.max_bridges, whole.max_bridges);
-  EXPECT_EQ(resumed.discharged_mass_kg, whole.discharged_mass_kg);
-  EXPECT_EQ(resumed.exit_times_s, whole.exit_times_s);
-  EXPECT_EQ(resumed.exit_masses_kg, whole.exit_masses_kg);
-  ASSERT_EQ(resumed.samples.size(), whole.samples.size());
-  for (std::size_t k = 0; k < whole.samples.size(); ++k) {
-    EXPECT_EQ(resumed.samples[k].time_s, whole.samples[k].time_s) << k;
-    EXPECT_EQ(resumed.samples[k].discharged_mass_kg, whole.samples[k].discharged_mass_kg) << k;
-    EXPECT_EQ(resumed.samples[k].particles_left, whole.samples[k].particles_left) << k;
-    EXPECT_EQ(resumed.samples[k].bridges, whole.samples[k].bridges) << k;
-  }
-}
-
 // Runs the scene whole, and again stopped at a checkpoint and resumed from it.
 void expect_resume_to_the_bit(const dem::Scene& scene, int threads,
                               std::function<bool(const dem::Progress&)> when) {
@@ -75,7 +51,7 @@ void expect_resume_to_the_bit(const dem::Scene& scene, int threads,
   dem::Simulation resumed_simulation(scene, {.threads = threads});
   const auto refusal = resumed_simulation.restore(stopper.taken->bytes);
   ASSERT_FALSE(refusal.has_value()) << *refusal;
-  expect_same_run(resumed_simulation.run(), whole);
+  expect_same_run_to_the_bit(resumed_simulation.run(), whole);
 }
 
 bool mid_discharge(const dem::Progress& p) {

@@ -12,6 +12,7 @@
 
 namespace {
 
+using regression::expect_same_run_to_the_bit;
 using regression::shipped_scene;
 using regression::steady_rate_kg_s;
 
@@ -43,10 +44,7 @@ TEST(DischargeRegression, SameSeedReproducesBitForBit) {
   const dem::RunResult second = dem::Simulation(scene).run();
   ASSERT_EQ(first.status, dem::RunStatus::completed) << first.message;
   ASSERT_GT(first.exit_times_s.size(), 50u);
-  EXPECT_EQ(first.exit_times_s, second.exit_times_s);
-  EXPECT_EQ(first.exit_masses_kg, second.exit_masses_kg);
-  EXPECT_EQ(first.fill_steps, second.fill_steps);
-  EXPECT_EQ(first.bulk_density_kg_m3, second.bulk_density_kg_m3);
+  expect_same_run_to_the_bit(first, second);
 
   scene.seed = 2;
   const dem::RunResult other_seed = dem::Simulation(scene).run();

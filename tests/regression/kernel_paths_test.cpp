@@ -9,19 +9,6 @@
 namespace regression {
 namespace {
 
-void expect_same_run(const dem::RunResult& a, const dem::RunResult& b) {
-  EXPECT_EQ(a.fill_steps, b.fill_steps);
-  EXPECT_EQ(a.discharge_steps, b.discharge_steps);
-  EXPECT_EQ(a.neighbor_rebuilds, b.neighbor_rebuilds);
-  EXPECT_EQ(a.exit_times_s, b.exit_times_s);
-  EXPECT_EQ(a.exit_masses_kg, b.exit_masses_kg);
-  ASSERT_EQ(a.samples.size(), b.samples.size());
-  for (std::size_t k = 0; k < a.samples.size(); ++k) {
-    EXPECT_EQ(a.samples[k].discharged_mass_kg, b.samples[k].discharged_mass_kg) << "sample " << k;
-  }
-  EXPECT_EQ(a.max_overlap_fraction, b.max_overlap_fraction);
-}
-
 TEST(KernelPaths, BaselineAndAvx2GiveTheSameRunToTheBit) {
   if (!__builtin_cpu_supports("avx2")) {
     GTEST_SKIP() << "this processor has no AVX2: only the baseline path exists here";
@@ -35,7 +22,7 @@ TEST(KernelPaths, BaselineAndAvx2GiveTheSameRunToTheBit) {
     const dem::RunResult wide =
         dem::Simulation(scene, {.vector_width = dem::VectorWidth::best}).run();
     ASSERT_GT(baseline.discharged_particles, 0);
-    expect_same_run(baseline, wide);
+    expect_same_run_to_the_bit(baseline, wide);
   }
 }
 

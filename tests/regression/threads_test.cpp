@@ -21,11 +21,7 @@ TEST(Threads, TwoThreadsGiveTheSameRunToTheBitEachTime) {
   const dem::RunResult first = dem::Simulation(scene, {.threads = 2}).run();
   const dem::RunResult second = dem::Simulation(scene, {.threads = 2}).run();
   ASSERT_GT(first.discharged_particles, 0);
-  EXPECT_EQ(first.fill_steps, second.fill_steps);
-  EXPECT_EQ(first.discharge_steps, second.discharge_steps);
-  EXPECT_EQ(first.exit_times_s, second.exit_times_s);
-  EXPECT_EQ(first.exit_masses_kg, second.exit_masses_kg);
-  EXPECT_EQ(first.max_overlap_fraction, second.max_overlap_fraction);
+  expect_same_run_to_the_bit(first, second);
 }
 
 // small-flat's rate scatters by 3.4% from seed to seed (bench/README.md, six seeds); a change of

@@ -10,8 +10,7 @@
 set -euo pipefail
 build=$(realpath "$1")
 source_dir=$(cd "$(dirname "$0")/../.." && pwd)
-skip() { echo "SKIPPED: $*"; exit 77; }
-fail() { echo "FAILED: $*"; exit 1; }
+source "$source_dir/tests/deploy_support.sh"
 [ "$(id -u)" -eq 0 ] || skip "the single-node Slurm cluster needs root (slurmd runs jobs as their user)"
 for tool in slurmctld slurmd munged sbatch scancel squeue; do
   command -v "$tool" >/dev/null || skip "$tool is not installed (scripts/install-deps installs slurm-wlm and munge)"
@@ -35,24 +34,9 @@ cleanup() {
 }
 trap cleanup EXIT
 
-# Waits up to $1 seconds for the command after it to succeed.
-wait_for() {
-  local limit=$1
-  shift
-  local end=$((SECONDS + limit))
-  until "$@"; do
-    [ $SECONDS -lt $end ] || return 1
-    sleep 0.2
-  done
-}
-
 eval "export $("$source_dir/deploy/slurm/single-node-cluster" start "$work/slurm")"
 
-umask 077
-echo "client slurm-test-client-token-0123456789" >"$work/tokens"
-echo "worker slurm-test-worker-token-0123456789" >>"$work/tokens"
-echo "slurm-test-client-token-0123456789" >"$work/client.token"
-echo "slurm-test-worker-token-0123456789" >"$work/worker.token"
+write_test_tokens "$work" slurm-test
 "$build/server/hopper-server" --db "$work/jobs.db" --listen 127.0.0.1:0 \
   --port-file "$work/port" --tokens "$work/tokens" >"$work/server.log" 2>&1 &
 server_pid=$!
@@ -63,14 +47,8 @@ export HOPPER_WORKER_BINARY="$build/worker/hopper-worker"
 export HOPPER_CHECKPOINT_INTERVAL_S=0.5
 client=("$build/client/hopper" --server "$HOPPER_SERVER" --token-file "$work/client.token")
 
-cat >"$work/seeds.sweep.yaml" <<SWEEP
-name: slurm-seeds
-scene: $source_dir/scenes/small-flat.yaml
-combination: grid
-axes:
-  seed: [1, 2, 3, 4]
-SWEEP
-sweep_id=$("${client[@]}" submit "$work/seeds.sweep.yaml" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["sweep_id"])')
+write_seed_sweep "$work/seeds.sweep.yaml" slurm-seeds 4
+sweep_id=$(submit_sweep "${client[@]}" submit "$work/seeds.sweep.yaml")
 
 array=$(sbatch --parsable --array=0-1 --cpus-per-task=1 --output="$work/worker-%a.log" \
   "$source_dir/deploy/slurm/hopper-workers.sbatch")
@@ -86,15 +64,7 @@ grep -q "stopped" "$work/worker-0.log" || fail "task 0 did not stop by itself: $
 
 timeout 300 "${client[@]}" watch "$sweep_id" >"$work/watch.log" 2>&1 || fail "the sweep did not finish: $(tail -20 "$work/watch.log")"
 "${client[@]}" results "$sweep_id" --format json >"$work/results.json"
-python3 - "$work/results.json" "$work/watch.log" <<'PY'
-import collections, json, re, sys
-rows = json.load(open(sys.argv[1]))
-watch = open(sys.argv[2]).read()
-states = collections.Counter(r["state"] for r in rows)
-assert len(rows) == 4 and states == {"succeeded": 4}, f"job states {dict(states)}"
-succeeded = collections.Counter(re.findall(r"^job (\d+) \[.*\]: running -> succeeded", watch, re.M))
-assert sorted(succeeded.values()) == [1, 1, 1, 1], f"succeeded transitions per job {dict(succeeded)}"
-resumed = re.findall(r"^job (\d+) .*resumed from the checkpoint at discharge", watch, re.M)
-assert len(resumed) == 1, f"{len(resumed)} resumed jobs"
-print(f"passed: 4 jobs succeeded once each; job {resumed[0]} resumed from its checkpoint")
-PY
+expect_each_job_succeeded_once "$work/results.json" "$work/watch.log" 4
+resumed=$(grep -cE '^job [0-9]+ .*resumed from the checkpoint at discharge' "$work/watch.log" || true)
+[ "$resumed" -eq 1 ] || fail "$resumed jobs resumed from a checkpoint, expected 1"
+echo "passed: 4 jobs succeeded once each; the cancelled task's job resumed from its checkpoint"
