@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "dem/memory.hpp"
 #include "dem/simulation.hpp"
@@ -34,7 +35,7 @@ class ConsoleProgress final : public dem::RunObserver {
   ConsoleProgress(bool show, std::string vtk_dir, double end_mass_fraction)
       : show_(show),
         terminal_(isatty(STDERR_FILENO) == 1),
-        vtk_dir_(std::move(vtk_dir)),
+        frames_(vtk_dir.empty() ? std::nullopt : std::optional<dem::VtkSeries>(vtk_dir)),
         end_fraction_(end_mass_fraction) {}
 
   // A first line before the solver's first sample, which a large scene reaches only after a while.
@@ -72,10 +73,7 @@ class ConsoleProgress final : public dem::RunObserver {
   }
 
   void on_frame(const dem::ParticleView& view) override {
-    if (vtk_dir_.empty()) return;
-    char name[64];
-    std::snprintf(name, sizeof name, "%s_%05d.vtk", dem::to_string(view.phase), frame_++);
-    dem::write_vtk_frame(std::filesystem::path(vtk_dir_) / name, view);
+    if (frames_) frames_->write(view);
   }
 
   bool stop_requested() override { return interrupted.load(); }
@@ -87,11 +85,10 @@ class ConsoleProgress final : public dem::RunObserver {
  private:
   bool show_;
   bool terminal_;
-  std::string vtk_dir_;
+  std::optional<dem::VtkSeries> frames_;
   double end_fraction_;
   double last_plain_line_s_ = -1e9;
   double fill_wall_s_ = 0;
-  int frame_ = 0;
 };
 
 }  // namespace

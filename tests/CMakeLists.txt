@@ -50,6 +50,15 @@ add_test(NAME k8s.manifests
 set_tests_properties(install.layout k8s.manifests PROPERTIES LABELS unit)
 set_tests_properties(k8s.manifests PROPERTIES SKIP_RETURN_CODE 77)
 
+# `hopper run --vtk` read back with VTK's own readers (python3-vtk9), skipped, with the reason,
+# without them. It runs the client program, so it runs with the integration tests.
+if(TARGET hopper)
+  add_test(NAME paraview.frames
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview/read_frames.sh $<TARGET_FILE:hopper>)
+  set_tests_properties(paraview.frames PROPERTIES LABELS "integration;paraview"
+                       SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+
 # Tests of whole deployments, as scripts that exit 77 (skipped, with the reason) where they cannot
 # run.
 # Workers started only by Slurm (a single-node cluster set up by the test): needs root and Debian's

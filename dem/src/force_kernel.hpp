@@ -79,6 +79,11 @@ class ForceKernel {
                        double periodic_length_y_m, OverlapMonitor& monitor) const = 0;
   // False when no contact can exert a torque: the spins are then constant.
   virtual bool exerts_torques() const = 0;
+  // The capillary attraction of a live bridge at surface gap h, N (0 when dry): for frames, which
+  // show each bridge's force, not for the loop, which sums it with the squeeze film.
+  virtual double pair_capillary_force_n(double gap_m, double effective_radius_m) const = 0;
+  virtual double wall_capillary_force_n(double gap_m, double radius_m,
+                                        double edge_curvature_1_m) const = 0;
 };
 
 template <class Law, class Rolling, class Cohesion, class Friction>
@@ -97,6 +102,23 @@ class ContactForceKernel final : public ForceKernel {
         wide_vectors_(width == VectorWidth::best && processor_has_avx2()) {}
 
   bool exerts_torques() const override { return Friction::enabled; }
+
+  double pair_capillary_force_n(double gap_m, double effective_radius_m) const override {
+    if constexpr (Cohesion::enabled) {
+      return LiquidBridge::force_n(cohesion_particle_particle_.bridge, gap_m,
+                                   Cohesion::pair_bridge_radius_m(effective_radius_m));
+    }
+    return 0;
+  }
+
+  double wall_capillary_force_n(double gap_m, double radius_m,
+                                double edge_curvature_1_m) const override {
+    if constexpr (Cohesion::enabled) {
+      return LiquidBridge::force_n(cohesion_particle_wall_.bridge, gap_m, radius_m) *
+             lip_bridge_factor(radius_m, edge_curvature_1_m);
+    }
+    return 0;
+  }
 
   void compute(ParticleStore& p, NeighborList& list, const Walls& walls, double dt,
                double periodic_length_y_m, OverlapMonitor& monitor) const override {

@@ -435,7 +435,8 @@ const std::vector<Field>& schema() {
     f.push_back(real(
         "output.vtk_interval_s", "s", at_least(0), at_most(100), Presence::defaulted, "0",
         [](Scene& s) -> double& { return s.output.vtk_interval_s; },
-        "Interval of VTK particle frames (simulated time); 0 writes none."));
+        "Interval of the ParaView frames (simulated time; each taken at the first health check "
+        "at or after it is due, docs/paraview.md); 0 writes none."));
     return f;
   }();
   return fields;

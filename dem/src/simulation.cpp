@@ -155,8 +155,13 @@ struct Simulation::Engine {
   void read_checkpoint(StateReader& in);
 
   ParticleView view(Phase phase, double time_s) const {
-    return {phase,       time_s,      system.x(),  system.y(),      system.z(),
-            system.vx(), system.vy(), system.vz(), system.radius(), system.ids()};
+    const double half_outlet_m = 0.5 * scene.hopper.outlet_width_m;
+    return {phase,
+            time_s,
+            system,
+            HopperGeometry::kGateWall,
+            {-half_outlet_m, 0, half_outlet_m, 0},
+            scene.hopper.thickness_m};
   }
 
   // Kinetic plus gravitational energy can only fall in a dissipative system (every contact law
@@ -401,7 +406,6 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
           checkpoint(wall_s(), l.phase == Phase::discharge ? discharge_wall_s() : 0));
     }
     std::int64_t target = std::min(l.next_health, l.next_sample);
-    if (frame_steps > 0) target = std::min(target, l.next_frame);
     const auto live = static_cast<std::int64_t>(system.size());
     system.advance(target - now);
     l.particle_steps += live * (target - now);
@@ -427,8 +431,11 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
         return finish(RunStatus::diverged, EndReason::diverged);
       }
     }
-    if (frame_steps > 0 && target == l.next_frame) {
-      l.next_frame += frame_steps;
+    // A frame is taken at the first stop at or after it is due, never at a stop of its own: where
+    // advance() stops decides when leaving particles are compacted away, which orders the force
+    // sums, so a stop added for frames would give the run other bits than a run without them.
+    if (frame_steps > 0 && target >= l.next_frame) {
+      while (l.next_frame <= target) l.next_frame += frame_steps;
       if (observer) observer->on_frame(view(l.phase, phase_time_s));
     }
     // The discharge's end conditions are checked at every stop of the loop (at most
@@ -501,6 +508,7 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       l.earlier_discharge_wall_s = 0;
       discharge_start = Clock::now();
       result.samples.push_back({0, 0, left, bridges});
+      if (observer && frame_steps > 0) observer->on_frame(view(l.phase, 0));
       continue;
     }
   }

@@ -359,6 +359,20 @@ std::span<const std::int64_t> ParticleSystem::ids() const {
   return impl_->particles.id;
 }
 
+std::span<const double> ParticleSystem::wx() const {
+  return impl_->particles.wx;
+}
+std::span<const double> ParticleSystem::wy() const {
+  return impl_->particles.wy;
+}
+std::span<const double> ParticleSystem::wz() const {
+  return impl_->particles.wz;
+}
+
+bool ParticleSystem::segment_wall_enabled(std::size_t wall) const {
+  return impl_->walls.enabled(wall);
+}
+
 void ParticleSystem::set_segment_wall_enabled(std::size_t wall, bool enabled) {
   Impl& s = *impl_;
   s.walls.segment_enabled.at(wall) = enabled;
@@ -631,6 +645,46 @@ OverlapStatistics ParticleSystem::overlap_statistics() const {
   }
   if (stats.contacts > 0) stats.mean_fraction = sum / static_cast<double>(stats.contacts);
   return stats;
+}
+
+ContactSnapshot ParticleSystem::contact_snapshot() const {
+  const Impl& s = *impl_;
+  const ParticleStore& p = s.particles;
+  ContactSnapshot snapshot;
+  snapshot.contacts.assign(p.size(), 0);
+  // Before the first step there is no list yet, and no contact has been evaluated.
+  if (s.list.offsets.size() != p.size() + 1) return snapshot;
+  const bool wet = s.config.liquid.wet();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::int32_t k = s.list.offsets[i]; k < s.list.offsets[i + 1]; ++k) {
+      const std::int32_t j = s.list.neighbors[k];
+      const double image_shift_y = s.list.image[k] * s.periodic_length_y;
+      const double dx = p.x[i] - p.x[j];
+      const double dy = p.y[i] - p.y[j] + image_shift_y;
+      const double dz = p.z[i] - p.z[j];
+      const double gap = std::sqrt(dx * dx + dy * dy + dz * dz) - p.radius[i] - p.radius[j];
+      if (gap < 0) ++snapshot.contacts[i], ++snapshot.contacts[j];
+      if (!wet || !s.list.bridge[k]) continue;
+      const double effective_radius = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+      snapshot.bridges.push_back({static_cast<std::int32_t>(i),
+                                  j,
+                                  {p.x[j], p.y[j] - image_shift_y, p.z[j]},
+                                  s.kernel->pair_capillary_force_n(gap, effective_radius)});
+    }
+    const std::size_t slots = i * p.walls_per_particle;
+    for (std::int32_t k = s.list.wall_offsets[i]; k < s.list.wall_offsets[i + 1]; ++k) {
+      const std::size_t w = s.list.walls[k];
+      const WallContactPoint c = s.walls.closest(w, p.x[i], p.y[i], p.z[i]);
+      if (c.distance_m < p.radius[i]) ++snapshot.contacts[i];
+      if (!wet || !p.wall_bridge[slots + w]) continue;
+      const Vec3 centre{p.x[i], p.y[i], p.z[i]};
+      snapshot.bridges.push_back(
+          {static_cast<std::int32_t>(i), -1, centre - c.distance_m * c.normal,
+           s.kernel->wall_capillary_force_n(c.distance_m - p.radius[i], p.radius[i],
+                                            c.edge_curvature_1_m)});
+    }
+  }
+  return snapshot;
 }
 
 }  // namespace dem

@@ -120,13 +120,17 @@ TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "out" / "summary.json")), summary);
   const std::string csv = slurp(dir_ / "out" / "discharge.csv");
   EXPECT_THAT(csv, HasSubstr("time_s,discharged_mass_kg,particles_left,bridges\n"));
+  // The frames are ParaView series (tests/paraview reads them back with VTK's readers).
   std::size_t frames = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir_ / "frames")) {
-    const std::string text = slurp(entry.path());
-    EXPECT_THAT(text, HasSubstr("DATASET POLYDATA"));
+    if (entry.path().extension() != ".vtp") continue;
+    EXPECT_THAT(slurp(entry.path()), HasSubstr("<VTKFile type=\"PolyData\""));
     ++frames;
   }
   EXPECT_GT(frames, 2u);
+  for (const char* series : {"fill.pvd", "discharge.pvd"}) {
+    EXPECT_THAT(slurp(dir_ / "frames" / series), HasSubstr("<VTKFile type=\"Collection\""));
+  }
 }
 
 // A first progress line comes before the solver's first sample, and says where the run ends.

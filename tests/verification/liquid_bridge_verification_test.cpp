@@ -847,3 +847,76 @@ TEST(WetPeriodic, BridgeHoldsABoundPairAndReleasesAFastOne) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// What a frame shows (ParticleSystem::contact_snapshot, written by dem/vtk.hpp): the contact count
+// of each particle and each live bridge with its capillary force, which must be the law's force
+// at the bridge's gap (the squeeze film left out), with its other end where the geometry puts it.
+
+// An unequal pair pulled apart to a gap inside the rupture distance: no contact, one bridge, at
+// Mikami's force for R = 2R*.
+TEST(FrameSnapshot, AStretchedPairBridgeShowsTheLawsForceAtItsGap) {
+  const double r1 = kRadius, r2 = 0.6 * kRadius;
+  dem::ParticleSystem s(wet_config(time_step(), open_box()));
+  s.add_particle({-(r1 - 0.5 * kInitialOverlap), 0, 0}, {}, r1, kDensity);
+  s.add_particle({+(r2 - 0.5 * kInitialOverlap), 0, 0}, {}, r2, kDensity);
+  s.advance(0);
+  dem::ContactSnapshot touching = s.contact_snapshot();
+  EXPECT_EQ(touching.contacts, (std::vector<std::int32_t>{1, 1}));
+  ASSERT_EQ(touching.bridges.size(), 1u);
+  const double speed = 0.01;
+  double gap = 0;
+  while (gap < 0.5 * rupture_distance()) {
+    impose_velocity(s, 0, {-0.5 * speed, 0, 0});
+    impose_velocity(s, 1, {+0.5 * speed, 0, 0});
+    s.advance(1);
+    gap = (s.particle(1).position_m.x - s.particle(0).position_m.x) - (r1 + r2);
+  }
+  const dem::ContactSnapshot stretched = s.contact_snapshot();
+  EXPECT_EQ(stretched.contacts, (std::vector<std::int32_t>{0, 0}));
+  ASSERT_EQ(stretched.bridges.size(), 1u);
+  const dem::ContactSnapshot::Bridge& b = stretched.bridges[0];
+  EXPECT_EQ(b.particle, 0);
+  EXPECT_EQ(b.other_particle, 1);
+  EXPECT_EQ(b.other_end_m.x, s.particle(1).position_m.x);
+  const double r_star = r1 * r2 / (r1 + r2);
+  EXPECT_NEAR(b.capillary_force_n / bridge_force(sphere_sphere(), kSurfaceTension, gap, 2 * r_star),
+              1, 1e-12);
+}
+
+// A sphere in a corner touching the floor and a side wall: two contacts, two wall bridges, each
+// ending at the wall's point closest to the centre, each at the sphere-wall law's contact force.
+TEST(FrameSnapshot, ACornerSphereShowsTwoWallContactsAndTheirBridges) {
+  dem::SystemConfig config = wet_config(time_step(), open_box());
+  config.segment_walls = {floor_wall(), {0, 0.1, 0, 0}};
+  dem::ParticleSystem s(config);
+  const double centre = kRadius - kInitialOverlap;
+  s.add_particle({centre, 0, centre}, {}, kRadius, kDensity);
+  s.advance(0);
+  const dem::ContactSnapshot snapshot = s.contact_snapshot();
+  EXPECT_EQ(snapshot.contacts, (std::vector<std::int32_t>{2}));
+  ASSERT_EQ(snapshot.bridges.size(), 2u);
+  const double contact_force = bridge_force(sphere_wall(), kSurfaceTension, 0, kRadius);
+  for (const dem::ContactSnapshot::Bridge& b : snapshot.bridges) {
+    EXPECT_EQ(b.other_particle, -1);
+    EXPECT_NEAR(b.capillary_force_n / contact_force, 1, 1e-12);
+  }
+  EXPECT_NEAR(snapshot.bridges[0].other_end_m.z, 0, 1e-15);  // on the floor, below the centre
+  EXPECT_NEAR(snapshot.bridges[0].other_end_m.x, centre, 1e-15);
+  EXPECT_NEAR(snapshot.bridges[1].other_end_m.x, 0, 1e-15);  // on the side wall, beside it
+  EXPECT_NEAR(snapshot.bridges[1].other_end_m.z, centre, 1e-15);
+}
+
+// A dry system shows its contacts and no bridges.
+TEST(FrameSnapshot, ADrySystemShowsContactsAndNoBridges) {
+  dem::SystemConfig config = wet_config(time_step(), open_box());
+  config.liquid = {};
+  dem::ParticleSystem s(config);
+  s.add_particle({-(kRadius - 0.5 * kInitialOverlap), 0, 0}, {}, kRadius, kDensity);
+  s.add_particle({+(kRadius - 0.5 * kInitialOverlap), 0, 0}, {}, kRadius, kDensity);
+  s.add_particle({0, 0, 0.01}, {}, kRadius, kDensity);
+  s.advance(0);
+  const dem::ContactSnapshot snapshot = s.contact_snapshot();
+  EXPECT_EQ(snapshot.contacts, (std::vector<std::int32_t>{1, 1, 0}));
+  EXPECT_TRUE(snapshot.bridges.empty());
+}

@@ -45,12 +45,15 @@ struct Progress {
   double wall_s = 0;
 };
 
-// A read-only view of the live particles, for frames.
+// A frame of a run, for output (vtk.hpp): the live particles, their contacts and the walls as they
+// stand, read-only.
 struct ParticleView {
   Phase phase;
-  double time_s;
-  std::span<const double> x, y, z, vx, vy, vz, radius;
-  std::span<const std::int64_t> id;
+  double time_s;  // since the start of the phase, s
+  const ParticleSystem& system;
+  std::size_t gate_wall;  // the segment wall that closes the outlet during the fill
+  SegmentWall outlet;     // the slot, from its left lip to its right, m
+  double thickness_m;     // the hopper's extent along y, m
 };
 
 // A run's whole state at a stop of its loop: the particles, the contact and bridge histories, the

@@ -108,6 +108,24 @@ struct HealthIssue {
   std::string quantity;  // what failed, with its value and the limit
 };
 
+// What a frame shows of the contacts (vtk.hpp), computed on request from the neighbour list, never
+// in the step loop.
+struct ContactSnapshot {
+  // Touching particles and walls of each particle, by index.
+  std::vector<std::int32_t> contacts;
+  struct Bridge {
+    std::int32_t particle = 0;
+    std::int32_t other_particle = -1;  // -1: the bridge holds to a wall
+    // The other particle's centre (its periodic image nearest the particle), or the wall's point
+    // closest to the particle's centre, m.
+    Vec3 other_end_m;
+    // The capillary attraction (laws/liquid_bridge.hpp, with laws/lip_bridge.hpp on a lip), N;
+    // the squeeze film's share, which depends on the approach speed, is not in it.
+    double capillary_force_n = 0;
+  };
+  std::vector<Bridge> bridges;
+};
+
 struct OverlapStatistics {
   std::int64_t contacts = 0;
   double mean_fraction = 0;  // overlap over the smaller diameter of the pair
@@ -140,8 +158,12 @@ class ParticleSystem {
   std::span<const double> vz() const;
   std::span<const double> radius() const;
   std::span<const std::int64_t> ids() const;
+  std::span<const double> wx() const;  // angular velocity, rad/s
+  std::span<const double> wy() const;
+  std::span<const double> wz() const;
 
   void set_segment_wall_enabled(std::size_t wall, bool enabled);
+  bool segment_wall_enabled(std::size_t wall) const;
   // For set-ups and tests: replaces a particle's velocity, m/s.
   void set_velocity(std::size_t index, const Vec3& velocity_m_s);
 
@@ -158,6 +180,7 @@ class ParticleSystem {
   // Largest overlap seen since construction, as a fraction of the smallest diameter present.
   double max_overlap_fraction_seen() const;
   OverlapStatistics overlap_statistics() const;
+  ContactSnapshot contact_snapshot() const;
   // Live liquid bridges: particle-particle and particle-wall.
   std::int64_t bridge_count() const;
 
