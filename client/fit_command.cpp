@@ -1,7 +1,5 @@
 #include "fit_command.hpp"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <cstdio>
 #include <iostream>
 
@@ -224,13 +222,7 @@ int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOp
     return 1;
   }
   if (options.json) {
-    google::protobuf::util::JsonPrintOptions json_options;
-    json_options.add_whitespace = true;
-    json_options.always_print_primitive_fields = true;
-    json_options.preserve_proto_field_names = true;
-    std::string json;
-    google::protobuf::util::MessageToJsonString(fit, &json, json_options);
-    std::cout << json;
+    std::cout << message_json(fit);
   } else {
     print_text(fit, std::cout);
   }

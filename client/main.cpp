@@ -7,6 +7,7 @@
 #include "dem/scene.hpp"
 #include "dem/version.hpp"
 #include "demo_command.hpp"
+#include "export_command.hpp"
 #include "fit_command.hpp"
 #include "plot_command.hpp"
 #include "predict_command.hpp"
@@ -161,6 +162,17 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::PositiveNumber);
   add_connection(cancel_job_cmd, connection);
+  hopper::ExportOptions export_options;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export", "Write a sweep's (or one job's) summaries, resolved scenes, M(t) and fit as files");
+  export_cmd->add_option("id", export_options.id, "Sweep id, or with --job a job id")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  export_cmd->add_flag("--job", export_options.job,
+                       "The id is a job's (hopper jobs SWEEP lists them)");
+  export_cmd->add_option("--out", export_options.out_dir, "Directory to write into (created)")
+      ->required();
+  add_connection(export_cmd, connection);
   CLI::App* jobs_cmd = app.add_subcommand("jobs", "List a sweep's jobs and their states");
   add_sweep_id(jobs_cmd);
   CLI::App* sweeps_cmd = app.add_subcommand("sweeps", "List the server's sweeps, newest first");
@@ -275,6 +287,7 @@ int main(int argc, char** argv) {
   if (*plot_cmd) return hopper::plot_command(connection, sweep_id, plot_dir, plot_fit);
   if (*predict_cmd) return hopper::predict_command(connection, sweep_id, predict);
   if (*jobs_cmd) return hopper::jobs_command(connection, sweep_id);
+  if (*export_cmd) return hopper::export_command(connection, export_options);
   if (*sweeps_cmd) return hopper::sweeps_command(connection);
   if (*health_cmd) return hopper::health_command(connection, health_service);
   if (*tradeoff_cmd) return hopper::tradeoff_command(connection, tradeoff);

@@ -158,4 +158,40 @@ SceneFileResult read_scene_file(const std::filesystem::path& path) {
   return read_scene_text(*text, path.string());
 }
 
+std::string resolved_scene_yaml(const dem::Scene& scene, const dem::RawScene& given) {
+  std::map<std::string, std::string> alternative;
+  std::set<std::string> derived;
+  for (const dem::FieldDoc& doc : dem::scene_field_docs()) {
+    if (!doc.alternative.empty()) alternative[doc.key] = doc.alternative;
+    if (doc.derived) derived.insert(doc.key);
+  }
+  YAML::Node root;
+  root["name"] = scene.name;
+  std::istringstream lines(dem::canonical_scene_text(scene));
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t equals = line.find('=');
+    const std::string key = line.substr(0, equals);
+    const std::string value = line.substr(equals + 1);
+    const auto other = alternative.find(key);
+    if (other != alternative.end() && !given.contains(key) && given.contains(other->second)) {
+      continue;
+    }
+    // A derived key at 0 is one the scene's models do not use (the Young's modulus of a linear
+    // spring): written, it would be refused as out of range.
+    if (derived.contains(key) && !given.contains(key) && value == "0") continue;
+    std::vector<std::string> path;
+    for (std::size_t start = 0, dot; start <= key.size(); start = dot + 1) {
+      dot = std::min(key.find('.', start), key.size());
+      path.push_back(key.substr(start, dot - start));
+    }
+    // Each level's node is a handle into the tree: assigning to it sets the value in place.
+    YAML::Node node = root;
+    for (std::size_t level = 0; level + 1 < path.size(); ++level) node.reset(node[path[level]]);
+    node[path.back()] = value;
+  }
+  YAML::Emitter out;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
 }  // namespace hopper

@@ -1,4 +1,5 @@
-// Reading scene files: YAML flattened into the dotted keys of dem's scene schema.
+// Scene files: YAML flattened into the dotted keys of dem's scene schema, and a resolved scene
+// written back as one.
 #pragma once
 
 #include <filesystem>
@@ -41,5 +42,12 @@ std::optional<std::string> not_yaml_text(const std::string& text);
 
 SceneFileResult read_scene_file(const std::filesystem::path& path);
 SceneFileResult read_scene_text(const std::string& yaml_text, const std::string& source_name);
+
+// The scene with every key written out, defaults and derived values included, as a scene file
+// that reads back as the same scene (the same canonical text, so the same hash and the same run
+// to the bit): numbers in their shortest exact form. Of two alternative keys (surface tension or
+// Bond number, content or volume ratio) it writes the one `given` holds, since the other is
+// derived from it and would be refused beside it.
+std::string resolved_scene_yaml(const dem::Scene& scene, const dem::RawScene& given);
 
 }  // namespace hopper

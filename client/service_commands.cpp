@@ -1,5 +1,6 @@
 #include "service_commands.hpp"
 
+#include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string_view>
 #include <thread>
 
@@ -65,6 +67,16 @@ std::string point_key(const google::protobuf::RepeatedPtrField<v1::Parameter>& p
 }
 
 }  // namespace
+
+std::string message_json(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  std::string json;
+  google::protobuf::util::MessageToJsonString(message, &json, options);
+  return json;
+}
 
 std::unique_ptr<grpc::ClientContext> ServiceClient::context(
     std::chrono::milliseconds deadline) const {
@@ -248,8 +260,12 @@ std::optional<v1::GetResultsResponse> fetch_results(const Connection& connection
 int results_command(const Connection& connection, std::int64_t sweep_id, ResultsFormat format) {
   const auto fetched = fetch_results(connection, sweep_id, "results");
   if (!fetched) return kExitRpc;
-  const v1::GetResultsResponse& response = *fetched;
+  write_results(*fetched, format, std::cout);
+  return 0;
+}
 
+void write_results(const v1::GetResultsResponse& response, ResultsFormat format,
+                   std::ostream& out) {
   std::vector<std::string> axis_keys;
   if (!response.results().empty()) {
     for (const auto& p : response.results(0).job().parameters()) axis_keys.push_back(p.key());
@@ -296,8 +312,8 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     rows.push_back(std::move(row));
   }
   if (format == ResultsFormat::json) {
-    std::cout << rows.dump(2) << '\n';
-    return 0;
+    out << rows.dump(2) << '\n';
+    return;
   }
   std::vector<std::string> columns = {"job_id", "index"};
   columns.insert(columns.end(), axis_keys.begin(), axis_keys.end());
@@ -328,14 +344,14 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     return v.dump();
   };
   if (format == ResultsFormat::csv) {
-    for (std::size_t c = 0; c < columns.size(); ++c) std::cout << (c ? "," : "") << columns[c];
-    std::cout << '\n';
+    for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c];
+    out << '\n';
     for (const auto& row : rows) {
       for (std::size_t c = 0; c < columns.size(); ++c)
-        std::cout << (c ? "," : "") << cell(row, columns[c]);
-      std::cout << '\n';
+        out << (c ? "," : "") << cell(row, columns[c]);
+      out << '\n';
     }
-    return 0;
+    return;
   }
   std::vector<std::size_t> width(columns.size());
   for (std::size_t c = 0; c < columns.size(); ++c) {
@@ -343,28 +359,27 @@ int results_command(const Connection& connection, std::int64_t sweep_id, Results
     for (const auto& row : rows) width[c] = std::max(width[c], cell(row, columns[c]).size());
   }
   for (std::size_t c = 0; c < columns.size(); ++c) {
-    std::cout << (c ? "  " : "") << columns[c] << std::string(width[c] - columns[c].size(), ' ');
+    out << (c ? "  " : "") << columns[c] << std::string(width[c] - columns[c].size(), ' ');
   }
-  std::cout << '\n';
+  out << '\n';
   for (const auto& row : rows) {
     for (std::size_t c = 0; c < columns.size(); ++c) {
       const std::string text = cell(row, columns[c]);
-      std::cout << (c ? "  " : "") << text << std::string(width[c] - text.size(), ' ');
+      out << (c ? "  " : "") << text << std::string(width[c] - text.size(), ' ');
     }
-    std::cout << '\n';
+    out << '\n';
   }
-  if (!response.replicate_points().empty()) std::cout << "\nreplicates by precision:\n";
+  if (!response.replicate_points().empty()) out << "\nreplicates by precision:\n";
   for (const auto& point : response.replicate_points()) {
-    std::cout << "  point " << point.point() << " [" << parameters_text(point.parameters())
-              << "]: " << wire::replicates_outcome_name(point.outcome()) << ", "
-              << point.seeds_ended() << " seeds ended, " << point.rates() << " with a rate";
+    out << "  point " << point.point() << " [" << parameters_text(point.parameters())
+        << "]: " << wire::replicates_outcome_name(point.outcome()) << ", " << point.seeds_ended()
+        << " seeds ended, " << point.rates() << " with a rate";
     if (point.has_relative_ci95()) {
-      std::cout << ", mean " << text::significant(point.mean_rate_kg_s(), 4) << " kg/s +-"
-                << text::significant(100 * point.relative_ci95(), 3) << "% (95%)";
+      out << ", mean " << text::significant(point.mean_rate_kg_s(), 4) << " kg/s +-"
+          << text::significant(100 * point.relative_ci95(), 3) << "% (95%)";
     }
-    std::cout << '\n';
+    out << '\n';
   }
-  return 0;
 }
 
 int cancel_command(const Connection& connection, std::int64_t sweep_id) {

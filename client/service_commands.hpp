@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "hopper/v1/service.grpc.pb.h"
@@ -36,6 +37,11 @@ std::optional<hopper::v1::GetResultsResponse> fetch_results(const Connection& co
                                                             std::int64_t sweep_id,
                                                             const char* command);
 
+// A message as JSON, as `hopper fit --json` and `hopper export` write it: protobuf's JSON mapping
+// with the proto's field names, every field present, indented (64-bit integers are strings in
+// that mapping).
+std::string message_json(const google::protobuf::Message& message);
+
 // Exit codes (docs/cli.md): 0 success; 1 the server could not be reached or refused the call;
 // 2 an invalid sweep file; 4 (watch) the sweep ended with a job that did not succeed.
 inline constexpr int kExitRpc = 1;
@@ -59,6 +65,9 @@ int watch_command(const Connection& connection, std::int64_t sweep_id);
 
 enum class ResultsFormat { table, csv, json };
 int results_command(const Connection& connection, std::int64_t sweep_id, ResultsFormat format);
+// One row per job, as `hopper results` prints it.
+void write_results(const hopper::v1::GetResultsResponse& response, ResultsFormat format,
+                   std::ostream& out);
 
 int cancel_command(const Connection& connection, std::int64_t sweep_id);
 // CancelJob: prints the job's state after the request.

@@ -792,7 +792,7 @@ std::vector<FieldDoc> scene_field_docs() {
                     field.description, std::holds_alternative<TextAccess>(field.access),
                     std::holds_alternative<IntegerAccess>(field.access) ||
                         std::holds_alternative<EnumAccess>(field.access),
-                    field.choices, alternative_of(field.key)});
+                    field.choices, alternative_of(field.key), field.presence == Presence::derived});
   }
   return docs;
 }

@@ -777,6 +777,90 @@ TEST_F(ServiceFixture, CancelJobFromTheCliCancelsOneQueuedJob) {
   EXPECT_THAT(unknown.err, HasSubstr("cancel-job"));
 }
 
+// `hopper export` writes what a sweep found as files, and a job's resolved scene reproduces the
+// job: `hopper run` on it gives the worker's rate to the bit, under the same scene hash.
+TEST_F(ServiceFixture, ExportWritesEachJobsFilesAndItsSceneReproducesTheJobToTheBit) {
+  start_server();
+  start_worker();
+  write_tiny_scene_file(dir_ / "base.yaml");
+  std::ofstream(dir_ / "e.sweep.yaml")
+      << "name: export\nscene: base.yaml\naxes:\n  hopper.outlet_width_m: [0.008, 0.01]\n";
+  const std::string connection =
+      " --server " + address() + " --token-file " + (dir_ / "client.token").string();
+  const CliOutcome submitted =
+      hopper_cli(dir_, "submit --json " + (dir_ / "e.sweep.yaml").string() + connection);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::int64_t sweep_id = nlohmann::json::parse(submitted.out)["sweep_id"];
+  ASSERT_TRUE(finished_within(sweep_id, 120s));
+
+  const auto out = dir_ / "export";
+  const CliOutcome exported = hopper_cli(
+      dir_, "export " + std::to_string(sweep_id) + " --out " + out.string() + connection);
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  EXPECT_THAT(exported.out, HasSubstr("(2 jobs, 2 with results)"));
+  EXPECT_EQ(nlohmann::json::parse(slurp(out / "sweep.json"))["name"], "export");
+  EXPECT_TRUE(nlohmann::json::parse(slurp(out / "fit.json")).contains("beverloo"));
+  EXPECT_THAT(slurp(out / "results.csv"), HasSubstr("job_id,index,hopper.outlet_width_m,state"));
+
+  const auto jobs = results(sweep_id);
+  ASSERT_EQ(jobs.size(), 2u);
+  for (const v1::JobResult& r : jobs) {
+    const auto job_dir = out / "jobs" / std::to_string(r.job().job_id());
+    const auto summary = nlohmann::json::parse(slurp(job_dir / "summary.json"));
+    EXPECT_EQ(summary["summary"]["solver_version"], dem::solver_version());
+    EXPECT_EQ(summary["summary"]["source_revision"], dem::source_revision());
+    EXPECT_EQ(summary["summary"]["scene_hash"], r.job().scene_hash());
+    EXPECT_TRUE(summary["summary"]["curve"].empty());  // in discharge.csv instead
+    EXPECT_EQ(nlohmann::json::parse(slurp(job_dir / "job.json"))["scene_hash"],
+              r.job().scene_hash());
+
+    const CliOutcome rerun =
+        hopper_cli(dir_, "run --json --quiet --threads 1 --out " + (job_dir / "rerun").string() +
+                             " " + (job_dir / "scene.yaml").string());
+    ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
+    const auto again = nlohmann::json::parse(rerun.out);
+    EXPECT_EQ(again["scene_hash"], r.job().scene_hash());
+    EXPECT_EQ(again["discharge_rate_kg_s"].get<double>(),
+              summary["summary"]["discharge_rate_kg_s"].get<double>());
+    EXPECT_EQ(again["steps"].get<std::int64_t>(),
+              std::stoll(summary["summary"]["steps"].get<std::string>()));
+    // The same M(t): the export's curve has every bit, the run's CSV ten digits.
+    std::istringstream exported_curve(slurp(job_dir / "discharge.csv"));
+    std::istringstream rerun_curve(slurp(job_dir / "rerun" / "discharge.csv"));
+    std::string a, b;
+    int rows = 0;
+    while (std::getline(exported_curve, a) && std::getline(rerun_curve, b)) {
+      if (rows++ == 0) {
+        EXPECT_EQ(a, b);
+        continue;
+      }
+      double exported_values[4], rerun_values[4];
+      std::sscanf(a.c_str(), "%lf,%lf,%lf,%lf", &exported_values[0], &exported_values[1],
+                  &exported_values[2], &exported_values[3]);
+      std::sscanf(b.c_str(), "%lf,%lf,%lf,%lf", &rerun_values[0], &rerun_values[1],
+                  &rerun_values[2], &rerun_values[3]);
+      for (int k = 0; k < 4; ++k) {
+        EXPECT_NEAR(exported_values[k], rerun_values[k], 1e-9 * std::abs(rerun_values[k]))
+            << "row " << rows;
+      }
+    }
+    EXPECT_GT(rows, 5);
+    EXPECT_FALSE(std::getline(exported_curve, a) || std::getline(rerun_curve, b));
+  }
+
+  const std::int64_t first_job = jobs[0].job().job_id();
+  const CliOutcome one = hopper_cli(dir_, "export --job " + std::to_string(first_job) + " --out " +
+                                              (dir_ / "one").string() + connection);
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  for (const char* file : {"job.json", "scene.yaml", "summary.json", "discharge.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "one" / file)) << file;
+  }
+  const CliOutcome unknown =
+      hopper_cli(dir_, "export 999999 --out " + (dir_ / "none").string() + connection);
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_THAT(unknown.err, HasSubstr("export"));
+}
+
 // A private CA and a server certificate for localhost, made with the openssl command.
 bool make_certificates(const std::filesystem::path& dir) {
   const std::string d = dir.string();

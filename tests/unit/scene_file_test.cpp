@@ -357,3 +357,43 @@ TEST(SceneFile, EveryShippedSceneIsValid) {
 }
 
 }  // namespace
+
+// A resolved scene written back (hopper export) reads as the same scene: the same canonical text,
+// so the same hash and the same run, for every shipped scene, dry and wet, given by content or
+// by Bond number.
+TEST(ResolvedScene, EveryShippedSceneWrittenBackReadsAsTheSameScene) {
+  int scenes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(source_path("scenes"))) {
+    const std::string file = entry.path().filename().string();
+    if (file.ends_with(".sweep.yaml")) continue;
+    const hopper::SceneFileResult original = hopper::read_scene_file(entry.path());
+    ASSERT_TRUE(original.scene) << file;
+    const std::string text = *hopper::read_text_file(entry.path());
+    const hopper::SceneKeys given = hopper::read_scene_keys(text, file);
+    const std::string resolved = hopper::resolved_scene_yaml(*original.scene, given.keys);
+    const hopper::SceneFileResult again = hopper::read_scene_text(resolved, file + " resolved");
+    ASSERT_TRUE(again.scene) << file << ":\n" << resolved << ::testing::PrintToString(again.errors);
+    EXPECT_EQ(dem::canonical_scene_text(*again.scene), dem::canonical_scene_text(*original.scene))
+        << file;
+    EXPECT_EQ(again.scene->name, original.scene->name);
+    // Every key is written out, not only those the file gave.
+    EXPECT_GT(hopper::read_scene_keys(resolved, file).keys.size(), given.keys.size()) << file;
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 10);
+}
+
+// Of two alternative keys, the one the scene gave is written and the derived one is not.
+TEST(ResolvedScene, WritesTheAlternativeTheSceneGave) {
+  const std::string wet =
+      kBase + "liquid: {bond_number: 3.5, volume_ratio: 0.04, viscosity_pa_s: 0.001}\n";
+  const hopper::SceneFileResult scene = hopper::read_scene_text(wet, "wet.yaml");
+  ASSERT_TRUE(scene.scene) << ::testing::PrintToString(scene.errors);
+  const std::string resolved =
+      hopper::resolved_scene_yaml(*scene.scene, hopper::read_scene_keys(wet, "wet.yaml").keys);
+  const dem::RawScene keys = hopper::read_scene_keys(resolved, "resolved").keys;
+  EXPECT_TRUE(keys.contains("liquid.bond_number"));
+  EXPECT_TRUE(keys.contains("liquid.volume_ratio"));
+  EXPECT_FALSE(keys.contains("liquid.surface_tension_n_m"));
+  EXPECT_FALSE(keys.contains("liquid.content"));
+}

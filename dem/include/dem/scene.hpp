@@ -168,6 +168,9 @@ struct FieldDoc {
   std::vector<std::string> choices;  // a choice key's spellings, in its enum's order
   // The key that gives the same quantity another way (a scene gives one of the two), or empty.
   std::string alternative;
+  // Not given, the value comes from other keys (default_value says how), or stays 0 where the
+  // scene's models do not use the key.
+  bool derived = false;
 };
 std::vector<FieldDoc> scene_field_docs();
 
