@@ -124,6 +124,7 @@ plot::Figure rate_vs_outlet(const analysis::SweepFit& fit) {
           name + " fit: C = " + text::significant(c, 3) + ", k = " + text::significant(k, 3), low,
           1.05 * series.points.back().outlet_width_m,
           [&](double w) { return analysis::beverloo_slot_rate_kg_s(c, k, w, series.setup); }));
+      figure.series.back().colour_of_previous = true;
     }
   }
   return figure;
@@ -155,6 +156,7 @@ std::optional<plot::Figure> coefficient_vs_bond(const analysis::SweepFit& fit) {
           return analysis::coefficient_at_bond(candidate.form, f.dry_coefficient.value,
                                                f.bond_parameter.value, bond);
         }));
+    figure.series.back().colour_of_previous = true;
   }
   return figure;
 }
@@ -192,6 +194,7 @@ std::optional<plot::Figure> rate_vs_angle(const analysis::SweepFit& fit) {
       // The interval is in hopper fit's table: the legend has room for the breakpoint only.
       fitted.label = "broken line (" + name + ") " + text::significant(line->critical_angle_deg, 3);
       fitted.style = plot::Series::Style::line;
+      fitted.colour_of_previous = true;
       const double smallest_deg = e->angles.front().half_angle_deg;
       fitted.x = {smallest_deg, line->critical_angle_deg, e->angles.back().half_angle_deg};
       fitted.y = {line->plateau_rate_kg_s +
@@ -230,6 +233,7 @@ std::optional<plot::Figure> rate_vs_content(const analysis::SweepFit& fit) {
                 std::log10(series.points.back().liquid_content), [&](double log_content) {
                   return series.intercept_kg_s + slope->value * log_content * std::log(10.0);
                 }));
+      figure.series.back().colour_of_previous = true;
     }
   }
   return figure;

@@ -396,6 +396,12 @@ class SvgWriter {
 
   // Axis ranges from the data, then margins from the tick labels and legend they need.
   void lay_out() {
+    // Each series' place in the colour cycle; a fit takes its points' place.
+    std::size_t next_colour = 0;
+    for (std::size_t s = 0; s < figure_.series.size(); ++s) {
+      palette_.push_back(s > 0 && figure_.series[s].colour_of_previous ? palette_[s - 1]
+                                                                       : next_colour++);
+    }
     const auto fixed_x = valid_range(figure_.x_range);
     const auto fixed_y = valid_range(figure_.y_range);
     Interval data_x, data_y;
@@ -631,8 +637,8 @@ class SvgWriter {
     document_ += "<g clip-path=\"url(#plot-area)\">\n";
     for (std::size_t s = 0; s < figure_.series.size(); ++s) {
       const Series& series = figure_.series[s];
-      append(document_,
-             {"<g class=\"series\" fill=\"", colour_of(s), "\" stroke=\"", colour_of(s), "\">\n"});
+      append(document_, {"<g class=\"series\" fill=\"", colour_of(palette_[s]), "\" stroke=\"",
+                         colour_of(palette_[s]), "\">\n"});
       write_error_bars(series);
       std::vector<Point> lone_points;
       if (has_line(series)) write_lines(series, s, lone_points);
@@ -666,7 +672,7 @@ class SvgWriter {
   // through one point shows nothing.
   void write_lines(const Series& series, std::size_t series_index,
                    std::vector<Point>& lone_points) {
-    const std::string_view dash = dashed(series_index) ? " stroke-dasharray=\"6 3\"" : "";
+    const std::string_view dash = dashed(palette_[series_index]) ? " stroke-dasharray=\"6 3\"" : "";
     std::string points, last_point;
     const auto add_point = [&](Point point) {
       std::string text = px(point.x);
@@ -776,7 +782,7 @@ class SvgWriter {
     }
     for (std::size_t row = 0; row < legend_rows_; ++row) {
       const Series& series = *legend_[row];
-      const auto index = static_cast<std::size_t>(&series - figure_.series.data());
+      const std::size_t index = palette_[static_cast<std::size_t>(&series - figure_.series.data())];
       const std::string y = px(row_y(row));
       if (has_line(series)) {
         append(document_,
@@ -843,6 +849,7 @@ class SvgWriter {
   PlotArea clip_{};  // the plot area and some slack: geometry beyond it is cut
   Axis x_, y_;
   bool has_data_ = false;
+  std::vector<std::size_t> palette_;  // per series, its index in the colour cycle
   std::vector<const Series*> legend_;
   PlotArea legend_box_{};
   bool legend_inside_ = false;         // framed in a corner of the plot, else beside it

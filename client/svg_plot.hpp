@@ -21,6 +21,8 @@ struct Series {
   // of a setting that the report's table describes.
   std::vector<std::string> point_labels;
   Style style = Style::line;
+  // Drawn in the previous series' colour, not the cycle's next: a fitted line beside its points.
+  bool colour_of_previous = false;
 };
 
 // A dashed vertical line across the plot, e.g. the critical half-angle.
@@ -32,7 +34,7 @@ struct VerticalMarker {
 struct Figure {
   std::string title;
   std::string x_label, y_label;  // with units, e.g. "outlet width W_o (m)"
-  std::vector<Series> series;    // coloured in order from a ten-colour cycle
+  std::vector<Series> series;    // coloured in order from a ten-colour cycle (colour_of_previous)
   std::vector<VerticalMarker> markers;
   // Fixed axis ranges. Without one the axis spans the data, error bars and vertical markers,
   // rounded out to tick values; a range that is not finite, not increasing or narrower than

@@ -387,6 +387,28 @@ TEST(SvgPlotLegend, SeriesGetDistinctColours) {
   EXPECT_EQ(std::unique(colours.begin(), colours.end()), colours.end());
 }
 
+// A fitted line takes its points' colour, and the cycle goes on after it: points, fit, points
+// draw in the first, first and second colours.
+TEST(SvgPlotLegend, AFitTakesItsPointsColour) {
+  Figure figure;
+  figure.series.push_back(series_of({0, 1}, {0, 1}, Series::Style::markers, "runs A"));
+  figure.series.push_back(series_of({0, 1}, {0, 1.1}, Series::Style::line, "fit A"));
+  figure.series.back().colour_of_previous = true;
+  figure.series.push_back(series_of({0, 1}, {0, 2}, Series::Style::markers, "runs B"));
+  const std::string svg = hopper::plot::render_svg(figure);
+  static const std::regex stroke("<g class=\"series\" fill=\"(#[0-9a-f]{6})\"");
+  std::vector<std::string> colours;
+  for (std::sregex_iterator it(svg.begin(), svg.end(), stroke), end; it != end; ++it) {
+    colours.push_back((*it)[1]);
+  }
+  ASSERT_THAT(colours, SizeIs(3));
+  EXPECT_EQ(colours[0], colours[1]);
+  EXPECT_NE(colours[2], colours[0]);
+  // The legend's swatches agree: the fit's line in the points' colour.
+  EXPECT_THAT(svg, HasSubstr("<path fill=\"none\" stroke=\"" + colours[0]));
+  EXPECT_THAT(svg, Not(HasSubstr("stroke=\"" + std::string("#2ca02c"))));  // no third colour
+}
+
 struct Box {
   double left, top, right, bottom;
 };
