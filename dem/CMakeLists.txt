@@ -1,5 +1,5 @@
 add_library(hopper_dem
-  src/scene.cpp
+  src/scene_schema.cpp src/scene_parse.cpp src/scene_rules.cpp src/scene_physics.cpp
   src/time_step.cpp
   src/fill.cpp
   src/hopper_geometry.cpp

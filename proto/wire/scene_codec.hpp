@@ -2,8 +2,8 @@
 //
 // The proto's field names are the scene keys' path components (proto/hopper/v1/scene.proto), so
 // the conversion walks the message by reflection and needs no per-field code: a new scene key is
-// a new schema row in dem/src/scene.cpp plus a new proto field, and a unit test fails when the two
-// disagree. Validation is the solver's own (dem::parse_scene) on the flattened keys.
+// a new schema row in dem/src/scene_schema.cpp plus a new proto field, and a unit test fails when
+// the two disagree. Validation is the solver's own (dem::parse_scene) on the flattened keys.
 #pragma once
 
 #include <string>

@@ -70,7 +70,7 @@ double squeeze_limit(double viscosity, double min_gap) {
 }
 
 // The interaction range d + h_rupture, h_rupture = (1 + beta/2) V^(1/3) (eq. 5), m: a periodic
-// thickness must exceed it (a particle must not reach its own image; scene.cpp's rule).
+// thickness must exceed it (a particle must not reach its own image; scene_rules.cpp's rule).
 double interaction_range(double volume_ratio, double contact_angle_deg) {
   const double beta = contact_angle_deg * std::numbers::pi / 180;
   return kDiameter + (1 + 0.5 * beta) * std::cbrt(volume_ratio) * kRadius;

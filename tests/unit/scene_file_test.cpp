@@ -287,7 +287,8 @@ std::string trim_blank_lines(const std::string& text) {
 
 TEST(SceneDocs, TableMatchesSchema) {
   const char* const regenerate =
-      "docs/scene.md is out of date with the scene schema (dem/src/scene.cpp): regenerate the "
+      "docs/scene.md is out of date with the scene schema (dem/src/scene_schema.cpp): regenerate "
+      "the "
       "table between <!-- scene-keys:begin --> and <!-- scene-keys:end --> with "
       "`build/release/client/hopper scene-keys`";
   std::ifstream in(source_path("docs/scene.md"));

@@ -190,7 +190,8 @@ double bridge_rupture_distance_m(const Scene& scene);
 // discharge depends on dt (docs/stability.md), so we refuse from m*/c.
 double viscous_time_step_limit_s(const Scene& scene);
 // The time-step fraction of a fidelity preset, of the Rayleigh time (Hertz) or of the contact time
-// (linear): the presets' table is kFidelityPresets in scene.cpp, the one place the numbers live.
+// (linear): the presets' table is kFidelityPresets in scene_schema.hpp, the one place the numbers
+// live.
 double preset_time_step_fraction(Fidelity fidelity, ContactModel model);
 const char* to_string(Fidelity fidelity);
 // Where the scene's time-step fraction came from, for its run summary: "fidelity" when it is the
