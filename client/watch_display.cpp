@@ -60,6 +60,8 @@ std::string replicates_decision_text(const v1::ReplicatesDecision& decision) {
       return text + "target reached";
     case v1::MAX_REACHED:
       return text + "the maximum of seeds ended short of the target";
+    case v1::NO_RATE:
+      return text + "no seed gave a rate (each jammed or failed): the point does not flow";
     default:
       return text + std::to_string(decision.seeds_added()) + " more seed" +
              (decision.seeds_added() == 1 ? "" : "s");

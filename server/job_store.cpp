@@ -172,6 +172,25 @@ CREATE TABLE checkpoints(
   state BLOB NOT NULL,
   stored_at REAL NOT NULL);
 )sql",
+      // 7 -> 8: a point whose minimum of seeds all ended without a rate is done ('no_rate').
+      // SQLite cannot change a CHECK in place: the table is copied into one with the new rule.
+      R"sql(
+CREATE TABLE replicate_points_8(
+  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
+  point INTEGER NOT NULL CHECK (point >= 0),
+  parameters BLOB NOT NULL,
+  outcome TEXT NOT NULL
+    CHECK (outcome IN ('pending', 'reached', 'max_reached', 'stopped', 'no_rate')),
+  seeds_ended INTEGER NOT NULL DEFAULT 0,
+  rates INTEGER NOT NULL DEFAULT 0,
+  mean_rate_kg_s REAL,
+  relative_ci95 REAL,
+  PRIMARY KEY (sweep_id, point)) WITHOUT ROWID;
+INSERT INTO replicate_points_8 SELECT sweep_id, point, parameters, outcome, seeds_ended, rates,
+  mean_rate_kg_s, relative_ci95 FROM replicate_points;
+DROP TABLE replicate_points;
+ALTER TABLE replicate_points_8 RENAME TO replicate_points;
+)sql",
   };
 }
 
@@ -611,6 +630,8 @@ struct JobStore::Impl {
       outcome = v1::STOPPED;
     } else if (review.outcome == analysis::ReplicateOutcome::reached) {
       outcome = v1::REACHED;
+    } else if (review.outcome == analysis::ReplicateOutcome::no_rate) {
+      outcome = v1::NO_RATE;
     } else if (review.outcome == analysis::ReplicateOutcome::max_reached || held.empty()) {
       outcome = v1::MAX_REACHED;
     }
@@ -654,7 +675,8 @@ struct JobStore::Impl {
   }
 
   static v1::ReplicatesOutcome replicates_outcome_of(const std::string& name) {
-    for (v1::ReplicatesOutcome o : {v1::PENDING, v1::REACHED, v1::MAX_REACHED, v1::STOPPED}) {
+    for (v1::ReplicatesOutcome o :
+         {v1::PENDING, v1::REACHED, v1::MAX_REACHED, v1::STOPPED, v1::NO_RATE}) {
       if (name == wire::replicates_outcome_name(o)) return o;
     }
     throw StoreError(StoreError::Code::internal,

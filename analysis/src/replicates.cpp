@@ -31,6 +31,10 @@ ReplicateReview review_replicates(std::span<const double> rates_kg_s, int runs_e
     review.outcome = ReplicateOutcome::reached;
     return review;
   }
+  if (enough_runs && rates_kg_s.empty()) {
+    review.outcome = ReplicateOutcome::no_rate;
+    return review;
+  }
   if (runs_ended >= target.max_runs) {
     review.outcome = ReplicateOutcome::max_reached;
     return review;

@@ -37,8 +37,8 @@ inline bool is_terminal(hopper::v1::JobState state) {
          state == hopper::v1::SKIPPED;
 }
 
-// "pending", "reached", "max_reached", "stopped": a point of a sweep with replicates by precision,
-// as the store and the client spell it.
+// "pending", "reached", "max_reached", "stopped", "no_rate": a point of a sweep with replicates by
+// precision, as the store and the client spell it.
 inline const char* replicates_outcome_name(hopper::v1::ReplicatesOutcome outcome) {
   switch (outcome) {
     case hopper::v1::REACHED:
@@ -47,6 +47,8 @@ inline const char* replicates_outcome_name(hopper::v1::ReplicatesOutcome outcome
       return "max_reached";
     case hopper::v1::STOPPED:
       return "stopped";
+    case hopper::v1::NO_RATE:
+      return "no_rate";
     default:
       return "pending";
   }

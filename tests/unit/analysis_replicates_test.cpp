@@ -54,6 +54,15 @@ TEST(Replicates, TheMaximumEndsAPointShortOfItsTarget) {
   EXPECT_GT(*review.relative_half_width, 0.01);
 }
 
+// A point whose minimum of seeds all ended without a rate is done: it does not flow. One rate
+// among them keeps it going.
+TEST(Replicates, AMinimumWithoutARateEndsThePoint) {
+  EXPECT_EQ(review_replicates({}, 3, {0.05, 3, 24}).outcome, ReplicateOutcome::no_rate);
+  EXPECT_EQ(review_replicates({}, 2, {0.05, 3, 24}).outcome, ReplicateOutcome::more);
+  const std::vector<double> one = {1.0};
+  EXPECT_EQ(review_replicates(one, 3, {0.05, 3, 24}).outcome, ReplicateOutcome::more);
+}
+
 // A wide interval asks for at most as many seeds as have ended (doubling), and never past max.
 TEST(Replicates, MoreSeedsAtMostDoubleAndStopAtTheMaximum) {
   const std::vector<double> rates = {1.0, 1.5, 0.7};

@@ -1304,8 +1304,9 @@ TEST_F(JobStoreTest, DatabaseTransitionsAreTheStateMachinesTable) {
   }
 }
 
-// What schema versions 7 (checkpoints), 6 (replicates by precision), 5 (the write probe) and 4
-// (the run hashes and the discharge events) added.
+// What schema versions 8 (the no_rate outcome, in replicate_points), 7 (checkpoints), 6
+// (replicates by precision), 5 (the write probe) and 4 (the run hashes and the discharge events)
+// added.
 constexpr const char* kUndoSinceVersionThree =
     "DROP TABLE checkpoints; DROP TABLE replicate_points; DROP INDEX jobs_by_point; ALTER TABLE "
     "jobs DROP COLUMN "
@@ -1670,6 +1671,55 @@ TEST_F(ReplicatesTest, JammedRunsSpendSeedsAndTheMaximumEndsThePoint) {
   EXPECT_EQ(point.rates(), 2);
   EXPECT_GT(point.relative_ci95(), 0.001);
   EXPECT_TRUE(store().get_sweep(outcome.sweep_id).finished());
+}
+
+// A point whose minimum of seeds all jammed is done at its minimum, not at its maximum: it does
+// not flow, and its held seeds are skipped.
+TEST_F(ReplicatesTest, APointWhoseMinimumAllJammedEndsWithoutARate) {
+  const auto outcome = submit("req-1", replicates_spec(1, 0.02, 2, 8));
+  run_next(1.0, kT0 + 1, "jammed");
+  run_next(1.0, kT0 + 2, "jammed");
+  const v1::ReplicatePoint point = store().replicate_points(outcome.sweep_id).at(0);
+  EXPECT_EQ(point.outcome(), v1::NO_RATE);
+  EXPECT_EQ(point.seeds_ended(), 2);
+  EXPECT_EQ(point.rates(), 0);
+  const auto jobs = store().list_jobs(outcome.sweep_id);
+  ASSERT_THAT(jobs, SizeIs(8));
+  EXPECT_THAT(states_of(jobs), ::testing::Each(::testing::AnyOf(v1::SUCCEEDED, v1::SKIPPED)));
+  EXPECT_TRUE(store().get_sweep(outcome.sweep_id).finished());
+  open();  // as a restarted server reads it
+  EXPECT_EQ(store().replicate_points(outcome.sweep_id).at(0).outcome(), v1::NO_RATE);
+  EXPECT_EQ(store().integrity_check(), "ok");
+}
+
+// A version-7 file keeps its judged replicate points through the table's copy to version 8.
+TEST_F(ReplicatesTest, VersionSevenPointsAreKeptThroughTheMigration) {
+  const auto outcome = submit("req-1", replicates_spec(1, 0.02, 3, 8));
+  run_next(1.0, kT0 + 1);
+  run_next(1.5, kT0 + 2);
+  run_next(0.7, kT0 + 3);  // judged: the interval is wide, more seeds are released
+  const v1::ReplicatePoint before = store().replicate_points(outcome.sweep_id).at(0);
+  ASSERT_EQ(before.seeds_ended(), 3);
+  store_.reset();
+  {
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec("CREATE TABLE old_points(sweep_id INTEGER NOT NULL REFERENCES sweeps(id), "
+                       "point INTEGER NOT NULL CHECK (point >= 0), parameters BLOB NOT NULL, "
+                       "outcome TEXT NOT NULL CHECK (outcome IN ('pending', 'reached', "
+                       "'max_reached', 'stopped')), seeds_ended INTEGER NOT NULL DEFAULT 0, "
+                       "rates INTEGER NOT NULL DEFAULT 0, mean_rate_kg_s REAL, relative_ci95 "
+                       "REAL, PRIMARY KEY (sweep_id, point)) WITHOUT ROWID; INSERT INTO old_points "
+                       "SELECT * FROM replicate_points; DROP TABLE replicate_points; ALTER TABLE "
+                       "old_points RENAME TO replicate_points; PRAGMA user_version = 7"),
+              "");
+    // The version-7 rule refuses the new outcome: the file is what version 7 wrote.
+    EXPECT_THAT(raw.exec("UPDATE replicate_points SET outcome = 'no_rate'"),
+                HasSubstr("CHECK constraint failed"));
+  }
+  open();
+  EXPECT_EQ(store().integrity_check(), "ok");
+  const v1::ReplicatePoint after = store().replicate_points(outcome.sweep_id).at(0);
+  EXPECT_EQ(after.SerializeAsString(), before.SerializeAsString());
 }
 
 // A seed running at the cancel ends afterwards: its stopped point counts it.

@@ -13,7 +13,10 @@
 // and at most as many as have ended, so that one noisy estimate of s can no more than double the
 // point's seeds before it is judged again.
 //
-// A run ended without a rate (jammed, failed, dead) counts as a seed spent, not as a rate.
+// A run ended without a rate (jammed, failed, dead) counts as a seed spent, not as a rate. A point
+// whose first min_runs seeds all ended without one is done too (no_rate): it jams or fails, and a
+// flowing seed now and then would give the rate of a flow that the point seldom has, not the
+// point's; a user who wants it anyway raises min_runs.
 #pragma once
 
 #include <optional>
@@ -27,7 +30,7 @@ struct ReplicateTarget {
   int max_runs = 24;                  // >= min_runs
 };
 
-enum class ReplicateOutcome { more, reached, max_reached };
+enum class ReplicateOutcome { more, reached, max_reached, no_rate };
 
 struct ReplicateReview {
   ReplicateOutcome outcome = ReplicateOutcome::more;
