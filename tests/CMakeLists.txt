@@ -2,13 +2,15 @@ include(GoogleTest)
 
 # One executable per kind of test; ctest labels them so `ctest -L unit` runs the fast ones.
 function(hopper_test_suite name label)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
+  # The unit tests mirror the source folders (tests/unit/dem/ for dem/, ...).
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
   if(NOT sources)
     return()
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE hopper_client_lib hopper_service hopper_store hopper_proto hopper_dem hopper_analysis GTest::gtest_main GTest::gmock)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/dem/src)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests
+                             ${CMAKE_CURRENT_SOURCE_DIR}/${label} ${PROJECT_SOURCE_DIR}/dem/src)
   target_compile_definitions(${name} PRIVATE HOPPER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()

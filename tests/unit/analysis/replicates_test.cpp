@@ -1,12 +1,13 @@
 // Replicates by precision (analysis/replicates.hpp): when a point has run enough seeds, and how
 // many more it asks for. The expected half-widths are worked by hand from t(0.975, 1) = 12.7062
 // and t(0.975, 3) = 3.18245 (any table of Student's t).
+#include "analysis/replicates.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
 
-#include "analysis/replicates.hpp"
 #include "standard_normal.hpp"
 
 namespace {

@@ -1,6 +1,8 @@
 // analysis::fit_sweep: runs grouped into series, replicates averaged, each fit fed the right
 // series. Synthetic runs follow the laws exactly, so the fits must give back their constants to
 // the solver's convergence tolerance.
+#include "analysis/sweep_fit.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,8 +11,6 @@
 #include <cstdint>
 #include <utility>
 #include <vector>
-
-#include "analysis/sweep_fit.hpp"
 
 namespace {
 

@@ -1,3 +1,5 @@
+#include "analysis/critical_angle.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <utility>
 #include <vector>
 
-#include "analysis/critical_angle.hpp"
 #include "standard_normal.hpp"
 
 namespace {

@@ -2,6 +2,8 @@
 // did not see. Synthetic sweeps follow a known law with 3% run-to-run scatter (the scatter of a
 // wet bed's rate over seeds is about 6%, SPEC's replicate study; a dry one's less), and over many
 // of them the 95% prediction interval must hold a fresh run's rate about 95% of the time.
+#include "analysis/prediction.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -12,7 +14,6 @@
 #include <random>
 #include <vector>
 
-#include "analysis/prediction.hpp"
 #include "analysis/sweep_fit.hpp"
 #include "standard_normal.hpp"
 

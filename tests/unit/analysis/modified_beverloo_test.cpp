@@ -1,3 +1,5 @@
+#include "analysis/modified_beverloo.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <vector>
 
 #include "analysis/beverloo.hpp"
-#include "analysis/modified_beverloo.hpp"
 #include "standard_normal.hpp"
 
 namespace {

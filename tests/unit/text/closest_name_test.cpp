@@ -1,11 +1,11 @@
 // "Did you mean" (text/closest_name.hpp): the edit distance against hand-counted cases, and which
 // known name a typo gets.
+#include "text/closest_name.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
-
-#include "text/closest_name.hpp"
 
 namespace {
 

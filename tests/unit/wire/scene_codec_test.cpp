@@ -1,6 +1,8 @@
 // The converter between the wire's Scene message and the solver's scene keys
 // (proto/wire/scene_codec.hpp): the proto and the schema name the same keys, numbers survive the
 // trip exactly, bad keys and bad text are reported with their key, and validation is the solver's.
+#include "wire/scene_codec.hpp"
+
 #include <gmock/gmock.h>
 #include <google/protobuf/descriptor.h>
 #include <gtest/gtest.h>
@@ -17,7 +19,6 @@
 #include "dem/scene.hpp"
 #include "hopper/v1/scene.pb.h"
 #include "minimal_scene.hpp"
-#include "wire/scene_codec.hpp"
 
 namespace {
 

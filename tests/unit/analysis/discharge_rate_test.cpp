@@ -1,10 +1,10 @@
+#include "analysis/discharge_rate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 #include <vector>
-
-#include "analysis/discharge_rate.hpp"
 
 namespace {
 

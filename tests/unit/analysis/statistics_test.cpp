@@ -1,3 +1,5 @@
+#include "analysis/statistics.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -5,8 +7,6 @@
 #include <initializer_list>
 #include <numbers>
 #include <stdexcept>
-
-#include "analysis/statistics.hpp"
 
 namespace {
 

@@ -1,5 +1,7 @@
 // wire::sweep_runs and wire::to_proto: the server's GetFit reads a sweep's results into runs and
 // puts analysis::fit_sweep's answer on the wire. Every number must arrive unchanged.
+#include "wire/fit_codec.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -8,7 +10,6 @@
 #include <cstdint>
 
 #include "minimal_scene.hpp"
-#include "wire/fit_codec.hpp"
 #include "wire/scene_codec.hpp"
 
 namespace {

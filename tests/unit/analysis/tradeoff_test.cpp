@@ -1,11 +1,12 @@
 // analysis::report_tradeoff on synthetic studies whose answers are known by construction.
+#include "analysis/tradeoff.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "analysis/statistics.hpp"
-#include "analysis/tradeoff.hpp"
 
 namespace {
 
