@@ -7,7 +7,6 @@
 #include <numbers>
 
 #include "checkpoint_header.hpp"
-#include "dem/laws/liquid_bridge.hpp"
 #include "dem/system.hpp"
 #include "fill.hpp"
 #include "hopper_geometry.hpp"
@@ -57,6 +56,12 @@ const char* to_string(EndReason reason) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// The energy check's margin over a phase's initial energy, for integration noise (check_energy).
+constexpr double kEnergyNoiseAllowance = 1.05;
+// Contacts per particle in the bound on what bridges can add: the coordination number of a dense
+// random packing of spheres.
+constexpr double kContactsPerParticle = 6;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -336,24 +341,16 @@ void Simulation::Engine::start() {
   result.particles = static_cast<std::int64_t>(system.size());
   result.filled_mass_kg = system.total_mass_kg();
   if (scene.liquid.wet) {
-    // The bridge force at contact (its largest), particle-particle or particle-wall, over the
-    // largest overlap the health check allows, for six contacts per particle (the coordination
-    // of a dense random packing).
-    const LiquidConfig& liquid = system.config().liquid;
+    // The bridge force at contact (its largest), between two of the largest particles or one and a
+    // face, as the kernel computes it, over the largest overlap the health check allows.
     const double r = 0.5 * scene.particles.diameter_m * (1 + scene.particles.diameter_spread);
-    const double volume_ratio = liquid.bridge_volume_m3 / std::pow(liquid.reference_radius_m, 3);
-    double largest_bridge_force = 0;
-    for (const auto& coefficients :
-         {MikamiCoefficients::sphere_sphere(volume_ratio, liquid.contact_angle_rad),
-          MikamiCoefficients::sphere_wall(volume_ratio, liquid.contact_angle_rad)}) {
-      const LiquidBridge::Params bridge{liquid.surface_tension_n_m, coefficients, 0};
-      largest_bridge_force = std::max(largest_bridge_force, LiquidBridge::force_n(bridge, 0, r));
-    }
-    loop.cohesion_allowance_j = 6.0 * static_cast<double>(system.size()) * largest_bridge_force *
-                                scene.numerics.max_overlap_fraction * 2 * r;
+    const double largest_bridge_force =
+        std::max(system.pair_capillary_force_n(0, 0.5 * r), system.wall_capillary_force_n(0, r, 0));
+    loop.cohesion_allowance_j = kContactsPerParticle * static_cast<double>(system.size()) *
+                                largest_bridge_force * scene.numerics.max_overlap_fraction * 2 * r;
   }
-  loop.energy_limit_j =
-      1.05 * system.potential_energy_j(energy_reference_z_m) + loop.cohesion_allowance_j;
+  loop.energy_limit_j = kEnergyNoiseAllowance * system.potential_energy_j(energy_reference_z_m) +
+                        loop.cohesion_allowance_j;
   loop.next_health = health_steps;
   loop.next_sample = sample_steps;
   loop.next_frame = frame_steps;
@@ -498,9 +495,9 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       const OverlapStatistics overlaps = system.overlap_statistics();
       result.settled_mean_overlap_fraction = overlaps.mean_fraction;
       result.settled_max_overlap_fraction = overlaps.max_fraction;
-      l.energy_limit_j =
-          1.05 * (system.kinetic_energy_j() + system.potential_energy_j(energy_reference_z_m)) +
-          l.cohesion_allowance_j;
+      l.energy_limit_j = kEnergyNoiseAllowance * (system.kinetic_energy_j() +
+                                                  system.potential_energy_j(energy_reference_z_m)) +
+                         l.cohesion_allowance_j;
       result.bridges_at_gate_opening = system.bridge_count();
       system.set_segment_wall_enabled(HopperGeometry::kGateWall, false);
       l.phase = Phase::discharge;

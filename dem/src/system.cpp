@@ -647,6 +647,15 @@ OverlapStatistics ParticleSystem::overlap_statistics() const {
   return stats;
 }
 
+double ParticleSystem::pair_capillary_force_n(double gap_m, double effective_radius_m) const {
+  return impl_->kernel->pair_capillary_force_n(gap_m, effective_radius_m);
+}
+
+double ParticleSystem::wall_capillary_force_n(double gap_m, double radius_m,
+                                              double edge_curvature_1_m) const {
+  return impl_->kernel->wall_capillary_force_n(gap_m, radius_m, edge_curvature_1_m);
+}
+
 ContactSnapshot ParticleSystem::contact_snapshot() const {
   const Impl& s = *impl_;
   const ParticleStore& p = s.particles;
@@ -669,7 +678,7 @@ ContactSnapshot ParticleSystem::contact_snapshot() const {
       snapshot.bridges.push_back({static_cast<std::int32_t>(i),
                                   j,
                                   {p.x[j], p.y[j] - image_shift_y, p.z[j]},
-                                  s.kernel->pair_capillary_force_n(gap, effective_radius)});
+                                  pair_capillary_force_n(gap, effective_radius)});
     }
     const std::size_t slots = i * p.walls_per_particle;
     for (std::int32_t k = s.list.wall_offsets[i]; k < s.list.wall_offsets[i + 1]; ++k) {
@@ -680,8 +689,7 @@ ContactSnapshot ParticleSystem::contact_snapshot() const {
       const Vec3 centre{p.x[i], p.y[i], p.z[i]};
       snapshot.bridges.push_back(
           {static_cast<std::int32_t>(i), -1, centre - c.distance_m * c.normal,
-           s.kernel->wall_capillary_force_n(c.distance_m - p.radius[i], p.radius[i],
-                                            c.edge_curvature_1_m)});
+           wall_capillary_force_n(c.distance_m - p.radius[i], p.radius[i], c.edge_curvature_1_m)});
     }
   }
   return snapshot;

@@ -181,6 +181,11 @@ class ParticleSystem {
   double max_overlap_fraction_seen() const;
   OverlapStatistics overlap_statistics() const;
   ContactSnapshot contact_snapshot() const;
+  // The capillary attraction of a bridge at surface gap h between two particles of effective
+  // radius R* = R_i R_j / (R_i + R_j), or between a particle of radius R and a wall whose edge has
+  // the given curvature (0 on a face), N; 0 when dry (laws/liquid_bridge.hpp, laws/lip_bridge.hpp).
+  double pair_capillary_force_n(double gap_m, double effective_radius_m) const;
+  double wall_capillary_force_n(double gap_m, double radius_m, double edge_curvature_1_m) const;
   // Live liquid bridges: particle-particle and particle-wall.
   std::int64_t bridge_count() const;
 
