@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "analysis/beverloo.hpp"
 #include "dem/simulation.hpp"
@@ -16,20 +19,43 @@ using regression::expect_same_run_to_the_bit;
 using regression::shipped_scene;
 using regression::steady_rate_kg_s;
 
-// Recorded for small-flat (Release build, gcc 12, commit "Fix: re-evaluating forces..."), seeds
-// 1-6: rate mean 0.025215 kg/s, standard deviation 0.000855 kg/s (3.4%); bulk density mean
-// 1544 kg/m^3, standard deviation 21 kg/m^3. A build whose floating-point operations differ in
-// order follows another chaotic trajectory, so seed 1 is held to the recorded distribution (three
-// standard deviations), not to its digits: a change of the physics that moves the rate by more
-// than about 10% fails.
+// The replicate distribution of small-flat's rate and bulk density over seeds 1-6, recorded in
+// tests/regression/reference/small-flat.json by the script beside it (with its commit and
+// machine). A build whose floating-point operations differ in order follows another chaotic
+// trajectory, so seed 1 is held to the recorded distribution (three standard deviations), not to
+// its digits: a change of the physics that moves the rate by more than about 7% fails.
+struct RecordedDistribution {
+  double mean = 0, standard_deviation = 0;
+};
+
+RecordedDistribution recorded(const nlohmann::json& reference, const char* key) {
+  const std::vector<double> values = reference.at(key).get<std::vector<double>>();
+  RecordedDistribution d;
+  for (const double v : values) d.mean += v;
+  d.mean /= static_cast<double>(values.size());
+  for (const double v : values) d.standard_deviation += (v - d.mean) * (v - d.mean);
+  d.standard_deviation = std::sqrt(d.standard_deviation / static_cast<double>(values.size() - 1));
+  return d;
+}
+
 TEST(DischargeRegression, SmallFlatRateMatchesRecordedValue) {
+  std::ifstream file(std::string(HOPPER_SOURCE_DIR) +
+                     "/tests/regression/reference/small-flat.json");
+  ASSERT_TRUE(file) << "tests/regression/reference/small-flat.json: record it with the script "
+                       "beside it";
+  const nlohmann::json reference = nlohmann::json::parse(file);
+  ASSERT_GE(reference.at("seeds").size(), 5u);
+  const RecordedDistribution rate = recorded(reference, "discharge_rate_kg_s");
+  const RecordedDistribution density = recorded(reference, "bulk_density_kg_m3");
+
   const dem::Scene scene = shipped_scene("small-flat.yaml");
+  ASSERT_EQ(scene.seed, 1);
   const dem::RunResult result = dem::Simulation(scene).run();
   ASSERT_EQ(result.status, dem::RunStatus::completed) << result.message;
   EXPECT_EQ(result.end_reason, dem::EndReason::mass_fraction);
   EXPECT_TRUE(result.settled);
-  EXPECT_NEAR(steady_rate_kg_s(scene, result), 0.025215, 3 * 0.000855);
-  EXPECT_NEAR(result.bulk_density_kg_m3, 1544, 3 * 21);
+  EXPECT_NEAR(steady_rate_kg_s(scene, result), rate.mean, 3 * rate.standard_deviation);
+  EXPECT_NEAR(result.bulk_density_kg_m3, density.mean, 3 * density.standard_deviation);
   // Overlaps stay small with the chosen softening (docs/stiffness.md): under 1% of d on average
   // in the settled bed.
   EXPECT_LT(result.settled_mean_overlap_fraction, 0.01);
