@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "scene_file.hpp"
+#include "text/number_text.hpp"
 #include "wire/scene_codec.hpp"
 
 namespace hopper {
@@ -27,14 +28,12 @@ void write_file(const fs::path& path, const std::string& text) {
 }
 
 std::string curve_csv(const v1::RunSummary& summary) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "time_s,discharged_mass_kg,particles_left,bridges\n";
+  std::string csv = "time_s,discharged_mass_kg,particles_left,bridges\n";
   for (const v1::CurvePoint& p : summary.curve()) {
-    out << p.time_s() << ',' << p.discharged_mass_kg() << ',' << p.particles_left() << ','
-        << p.bridges() << '\n';
+    csv += text::shortest(p.time_s()) + ',' + text::shortest(p.discharged_mass_kg()) + ',' +
+           std::to_string(p.particles_left()) + ',' + std::to_string(p.bridges()) + '\n';
   }
-  return out.str();
+  return csv;
 }
 
 // The job's scene, resolved, with how to reproduce the job from it.

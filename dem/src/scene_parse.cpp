@@ -183,9 +183,7 @@ std::string canonical_scene_text(const Scene& scene) {
     } else if (const auto* access = std::get_if<IntegerAccess>(&field.access)) {
       value = std::to_string((*access)(copy));
     } else if (const auto* access = std::get_if<RealAccess>(&field.access)) {
-      char buffer[32];
-      const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, (*access)(copy));
-      value.assign(buffer, end);
+      value = text::shortest((*access)(copy));
     } else {
       value = std::get<TextAccess>(field.access)(copy);
     }

@@ -8,6 +8,8 @@
 #include <span>
 #include <stdexcept>
 
+#include "text/number_text.hpp"
+
 namespace dem {
 namespace {
 
@@ -183,12 +185,6 @@ void write_atomically(const std::filesystem::path& path, const std::string& text
   std::filesystem::rename(partial, path);
 }
 
-std::string time_text(double time_s) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", time_s);
-  return text;
-}
-
 }  // namespace
 
 VtkSeries::VtkSeries(std::filesystem::path directory) : directory_(std::move(directory)) {}
@@ -216,7 +212,7 @@ void VtkSeries::write_collection(Phase phase, const std::vector<Entry>& entries)
                     "version=\"1.0\" byte_order=\"" + byte_order() + "\">\n<Collection>\n";
   for (const Entry& e : entries) {
     for (std::size_t p = 0; p < e.parts.size(); ++p) {
-      xml += "<DataSet timestep=\"" + time_text(e.time_s) + "\" part=\"" + std::to_string(p) +
+      xml += "<DataSet timestep=\"" + text::shortest(e.time_s) + "\" part=\"" + std::to_string(p) +
              "\" name=\"" + e.parts[p].first + "\" file=\"" + e.parts[p].second + "\"/>\n";
     }
   }
