@@ -294,6 +294,10 @@ void write_results(const v1::GetResultsResponse& response, ResultsFormat format,
         has && s.has_discharge_rate_standard_error_kg_s(), s.discharge_rate_standard_error_kg_s());
     row["bulk_density_kg_m3"] =
         optional_number(has && s.bulk_density_kg_m3() > 0, s.bulk_density_kg_m3());
+    // How far a jammed run got before its arch formed, as a fraction of the filled mass.
+    row["discharged_fraction"] =
+        optional_number(has && s.filled_mass_kg() > 0,
+                        s.discharged_mass_kg() / std::max(s.filled_mass_kg(), 1e-300));
     row["bond_number"] = optional_number(has, s.bond_number());
     row["wall_s"] = optional_number(has, s.wall_s());
     row["attempts"] = job.attempts();
@@ -322,7 +326,8 @@ void write_results(const v1::GetResultsResponse& response, ResultsFormat format,
       std::find(axis_keys.begin(), axis_keys.end(), "liquid.bond_number") != axis_keys.end();
   for (const char* c :
        {"state", "status", "discharge_rate_kg_s", "discharge_rate_standard_error_kg_s",
-        "bulk_density_kg_m3", "bond_number", "wall_s", "attempts", "from_cache", "scene_hash"}) {
+        "bulk_density_kg_m3", "discharged_fraction", "bond_number", "wall_s", "attempts",
+        "from_cache", "scene_hash"}) {
     if (bond_number_is_an_axis && std::string_view(c) == "bond_number") continue;
     columns.push_back(c);
   }

@@ -136,7 +136,7 @@ class Client:
     def results(self, sweep_id: int) -> pandas.DataFrame:
         """One row per job, the columns of `hopper results --format json`: job_id, index, the
         varied parameters, state, status, discharge_rate_kg_s, its standard error,
-        bulk_density_kg_m3, bond_number, wall_s, attempts, from_cache, scene_hash, error, and for
+        bulk_density_kg_m3, discharged_fraction, bond_number, wall_s, attempts, from_cache, scene_hash, error, and for
         replicates by precision the point's outcome and relative half-width. A value the run does
         not have is NaN (or None)."""
         response = self._call("GetResults", service_pb2.GetResultsRequest(sweep_id=sweep_id))
@@ -159,6 +159,9 @@ class Client:
                 "bulk_density_kg_m3":
                     summary.bulk_density_kg_m3 if has and summary.bulk_density_kg_m3 > 0
                     else float("nan"),
+                "discharged_fraction":
+                    summary.discharged_mass_kg / summary.filled_mass_kg
+                    if has and summary.filled_mass_kg > 0 else float("nan"),
                 "bond_number": summary.bond_number if has else float("nan"),
                 "wall_s": summary.wall_s if has else float("nan"),
                 "attempts": job.attempts,

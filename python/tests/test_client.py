@@ -36,6 +36,9 @@ def test_a_sweep_runs_and_its_results_curves_and_fit_come_back_as_data(service):
 
         job_id = int(results["job_id"][0])
         curve = client.curves(job_id)
+        # The scene ends at a discharged fraction; the last sample of the curve says the same.
+        filled = client.job(job_id)["result"]["summary"]["filled_mass_kg"]
+        assert results["discharged_fraction"][0] == curve["discharged_mass_kg"].iloc[-1] / filled
         assert list(curve.columns) == ["time_s", "discharged_mass_kg", "particles_left", "bridges"]
         assert len(curve) > 2
         assert curve["discharged_mass_kg"].is_monotonic_increasing

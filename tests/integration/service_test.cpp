@@ -595,6 +595,9 @@ TEST_F(ServiceFixture, CliSubmitsWatchesAndFetchesResultsOverTheWire) {
     EXPECT_EQ(std::stoll(cells[0]), row["job_id"].get<std::int64_t>());
     EXPECT_EQ(std::stod(cells[2]), row["hopper.outlet_width_m"].get<double>());
     EXPECT_EQ(std::stod(cells[6]), row["discharge_rate_kg_s"].get<double>());
+    // The tiny scene ends at 60% discharged: its mass fraction crossed it at the run's end.
+    EXPECT_GE(row["discharged_fraction"].get<double>(), 0.6);
+    EXPECT_LT(row["discharged_fraction"].get<double>(), 0.7);
     // A seed is a whole number in both, not 1.0.
     EXPECT_THAT(cells[3], ::testing::MatchesRegex("[0-9]+"));
     EXPECT_TRUE(row["seed"].is_number_integer()) << row["seed"];
