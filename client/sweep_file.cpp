@@ -2,8 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <map>
 #include <set>
+#include <vector>
 
 #include "scene_file.hpp"
 #include "text/closest_name.hpp"
@@ -97,6 +99,10 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
   }
   std::set<std::string> seen;
   std::filesystem::path scene_path;
+  // The line of each top-level key and of each axis, for the errors found after reading: the
+  // expansion names an axis by its place ("axes[1].values"), the file by its line.
+  std::map<std::string, int> key_lines;
+  std::vector<int> axis_lines;
   for (const auto& entry : root) {
     if (!entry.first.IsScalar()) {
       result.errors.push_back(at(source, entry.first) + "a key must be a plain name");
@@ -104,6 +110,7 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
     }
     const std::string key = entry.first.Scalar();
     const YAML::Node& value = entry.second;
+    key_lines.emplace(key, entry.first.Mark().line + 1);
     if (!seen.insert(key).second) {
       result.errors.push_back(at(source, entry.first) + key + ": given twice");
       continue;
@@ -130,6 +137,7 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
         }
         auto* axis = spec.add_axes();
         axis->set_key(axis_entry.first.Scalar());
+        axis_lines.push_back(axis_entry.first.Mark().line + 1);
         const YAML::Node& values = axis_entry.second;
         if (!values.IsSequence()) {
           result.errors.push_back(at(source, values) + "axes." + axis->key() +
@@ -177,9 +185,25 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
     result.errors.push_back(source + ": scene: missing (the base scene file)");
   if (!result.errors.empty()) return result;
 
+  // "file:line: " for a key of the expansion's errors: an axis's own line, or its section's.
+  const auto where = [&](const std::string& wire_key) {
+    int line = 0;
+    std::size_t index = 0;
+    if (std::sscanf(wire_key.c_str(), "axes[%zu]", &index) == 1 && index < axis_lines.size()) {
+      line = axis_lines[index];
+    } else {
+      const std::string section = file_key(wire_key).substr(0, file_key(wire_key).find('.'));
+      const auto found = key_lines.find(section);
+      if (found != key_lines.end()) line = found->second;
+    }
+    std::string prefix = source;
+    if (line > 0) prefix.append(":").append(std::to_string(line));
+    return prefix.append(": ");
+  };
   const auto scene_text = read_text_file(scene_path);
   if (!scene_text) {
-    result.errors.push_back(source + ": scene: " + scene_path.string() + ": " +
+    // The path tried, resolved against the sweep file's folder.
+    result.errors.push_back(where("scene") + "scene: " + scene_path.string() + ": " +
                             unreadable_reason(scene_path));
     return result;
   }
@@ -192,10 +216,10 @@ SweepFileResult read_sweep_text(const std::string& text, const std::string& sour
 
   const wire::SweepExpansion expansion = wire::expand_sweep(spec, limits);
   for (const dem::FieldError& e : expansion.errors) {
-    result.errors.push_back(source + ": " + file_key(e.key) + ": " + e.message);
+    result.errors.push_back(where(e.key) + file_key(e.key) + ": " + e.message);
   }
   for (const dem::FieldError& w : expansion.warnings) {
-    result.warnings.push_back(source + ": " + w.key + ": " + w.message);
+    result.warnings.push_back(where(w.key) + w.key + ": " + w.message);
   }
   if (result.errors.empty()) {
     result.jobs = expansion.jobs.size();

@@ -74,9 +74,18 @@ TEST_F(SweepFile, ProblemsNameTheLineAndTheKey) {
   EXPECT_THAT(read("scene: base.yaml\naxes:\n  seed: [1, two]\n").errors,
               ElementsAre(HasSubstr(":3: axes.seed: 'two' is not a number")));
   EXPECT_THAT(read("axes:\n  seed: [1]\n").errors, ElementsAre(HasSubstr("scene: missing")));
-  EXPECT_THAT(
-      read("scene: nowhere.yaml\n").errors,
-      ElementsAre(HasSubstr("scene: " + (dir_ / "nowhere.yaml").string() + ": no such file")));
+  // The path tried, at the line that names it.
+  EXPECT_THAT(read("name: n\nscene: nowhere.yaml\n").errors,
+              ElementsAre(HasSubstr("s.sweep.yaml:2: scene: " + (dir_ / "nowhere.yaml").string() +
+                                    ": no such file")));
+  // What the expansion finds is said at the axis's line, or at its section's.
+  EXPECT_THAT(read("scene: base.yaml\naxes:\n  seed: [1]\n  material.particle_particle.frction: "
+                   "[0.1]\n")
+                  .errors,
+              ElementsAre(HasSubstr("s.sweep.yaml:4: axes[1].key: "
+                                    "'material.particle_particle.frction' cannot be varied")));
+  EXPECT_THAT(read("scene: base.yaml\nseeds: {until_relative_ci: 0.02, min: 1}\n").errors,
+              ElementsAre(HasSubstr("s.sweep.yaml:2: seeds.min:")));
 }
 
 // Found by the sweep-file fuzzer: a key that is a list or a mapping threw out of the reader and
