@@ -345,7 +345,8 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   });
 
   // The state in chunks; a refusal (too large for the server, a lost lease) leaves the job
-  // running without it.
+  // running without it. Heartbeats go on between chunks: a large state on a slow link (about
+  // 470 MB for 10^6 particles) takes longer than a lease.
   auto store_checkpoint = [&](const dem::Checkpoint& checkpoint) {
     v1::CheckpointInfo info;
     info.set_size_bytes(static_cast<std::int64_t>(checkpoint.bytes.size()));
@@ -366,6 +367,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
       }
       chunk.set_data(std::string(bytes.substr(offset, wire::kCheckpointChunkBytes)));
       if (!writer->Write(chunk)) break;
+      heartbeat_if_due();
     }
     writer->WritesDone();
     const grpc::Status status = writer->Finish();
