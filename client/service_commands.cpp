@@ -123,7 +123,7 @@ int health_command(const Connection& connection, const std::string& service) {
                   : answer.serving_status == 2 ? "NOT_SERVING"
                                                : "UNKNOWN")
               << '\n';
-    return answer.serving() ? 0 : kExitRpc;
+    return answer.serving() ? 0 : kExitNotServing;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return kExitRpc;

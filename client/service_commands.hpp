@@ -43,9 +43,11 @@ std::optional<hopper::v1::GetResultsResponse> fetch_results(const Connection& co
 std::string message_json(const google::protobuf::Message& message);
 
 // Exit codes (docs/cli.md): 0 success; 1 the server could not be reached or refused the call;
-// 2 an invalid sweep file; 4 (watch) the sweep ended with a job that did not succeed.
+// 2 an invalid sweep file; 3 (health) the server answered that it is not serving; 4 (watch) the
+// sweep ended with a job that did not succeed.
 inline constexpr int kExitRpc = 1;
 inline constexpr int kExitInvalid = 2;
+inline constexpr int kExitNotServing = 3;
 inline constexpr int kExitWatchedFailure = 4;
 
 struct SubmitOptions {
@@ -73,7 +75,8 @@ int cancel_command(const Connection& connection, std::int64_t sweep_id);
 // CancelJob: prints the job's state after the request.
 int cancel_job_command(const Connection& connection, std::int64_t job_id);
 int sweeps_command(const Connection& connection);
-// Prints SERVING or NOT_SERVING (or why the call failed); needs no token. 0 only when SERVING.
+// Prints SERVING or NOT_SERVING (or why the call failed); needs no token. 0 when SERVING,
+// kExitNotServing when the server answers otherwise, kExitRpc when it does not answer.
 int health_command(const Connection& connection, const std::string& service);
 int jobs_command(const Connection& connection, std::int64_t sweep_id);
 

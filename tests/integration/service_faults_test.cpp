@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/wait.h>
 
 #include "service_support.hpp"
 #include "sqlite.hpp"
@@ -241,6 +242,12 @@ TEST_F(ServiceFaults, HealthIsNotServingWhileTheDatabaseIsBlockedAndServesAgainA
   ASSERT_EQ(sqlite3_open((dir_ / "jobs.db").c_str(), &holder), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(holder, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
   EXPECT_TRUE(eventually([&] { return health_status(channel_) == 2; }, 15s)) << server_->log();
+  // `hopper health` tells a server that answers NOT_SERVING (3) from one that does not answer (1).
+  const std::string probe = std::string(HOPPER_BINARY) + " health --server " + address() + " > " +
+                            (dir_ / "health.out").string() + " 2>&1";
+  const int status = std::system(probe.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << slurp(dir_ / "health.out");
+  EXPECT_EQ(slurp(dir_ / "health.out"), "NOT_SERVING\n");
   sqlite3_exec(holder, "ROLLBACK", nullptr, nullptr, nullptr);
   sqlite3_close(holder);
   EXPECT_TRUE(eventually([&] { return health_status(channel_) == 1; }, 15s)) << server_->log();
