@@ -11,7 +11,8 @@ import grpc
 import pandas
 from google.protobuf import json_format
 
-from hopper.v1 import service_pb2, service_pb2_grpc
+from google.protobuf.descriptor import FieldDescriptor
+from hopper.v1 import scene_pb2, service_pb2, service_pb2_grpc
 from hopper_client._sweep_file import read_sweep_file, sweep_spec
 
 
@@ -42,6 +43,26 @@ def _read_token(path: str) -> str:
 def _as_dict(message) -> dict:
     return json_format.MessageToDict(message, preserving_proto_field_name=True,
                                      including_default_value_fields=True)
+
+
+def _whole_number_keys(descriptor=scene_pb2.Scene.DESCRIPTOR, prefix: str = "") -> frozenset:
+    """The scene keys whose proto field is an integer (a count, a seed): the wire carries every
+    axis value as a double, and these are given back as ints, as `hopper results` writes them."""
+    keys = set()
+    for field in descriptor.fields:
+        if field.type == FieldDescriptor.TYPE_MESSAGE:
+            keys |= _whole_number_keys(field.message_type, prefix + field.name + ".")
+        elif field.cpp_type in (FieldDescriptor.CPPTYPE_INT64, FieldDescriptor.CPPTYPE_INT32,
+                                FieldDescriptor.CPPTYPE_UINT64, FieldDescriptor.CPPTYPE_UINT32):
+            keys.add(prefix + field.name)
+    return frozenset(keys)
+
+
+_WHOLE_NUMBER_KEYS = _whole_number_keys()
+
+
+def _parameter_value(key: str, value: float):
+    return int(value) if key in _WHOLE_NUMBER_KEYS and value == int(value) else value
 
 
 _STATE_NAMES = {value: name.lower() for name, value in service_pb2.JobState.items()}
@@ -145,7 +166,7 @@ class Client:
         for entry in response.results:
             job, summary, has = entry.job, entry.result.summary, entry.HasField("result")
             row = {"job_id": job.job_id, "index": job.index}
-            row.update({p.key: p.value for p in job.parameters})
+            row.update({p.key: _parameter_value(p.key, p.value) for p in job.parameters})
             row.update({
                 "state": _STATE_NAMES[job.state],
                 "status": summary.status if has else None,

@@ -31,6 +31,7 @@ def test_a_sweep_runs_and_its_results_curves_and_fit_come_back_as_data(service):
         assert list(results["state"]) == ["succeeded"] * 6
         assert set(results["hopper.outlet_width_m"]) == {0.008, 0.01, 0.012}
         assert set(results["seed"]) == {1, 2}
+        assert all(isinstance(seed, int) for seed in results["seed"].tolist())  # not 1.0
         assert (results["discharge_rate_kg_s"] > 0).all()
         assert "replicates" not in results.columns
 
