@@ -49,7 +49,7 @@ std::string scene_file_text(const v1::JobResult& r) {
   const int threads = r.has_result() ? r.result().summary().threads() : 1;
   return "# Job " + std::to_string(r.job().job_id()) + ", scene hash " + r.job().scene_hash() +
          ".\n# `hopper run scene.yaml --threads " + std::to_string(threads) +
-         "` reproduces the job to the bit" +
+         "` with a build of the source revision in summary.json reproduces the job to the bit" +
          (r.has_result() ? "" : " (it has no result yet; its worker's thread count decides)") +
          ".\n" + resolved_scene_yaml(*parsed.scene, wire::scene_to_keys(r.scene()));
 }
