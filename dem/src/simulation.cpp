@@ -160,13 +160,7 @@ struct Simulation::Engine {
   void read_checkpoint(StateReader& in);
 
   ParticleView view(Phase phase, double time_s) const {
-    const double half_outlet_m = 0.5 * scene.hopper.outlet_width_m;
-    return {phase,
-            time_s,
-            system,
-            HopperGeometry::kGateWall,
-            {-half_outlet_m, 0, half_outlet_m, 0},
-            scene.hopper.thickness_m};
+    return {phase, time_s, system, HopperGeometry::kGateWall, scene.hopper.thickness_m};
   }
 
   // Kinetic plus gravitational energy can only fall in a dissipative system (every contact law

@@ -169,7 +169,8 @@ PolyData walls(const ParticleView& frame) {
   for (std::size_t w = 0; w < segments.size(); ++w) {
     if (w != frame.gate_wall && s.segment_wall_enabled(w)) quad(segments[w], SurfaceKind::wall);
   }
-  quad(frame.outlet,
+  // The slot is where the gate stands, open or closed.
+  quad(segments[frame.gate_wall],
        s.segment_wall_enabled(frame.gate_wall) ? SurfaceKind::gate : SurfaceKind::outlet);
   data.cell_data.push_back(data_array<std::int32_t>("kind", 1, kind));
   return data;

@@ -51,9 +51,10 @@ struct ParticleView {
   Phase phase;
   double time_s;  // since the start of the phase, s
   const ParticleSystem& system;
-  std::size_t gate_wall;  // the segment wall that closes the outlet during the fill
-  SegmentWall outlet;     // the slot, from its left lip to its right, m
-  double thickness_m;     // the hopper's extent along y, m
+  // The segment wall that spans the outlet, from its left lip to its right: it closes the outlet
+  // during the fill and is disabled when the gate opens.
+  std::size_t gate_wall;
+  double thickness_m;  // the hopper's extent along y, m
 };
 
 // A run's whole state at a stop of its loop: the particles, the contact and bridge histories, the
