@@ -264,6 +264,30 @@ struct ParticleSystem::Impl {
     return max_displacement2 > half_skin * half_skin;
   }
 
+  // Calls pair(i, k, j, centre_distance_m, image_shift_y_m) for each listed pair of particle i
+  // (entry k, partner j at its periodic image) and wall(i, w, closest_point) for each listed wall:
+  // the walk of the neighbour list that reports and frames read, never the force loop. Nothing
+  // before the first step, when there is no list yet.
+  template <class Pair, class Wall>
+  void for_each_listed_contact(Pair&& pair, Wall&& wall) const {
+    const ParticleStore& p = particles;
+    if (list.offsets.size() != p.size() + 1) return;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+        const std::int32_t j = list.neighbors[k];
+        const double image_shift_y = list.image[k] * periodic_length_y;
+        const double dx = p.x[i] - p.x[j];
+        const double dy = p.y[i] - p.y[j] + image_shift_y;
+        const double dz = p.z[i] - p.z[j];
+        pair(i, k, j, std::sqrt(dx * dx + dy * dy + dz * dz), image_shift_y);
+      }
+      for (std::int32_t k = list.wall_offsets[i]; k < list.wall_offsets[i + 1]; ++k) {
+        const std::size_t w = list.walls[k];
+        wall(i, w, walls.closest(w, p.x[i], p.y[i], p.z[i]));
+      }
+    }
+  }
+
   void step() {
     const double dt = config.time_step_s;
     half_kick(0.5 * dt);
@@ -618,8 +642,7 @@ double ParticleSystem::max_overlap_fraction_seen() const {
 }
 
 OverlapStatistics ParticleSystem::overlap_statistics() const {
-  const Impl& s = *impl_;
-  const ParticleStore& p = s.particles;
+  const ParticleStore& p = impl_->particles;
   OverlapStatistics stats;
   double sum = 0;
   auto record = [&stats, &sum](double overlap, double smaller_diameter) {
@@ -628,21 +651,15 @@ OverlapStatistics ParticleSystem::overlap_statistics() const {
     sum += fraction;
     stats.max_fraction = std::max(stats.max_fraction, fraction);
   };
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    for (std::int32_t k = s.list.offsets[i]; k < s.list.offsets[i + 1]; ++k) {
-      const std::int32_t j = s.list.neighbors[k];
-      const double dx = p.x[i] - p.x[j];
-      const double dy = p.y[i] - p.y[j] + s.list.image[k] * s.periodic_length_y;
-      const double dz = p.z[i] - p.z[j];
-      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (overlap > 0) record(overlap, 2 * std::min(p.radius[i], p.radius[j]));
-    }
-    for (std::int32_t k = s.list.wall_offsets[i]; k < s.list.wall_offsets[i + 1]; ++k) {
-      const double overlap =
-          p.radius[i] - s.walls.closest(s.list.walls[k], p.x[i], p.y[i], p.z[i]).distance_m;
-      if (overlap > 0) record(overlap, 2 * p.radius[i]);
-    }
-  }
+  impl_->for_each_listed_contact(
+      [&](std::size_t i, std::int32_t, std::int32_t j, double distance_m, double) {
+        const double overlap = p.radius[i] + p.radius[j] - distance_m;
+        if (overlap > 0) record(overlap, 2 * std::min(p.radius[i], p.radius[j]));
+      },
+      [&](std::size_t i, std::size_t, const WallContactPoint& c) {
+        const double overlap = p.radius[i] - c.distance_m;
+        if (overlap > 0) record(overlap, 2 * p.radius[i]);
+      });
   if (stats.contacts > 0) stats.mean_fraction = sum / static_cast<double>(stats.contacts);
   return stats;
 }
@@ -661,37 +678,27 @@ ContactSnapshot ParticleSystem::contact_snapshot() const {
   const ParticleStore& p = s.particles;
   ContactSnapshot snapshot;
   snapshot.contacts.assign(p.size(), 0);
-  // Before the first step there is no list yet, and no contact has been evaluated.
-  if (s.list.offsets.size() != p.size() + 1) return snapshot;
   const bool wet = s.config.liquid.wet();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    for (std::int32_t k = s.list.offsets[i]; k < s.list.offsets[i + 1]; ++k) {
-      const std::int32_t j = s.list.neighbors[k];
-      const double image_shift_y = s.list.image[k] * s.periodic_length_y;
-      const double dx = p.x[i] - p.x[j];
-      const double dy = p.y[i] - p.y[j] + image_shift_y;
-      const double dz = p.z[i] - p.z[j];
-      const double gap = std::sqrt(dx * dx + dy * dy + dz * dz) - p.radius[i] - p.radius[j];
-      if (gap < 0) ++snapshot.contacts[i], ++snapshot.contacts[j];
-      if (!wet || !s.list.bridge[k]) continue;
-      const double effective_radius = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
-      snapshot.bridges.push_back({static_cast<std::int32_t>(i),
-                                  j,
-                                  {p.x[j], p.y[j] - image_shift_y, p.z[j]},
-                                  pair_capillary_force_n(gap, effective_radius)});
-    }
-    const std::size_t slots = i * p.walls_per_particle;
-    for (std::int32_t k = s.list.wall_offsets[i]; k < s.list.wall_offsets[i + 1]; ++k) {
-      const std::size_t w = s.list.walls[k];
-      const WallContactPoint c = s.walls.closest(w, p.x[i], p.y[i], p.z[i]);
-      if (c.distance_m < p.radius[i]) ++snapshot.contacts[i];
-      if (!wet || !p.wall_bridge[slots + w]) continue;
-      const Vec3 centre{p.x[i], p.y[i], p.z[i]};
-      snapshot.bridges.push_back(
-          {static_cast<std::int32_t>(i), -1, centre - c.distance_m * c.normal,
-           wall_capillary_force_n(c.distance_m - p.radius[i], p.radius[i], c.edge_curvature_1_m)});
-    }
-  }
+  s.for_each_listed_contact(
+      [&](std::size_t i, std::int32_t k, std::int32_t j, double distance_m, double image_shift_y) {
+        const double gap = distance_m - p.radius[i] - p.radius[j];
+        if (gap < 0) ++snapshot.contacts[i], ++snapshot.contacts[j];
+        if (!wet || !s.list.bridge[k]) return;
+        const double effective_radius = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+        snapshot.bridges.push_back({static_cast<std::int32_t>(i),
+                                    j,
+                                    {p.x[j], p.y[j] - image_shift_y, p.z[j]},
+                                    pair_capillary_force_n(gap, effective_radius)});
+      },
+      [&](std::size_t i, std::size_t w, const WallContactPoint& c) {
+        if (c.distance_m < p.radius[i]) ++snapshot.contacts[i];
+        if (!wet || !p.wall_bridge[i * p.walls_per_particle + w]) return;
+        const Vec3 centre{p.x[i], p.y[i], p.z[i]};
+        snapshot.bridges.push_back({static_cast<std::int32_t>(i), -1,
+                                    centre - c.distance_m * c.normal,
+                                    wall_capillary_force_n(c.distance_m - p.radius[i], p.radius[i],
+                                                           c.edge_curvature_1_m)});
+      });
   return snapshot;
 }
 
