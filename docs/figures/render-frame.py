@@ -24,6 +24,24 @@ def reader(path):
     return r
 
 
+def coloured(data, array, by_cell, scalar_range, lookup_table=None):
+    """A mapper and its actor that colour `data` by one of its point or cell arrays."""
+    mapper = vtkPolyDataMapper()
+    mapper.SetInputData(data)
+    if lookup_table is not None:
+        mapper.SetLookupTable(lookup_table)
+    if by_cell:
+        mapper.SetScalarModeToUseCellFieldData()
+    else:
+        mapper.SetScalarModeToUsePointFieldData()
+    mapper.SetColorModeToMapScalars()  # a UInt8 array would otherwise be read as colours
+    mapper.SelectColorArray(array)
+    mapper.SetScalarRange(*scalar_range)
+    actor = vtkActor()
+    actor.SetMapper(mapper)
+    return mapper, actor
+
+
 def main():
     directory, stem, out = sys.argv[1:4]
     particles = reader(f"{directory}/{stem}_particles.vtp")
@@ -50,34 +68,13 @@ def main():
     contact_colours.SetHueRange(0.66, 0.0)
     contact_colours.SetTableRange(0, 8)
     contact_colours.Build()
-    grain_mapper = vtkPolyDataMapper()
-    grain_mapper.SetInputData(glyph_data)
-    grain_mapper.SetLookupTable(contact_colours)
-    grain_mapper.SetScalarRange(0, 8)
-    grain_mapper.SetScalarModeToUsePointFieldData()
-    grain_mapper.SetColorModeToMapScalars()  # UInt8 would otherwise be read as colours
-    grain_mapper.SelectColorArray("contacts")
-    grain_actor = vtkActor()
-    grain_actor.SetMapper(grain_mapper)
+    grain_mapper, grain_actor = coloured(glyph_data, "contacts", False, (0, 8), contact_colours)
     grain_actor.GetProperty().SetOpacity(0.6)
-
-    bridge_mapper = vtkPolyDataMapper()
-    bridge_mapper.SetInputConnection(bridges.GetOutputPort())
-    bridge_mapper.SetScalarModeToUseCellFieldData()
-    bridge_mapper.SelectColorArray("capillary_force_n")
-    forces = bridges.GetOutput().GetCellData().GetArray("capillary_force_n").GetRange()
-    bridge_mapper.SetScalarRange(*forces)
-    bridge_actor = vtkActor()
-    bridge_actor.SetMapper(bridge_mapper)
+    bridge_data = bridges.GetOutput()
+    forces = bridge_data.GetCellData().GetArray("capillary_force_n").GetRange()
+    bridge_mapper, bridge_actor = coloured(bridge_data, "capillary_force_n", True, forces)
     bridge_actor.GetProperty().SetLineWidth(2)
-
-    wall_mapper = vtkPolyDataMapper()
-    wall_mapper.SetInputConnection(walls.GetOutputPort())
-    wall_mapper.SetScalarModeToUseCellFieldData()
-    wall_mapper.SelectColorArray("kind")
-    wall_mapper.SetScalarRange(0, 2)
-    wall_actor = vtkActor()
-    wall_actor.SetMapper(wall_mapper)
+    _, wall_actor = coloured(walls.GetOutput(), "kind", True, (0, 2))
     wall_actor.GetProperty().SetOpacity(0.5)
 
     renderer = vtkRenderer()

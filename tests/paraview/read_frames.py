@@ -176,10 +176,15 @@ def main():
                           f"{parts['bridges']}: bridge {k} spans {length} m to {other[k]}")
                 if phase == "discharge" and time == 0:
                     # The gate has just opened on the settled bed: its own bridges went with
-                    # it, the bed's (all but a few along the slot) are there.
+                    # it (the summary counts them before), the bed's are there. One layer on the
+                    # gate holds at most (W_o/d + 1)(T/d + 1) particles, each with one bridge to
+                    # it. (That the frames show exactly the system's bridges is
+                    # Frames.ShowEveryLiveBridgeAndLeaveTheResultAsItWas.)
                     at_opening = liquid["bridges_at_gate_opening"]
-                    check(0.8 * at_opening < len(force) <= at_opening,
-                          f"{len(force)} bridges once the gate opened, {at_opening} before")
+                    on_gate = (OUTLET_WIDTH_M / DIAMETER_M + 1) * (THICKNESS_M / DIAMETER_M + 1)
+                    check(at_opening - on_gate <= len(force) < at_opening,
+                          f"{len(force)} bridges once the gate opened, {at_opening} before, "
+                          f"at most {on_gate:.0f} of them to the gate")
                     mean_contacts = contacts.mean()
                     check(2 < mean_contacts < 8,
                           f"a settled bed's mean contact count {mean_contacts} is outside (2, 8)")
