@@ -5,9 +5,10 @@
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
+#include "run_report.hpp"
 #include "scene_file.hpp"
-#include "text/number_text.hpp"
 #include "wire/scene_codec.hpp"
 
 namespace hopper {
@@ -27,13 +28,13 @@ void write_file(const fs::path& path, const std::string& text) {
   if (!out) throw WriteError("cannot write " + path.string());
 }
 
+// The curve as `hopper run --out` writes it.
 std::string curve_csv(const v1::RunSummary& summary) {
-  std::string csv = "time_s,discharged_mass_kg,particles_left,bridges\n";
+  std::vector<dem::MassSample> samples;
   for (const v1::CurvePoint& p : summary.curve()) {
-    csv += text::shortest(p.time_s()) + ',' + text::shortest(p.discharged_mass_kg()) + ',' +
-           std::to_string(p.particles_left()) + ',' + std::to_string(p.bridges()) + '\n';
+    samples.push_back({p.time_s(), p.discharged_mass_kg(), p.particles_left(), p.bridges()});
   }
-  return csv;
+  return mass_csv(samples);
 }
 
 // The job's scene, resolved, with how to reproduce the job from it.

@@ -138,8 +138,8 @@ int run_command(const RunOptions& options) {
   if (!options.output_dir.empty()) {
     std::ofstream(std::filesystem::path(options.output_dir) / "summary.json")
         << summary.dump(2) << '\n';
-    std::ofstream csv(std::filesystem::path(options.output_dir) / "discharge.csv");
-    write_mass_csv(csv, result);
+    std::ofstream(std::filesystem::path(options.output_dir) / "discharge.csv")
+        << mass_csv(result.samples);
   }
   if (options.json) {
     std::cout << summary.dump(2) << '\n';

@@ -2,6 +2,7 @@
 
 #include "analysis/discharge_rate.hpp"
 #include "dem/version.hpp"
+#include "text/number_text.hpp"
 #include "wire/scene_hash.hpp"
 
 namespace hopper {
@@ -68,13 +69,13 @@ nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunR
   return j;
 }
 
-void write_mass_csv(std::ostream& out, const dem::RunResult& r) {
-  out.precision(10);
-  out << "time_s,discharged_mass_kg,particles_left,bridges\n";
-  for (const dem::MassSample& s : r.samples) {
-    out << s.time_s << ',' << s.discharged_mass_kg << ',' << s.particles_left << ',' << s.bridges
-        << '\n';
+std::string mass_csv(std::span<const dem::MassSample> samples) {
+  std::string csv = "time_s,discharged_mass_kg,particles_left,bridges\n";
+  for (const dem::MassSample& s : samples) {
+    csv += text::shortest(s.time_s) + ',' + text::shortest(s.discharged_mass_kg) + ',' +
+           std::to_string(s.particles_left) + ',' + std::to_string(s.bridges) + '\n';
   }
+  return csv;
 }
 
 }  // namespace hopper

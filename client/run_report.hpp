@@ -3,7 +3,8 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
-#include <ostream>
+#include <span>
+#include <string>
 
 #include "dem/scene.hpp"
 #include "dem/simulation.hpp"
@@ -11,6 +12,8 @@
 namespace hopper {
 
 nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunResult& result);
-void write_mass_csv(std::ostream& out, const dem::RunResult& result);
+// M(t) as CSV (time_s, discharged_mass_kg, particles_left, bridges), numbers in their shortest
+// exact form: `hopper run --out` and `hopper export` write the same file for the same run.
+std::string mass_csv(std::span<const dem::MassSample> samples);
 
 }  // namespace hopper

@@ -827,28 +827,10 @@ TEST_F(ServiceFixture, ExportWritesEachJobsFilesAndItsSceneReproducesTheJobToThe
               summary["summary"]["discharge_rate_kg_s"].get<double>());
     EXPECT_EQ(again["steps"].get<std::int64_t>(),
               std::stoll(summary["summary"]["steps"].get<std::string>()));
-    // The same M(t): the export's curve has every bit, the run's CSV ten digits.
-    std::istringstream exported_curve(slurp(job_dir / "discharge.csv"));
-    std::istringstream rerun_curve(slurp(job_dir / "rerun" / "discharge.csv"));
-    std::string a, b;
-    int rows = 0;
-    while (std::getline(exported_curve, a) && std::getline(rerun_curve, b)) {
-      if (rows++ == 0) {
-        EXPECT_EQ(a, b);
-        continue;
-      }
-      double exported_values[4], rerun_values[4];
-      std::sscanf(a.c_str(), "%lf,%lf,%lf,%lf", &exported_values[0], &exported_values[1],
-                  &exported_values[2], &exported_values[3]);
-      std::sscanf(b.c_str(), "%lf,%lf,%lf,%lf", &rerun_values[0], &rerun_values[1],
-                  &rerun_values[2], &rerun_values[3]);
-      for (int k = 0; k < 4; ++k) {
-        EXPECT_NEAR(exported_values[k], rerun_values[k], 1e-9 * std::abs(rerun_values[k]))
-            << "row " << rows;
-      }
-    }
-    EXPECT_GT(rows, 5);
-    EXPECT_FALSE(std::getline(exported_curve, a) || std::getline(rerun_curve, b));
+    // The same M(t), to the digit: both are written with every bit.
+    const std::string curve = slurp(job_dir / "discharge.csv");
+    EXPECT_EQ(curve, slurp(job_dir / "rerun" / "discharge.csv"));
+    EXPECT_GT(std::count(curve.begin(), curve.end(), '\n'), 5);
   }
 
   const std::int64_t first_job = jobs[0].job().job_id();
