@@ -50,6 +50,7 @@ add_subdirectory(analysis)
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(worker)
+add_subdirectory(plot)
 add_subdirectory(client)
 add_subdirectory(python)
 

@@ -11,11 +11,7 @@
 
 namespace hopper {
 
-// A sweep parameter's value: the name of an enumerated key's value ("walls"), else a number.
-inline std::string parameter_text(const std::string& key, double value, int digits = 4) {
-  return wire::axis_value_names(key).empty() ? text::significant(value, digits)
-                                             : wire::axis_value_text(key, value);
-}
+using wire::parameter_text;
 
 // The same in JSON: the name as a string, a whole-number key's value as an integer (seed 3, not
 // 3.0), else the number itself (every digit).

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "fit_command.hpp"
+#include "plot/svg_plot.hpp"
 #include "service_commands.hpp"
-#include "svg_plot.hpp"
 
 namespace hopper {
 

@@ -17,8 +17,8 @@
 #include "analysis/tradeoff.hpp"
 #include "dem/scene.hpp"
 #include "hopper/v1/service.pb.h"
+#include "plot/svg_plot.hpp"
 #include "service_commands.hpp"
-#include "svg_plot.hpp"
 
 namespace hopper {
 

@@ -217,6 +217,11 @@ std::string axis_value_text(const std::string& key, double value) {
   return text::shortest(value);
 }
 
+std::string parameter_text(const std::string& key, double value, int digits) {
+  return axis_value_names(key).empty() ? text::significant(value, digits)
+                                       : axis_value_text(key, value);
+}
+
 const std::vector<std::string>& sweep_axis_keys() {
   static const std::vector<std::string> keys = [] {
     std::vector<std::string> k;

@@ -63,6 +63,10 @@ bool whole_number_key(const std::string& key);
 // an integer key, the shortest exact decimal otherwise.
 std::string axis_value_text(const std::string& key, double value);
 
+// An axis value for a table or a legend: the name of a choice key's value ("walls"), else the
+// number to `digits` significant digits.
+std::string parameter_text(const std::string& key, double value, int digits = 4);
+
 // Replicates by precision as they run: min_seeds 5 and max_seeds 24 where the request leaves them
 // unset (0).
 hopper::v1::Replicates effective_replicates(const hopper::v1::Replicates& asked);

@@ -1,6 +1,6 @@
 // SVG figures for `hopper plot`: well-formed documents, one element per point, escaped text,
 // nice ticks that cover the data, degenerate input, size of long curves, and the files.
-#include "svg_plot.hpp"
+#include "plot/svg_plot.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Report figures as standalone SVG documents (and PNG where a converter is installed), for
-// `hopper plot`: discharge curves M(t), rate against outlet width or half-angle, C against Bond
-// number. Only the standard library, so the client needs no plotting package.
+// `hopper plot` and the dashboard: discharge curves M(t), rate against outlet width or half-angle,
+// C against Bond number. Only the standard library, so the client needs no plotting package.
 #pragma once
 
 #include <filesystem>
