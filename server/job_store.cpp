@@ -191,6 +191,10 @@ INSERT INTO replicate_points_8 SELECT sweep_id, point, parameters, outcome, seed
 DROP TABLE replicate_points;
 ALTER TABLE replicate_points_8 RENAME TO replicate_points;
 )sql",
+      // 8 -> 9: one job's events (the dashboard's live M(t)) without reading its whole sweep's.
+      R"sql(
+CREATE INDEX events_by_job ON events(job_id, cursor);
+)sql",
   };
 }
 
@@ -1079,14 +1083,15 @@ v1::JobResult job_result_from_row(const sqlite::Statement& row) {
 
 }  // namespace
 
-std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id) {
+std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id, int offset, int limit) {
   auto& db = impl_->db;
   return impl_->transact([&]() -> std::vector<v1::JobResult> {
     impl_->sweep(sweep_id);  // not_found
     std::vector<v1::JobResult> out;
-    sqlite::Statement& rows = db.prepare(std::string("SELECT ") + kJobColumns + kJobResultColumns +
-                                         "WHERE jobs.sweep_id = ? ORDER BY job_index");
-    rows.bind(sweep_id);
+    sqlite::Statement& rows =
+        db.prepare(std::string("SELECT ") + kJobColumns + kJobResultColumns +
+                   "WHERE jobs.sweep_id = ? ORDER BY job_index LIMIT ? OFFSET ?");
+    rows.bind(sweep_id, limit > 0 ? limit : -1, offset);
     while (rows.step()) out.push_back(job_result_from_row(rows));
     return out;
   });
@@ -1124,6 +1129,26 @@ std::vector<Event> JobStore::events_after(std::int64_t sweep_id, std::int64_t af
         "SELECT cursor, payload FROM events WHERE sweep_id = ? AND cursor > ? ORDER BY cursor "
         "LIMIT ?");
     rows.bind(sweep_id, after_cursor, limit);
+    while (rows.step()) {
+      Event event;
+      event.ParseFromString(rows.text(1));
+      event.set_cursor(rows.integer(0));
+      events.push_back(std::move(event));
+    }
+    return events;
+  });
+}
+
+std::vector<Event> JobStore::job_events_after(std::int64_t job_id, std::int64_t after_cursor,
+                                              int limit) {
+  auto& db = impl_->db;
+  return impl_->transact([&]() -> std::vector<Event> {
+    impl_->job(job_id);  // not_found
+    std::vector<Event> events;
+    sqlite::Statement& rows = db.prepare(
+        "SELECT cursor, payload FROM events WHERE job_id = ? AND cursor > ? ORDER BY cursor "
+        "LIMIT ?");
+    rows.bind(job_id, after_cursor, limit);
     while (rows.step()) {
       Event event;
       event.ParseFromString(rows.text(1));

@@ -130,15 +130,21 @@ class JobStore {
 
   hopper::v1::Sweep get_sweep(std::int64_t sweep_id);  // not_found
   std::vector<hopper::v1::Sweep> list_sweeps(int limit);
-  std::vector<hopper::v1::Job> list_jobs(std::int64_t sweep_id);      // not_found
-  hopper::v1::Job get_job(std::int64_t job_id);                       // not_found
-  std::vector<hopper::v1::JobResult> results(std::int64_t sweep_id);  // not_found
-  hopper::v1::JobResult job_result(std::int64_t job_id);              // not_found
+  std::vector<hopper::v1::Job> list_jobs(std::int64_t sweep_id);  // not_found
+  hopper::v1::Job get_job(std::int64_t job_id);                   // not_found
+  // The sweep's jobs with their results in job order, from the `offset`-th, at most `limit` of
+  // them (0: all).
+  std::vector<hopper::v1::JobResult> results(std::int64_t sweep_id, int offset = 0,
+                                             int limit = 0);  // not_found
+  hopper::v1::JobResult job_result(std::int64_t job_id);      // not_found
   // A sweep with replicates by precision: where each point stands (empty for any other sweep).
   std::vector<hopper::v1::ReplicatePoint> replicate_points(std::int64_t sweep_id);  // not_found
   // Events of the sweep with a cursor above after_cursor, oldest first, at most limit.
   std::vector<hopper::v1::Event> events_after(std::int64_t sweep_id, std::int64_t after_cursor,
                                               int limit);
+  // The same for one job's events.
+  std::vector<hopper::v1::Event> job_events_after(std::int64_t job_id, std::int64_t after_cursor,
+                                                  int limit);  // not_found
   // The highest cursor written so far (0 when there are no events).
   std::int64_t last_cursor();
 

@@ -31,6 +31,7 @@ constexpr std::size_t kMaxNameLength = 200;
 constexpr std::size_t kMaxTextLength = 64 * 1024;
 constexpr int kMaxSamplesPerReport = 1000;
 constexpr int kWatchBatch = 500;
+constexpr int kMaxJobEventsPage = 5000;
 
 Status invalid(const std::string& message) {
   return {StatusCode::INVALID_ARGUMENT, message};
@@ -415,10 +416,38 @@ class Services::Client final : public v1::HopperService::Service {
                     v1::GetResultsResponse* response) override {
     if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
     if (Status c = check_id(request->sweep_id(), "sweep_id"); !c.ok()) return c;
+    if (request->offset() < 0) {
+      return invalid("offset: " + std::to_string(request->offset()) + "; allowed 0 or more");
+    }
+    if (request->limit() < 0) {
+      return invalid("limit: " + std::to_string(request->limit()) + "; allowed 0 (all) or more");
+    }
     return guarded("GetResults", [&] {
-      for (auto& r : s_.store.results(request->sweep_id())) *response->add_results() = std::move(r);
+      for (auto& r : s_.store.results(request->sweep_id(), request->offset(), request->limit())) {
+        if (request->omit_curves() && r.has_result())
+          r.mutable_result()->mutable_summary()->clear_curve();
+        *response->add_results() = std::move(r);
+      }
       for (auto& p : s_.store.replicate_points(request->sweep_id())) {
         *response->add_replicate_points() = std::move(p);
+      }
+      return Status::OK;
+    });
+  }
+
+  Status GetJobEvents(ServerContext* context, const v1::GetJobEventsRequest* request,
+                      v1::GetJobEventsResponse* response) override {
+    if (Status a = s_.tokens.authorize(*context, Role::client); !a.ok()) return a;
+    if (Status c = check_id(request->job_id(), "job_id"); !c.ok()) return c;
+    if (request->after_cursor() < 0) return invalid("after_cursor: negative");
+    if (request->limit() < 0 || request->limit() > kMaxJobEventsPage) {
+      return invalid("limit: " + std::to_string(request->limit()) + "; allowed 0 to " +
+                     std::to_string(kMaxJobEventsPage));
+    }
+    return guarded("GetJobEvents", [&] {
+      for (auto& e : s_.store.job_events_after(request->job_id(), request->after_cursor(),
+                                               request->limit() == 0 ? 1000 : request->limit())) {
+        *response->add_events() = std::move(e);
       }
       return Status::OK;
     });

@@ -156,6 +156,24 @@ TEST_F(ServiceFixture, EveryRefusalHasItsStatusAndNothingIsStored) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(status.error_message(),
               HasSubstr("angle_threshold_fraction: 0; allowed 0.001 to 10"));
+  v1::GetJobEventsRequest events_request;
+  events_request.set_job_id(42);
+  v1::GetJobEventsResponse events;
+  EXPECT_EQ(client_->GetJobEvents(call().get(), events_request, &events).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(client_->GetJobEvents(call(kWorkerToken).get(), events_request, &events).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  events_request.set_limit(5001);
+  status = client_->GetJobEvents(call().get(), events_request, &events);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("limit: 5001; allowed 0 to 5000"));
+  v1::GetResultsRequest page_request;
+  page_request.set_sweep_id(42);
+  page_request.set_offset(-1);
+  v1::GetResultsResponse page;
+  status = client_->GetResults(call().get(), page_request, &page);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("offset: -1"));
 
   // A worker's discharge events that do not pair with its summary name the field.
   v1::CompleteJobRequest complete;

@@ -1227,6 +1227,51 @@ TEST_F(JobStoreTest, SamplesAreDownsampledToTheMinimumInterval) {
   EXPECT_EQ(store().store_samples(granted->lease, {progress("discharge", 6.0)}, kT0 + 3), 1);
 }
 
+// The dashboard's live M(t): one job's events, in order, a page at a time, none of another job's.
+TEST_F(JobStoreTest, JobEventsAreThatJobsOnlyInOrderAPageAtATime) {
+  submit("req-1", sweep_spec(2));
+  const auto first = lease("w1", kT0);
+  const auto second = lease("w2", kT0);
+  ASSERT_TRUE(first && second);
+  const std::vector<v1::MetricSample> samples = samples_every_tenth_second(5.0);
+  ASSERT_EQ(store().store_samples(second->lease, samples, kT0 + 1), 6);
+  ASSERT_EQ(store().store_samples(first->lease, samples, kT0 + 1), 6);
+
+  const std::vector<v1::Event> all = store().job_events_after(first->lease.job_id(), 0, 1000);
+  std::vector<v1::Event> samples_of_first;
+  for (const v1::Event& event : all) {
+    EXPECT_EQ(event.job_id(), first->lease.job_id());
+    if (event.has_sample()) samples_of_first.push_back(event);
+  }
+  EXPECT_EQ(sample_walls(samples_of_first), (std::vector<double>{0, 1, 2, 3, 4, 5}));
+  for (std::size_t i = 1; i < all.size(); ++i) EXPECT_GT(all[i].cursor(), all[i - 1].cursor());
+
+  const std::vector<v1::Event> page = store().job_events_after(first->lease.job_id(), 0, 2);
+  ASSERT_THAT(page, SizeIs(2));
+  const std::vector<v1::Event> rest =
+      store().job_events_after(first->lease.job_id(), page.back().cursor(), 1000);
+  ASSERT_EQ(rest.size(), all.size() - 2);
+  EXPECT_EQ(rest.front().cursor(), all[2].cursor());
+  EXPECT_EQ(store_error([&] { store().job_events_after(999, 0, 10); }),
+            StoreError::Code::not_found);
+}
+
+// A table's page of results: in job order from the offset, at most the limit, the end empty.
+TEST_F(JobStoreTest, ResultsComeInPagesInJobOrder) {
+  const auto outcome = submit("req-1", sweep_spec(5));
+  const auto indices = [&](int offset, int limit) {
+    std::vector<int> out;
+    for (const auto& r : store().results(outcome.sweep_id, offset, limit)) {
+      out.push_back(r.job().index());
+    }
+    return out;
+  };
+  EXPECT_THAT(indices(0, 0), ElementsAre(0, 1, 2, 3, 4));
+  EXPECT_THAT(indices(1, 2), ElementsAre(1, 2));
+  EXPECT_THAT(indices(4, 10), ElementsAre(4));
+  EXPECT_THAT(indices(5, 10), ElementsAre());
+}
+
 TEST_F(JobStoreTest, SamplesAreCappedPerJob) {
   options_.max_samples_per_job = 4;
   const auto outcome = submit("req-1", sweep_spec(1));
@@ -1317,7 +1362,8 @@ constexpr const char* kUndoSinceVersionThree =
     "('held', 'skipped'); "
     "DROP TABLE write_probe; DROP INDEX jobs_by_run; ALTER TABLE jobs DROP COLUMN run_hash; DROP "
     "INDEX results_by_run; "
-    "ALTER TABLE results DROP COLUMN run_hash; ALTER TABLE results DROP COLUMN discharge_events; ";
+    "ALTER TABLE results DROP COLUMN run_hash; ALTER TABLE results DROP COLUMN discharge_events; "
+    "DROP INDEX events_by_job; ";
 
 // A file of schema version 3 is migrated in place. Its jobs and results have no run hash, so an
 // old result is copied to an equal scene but never read over another window; a run after the
@@ -1378,6 +1424,7 @@ TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
   RawDb raw(path_);
   EXPECT_EQ(raw.scalar("PRAGMA user_version"), std::to_string(server::job_store_schema_version()));
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'jobs_by_scene'"), "1");
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'events_by_job'"), "1");
 }
 
 TEST_F(JobStoreTest, ReopenedStoreHasEverything) {
@@ -1710,7 +1757,8 @@ TEST_F(ReplicatesTest, VersionSevenPointsAreKeptThroughTheMigration) {
                        "rates INTEGER NOT NULL DEFAULT 0, mean_rate_kg_s REAL, relative_ci95 "
                        "REAL, PRIMARY KEY (sweep_id, point)) WITHOUT ROWID; INSERT INTO old_points "
                        "SELECT * FROM replicate_points; DROP TABLE replicate_points; ALTER TABLE "
-                       "old_points RENAME TO replicate_points; PRAGMA user_version = 7"),
+                       "old_points RENAME TO replicate_points; DROP INDEX events_by_job; "
+                       "PRAGMA user_version = 7"),
               "");
     // The version-7 rule refuses the new outcome: the file is what version 7 wrote.
     EXPECT_THAT(raw.exec("UPDATE replicate_points SET outcome = 'no_rate'"),
