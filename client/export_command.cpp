@@ -9,6 +9,7 @@
 
 #include "run_report.hpp"
 #include "scene_file.hpp"
+#include "wire/curve_csv.hpp"
 #include "wire/scene_codec.hpp"
 
 namespace hopper {
@@ -26,15 +27,6 @@ void write_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
   if (!out) throw WriteError("cannot write " + path.string());
-}
-
-// The curve as `hopper run --out` writes it.
-std::string curve_csv(const v1::RunSummary& summary) {
-  std::vector<dem::MassSample> samples;
-  for (const v1::CurvePoint& p : summary.curve()) {
-    samples.push_back({p.time_s(), p.discharged_mass_kg(), p.particles_left(), p.bridges()});
-  }
-  return mass_csv(samples);
 }
 
 // The job's scene, resolved, with how to reproduce the job from it.
@@ -63,7 +55,7 @@ void export_job(const v1::JobResult& r, const fs::path& dir) {
   write_file(dir / "scene.yaml", scene_file_text(r));
   if (!r.has_result()) return;
   v1::Result result = r.result();
-  write_file(dir / "discharge.csv", curve_csv(result.summary()));
+  write_file(dir / "discharge.csv", wire::curve_csv(result.summary()));
   result.mutable_summary()->clear_curve();
   write_file(dir / "summary.json", message_json(result));
 }

@@ -17,6 +17,7 @@
 #include "run_report.hpp"
 #include "scene_file.hpp"
 #include "text/number_text.hpp"
+#include "wire/curve_csv.hpp"
 
 namespace hopper {
 namespace {
@@ -139,7 +140,7 @@ int run_command(const RunOptions& options) {
     std::ofstream(std::filesystem::path(options.output_dir) / "summary.json")
         << summary.dump(2) << '\n';
     std::ofstream(std::filesystem::path(options.output_dir) / "discharge.csv")
-        << mass_csv(result.samples);
+        << wire::mass_csv(result.samples);
   }
   if (options.json) {
     std::cout << summary.dump(2) << '\n';

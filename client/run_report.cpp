@@ -69,13 +69,4 @@ nlohmann::ordered_json run_summary_json(const dem::Scene& scene, const dem::RunR
   return j;
 }
 
-std::string mass_csv(std::span<const dem::MassSample> samples) {
-  std::string csv = "time_s,discharged_mass_kg,particles_left,bridges\n";
-  for (const dem::MassSample& s : samples) {
-    csv += text::shortest(s.time_s) + ',' + text::shortest(s.discharged_mass_kg) + ',' +
-           std::to_string(s.particles_left) + ',' + std::to_string(s.bridges) + '\n';
-  }
-  return csv;
-}
-
 }  // namespace hopper

@@ -33,6 +33,7 @@ target_link_libraries(hopper_proto_generated PUBLIC protobuf::libprotobuf gRPC::
 add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp wire/rpc.cpp
   wire/steady_rate.cpp
   wire/fit_codec.cpp
-  wire/health.cpp)
+  wire/health.cpp
+  wire/curve_csv.cpp)
 target_include_directories(hopper_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopper_proto PUBLIC hopper_proto_generated hopper_dem hopper_analysis PRIVATE OpenSSL::Crypto hopper_text)
