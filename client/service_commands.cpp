@@ -1,6 +1,5 @@
 #include "service_commands.hpp"
 
-#include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -67,16 +66,6 @@ std::string point_key(const google::protobuf::RepeatedPtrField<v1::Parameter>& p
 }
 
 }  // namespace
-
-std::string message_json(const google::protobuf::Message& message) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.always_print_primitive_fields = true;
-  options.preserve_proto_field_names = true;
-  std::string json;
-  google::protobuf::util::MessageToJsonString(message, &json, options);
-  return json;
-}
 
 std::unique_ptr<grpc::ClientContext> ServiceClient::context(
     std::chrono::milliseconds deadline) const {

@@ -37,10 +37,7 @@ std::optional<hopper::v1::GetResultsResponse> fetch_results(const Connection& co
                                                             std::int64_t sweep_id,
                                                             const char* command);
 
-// A message as JSON, as `hopper fit --json` and `hopper export` write it: protobuf's JSON mapping
-// with the proto's field names, every field present, indented (64-bit integers are strings in
-// that mapping).
-std::string message_json(const google::protobuf::Message& message);
+using wire::message_json;
 
 // Exit codes (docs/cli.md): 0 success; 1 the server could not be reached or refused the call;
 // 2 an invalid sweep file; 3 (health) the server answered that it is not serving; 4 (watch) the

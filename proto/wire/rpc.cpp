@@ -1,6 +1,7 @@
 #include "wire/rpc.hpp"
 
 #include <arpa/inet.h>
+#include <google/protobuf/util/json_util.h>
 #include <sys/random.h>
 #include <sys/stat.h>
 
@@ -100,6 +101,16 @@ void prepare_call(grpc::ClientContext& context, const std::string& token,
                   std::chrono::milliseconds deadline) {
   context.AddMetadata("authorization", "Bearer " + token);
   context.set_deadline(std::chrono::system_clock::now() + deadline);
+}
+
+std::string message_json(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  std::string json;
+  google::protobuf::util::MessageToJsonString(message, &json, options);
+  return json;
 }
 
 bool is_loopback_address(const std::string& address) {

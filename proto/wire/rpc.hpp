@@ -2,6 +2,7 @@
 // deadlines on every call.
 #pragma once
 
+#include <google/protobuf/message.h>
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
@@ -28,6 +29,11 @@ std::shared_ptr<grpc::Channel> make_channel(const ChannelOptions& options);
 // Sets the bearer token and a deadline on a call.
 void prepare_call(grpc::ClientContext& context, const std::string& token,
                   std::chrono::milliseconds deadline);
+
+// A message as JSON, as `hopper fit --json`, `hopper export` and the dashboard write it:
+// protobuf's JSON mapping with the proto's field names, every field present, indented (64-bit
+// integers are strings in that mapping).
+std::string message_json(const google::protobuf::Message& message);
 
 // True for an address whose host is localhost or a numeric loopback address (127.0.0.0/8, ::1,
 // ::ffff:127.x.x.x); a host name is never taken for one by its spelling.
