@@ -8,3 +8,21 @@ target_link_libraries(hopper_service PUBLIC hopper_store hopper_proto spdlog::sp
 
 add_executable(hopper-server main.cpp port_holder.cpp malformed_request.cpp)
 target_link_libraries(hopper-server PRIVATE hopper_service gRPC::grpc++_reflection CLI11::CLI11)
+
+# The dashboard's page, script and login form, embedded into the server at build time.
+set(dashboard_assets index.html dashboard.js login.html)
+set(dashboard_assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/dashboard_assets.cpp)
+list(TRANSFORM dashboard_assets PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/ OUTPUT_VARIABLE dashboard_asset_paths)
+string(REPLACE ";" "|" dashboard_asset_arguments "${dashboard_asset_paths}")  # one shell word
+add_custom_command(OUTPUT ${dashboard_assets_cpp}
+  COMMAND ${CMAKE_COMMAND} -D OUTPUT=${dashboard_assets_cpp} -D INPUTS=${dashboard_asset_arguments}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/embed.cmake
+  VERBATIM
+  DEPENDS ${dashboard_asset_paths} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/embed.cmake
+  COMMENT "Embedding the dashboard's page")
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+add_library(hopper_dashboard dashboard.cpp ${dashboard_assets_cpp})
+target_include_directories(hopper_dashboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hopper_dashboard PUBLIC hopper_proto gRPC::grpc++ PRIVATE PkgConfig::HTTPLIB hopper_plot
+  hopper_analysis spdlog::spdlog)
+target_link_libraries(hopper-server PRIVATE hopper_dashboard)

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "dashboard.hpp"
 #include "dem/version.hpp"
 #include "hopper/v1/service.grpc.pb.h"
 #include "job_store.hpp"
@@ -51,6 +52,8 @@ struct Flags {
   int max_watch_streams = 256;
   std::int64_t max_checkpoint_bytes = 512ll << 20;
   std::string port_file;
+  std::string http;
+  std::string http_port_file;
 };
 
 std::shared_ptr<grpc::ServerCredentials> credentials(const Flags& flags) {
@@ -124,6 +127,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(std::int64_t{1} << 12, std::int64_t{1000000000}))
       ->capture_default_str();
   app.add_option("--port-file", flags.port_file, "write the port listened on to this file");
+  app.add_option("--http", flags.http,
+                 "HOST:PORT of the web dashboard (docs/dashboard.md); HTTPS with --tls-cert; "
+                 "port 0 picks a free one; none by default");
+  app.add_option("--http-port-file", flags.http_port_file,
+                 "write the dashboard's port to this file");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -141,6 +149,14 @@ int main(int argc, char** argv) {
     std::cerr << "hopper-server: refusing to listen on " << flags.listen
               << " without TLS: tokens would cross the network in clear text. Give --tls-cert "
                  "and --tls-key, or --insecure to accept that.\n";
+    return kExitConfig;
+  }
+
+  if (!flags.http.empty() && flags.tls_cert.empty() && !flags.insecure &&
+      !wire::is_loopback_address(flags.http)) {
+    std::cerr << "hopper-server: refusing to serve the dashboard on " << flags.http
+              << " without TLS: tokens and session cookies would cross the network in clear "
+                 "text. Give --tls-cert and --tls-key, or --insecure to accept that.\n";
     return kExitConfig;
   }
 
@@ -225,6 +241,26 @@ int main(int argc, char** argv) {
   server->GetHealthCheckService()->SetServingStatus(true);
   spdlog::info("listening on {} (port {}), database {}, {} durability, solver {}", flags.listen,
                port, flags.db, flags.durability, dem::solver_version());
+
+  std::unique_ptr<server::Dashboard> dashboard;
+  if (!flags.http.empty()) {
+    grpc::ChannelArguments channel_arguments;
+    channel_arguments.SetMaxReceiveMessageSize(-1);  // a sweep's results with every curve
+    try {
+      dashboard = std::make_unique<server::Dashboard>(
+          server->InProcessChannel(channel_arguments),
+          server::DashboardOptions{flags.http, flags.tls_cert, flags.tls_key});
+    } catch (const std::exception& e) {
+      std::cerr << "hopper-server: " << e.what() << '\n';
+      server->Shutdown();
+      return 1;
+    }
+    spdlog::info("dashboard on {}://{} (port {})", flags.tls_cert.empty() ? "http" : "https",
+                 flags.http, dashboard->port());
+    if (!flags.http_port_file.empty()) {
+      std::ofstream(flags.http_port_file) << dashboard->port() << '\n';
+    }
+  }
   if (!flags.port_file.empty()) std::ofstream(flags.port_file) << port << '\n';
 
   // Every second: a write to learn that the store still takes them, and the expired leases back
@@ -273,6 +309,7 @@ int main(int argc, char** argv) {
   health_reporter.join();
   server->GetHealthCheckService()->SetServingStatus(false);
   services.begin_shutdown();
+  if (dashboard) dashboard->stop();
   maintenance.join();
   // In-flight calls finish (each is one transaction); calls still open after the deadline are
   // cancelled, and their transactions roll back.

@@ -24,6 +24,7 @@ if(TARGET integration_tests)
     HOPPER_SERVER_BINARY="$<TARGET_FILE:hopper-server>"
     HOPPER_WORKER_BINARY="$<TARGET_FILE:hopper-worker>")
   add_dependencies(integration_tests hopper hopper-server hopper-worker)
+  target_link_libraries(integration_tests PRIVATE PkgConfig::HTTPLIB)  # the dashboard's client
   if(HOPPER_SANITIZE)
     target_compile_definitions(integration_tests PRIVATE HOPPER_SANITIZED_BUILD)
   endif()

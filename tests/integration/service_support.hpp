@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -307,6 +308,35 @@ inline std::optional<v1::Job> job_at(v1::HopperService::Stub& stub, std::int64_t
     if (job.index() == index) return job;
   }
   return std::nullopt;
+}
+
+struct CliOutcome {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+// `environment`: VAR=value words set for the command alone.
+inline CliOutcome hopper_cli(const std::filesystem::path& dir, const std::string& arguments,
+                             const std::string& environment = "") {
+  const auto out = dir / "cli.out", err = dir / "cli.err";
+  const std::string command = "env " + environment + " " + std::string(HOPPER_BINARY) + " " +
+                              arguments + " >" + out.string() + " 2>" + err.string() +
+                              " </dev/null";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+// A private CA and a server certificate for localhost, made with the openssl command.
+inline bool make_certificates(const std::filesystem::path& dir) {
+  const std::string d = dir.string();
+  const std::string script =
+      "cd " + d +
+      " && openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=test-ca "
+      "-keyout ca.key -out ca.crt && openssl req -newkey rsa:2048 -nodes -subj /CN=localhost "
+      "-keyout server.key -out server.csr && printf 'subjectAltName=DNS:localhost' > san && "
+      "openssl x509 -req -in server.csr -CA ca.crt -CAkey ca.key -CAcreateserial -days 2 "
+      "-extfile san -out server.crt";
+  return std::system((script + " >openssl.log 2>&1").c_str()) == 0;
 }
 
 }  // namespace service_test

@@ -367,22 +367,6 @@ TEST_F(ServiceFixture, HealthServiceAnswersServingWithoutAToken) {
   EXPECT_EQ(health_status(channel_, "hopper.v1.NoSuchService"), -1);
 }
 
-struct CliOutcome {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// `environment`: VAR=value words set for the command alone.
-CliOutcome hopper_cli(const std::filesystem::path& dir, const std::string& arguments,
-                      const std::string& environment = "") {
-  const auto out = dir / "cli.out", err = dir / "cli.err";
-  const std::string command = "env " + environment + " " + std::string(HOPPER_BINARY) + " " +
-                              arguments + " >" + out.string() + " 2>" + err.string() +
-                              " </dev/null";
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
-
 // `hopper health` is a probe for scripts and containers: exit 0 only while the server serves.
 TEST_F(ServiceFixture, HealthCommandExitsZeroOnlyWhileTheServerServes) {
   start_server();
@@ -862,19 +846,6 @@ TEST_F(ServiceFixture, ExportWritesEachJobsFilesAndItsSceneReproducesTheJobToThe
       hopper_cli(dir_, "export 999999 --out " + (dir_ / "none").string() + connection);
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_THAT(unknown.err, HasSubstr("export"));
-}
-
-// A private CA and a server certificate for localhost, made with the openssl command.
-bool make_certificates(const std::filesystem::path& dir) {
-  const std::string d = dir.string();
-  const std::string script =
-      "cd " + d +
-      " && openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=test-ca "
-      "-keyout ca.key -out ca.crt && openssl req -newkey rsa:2048 -nodes -subj /CN=localhost "
-      "-keyout server.key -out server.csr && printf 'subjectAltName=DNS:localhost' > san && "
-      "openssl x509 -req -in server.csr -CA ca.crt -CAkey ca.key -CAcreateserial -days 2 "
-      "-extfile san -out server.crt";
-  return std::system((script + " >openssl.log 2>&1").c_str()) == 0;
 }
 
 // `hopper predict` against a real server, on results completed by hand as a worker would, whose

@@ -1,0 +1,568 @@
+#include "dashboard.hpp"
+
+#include <httplib.h>
+#include <spdlog/spdlog.h>
+#include <sys/socket.h>
+
+#include <charconv>
+#include <chrono>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "analysis/sweep_fit.hpp"
+#include "hopper/v1/service.grpc.pb.h"
+#include "plot/sweep_figures.hpp"
+#include "wire/clock.hpp"
+#include "wire/curve_csv.hpp"
+#include "wire/fit_codec.hpp"
+#include "wire/job_state.hpp"
+#include "wire/rpc.hpp"
+
+namespace server {
+
+// The page and its script, embedded at build time from server/dashboard/ (dashboard_assets.cpp).
+extern const char* const kDashboardPage;
+extern const char* const kDashboardScript;
+extern const char* const kLoginPage;
+
+namespace {
+
+namespace v1 = hopper::v1;
+using Stub = v1::HopperService::Stub;
+
+constexpr const char* kSessionCookie = "hopper_session";
+constexpr auto kCallDeadline = std::chrono::seconds(30);
+constexpr std::size_t kMaxSessions = 10000;
+constexpr int kMaxResultsPage = 1000;
+constexpr int kMaxJobEventsPage = 5000;  // as GetJobEvents allows
+
+// The HTTP status that says what the gRPC status says.
+int http_status(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::OK:
+      return 200;
+    case grpc::StatusCode::INVALID_ARGUMENT:
+    case grpc::StatusCode::OUT_OF_RANGE:
+      return 400;
+    case grpc::StatusCode::UNAUTHENTICATED:
+      return 401;
+    case grpc::StatusCode::PERMISSION_DENIED:
+      return 403;
+    case grpc::StatusCode::NOT_FOUND:
+      return 404;
+    case grpc::StatusCode::ALREADY_EXISTS:
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return 409;
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return 429;
+    case grpc::StatusCode::UNAVAILABLE:
+      return 503;
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return 504;
+    default:
+      return 500;
+  }
+}
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char escaped[8];
+          std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+          out += escaped;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + '"';
+}
+
+void answer_error(httplib::Response& response, int status, const std::string& message) {
+  response.status = status;
+  if (status == 401) response.set_header("WWW-Authenticate", "Bearer realm=\"hopper\"");
+  response.set_content("{\"error\": " + json_string(message) + "}\n", "application/json");
+}
+
+// A whole-number query parameter in [low, high], or `fallback` when absent; nullopt after
+// answering 400 naming the parameter, its value and the range.
+std::optional<std::int64_t> query_integer(const httplib::Request& request,
+                                          httplib::Response& response, const char* name,
+                                          std::int64_t low, std::int64_t high,
+                                          std::int64_t fallback) {
+  if (!request.has_param(name)) return fallback;
+  const std::string text = request.get_param_value(name);
+  std::int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || value < low || value > high) {
+    answer_error(response, 400,
+                 std::string(name) + ": \"" + text.substr(0, 40) + "\"; allowed a whole number " +
+                     std::to_string(low) + " to " + std::to_string(high));
+    return std::nullopt;
+  }
+  return value;
+}
+
+std::int64_t path_id(const httplib::Request& request) {
+  return std::stoll(request.matches[1]);
+}
+
+void answer_attachment(httplib::Response& response, const std::string& body,
+                       const std::string& content_type, const std::string& file_name) {
+  response.set_header("Content-Disposition", "attachment; filename=\"" + file_name + "\"");
+  response.set_content(body, content_type);
+}
+
+}  // namespace
+
+struct Dashboard::Impl {
+  std::unique_ptr<Stub> stub;
+  DashboardOptions options;
+  std::unique_ptr<httplib::Server> http;
+  std::thread listener;
+  int port = 0;
+
+  struct Session {
+    std::string token;
+    double expires_at = 0;  // Unix s
+  };
+  std::mutex sessions_mutex;
+  std::map<std::string, Session> sessions;  // by the cookie's random id
+
+  bool secure() const { return !options.tls_cert_file.empty(); }
+
+  // The caller's token: an `Authorization: Bearer` header, else the session of a login cookie.
+  std::optional<std::string> token_of(const httplib::Request& request) {
+    const std::string authorization = request.get_header_value("Authorization");
+    constexpr std::string_view bearer = "Bearer ";
+    if (authorization.starts_with(bearer)) return authorization.substr(bearer.size());
+    const std::string cookies = request.get_header_value("Cookie");
+    const std::string key = std::string(kSessionCookie) + "=";
+    for (std::size_t at = 0; at < cookies.size();) {
+      std::size_t end = cookies.find(';', at);
+      if (end == std::string::npos) end = cookies.size();
+      std::string_view cookie(cookies.data() + at, end - at);
+      while (cookie.starts_with(' ')) cookie.remove_prefix(1);
+      if (cookie.starts_with(key)) {
+        const std::string id(cookie.substr(key.size()));
+        std::lock_guard lock(sessions_mutex);
+        const auto found = sessions.find(id);
+        if (found == sessions.end()) return std::nullopt;
+        if (found->second.expires_at < wire::now_s()) {
+          sessions.erase(found);
+          return std::nullopt;
+        }
+        return found->second.token;
+      }
+      at = end + 1;
+    }
+    return std::nullopt;
+  }
+
+  // One call of the client service with the token; on a refusal answers with its HTTP status
+  // and message and returns nullopt.
+  template <typename Request, typename Reply>
+  std::optional<Reply> call(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
+                                                         Reply*),
+                            const std::string& token, const Request& request,
+                            httplib::Response& response) {
+    grpc::ClientContext context;
+    wire::prepare_call(context, token, kCallDeadline);
+    Reply reply;
+    const grpc::Status status = (stub.get()->*method)(&context, request, &reply);
+    if (!status.ok()) {
+      answer_error(response, http_status(status.error_code()), status.error_message());
+      return std::nullopt;
+    }
+    return reply;
+  }
+
+  // Registers an API route whose handler gets the caller's token; a request without one is 401.
+  template <typename Handler>
+  void api(const std::string& pattern, Handler handler) {
+    http->Get(
+        pattern, [this, handler](const httplib::Request& request, httplib::Response& response) {
+          const std::optional<std::string> token = token_of(request);
+          if (!token) {
+            answer_error(response, 401,
+                         "log in at / or send the client token as 'Authorization: Bearer TOKEN'");
+            return;
+          }
+          handler(*token, request, response);
+        });
+  }
+
+  void answer_login_page(httplib::Response& response, int status, const std::string& message) {
+    std::string page = kLoginPage;
+    const std::string slot = "<!-- message -->";
+    std::string escaped;
+    for (const char c : message) {
+      switch (c) {
+        case '<':
+          escaped += "&lt;";
+          break;
+        case '>':
+          escaped += "&gt;";
+          break;
+        case '&':
+          escaped += "&amp;";
+          break;
+        default:
+          escaped += c;
+      }
+    }
+    page.replace(page.find(slot), slot.size(), escaped);
+    response.status = status;
+    response.set_content(page, "text/html; charset=utf-8");
+  }
+
+  std::string new_session(const std::string& token) {
+    const std::string id = wire::random_id() + wire::random_id();
+    const double now = wire::now_s();
+    std::lock_guard lock(sessions_mutex);
+    std::erase_if(sessions, [&](const auto& entry) { return entry.second.expires_at < now; });
+    if (sessions.size() >= kMaxSessions) sessions.erase(sessions.begin());
+    sessions[id] = {token, now + options.session_lifetime_s};
+    return id;
+  }
+
+  std::string cookie(const std::string& value, double max_age_s) const {
+    return std::string(kSessionCookie) + "=" + value + "; Path=/; HttpOnly; SameSite=Strict" +
+           "; Max-Age=" + std::to_string(static_cast<long long>(max_age_s)) +
+           (secure() ? "; Secure" : "");
+  }
+
+  void routes();
+  void figure_routes();
+  void job_routes();
+};
+
+void Dashboard::Impl::routes() {
+  http->set_default_headers({
+      {"Cache-Control", "no-store"},
+      {"X-Content-Type-Options", "nosniff"},
+      {"Referrer-Policy", "no-referrer"},
+      {"Content-Security-Policy",
+       "default-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; "
+       "frame-ancestors 'none'; form-action 'self'"},
+  });
+
+  // The page and its script need the token as every answer does: without it, the login form.
+  const auto page = [this](const char* body, const char* content_type) {
+    return
+        [this, body, content_type](const httplib::Request& request, httplib::Response& response) {
+          const std::optional<std::string> token = token_of(request);
+          if (!token) {
+            answer_login_page(response, 401, "");
+            return;
+          }
+          v1::ListSweepsRequest probe;
+          probe.set_limit(1);
+          grpc::ClientContext context;
+          wire::prepare_call(context, *token, kCallDeadline);
+          v1::ListSweepsResponse ignored;
+          const grpc::Status status = stub->ListSweeps(&context, probe, &ignored);
+          if (!status.ok()) {
+            answer_login_page(response, http_status(status.error_code()), status.error_message());
+            return;
+          }
+          response.set_content(body, content_type);
+        };
+  };
+  http->Get("/", page(kDashboardPage, "text/html; charset=utf-8"));
+  http->Get("/dashboard.js", page(kDashboardScript, "text/javascript; charset=utf-8"));
+
+  http->Post("/login", [this](const httplib::Request& request, httplib::Response& response) {
+    const std::string token = request.get_param_value("token");
+    if (token.empty()) {
+      answer_login_page(response, 401, "Give the client token.");
+      return;
+    }
+    v1::ListSweepsRequest probe;
+    probe.set_limit(1);
+    grpc::ClientContext context;
+    wire::prepare_call(context, token, kCallDeadline);
+    v1::ListSweepsResponse ignored;
+    const grpc::Status status = stub->ListSweeps(&context, probe, &ignored);
+    if (!status.ok()) {
+      answer_login_page(response, http_status(status.error_code()),
+                        status.error_code() == grpc::StatusCode::PERMISSION_DENIED
+                            ? "That is a worker's token: the dashboard takes a client token."
+                            : status.error_message());
+      return;
+    }
+    response.set_header("Set-Cookie", cookie(new_session(token), options.session_lifetime_s));
+    response.set_redirect("/", 303);
+  });
+  http->Post("/logout", [this](const httplib::Request& request, httplib::Response& response) {
+    const std::string cookies = request.get_header_value("Cookie");
+    const std::string key = std::string(kSessionCookie) + "=";
+    if (const std::size_t at = cookies.find(key); at != std::string::npos) {
+      const std::string id =
+          cookies.substr(at + key.size(), cookies.find(';', at) - at - key.size());
+      std::lock_guard lock(sessions_mutex);
+      sessions.erase(id);
+    }
+    response.set_header("Set-Cookie", cookie("", 0));
+    response.set_redirect("/", 303);
+  });
+
+  api("/api/sweeps", [this](const std::string& token, const httplib::Request& request,
+                            httplib::Response& response) {
+    const auto limit = query_integer(request, response, "limit", 1, 1000, 100);
+    if (!limit) return;
+    v1::ListSweepsRequest list;
+    list.set_limit(static_cast<int>(*limit));
+    if (auto reply = call(&Stub::ListSweeps, token, list, response)) {
+      // The list shows names and progress; each sweep's spec comes with the sweep itself.
+      for (v1::Sweep& sweep : *reply->mutable_sweeps()) sweep.clear_spec();
+      response.set_content(wire::message_json(*reply), "application/json");
+    }
+  });
+  api(R"(/api/sweeps/(\d+))", [this](const std::string& token, const httplib::Request& request,
+                                     httplib::Response& response) {
+    v1::GetSweepRequest get;
+    get.set_sweep_id(path_id(request));
+    if (auto reply = call(&Stub::GetSweep, token, get, response)) {
+      response.set_content(wire::message_json(*reply), "application/json");
+    }
+  });
+  api(R"(/api/sweeps/(\d+)/results)",
+      [this](const std::string& token, const httplib::Request& request,
+             httplib::Response& response) {
+        const auto offset = query_integer(request, response, "offset", 0, 1 << 30, 0);
+        if (!offset) return;
+        const auto limit = query_integer(request, response, "limit", 1, kMaxResultsPage, 50);
+        if (!limit) return;
+        v1::GetResultsRequest get;
+        get.set_sweep_id(path_id(request));
+        get.set_offset(static_cast<int>(*offset));
+        get.set_limit(static_cast<int>(*limit));
+        get.set_omit_curves(true);
+        if (auto reply = call(&Stub::GetResults, token, get, response)) {
+          response.set_content(wire::message_json(*reply), "application/json");
+        }
+      });
+  for (const bool download : {false, true}) {
+    api(download ? R"(/api/sweeps/(\d+)/fit.json)" : R"(/api/sweeps/(\d+)/fit)",
+        [this, download](const std::string& token, const httplib::Request& request,
+                         httplib::Response& response) {
+          v1::GetFitRequest get;
+          get.set_sweep_id(path_id(request));
+          // Passed on as they are: GetFit validates them, and its message names the field.
+          get.set_form(request.get_param_value("form"));
+          if (request.has_param("angle_threshold_fraction")) {
+            const std::string text = request.get_param_value("angle_threshold_fraction");
+            double fraction = 0;
+            const auto [end, error] =
+                std::from_chars(text.data(), text.data() + text.size(), fraction);
+            if (error != std::errc() || end != text.data() + text.size()) {
+              answer_error(response, 400,
+                           "angle_threshold_fraction: \"" + text.substr(0, 40) +
+                               "\"; allowed a number from 0.001 to 10");
+              return;
+            }
+            get.set_angle_threshold_fraction(fraction);
+          }
+          get.set_include_jammed(request.get_param_value("include_jammed") == "true");
+          if (auto reply = call(&Stub::GetFit, token, get, response)) {
+            if (download) {
+              answer_attachment(response, wire::message_json(*reply), "application/json",
+                                "sweep-" + std::to_string(get.sweep_id()) + "-fit.json");
+            } else {
+              response.set_content(wire::message_json(*reply), "application/json");
+            }
+          }
+        });
+  }
+  figure_routes();
+  job_routes();
+}
+
+// The figures `hopper plot` draws, of the fit GetFit reports by default (the C(Bo) form of least
+// AIC, theta_c at 10% above the plateau, jammed runs left out).
+void Dashboard::Impl::figure_routes() {
+  const auto figures =
+      [this](const std::string& token, std::int64_t sweep_id,
+             httplib::Response& response) -> std::optional<std::vector<hopper::plot::NamedFigure>> {
+    v1::GetResultsRequest get;
+    get.set_sweep_id(sweep_id);
+    auto results = call(&Stub::GetResults, token, get, response);
+    if (!results) return std::nullopt;
+    const wire::SweepRuns runs = wire::sweep_runs(*results);
+    if (!runs.error.empty()) {
+      answer_error(response, 500, runs.error);
+      return std::nullopt;
+    }
+    return hopper::plot::sweep_figures(*results, analysis::fit_sweep(runs.runs));
+  };
+  api(R"(/api/sweeps/(\d+)/figures)",
+      [figures](const std::string& token, const httplib::Request& request,
+                httplib::Response& response) {
+        const auto drawn = figures(token, path_id(request), response);
+        if (!drawn) return;
+        std::string json = "{\"figures\": [";
+        for (std::size_t i = 0; i < drawn->size(); ++i) {
+          const auto& [name, figure] = (*drawn)[i];
+          json += (i ? ", " : "") + std::string("{\"name\": ") + json_string(name) +
+                  ", \"title\": " + json_string(figure.title) +
+                  ", \"svg\": " + json_string(hopper::plot::render_svg(figure)) + "}";
+        }
+        response.set_content(json + "]}\n", "application/json");
+      });
+  api(R"(/api/sweeps/(\d+)/figures/([a-z-]+)\.(svg|csv))",
+      [figures](const std::string& token, const httplib::Request& request,
+                httplib::Response& response) {
+        const auto drawn = figures(token, path_id(request), response);
+        if (!drawn) return;
+        const std::string name = request.matches[2];
+        for (const auto& figure : *drawn) {
+          if (figure.name != name) continue;
+          if (request.matches[3] == "svg") {
+            response.set_content(hopper::plot::render_svg(figure.figure), "image/svg+xml");
+          } else {
+            answer_attachment(response, hopper::plot::render_csv(figure.figure), "text/csv",
+                              name + ".csv");
+          }
+          return;
+        }
+        answer_error(response, 404,
+                     "sweep " + request.matches[1].str() + " has no figure '" + name +
+                         "' (yet): see /api/sweeps/ID/figures");
+      });
+}
+
+void Dashboard::Impl::job_routes() {
+  api(R"(/api/jobs/(\d+))", [this](const std::string& token, const httplib::Request& request,
+                                   httplib::Response& response) {
+    v1::GetJobRequest get;
+    get.set_job_id(path_id(request));
+    if (auto reply = call(&Stub::GetJob, token, get, response)) {
+      response.set_content(wire::message_json(*reply), "application/json");
+    }
+  });
+  api(R"(/api/jobs/(\d+)/job\.json)",
+      [this](const std::string& token, const httplib::Request& request,
+             httplib::Response& response) {
+        v1::GetJobRequest get;
+        get.set_job_id(path_id(request));
+        if (auto reply = call(&Stub::GetJob, token, get, response)) {
+          answer_attachment(response, wire::message_json(*reply), "application/json",
+                            "job-" + std::to_string(get.job_id()) + ".json");
+        }
+      });
+  api(R"(/api/jobs/(\d+)/discharge\.csv)",
+      [this](const std::string& token, const httplib::Request& request,
+             httplib::Response& response) {
+        v1::GetJobRequest get;
+        get.set_job_id(path_id(request));
+        auto reply = call(&Stub::GetJob, token, get, response);
+        if (!reply) return;
+        if (!reply->has_result()) {
+          answer_error(response, 404,
+                       "job " + std::to_string(get.job_id()) + " has no result yet (it is " +
+                           std::string(wire::job_state_name(reply->job().state())) +
+                           "): its live M(t) is in /api/jobs/" + std::to_string(get.job_id()) +
+                           "/events");
+          return;
+        }
+        answer_attachment(response, wire::curve_csv(reply->result().summary()), "text/csv",
+                          "job-" + std::to_string(get.job_id()) + "-discharge.csv");
+      });
+  api(R"(/api/jobs/(\d+)/events)", [this](const std::string& token, const httplib::Request& request,
+                                          httplib::Response& response) {
+    const auto after =
+        query_integer(request, response, "after", 0, std::numeric_limits<std::int64_t>::max(), 0);
+    if (!after) return;
+    const auto limit = query_integer(request, response, "limit", 1, kMaxJobEventsPage, 1000);
+    if (!limit) return;
+    v1::GetJobEventsRequest get;
+    get.set_job_id(path_id(request));
+    get.set_after_cursor(*after);
+    get.set_limit(static_cast<int>(*limit));
+    if (auto reply = call(&Stub::GetJobEvents, token, get, response)) {
+      response.set_content(wire::message_json(*reply), "application/json");
+    }
+  });
+}
+
+Dashboard::Dashboard(std::shared_ptr<grpc::Channel> client_service, const DashboardOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->stub = v1::HopperService::NewStub(client_service);
+  impl_->options = options;
+  if (impl_->secure()) {
+    auto https = std::make_unique<httplib::SSLServer>(options.tls_cert_file.c_str(),
+                                                      options.tls_key_file.c_str());
+    if (!https->is_valid()) {
+      throw std::runtime_error("--http: cannot use " + options.tls_cert_file + " and " +
+                               options.tls_key_file +
+                               " for HTTPS (not a PEM certificate and key?)");
+    }
+    impl_->http = std::move(https);
+  } else {
+    impl_->http = std::make_unique<httplib::Server>();
+  }
+  // Not httplib's default, SO_REUSEPORT: a second server on a busy port would share it, as gRPC's
+  // would (server/main.cpp). SO_REUSEADDR alone lets a restart bind past TIME_WAIT.
+  impl_->http->set_socket_options([](socket_t socket) {
+    const int yes = 1;
+    setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
+  impl_->routes();
+
+  const std::size_t colon = options.listen.rfind(':');
+  std::string host = colon == std::string::npos ? "" : options.listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  int wanted = -1;
+  if (colon != std::string::npos) {
+    const std::string port_text = options.listen.substr(colon + 1);
+    const auto [end, error] =
+        std::from_chars(port_text.data(), port_text.data() + port_text.size(), wanted);
+    if (error != std::errc() || end != port_text.data() + port_text.size()) wanted = -1;
+  }
+  if (host.empty() || wanted < 0 || wanted > 65535) {
+    throw std::runtime_error("--http: \"" + options.listen +
+                             "\" is not HOST:PORT (port 0 to 65535)");
+  }
+  impl_->port = wanted == 0 ? impl_->http->bind_to_any_port(host)
+                            : (impl_->http->bind_to_port(host, wanted) ? wanted : -1);
+  if (impl_->port <= 0) {
+    throw std::runtime_error("--http: cannot listen on " + options.listen +
+                             " (in use, or not an address of this host)");
+  }
+  impl_->listener = std::thread([this] { impl_->http->listen_after_bind(); });
+}
+
+Dashboard::~Dashboard() {
+  stop();
+}
+
+int Dashboard::port() const {
+  return impl_->port;
+}
+
+void Dashboard::stop() {
+  if (!impl_->listener.joinable()) return;
+  impl_->http->stop();
+  impl_->listener.join();
+}
+
+}  // namespace server

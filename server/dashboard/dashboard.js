@@ -1,0 +1,344 @@
+// The dashboard's page: polls the JSON API (docs/dashboard.md) every two seconds and redraws what
+// changed. Text from the server goes in through textContent, never as markup; the one exception is
+// the figures' SVG, which the server itself renders and escapes.
+"use strict";
+
+const kPollMs = 2000;
+const kJobsPerPage = 50;
+const kStates = ["SUCCEEDED", "RUNNING", "QUEUED", "HELD", "FAILED", "DEAD", "CANCELLED", "SKIPPED"];
+const kSymbols = {
+  "liquid.bond_number": "Bo", "liquid.content": "V/Vp", "liquid.surface_tension_n_m": "γ",
+  "hopper.outlet_width_m": "W_o", "hopper.half_angle_deg": "θ", "seed": "seed",
+};
+
+const view = { sweep: null, job: null, page: 0, succeeded: -1, jobEvents: [], jobCursor: 0,
+               jobState: null };
+
+function element(tag, text, className) {
+  const e = document.createElement(tag);
+  if (text !== undefined) e.textContent = text;
+  if (className) e.className = className;
+  return e;
+}
+
+function significant(value, digits = 4) {
+  if (value === undefined || value === null || value === "") return "";
+  const number = Number(value);
+  return Number.isFinite(number) ? String(Number(number.toPrecision(digits))) : String(value);
+}
+
+async function api(path) {
+  const response = await fetch(path, { credentials: "same-origin" });
+  if (response.status === 401) {
+    location.reload();  // the server answers the login form
+    throw new Error("logged out");
+  }
+  const body = await response.json();
+  if (!response.ok) throw new Error(`${path}: ${body.error || response.status}`);
+  return body;
+}
+
+function countsOf(sweep) {
+  const counts = {};
+  for (const c of sweep.counts || []) counts[c.state] = c.jobs;
+  return counts;
+}
+
+function progressBar(bar, sweep) {
+  bar.replaceChildren();
+  const counts = countsOf(sweep);
+  let left = 0;
+  for (const state of kStates) {
+    const n = counts[state] || 0;
+    if (!n) continue;
+    const span = element("span", undefined, state.toLowerCase());
+    span.style.left = `${(100 * left) / sweep.jobs}%`;
+    span.style.width = `${(100 * n) / sweep.jobs}%`;
+    span.title = `${n} ${state.toLowerCase()}`;
+    bar.append(span);
+    left += n;
+  }
+}
+
+function countsText(sweep) {
+  const counts = countsOf(sweep);
+  const parts = kStates.filter((s) => counts[s]).map((s) => `${counts[s]} ${s.toLowerCase()}`);
+  return `${sweep.jobs} jobs: ${parts.join(", ")}${sweep.finished ? " — finished" : ""}`;
+}
+
+function parametersText(job) {
+  return (job.parameters || [])
+    .map((p) => `${kSymbols[p.key] || p.key} ${significant(p.value)}`)
+    .join(", ");
+}
+
+function select(sweep, job) {
+  const hash = sweep ? `#sweep=${sweep}` + (job ? `&job=${job}` : "") : "";
+  if (location.hash !== hash) history.replaceState(null, "", hash || location.pathname);
+  if (sweep !== view.sweep) {
+    view.page = 0;
+    view.succeeded = -1;
+  }
+  if (job !== view.job) {
+    view.jobEvents = [];
+    view.jobCursor = 0;
+    view.jobState = null;
+  }
+  view.sweep = sweep;
+  view.job = job;
+  refresh();
+}
+
+async function drawSweeps() {
+  const list = await api("/api/sweeps?limit=200");
+  const body = document.querySelector("#sweeps tbody");
+  body.replaceChildren();
+  for (const sweep of list.sweeps || []) {
+    const row = element("tr");
+    row.dataset.sweep = sweep.sweep_id;
+    if (sweep.sweep_id === view.sweep) row.className = "selected";
+    row.append(element("td", sweep.sweep_id, "num"), element("td", sweep.name || "(unnamed)"));
+    const barCell = element("td");
+    const bar = element("div", undefined, "bar");
+    progressBar(bar, sweep);
+    barCell.append(bar);
+    row.append(barCell, element("td", sweep.jobs, "num"));
+    row.addEventListener("click", () => select(sweep.sweep_id, null));
+    body.append(row);
+  }
+  document.getElementById("no-sweeps").classList.toggle("hidden", (list.sweeps || []).length > 0);
+}
+
+function fitTable(headers, rows) {
+  const table = element("table");
+  const head = element("tr");
+  for (const h of headers) head.append(element("th", h));
+  table.append(element("thead"));
+  table.tHead.append(head);
+  const body = element("tbody");
+  for (const r of rows) {
+    const tr = element("tr");
+    for (const cell of r) tr.append(element("td", cell));
+    body.append(tr);
+  }
+  table.append(body);
+  return table;
+}
+
+function parameterText(p, digits = 4) {
+  if (!p) return "";
+  return `${significant(p.value, digits)} [${significant(p.ci95_lower, 3)}, ${significant(p.ci95_upper, 3)}]`;
+}
+
+function drawFit(fit) {
+  const box = document.getElementById("fit");
+  box.replaceChildren();
+  box.append(element("p", `${fit.runs} runs fitted` +
+    (fit.jammed_runs ? `; ${fit.jammed_runs} jammed runs left out` : ""), "counts"));
+  if ((fit.beverloo || []).length) {
+    box.append(element("h4", "Beverloo per Bond number (C, k: value [95% CI])"));
+    box.append(fitTable(["Bo", "V/Vp", "θ (°)", "widths", "C", "k", "R²", "C at dry k"],
+      fit.beverloo.map((s) => [significant(s.bond_number), significant(s.liquid_content),
+        significant(s.half_angle_deg), String((s.points || []).length),
+        s.beverloo ? parameterText(s.beverloo.discharge_coefficient) : s.beverloo_error,
+        s.beverloo ? parameterText(s.beverloo.empty_annulus_coefficient) : "",
+        s.beverloo ? significant(s.beverloo.r_squared) : "",
+        s.coefficient_at_dry_k ? parameterText(s.coefficient_at_dry_k) : (s.coefficient_at_dry_k_error || "")])));
+  }
+  const cbo = fit.coefficient_vs_bond;
+  if (cbo && cbo.candidates && cbo.candidates.length) {
+    box.append(element("h4", "C(Bo)" + (cbo.selected !== undefined
+      ? `: ${cbo.candidates[cbo.selected].form}${cbo.selected_by_aic ? " (least AIC)" : ""}` : "")));
+    box.append(fitTable(["form", "C0", "parameter", "AIC", "refused"],
+      cbo.candidates.map((c) => [c.form, parameterText(c.dry_coefficient),
+        c.bond_parameter ? `${c.bond_parameter_name} = ${parameterText(c.bond_parameter)}` : "",
+        c.error ? "" : significant(c.aic), c.error || ""])));
+  }
+  if ((fit.critical_angle || []).length) {
+    box.append(element("h4", "Critical half-angle θc (°)"));
+    box.append(fitTable(["Bo", "V/Vp", "10% above plateau", "seeds: mean ± 95%", "broken line [95% CI]"],
+      fit.critical_angle.map((s) => [significant(s.bond_number), significant(s.liquid_content),
+        s.critical_angle_deg !== undefined ? significant(s.critical_angle_deg, 3) : s.error,
+        s.critical_angle_per_seed_mean_deg !== undefined
+          ? `${significant(s.critical_angle_per_seed_mean_deg, 3)} ± ${significant(s.critical_angle_ci95_half_width_deg, 3)}` : (s.spread_error || ""),
+        s.broken_line ? `${significant(s.broken_line.critical_angle_deg, 3)} [${significant(s.broken_line.ci95_lower_deg, 3)}, ${significant(s.broken_line.ci95_upper_deg, 3)}]` : (s.broken_line_error || "")])));
+  }
+  for (const note of fit.notes || []) box.append(element("p", note, "counts"));
+}
+
+async function drawFigures(sweepId) {
+  const { figures } = await api(`/api/sweeps/${sweepId}/figures`);
+  const box = document.getElementById("figures");
+  box.replaceChildren();
+  for (const f of figures) {
+    const figure = element("figure");
+    figure.dataset.figure = f.name;
+    const holder = element("div");
+    holder.innerHTML = f.svg;  // rendered and escaped by the server (plot/svg_plot)
+    const caption = element("figcaption");
+    for (const [label, ext] of [["SVG", "svg"], ["CSV", "csv"]]) {
+      const link = element("a", label);
+      link.href = `/api/sweeps/${sweepId}/figures/${f.name}.${ext}`;
+      caption.append(link, " ");
+    }
+    figure.append(holder, caption);
+    box.append(figure);
+  }
+}
+
+async function drawSweep() {
+  const sweepId = view.sweep;
+  const sweep = await api(`/api/sweeps/${sweepId}`);
+  document.getElementById("sweep").classList.remove("hidden");
+  document.getElementById("sweep-title").textContent = `Sweep ${sweep.sweep_id}: ${sweep.name || "(unnamed)"}`;
+  progressBar(document.getElementById("sweep-bar"), sweep);
+  document.getElementById("sweep-counts").textContent = countsText(sweep);
+  document.getElementById("fit-download").href = `/api/sweeps/${sweepId}/fit.json`;
+
+  const pages = Math.max(1, Math.ceil(sweep.jobs / kJobsPerPage));
+  view.page = Math.min(view.page, pages - 1);
+  document.getElementById("page-label").textContent =
+    `jobs ${view.page * kJobsPerPage + 1}–${Math.min(sweep.jobs, (view.page + 1) * kJobsPerPage)} of ${sweep.jobs}`;
+  document.getElementById("previous-page").disabled = view.page === 0;
+  document.getElementById("next-page").disabled = view.page >= pages - 1;
+  const page = await api(`/api/sweeps/${sweepId}/results?offset=${view.page * kJobsPerPage}&limit=${kJobsPerPage}`);
+  const body = document.querySelector("#jobs tbody");
+  body.replaceChildren();
+  for (const entry of page.results || []) {
+    const job = entry.job;
+    const row = element("tr");
+    row.dataset.job = job.job_id;
+    if (job.job_id === view.job) row.className = "selected";
+    const summary = entry.result ? entry.result.summary : null;
+    const progress = element("td");
+    if (job.state === "RUNNING") {
+      progress.textContent = `${job.phase} ${significant(100 * job.discharged_fraction, 3)}%`;
+    } else if (summary) {
+      progress.textContent = summary.status + (summary.end_reason ? ` (${summary.end_reason})` : "");
+    }
+    const links = element("td");
+    const json = element("a", "json");
+    json.href = `/api/jobs/${job.job_id}/job.json`;
+    links.append(json);
+    if (summary) {
+      const csv = element("a", "M(t) csv");
+      csv.href = `/api/jobs/${job.job_id}/discharge.csv`;
+      links.append(" ", csv);
+    }
+    for (const a of links.querySelectorAll("a")) a.addEventListener("click", (e) => e.stopPropagation());
+    row.append(element("td", job.index, "num"), element("td", job.job_id, "num"),
+      element("td", parametersText(job)),
+      (() => { const td = element("td"); td.append(element("span", job.state.toLowerCase(), `state ${job.state.toLowerCase()}`)); return td; })(),
+      progress,
+      element("td", summary && summary.discharge_rate_kg_s !== undefined ? significant(summary.discharge_rate_kg_s) : "", "num"),
+      element("td", job.attempts, "num"), links);
+    row.addEventListener("click", () => select(view.sweep, job.job_id));
+    body.append(row);
+  }
+
+  const succeeded = countsOf(sweep).SUCCEEDED || 0;
+  if (succeeded !== view.succeeded) {
+    view.succeeded = succeeded;
+    drawFit(await api(`/api/sweeps/${sweepId}/fit`));
+    await drawFigures(sweepId);
+  }
+}
+
+// M(t) as a polyline with its axes: the live samples of a running job, or the stored curve.
+function chart(points, title) {
+  const ns = "http://www.w3.org/2000/svg";
+  const width = 640, height = 300, left = 70, right = 20, top = 30, bottom = 45;
+  const svg = document.createElementNS(ns, "svg");
+  svg.setAttribute("viewBox", `0 0 ${width} ${height}`);
+  const text = (x, y, content, anchor = "middle") => {
+    const t = document.createElementNS(ns, "text");
+    t.setAttribute("x", x); t.setAttribute("y", y); t.setAttribute("text-anchor", anchor);
+    t.setAttribute("font-size", "12"); t.textContent = content;
+    svg.append(t);
+  };
+  text(width / 2, 18, title);
+  text(width / 2, height - 8, "time since the gate opened t (s)");
+  text(14, height / 2, "M (kg)", "middle");
+  const xMax = Math.max(1e-9, ...points.map((p) => p[0]));
+  const yMax = Math.max(1e-12, ...points.map((p) => p[1]));
+  const x = (v) => left + ((width - left - right) * v) / xMax;
+  const y = (v) => height - bottom - ((height - top - bottom) * v) / yMax;
+  const axis = document.createElementNS(ns, "path");
+  axis.setAttribute("d", `M${left},${top} V${height - bottom} H${width - right}`);
+  axis.setAttribute("stroke", "#1d2733"); axis.setAttribute("fill", "none");
+  svg.append(axis);
+  for (let i = 0; i <= 4; ++i) {
+    text(x((xMax * i) / 4), height - bottom + 16, significant((xMax * i) / 4, 3));
+    text(left - 6, y((yMax * i) / 4) + 4, significant((yMax * i) / 4, 3), "end");
+  }
+  const line = document.createElementNS(ns, "polyline");
+  line.setAttribute("points", points.map((p) => `${x(p[0]).toFixed(1)},${y(p[1]).toFixed(1)}`).join(" "));
+  line.setAttribute("fill", "none"); line.setAttribute("stroke", "#2f6fb5"); line.setAttribute("stroke-width", "2");
+  svg.append(line);
+  return svg;
+}
+
+async function drawJob() {
+  const jobId = view.job;
+  const entry = await api(`/api/jobs/${jobId}`);
+  const job = entry.job;
+  document.getElementById("job").classList.remove("hidden");
+  document.getElementById("job-title").textContent = `Job ${job.job_id} (#${job.index}): ${parametersText(job)}`;
+  const summary = entry.result ? entry.result.summary : null;
+  const facts = [`state ${job.state.toLowerCase()}`, `attempts ${job.attempts}`];
+  if (job.worker) facts.push(`worker ${job.worker}`);
+  if (job.last_error) facts.push(`last error: ${job.last_error}`);
+  if (summary) {
+    facts.push(`${summary.status}`, `rate ${significant(summary.discharge_rate_kg_s)} kg/s`,
+      `${summary.particles} particles`, `solver ${summary.solver_version} (${summary.source_revision})`);
+  }
+  document.getElementById("job-facts").textContent = facts.join(" · ");
+
+  let points, title;
+  if (summary && (summary.curve || []).length) {
+    points = summary.curve.map((p) => [p.time_s, p.discharged_mass_kg]);
+    title = `M(t) of job ${job.job_id}, ${summary.curve.length} samples`;
+  } else {
+    for (;;) {
+      const page = await api(`/api/jobs/${jobId}/events?after=${view.jobCursor}&limit=5000`);
+      const events = page.events || [];
+      for (const e of events) {
+        view.jobCursor = Number(e.cursor);
+        if (e.sample && e.sample.phase === "discharge") view.jobEvents.push([e.sample.time_s, e.sample.discharged_mass_kg]);
+      }
+      if (events.length < 5000) break;
+    }
+    points = view.jobEvents;
+    title = job.state === "RUNNING"
+      ? `live M(t) of job ${job.job_id} (${points.length} progress samples)`
+      : `M(t) of job ${job.job_id}: no curve yet`;
+  }
+  const box = document.getElementById("job-chart");
+  box.replaceChildren(chart(points.length ? points : [[0, 0]], title));
+  box.dataset.samples = String(points.length);
+}
+
+let refreshing = false;
+async function refresh() {
+  if (refreshing) return;
+  refreshing = true;
+  const status = document.getElementById("status");
+  try {
+    await drawSweeps();
+    if (view.sweep) await drawSweep();
+    if (view.job) await drawJob();
+    status.textContent = `updated ${new Date().toLocaleTimeString()}`;
+    status.classList.remove("error");
+  } catch (error) {
+    status.textContent = `not updated: ${error.message}`;
+    status.classList.add("error");
+  } finally {
+    refreshing = false;
+  }
+}
+
+document.getElementById("previous-page").addEventListener("click", () => { view.page -= 1; refresh(); });
+document.getElementById("next-page").addEventListener("click", () => { view.page += 1; refresh(); });
+const fromHash = new URLSearchParams(location.hash.slice(1));
+select(fromHash.get("sweep"), fromHash.get("job"));
+setInterval(refresh, kPollMs);
