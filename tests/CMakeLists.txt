@@ -62,6 +62,16 @@ if(TARGET hopper)
                        SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
+# The dashboard in Debian's chromium, driven by playwright-core (npm, fetched once into the build
+# tree): skipped, with the reason, without chromium, node or npm. Real processes and a browser, so
+# it runs with the integration tests.
+if(TARGET hopper-worker AND TARGET hopper-server AND TARGET hopper)
+  add_test(NAME dashboard.browser
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/run-browser-test ${PROJECT_BINARY_DIR})
+  set_tests_properties(dashboard.browser PROPERTIES LABELS "integration;dashboard"
+                       SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
+
 # Tests of whole deployments, as scripts that exit 77 (skipped, with the reason) where they cannot
 # run.
 # Workers started only by Slurm (a single-node cluster set up by the test): needs root and Debian's

@@ -1,18 +1,23 @@
-// The dashboard's page: polls the JSON API (docs/dashboard.md) every two seconds and redraws what
+// The dashboard's page: polls the JSON API (docs/dashboard.md) every few seconds and redraws what
 // changed. Text from the server goes in through textContent, never as markup; the one exception is
 // the figures' SVG, which the server itself renders and escapes.
 "use strict";
 
-const kPollMs = 2000;
+// Seconds between updates: 2, or the page's ?poll=S (0.25 to 60).
+const kPollMs = (() => {
+  const asked = Number(new URLSearchParams(location.search).get("poll"));
+  return asked >= 0.25 && asked <= 60 ? 1000 * asked : 2000;
+})();
 const kJobsPerPage = 50;
+const kFitRefreshMs = 10000;
 const kStates = ["SUCCEEDED", "RUNNING", "QUEUED", "HELD", "FAILED", "DEAD", "CANCELLED", "SKIPPED"];
 const kSymbols = {
   "liquid.bond_number": "Bo", "liquid.content": "V/Vp", "liquid.surface_tension_n_m": "γ",
   "hopper.outlet_width_m": "W_o", "hopper.half_angle_deg": "θ", "seed": "seed",
 };
 
-const view = { sweep: null, job: null, page: 0, succeeded: -1, jobEvents: [], jobCursor: 0,
-               jobState: null };
+const view = { sweep: null, job: null, page: 0, succeeded: -1, fitDrawnAt: 0, jobEvents: [],
+               jobCursor: 0 };
 
 function element(tag, text, className) {
   const e = document.createElement(tag);
@@ -74,15 +79,15 @@ function parametersText(job) {
 
 function select(sweep, job) {
   const hash = sweep ? `#sweep=${sweep}` + (job ? `&job=${job}` : "") : "";
-  if (location.hash !== hash) history.replaceState(null, "", hash || location.pathname);
+  if (location.hash !== hash) history.replaceState(null, "", location.pathname + location.search + hash);
   if (sweep !== view.sweep) {
     view.page = 0;
     view.succeeded = -1;
+    view.fitDrawnAt = 0;
   }
   if (job !== view.job) {
     view.jobEvents = [];
     view.jobCursor = 0;
-    view.jobState = null;
   }
   view.sweep = sweep;
   view.job = job;
@@ -236,9 +241,13 @@ async function drawSweep() {
     body.append(row);
   }
 
+  // The fit and the figures read every run of the sweep: redrawn when a run succeeded, at most
+  // every kFitRefreshMs while the sweep runs, and once more when it is finished.
   const succeeded = countsOf(sweep).SUCCEEDED || 0;
-  if (succeeded !== view.succeeded) {
+  const due = sweep.finished || Date.now() - view.fitDrawnAt >= kFitRefreshMs;
+  if (succeeded !== view.succeeded && due) {
     view.succeeded = succeeded;
+    view.fitDrawnAt = Date.now();
     drawFit(await api(`/api/sweeps/${sweepId}/fit`));
     await drawFigures(sweepId);
   }
@@ -247,7 +256,7 @@ async function drawSweep() {
 // M(t) as a polyline with its axes: the live samples of a running job, or the stored curve.
 function chart(points, title) {
   const ns = "http://www.w3.org/2000/svg";
-  const width = 640, height = 300, left = 70, right = 20, top = 30, bottom = 45;
+  const width = 640, height = 300, left = 80, right = 20, top = 30, bottom = 45;
   const svg = document.createElementNS(ns, "svg");
   svg.setAttribute("viewBox", `0 0 ${width} ${height}`);
   const text = (x, y, content, anchor = "middle") => {
@@ -258,7 +267,8 @@ function chart(points, title) {
   };
   text(width / 2, 18, title);
   text(width / 2, height - 8, "time since the gate opened t (s)");
-  text(14, height / 2, "M (kg)", "middle");
+  text(16, height / 2, "discharged mass M (kg)");
+  svg.lastChild.setAttribute("transform", `rotate(-90 16 ${height / 2})`);
   const xMax = Math.max(1e-9, ...points.map((p) => p[0]));
   const yMax = Math.max(1e-12, ...points.map((p) => p[1]));
   const x = (v) => left + ((width - left - right) * v) / xMax;

@@ -203,6 +203,32 @@ TEST_F(DashboardFixture, AnswersAreTheServicesAndTheFiguresAndFilesTheClientsOwn
   EXPECT_EQ(after_first["events"].size(), static_cast<std::size_t>(events.events_size() - 1));
 }
 
+// Thousands of jobs: the table's page is the rows asked for, whatever the sweep's size.
+TEST_F(DashboardFixture, AJobTablePageOfALargeSweepHoldsItsRowsOnly) {
+  start_with_dashboard();
+  v1::SweepSpec spec = seed_sweep(1000);  // an axis holds at most 1000 values
+  auto* widths = spec.add_axes();
+  widths->set_key("hopper.outlet_width_m");
+  for (const double width_m : {0.008, 0.01, 0.012}) widths->add_values(width_m);
+  const auto submitted = submit(spec, "large");
+  ASSERT_EQ(submitted.jobs(), 3000);
+  const std::string id = std::to_string(submitted.sweep_id());
+  auto last = get("/api/sweeps/" + id + "/results?offset=2990&limit=50");
+  ASSERT_EQ(last->status, 200) << last->body;
+  const auto rows = nlohmann::json::parse(last->body)["results"];
+  ASSERT_EQ(rows.size(), 10u);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i]["job"]["index"], 2990 + static_cast<int>(i));
+  }
+  auto first = get("/api/sweeps/" + id + "/results");  // 50 by default
+  EXPECT_EQ(nlohmann::json::parse(first->body)["results"].size(), 50u);
+  EXPECT_EQ(get("/api/sweeps/" + id + "/results?limit=1001")->status, 400);
+  const auto sweep_answer = nlohmann::json::parse(get("/api/sweeps")->body)["sweeps"];
+  ASSERT_EQ(sweep_answer.size(), 1u);
+  EXPECT_EQ(sweep_answer[0]["jobs"], 3000);
+  EXPECT_FALSE(sweep_answer[0].contains("spec"));  // the list leaves each spec to the sweep
+}
+
 TEST_F(DashboardFixture, RefusesPlainHttpBeyondLoopbackAndAPortInUse) {
   Process open_http({HOPPER_SERVER_BINARY, "--db", (dir_ / "other.db").string(), "--tokens",
                      (dir_ / "tokens").string(), "--listen", "127.0.0.1:0", "--http", "0.0.0.0:0"},
