@@ -38,7 +38,8 @@ constexpr const char* kSessionCookie = "hopper_session";
 constexpr auto kCallDeadline = std::chrono::seconds(30);
 constexpr std::size_t kMaxSessions = 10000;
 constexpr int kMaxResultsPage = 1000;
-constexpr int kMaxJobEventsPage = 5000;  // as GetJobEvents allows
+constexpr int kMaxJobEventsPage = 5000;              // as GetJobEvents allows
+constexpr std::size_t kMaxRequestBytes = 64 * 1024;  // a login form is a few hundred
 
 // The HTTP status that says what the gRPC status says.
 int http_status(grpc::StatusCode code) {
@@ -254,6 +255,19 @@ struct Dashboard::Impl {
 };
 
 void Dashboard::Impl::routes() {
+  http->set_payload_max_length(kMaxRequestBytes);
+  http->set_exception_handler(
+      [](const httplib::Request& request, httplib::Response& response, std::exception_ptr error) {
+        std::string what = "unknown error";
+        try {
+          std::rethrow_exception(error);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        spdlog::error("dashboard: {} {}: {}", request.method, request.path, what);
+        answer_error(response, 500, "the dashboard failed on this request: " + what);
+      });
   http->set_default_headers({
       {"Cache-Control", "no-store"},
       {"X-Content-Type-Options", "nosniff"},
@@ -335,15 +349,15 @@ void Dashboard::Impl::routes() {
       response.set_content(wire::message_json(*reply), "application/json");
     }
   });
-  api(R"(/api/sweeps/(\d+))", [this](const std::string& token, const httplib::Request& request,
-                                     httplib::Response& response) {
+  api(R"(/api/sweeps/(\d{1,18}))", [this](const std::string& token, const httplib::Request& request,
+                                          httplib::Response& response) {
     v1::GetSweepRequest get;
     get.set_sweep_id(path_id(request));
     if (auto reply = call(&Stub::GetSweep, token, get, response)) {
       response.set_content(wire::message_json(*reply), "application/json");
     }
   });
-  api(R"(/api/sweeps/(\d+)/results)",
+  api(R"(/api/sweeps/(\d{1,18})/results)",
       [this](const std::string& token, const httplib::Request& request,
              httplib::Response& response) {
         const auto offset = query_integer(request, response, "offset", 0, 1 << 30, 0);
@@ -360,7 +374,7 @@ void Dashboard::Impl::routes() {
         }
       });
   for (const bool download : {false, true}) {
-    api(download ? R"(/api/sweeps/(\d+)/fit.json)" : R"(/api/sweeps/(\d+)/fit)",
+    api(download ? R"(/api/sweeps/(\d{1,18})/fit\.json)" : R"(/api/sweeps/(\d{1,18})/fit)",
         [this, download](const std::string& token, const httplib::Request& request,
                          httplib::Response& response) {
           v1::GetFitRequest get;
@@ -412,7 +426,7 @@ void Dashboard::Impl::figure_routes() {
     }
     return hopper::plot::sweep_figures(*results, analysis::fit_sweep(runs.runs));
   };
-  api(R"(/api/sweeps/(\d+)/figures)",
+  api(R"(/api/sweeps/(\d{1,18})/figures)",
       [figures](const std::string& token, const httplib::Request& request,
                 httplib::Response& response) {
         const auto drawn = figures(token, path_id(request), response);
@@ -426,7 +440,7 @@ void Dashboard::Impl::figure_routes() {
         }
         response.set_content(json + "]}\n", "application/json");
       });
-  api(R"(/api/sweeps/(\d+)/figures/([a-z-]+)\.(svg|csv))",
+  api(R"(/api/sweeps/(\d{1,18})/figures/([a-z-]+)\.(svg|csv))",
       [figures](const std::string& token, const httplib::Request& request,
                 httplib::Response& response) {
         const auto drawn = figures(token, path_id(request), response);
@@ -449,15 +463,15 @@ void Dashboard::Impl::figure_routes() {
 }
 
 void Dashboard::Impl::job_routes() {
-  api(R"(/api/jobs/(\d+))", [this](const std::string& token, const httplib::Request& request,
-                                   httplib::Response& response) {
+  api(R"(/api/jobs/(\d{1,18}))", [this](const std::string& token, const httplib::Request& request,
+                                        httplib::Response& response) {
     v1::GetJobRequest get;
     get.set_job_id(path_id(request));
     if (auto reply = call(&Stub::GetJob, token, get, response)) {
       response.set_content(wire::message_json(*reply), "application/json");
     }
   });
-  api(R"(/api/jobs/(\d+)/job\.json)",
+  api(R"(/api/jobs/(\d{1,18})/job\.json)",
       [this](const std::string& token, const httplib::Request& request,
              httplib::Response& response) {
         v1::GetJobRequest get;
@@ -467,7 +481,7 @@ void Dashboard::Impl::job_routes() {
                             "job-" + std::to_string(get.job_id()) + ".json");
         }
       });
-  api(R"(/api/jobs/(\d+)/discharge\.csv)",
+  api(R"(/api/jobs/(\d{1,18})/discharge\.csv)",
       [this](const std::string& token, const httplib::Request& request,
              httplib::Response& response) {
         v1::GetJobRequest get;
@@ -485,8 +499,9 @@ void Dashboard::Impl::job_routes() {
         answer_attachment(response, wire::curve_csv(reply->result().summary()), "text/csv",
                           "job-" + std::to_string(get.job_id()) + "-discharge.csv");
       });
-  api(R"(/api/jobs/(\d+)/events)", [this](const std::string& token, const httplib::Request& request,
-                                          httplib::Response& response) {
+  api(R"(/api/jobs/(\d{1,18})/events)", [this](const std::string& token,
+                                               const httplib::Request& request,
+                                               httplib::Response& response) {
     const auto after =
         query_integer(request, response, "after", 0, std::numeric_limits<std::int64_t>::max(), 0);
     if (!after) return;

@@ -107,6 +107,10 @@ TEST_F(DashboardFixture, EveryAnswerNeedsAClientTokenOrTheCookieOfALogin) {
   EXPECT_EQ(unknown->status, 404);
   EXPECT_THAT(unknown->body, HasSubstr("999"));
   EXPECT_EQ(get("/no/such/page")->status, 404);
+  EXPECT_EQ(get("/api/sweeps/99999999999999999999")->status, 404);  // beyond any id
+  EXPECT_EQ(
+      http().Post("/login", std::string(100000, 'x'), "application/x-www-form-urlencoded")->status,
+      413);
 }
 
 // One source of truth: each answer is the gRPC service's message as JSON, byte for byte; the
