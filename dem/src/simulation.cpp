@@ -156,6 +156,20 @@ struct Simulation::Engine {
   }
 
   void start();
+  // The run's loop: fill until the bed settles (or the fill's time is up), open the gate,
+  // discharge until one of discharge_end's rules holds; health checks, samples, frames and
+  // checkpoints at the loop's stops.
+  RunResult run(RunObserver* observer);
+
+  struct RunEnd {
+    RunStatus status;
+    EndReason reason;
+  };
+  // The discharge's stop rules, in the order they are checked: the first that holds ends it.
+  std::optional<RunEnd> discharge_end(double phase_time_s) const;
+  // The fill is over at `step`: its figures go into the result and the discharge starts there.
+  void open_gate(bool settled, std::int64_t step, double fill_time_s);
+
   Checkpoint checkpoint(double wall_s, double discharge_wall_s) const;
   void read_checkpoint(StateReader& in);
 
@@ -216,8 +230,6 @@ struct Simulation::Engine {
     }
     return false;
   }
-
-  RunResult run(RunObserver* observer);
 };
 
 Simulation::Simulation(const Scene& scene, SolverOptions options)
@@ -432,22 +444,10 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
     // The discharge's end conditions are checked at every stop of the loop (at most
     // health_check_interval_steps apart), so a mass fraction is not overshot by a whole sample.
     if (l.phase == Phase::discharge) {
-      const auto end = [&](RunStatus status, EndReason reason) {
+      if (const std::optional<RunEnd> end = discharge_end(phase_time_s)) {
         result.samples.push_back({phase_time_s, result.discharged_mass_kg,
                                   static_cast<std::int64_t>(system.size()), system.bridge_count()});
-        return finish(status, reason);
-      };
-      if (system.size() == 0) return end(RunStatus::completed, EndReason::empty);
-      if (result.discharged_mass_kg >=
-          scene.discharge.end_mass_fraction * result.filled_mass_kg * (1 - 1e-12)) {
-        return end(RunStatus::completed, EndReason::mass_fraction);
-      }
-      if (phase_time_s >= scene.discharge.max_time_s) {
-        return end(RunStatus::completed, EndReason::time_limit);
-      }
-      if (phase_time_s - l.last_exit_time_s >= scene.discharge.jam_time_s) {
-        return particle_over_outlet() ? end(RunStatus::jammed, EndReason::jammed)
-                                      : end(RunStatus::completed, EndReason::flow_stopped);
+        return finish(end->status, end->reason);
       }
     }
     if (target != l.next_sample) continue;
@@ -482,27 +482,47 @@ RunResult Simulation::Engine::run(RunObserver* observer) {
       const double mean_kinetic_j = system.kinetic_energy_j() / static_cast<double>(left);
       const bool settled = phase_time_s >= min_settle_time_s && mean_kinetic_j < settle_energy_j;
       if (!settled && phase_time_s < scene.fill.max_settle_time_s) continue;
-      result.settled = settled;
-      result.fill_steps = target;
-      result.fill_time_s = phase_time_s;
-      result.bulk_density_kg_m3 = bulk_density_kg_m3();
-      const OverlapStatistics overlaps = system.overlap_statistics();
-      result.settled_mean_overlap_fraction = overlaps.mean_fraction;
-      result.settled_max_overlap_fraction = overlaps.max_fraction;
-      l.energy_limit_j = kEnergyNoiseAllowance * (system.kinetic_energy_j() +
-                                                  system.potential_energy_j(energy_reference_z_m)) +
-                         l.cohesion_allowance_j;
-      result.bridges_at_gate_opening = system.bridge_count();
-      system.set_segment_wall_enabled(HopperGeometry::kGateWall, false);
-      l.phase = Phase::discharge;
-      l.phase_start_step = target;
-      l.earlier_discharge_wall_s = 0;
+      open_gate(settled, target, phase_time_s);
       discharge_start = Clock::now();
       result.samples.push_back({0, 0, left, bridges});
       if (observer && frame_steps > 0) observer->on_frame(view(l.phase, 0));
-      continue;
     }
   }
+}
+
+std::optional<Simulation::Engine::RunEnd> Simulation::Engine::discharge_end(
+    double phase_time_s) const {
+  if (system.size() == 0) return RunEnd{RunStatus::completed, EndReason::empty};
+  if (result.discharged_mass_kg >=
+      scene.discharge.end_mass_fraction * result.filled_mass_kg * (1 - 1e-12)) {
+    return RunEnd{RunStatus::completed, EndReason::mass_fraction};
+  }
+  if (phase_time_s >= scene.discharge.max_time_s) {
+    return RunEnd{RunStatus::completed, EndReason::time_limit};
+  }
+  if (phase_time_s - loop.last_exit_time_s >= scene.discharge.jam_time_s) {
+    return particle_over_outlet() ? RunEnd{RunStatus::jammed, EndReason::jammed}
+                                  : RunEnd{RunStatus::completed, EndReason::flow_stopped};
+  }
+  return std::nullopt;
+}
+
+void Simulation::Engine::open_gate(bool settled, std::int64_t step, double fill_time_s) {
+  result.settled = settled;
+  result.fill_steps = step;
+  result.fill_time_s = fill_time_s;
+  result.bulk_density_kg_m3 = bulk_density_kg_m3();
+  const OverlapStatistics overlaps = system.overlap_statistics();
+  result.settled_mean_overlap_fraction = overlaps.mean_fraction;
+  result.settled_max_overlap_fraction = overlaps.max_fraction;
+  loop.energy_limit_j = kEnergyNoiseAllowance * (system.kinetic_energy_j() +
+                                                 system.potential_energy_j(energy_reference_z_m)) +
+                        loop.cohesion_allowance_j;
+  result.bridges_at_gate_opening = system.bridge_count();
+  system.set_segment_wall_enabled(HopperGeometry::kGateWall, false);
+  loop.phase = Phase::discharge;
+  loop.phase_start_step = step;
+  loop.earlier_discharge_wall_s = 0;
 }
 
 }  // namespace dem
