@@ -64,8 +64,9 @@ endif()
 
 # The dashboard in Debian's chromium, driven by playwright-core (npm, fetched once into the build
 # tree): skipped, with the reason, without chromium, node or npm. Real processes and a browser, so
-# it runs with the integration tests.
-if(TARGET hopper-worker AND TARGET hopper-server AND TARGET hopper)
+# it runs with the integration tests. Release only: it tests the page, whose server side the
+# sanitized tree tests in dashboard_test.cpp; its six runs would take minutes under the sanitizers.
+if(TARGET hopper-worker AND TARGET hopper-server AND TARGET hopper AND NOT HOPPER_SANITIZE)
   add_test(NAME dashboard.browser
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/run-browser-test ${PROJECT_BINARY_DIR})
   set_tests_properties(dashboard.browser PROPERTIES LABELS "integration;dashboard"

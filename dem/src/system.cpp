@@ -351,7 +351,7 @@ ParticleState ParticleSystem::particle(std::size_t i) const {
   s.velocity_m_s = {p.vx[i], p.vy[i], p.vz[i]};
   s.spin_rad_s = {p.wx[i], p.wy[i], p.wz[i]};
   s.force_n = {p.fx[i], p.fy[i], p.fz[i]};
-  s.torque_n_m = {p.tx[i], p.ty[i], p.tz[i]};
+  s.torque_nm = {p.tx[i], p.ty[i], p.tz[i]};
   s.radius_m = p.radius[i];
   s.mass_kg = p.mass[i];
   s.id = p.id[i];

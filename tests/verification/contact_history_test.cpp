@@ -66,7 +66,7 @@ TEST(ContactHistory, FirstStepSpringHoldsOneIncrement) {
   const double inertia = 0.4 * a.mass_kg * kRadius * kRadius;
   auto half_step = [dt, inertia](const dem::ParticleState& p) {
     return std::pair{p.velocity_m_s - (0.5 * dt / p.mass_kg) * p.force_n,
-                     p.spin_rad_s - (0.5 * dt / inertia) * p.torque_n_m};
+                     p.spin_rad_s - (0.5 * dt / inertia) * p.torque_nm};
   };
   const auto [va, wa] = half_step(a);
   const auto [vb, wb] = half_step(b);

@@ -63,7 +63,7 @@ TEST(NewtonThirdLaw, ObliquePairForcesAreBitwiseOpposite) {
     if (is_zero(a.force_n)) continue;
     ++steps_in_contact;
     expect_bitwise_opposite(a.force_n, b.force_n);
-    expect_bitwise_equal(a.torque_n_m, b.torque_n_m);
+    expect_bitwise_equal(a.torque_nm, b.torque_nm);
     // The forces have a tangential part (else the friction path was not exercised).
     const Vec3 separation = a.position_m - b.position_m;
     const Vec3 n = (1 / dem::norm(separation)) * separation;
@@ -73,7 +73,7 @@ TEST(NewtonThirdLaw, ObliquePairForcesAreBitwiseOpposite) {
     // The torque is that of the tangential force at the contact point: -R n x F_t (to the
     // rounding of this test's decomposition of F, a few ulps of |F|).
     const Vec3 expected_torque = -kRadius * dem::cross(n, tangential);
-    EXPECT_LT(dem::norm(a.torque_n_m - expected_torque), 1e-12 * kRadius * dem::norm(a.force_n));
+    EXPECT_LT(dem::norm(a.torque_nm - expected_torque), 1e-12 * kRadius * dem::norm(a.force_n));
   }
   EXPECT_GT(steps_in_contact, 10);
   EXPECT_GT(max_tangential_fraction, 0.1);
@@ -90,9 +90,9 @@ TEST(NewtonThirdLaw, TorquesScaleWithEachLever) {
   const dem::ParticleState a = system.particle(0), b = system.particle(1);
   ASSERT_FALSE(is_zero(a.force_n));
   expect_bitwise_opposite(a.force_n, b.force_n);
-  ASSERT_GT(dem::norm(a.torque_n_m), 0);
-  const Vec3 difference = (1 / r0) * a.torque_n_m - (1 / r1) * b.torque_n_m;
-  EXPECT_LT(dem::norm(difference), 1e-14 * dem::norm(a.torque_n_m) / r0);
+  ASSERT_GT(dem::norm(a.torque_nm), 0);
+  const Vec3 difference = (1 / r0) * a.torque_nm - (1 / r1) * b.torque_nm;
+  EXPECT_LT(dem::norm(difference), 1e-14 * dem::norm(a.torque_nm) / r0);
 }
 
 struct ClusterSums {

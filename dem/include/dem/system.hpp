@@ -91,7 +91,7 @@ struct SystemConfig {
 
 struct ParticleState {
   Vec3 position_m, velocity_m_s, spin_rad_s;
-  Vec3 force_n, torque_n_m;  // from contacts at the last force evaluation (gravity excluded)
+  Vec3 force_n, torque_nm;  // from contacts at the last force evaluation (gravity excluded)
   double radius_m = 0, mass_kg = 0;
   std::int64_t id = 0;
 };
