@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
 
+#include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <limits>
@@ -40,6 +42,7 @@ constexpr std::size_t kMaxSessions = 10000;
 constexpr int kMaxResultsPage = 1000;
 constexpr int kMaxJobEventsPage = 5000;              // as GetJobEvents allows
 constexpr std::size_t kMaxRequestBytes = 64 * 1024;  // a login form is a few hundred
+constexpr std::size_t kCachedFigureSweeps = 8;
 
 // The HTTP status that says what the gRPC status says.
 int http_status(grpc::StatusCode code) {
@@ -58,8 +61,9 @@ int http_status(grpc::StatusCode code) {
     case grpc::StatusCode::ALREADY_EXISTS:
     case grpc::StatusCode::FAILED_PRECONDITION:
       return 409;
+    // The service's RESOURCE_EXHAUSTED is a full disk or a limit of the server's own, not a
+    // client's rate: for a reader, the server cannot answer now.
     case grpc::StatusCode::RESOURCE_EXHAUSTED:
-      return 429;
     case grpc::StatusCode::UNAVAILABLE:
       return 503;
     case grpc::StatusCode::DEADLINE_EXCEEDED:
@@ -93,6 +97,37 @@ std::string json_string(const std::string& text) {
     }
   }
   return out + '"';
+}
+
+// A field of an application/x-www-form-urlencoded body, percent-decoded; nullopt when absent or
+// badly encoded.
+std::optional<std::string> form_field(const std::string& body, std::string_view name) {
+  for (std::size_t at = 0; at <= body.size();) {
+    std::size_t end = body.find('&', at);
+    if (end == std::string::npos) end = body.size();
+    const std::string_view pair(body.data() + at, end - at);
+    if (pair.size() > name.size() && pair.starts_with(name) && pair[name.size()] == '=') {
+      std::string value;
+      for (std::size_t i = name.size() + 1; i < pair.size(); ++i) {
+        if (pair[i] == '+') {
+          value += ' ';
+        } else if (pair[i] != '%') {
+          value += pair[i];
+        } else {
+          unsigned byte = 0;
+          if (i + 2 >= pair.size()) return std::nullopt;  // two hex digits must follow
+          const auto [next, error] =
+              std::from_chars(pair.data() + i + 1, pair.data() + i + 3, byte, 16);
+          if (error != std::errc() || next != pair.data() + i + 3) return std::nullopt;
+          value += static_cast<char>(byte);
+          i += 2;
+        }
+      }
+      return value;
+    }
+    at = end + 1;
+  }
+  return std::nullopt;
 }
 
 void answer_error(httplib::Response& response, int status, const std::string& message) {
@@ -137,6 +172,7 @@ struct Dashboard::Impl {
   DashboardOptions options;
   std::unique_ptr<httplib::Server> http;
   std::thread listener;
+  std::atomic<bool> listening_ended{false};
   int port = 0;
 
   struct Session {
@@ -148,11 +184,8 @@ struct Dashboard::Impl {
 
   bool secure() const { return !options.tls_cert_file.empty(); }
 
-  // The caller's token: an `Authorization: Bearer` header, else the session of a login cookie.
-  std::optional<std::string> token_of(const httplib::Request& request) {
-    const std::string authorization = request.get_header_value("Authorization");
-    constexpr std::string_view bearer = "Bearer ";
-    if (authorization.starts_with(bearer)) return authorization.substr(bearer.size());
+  // The value of the session cookie, if the request carries one.
+  static std::optional<std::string> session_id_of(const httplib::Request& request) {
     const std::string cookies = request.get_header_value("Cookie");
     const std::string key = std::string(kSessionCookie) + "=";
     for (std::size_t at = 0; at < cookies.size();) {
@@ -160,20 +193,32 @@ struct Dashboard::Impl {
       if (end == std::string::npos) end = cookies.size();
       std::string_view cookie(cookies.data() + at, end - at);
       while (cookie.starts_with(' ')) cookie.remove_prefix(1);
-      if (cookie.starts_with(key)) {
-        const std::string id(cookie.substr(key.size()));
-        std::lock_guard lock(sessions_mutex);
-        const auto found = sessions.find(id);
-        if (found == sessions.end()) return std::nullopt;
-        if (found->second.expires_at < wire::now_s()) {
-          sessions.erase(found);
-          return std::nullopt;
-        }
-        return found->second.token;
-      }
+      if (cookie.starts_with(key)) return std::string(cookie.substr(key.size()));
       at = end + 1;
     }
     return std::nullopt;
+  }
+
+  // The caller's token: an `Authorization: Bearer` header, else the session of a login cookie.
+  // A header that is not token text is no token (gRPC would abort the call it went into).
+  std::optional<std::string> token_of(const httplib::Request& request) {
+    const std::string authorization = request.get_header_value("Authorization");
+    constexpr std::string_view bearer = "Bearer ";
+    if (authorization.starts_with(bearer)) {
+      std::string token = authorization.substr(bearer.size());
+      if (!wire::is_token_text(token)) return std::nullopt;
+      return token;
+    }
+    const std::optional<std::string> id = session_id_of(request);
+    if (!id) return std::nullopt;
+    std::lock_guard lock(sessions_mutex);
+    const auto found = sessions.find(*id);
+    if (found == sessions.end()) return std::nullopt;
+    if (found->second.expires_at < wire::now_s()) {
+      sessions.erase(found);
+      return std::nullopt;
+    }
+    return found->second.token;
   }
 
   // One call of the client service with the token; on a refusal answers with its HTTP status
@@ -238,9 +283,22 @@ struct Dashboard::Impl {
     const double now = wire::now_s();
     std::lock_guard lock(sessions_mutex);
     std::erase_if(sessions, [&](const auto& entry) { return entry.second.expires_at < now; });
-    if (sessions.size() >= kMaxSessions) sessions.erase(sessions.begin());
+    if (sessions.size() >= kMaxSessions) {  // the oldest login goes first
+      sessions.erase(std::min_element(
+          sessions.begin(), sessions.end(),
+          [](const auto& a, const auto& b) { return a.second.expires_at < b.second.expires_at; }));
+    }
     sessions[id] = {token, now + options.session_lifetime_s};
     return id;
+  }
+
+  // A form's POST from another site's page: refused (the cookie is SameSite=Strict already; this
+  // also stops a login forged from elsewhere). Browsers send Origin with every POST.
+  static bool from_another_origin(const httplib::Request& request) {
+    if (!request.has_header("Origin")) return false;
+    const std::string origin = request.get_header_value("Origin");
+    const std::string host = request.get_header_value("Host");
+    return origin != "http://" + host && origin != "https://" + host;
   }
 
   std::string cookie(const std::string& value, double max_age_s) const {
@@ -248,6 +306,21 @@ struct Dashboard::Impl {
            "; Max-Age=" + std::to_string(static_cast<long long>(max_age_s)) +
            (secure() ? "; Secure" : "");
   }
+
+  // The figures of a sweep as `hopper plot` draws them, rendered: from the cache while no run
+  // of the sweep has succeeded since, else drawn anew; nullopt after answering a refusal.
+  struct RenderedFigure {
+    std::string name, title, svg, csv;
+  };
+  struct FigureCacheEntry {
+    std::int64_t sweep_id;
+    int succeeded;  // the sweep's succeeded runs when they were drawn
+    std::shared_ptr<const std::vector<RenderedFigure>> figures;
+  };
+  std::mutex figures_mutex;
+  std::vector<FigureCacheEntry> figure_cache;  // oldest first
+  std::optional<std::shared_ptr<const std::vector<RenderedFigure>>> figures_of(
+      const std::string& token, std::int64_t sweep_id, httplib::Response& response);
 
   void routes();
   void figure_routes();
@@ -271,7 +344,7 @@ void Dashboard::Impl::routes() {
   http->set_default_headers({
       {"Cache-Control", "no-store"},
       {"X-Content-Type-Options", "nosniff"},
-      {"Referrer-Policy", "no-referrer"},
+      {"Referrer-Policy", "same-origin"},  // no-referrer would make our own form's Origin "null"
       {"Content-Security-Policy",
        "default-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; "
        "frame-ancestors 'none'; form-action 'self'"},
@@ -303,15 +376,25 @@ void Dashboard::Impl::routes() {
   http->Get("/dashboard.js", page(kDashboardScript, "text/javascript; charset=utf-8"));
 
   http->Post("/login", [this](const httplib::Request& request, httplib::Response& response) {
-    const std::string token = request.get_param_value("token");
-    if (token.empty()) {
+    if (from_another_origin(request)) {
+      answer_login_page(response, 403, "A login from another site's page is refused.");
+      return;
+    }
+    // From the form's body only: a token in the URL would end up in logs and histories.
+    const std::optional<std::string> token = form_field(request.body, "token");
+    if (!token || token->empty()) {
       answer_login_page(response, 401, "Give the client token.");
+      return;
+    }
+    if (!wire::is_token_text(*token)) {
+      answer_login_page(response, 401,
+                        "That is not a token: tokens are printable ASCII without spaces.");
       return;
     }
     v1::ListSweepsRequest probe;
     probe.set_limit(1);
     grpc::ClientContext context;
-    wire::prepare_call(context, token, kCallDeadline);
+    wire::prepare_call(context, *token, kCallDeadline);
     v1::ListSweepsResponse ignored;
     const grpc::Status status = stub->ListSweeps(&context, probe, &ignored);
     if (!status.ok()) {
@@ -321,17 +404,13 @@ void Dashboard::Impl::routes() {
                             : status.error_message());
       return;
     }
-    response.set_header("Set-Cookie", cookie(new_session(token), options.session_lifetime_s));
+    response.set_header("Set-Cookie", cookie(new_session(*token), options.session_lifetime_s));
     response.set_redirect("/", 303);
   });
   http->Post("/logout", [this](const httplib::Request& request, httplib::Response& response) {
-    const std::string cookies = request.get_header_value("Cookie");
-    const std::string key = std::string(kSessionCookie) + "=";
-    if (const std::size_t at = cookies.find(key); at != std::string::npos) {
-      const std::string id =
-          cookies.substr(at + key.size(), cookies.find(';', at) - at - key.size());
+    if (const std::optional<std::string> id = session_id_of(request)) {
       std::lock_guard lock(sessions_mutex);
-      sessions.erase(id);
+      sessions.erase(*id);
     }
     response.set_header("Set-Cookie", cookie("", 0));
     response.set_redirect("/", 303);
@@ -412,47 +491,34 @@ void Dashboard::Impl::routes() {
 // The figures `hopper plot` draws, of the fit GetFit reports by default (the C(Bo) form of least
 // AIC, theta_c at 10% above the plateau, jammed runs left out).
 void Dashboard::Impl::figure_routes() {
-  const auto figures =
-      [this](const std::string& token, std::int64_t sweep_id,
-             httplib::Response& response) -> std::optional<std::vector<hopper::plot::NamedFigure>> {
-    v1::GetResultsRequest get;
-    get.set_sweep_id(sweep_id);
-    auto results = call(&Stub::GetResults, token, get, response);
-    if (!results) return std::nullopt;
-    const wire::SweepRuns runs = wire::sweep_runs(*results);
-    if (!runs.error.empty()) {
-      answer_error(response, 500, runs.error);
-      return std::nullopt;
-    }
-    return hopper::plot::sweep_figures(*results, analysis::fit_sweep(runs.runs));
-  };
   api(R"(/api/sweeps/(\d{1,18})/figures)",
-      [figures](const std::string& token, const httplib::Request& request,
-                httplib::Response& response) {
-        const auto drawn = figures(token, path_id(request), response);
+      [this](const std::string& token, const httplib::Request& request,
+             httplib::Response& response) {
+        const auto drawn = figures_of(token, path_id(request), response);
         if (!drawn) return;
+        const std::string base = "/api/sweeps/" + request.matches[1].str() + "/figures/";
         std::string json = "{\"figures\": [";
-        for (std::size_t i = 0; i < drawn->size(); ++i) {
-          const auto& [name, figure] = (*drawn)[i];
-          json += (i ? ", " : "") + std::string("{\"name\": ") + json_string(name) +
+        for (std::size_t i = 0; i < (*drawn)->size(); ++i) {
+          const RenderedFigure& figure = (**drawn)[i];
+          json += (i ? ", " : "") + std::string("{\"name\": ") + json_string(figure.name) +
                   ", \"title\": " + json_string(figure.title) +
-                  ", \"svg\": " + json_string(hopper::plot::render_svg(figure)) + "}";
+                  ", \"svg\": " + json_string(base + figure.name + ".svg") +
+                  ", \"csv\": " + json_string(base + figure.name + ".csv") + "}";
         }
         response.set_content(json + "]}\n", "application/json");
       });
   api(R"(/api/sweeps/(\d{1,18})/figures/([a-z-]+)\.(svg|csv))",
-      [figures](const std::string& token, const httplib::Request& request,
-                httplib::Response& response) {
-        const auto drawn = figures(token, path_id(request), response);
+      [this](const std::string& token, const httplib::Request& request,
+             httplib::Response& response) {
+        const auto drawn = figures_of(token, path_id(request), response);
         if (!drawn) return;
         const std::string name = request.matches[2];
-        for (const auto& figure : *drawn) {
+        for (const RenderedFigure& figure : **drawn) {
           if (figure.name != name) continue;
           if (request.matches[3] == "svg") {
-            response.set_content(hopper::plot::render_svg(figure.figure), "image/svg+xml");
+            response.set_content(figure.svg, "image/svg+xml");
           } else {
-            answer_attachment(response, hopper::plot::render_csv(figure.figure), "text/csv",
-                              name + ".csv");
+            answer_attachment(response, figure.csv, "text/csv", name + ".csv");
           }
           return;
         }
@@ -460,6 +526,44 @@ void Dashboard::Impl::figure_routes() {
                      "sweep " + request.matches[1].str() + " has no figure '" + name +
                          "' (yet): see /api/sweeps/ID/figures");
       });
+}
+
+std::optional<std::shared_ptr<const std::vector<Dashboard::Impl::RenderedFigure>>>
+Dashboard::Impl::figures_of(const std::string& token, std::int64_t sweep_id,
+                            httplib::Response& response) {
+  // The sweep first, with the caller's token: a cached figure is shown only to a reader the
+  // service lets read the sweep, and the succeeded count says whether the cache is current.
+  v1::GetSweepRequest get_sweep;
+  get_sweep.set_sweep_id(sweep_id);
+  const auto sweep = call(&Stub::GetSweep, token, get_sweep, response);
+  if (!sweep) return std::nullopt;
+  int succeeded = 0;
+  for (const v1::StateCount& count : sweep->counts()) {
+    if (count.state() == v1::SUCCEEDED) succeeded = count.jobs();
+  }
+  std::lock_guard lock(figures_mutex);  // one drawing at a time: each reads every run
+  for (const FigureCacheEntry& entry : figure_cache) {
+    if (entry.sweep_id == sweep_id && entry.succeeded == succeeded) return entry.figures;
+  }
+  v1::GetResultsRequest get_results;
+  get_results.set_sweep_id(sweep_id);
+  const auto results = call(&Stub::GetResults, token, get_results, response);
+  if (!results) return std::nullopt;
+  const wire::SweepRuns runs = wire::sweep_runs(*results);
+  if (!runs.error.empty()) {
+    answer_error(response, 500, runs.error);
+    return std::nullopt;
+  }
+  auto rendered = std::make_shared<std::vector<RenderedFigure>>();
+  for (const auto& [name, figure] :
+       hopper::plot::sweep_figures(*results, analysis::fit_sweep(runs.runs))) {
+    rendered->push_back(
+        {name, figure.title, hopper::plot::render_svg(figure), hopper::plot::render_csv(figure)});
+  }
+  std::erase_if(figure_cache, [&](const FigureCacheEntry& e) { return e.sweep_id == sweep_id; });
+  if (figure_cache.size() >= kCachedFigureSweeps) figure_cache.erase(figure_cache.begin());
+  figure_cache.push_back({sweep_id, succeeded, rendered});
+  return rendered;
 }
 
 void Dashboard::Impl::job_routes() {
@@ -563,7 +667,10 @@ Dashboard::Dashboard(std::shared_ptr<grpc::Channel> client_service, const Dashbo
     throw std::runtime_error("--http: cannot listen on " + options.listen +
                              " (in use, or not an address of this host)");
   }
-  impl_->listener = std::thread([this] { impl_->http->listen_after_bind(); });
+  impl_->listener = std::thread([this] {
+    impl_->http->listen_after_bind();
+    impl_->listening_ended = true;
+  });
 }
 
 Dashboard::~Dashboard() {
@@ -576,7 +683,12 @@ int Dashboard::port() const {
 
 void Dashboard::stop() {
   if (!impl_->listener.joinable()) return;
-  impl_->http->stop();
+  // httplib's stop() does nothing before its loop has started: asked again until the loop ends,
+  // a stop right after the start cannot leave the join waiting for ever.
+  while (!impl_->listening_ended) {
+    impl_->http->stop();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   impl_->listener.join();
 }
 

@@ -29,6 +29,10 @@ TokenTable TokenTable::parse(const std::string& text, const std::string& source_
     if (role != "client" && role != "worker") {
       throw std::runtime_error(where + "role '" + role + "' is not client or worker");
     }
+    if (!wire::is_token_text(token)) {
+      throw std::runtime_error(where + "a token is printable ASCII without spaces, at most " +
+                               std::to_string(wire::kMaxTokenLength) + " characters");
+    }
     if (token.size() < kMinTokenLength) {
       throw std::runtime_error(where + "a token needs at least " + std::to_string(kMinTokenLength) +
                                " characters");

@@ -18,8 +18,9 @@ enum class Role { client, worker };
 class TokenTable {
  public:
   // Throws std::runtime_error naming the file and line of the first problem (an unknown role,
-  // a token given twice, a token shorter than 16 characters, no token at all), or the file and
-  // its mode when others may read or write it.
+  // a token given twice, a token shorter than 16 characters or not token text, as
+  // wire::is_token_text says; no token at all), or the file and its mode when others may read or
+  // write it.
   static TokenTable load(const std::filesystem::path& path);
   // The same rules on the file's text; `source_name` prefixes each message.
   static TokenTable parse(const std::string& text, const std::string& source_name);

@@ -5,6 +5,7 @@
 #include <sys/random.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -60,6 +61,11 @@ void require_private_file(const std::filesystem::path& path, std::string_view wh
                            path.string());
 }
 
+bool is_token_text(std::string_view token) {
+  if (token.empty() || token.size() > kMaxTokenLength) return false;
+  return std::all_of(token.begin(), token.end(), [](char c) { return c >= '!' && c <= '~'; });
+}
+
 std::string read_token_file(const std::filesystem::path& path) {
   require_private_file(path, "the token file");
   std::istringstream lines(read_file(path));
@@ -72,7 +78,13 @@ std::string read_token_file(const std::filesystem::path& path) {
     if (!extra.empty()) {
       throw std::runtime_error(path.string() + ": expected TOKEN or ROLE TOKEN, got three words");
     }
-    return second.empty() ? first : second;
+    const std::string token = second.empty() ? first : second;
+    if (!is_token_text(token)) {
+      throw std::runtime_error(path.string() +
+                               ": the token must be printable ASCII without spaces, at most " +
+                               std::to_string(kMaxTokenLength) + " characters");
+    }
+    return token;
   }
   throw std::runtime_error(path.string() + " holds no token");
 }

@@ -13,10 +13,17 @@
 
 namespace wire {
 
+// A bearer token travels as gRPC metadata, whose values gRPC C++ 1.51 takes only as printable
+// ASCII: a call given another byte aborts the process. So a token is 1 to kMaxTokenLength of the
+// characters '!' to '~' (no space, no control or non-ASCII byte), checked wherever one enters:
+// token files, the server's tokens file, the dashboard's login and headers.
+inline constexpr std::size_t kMaxTokenLength = 4096;
+bool is_token_text(std::string_view token);
+
 // The token a client or worker presents: the first line of the file that is neither empty nor a
 // comment (#), either the token alone or "ROLE TOKEN" as in the server's tokens file. Throws
-// std::runtime_error naming the file if it cannot be read, holds no token or is not private
-// (require_private_file).
+// std::runtime_error naming the file if it cannot be read, holds no token, holds one that is not
+// token text (is_token_text) or is not private (require_private_file).
 std::string read_token_file(const std::filesystem::path& path);
 
 struct ChannelOptions {

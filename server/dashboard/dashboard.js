@@ -1,6 +1,6 @@
 // The dashboard's page: polls the JSON API (docs/dashboard.md) every few seconds and redraws what
-// changed. Text from the server goes in through textContent, never as markup; the one exception is
-// the figures' SVG, which the server itself renders and escapes.
+// changed. Text from the server goes in through textContent, never as markup; the figures are
+// images of the server's SVG files.
 "use strict";
 
 // Seconds between updates: 2, or the page's ?poll=S (0.25 to 60).
@@ -16,8 +16,10 @@ const kSymbols = {
   "hopper.outlet_width_m": "W_o", "hopper.half_angle_deg": "θ", "seed": "seed",
 };
 
+// What is shown. `generation` counts the selections: a refresh that started under another
+// selection drops what it fetched.
 const view = { sweep: null, job: null, page: 0, succeeded: -1, fitDrawnAt: 0, jobEvents: [],
-               jobCursor: 0 };
+               jobCursor: 0, generation: 0 };
 
 function element(tag, text, className) {
   const e = document.createElement(tag);
@@ -32,14 +34,26 @@ function significant(value, digits = 4) {
   return Number.isFinite(number) ? String(Number(number.toPrecision(digits))) : String(value);
 }
 
+class Superseded extends Error {}
+
 async function api(path) {
   const response = await fetch(path, { credentials: "same-origin" });
   if (response.status === 401) {
     location.reload();  // the server answers the login form
     throw new Error("logged out");
   }
-  const body = await response.json();
-  if (!response.ok) throw new Error(`${path}: ${body.error || response.status}`);
+  const text = await response.text();
+  let body = null;
+  try { body = JSON.parse(text); } catch { body = null; }
+  if (!response.ok) throw new Error(`${path}: ${(body && body.error) || `HTTP ${response.status}`}`);
+  if (body === null) throw new Error(`${path}: not JSON`);
+  return body;
+}
+
+// api() for a refresh begun under selection `generation`: throws Superseded once it changed.
+async function current(generation, path) {
+  const body = await api(path);
+  if (generation !== view.generation) throw new Superseded();
   return body;
 }
 
@@ -78,6 +92,9 @@ function parametersText(job) {
 }
 
 function select(sweep, job) {
+  const id = (text) => (/^\d{1,18}$/.test(text || "") ? text : null);
+  sweep = id(sweep);
+  job = sweep ? id(job) : null;
   const hash = sweep ? `#sweep=${sweep}` + (job ? `&job=${job}` : "") : "";
   if (location.hash !== hash) history.replaceState(null, "", location.pathname + location.search + hash);
   if (sweep !== view.sweep) {
@@ -91,11 +108,14 @@ function select(sweep, job) {
   }
   view.sweep = sweep;
   view.job = job;
+  view.generation += 1;
+  document.getElementById("sweep").classList.toggle("hidden", !sweep);
+  document.getElementById("job").classList.toggle("hidden", !job);
   refresh();
 }
 
-async function drawSweeps() {
-  const list = await api("/api/sweeps?limit=200");
+async function drawSweeps(generation) {
+  const list = await current(generation, "/api/sweeps?limit=200");
   const body = document.querySelector("#sweeps tbody");
   body.replaceChildren();
   for (const sweep of list.sweeps || []) {
@@ -171,42 +191,43 @@ function drawFit(fit) {
   for (const note of fit.notes || []) box.append(element("p", note, "counts"));
 }
 
-async function drawFigures(sweepId) {
-  const { figures } = await api(`/api/sweeps/${sweepId}/figures`);
+async function drawFigures(generation, sweepId, succeeded) {
+  const { figures } = await current(generation, `/api/sweeps/${sweepId}/figures`);
   const box = document.getElementById("figures");
   box.replaceChildren();
   for (const f of figures) {
     const figure = element("figure");
     figure.dataset.figure = f.name;
-    const holder = element("div");
-    holder.innerHTML = f.svg;  // rendered and escaped by the server (plot/svg_plot)
+    const image = element("img");
+    image.alt = f.title;
+    image.src = `${f.svg}?runs=${succeeded}`;  // a new address once more runs are drawn
     const caption = element("figcaption");
-    for (const [label, ext] of [["SVG", "svg"], ["CSV", "csv"]]) {
+    for (const [label, address] of [["SVG", f.svg], ["CSV", f.csv]]) {
       const link = element("a", label);
-      link.href = `/api/sweeps/${sweepId}/figures/${f.name}.${ext}`;
+      link.href = address;
       caption.append(link, " ");
     }
-    figure.append(holder, caption);
+    figure.append(image, caption);
     box.append(figure);
   }
 }
 
-async function drawSweep() {
+async function drawSweep(generation) {
   const sweepId = view.sweep;
-  const sweep = await api(`/api/sweeps/${sweepId}`);
-  document.getElementById("sweep").classList.remove("hidden");
+  const sweep = await current(generation, `/api/sweeps/${sweepId}`);
   document.getElementById("sweep-title").textContent = `Sweep ${sweep.sweep_id}: ${sweep.name || "(unnamed)"}`;
   progressBar(document.getElementById("sweep-bar"), sweep);
   document.getElementById("sweep-counts").textContent = countsText(sweep);
   document.getElementById("fit-download").href = `/api/sweeps/${sweepId}/fit.json`;
 
   const pages = Math.max(1, Math.ceil(sweep.jobs / kJobsPerPage));
-  view.page = Math.min(view.page, pages - 1);
+  view.page = Math.max(0, Math.min(view.page, pages - 1));
   document.getElementById("page-label").textContent =
     `jobs ${view.page * kJobsPerPage + 1}–${Math.min(sweep.jobs, (view.page + 1) * kJobsPerPage)} of ${sweep.jobs}`;
   document.getElementById("previous-page").disabled = view.page === 0;
   document.getElementById("next-page").disabled = view.page >= pages - 1;
-  const page = await api(`/api/sweeps/${sweepId}/results?offset=${view.page * kJobsPerPage}&limit=${kJobsPerPage}`);
+  const page = await current(generation,
+    `/api/sweeps/${sweepId}/results?offset=${view.page * kJobsPerPage}&limit=${kJobsPerPage}`);
   const body = document.querySelector("#jobs tbody");
   body.replaceChildren();
   for (const entry of page.results || []) {
@@ -246,10 +267,10 @@ async function drawSweep() {
   const succeeded = countsOf(sweep).SUCCEEDED || 0;
   const due = sweep.finished || Date.now() - view.fitDrawnAt >= kFitRefreshMs;
   if (succeeded !== view.succeeded && due) {
-    view.succeeded = succeeded;
+    drawFit(await current(generation, `/api/sweeps/${sweepId}/fit`));
+    await drawFigures(generation, sweepId, succeeded);
+    view.succeeded = succeeded;  // only once drawn: a failed drawing is tried again
     view.fitDrawnAt = Date.now();
-    drawFit(await api(`/api/sweeps/${sweepId}/fit`));
-    await drawFigures(sweepId);
   }
 }
 
@@ -288,11 +309,10 @@ function chart(points, title) {
   return svg;
 }
 
-async function drawJob() {
+async function drawJob(generation) {
   const jobId = view.job;
-  const entry = await api(`/api/jobs/${jobId}`);
+  const entry = await current(generation, `/api/jobs/${jobId}`);
   const job = entry.job;
-  document.getElementById("job").classList.remove("hidden");
   document.getElementById("job-title").textContent = `Job ${job.job_id} (#${job.index}): ${parametersText(job)}`;
   const summary = entry.result ? entry.result.summary : null;
   const facts = [`state ${job.state.toLowerCase()}`, `attempts ${job.attempts}`];
@@ -310,10 +330,12 @@ async function drawJob() {
     title = `M(t) of job ${job.job_id}, ${summary.curve.length} samples`;
   } else {
     for (;;) {
-      const page = await api(`/api/jobs/${jobId}/events?after=${view.jobCursor}&limit=5000`);
+      const page = await current(generation, `/api/jobs/${jobId}/events?after=${view.jobCursor}&limit=5000`);
       const events = page.events || [];
       for (const e of events) {
-        view.jobCursor = Number(e.cursor);
+        view.jobCursor = e.cursor;
+        // A new attempt starts the run again (or from its checkpoint): its samples alone.
+        if (e.transition && e.transition.to === "RUNNING") view.jobEvents = [];
         if (e.sample && e.sample.phase === "discharge") view.jobEvents.push([e.sample.time_s, e.sample.discharged_mass_kg]);
       }
       if (events.length < 5000) break;
@@ -328,26 +350,41 @@ async function drawJob() {
   box.dataset.samples = String(points.length);
 }
 
+// One refresh at a time; one asked for meanwhile (a click, the timer) runs right after it.
 let refreshing = false;
+let refreshAgain = false;
 async function refresh() {
-  if (refreshing) return;
+  if (refreshing) {
+    refreshAgain = true;
+    return;
+  }
   refreshing = true;
+  const generation = view.generation;
   const status = document.getElementById("status");
   try {
-    await drawSweeps();
-    if (view.sweep) await drawSweep();
-    if (view.job) await drawJob();
+    await drawSweeps(generation);
+    if (view.sweep) await drawSweep(generation);
+    if (view.job) await drawJob(generation);
     status.textContent = `updated ${new Date().toLocaleTimeString()}`;
     status.classList.remove("error");
   } catch (error) {
-    status.textContent = `not updated: ${error.message}`;
-    status.classList.add("error");
+    if (!(error instanceof Superseded)) {
+      status.textContent = `not updated: ${error.message}`;
+      status.classList.add("error");
+    }
   } finally {
     refreshing = false;
+    if (refreshAgain) {
+      refreshAgain = false;
+      refresh();
+    }
   }
 }
 
-document.getElementById("previous-page").addEventListener("click", () => { view.page -= 1; refresh(); });
+document.getElementById("previous-page").addEventListener("click", () => {
+  view.page = Math.max(0, view.page - 1);
+  refresh();
+});
 document.getElementById("next-page").addEventListener("click", () => { view.page += 1; refresh(); });
 const fromHash = new URLSearchParams(location.hash.slice(1));
 select(fromHash.get("sweep"), fromHash.get("job"));

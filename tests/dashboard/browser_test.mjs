@@ -85,7 +85,7 @@ try {
   check(response.status() === 401 && await page.locator("input[name=token]").count() === 1,
     "without a token the page is the login form, answered 401");
   await page.fill("input[name=token]", "not-a-token-of-this-server");
-  await page.click("#login");
+  await Promise.all([page.waitForURL(origin + "/login"), page.click("#login")]);
   check(await page.locator("#message").innerText() !== "" && await page.locator("input[name=token]").count() === 1,
     "a wrong token is refused with a message");
   await page.fill("input[name=token]", clientToken);
@@ -105,7 +105,9 @@ try {
   await page.goto(`${origin}/?poll=0.3#sweep=${sweep}`);
   await page.evaluate(() => { window.notReloaded = true; });
   await until("the sweep in the list", () => page.locator(`#sweeps tr[data-sweep="${sweep}"]`).count(), 10000);
-  check(await page.locator("#sweep-title").innerText() === `Sweep ${sweep}: browser-test`, "the sweep is shown");
+  await until("the sweep's title", async () =>
+    (await page.locator("#sweep-title").innerText()) === `Sweep ${sweep}: browser-test`, 10000);
+  check(true, "the sweep is shown");
 
   // Progress advances on the page by itself.
   const succeeded = async () => {
@@ -153,14 +155,19 @@ try {
   check(fit.runs === 6 && /Beverloo per Bond number/.test(fitText),
     `the fit is shown: ${fit.runs} runs, the Beverloo table`);
   check(fitText.includes(String(Number(c.toPrecision(4)))), `the table shows the service's C = ${c.toPrecision(4)}`);
-  await until("the figures", () => page.locator('#figures figure[data-figure="rate-vs-outlet-width"] svg').count(), 10000);
-  check(await page.locator("#figures svg").count() >= 2, "the figures are drawn (M(t), rate against outlet width)");
+  const loaded = (name) => page.locator(`#figures figure[data-figure="${name}"] img`)
+    .evaluate((image) => image.complete && image.naturalWidth > 0).catch(() => false);
+  await until("the figures to load", async () =>
+    await loaded("rate-vs-outlet-width") && await loaded("discharge-curves"), 10000);
+  check(true, "the figures are drawn (M(t), rate against outlet width), as images of the server's SVG");
 
   const finishedRow = page.locator("#jobs tr[data-job]").first();
+  const finishedJob = await finishedRow.getAttribute("data-job");
   await finishedRow.click();
   await until("the finished job's curve", async () =>
-    ((await page.locator("#job-chart svg text").first().textContent().catch(() => "")) || "").includes("samples"), 10000);
-  const csv = await page.request.get(`${origin}/api/jobs/${await finishedRow.getAttribute("data-job")}/discharge.csv`);
+    ((await page.locator("#job-chart svg text").first().textContent().catch(() => "")) || "")
+      .startsWith(`M(t) of job ${finishedJob}, `), 10000);
+  const csv = await page.request.get(`${origin}/api/jobs/${finishedJob}/discharge.csv`);
   check(csv.status() === 200 && (await csv.text()).startsWith("time_s,discharged_mass_kg"), "a job's M(t) downloads as CSV");
 
   // From the page's own origin, a request without the cookie or token is refused.
@@ -173,8 +180,8 @@ try {
 
   check(pageErrors.length === 0, `no script errors on the page${pageErrors.length ? ": " + pageErrors.join("; ") : ""}`);
   if (screenshot) {
-    await page.goto(`${origin}/#sweep=${sweep}&job=${await finishedRow.getAttribute("data-job")}`);
-    await until("the figures", () => page.locator("#figures svg").count(), 10000);
+    await page.goto(`${origin}/#sweep=${sweep}&job=${finishedJob}`);
+    await until("the figures", () => loaded("rate-vs-outlet-width"), 10000);
     await page.waitForTimeout(500);
     await page.screenshot({ path: screenshot, fullPage: true });
     console.log(`wrote ${screenshot}`);

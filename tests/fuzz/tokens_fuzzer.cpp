@@ -4,7 +4,7 @@
 // The input's first line is taken as the value of an `authorization` header, the rest as the
 // file. Properties, beyond "no crash, leak or undefined behaviour": a table that loads holds at
 // least one token; every answer is OK, UNAUTHENTICATED or PERMISSION_DENIED; and a header of the
-// file's own first token is accepted for that token's role.
+// file's own first token is accepted for that token's role, and is token text (gRPC can send it).
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -14,6 +14,7 @@
 
 #include "fuzz_check.hpp"
 #include "tokens.hpp"
+#include "wire/rpc.hpp"
 
 namespace {
 
@@ -57,6 +58,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     words >> role >> token;
     if (role.empty() || role[0] == '#') continue;
     const server::Role expected = role == "client" ? server::Role::client : server::Role::worker;
+    FUZZ_CHECK(wire::is_token_text(token));
     FUZZ_CHECK(authorize(table, "Bearer " + token, expected).ok());
     break;
   }

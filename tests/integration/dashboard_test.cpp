@@ -93,6 +93,31 @@ TEST_F(DashboardFixture, EveryAnswerNeedsAClientTokenOrTheCookieOfALogin) {
   EXPECT_EQ(http().Get("/api/sweeps", with_cookie)->status, 200);
   EXPECT_EQ(http().Get("/api/sweeps", {{"Cookie", cookie + "0"}})->status, 401);
 
+  EXPECT_THAT(set_cookie, ::testing::Not(HasSubstr("Secure")));  // plain HTTP: it would be lost
+
+  // What gRPC cannot carry as metadata (it aborts the process on it) is no token: 401, and the
+  // server goes on. A token in the URL is not read, nor a login posted from another site.
+  for (const char* body :
+       {"token=%01abcdefghijklmnop", "token=caf%C3%A9-0123456789abc", "token=%", "token=%zz"}) {
+    auto odd = http().Post("/login", body, "application/x-www-form-urlencoded");
+    ASSERT_TRUE(odd) << body;
+    EXPECT_EQ(odd->status, 401) << body;
+  }
+  EXPECT_EQ(get("/api/sweeps", "tab\tinside-0123456789")->status, 401);
+  EXPECT_EQ(get("/api/sweeps", "caf\xc3\xa9-0123456789abc")->status, 401);
+  EXPECT_EQ(http()
+                .Post((std::string("/login?token=") + kClientToken).c_str(), "",
+                      "application/x-www-form-urlencoded")
+                ->status,
+            401);
+  EXPECT_EQ(http()
+                .Post("/login", {{"Origin", "http://elsewhere.example"}},
+                      std::string("token=") + kClientToken, "application/x-www-form-urlencoded")
+                ->status,
+            403);
+  EXPECT_TRUE(server_->running());
+  EXPECT_EQ(get("/api/sweeps")->status, 200);
+
   // A logout ends the session on the server, whatever the browser keeps.
   EXPECT_EQ(http().Post("/logout", with_cookie, "", "application/x-www-form-urlencoded")->status,
             303);
@@ -163,13 +188,11 @@ TEST_F(DashboardFixture, AnswersAreTheServicesAndTheFiguresAndFilesTheClientsOwn
     const std::string name = figure["name"];
     const std::string svg = slurp(dir_ / "plots" / (name + ".svg"));
     ASSERT_FALSE(svg.empty()) << name << ": hopper plot did not draw it";
-    EXPECT_EQ(figure["svg"], svg) << name;
-    auto single = get("/api/sweeps/" + id + "/figures/" + name + ".svg");
+    EXPECT_EQ(figure["svg"], "/api/sweeps/" + id + "/figures/" + name + ".svg");
+    auto single = get(figure["svg"]);
     EXPECT_EQ(single->body, svg) << name;
     EXPECT_EQ(single->get_header_value("Content-Type"), "image/svg+xml");
-    EXPECT_EQ(get("/api/sweeps/" + id + "/figures/" + name + ".csv")->body,
-              slurp(dir_ / "plots" / (name + ".csv")))
-        << name;
+    EXPECT_EQ(get(figure["csv"])->body, slurp(dir_ / "plots" / (name + ".csv"))) << name;
   }
   EXPECT_EQ(get("/api/sweeps/" + id + "/figures/no-such-figure.svg")->status, 404);
 

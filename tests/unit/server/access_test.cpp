@@ -125,6 +125,30 @@ TEST_F(AccessFiles, TwoAuthorizationHeadersAreRefusedWhicheverComesFirst) {
   }
 }
 
+// gRPC aborts a call whose metadata holds a byte outside printable ASCII: such a token is refused
+// where it is read, naming the file and line, never sent.
+TEST_F(AccessFiles, ATokenOutsidePrintableAsciiIsRefusedWhereItIsRead) {
+  const fs::path tokens = write(
+      "tokens", "client " + std::string(kClientToken) + "\nworker caf\xc3\xa9-token-0123456789\n",
+      kOwnerReadWrite);
+  EXPECT_NE(load_error(tokens).find("tokens:2: a token is printable ASCII"), std::string::npos)
+      << load_error(tokens);
+  const fs::path token_file =
+      write("client.token", "tok\x01en-0123456789abcdef\n", kOwnerReadWrite);
+  try {
+    wire::read_token_file(token_file);
+    ADD_FAILURE() << "a control byte in a token file was taken";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("printable ASCII"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(wire::is_token_text(kClientToken));
+  EXPECT_FALSE(wire::is_token_text(""));
+  EXPECT_FALSE(wire::is_token_text("caf\xc3\xa9"));
+  EXPECT_FALSE(wire::is_token_text("a\tb"));
+  EXPECT_FALSE(wire::is_token_text(std::string(wire::kMaxTokenLength + 1, 'a')));
+  EXPECT_TRUE(wire::is_token_text(std::string(wire::kMaxTokenLength, 'a')));
+}
+
 TEST(LoopbackAddress, OnlyNumericLoopbackAddressesAndLocalhostCount) {
   for (const char* loopback : {"127.0.0.1:50051", "127.5.6.7:1", "localhost:50051", "[::1]:50051",
                                "[::ffff:127.0.0.1]:50051"}) {
