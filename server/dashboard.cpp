@@ -18,6 +18,7 @@
 #include "analysis/sweep_fit.hpp"
 #include "hopper/v1/service.grpc.pb.h"
 #include "plot/sweep_figures.hpp"
+#include "text/markup.hpp"
 #include "wire/clock.hpp"
 #include "wire/curve_csv.hpp"
 #include "wire/fit_codec.hpp"
@@ -239,6 +240,30 @@ struct Dashboard::Impl {
     return reply;
   }
 
+  // Whether the service takes the token as a client's: the cheapest call it answers.
+  grpc::Status check_token(const std::string& token) {
+    v1::ListSweepsRequest probe;
+    probe.set_limit(1);
+    grpc::ClientContext context;
+    wire::prepare_call(context, token, kCallDeadline);
+    v1::ListSweepsResponse ignored;
+    return stub->ListSweeps(&context, probe, &ignored);
+  }
+
+  // The reply of one call as the answer, in JSON; with a `download` name, as a file of that name.
+  template <typename Request, typename Reply>
+  void answer_call(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Reply*),
+                   const std::string& token, const Request& request, httplib::Response& response,
+                   const std::string& download = "") {
+    if (auto reply = call(method, token, request, response)) {
+      if (download.empty()) {
+        response.set_content(wire::message_json(*reply), "application/json");
+      } else {
+        answer_attachment(response, wire::message_json(*reply), "application/json", download);
+      }
+    }
+  }
+
   // Registers an API route whose handler gets the caller's token; a request without one is 401.
   template <typename Handler>
   void api(const std::string& pattern, Handler handler) {
@@ -257,23 +282,7 @@ struct Dashboard::Impl {
   void answer_login_page(httplib::Response& response, int status, const std::string& message) {
     std::string page = kLoginPage;
     const std::string slot = "<!-- message -->";
-    std::string escaped;
-    for (const char c : message) {
-      switch (c) {
-        case '<':
-          escaped += "&lt;";
-          break;
-        case '>':
-          escaped += "&gt;";
-          break;
-        case '&':
-          escaped += "&amp;";
-          break;
-        default:
-          escaped += c;
-      }
-    }
-    page.replace(page.find(slot), slot.size(), escaped);
+    page.replace(page.find(slot), slot.size(), text::escape_markup(message));
     response.status = status;
     response.set_content(page, "text/html; charset=utf-8");
   }
@@ -359,12 +368,7 @@ void Dashboard::Impl::routes() {
             answer_login_page(response, 401, "");
             return;
           }
-          v1::ListSweepsRequest probe;
-          probe.set_limit(1);
-          grpc::ClientContext context;
-          wire::prepare_call(context, *token, kCallDeadline);
-          v1::ListSweepsResponse ignored;
-          const grpc::Status status = stub->ListSweeps(&context, probe, &ignored);
+          const grpc::Status status = check_token(*token);
           if (!status.ok()) {
             answer_login_page(response, http_status(status.error_code()), status.error_message());
             return;
@@ -391,12 +395,7 @@ void Dashboard::Impl::routes() {
                         "That is not a token: tokens are printable ASCII without spaces.");
       return;
     }
-    v1::ListSweepsRequest probe;
-    probe.set_limit(1);
-    grpc::ClientContext context;
-    wire::prepare_call(context, *token, kCallDeadline);
-    v1::ListSweepsResponse ignored;
-    const grpc::Status status = stub->ListSweeps(&context, probe, &ignored);
+    const grpc::Status status = check_token(*token);
     if (!status.ok()) {
       answer_login_page(response, http_status(status.error_code()),
                         status.error_code() == grpc::StatusCode::PERMISSION_DENIED
@@ -432,9 +431,7 @@ void Dashboard::Impl::routes() {
                                           httplib::Response& response) {
     v1::GetSweepRequest get;
     get.set_sweep_id(path_id(request));
-    if (auto reply = call(&Stub::GetSweep, token, get, response)) {
-      response.set_content(wire::message_json(*reply), "application/json");
-    }
+    answer_call(&Stub::GetSweep, token, get, response);
   });
   api(R"(/api/sweeps/(\d{1,18})/results)",
       [this](const std::string& token, const httplib::Request& request,
@@ -448,9 +445,7 @@ void Dashboard::Impl::routes() {
         get.set_offset(static_cast<int>(*offset));
         get.set_limit(static_cast<int>(*limit));
         get.set_omit_curves(true);
-        if (auto reply = call(&Stub::GetResults, token, get, response)) {
-          response.set_content(wire::message_json(*reply), "application/json");
-        }
+        answer_call(&Stub::GetResults, token, get, response);
       });
   for (const bool download : {false, true}) {
     api(download ? R"(/api/sweeps/(\d{1,18})/fit\.json)" : R"(/api/sweeps/(\d{1,18})/fit)",
@@ -474,14 +469,8 @@ void Dashboard::Impl::routes() {
             get.set_angle_threshold_fraction(fraction);
           }
           get.set_include_jammed(request.get_param_value("include_jammed") == "true");
-          if (auto reply = call(&Stub::GetFit, token, get, response)) {
-            if (download) {
-              answer_attachment(response, wire::message_json(*reply), "application/json",
-                                "sweep-" + std::to_string(get.sweep_id()) + "-fit.json");
-            } else {
-              response.set_content(wire::message_json(*reply), "application/json");
-            }
-          }
+          answer_call(&Stub::GetFit, token, get, response,
+                      download ? "sweep-" + std::to_string(get.sweep_id()) + "-fit.json" : "");
         });
   }
   figure_routes();
@@ -571,19 +560,15 @@ void Dashboard::Impl::job_routes() {
                                         httplib::Response& response) {
     v1::GetJobRequest get;
     get.set_job_id(path_id(request));
-    if (auto reply = call(&Stub::GetJob, token, get, response)) {
-      response.set_content(wire::message_json(*reply), "application/json");
-    }
+    answer_call(&Stub::GetJob, token, get, response);
   });
   api(R"(/api/jobs/(\d{1,18})/job\.json)",
       [this](const std::string& token, const httplib::Request& request,
              httplib::Response& response) {
         v1::GetJobRequest get;
         get.set_job_id(path_id(request));
-        if (auto reply = call(&Stub::GetJob, token, get, response)) {
-          answer_attachment(response, wire::message_json(*reply), "application/json",
-                            "job-" + std::to_string(get.job_id()) + ".json");
-        }
+        answer_call(&Stub::GetJob, token, get, response,
+                    "job-" + std::to_string(get.job_id()) + ".json");
       });
   api(R"(/api/jobs/(\d{1,18})/discharge\.csv)",
       [this](const std::string& token, const httplib::Request& request,
@@ -615,9 +600,7 @@ void Dashboard::Impl::job_routes() {
     get.set_job_id(path_id(request));
     get.set_after_cursor(*after);
     get.set_limit(static_cast<int>(*limit));
-    if (auto reply = call(&Stub::GetJobEvents, token, get, response)) {
-      response.set_content(wire::message_json(*reply), "application/json");
-    }
+    answer_call(&Stub::GetJobEvents, token, get, response);
   });
 }
 

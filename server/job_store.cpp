@@ -852,6 +852,23 @@ struct JobStore::Impl {
     return s;
   }
 
+  // The events of one sweep or one job (`column`: sweep_id or job_id, each indexed with the
+  // cursor) after the cursor, oldest first, at most `limit`.
+  std::vector<Event> events(const char* column, std::int64_t id, std::int64_t after_cursor,
+                            int limit) {
+    std::vector<Event> found;
+    sqlite::Statement& rows = db.prepare(std::string("SELECT cursor, payload FROM events WHERE ") +
+                                         column + " = ? AND cursor > ? ORDER BY cursor LIMIT ?");
+    rows.bind(id, after_cursor, limit);
+    while (rows.step()) {
+      Event event;
+      event.ParseFromString(rows.text(1));
+      event.set_cursor(rows.integer(0));
+      found.push_back(std::move(event));
+    }
+    return found;
+  }
+
   Job job(std::int64_t job_id) {
     sqlite::Statement& row =
         db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
@@ -1121,41 +1138,17 @@ std::vector<v1::ReplicatePoint> JobStore::replicate_points(std::int64_t sweep_id
 
 std::vector<Event> JobStore::events_after(std::int64_t sweep_id, std::int64_t after_cursor,
                                           int limit) {
-  auto& db = impl_->db;
   return impl_->transact([&]() -> std::vector<Event> {
     impl_->sweep(sweep_id);  // not_found
-    std::vector<Event> events;
-    sqlite::Statement& rows = db.prepare(
-        "SELECT cursor, payload FROM events WHERE sweep_id = ? AND cursor > ? ORDER BY cursor "
-        "LIMIT ?");
-    rows.bind(sweep_id, after_cursor, limit);
-    while (rows.step()) {
-      Event event;
-      event.ParseFromString(rows.text(1));
-      event.set_cursor(rows.integer(0));
-      events.push_back(std::move(event));
-    }
-    return events;
+    return impl_->events("sweep_id", sweep_id, after_cursor, limit);
   });
 }
 
 std::vector<Event> JobStore::job_events_after(std::int64_t job_id, std::int64_t after_cursor,
                                               int limit) {
-  auto& db = impl_->db;
   return impl_->transact([&]() -> std::vector<Event> {
     impl_->job(job_id);  // not_found
-    std::vector<Event> events;
-    sqlite::Statement& rows = db.prepare(
-        "SELECT cursor, payload FROM events WHERE job_id = ? AND cursor > ? ORDER BY cursor "
-        "LIMIT ?");
-    rows.bind(job_id, after_cursor, limit);
-    while (rows.step()) {
-      Event event;
-      event.ParseFromString(rows.text(1));
-      event.set_cursor(rows.integer(0));
-      events.push_back(std::move(event));
-    }
-    return events;
+    return impl_->events("job_id", job_id, after_cursor, limit);
   });
 }
 

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <system_error>
 
+#include "text/markup.hpp"
 #include "text/number_text.hpp"
 
 namespace hopper::plot {
@@ -43,33 +44,7 @@ constexpr std::array<const char*, 10> kColours = {"#1f77b4", "#ff7f0e", "#2ca02c
                                                   "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
                                                   "#bcbd22", "#17becf"};
 
-std::string escape_xml(std::string_view text) {
-  std::string escaped;
-  escaped.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        escaped += "&amp;";
-        break;
-      case '<':
-        escaped += "&lt;";
-        break;
-      case '>':
-        escaped += "&gt;";
-        break;
-      case '"':
-        escaped += "&quot;";
-        break;
-      case '\'':
-        escaped += "&apos;";
-        break;
-      default:
-        // XML 1.0 forbids the other control characters outright, escaped or not.
-        escaped += (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n') ? ' ' : c;
-    }
-  }
-  return escaped;
-}
+using text::escape_markup;
 
 bool is_utf8_lead_byte(char c) {
   return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
@@ -360,7 +335,7 @@ class SvgWriter {
             "\" height=\"", px(kHeightPx), "\" viewBox=\"0 0 ", px(kWidthPx), " ", px(kHeightPx),
             "\" font-family=\"Helvetica, Arial, sans-serif\">\n"});
     if (!figure_.title.empty()) {
-      append(document_, {"<title>", escape_xml(figure_.title), "</title>\n"});
+      append(document_, {"<title>", escape_markup(figure_.title), "</title>\n"});
     }
     write_clip_path();
     document_ += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
@@ -612,7 +587,7 @@ class SvgWriter {
     const std::string x_labels_y = px(area_.bottom + kTickLengthPx + kTickFontPx + 2);
     for (std::size_t i = 0; i < x_.ticks.size(); ++i) {
       append(document_, {"<text x=\"", px(x_px(x_.ticks[i])), "\" y=\"", x_labels_y, "\">",
-                         escape_xml(x_.labels[i]), "</text>"});
+                         escape_markup(x_.labels[i]), "</text>"});
     }
     append(document_, {"</g>\n<g class=\"y-tick-labels\" font-size=\"", px(kTickFontPx),
                        "\" text-anchor=\"end\" fill=\"#333333\">"});
@@ -621,7 +596,7 @@ class SvgWriter {
       // About a third of the font size down centres the digits on the tick.
       append(document_,
              {"<text x=\"", y_labels_x, "\" y=\"", px(y_px(y_.ticks[i]) + 0.35 * kTickFontPx),
-              "\">", escape_xml(y_.labels[i]), "</text>"});
+              "\">", escape_markup(y_.labels[i]), "</text>"});
     }
     document_ += "</g>\n";
   }
@@ -743,7 +718,7 @@ class SvgWriter {
       append(document_, {"<text class=\"point-label\" stroke=\"none\" x=\"", px(label->x),
                          "\" y=\"", px(label->baseline), "\" font-size=\"", px(kTickFontPx),
                          "\" text-anchor=\"", label->right_of_point ? "start" : "end", "\">",
-                         escape_xml(series.point_labels[i]), "</text>\n"});
+                         escape_markup(series.point_labels[i]), "</text>\n"});
     }
   }
 
@@ -759,7 +734,7 @@ class SvgWriter {
         append(document_, {"<text x=\"", px(label->text_x), "\" y=\"", px(label->text_top + 11),
                            "\" font-size=\"", px(kTickFontPx), "\" text-anchor=\"",
                            label->right_of_line ? "start" : "end", "\" fill=\"#333333\">",
-                           escape_xml(marker.label), "</text>"});
+                           escape_markup(marker.label), "</text>"});
       }
       document_ += "</g>\n";
     }
@@ -796,7 +771,7 @@ class SvgWriter {
       }
       append(document_,
              {"<text x=\"", px(label_left), "\" y=\"", px(row_y(row) + 0.35 * kLegendFontPx), "\">",
-              escape_xml(truncated(series.label, legend_characters_)), "</text>\n"});
+              escape_markup(truncated(series.label, legend_characters_)), "</text>\n"});
     }
     if (legend_rows_ < legend_.size()) {
       append(document_, {"<text x=\"", px(label_left), "\" y=\"",
@@ -829,18 +804,18 @@ class SvgWriter {
       append(document_,
              {"<text class=\"title\" x=\"", px(title_centre_x()), "\" y=\"24\" font-size=\"",
               px(title_font_px()), "\" font-weight=\"bold\" text-anchor=\"middle\" ",
-              "fill=\"#222222\">", escape_xml(figure_.title), "</text>\n"});
+              "fill=\"#222222\">", escape_markup(figure_.title), "</text>\n"});
     }
     if (!figure_.x_label.empty()) {
       append(document_, {"<text class=\"x-label\" x=\"", centre_x, "\" y=\"", px(kHeightPx - 14),
                          "\" font-size=\"", px(kLabelFontPx), "\" text-anchor=\"middle\" ",
-                         "fill=\"#222222\">", escape_xml(figure_.x_label), "</text>\n"});
+                         "fill=\"#222222\">", escape_markup(figure_.x_label), "</text>\n"});
     }
     if (!figure_.y_label.empty()) {
       append(document_, {"<text class=\"y-label\" transform=\"translate(18 ",
                          px(0.5 * (area_.top + area_.bottom)), ") rotate(-90)\" font-size=\"",
                          px(kLabelFontPx), "\" text-anchor=\"middle\" fill=\"#222222\">",
-                         escape_xml(figure_.y_label), "</text>\n"});
+                         escape_markup(figure_.y_label), "</text>\n"});
     }
   }
 

@@ -75,7 +75,7 @@ TEST_F(DashboardFixture, EveryAnswerNeedsAClientTokenOrTheCookieOfALogin) {
   auto as_worker = http().Post("/login", std::string("token=") + kWorkerToken,
                                "application/x-www-form-urlencoded");
   EXPECT_EQ(as_worker->status, 403);
-  EXPECT_THAT(as_worker->body, HasSubstr("worker's token"));
+  EXPECT_THAT(as_worker->body, HasSubstr("worker&apos;s token"));
   auto login = http().Post("/login", std::string("token=") + kClientToken,
                            "application/x-www-form-urlencoded");
   ASSERT_TRUE(login);
