@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <thread>
@@ -74,30 +75,10 @@ int http_status(grpc::StatusCode code) {
   }
 }
 
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char escaped[8];
-          std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
-          out += escaped;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + '"';
+// JSON text of our own answers (errors, the figure list); a message with bytes that are not UTF-8
+// (a name as a client gave it) gets U+FFFD for them rather than failing the answer.
+std::string json_text(const nlohmann::json& value) {
+  return value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 // A field of an application/x-www-form-urlencoded body, percent-decoded; nullopt when absent or
@@ -134,7 +115,7 @@ std::optional<std::string> form_field(const std::string& body, std::string_view 
 void answer_error(httplib::Response& response, int status, const std::string& message) {
   response.status = status;
   if (status == 401) response.set_header("WWW-Authenticate", "Bearer realm=\"hopper\"");
-  response.set_content("{\"error\": " + json_string(message) + "}\n", "application/json");
+  response.set_content(json_text({{"error", message}}), "application/json");
 }
 
 // A whole-number query parameter in [low, high], or `fallback` when absent; nullopt after
@@ -222,17 +203,24 @@ struct Dashboard::Impl {
     return found->second.token;
   }
 
-  // One call of the client service with the token; on a refusal answers with its HTTP status
+  // One call of the client service with the token and the dashboard's deadline.
+  template <typename Request, typename Reply>
+  grpc::Status invoke(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Reply*),
+                      const std::string& token, const Request& request, Reply& reply) {
+    grpc::ClientContext context;
+    wire::prepare_call(context, token, kCallDeadline);
+    return (stub.get()->*method)(&context, request, &reply);
+  }
+
+  // The same; on a refusal answers with its HTTP status
   // and message and returns nullopt.
   template <typename Request, typename Reply>
   std::optional<Reply> call(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
                                                          Reply*),
                             const std::string& token, const Request& request,
                             httplib::Response& response) {
-    grpc::ClientContext context;
-    wire::prepare_call(context, token, kCallDeadline);
     Reply reply;
-    const grpc::Status status = (stub.get()->*method)(&context, request, &reply);
+    const grpc::Status status = invoke(method, token, request, reply);
     if (!status.ok()) {
       answer_error(response, http_status(status.error_code()), status.error_message());
       return std::nullopt;
@@ -244,10 +232,8 @@ struct Dashboard::Impl {
   grpc::Status check_token(const std::string& token) {
     v1::ListSweepsRequest probe;
     probe.set_limit(1);
-    grpc::ClientContext context;
-    wire::prepare_call(context, token, kCallDeadline);
     v1::ListSweepsResponse ignored;
-    return stub->ListSweeps(&context, probe, &ignored);
+    return invoke(&Stub::ListSweeps, token, probe, ignored);
   }
 
   // The reply of one call as the answer, in JSON; with a `download` name, as a file of that name.
@@ -303,11 +289,10 @@ struct Dashboard::Impl {
 
   // A form's POST from another site's page: refused (the cookie is SameSite=Strict already; this
   // also stops a login forged from elsewhere). Browsers send Origin with every POST.
-  static bool from_another_origin(const httplib::Request& request) {
+  bool from_another_origin(const httplib::Request& request) const {
     if (!request.has_header("Origin")) return false;
-    const std::string origin = request.get_header_value("Origin");
-    const std::string host = request.get_header_value("Host");
-    return origin != "http://" + host && origin != "https://" + host;
+    return request.get_header_value("Origin") !=
+           (secure() ? "https://" : "http://") + request.get_header_value("Host");
   }
 
   std::string cookie(const std::string& value, double max_age_s) const {
@@ -486,15 +471,14 @@ void Dashboard::Impl::figure_routes() {
         const auto drawn = figures_of(token, path_id(request), response);
         if (!drawn) return;
         const std::string base = "/api/sweeps/" + request.matches[1].str() + "/figures/";
-        std::string json = "{\"figures\": [";
-        for (std::size_t i = 0; i < (*drawn)->size(); ++i) {
-          const RenderedFigure& figure = (**drawn)[i];
-          json += (i ? ", " : "") + std::string("{\"name\": ") + json_string(figure.name) +
-                  ", \"title\": " + json_string(figure.title) +
-                  ", \"svg\": " + json_string(base + figure.name + ".svg") +
-                  ", \"csv\": " + json_string(base + figure.name + ".csv") + "}";
+        nlohmann::json figures = nlohmann::json::array();
+        for (const RenderedFigure& figure : **drawn) {
+          figures.push_back({{"name", figure.name},
+                             {"title", figure.title},
+                             {"svg", base + figure.name + ".svg"},
+                             {"csv", base + figure.name + ".csv"}});
         }
-        response.set_content(json + "]}\n", "application/json");
+        response.set_content(json_text({{"figures", figures}}), "application/json");
       });
   api(R"(/api/sweeps/(\d{1,18})/figures/([a-z-]+)\.(svg|csv))",
       [this](const std::string& token, const httplib::Request& request,

@@ -105,9 +105,9 @@ try {
   await page.goto(`${origin}/?poll=0.3#sweep=${sweep}`);
   await page.evaluate(() => { window.notReloaded = true; });
   await until("the sweep in the list", () => page.locator(`#sweeps tr[data-sweep="${sweep}"]`).count(), 10000);
-  await until("the sweep's title", async () =>
-    (await page.locator("#sweep-title").innerText()) === `Sweep ${sweep}: browser-test`, 10000);
-  check(true, "the sweep is shown");
+  check(await until("the sweep's title", async () =>
+    (await page.locator("#sweep-title").innerText()) === `Sweep ${sweep}: browser-test`, 10000),
+  "the sweep is shown");
 
   // Progress advances on the page by itself.
   const succeeded = async () => {
@@ -157,9 +157,9 @@ try {
   check(fitText.includes(String(Number(c.toPrecision(4)))), `the table shows the service's C = ${c.toPrecision(4)}`);
   const loaded = (name) => page.locator(`#figures figure[data-figure="${name}"] img`)
     .evaluate((image) => image.complete && image.naturalWidth > 0).catch(() => false);
-  await until("the figures to load", async () =>
-    await loaded("rate-vs-outlet-width") && await loaded("discharge-curves"), 10000);
-  check(true, "the figures are drawn (M(t), rate against outlet width), as images of the server's SVG");
+  check(await until("the figures to load", async () =>
+    await loaded("rate-vs-outlet-width") && await loaded("discharge-curves"), 10000),
+  "the figures are drawn (M(t), rate against outlet width), as images of the server's SVG");
 
   const finishedRow = page.locator("#jobs tr[data-job]").first();
   const finishedJob = await finishedRow.getAttribute("data-job");
