@@ -30,10 +30,15 @@ target_include_directories(hopper_proto_generated SYSTEM PUBLIC ${generated_dir}
 target_compile_options(hopper_proto_generated PRIVATE -w)
 target_link_libraries(hopper_proto_generated PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
-add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp wire/rpc.cpp
+# The wire's pieces that know nothing of the solver or the fits (RPC helpers, job states, health),
+# for the job store; hopper_proto adds the codecs of scenes, sweeps and fits.
+add_library(hopper_wire_core wire/rpc.cpp wire/health.cpp)
+target_include_directories(hopper_wire_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hopper_wire_core PUBLIC hopper_proto_generated PRIVATE OpenSSL::Crypto)
+
+add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp
   wire/steady_rate.cpp
   wire/fit_codec.cpp
-  wire/health.cpp
   wire/curve_csv.cpp)
 target_include_directories(hopper_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hopper_proto PUBLIC hopper_proto_generated hopper_dem hopper_analysis PRIVATE OpenSSL::Crypto hopper_text)
+target_link_libraries(hopper_proto PUBLIC hopper_wire_core hopper_dem hopper_analysis PRIVATE hopper_text)

@@ -16,13 +16,9 @@
 #include <tuple>
 #include <type_traits>
 
-#include "analysis/replicates.hpp"
 #include "sqlite.hpp"
 #include "text/number_text.hpp"
 #include "wire/rpc.hpp"
-#include "wire/scene_codec.hpp"
-#include "wire/scene_hash.hpp"
-#include "wire/steady_rate.hpp"
 
 namespace server {
 namespace {
@@ -434,23 +430,22 @@ struct JobStore::Impl {
     v1::Scene scene;
     scene.ParseFromString(job.text(0));
     job.reset();
-    // Validated when it was submitted; parsing again fills in the window's defaults.
-    const dem::SceneParseResult parsed = wire::parse_wire_scene(scene);
-    if (!parsed.scene) {
-      throw StoreError(StoreError::Code::internal,
-                       "the stored scene of job " + std::to_string(job_id) + " no longer parses");
-    }
     sqlite::Statement& source =
         db.prepare("SELECT summary, discharge_events FROM results WHERE job_id = ?");
     source.bind(source_job_id);
     source.step();
-    v1::RunSummary summary;
+    v1::RunSummary source_summary;
     v1::DischargeEvents events;
-    summary.ParseFromString(source.text(0));
+    source_summary.ParseFromString(source.text(0));
     events.ParseFromString(source.text(1));
     source.reset();
-    wire::read_steady_rate(events, parsed.scene->discharge.steady_window_start,
-                           parsed.scene->discharge.steady_window_end, summary);
+    v1::RunSummary summary;
+    try {
+      summary = options.rules->read_over_window(scene, std::move(source_summary), events);
+    } catch (const std::runtime_error& e) {
+      throw StoreError(StoreError::Code::internal,
+                       "job " + std::to_string(job_id) + ": " + e.what());
+    }
     db.prepare(
           "INSERT INTO results(job_id, source_job_id, scene_hash, run_hash, solver_version, "
           "worker_host, attempt, started_at, finished_at, summary) SELECT ?, source_job_id, "
@@ -626,24 +621,15 @@ struct JobStore::Impl {
     seeds.reset();
     if (open) return;
 
-    const v1::Replicates asked = wire::effective_replicates(spec.replicates());
-    const analysis::ReplicateReview review = analysis::review_replicates(
-        rates, ended, {asked.until_relative_ci95(), asked.min_seeds(), asked.max_seeds()});
-    v1::ReplicatesOutcome outcome = v1::PENDING;
-    if (stopped) {
-      outcome = v1::STOPPED;
-    } else if (review.outcome == analysis::ReplicateOutcome::reached) {
-      outcome = v1::REACHED;
-    } else if (review.outcome == analysis::ReplicateOutcome::no_rate) {
-      outcome = v1::NO_RATE;
-    } else if (review.outcome == analysis::ReplicateOutcome::max_reached || held.empty()) {
-      outcome = v1::MAX_REACHED;
-    }
+    const v1::Replicates& asked = spec.replicates();
+    const ReplicatesReview review = options.rules->review_replicates(rates, ended, asked);
+    v1::ReplicatesOutcome outcome = stopped ? v1::STOPPED : review.outcome;
+    if (outcome == v1::PENDING && held.empty()) outcome = v1::MAX_REACHED;
     db.prepare(
           "UPDATE replicate_points SET outcome = ?, seeds_ended = ?, rates = ?, mean_rate_kg_s = "
           "?, relative_ci95 = ? WHERE sweep_id = ? AND point = ?")
         .bind(wire::replicates_outcome_name(outcome), ended, static_cast<int>(rates.size()),
-              review.mean_kg_s, review.relative_half_width, at.sweep_id, at.point)
+              review.mean_rate_kg_s, review.relative_ci95, at.sweep_id, at.point)
         .run();
     if (stopped) return;
     const auto released =
@@ -943,7 +929,7 @@ const StoreOptions& JobStore::options() const {
 }
 
 SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::SweepSpec& spec,
-                                     const std::vector<wire::ExpandedJob>& jobs, bool force,
+                                     const std::vector<wire::NewJob>& jobs, bool force,
                                      double now) {
   auto& db = impl_->db;
   const std::string spec_bytes = deterministic_bytes(spec);
@@ -977,7 +963,7 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
     outcome.sweep_id = db.last_insert_rowid();
     outcome.jobs = static_cast<int>(jobs.size());
     std::vector<Impl::PointToJudge> first_seeds;  // by point
-    for (const wire::ExpandedJob& expanded : jobs) {
+    for (const wire::NewJob& expanded : jobs) {
       Job parameters;
       for (const auto& [key, value] : expanded.parameters) {
         auto* p = parameters.add_parameters();

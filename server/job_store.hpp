@@ -19,8 +19,9 @@
 #include <vector>
 
 #include "hopper/v1/service.pb.h"
+#include "result_rules.hpp"
 #include "wire/job_state.hpp"
-#include "wire/sweep_expansion.hpp"
+#include "wire/new_job.hpp"
 
 namespace server {
 
@@ -80,7 +81,8 @@ struct StoreOptions {
   double min_sample_interval_s = 1;  // of the worker's wall clock between stored samples of a job
   int max_samples_per_job = 2000;    // stored progress samples; the M(t) curve is kept whole
   int busy_timeout_ms = 5000;
-  std::string solver_version;  // results of other versions are not reused
+  std::string solver_version;                // results of other versions are not reused
+  std::shared_ptr<const ResultRules> rules;  // required: SolverResultRules in the server
   // Called after each committed transaction, once per transition it made (never for one that
   // rolled back).
   std::function<void(const TransitionRecord&)> on_transition;
@@ -126,7 +128,7 @@ class JobStore {
   // Stores a validated, expanded sweep. The same request id with the same spec returns the sweep
   // stored before; with another spec it is already_exists.
   SubmitOutcome submit_sweep(const std::string& request_id, const hopper::v1::SweepSpec& spec,
-                             const std::vector<wire::ExpandedJob>& jobs, bool force, double now);
+                             const std::vector<wire::NewJob>& jobs, bool force, double now);
 
   hopper::v1::Sweep get_sweep(std::int64_t sweep_id);  // not_found
   std::vector<hopper::v1::Sweep> list_sweeps(int limit);

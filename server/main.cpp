@@ -20,6 +20,7 @@
 #include "malformed_request.hpp"
 #include "port_holder.hpp"
 #include "service.hpp"
+#include "solver_result_rules.hpp"
 #include "store_health.hpp"
 #include "tokens.hpp"
 #include "wire/clock.hpp"
@@ -175,6 +176,7 @@ int main(int argc, char** argv) {
     options.min_sample_interval_s = flags.sample_interval_s;
     options.max_samples_per_job = flags.max_samples_per_job;
     options.solver_version = dem::solver_version();
+    options.rules = std::make_shared<server::SolverResultRules>();
     options.on_transition = [](const server::TransitionRecord& t) {
       spdlog::info("job {} (sweep {}): {} -> {}, worker '{}', attempt {}{}{}", t.job_id, t.sweep_id,
                    server::job_state_name(t.from), server::job_state_name(t.to), t.worker,

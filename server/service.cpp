@@ -290,7 +290,8 @@ class Services::Client final : public v1::HopperService::Service {
     }
     return guarded("SubmitSweep", [&] {
       const SubmitOutcome outcome = s_.store.submit_sweep(
-          request->request_id(), request->sweep(), expansion.jobs, request->force(), wire::now_s());
+          request->request_id(), request->sweep(), {expansion.jobs.begin(), expansion.jobs.end()},
+          request->force(), wire::now_s());
       response->set_sweep_id(outcome.sweep_id);
       response->set_jobs(outcome.jobs);
       response->set_from_cache(outcome.from_cache);

@@ -46,6 +46,9 @@ std::string message_json(const google::protobuf::Message& message);
 // ::ffff:127.x.x.x); a host name is never taken for one by its spelling.
 bool is_loopback_address(const std::string& address);
 
+// Lower-case hex SHA-256 of the bytes: 64 characters.
+std::string sha256_hex(std::string_view bytes);
+
 // 128 bits from the kernel's random source (getrandom(2)) as 32 hex characters: lease ids,
 // request ids.
 std::string random_id();

@@ -12,20 +12,12 @@
 
 #include "dem/scene.hpp"
 #include "hopper/v1/service.pb.h"
+#include "wire/new_job.hpp"
 
 namespace wire {
 
-struct ExpandedJob {
-  int index = 0;                                           // position in the expansion
-  std::vector<std::pair<std::string, double>> parameters;  // axis key -> value, in axis order
-  hopper::v1::Scene scene;                                 // the base with this job's values
-  dem::Scene resolved;
-  std::string scene_hash;
-  std::string run_hash;  // wire::run_hash: shared by the scenes that differ only in their window
-  // Replicates by precision (SweepSpec.replicates): the job's parameter point, from 0, and
-  // whether its seed (its first parameter) lies beyond min_seeds, so that it waits to be needed.
-  std::optional<int> replicate_point;
-  bool held = false;
+struct ExpandedJob : NewJob {
+  dem::Scene resolved;  // the scene the job's wire scene parses to
 };
 
 struct SweepLimits {

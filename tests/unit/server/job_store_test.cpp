@@ -24,6 +24,7 @@
 
 #include "hopper/v1/service.pb.h"
 #include "minimal_scene.hpp"
+#include "solver_result_rules.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/steady_rate.hpp"
 #include "wire/sweep_expansion.hpp"
@@ -68,11 +69,12 @@ v1::SweepSpec sweep_spec(int jobs, const std::string& name = "sweep") {
   return spec;
 }
 
-std::vector<wire::ExpandedJob> expand(const v1::SweepSpec& spec) {
+// The sweep's jobs as the service hands them to the store.
+std::vector<wire::NewJob> expand(const v1::SweepSpec& spec) {
   wire::SweepExpansion out = wire::expand_sweep(spec, {});
   for (const dem::FieldError& error : out.errors)
     ADD_FAILURE() << error.key << ": " << error.message;
-  return out.jobs;
+  return {out.jobs.begin(), out.jobs.end()};
 }
 
 v1::RunSummary summary(const std::string& status = "completed") {
@@ -182,6 +184,7 @@ class JobStoreTest : public ::testing::Test {
     options_.min_sample_interval_s = 1;
     options_.max_samples_per_job = 2000;
     options_.solver_version = "v1";
+    options_.rules = std::make_shared<server::SolverResultRules>();
   }
   void TearDown() override {
     store_.reset();
@@ -245,7 +248,7 @@ TEST(JobStoreStateMachine, TerminalStatesHaveNoOutgoingTransition) {
 
 TEST_F(JobStoreTest, SubmitStoresTheSweepAndItsJobsQueued) {
   const v1::SweepSpec spec = sweep_spec(3, "three outlets");
-  const std::vector<wire::ExpandedJob> expanded = expand(spec);
+  const std::vector<wire::NewJob> expanded = expand(spec);
   const server::SubmitOutcome outcome = store().submit_sweep("req-1", spec, expanded, false, kT0);
   EXPECT_GT(outcome.sweep_id, 0);
   EXPECT_EQ(outcome.jobs, 3);
@@ -338,7 +341,7 @@ TEST_F(JobStoreTest, ListSweepsIsNewestFirst) {
 // two jobs with the same index) rolls back the sweep and the first job.
 TEST_F(JobStoreTest, FailedSubmissionStoresNothing) {
   const v1::SweepSpec spec = sweep_spec(2);
-  std::vector<wire::ExpandedJob> jobs = expand(spec);
+  std::vector<wire::NewJob> jobs = expand(spec);
   ASSERT_THAT(jobs, SizeIs(2));
   jobs[1].index = jobs[0].index;
   EXPECT_THROW(store().submit_sweep("req-1", spec, jobs, false, kT0), std::runtime_error);
