@@ -207,20 +207,29 @@ analysis::SweepFit fit_runs(std::span<const analysis::SweepRun> runs, const FitC
       choices.include_jammed ? analysis::JammedRuns::included : analysis::JammedRuns::excluded);
 }
 
-int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options) {
+std::optional<v1::SweepFit> fetch_fit(const Connection& connection, std::int64_t sweep_id,
+                                      const FitChoices& choices, const char* command) {
   auto client = connect_client(connection);
-  if (!client) return 1;
+  if (!client) return std::nullopt;
   v1::GetFitRequest request;
   request.set_sweep_id(sweep_id);
-  request.set_form(options.choices.form);
-  request.set_angle_threshold_fraction(options.choices.angle_threshold);
-  request.set_include_jammed(options.choices.include_jammed);
+  request.set_form(choices.form);
+  request.set_angle_threshold_fraction(choices.angle_threshold);
+  request.set_include_jammed(choices.include_jammed);
   v1::SweepFit fit;
   const grpc::Status status = client->stub->GetFit(client->context().get(), request, &fit);
   if (!status.ok()) {
-    client->report_error(status, "fit");
-    return 1;
+    client->report_error(status, command);
+    return std::nullopt;
   }
+  return fit;
+}
+
+int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options) {
+  const std::optional<v1::SweepFit> answer =
+      fetch_fit(connection, sweep_id, options.choices, "fit");
+  if (!answer) return 1;
+  const v1::SweepFit& fit = *answer;
   if (options.json) {
     std::cout << message_json(fit);
   } else {

@@ -12,8 +12,8 @@
 
 namespace hopper {
 
-// The choices a fit depends on: hopper fit sends them to the server's GetFit, and the commands
-// that fit the runs themselves (plot, predict) take the same flags and fit with fit_runs.
+// The choices a fit depends on: hopper fit and hopper plot send them to the server's GetFit, and
+// hopper predict, which needs the fits' covariances, takes the same flags and fits with fit_runs.
 struct FitChoices {
   std::string form = "best";     // best (by AIC), linear, exponential or power_law
   double angle_threshold = 0.1;  // fraction above the high-angle plateau that marks theta_c
@@ -28,8 +28,7 @@ struct FitOptions {
 // Exit 3 when the sweep has no series that any fit applies to.
 inline constexpr int kExitNothingToFit = 3;
 
-// A sweep's results, and its succeeded runs with the scene quantities the fits need (for the
-// figures, which draw the fitted curves from the runs themselves).
+// A sweep's results, and its succeeded runs with the scene quantities the fits need.
 struct SweepResults {
   hopper::v1::GetResultsResponse response;
   std::vector<analysis::SweepRun> runs;
@@ -41,6 +40,11 @@ std::optional<SweepResults> fetch_sweep_results(const Connection& connection, st
 // The fit GetFit computes from the same runs for the same choices (the form is one of the four
 // names, as the command line checks).
 analysis::SweepFit fit_runs(std::span<const analysis::SweepRun> runs, const FitChoices& choices);
+
+// The server's fit of the sweep for these choices (GetFit); prints why on stderr, naming
+// `command`, and returns nothing when it cannot be fetched.
+std::optional<hopper::v1::SweepFit> fetch_fit(const Connection& connection, std::int64_t sweep_id,
+                                              const FitChoices& choices, const char* command);
 
 int fit_command(const Connection& connection, std::int64_t sweep_id, const FitOptions& options);
 

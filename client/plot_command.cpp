@@ -2,7 +2,6 @@
 
 #include <iostream>
 
-#include "analysis/sweep_fit.hpp"
 #include "fit_command.hpp"
 #include "plot/svg_plot.hpp"
 #include "plot/sweep_figures.hpp"
@@ -11,13 +10,14 @@ namespace hopper {
 
 int plot_command(const Connection& connection, std::int64_t sweep_id, const std::string& out_dir,
                  const FitChoices& choices) {
-  const auto results = fetch_sweep_results(connection, sweep_id, "plot");
+  const auto results = fetch_results(connection, sweep_id, "plot");
   if (!results) return 1;
-  const analysis::SweepFit fit = fit_runs(results->runs, choices);
+  const auto fit = fetch_fit(connection, sweep_id, choices, "plot");
+  if (!fit) return 1;
 
   int written = 0;
   bool say_png_note = true;
-  for (const auto& [name, figure] : plot::sweep_figures(results->response, fit)) {
+  for (const auto& [name, figure] : plot::sweep_figures(*results, *fit)) {
     if (!write_figure_files(figure, std::filesystem::path(out_dir) / (name + ".svg"), std::cout,
                             say_png_note))
       return 1;

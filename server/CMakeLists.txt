@@ -28,5 +28,5 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 add_library(hopper_dashboard dashboard.cpp ${dashboard_assets_cpp})
 target_include_directories(hopper_dashboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopper_dashboard PUBLIC hopper_proto gRPC::grpc++ PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json hopper_plot hopper_text
-  hopper_analysis spdlog::spdlog)
+  spdlog::spdlog)
 target_link_libraries(hopper-server PRIVATE hopper_dashboard)

@@ -16,13 +16,11 @@
 #include <stdexcept>
 #include <thread>
 
-#include "analysis/sweep_fit.hpp"
 #include "hopper/v1/service.grpc.pb.h"
 #include "plot/sweep_figures.hpp"
 #include "text/markup.hpp"
 #include "wire/clock.hpp"
 #include "wire/curve_csv.hpp"
-#include "wire/fit_codec.hpp"
 #include "wire/job_state.hpp"
 #include "wire/rpc.hpp"
 
@@ -522,14 +520,12 @@ Dashboard::Impl::figures_of(const std::string& token, std::int64_t sweep_id,
   get_results.set_sweep_id(sweep_id);
   const auto results = call(&Stub::GetResults, token, get_results, response);
   if (!results) return std::nullopt;
-  const wire::SweepRuns runs = wire::sweep_runs(*results);
-  if (!runs.error.empty()) {
-    answer_error(response, 500, runs.error);
-    return std::nullopt;
-  }
+  v1::GetFitRequest get_fit;  // the page's fit: the service's default choices
+  get_fit.set_sweep_id(sweep_id);
+  const auto fit = call(&Stub::GetFit, token, get_fit, response);
+  if (!fit) return std::nullopt;
   auto rendered = std::make_shared<std::vector<RenderedFigure>>();
-  for (const auto& [name, figure] :
-       hopper::plot::sweep_figures(*results, analysis::fit_sweep(runs.runs))) {
+  for (const auto& [name, figure] : hopper::plot::sweep_figures(*results, *fit)) {
     rendered->push_back(
         {name, figure.title, hopper::plot::render_svg(figure), hopper::plot::render_csv(figure)});
   }

@@ -5,7 +5,8 @@
 #include <map>
 #include <set>
 
-#include "analysis/sweep_fit.hpp"
+#include "analysis/beverloo.hpp"
+#include "analysis/modified_beverloo.hpp"
 #include "text/number_text.hpp"
 #include "wire/sweep_expansion.hpp"
 
@@ -23,7 +24,7 @@ class LiquidLabels {
   template <typename SeriesList>
   explicit LiquidLabels(const SeriesList& list) {
     for (const auto& series : list) {
-      if (series.bond_number != 0) contents_.insert(series.liquid_content);
+      if (series.bond_number() != 0) contents_.insert(series.liquid_content());
     }
   }
   std::string of(double bond, double content) const {
@@ -96,40 +97,44 @@ Figure discharge_curves(const v1::GetResultsResponse& response) {
   return figure;
 }
 
-Figure rate_vs_outlet(const analysis::SweepFit& fit) {
+Figure rate_vs_outlet(const v1::SweepFit& fit) {
   Figure figure;
-  const LiquidLabels labels(fit.outlet_series);
+  const LiquidLabels labels(fit.beverloo());
   figure.title =
       "Discharge rate vs outlet width, Beverloo fit per Bond number" + labels.title_suffix();
   figure.x_label = "outlet width W_o (m)";
   figure.y_label = "discharge rate W (kg/s)";
   figure.y_from_zero = true;
-  for (const auto& series : fit.outlet_series) {
-    const std::string name = labels.of(series.bond_number, series.liquid_content);
+  for (const auto& series : fit.beverloo()) {
+    const std::string name = labels.of(series.bond_number(), series.liquid_content());
     Series data;
     data.label = name + " (runs)";
     data.style = Series::Style::markers;
-    for (const auto& p : series.points) {
-      data.x.push_back(p.outlet_width_m);
-      data.y.push_back(p.rate_kg_s);
-      data.y_error.push_back(p.rate_standard_error_kg_s.value_or(0));
+    for (const auto& p : series.points()) {
+      data.x.push_back(p.outlet_width_m());
+      data.y.push_back(p.rate_kg_s());
+      data.y_error.push_back(p.rate_standard_error_kg_s());  // 0 when unset
     }
     figure.series.push_back(std::move(data));
-    if (const auto& f = series.beverloo.fit) {
-      const double c = f->discharge_coefficient.value, k = f->empty_annulus_coefficient.value;
-      const double low = std::max(k * series.setup.particle_diameter_m,
-                                  0.9 * series.points.front().outlet_width_m);
-      figure.series.push_back(curve(
-          name + " fit: C = " + text::significant(c, 3) + ", k = " + text::significant(k, 3), low,
-          1.05 * series.points.back().outlet_width_m,
-          [&](double w) { return analysis::beverloo_slot_rate_kg_s(c, k, w, series.setup); }));
+    if (series.has_beverloo()) {
+      const double c = series.beverloo().discharge_coefficient().value(),
+                   k = series.beverloo().empty_annulus_coefficient().value();
+      const analysis::SlotBeverlooSetup setup{series.bulk_density_kg_m3(), series.gravity_m_s2(),
+                                              series.slot_thickness_m(),
+                                              series.particle_diameter_m()};
+      const double low =
+          std::max(k * setup.particle_diameter_m, 0.9 * series.points(0).outlet_width_m());
+      figure.series.push_back(
+          curve(name + " fit: C = " + text::significant(c, 3) + ", k = " + text::significant(k, 3),
+                low, 1.05 * series.points(series.points_size() - 1).outlet_width_m(),
+                [&](double w) { return analysis::beverloo_slot_rate_kg_s(c, k, w, setup); }));
       figure.series.back().colour_of_previous = true;
     }
   }
   return figure;
 }
 
-std::optional<Figure> coefficient_vs_bond(const analysis::SweepFit& fit) {
+std::optional<Figure> coefficient_vs_bond(const v1::SweepFit& fit) {
   Figure figure;
   figure.title = "Discharge coefficient C vs Bond number (k held at the dry value)";
   figure.x_label = "Bond number Bo";
@@ -137,68 +142,78 @@ std::optional<Figure> coefficient_vs_bond(const analysis::SweepFit& fit) {
   Series data;
   data.label = "C per Bond number";
   data.style = Series::Style::markers;
-  for (const auto& series : fit.outlet_series) {
-    if (!series.coefficient_at_dry_k || !series.coefficient_at_dry_k->fit) continue;
-    const auto& c = series.coefficient_at_dry_k->fit->discharge_coefficient;
-    data.x.push_back(series.bond_number);
-    data.y.push_back(c.value);
-    data.y_error.push_back(c.ci95_upper - c.value);
+  for (const auto& series : fit.beverloo()) {
+    if (!series.has_coefficient_at_dry_k()) continue;
+    const auto& c = series.coefficient_at_dry_k();
+    data.x.push_back(series.bond_number());
+    data.y.push_back(c.value());
+    data.y_error.push_back(c.ci95_upper() - c.value());
   }
   if (data.x.size() < 2) return std::nullopt;
   const double high = data.x.back();
   figure.series.push_back(std::move(data));
-  if (fit.coefficient_vs_bond && fit.coefficient_vs_bond->selected) {
-    const auto& candidate = fit.coefficient_vs_bond->candidates[*fit.coefficient_vs_bond->selected];
-    const auto& f = *candidate.fit;
-    figure.series.push_back(
-        curve(std::string(analysis::to_string(candidate.form)) + " fit", 0, high, [&](double bond) {
-          return analysis::coefficient_at_bond(candidate.form, f.dry_coefficient.value,
-                                               f.bond_parameter.value, bond);
-        }));
+  const v1::CoefficientVsBond& fitted = fit.coefficient_vs_bond();
+  const v1::CoefficientBondCandidate* candidate =
+      fitted.has_selected() && fitted.selected() >= 0 &&
+              fitted.selected() < fitted.candidates_size()
+          ? &fitted.candidates(fitted.selected())
+          : nullptr;
+  // A form this build does not know (a newer server's) is shown by its points only.
+  const auto form =
+      candidate ? analysis::parse_coefficient_bond_form(candidate->form()) : std::nullopt;
+  if (form) {
+    figure.series.push_back(curve(candidate->form() + " fit", 0, high, [&](double bond) {
+      return analysis::coefficient_at_bond(*form, candidate->dry_coefficient().value(),
+                                           candidate->bond_parameter().value(), bond);
+    }));
     figure.series.back().colour_of_previous = true;
   }
   return figure;
 }
 
-std::optional<Figure> rate_vs_angle(const analysis::SweepFit& fit) {
-  if (fit.angle_series.empty()) return std::nullopt;
+std::optional<Figure> rate_vs_angle(const v1::SweepFit& fit) {
+  if (fit.critical_angle().empty()) return std::nullopt;
   Figure figure;
-  const LiquidLabels labels(fit.angle_series);
+  const LiquidLabels labels(fit.critical_angle());
   figure.title =
       "Discharge rate vs hopper half-angle, critical angle per Bond number" + labels.title_suffix();
   figure.x_label = "half-angle theta (degrees)";
   figure.y_label = "discharge rate W (kg/s)";
   figure.y_from_zero = true;
-  for (const auto& series : fit.angle_series) {
-    const auto& e = series.critical_angle.estimate;
-    if (!e) continue;
+  for (const auto& series : fit.critical_angle()) {
+    if (!series.has_critical_angle_deg()) continue;
     Series data;
-    const std::string name = labels.of(series.bond_number, series.liquid_content);
+    const std::string name = labels.of(series.bond_number(), series.liquid_content());
     data.label = name;
     data.style = Series::Style::line_and_markers;
-    for (const auto& a : e->angles) {
-      data.x.push_back(a.half_angle_deg);
-      data.y.push_back(a.mean_rate_kg_s);
+    for (const auto& a : series.angles()) {
+      data.x.push_back(a.half_angle_deg());
+      data.y.push_back(a.mean_rate_kg_s());
     }
     figure.series.push_back(std::move(data));
-    std::string label = "theta_c " + text::significant(e->critical_angle_deg, 3) + " (" + name;
-    if (series.critical_angle_per_seed_mean_deg && series.critical_angle_ci95_half_width_deg) {
-      label += "; seeds " + text::significant(*series.critical_angle_per_seed_mean_deg, 3) +
-               " +/- " + text::significant(*series.critical_angle_ci95_half_width_deg, 3);
+    std::string label =
+        "theta_c " + text::significant(series.critical_angle_deg(), 3) + " (" + name;
+    if (series.has_critical_angle_per_seed_mean_deg() &&
+        series.has_critical_angle_ci95_half_width_deg()) {
+      label += "; seeds " + text::significant(series.critical_angle_per_seed_mean_deg(), 3) +
+               " +/- " + text::significant(series.critical_angle_ci95_half_width_deg(), 3);
     }
     label += ")";
-    figure.markers.push_back({e->critical_angle_deg, std::move(label)});
-    if (const auto& line = series.broken_line.estimate) {
+    figure.markers.push_back({series.critical_angle_deg(), std::move(label)});
+    if (series.has_broken_line()) {
+      const v1::BrokenLine& line = series.broken_line();
       Series fitted;
       // The interval is in hopper fit's table: the legend has room for the breakpoint only.
-      fitted.label = "broken line (" + name + ") " + text::significant(line->critical_angle_deg, 3);
+      fitted.label =
+          "broken line (" + name + ") " + text::significant(line.critical_angle_deg(), 3);
       fitted.style = Series::Style::line;
       fitted.colour_of_previous = true;
-      const double smallest_deg = e->angles.front().half_angle_deg;
-      fitted.x = {smallest_deg, line->critical_angle_deg, e->angles.back().half_angle_deg};
-      fitted.y = {line->plateau_rate_kg_s +
-                      line->slope_kg_s_per_deg * (line->critical_angle_deg - smallest_deg),
-                  line->plateau_rate_kg_s, line->plateau_rate_kg_s};
+      const double smallest_deg = series.angles(0).half_angle_deg();
+      fitted.x = {smallest_deg, line.critical_angle_deg(),
+                  series.angles(series.angles_size() - 1).half_angle_deg()};
+      fitted.y = {line.plateau_rate_kg_s() +
+                      line.slope_kg_s_per_deg() * (line.critical_angle_deg() - smallest_deg),
+                  line.plateau_rate_kg_s(), line.plateau_rate_kg_s()};
       figure.series.push_back(std::move(fitted));
     }
   }
@@ -207,30 +222,32 @@ std::optional<Figure> rate_vs_angle(const analysis::SweepFit& fit) {
 }
 
 // x is log10(V/V_p): the study's contents span a factor of 50.
-std::optional<Figure> rate_vs_content(const analysis::SweepFit& fit) {
-  if (fit.content_series.empty()) return std::nullopt;
+std::optional<Figure> rate_vs_content(const v1::SweepFit& fit) {
+  if (fit.liquid_content().empty()) return std::nullopt;
   Figure figure;
   figure.title = "Discharge rate vs liquid content, with the fit W = a + b ln(V/Vp)";
   figure.x_label = "liquid content log10(V/Vp) (V/Vp: bridge over particle volume)";
   figure.y_label = "discharge rate W (kg/s; bars: standard error)";
-  for (const auto& series : fit.content_series) {
+  for (const auto& series : fit.liquid_content()) {
     // Legends hold about 30 characters: the outlet is in the title's sweep, the Bo here.
-    const std::string label = "Bo " + text::significant(series.bond_number, 4);
+    const std::string label = "Bo " + text::significant(series.bond_number(), 4);
     Series data;
     data.label = label + ": mean of seeds";
     data.style = Series::Style::markers;
-    for (const auto& p : series.points) {
-      data.x.push_back(std::log10(p.liquid_content));
-      data.y.push_back(p.rate_kg_s);
-      data.y_error.push_back(p.rate_standard_error_kg_s.value_or(0));
+    for (const auto& p : series.points()) {
+      data.x.push_back(std::log10(p.liquid_content()));
+      data.y.push_back(p.rate_kg_s());
+      data.y_error.push_back(p.rate_standard_error_kg_s());  // 0 when unset
     }
     figure.series.push_back(std::move(data));
-    if (const auto& slope = series.slope_kg_s_per_ln_content) {
+    if (series.has_slope_kg_s_per_ln_content()) {
+      const double slope = series.slope_kg_s_per_ln_content().value();
       figure.series.push_back(
-          curve(label + ": b = " + text::significant(slope->value, 4) + " kg/s",
-                std::log10(series.points.front().liquid_content),
-                std::log10(series.points.back().liquid_content), [&](double log_content) {
-                  return series.intercept_kg_s + slope->value * log_content * std::log(10.0);
+          curve(label + ": b = " + text::significant(slope, 4) + " kg/s",
+                std::log10(series.points(0).liquid_content()),
+                std::log10(series.points(series.points_size() - 1).liquid_content()),
+                [&](double log_content) {
+                  return series.intercept_kg_s() + slope * log_content * std::log(10.0);
                 }));
       figure.series.back().colour_of_previous = true;
     }
@@ -241,10 +258,10 @@ std::optional<Figure> rate_vs_content(const analysis::SweepFit& fit) {
 }  // namespace
 
 std::vector<NamedFigure> sweep_figures(const v1::GetResultsResponse& results,
-                                       const analysis::SweepFit& fit) {
+                                       const v1::SweepFit& fit) {
   std::vector<NamedFigure> figures;
   figures.push_back({"discharge-curves", discharge_curves(results)});
-  if (!fit.outlet_series.empty()) figures.push_back({"rate-vs-outlet-width", rate_vs_outlet(fit)});
+  if (!fit.beverloo().empty()) figures.push_back({"rate-vs-outlet-width", rate_vs_outlet(fit)});
   if (auto f = coefficient_vs_bond(fit)) figures.push_back({"coefficient-vs-bond", std::move(*f)});
   if (auto f = rate_vs_angle(fit)) figures.push_back({"rate-vs-half-angle", std::move(*f)});
   if (auto f = rate_vs_content(fit)) figures.push_back({"rate-vs-liquid-content", std::move(*f)});

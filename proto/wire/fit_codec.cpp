@@ -32,6 +32,9 @@ void set_outlet_series(const analysis::OutletSeriesFit& from, v1::OutletSeries* 
   to->set_liquid_content(from.liquid_content);
   to->set_half_angle_deg(from.half_angle_deg);
   to->set_bulk_density_kg_m3(from.setup.bulk_density_kg_m3);
+  to->set_gravity_m_s2(from.setup.gravity_m_s2);
+  to->set_slot_thickness_m(from.setup.slot_thickness_m);
+  to->set_particle_diameter_m(from.setup.particle_diameter_m);
   const auto& fit = from.beverloo.fit;
   for (std::size_t i = 0; i < from.points.size(); ++i) {
     v1::OutletPoint* point = to->add_points();
@@ -92,6 +95,12 @@ void set_angle_series(const analysis::AngleSeriesFit& from, v1::AngleSeries* to)
     to->set_plateau_rate_kg_s(e->plateau_rate_kg_s);
     to->set_threshold_rate_kg_s(e->threshold_rate_kg_s);
     to->set_plateau_angles(static_cast<std::int32_t>(e->plateau_angle_count));
+    for (const analysis::AngleMeanRate& a : e->angles) {
+      v1::AngleMeanRate* angle = to->add_angles();
+      angle->set_half_angle_deg(a.half_angle_deg);
+      angle->set_mean_rate_kg_s(a.mean_rate_kg_s);
+      angle->set_replicates(static_cast<std::int32_t>(a.replicates));
+    }
   } else {
     to->set_error(from.critical_angle.error);
   }

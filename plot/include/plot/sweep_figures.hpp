@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/sweep_fit.hpp"
+#include "hopper/v1/fit.pb.h"
 #include "hopper/v1/service.pb.h"
 #include "plot/svg_plot.hpp"
 
@@ -18,8 +18,9 @@ struct NamedFigure {
   Figure figure;
 };
 
-// The figures of `results` (their curves) and of `fit`, the fit of the same results.
+// The figures of `results` (their curves) and of `fit`, the service's fit of the same results
+// (GetFit's answer), so that a figure shows the numbers `hopper fit` prints.
 std::vector<NamedFigure> sweep_figures(const hopper::v1::GetResultsResponse& results,
-                                       const analysis::SweepFit& fit);
+                                       const hopper::v1::SweepFit& fit);
 
 }  // namespace hopper::plot
