@@ -141,6 +141,8 @@ try {
     seen.add(await succeeded());
     return (await page.locator("#sweep-counts").innerText()).includes("finished");
   }, 120000);
+  // The last count too: the page may have turned to "finished" after the count was read above.
+  seen.add(await succeeded());
   check(seen.size >= 3 && seen.has(6), `progress advanced on the page: succeeded counts seen ${[...seen].sort()}`);
   check(await page.evaluate(() => window.notReloaded === true), "without a reload");
 
