@@ -44,7 +44,6 @@ class Worker {
   struct Job;
   void slot_loop(int slot);
   void run_job(const hopper::v1::LeaseJobResponse& granted);
-  std::optional<std::string> fetch_checkpoint(const hopper::v1::Lease& lease, std::string& state);
   bool sleep_unless_stopping(double seconds);
 
   WorkerOptions options_;
