@@ -12,19 +12,15 @@
 #include <utility>
 #include <vector>
 
+#include "synthetic_runs.hpp"
+
 namespace {
 
 using ::testing::HasSubstr;
 
-constexpr double kD = 0.002, kT = 0.005, kG = 9.81, kRho = 1500;
+using synthetic::run;
 
-analysis::SweepRun run(double bond, double width, double angle, double rate) {
-  return {bond, width, angle, rate, kRho, kD, kT, kG};
-}
-
-double law_rate(double c, double k, double width) {
-  return c * kRho * std::sqrt(kG) * kT * std::pow(width - k * kD, 1.5);
-}
+constexpr auto* law_rate = &synthetic::beverloo_rate_kg_s;
 
 TEST(SweepFit, JammedRunsAreLeftOutUnlessIncludedAndCountedPerSeries) {
   const double c = 0.6, k = 1.4;

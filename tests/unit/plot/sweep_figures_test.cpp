@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "analysis/sweep_fit.hpp"
+#include "synthetic_runs.hpp"
 #include "wire/fit_codec.hpp"
 
 namespace {
@@ -24,15 +25,9 @@ using hopper::plot::Series;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
-constexpr double kD = 0.002, kT = 0.005, kG = 9.81, kRho = 1500;
+using synthetic::run;
 
-analysis::SweepRun run(double bond, double width, double angle, double rate) {
-  return {bond, width, angle, rate, kRho, kD, kT, kG};
-}
-
-double law_rate(double c, double k, double width) {
-  return c * kRho * std::sqrt(kG) * kT * std::pow(width - k * kD, 1.5);
-}
+constexpr auto* law_rate = &synthetic::beverloo_rate_kg_s;
 
 const Figure& figure_named(const std::vector<NamedFigure>& figures, const std::string& name) {
   const auto found = std::find_if(figures.begin(), figures.end(),
