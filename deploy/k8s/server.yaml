@@ -1,6 +1,6 @@
 # The hopper job server: one replica (the SQLite store is one file on one volume), its database on
 # a persistent volume, its tokens and TLS from Secrets, health from `hopper health` (gRPC's own
-# probe cannot verify TLS). deploy/README.md, "Kubernetes", lists the Secrets to create first.
+# probe cannot verify TLS), the web dashboard on 8443 (HTTPS, the same certificate and tokens). deploy/README.md, "Kubernetes", lists the Secrets to create first.
 apiVersion: v1
 kind: Service
 metadata:
@@ -12,6 +12,9 @@ spec:
     - name: grpc
       port: 50051
       targetPort: grpc
+    - name: dashboard  # the web dashboard (docs/dashboard.md), HTTPS with the gRPC port's certificate
+      port: 8443
+      targetPort: dashboard
 ---
 apiVersion: apps/v1
 kind: StatefulSet
@@ -44,8 +47,10 @@ spec:
             - --tokens=/etc/hopper/tokens/tokens
             - --tls-cert=/etc/hopper/tls/tls.crt
             - --tls-key=/etc/hopper/tls/tls.key
+            - --http=0.0.0.0:8443
           ports:
             - {name: grpc, containerPort: 50051}
+            - {name: dashboard, containerPort: 8443}
           volumeMounts:
             - {name: data, mountPath: /var/lib/hopper}
             - {name: tokens, mountPath: /etc/hopper/tokens, readOnly: true}
