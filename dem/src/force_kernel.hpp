@@ -313,7 +313,9 @@ class ContactForceKernel final : public ForceKernel {
         touching_pairs[touching] = pair;
         touching += in_contact;
         if constexpr (Friction::enabled || Law::has_history) {
-          const bool separated_now = was_touching[k] && !in_contact;
+          // One compare (it touched, now it does not): `was && !now` compiles to a branch on
+          // whether it touched before, which is as unpredictable as whether it touches now.
+          const bool separated_now = was_touching[k] > static_cast<std::uint8_t>(in_contact);
           was_touching[k] = in_contact;
           if (separated_now) {
             if constexpr (Friction::enabled) list.spring[k] = Vec3{};
@@ -322,8 +324,10 @@ class ContactForceKernel final : public ForceKernel {
         }
         if constexpr (Cohesion::enabled) {
           stretched_pairs[stretched] = pair;
-          stretched +=
-              !in_contact && Cohesion::may_hold_bridge(bridged[k] != 0, s.at_or_inside_contact());
+          // `&`, not `&&`: a short circuit would branch on whether the pair touches.
+          stretched += static_cast<std::size_t>(!in_contact) &
+                       static_cast<std::size_t>(
+                           Cohesion::may_hold_bridge(bridged[k] != 0, s.at_or_inside_contact()));
         }
       }
     }
