@@ -254,6 +254,13 @@ struct Reuse {
   bool read_over_own_window = false;
 };
 
+// Before the file is opened: a store without the solver's and the fits' rules would fail only
+// when a sweep first needed them.
+const StoreOptions& require_rules(const StoreOptions& options) {
+  if (!options.rules) throw std::invalid_argument("the job store needs its result rules");
+  return options;
+}
+
 // SQLite opens a file it cannot write and fails only at the first write, with "unable to open
 // database file"; the store needs to write the file and, beside it, its WAL and shared-memory
 // files. Say which, up front.
@@ -439,19 +446,18 @@ struct JobStore::Impl {
     source_summary.ParseFromString(source.text(0));
     events.ParseFromString(source.text(1));
     source.reset();
-    v1::RunSummary summary;
-    try {
-      summary = options.rules->read_over_window(scene, std::move(source_summary), events);
-    } catch (const std::runtime_error& e) {
+    const std::optional<v1::RunSummary> summary =
+        options.rules->read_over_window(scene, std::move(source_summary), events);
+    if (!summary) {
       throw StoreError(StoreError::Code::internal,
-                       "job " + std::to_string(job_id) + ": " + e.what());
+                       "the stored scene of job " + std::to_string(job_id) + " no longer parses");
     }
     db.prepare(
           "INSERT INTO results(job_id, source_job_id, scene_hash, run_hash, solver_version, "
           "worker_host, attempt, started_at, finished_at, summary) SELECT ?, source_job_id, "
           "(SELECT scene_hash FROM jobs WHERE id = ?), run_hash, solver_version, worker_host, "
           "attempt, started_at, finished_at, ? FROM results WHERE job_id = ?")
-        .bind(job_id, job_id, sqlite::Blob{deterministic_bytes(summary)}, source_job_id)
+        .bind(job_id, job_id, sqlite::Blob{deterministic_bytes(*summary)}, source_job_id)
         .run();
   }
   void copy_result(std::int64_t job_id, std::int64_t source_job_id) {
@@ -880,7 +886,7 @@ struct JobStore::Impl {
 };
 
 JobStore::JobStore(const StoreOptions& options)
-    : impl_(std::make_unique<Impl>(require_writable_location(options))) {
+    : impl_(std::make_unique<Impl>(require_rules(require_writable_location(options)))) {
   auto& db = impl_->db;
   db.execute("PRAGMA busy_timeout = " + std::to_string(options.busy_timeout_ms));
   const auto all = migrations();

@@ -24,9 +24,9 @@ class ResultRules {
  public:
   virtual ~ResultRules() = default;
   // The source's run read over the steady window of `scene` (another job's stored scene of the
-  // same run): `source` with its rate read again from the run's discharge events. Throws
-  // std::runtime_error when the stored scene no longer parses.
-  virtual hopper::v1::RunSummary read_over_window(
+  // same run): `source` with its rate read again from the run's discharge events; nothing when
+  // the stored scene no longer parses.
+  virtual std::optional<hopper::v1::RunSummary> read_over_window(
       const hopper::v1::Scene& scene, hopper::v1::RunSummary source,
       const hopper::v1::DischargeEvents& events) const = 0;
   // `rates_kg_s`: the rates of the point's seeds so far; `seeds_ended`: every seed that ended,

@@ -283,15 +283,18 @@ class Services::Client final : public v1::HopperService::Service {
     if (Status c = check_text(request->sweep().name(), "sweep.name", 0, kMaxNameLength); !c.ok()) {
       return c;
     }
-    const wire::SweepExpansion expansion = wire::expand_sweep(request->sweep(), s_.limits.sweeps);
+    wire::SweepExpansion expansion = wire::expand_sweep(request->sweep(), s_.limits.sweeps);
     if (!expansion.errors.empty()) {
       return {expansion.over_limit ? StatusCode::RESOURCE_EXHAUSTED : StatusCode::INVALID_ARGUMENT,
               join_errors(expansion.errors)};
     }
     return guarded("SubmitSweep", [&] {
-      const SubmitOutcome outcome = s_.store.submit_sweep(
-          request->request_id(), request->sweep(), {expansion.jobs.begin(), expansion.jobs.end()},
-          request->force(), wire::now_s());
+      // What the store keeps of each job, moved out of the expansion, not copied.
+      std::vector<wire::NewJob> jobs;
+      jobs.reserve(expansion.jobs.size());
+      for (wire::ExpandedJob& job : expansion.jobs) jobs.push_back(std::move(job));
+      const SubmitOutcome outcome = s_.store.submit_sweep(request->request_id(), request->sweep(),
+                                                          jobs, request->force(), wire::now_s());
       response->set_sweep_id(outcome.sweep_id);
       response->set_jobs(outcome.jobs);
       response->set_from_cache(outcome.from_cache);

@@ -1,7 +1,5 @@
 #include "solver_result_rules.hpp"
 
-#include <stdexcept>
-
 #include "analysis/replicates.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/steady_rate.hpp"
@@ -11,11 +9,11 @@ namespace server {
 
 namespace v1 = hopper::v1;
 
-v1::RunSummary SolverResultRules::read_over_window(const v1::Scene& scene, v1::RunSummary source,
-                                                   const v1::DischargeEvents& events) const {
+std::optional<v1::RunSummary> SolverResultRules::read_over_window(
+    const v1::Scene& scene, v1::RunSummary source, const v1::DischargeEvents& events) const {
   // Validated when it was submitted; parsing again fills in the window's defaults.
   const dem::SceneParseResult parsed = wire::parse_wire_scene(scene);
-  if (!parsed.scene) throw std::runtime_error("its stored scene no longer parses");
+  if (!parsed.scene) return std::nullopt;
   wire::read_steady_rate(events, parsed.scene->discharge.steady_window_start,
                          parsed.scene->discharge.steady_window_end, source);
   return source;

@@ -4,7 +4,6 @@
 #include <stdexcept>
 
 #include "wire/rpc.hpp"
-#include "wire/scene_hash.hpp"
 
 namespace server {
 

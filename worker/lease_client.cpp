@@ -148,8 +148,9 @@ grpc::Status LeaseClient::release(double give_up_s) {
       [&](grpc::ClientContext& c) { return stub_.ReleaseJob(&c, request, &response); }, give_up_s);
 }
 
-grpc::Status LeaseClient::complete(const v1::CompleteJobRequest& request,
-                                   v1::JobStateResponse& response, double give_up_s) {
+grpc::Status LeaseClient::complete(v1::CompleteJobRequest& request, v1::JobStateResponse& response,
+                                   double give_up_s) {
+  *request.mutable_lease() = lease_;
   return report(
       "CompleteJob",
       [&](grpc::ClientContext& c) { return stub_.CompleteJob(&c, request, &response); }, give_up_s);

@@ -4,8 +4,9 @@
 // - the final reports (fail, resume, release, complete) retry transient failures with backoff,
 //   heartbeating meanwhile so that the lease outlives a server that comes and goes, until their
 //   give-up time, the worker's grace is over, or the lease is lost;
-// - the loss of the lease is learnt once, by whichever call sees it first, and logged with the
-//   server's reason.
+// - the loss of the lease is learnt by a heartbeat, a sample report or a checkpoint, whichever
+//   sees it first, and logged once with the server's reason (a final report refused for a lost
+//   lease is logged as a failed report).
 #pragma once
 
 #include <atomic>
@@ -44,8 +45,6 @@ class LeaseClient {
               const std::atomic<bool>& grace_over,
               std::function<hopper::v1::MetricSample()> progress);
 
-  const hopper::v1::Lease& lease() const { return lease_; }
-
   // A heartbeat when one is due: on time, or within a second of a failed one while the server is
   // away (the lease may still be valid there).
   void heartbeat_if_due();
@@ -61,7 +60,8 @@ class LeaseClient {
   grpc::Status fail(const std::string& error, bool retryable, double give_up_s);
   grpc::Status report_resume(const std::optional<std::string>& refusal, double give_up_s);
   grpc::Status release(double give_up_s);
-  grpc::Status complete(const hopper::v1::CompleteJobRequest& request,
+  // The result, under this lease (the request's lease is set here).
+  grpc::Status complete(hopper::v1::CompleteJobRequest& request,
                         hopper::v1::JobStateResponse& response, double give_up_s);
 
  private:

@@ -48,7 +48,7 @@ v1::MetricSample to_sample(const dem::Progress& p) {
 struct Worker::Job final : dem::RunObserver {
   double sample_interval_s;
   double checkpoint_interval_s;
-  LeaseFlags lease;                       // what the lease's calls learnt
+  LeaseFlags lease_flags;                 // what the lease's calls learnt
   std::atomic<bool> handing_back{false};  // the worker is shutting down
   std::atomic<bool> final_checkpoint_taken{false};
   std::mutex mutex;
@@ -72,10 +72,11 @@ struct Worker::Job final : dem::RunObserver {
   // A job handed back stops only once its last checkpoint is taken, so that its next attempt
   // loses nothing.
   bool stop_requested() override {
-    return lease.cancel_requested || lease.lost || (handing_back && final_checkpoint_taken);
+    return lease_flags.cancel_requested || lease_flags.lost ||
+           (handing_back && final_checkpoint_taken);
   }
   bool checkpoint_requested() override {
-    if (lease.cancel_requested || lease.lost) return false;
+    if (lease_flags.cancel_requested || lease_flags.lost) return false;
     if (handing_back) return !final_checkpoint_taken;
     return checkpoint_interval_s > 0 &&
            Clock::now() - last_checkpoint >= std::chrono::duration<double>(checkpoint_interval_s);
@@ -177,7 +178,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   spdlog::info("job {}: leased, attempt {}", job_id, granted.attempt());
 
   Job job(options_.sample_interval_s, options_.checkpoint_interval_s);
-  LeaseClient client(*stub_, options_.token, granted, job.lease, hand_back_,
+  LeaseClient client(*stub_, options_.token, granted, job.lease_flags, hand_back_,
                      [&job] { return job.progress(); });
 
   const dem::SceneParseResult parsed = wire::parse_wire_scene(granted.scene());
@@ -219,7 +220,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
                    info.phase(), info.time_s(), info.step());
     }
     client.report_resume(refusal, options_.report_give_up_s);
-    if (job.lease.lost) return;
+    if (job.lease_flags.lost) return;
   }
   std::thread solver([&] {
     try {
@@ -236,23 +237,23 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     if (hand_back_) job.handing_back = true;
     client.heartbeat_if_due();
     const auto now = Clock::now();
-    if (now >= next_report && !job.lease.lost) {
+    if (now >= next_report && !job.lease_flags.lost) {
       client.send_samples(job.take_unsent());
       next_report = now + std::chrono::duration<double>(options_.sample_interval_s);
     }
-    if (auto checkpoint = job.take_unstored(); checkpoint && !job.lease.lost) {
+    if (auto checkpoint = job.take_unstored(); checkpoint && !job.lease_flags.lost) {
       client.store_checkpoint(*checkpoint);
     }
   }
   solver.join();
-  if (job.lease.lost) return;
+  if (job.lease_flags.lost) return;
   client.send_samples(job.take_unsent());
   // A job handed back leaves its last state for the next attempt.
   if (auto checkpoint = job.take_unstored(); checkpoint && result &&
                                              result->status == dem::RunStatus::cancelled &&
-                                             !job.lease.cancel_requested) {
+                                             !job.lease_flags.cancel_requested) {
     client.store_checkpoint(*checkpoint);
-    if (job.lease.lost) return;
+    if (job.lease_flags.lost) return;
   }
 
   if (!solver_error.empty()) {
@@ -260,13 +261,12 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     client.fail("solver failed: " + solver_error, true, options_.report_give_up_s);
     return;
   }
-  if (result->status == dem::RunStatus::cancelled && !job.lease.cancel_requested) {
+  if (result->status == dem::RunStatus::cancelled && !job.lease_flags.cancel_requested) {
     client.release(5);
     spdlog::info("job {}: handed back", job_id);
     return;
   }
   v1::CompleteJobRequest request;
-  *request.mutable_lease() = client.lease();
   *request.mutable_discharge_events() = wire::discharge_events(*result);
   *request.mutable_summary() = run_summary(scene, *result, request.discharge_events());
   if (request.discharge_events().ByteSizeLong() > kMaxDischargeEventBytes) {

@@ -1,6 +1,7 @@
 # The hopper job server: one replica (the SQLite store is one file on one volume), its database on
 # a persistent volume, its tokens and TLS from Secrets, health from `hopper health` (gRPC's own
-# probe cannot verify TLS), the web dashboard on 8443 (HTTPS, the same certificate and tokens). deploy/README.md, "Kubernetes", lists the Secrets to create first.
+# probe cannot verify TLS), the web dashboard on 8443 (HTTPS, the same certificate and tokens).
+# deploy/README.md, "Kubernetes", lists the Secrets to create first.
 apiVersion: v1
 kind: Service
 metadata:
@@ -12,7 +13,7 @@ spec:
     - name: grpc
       port: 50051
       targetPort: grpc
-    - name: dashboard  # the web dashboard (docs/dashboard.md), HTTPS with the gRPC port's certificate
+    - name: dashboard  # docs/dashboard.md: HTTPS, the gRPC port's certificate
       port: 8443
       targetPort: dashboard
 ---

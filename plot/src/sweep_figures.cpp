@@ -116,7 +116,10 @@ Figure rate_vs_outlet(const v1::SweepFit& fit) {
       data.y_error.push_back(p.rate_standard_error_kg_s());  // 0 when unset
     }
     figure.series.push_back(std::move(data));
-    if (series.has_beverloo()) {
+    // An older server's fit carries no g, T or d: its curve cannot be drawn, its points can.
+    const bool has_setup = series.gravity_m_s2() > 0 && series.slot_thickness_m() > 0 &&
+                           series.particle_diameter_m() > 0;
+    if (series.has_beverloo() && has_setup) {
       const double c = series.beverloo().discharge_coefficient().value(),
                    k = series.beverloo().empty_annulus_coefficient().value();
       const analysis::SlotBeverlooSetup setup{series.bulk_density_kg_m3(), series.gravity_m_s2(),
@@ -181,7 +184,8 @@ std::optional<Figure> rate_vs_angle(const v1::SweepFit& fit) {
   figure.y_label = "discharge rate W (kg/s)";
   figure.y_from_zero = true;
   for (const auto& series : fit.critical_angle()) {
-    if (!series.has_critical_angle_deg()) continue;
+    // An older server's fit carries no angles: nothing to draw the series from.
+    if (!series.has_critical_angle_deg() || series.angles().empty()) continue;
     Series data;
     const std::string name = labels.of(series.bond_number(), series.liquid_content());
     data.label = name;

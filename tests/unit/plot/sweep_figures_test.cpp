@@ -74,9 +74,11 @@ TEST(SweepFigures, FittedCurvesAreTheLawsAtTheFitsConstants) {
     const Series& points = outlet.series[2 * s];
     const Series& curve = outlet.series[2 * s + 1];
     ASSERT_EQ(points.x.size(), series.points.size());
+    ASSERT_EQ(points.y_error.size(), series.points.size());
     for (std::size_t i = 0; i < series.points.size(); ++i) {
       EXPECT_EQ(points.x[i], series.points[i].outlet_width_m);
       EXPECT_EQ(points.y[i], series.points[i].rate_kg_s);
+      ASSERT_TRUE(series.points[i].rate_standard_error_kg_s);  // two replicates each
       EXPECT_EQ(points.y_error[i], *series.points[i].rate_standard_error_kg_s);
     }
     ASSERT_TRUE(series.beverloo.fit);
@@ -141,6 +143,8 @@ TEST(SweepFigures, ContentFigureIsTheFittedLineInLnContent) {
       hopper::plot::sweep_figures(v1::GetResultsResponse(), wire::to_proto(fit));
   const Figure& figure = figure_named(figures, "rate-vs-liquid-content");
   ASSERT_EQ(figure.series.size(), 2u);
+  ASSERT_EQ(figure.series[0].x.size(), series.points.size());
+  ASSERT_EQ(figure.series[0].y.size(), series.points.size());
   for (std::size_t i = 0; i < series.points.size(); ++i) {
     EXPECT_EQ(figure.series[0].x[i], std::log10(series.points[i].liquid_content));
     EXPECT_EQ(figure.series[0].y[i], series.points[i].rate_kg_s);
@@ -150,6 +154,28 @@ TEST(SweepFigures, ContentFigureIsTheFittedLineInLnContent) {
               series.intercept_kg_s +
                   series.slope_kg_s_per_ln_content->value * figure.series[1].x[i] * std::log(10.0));
   }
+}
+
+// An older server's fit, without the fields the curves need (g, T, d; the angles' mean rates),
+// gives the outlet figure its points only and no angle figure, rather than curves drawn from
+// zeros or an angle series read past its end.
+TEST(SweepFigures, AnOlderServersFitDrawsItsPointsOnly) {
+  v1::SweepFit fit = wire::to_proto(analysis::fit_sweep(outlet_and_angle_runs()));
+  for (v1::OutletSeries& series : *fit.mutable_beverloo()) {
+    series.clear_gravity_m_s2();
+    series.clear_slot_thickness_m();
+    series.clear_particle_diameter_m();
+  }
+  for (v1::AngleSeries& series : *fit.mutable_critical_angle()) series.clear_angles();
+  const std::vector<NamedFigure> figures =
+      hopper::plot::sweep_figures(v1::GetResultsResponse(), fit);
+  std::vector<std::string> names;
+  for (const NamedFigure& f : figures) names.push_back(f.name);
+  EXPECT_THAT(names,
+              ElementsAre("discharge-curves", "rate-vs-outlet-width", "coefficient-vs-bond"));
+  const Figure& outlet = figure_named(figures, "rate-vs-outlet-width");
+  ASSERT_EQ(outlet.series.size(), 3u);
+  for (const Series& series : outlet.series) EXPECT_THAT(series.label, HasSubstr("(runs)"));
 }
 
 // A form this build does not know (a newer server's answer) leaves the points without a curve.

@@ -1430,6 +1430,14 @@ TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'events_by_job'"), "1");
 }
 
+// The rules of the solver and the fits are required: a store without them would fail only when a
+// sweep first needed them, inside a transaction. It is refused before its file is created.
+TEST_F(JobStoreTest, AStoreWithoutItsResultRulesIsRefused) {
+  options_.rules = nullptr;
+  EXPECT_THROW(open(), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(path_));
+}
+
 TEST_F(JobStoreTest, ReopenedStoreHasEverything) {
   const auto outcome = submit("req-1", sweep_spec(3));
   const auto granted = lease("w1", kT0);
