@@ -8,7 +8,7 @@ build/release/client/hopper run "$scene" --json --quiet | python3 -c "
 import json, sys
 j = json.load(sys.stdin)
 for key in ['particles', 'dt_s', 'fill_steps', 'discharge_steps', 'neighbor_rebuilds', 'wall_s',
-            'discharge_wall_s' if 'discharge_wall_s' in j else 'discharge_time_s',
+            'discharge_time_s',
             'particle_steps_per_s', 'discharge_particle_steps_per_s', 'discharge_rate_kg_s',
             'bulk_density_kg_m3', 'max_overlap_fraction']:
-    print(f'{key:32s} {j[key]}')"
+    print(f'{key:32s} {j.get(key)}')  # no rate: the key is absent"

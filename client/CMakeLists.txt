@@ -1,4 +1,4 @@
-add_library(hopper_client_lib scene_file.cpp run_report.cpp run_command.cpp sweep_file.cpp
+add_library(hopper_client_lib scene_file.cpp run_command.cpp sweep_file.cpp
   service_commands.cpp child_process.cpp demo_command.cpp
   watch_display.cpp fit_command.cpp plot_command.cpp predict_command.cpp tradeoff_command.cpp
   export_command.cpp)

@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "run_report.hpp"
 #include "scene_file.hpp"
 #include "wire/curve_csv.hpp"
 #include "wire/scene_codec.hpp"

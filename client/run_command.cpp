@@ -14,10 +14,12 @@
 #include "dem/memory.hpp"
 #include "dem/simulation.hpp"
 #include "dem/vtk.hpp"
-#include "run_report.hpp"
 #include "scene_file.hpp"
 #include "text/number_text.hpp"
 #include "wire/curve_csv.hpp"
+#include "wire/rpc.hpp"
+#include "wire/run_summary.hpp"
+#include "wire/steady_rate.hpp"
 
 namespace hopper {
 namespace {
@@ -134,47 +136,53 @@ int run_command(const RunOptions& options) {
     return 1;
   }
   progress.end_line();
-  const auto summary = run_summary_json(scene, result);
+  // The curve goes to discharge.csv with every digit, as `hopper export` writes it.
+  hopper::v1::RunSummary summary = wire::run_summary(scene, result, wire::discharge_events(result));
+  summary.clear_curve();
+  const std::string summary_json = wire::message_json(summary);
 
   if (!options.output_dir.empty()) {
-    std::ofstream(std::filesystem::path(options.output_dir) / "summary.json")
-        << summary.dump(2) << '\n';
+    std::ofstream(std::filesystem::path(options.output_dir) / "summary.json") << summary_json;
     std::ofstream(std::filesystem::path(options.output_dir) / "discharge.csv")
         << wire::mass_csv(result.samples);
   }
   if (options.json) {
-    std::cout << summary.dump(2) << '\n';
+    std::cout << summary_json;
   } else {
-    auto number = [&summary](const char* key) {
-      return summary[key].is_null() ? std::string("n/a")
-                                    : text::significant(summary[key].get<double>(), 5);
+    auto number = [](bool known, double value) {
+      return known ? text::significant(value, 5) : std::string("n/a");
     };
-    std::cout << "scene              " << scene.name << '\n'
-              << "status             " << summary["status"].get<std::string>() << " ("
-              << summary["end_reason"].get<std::string>() << ")\n"
-              << "particles          " << result.particles << '\n'
-              << "time step          " << text::significant(result.time_step_s, 5) << " s, "
-              << (result.fill_steps + result.discharge_steps) << " steps (fraction "
-              << text::significant(scene.numerics.time_step_fraction, 5) << ", from "
-              << (std::string(dem::time_step_fraction_source(scene)) == "fidelity"
-                      ? std::string("fidelity: ") + dem::to_string(scene.fidelity)
+    std::cout << "scene              " << summary.scene() << '\n'
+              << "status             " << summary.status() << " (" << summary.end_reason() << ")\n"
+              << "particles          " << summary.particles() << '\n'
+              << "time step          " << text::significant(summary.dt_s(), 5) << " s, "
+              << summary.steps() << " steps (fraction "
+              << text::significant(summary.time_step_fraction(), 5) << ", from "
+              << (summary.time_step_fraction_from() == "fidelity"
+                      ? "fidelity: " + summary.fidelity()
                       : std::string("the scene"))
               << ")\n"
-              << "bulk density       " << number("bulk_density_kg_m3") << " kg/m^3\n"
-              << "discharge rate     " << number("discharge_rate_kg_s") << " kg/s (standard error "
-              << number("discharge_rate_standard_error_kg_s") << " kg/s)\n"
-              << "discharged         " << text::significant(result.discharged_mass_kg, 5)
-              << " kg of " << text::significant(result.filled_mass_kg, 5) << " kg in "
-              << text::significant(result.discharge_time_s, 5) << " s\n"
+              << "bulk density       "
+              << number(summary.bulk_density_kg_m3() > 0, summary.bulk_density_kg_m3())
+              << " kg/m^3\n"
+              << "discharge rate     "
+              << number(summary.has_discharge_rate_kg_s(), summary.discharge_rate_kg_s())
+              << " kg/s (standard error "
+              << number(summary.has_discharge_rate_standard_error_kg_s(),
+                        summary.discharge_rate_standard_error_kg_s())
+              << " kg/s)\n"
+              << "discharged         " << text::significant(summary.discharged_mass_kg(), 5)
+              << " kg of " << text::significant(summary.filled_mass_kg(), 5) << " kg in "
+              << text::significant(summary.discharge_time_s(), 5) << " s\n"
               << "overlap / d        settled mean "
-              << text::significant(result.settled_mean_overlap_fraction, 5) << ", settled max "
-              << text::significant(result.settled_max_overlap_fraction, 5) << ", largest in run "
-              << text::significant(result.max_overlap_fraction, 5) << '\n'
-              << "wall time          " << text::significant(result.wall_s, 5) << " s, "
-              << text::significant(result.particle_steps_per_s, 5)
+              << text::significant(summary.settled_mean_overlap_fraction(), 5) << ", settled max "
+              << text::significant(summary.settled_max_overlap_fraction(), 5) << ", largest in run "
+              << text::significant(summary.max_overlap_fraction(), 5) << '\n'
+              << "wall time          " << text::significant(summary.wall_s(), 5) << " s, "
+              << text::significant(summary.particle_steps_per_s(), 5)
               << " particle-steps/s (discharge "
-              << text::significant(result.discharge_particle_steps_per_s, 5) << ")\n";
-    if (!result.message.empty()) std::cout << "message            " << result.message << '\n';
+              << text::significant(summary.discharge_particle_steps_per_s(), 5) << ")\n";
+    if (!summary.message().empty()) std::cout << "message            " << summary.message() << '\n';
   }
   switch (result.status) {
     case dem::RunStatus::completed:

@@ -1,4 +1,4 @@
-add_library(hopper_worker_lib lease_loop.cpp lease_client.cpp run_summary.cpp)
+add_library(hopper_worker_lib lease_loop.cpp lease_client.cpp)
 target_include_directories(hopper_worker_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopper_worker_lib PUBLIC hopper_proto hopper_dem PRIVATE hopper_analysis spdlog::spdlog)
 

@@ -10,8 +10,8 @@
 #include "dem/memory.hpp"
 #include "dem/simulation.hpp"
 #include "lease_client.hpp"
-#include "run_summary.hpp"
 #include "wire/clock.hpp"
+#include "wire/run_summary.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/steady_rate.hpp"
 
@@ -268,7 +268,7 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
   }
   v1::CompleteJobRequest request;
   *request.mutable_discharge_events() = wire::discharge_events(*result);
-  *request.mutable_summary() = run_summary(scene, *result, request.discharge_events());
+  *request.mutable_summary() = wire::run_summary(scene, *result, request.discharge_events());
   if (request.discharge_events().ByteSizeLong() > kMaxDischargeEventBytes) {
     request.clear_discharge_events();  // the run is not re-readable; its result is whole
   }

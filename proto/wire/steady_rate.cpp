@@ -22,9 +22,15 @@ void read_steady_rate(const hopper::v1::DischargeEvents& events, double window_s
   if (rate) {
     summary.set_discharge_rate_kg_s(rate->rate_kg_s);
     summary.set_discharge_rate_standard_error_kg_s(rate->standard_error_kg_s);
+    summary.set_rate_window_start_s(rate->window_start_s);
+    summary.set_rate_window_end_s(rate->window_end_s);
+    summary.set_rate_points(rate->points);
   } else {
     summary.clear_discharge_rate_kg_s();
     summary.clear_discharge_rate_standard_error_kg_s();
+    summary.clear_rate_window_start_s();
+    summary.clear_rate_window_end_s();
+    summary.set_rate_points(0);
   }
 }
 

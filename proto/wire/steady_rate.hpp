@@ -11,9 +11,10 @@ namespace wire {
 
 hopper::v1::DischargeEvents discharge_events(const dem::RunResult& result);
 
-// Sets the summary's discharge_rate_kg_s and its standard error from the events over the window
-// [window_start, window_end] (fractions of the discharged mass), or clears both where the window
-// holds too few events for a line (analysis::discharge_rate).
+// Sets the summary's discharge_rate_kg_s, its standard error, the window's first and last exit
+// time and its exits from the events over the window [window_start, window_end] (fractions of the
+// discharged mass), or clears them where the window holds too few events for a line
+// (analysis::discharge_rate).
 void read_steady_rate(const hopper::v1::DischargeEvents& events, double window_start,
                       double window_end, hopper::v1::RunSummary& summary);
 

@@ -113,7 +113,7 @@ TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {
     EXPECT_TRUE(summary.contains(key)) << key;
   }
   EXPECT_EQ(summary["status"], "completed");
-  EXPECT_EQ(summary["particles"], 150);
+  EXPECT_EQ(summary["particles"], "150");  // int64: a string in protobuf's JSON mapping
   EXPECT_GT(summary["discharge_rate_kg_s"].get<double>(), 0);
 
   // The files agree with the summary: the CSV ends at the discharged mass, frames exist.

@@ -827,8 +827,8 @@ TEST_F(ServiceFixture, ExportWritesEachJobsFilesAndItsSceneReproducesTheJobToThe
     EXPECT_EQ(again["scene_hash"], r.job().scene_hash());
     EXPECT_EQ(again["discharge_rate_kg_s"].get<double>(),
               summary["summary"]["discharge_rate_kg_s"].get<double>());
-    EXPECT_EQ(again["steps"].get<std::int64_t>(),
-              std::stoll(summary["summary"]["steps"].get<std::string>()));
+    // One summary message: `hopper run --json` prints what the worker reported.
+    EXPECT_EQ(again["steps"], summary["summary"]["steps"]);
     // The same M(t), to the digit: both are written with every bit.
     const std::string curve = slurp(job_dir / "discharge.csv");
     EXPECT_EQ(curve, slurp(job_dir / "rerun" / "discharge.csv"));

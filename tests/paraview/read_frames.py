@@ -122,10 +122,10 @@ def main():
             print(f"hopper run failed ({run.returncode}): {run.stderr}")
             return 1
         summary = json.loads(run.stdout)
-        particles = summary["particles"]
+        particles = int(summary["particles"])  # int64: a string in the JSON mapping
         liquid = summary["liquid"]
         largest_force = mikami_wall_contact_force_n(liquid["volume_ratio"],
-                                                    liquid["surface_tension_n_m"], DIAMETER_M / 2)
+                                                    summary["surface_tension_n_m"], DIAMETER_M / 2)
         frames_read = 0
         for phase in ("fill", "discharge"):
             frames = series(frames_dir, phase)
@@ -180,7 +180,7 @@ def main():
                     # gate holds at most (W_o/d + 1)(T/d + 1) particles, each with one bridge to
                     # it. (That the frames show exactly the system's bridges is
                     # Frames.ShowEveryLiveBridgeAndLeaveTheResultAsItWas.)
-                    at_opening = liquid["bridges_at_gate_opening"]
+                    at_opening = int(liquid["bridges_at_gate_opening"])
                     on_gate = (OUTLET_WIDTH_M / DIAMETER_M + 1) * (THICKNESS_M / DIAMETER_M + 1)
                     check(at_opening - on_gate <= len(force) < at_opening,
                           f"{len(force)} bridges once the gate opened, {at_opening} before, "

@@ -1032,9 +1032,13 @@ v1::SweepSpec window_spec(const std::string& name, const std::vector<double>& st
   return spec;
 }
 
-v1::RunSummary without_rate(v1::RunSummary summary) {
+// What is left of a summary without its reading over the steady window (wire/steady_rate.hpp).
+v1::RunSummary without_window_reading(v1::RunSummary summary) {
   summary.clear_discharge_rate_kg_s();
   summary.clear_discharge_rate_standard_error_kg_s();
+  summary.clear_rate_window_start_s();
+  summary.clear_rate_window_end_s();
+  summary.clear_rate_points();
   return summary;
 }
 
@@ -1065,8 +1069,8 @@ TEST_F(JobStoreTest, ASceneDifferingOnlyInItsWindowIsReadFromTheStoredRun) {
   // 0.6-0.8 of the mass left in the second half, at 0.01 kg/s; the run's own window reads more.
   EXPECT_NEAR(result.summary().discharge_rate_kg_s(), 0.01, 1e-12);
   EXPECT_GT(run.discharge_rate_kg_s(), 0.0105);
-  EXPECT_EQ(without_rate(result.summary()).SerializeAsString(),
-            without_rate(run).SerializeAsString());
+  EXPECT_EQ(without_window_reading(result.summary()).SerializeAsString(),
+            without_window_reading(run).SerializeAsString());
   const std::vector<v1::Event> log = store().events_after(second.sweep_id, 0, 1000);
   ASSERT_THAT(log, SizeIs(1));
   EXPECT_THAT(log[0].transition().error(),
