@@ -580,6 +580,14 @@ void ParticleSystem::read_state(StateReader& in) {
   check_size(list.max_overlap.size(), p.keeps_wall_max_overlap ? pairs : 0, "the pair overlaps");
   check_size(list.touching.size(), pairs, "the pair contacts");
   check_size(list.bridge.size(), pairs, "the pair bridges");
+  // Flags the kernel compares as numbers (a pair that touched and no longer does is one whose
+  // byte exceeds its contact's): anything but 0 or 1 would misread a contact's history.
+  const auto is_flag = [](std::uint8_t b) { return b <= 1; };
+  if (!std::all_of(list.touching.begin(), list.touching.end(), is_flag) ||
+      !std::all_of(list.bridge.begin(), list.bridge.end(), is_flag) ||
+      !std::all_of(p.wall_bridge.begin(), p.wall_bridge.end(), is_flag)) {
+    throw CorruptState("a contact or bridge flag is neither 0 nor 1");
+  }
   check_offsets(list.wall_offsets, n, list.walls.size());
   for (std::uint8_t w : list.walls) {
     if (w >= s.walls.count()) throw CorruptState("the neighbour list names a wall out of range");

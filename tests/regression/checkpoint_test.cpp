@@ -4,9 +4,12 @@
 // refused with its reason and leaves the simulation able to run from the start.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
 #include <functional>
 #include <optional>
 
+#include "checkpoint_header.hpp"
 #include "regression_support.hpp"
 
 namespace regression {
@@ -115,6 +118,37 @@ TEST_F(CheckpointRefusal, AFlippedBitAnywhereInTheStateIsCorrupt) {
     damaged[at] = static_cast<char>(damaged[at] ^ 0x10);
     EXPECT_NE(refusal_of(damaged).find("corrupt"), std::string::npos) << "byte " << at;
   }
+}
+
+// A state whose checksum holds but whose contact flag is 2: the kernel reads a pair whose byte
+// exceeds its contact's as one that has just separated, so only 0 and 1 are accepted. The flags
+// are found as the state lays them out: the pairs' contact bytes, then their bridge bytes, each
+// vector after its 64-bit length.
+TEST_F(CheckpointRefusal, AContactFlagOtherThanZeroOrOneIsCorrupt) {
+  const std::size_t header = dem::checkpoint_header(*scene_, 1, "").size();
+  std::string state = bytes_->substr(header);
+  const auto length_at = [&](std::size_t at) {
+    std::uint64_t length = 0;
+    std::memcpy(&length, state.data() + at, sizeof length);
+    return length;
+  };
+  const auto all_flags = [&](std::size_t from, std::uint64_t count) {
+    return std::all_of(state.begin() + from, state.begin() + from + count,
+                       [](char c) { return c == 0 || c == 1; });
+  };
+  std::optional<std::size_t> flags;
+  for (std::size_t at = 0; !flags && at + 16 <= state.size(); ++at) {
+    const std::uint64_t pairs = length_at(at);
+    if (pairs < 100 || pairs > state.size() - at - 16) continue;
+    if (length_at(at + 8 + pairs) == pairs && all_flags(at + 8, pairs) &&
+        all_flags(at + 16 + pairs, pairs)) {
+      flags = at + 8;
+    }
+  }
+  ASSERT_TRUE(flags) << "no contact and bridge flags found in the state";
+  state[*flags] = 2;
+  const std::string refusal = refusal_of(dem::checkpoint_header(*scene_, 1, state) + state);
+  EXPECT_NE(refusal.find("neither 0 nor 1"), std::string::npos) << refusal;
 }
 
 TEST_F(CheckpointRefusal, ATruncatedCheckpointIsCorrupt) {
