@@ -287,7 +287,7 @@ void write_results(const v1::GetResultsResponse& response, ResultsFormat format,
     row["discharged_fraction"] =
         optional_number(has && s.filled_mass_kg() > 0,
                         s.discharged_mass_kg() / std::max(s.filled_mass_kg(), 1e-300));
-    row["bond_number"] = optional_number(has, s.bond_number());
+    row["bond_number"] = optional_number(job.has_values(), job.values().bond_number());
     row["wall_s"] = optional_number(has, s.wall_s());
     row["attempts"] = job.attempts();
     row["from_cache"] = job.from_cache();

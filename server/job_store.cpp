@@ -191,6 +191,14 @@ ALTER TABLE replicate_points_8 RENAME TO replicate_points;
       R"sql(
 CREATE INDEX events_by_job ON events(job_id, cursor);
 )sql",
+      // 9 -> 10: each job keeps its scene's values (SceneValues) beside its parameters, in the
+      // Job message of the parameters column. The jobs stored before are listed here and given
+      // theirs from their scenes by the store's constructor (fill_scene_values), in the same
+      // transaction.
+      R"sql(
+CREATE TABLE jobs_without_values(id INTEGER PRIMARY KEY);
+INSERT INTO jobs_without_values SELECT id FROM jobs;
+)sql",
   };
 }
 
@@ -219,7 +227,8 @@ constexpr const char* kJobColumns =
 
 Job job_from_row(const sqlite::Statement& row) {
   Job job;
-  job.ParseFromString(row.text(3));  // the parameters, stored as a Job holding only them
+  // The job's own values (parameters and scene values), stored as a Job holding only them.
+  job.ParseFromString(row.text(3));
   job.set_job_id(row.integer(0));
   job.set_sweep_id(row.integer(1));
   job.set_index(static_cast<int>(row.integer(2)));
@@ -428,6 +437,41 @@ struct JobStore::Impl {
     same_run.reset();
     return reuse;
   }
+  // Gives the jobs that migration 9 -> 10 listed their scene values (SceneValues), from their
+  // stored scenes, and drops the list. A scene that no longer parses leaves its job without them:
+  // the fits then name the job instead of guessing its values.
+  void fill_scene_values() {
+    sqlite::Statement& listed = db.prepare(
+        "SELECT COUNT(*) FROM sqlite_schema WHERE type = 'table' AND name = 'jobs_without_values'");
+    listed.bind();
+    listed.step();
+    const bool pending = listed.integer(0) != 0;
+    listed.reset();
+    if (!pending) return;
+    std::vector<std::pair<std::int64_t, std::string>> filled;  // id, its new parameters column
+    sqlite::Statement& rows = db.prepare(
+        "SELECT jobs.id, jobs.parameters, jobs.scene FROM jobs JOIN jobs_without_values w "
+        "ON w.id = jobs.id");
+    rows.bind();
+    while (rows.step()) {
+      v1::Scene scene;
+      scene.ParseFromString(rows.text(2));
+      const std::optional<v1::SceneValues> values = options.rules->scene_values(scene);
+      if (!values) continue;
+      Job own_values;
+      own_values.ParseFromString(rows.text(1));
+      *own_values.mutable_values() = *values;
+      filled.emplace_back(rows.integer(0), own_values.SerializeAsString());
+    }
+    rows.reset();
+    for (const auto& [id, own_values] : filled) {
+      db.prepare("UPDATE jobs SET parameters = ? WHERE id = ?")
+          .bind(sqlite::Blob{own_values}, id)
+          .run();
+    }
+    db.execute("DROP TABLE jobs_without_values");
+  }
+
   // The source's run read over the job's own steady window: the source's summary with the rate
   // read again from the stored discharge events, under the job's scene hash.
   void read_result(std::int64_t job_id, std::int64_t source_job_id) {
@@ -924,6 +968,7 @@ JobStore::JobStore(const StoreOptions& options)
   sqlite::Transaction transaction(db);
   const std::size_t version = check_version();  // again, under the write lock
   for (std::size_t v = version; v < all.size(); ++v) db.execute(all[v]);
+  impl_->fill_scene_values();
   db.execute("PRAGMA user_version = " + std::to_string(all.size()));
   transaction.commit();
 }
@@ -970,12 +1015,13 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
     outcome.jobs = static_cast<int>(jobs.size());
     std::vector<Impl::PointToJudge> first_seeds;  // by point
     for (const wire::NewJob& expanded : jobs) {
-      Job parameters;
+      Job own_values;  // the parameters column: what job_from_row reads first
       for (const auto& [key, value] : expanded.parameters) {
-        auto* p = parameters.add_parameters();
+        auto* p = own_values.add_parameters();
         p->set_key(key);
         p->set_value(value);
       }
+      *own_values.mutable_values() = expanded.values;
       std::optional<Reuse> source;
       if (!force && !expanded.held) {
         source = impl_->reusable_result(expanded.scene_hash, expanded.run_hash);
@@ -985,7 +1031,7 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
             "INSERT INTO jobs(sweep_id, job_index, parameters, scene, scene_hash, run_hash, state, "
             "from_cache, forced, replicate_point, created_at, updated_at) "
             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
-          .bind(outcome.sweep_id, expanded.index, sqlite::Blob{parameters.SerializeAsString()},
+          .bind(outcome.sweep_id, expanded.index, sqlite::Blob{own_values.SerializeAsString()},
                 sqlite::Blob{expanded.scene.SerializeAsString()}, expanded.scene_hash,
                 expanded.run_hash, job_state_name(state), source.has_value(), force,
                 expanded.replicate_point, now, now)
@@ -999,7 +1045,8 @@ SubmitOutcome JobStore::submit_sweep(const std::string& request_id, const v1::Sw
       // point by their parameters but the seed (the first).
       if (expanded.replicate_point &&
           static_cast<std::size_t>(*expanded.replicate_point) == first_seeds.size()) {
-        Job point_parameters = parameters;
+        Job point_parameters;
+        *point_parameters.mutable_parameters() = own_values.parameters();
         point_parameters.mutable_parameters()->erase(
             point_parameters.mutable_parameters()->begin());
         db.prepare(

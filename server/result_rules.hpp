@@ -29,6 +29,10 @@ class ResultRules {
   virtual std::optional<hopper::v1::RunSummary> read_over_window(
       const hopper::v1::Scene& scene, hopper::v1::RunSummary source,
       const hopper::v1::DischargeEvents& events) const = 0;
+  // What the fits and the tables read of a stored scene, for the jobs stored before the server
+  // kept it with each job; nothing when the scene no longer parses.
+  virtual std::optional<hopper::v1::SceneValues> scene_values(
+      const hopper::v1::Scene& scene) const = 0;
   // `rates_kg_s`: the rates of the point's seeds so far; `seeds_ended`: every seed that ended,
   // with or without a rate; `asked`: the sweep's replicates as submitted.
   virtual ReplicatesReview review_replicates(std::span<const double> rates_kg_s, int seeds_ended,

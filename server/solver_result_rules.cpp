@@ -2,6 +2,7 @@
 
 #include "analysis/replicates.hpp"
 #include "wire/scene_codec.hpp"
+#include "wire/scene_values.hpp"
 #include "wire/steady_rate.hpp"
 #include "wire/sweep_expansion.hpp"
 
@@ -17,6 +18,12 @@ std::optional<v1::RunSummary> SolverResultRules::read_over_window(
   wire::read_steady_rate(events, parsed.scene->discharge.steady_window_start,
                          parsed.scene->discharge.steady_window_end, source);
   return source;
+}
+
+std::optional<v1::SceneValues> SolverResultRules::scene_values(const v1::Scene& scene) const {
+  const dem::SceneParseResult parsed = wire::parse_wire_scene(scene);
+  if (!parsed.scene) return std::nullopt;
+  return wire::scene_values(*parsed.scene);
 }
 
 ReplicatesReview SolverResultRules::review_replicates(std::span<const double> rates_kg_s,

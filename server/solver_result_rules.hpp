@@ -11,6 +11,8 @@ class SolverResultRules final : public ResultRules {
   std::optional<hopper::v1::RunSummary> read_over_window(
       const hopper::v1::Scene& scene, hopper::v1::RunSummary source,
       const hopper::v1::DischargeEvents& events) const override;
+  std::optional<hopper::v1::SceneValues> scene_values(
+      const hopper::v1::Scene& scene) const override;
   ReplicatesReview review_replicates(std::span<const double> rates_kg_s, int seeds_ended,
                                      const hopper::v1::Replicates& asked) const override;
 };

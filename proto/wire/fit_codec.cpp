@@ -3,7 +3,6 @@
 #include <set>
 
 #include "dem/simulation.hpp"
-#include "wire/scene_codec.hpp"
 #include "wire/sweep_expansion.hpp"
 
 namespace wire {
@@ -182,23 +181,20 @@ SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
   SweepRuns out;
   for (const auto& r : results.results()) {
     if (!r.has_result() || !r.result().summary().has_discharge_rate_kg_s()) continue;
-    const dem::SceneParseResult parsed = parse_wire_scene(r.scene());
-    if (!parsed.scene) {
+    if (!r.job().has_values()) {
       out.runs.clear();
-      out.error = "job " + std::to_string(r.job().job_id()) + ": its scene is not valid: " +
-                  (parsed.errors.empty()
-                       ? std::string("no reason given")
-                       : parsed.errors.front().key + ": " + parsed.errors.front().message);
+      out.error = "job " + std::to_string(r.job().job_id()) +
+                  " carries no scene values: its server predates them, or its stored scene no "
+                  "longer parses";
       return out;
     }
-    const dem::Scene& s = *parsed.scene;
+    const v1::SceneValues& v = r.job().values();
     const auto& summary = r.result().summary();
-    out.runs.push_back({s.liquid.wet ? s.liquid.bond_number : 0.0, s.hopper.outlet_width_m,
-                        s.hopper.half_angle_deg, summary.discharge_rate_kg_s(),
-                        summary.bulk_density_kg_m3(), s.particles.diameter_m, s.hopper.thickness_m,
-                        s.gravity_m_s2, s.liquid.wet ? s.liquid.content : 0.0, s.seed,
-                        summary.status() == dem::to_string(dem::RunStatus::jammed),
-                        condition_of(r.job())});
+    out.runs.push_back(
+        {v.bond_number(), v.outlet_width_m(), v.half_angle_deg(), summary.discharge_rate_kg_s(),
+         summary.bulk_density_kg_m3(), v.particle_diameter_m(), v.slot_thickness_m(),
+         v.gravity_m_s2(), v.liquid_content(), v.seed(),
+         summary.status() == dem::to_string(dem::RunStatus::jammed), condition_of(r.job())});
   }
   return out;
 }

@@ -18,6 +18,7 @@ struct NewJob {
   hopper::v1::Scene scene;                                 // the base with this job's values
   std::string scene_hash;
   std::string run_hash;  // wire::run_hash: shared by the scenes that differ only in their window
+  hopper::v1::SceneValues values;  // what the fits and tables read of the scene (scene_values.hpp)
   // Replicates by precision (SweepSpec.replicates): the job's parameter point, from 0, and
   // whether its seed (its first parameter) lies beyond min_seeds, so that it waits to be needed.
   std::optional<int> replicate_point;

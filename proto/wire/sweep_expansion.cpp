@@ -10,6 +10,7 @@
 #include "text/number_text.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/scene_hash.hpp"
+#include "wire/scene_values.hpp"
 
 namespace wire {
 namespace {
@@ -357,6 +358,7 @@ SweepExpansion expand_sweep(const hopper::v1::SweepSpec& named_spec, const Sweep
     job.resolved = *parsed.scene;
     job.scene_hash = scene_hash(job.resolved);
     job.run_hash = run_hash(job.resolved);
+    job.values = scene_values(job.resolved);
     out.jobs.push_back(std::move(job));
   }
   if (suppressed_errors > 0) {

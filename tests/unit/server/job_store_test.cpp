@@ -1434,6 +1434,48 @@ TEST_F(JobStoreTest, VersionOneFileIsMigrated) {
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'events_by_job'"), "1");
 }
 
+// Each job keeps the values its scene resolved to (SceneValues), set at submission; a file of
+// schema version 9, whose jobs kept only their parameters, gets them from the stored scenes.
+TEST_F(JobStoreTest, JobsKeepTheirSceneValuesAndAVersionNineFileGetsThem) {
+  const auto outcome = submit("req-1", sweep_spec(2));
+  const std::vector<v1::Job> submitted = store().list_jobs(outcome.sweep_id);
+  ASSERT_THAT(submitted, SizeIs(2));
+  for (const v1::Job& job : submitted) {
+    ASSERT_TRUE(job.has_values());
+    EXPECT_EQ(job.values().outlet_width_m(), job.parameters(0).value());
+    EXPECT_EQ(job.values().particle_diameter_m(), 0.002);  // minimal_scene's
+  }
+  store_.reset();
+  {
+    RawDb raw(path_);
+    std::string strip;
+    for (const v1::Job& job : submitted) {
+      v1::Job parameters_only;
+      *parameters_only.mutable_parameters() = job.parameters();
+      std::string hex;
+      for (unsigned char c : parameters_only.SerializeAsString()) {
+        static constexpr char kDigits[] = "0123456789ABCDEF";
+        hex += kDigits[c >> 4];
+        hex += kDigits[c & 15];
+      }
+      strip += "UPDATE jobs SET parameters = X'" + hex +
+               "' WHERE id = " + std::to_string(job.job_id()) + ";";
+    }
+    ASSERT_EQ(raw.exec(strip + "PRAGMA user_version = 9"), "");
+  }
+  open();
+  const std::vector<v1::Job> migrated = store().list_jobs(outcome.sweep_id);
+  ASSERT_THAT(migrated, SizeIs(2));
+  for (std::size_t i = 0; i < migrated.size(); ++i) {
+    EXPECT_EQ(migrated[i].values().SerializeAsString(), submitted[i].values().SerializeAsString());
+    EXPECT_EQ(migrated[i].parameters(0).value(), submitted[i].parameters(0).value());
+  }
+  store_.reset();
+  RawDb raw(path_);
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'jobs_without_values'"),
+            "0");
+}
+
 // The rules of the solver and the fits are required: a store without them would fail only when a
 // sweep first needed them, inside a transaction. It is refused before its file is created.
 TEST_F(JobStoreTest, AStoreWithoutItsResultRulesIsRefused) {

@@ -11,6 +11,7 @@
 
 #include "minimal_scene.hpp"
 #include "wire/scene_codec.hpp"
+#include "wire/scene_values.hpp"
 
 namespace {
 
@@ -21,6 +22,9 @@ v1::JobResult succeeded_job(std::int64_t job_id, const dem::RawScene& keys, doub
   v1::JobResult r;
   r.mutable_job()->set_job_id(job_id);
   EXPECT_TRUE(wire::scene_from_keys(keys, *r.mutable_scene()).empty());
+  const dem::SceneParseResult parsed = wire::parse_wire_scene(r.scene());
+  EXPECT_TRUE(parsed.scene);
+  if (parsed.scene) *r.mutable_job()->mutable_values() = wire::scene_values(*parsed.scene);
   r.mutable_result()->mutable_summary()->set_discharge_rate_kg_s(rate_kg_s);
   r.mutable_result()->mutable_summary()->set_bulk_density_kg_m3(1500);
   return r;
@@ -131,19 +135,17 @@ TEST(WireSweepRuns, AJammedRunIsMarkedAndItsCountsReachTheWire) {
               HasSubstr("at least 4 distinct outlet widths"));
 }
 
-TEST(WireSweepRuns, AnInvalidSceneIsReportedWithItsJobAndKey) {
+// A job from a server older than SceneValues, or whose stored scene no longer parsed when the
+// store gave the jobs before them theirs, is named rather than fitted at guessed values.
+TEST(WireSweepRuns, AJobWithoutSceneValuesIsNamed) {
   v1::GetResultsResponse results;
-  dem::RawScene keys = hopper_test::minimal_scene_keys();
-  keys["hopper.outlet_width_m"] = "0.5";  // wider than the bin
-  v1::JobResult r;
-  r.mutable_job()->set_job_id(7);
-  EXPECT_TRUE(wire::scene_from_keys(keys, *r.mutable_scene()).empty());
-  r.mutable_result()->mutable_summary()->set_discharge_rate_kg_s(0.01);
+  *results.add_results() = succeeded_job(6, hopper_test::minimal_scene_keys(), 0.01);
+  v1::JobResult r = succeeded_job(7, hopper_test::minimal_scene_keys(), 0.01);
+  r.mutable_job()->clear_values();
   *results.add_results() = r;
   const wire::SweepRuns out = wire::sweep_runs(results);
   EXPECT_TRUE(out.runs.empty());
-  EXPECT_THAT(out.error, HasSubstr("job 7"));
-  EXPECT_THAT(out.error, HasSubstr("hopper.outlet_width_m"));
+  EXPECT_THAT(out.error, HasSubstr("job 7 carries no scene values"));
 }
 
 constexpr double kD = 0.002, kT = 0.005, kG = 9.81, kRho = 1500;
