@@ -184,7 +184,8 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
     std::atomic<int> cycles{0};
     std::atomic<long> job_samples{0};
     v1::RunSummary summary;
-    summary.set_status("completed");
+    summary.set_status(v1::RUN_STATUS_COMPLETED);
+    summary.set_end_reason(v1::END_REASON_MASS_FRACTION);
     const auto start = Clock::now();
     std::vector<std::thread> threads;
     for (int w = 0; w < workers; ++w) {
@@ -205,7 +206,7 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
             *report.mutable_lease() = granted.lease();
             for (int s = 0; s < samples_per_job; ++s) {
               auto* sample = report.add_samples();
-              sample->set_phase("discharge");
+              sample->set_phase(v1::PHASE_DISCHARGE);
               sample->set_wall_s(0.01 * (s + 1));
               sample->set_discharged_mass_kg(1e-5 * s);
             }
@@ -272,7 +273,7 @@ Figures measure(const std::string& durability, int workers, int jobs, int sample
           *report.mutable_lease() = granted.lease();
           for (int s = 0; s < samples_per_report; ++s) {
             auto* sample = report.add_samples();
-            sample->set_phase("discharge");
+            sample->set_phase(v1::PHASE_DISCHARGE);
             sample->set_wall_s(wall += 0.01);
             sample->set_discharged_mass_kg(wall * 1e-3);
           }
@@ -420,7 +421,7 @@ int measure_load(int workers, double job_s, double run_s) {
           v1::ReportMetricsRequest report;
           *report.mutable_lease() = granted.lease();
           auto* progress = report.add_samples();
-          progress->set_phase("discharge");
+          progress->set_phase(v1::PHASE_DISCHARGE);
           progress->set_wall_s(sample);
           progress->set_discharged_mass_kg(1e-4 * sample);
           v1::ReportMetricsResponse reported;
@@ -445,7 +446,8 @@ int measure_load(int workers, double job_s, double run_s) {
         }
         v1::CompleteJobRequest complete;
         *complete.mutable_lease() = granted.lease();
-        complete.mutable_summary()->set_status("completed");
+        complete.mutable_summary()->set_status(v1::RUN_STATUS_COMPLETED);
+        complete.mutable_summary()->set_end_reason(v1::END_REASON_MASS_FRACTION);
         v1::JobStateResponse state;
         t0 = Clock::now();
         if (!stub->CompleteJob(context(kWorker).get(), complete, &state).ok()) ++failed;

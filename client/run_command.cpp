@@ -17,6 +17,7 @@
 #include "scene_file.hpp"
 #include "text/number_text.hpp"
 #include "wire/curve_csv.hpp"
+#include "wire/enum_text.hpp"
 #include "wire/rpc.hpp"
 #include "wire/run_summary.hpp"
 #include "wire/steady_rate.hpp"
@@ -153,7 +154,8 @@ int run_command(const RunOptions& options) {
       return known ? text::significant(value, 5) : std::string("n/a");
     };
     std::cout << "scene              " << summary.scene() << '\n'
-              << "status             " << summary.status() << " (" << summary.end_reason() << ")\n"
+              << "status             " << wire::enum_text(summary.status()) << " ("
+              << wire::enum_text(summary.end_reason()) << ")\n"
               << "particles          " << summary.particles() << '\n'
               << "time step          " << text::significant(summary.dt_s(), 5) << " s, "
               << summary.steps() << " steps (fraction "

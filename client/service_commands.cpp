@@ -15,6 +15,7 @@
 #include "number_text.hpp"
 #include "sweep_file.hpp"
 #include "watch_display.hpp"
+#include "wire/enum_text.hpp"
 #include "wire/health.hpp"
 #include "wire/job_state.hpp"
 
@@ -276,7 +277,8 @@ void write_results(const v1::GetResultsResponse& response, ResultsFormat format,
     auto optional_number = [&](bool present, double value) {
       return present ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
     };
-    row["status"] = has ? nlohmann::ordered_json(s.status()) : nlohmann::ordered_json(nullptr);
+    row["status"] =
+        has ? nlohmann::ordered_json(wire::enum_text(s.status())) : nlohmann::ordered_json(nullptr);
     row["discharge_rate_kg_s"] =
         optional_number(has && s.has_discharge_rate_kg_s(), s.discharge_rate_kg_s());
     row["discharge_rate_standard_error_kg_s"] = optional_number(
@@ -431,7 +433,7 @@ int jobs_command(const Connection& connection, std::int64_t sweep_id) {
     std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  "
               << wire::job_state_name(j.state()) << "  attempts " << j.attempts();
     if (j.state() == v1::RUNNING) {
-      std::cout << "  " << j.worker() << " " << j.phase() << " "
+      std::cout << "  " << j.worker() << " " << wire::enum_text(j.phase()) << " "
                 << text::significant(100 * j.discharged_fraction(), 3) << "%";
     }
     if (!j.last_error().empty()) std::cout << "  " << j.last_error();

@@ -14,6 +14,7 @@
 #include "number_text.hpp"
 #include "plot_command.hpp"
 #include "scene_file.hpp"
+#include "wire/enum_text.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/sweep_expansion.hpp"
 
@@ -393,7 +394,7 @@ int tradeoff_report_command(const Connection& connection, std::int64_t sweep_id,
     const auto& summary = r.result().summary();
     if (r.has_result() && summary.has_discharge_rate_kg_s()) {
       std::optional<double> jammed_at;
-      if (summary.status() == "jammed" && summary.filled_mass_kg() > 0) {
+      if (summary.status() == v1::RUN_STATUS_JAMMED && summary.filled_mass_kg() > 0) {
         jammed_at = summary.discharged_mass_kg() / summary.filled_mass_kg();
       }
       runs.push_back({setting, summary.discharge_rate_kg_s(), summary.wall_s(),

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "number_text.hpp"
+#include "wire/enum_text.hpp"
 #include "wire/job_state.hpp"
 
 namespace hopper {
@@ -70,7 +71,7 @@ std::string replicates_decision_text(const v1::ReplicatesDecision& decision) {
 
 std::string checkpoint_event_text(const v1::CheckpointEvent& event) {
   const v1::CheckpointInfo& c = event.checkpoint();
-  const std::string where = "the checkpoint at " + c.phase() +
+  const std::string where = "the checkpoint at " + wire::enum_text(c.phase()) +
                             " t=" + text::significant(c.time_s(), 4) + " s (step " +
                             std::to_string(c.step()) + ")";
   const std::string attempt = "attempt " + std::to_string(event.attempt());
@@ -119,7 +120,7 @@ void WatchDisplay::print_plain(const v1::Event& event) {
     out_ << checkpoint_event_text(event.checkpoint());
   } else {
     const auto& s = event.sample();
-    out_ << s.phase() << " t=" << text::significant(s.time_s(), 4) << " s, "
+    out_ << wire::enum_text(s.phase()) << " t=" << text::significant(s.time_s(), 4) << " s, "
          << text::significant(100 * discharged_fraction(s), 3) << "% discharged, "
          << text::significant(s.particle_steps_per_s(), 3) << " particle-steps/s";
   }
@@ -210,8 +211,9 @@ void WatchDisplay::redraw(bool force) {
   for (const auto& [id, live] : live_) {
     if (live.state != v1::RUNNING) continue;
     out_ << "  " << label(id) << "  " << live.worker << "  "
-         << (live.sample.phase().empty() ? "starting" : live.sample.phase()) << "  "
-         << text::significant(100 * discharged_fraction(live.sample), 3) << "%  "
+         << (live.sample.phase() == v1::PHASE_UNSPECIFIED ? "starting"
+                                                          : wire::enum_text(live.sample.phase()))
+         << "  " << text::significant(100 * discharged_fraction(live.sample), 3) << "%  "
          << text::significant(live.sample.particle_steps_per_s(), 3) << " p-s/s\n";
     ++drawn_lines_;
   }

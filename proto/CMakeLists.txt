@@ -37,7 +37,7 @@ target_include_directories(hopper_wire_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopper_wire_core PUBLIC hopper_proto_generated PRIVATE OpenSSL::Crypto)
 
 add_library(hopper_proto wire/scene_codec.cpp wire/sweep_expansion.cpp wire/scene_hash.cpp
-  wire/steady_rate.cpp wire/run_summary.cpp wire/scene_values.cpp
+  wire/steady_rate.cpp wire/run_summary.cpp wire/scene_values.cpp wire/run_enums.cpp
   wire/fit_codec.cpp
   wire/curve_csv.cpp)
 target_include_directories(hopper_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

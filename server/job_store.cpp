@@ -18,6 +18,7 @@
 
 #include "sqlite.hpp"
 #include "text/number_text.hpp"
+#include "wire/enum_text.hpp"
 #include "wire/rpc.hpp"
 
 namespace server {
@@ -199,6 +200,13 @@ CREATE INDEX events_by_job ON events(job_id, cursor);
 CREATE TABLE jobs_without_values(id INTEGER PRIMARY KEY);
 INSERT INTO jobs_without_values SELECT id FROM jobs;
 )sql",
+      // 10 -> 11: the run status, end reason and phase became enums (RunStatus, EndReason,
+      // Phase) at new field numbers. The store's constructor rewrites the stored summaries and
+      // events that still hold them as text (convert_text_enums), in the same transaction.
+      R"sql(
+CREATE TABLE enums_as_text(id INTEGER PRIMARY KEY CHECK (id = 1));
+INSERT INTO enums_as_text VALUES (1);
+)sql",
   };
 }
 
@@ -220,6 +228,14 @@ JobState state_from_name(const std::string& name) {
   throw StoreError(StoreError::Code::internal, "unknown job state '" + name + "' in the database");
 }
 
+// The phase as the jobs' and checkpoints' columns keep it: its text, empty before the first step.
+std::string phase_column(v1::Phase phase) {
+  return phase == v1::PHASE_UNSPECIFIED ? std::string() : wire::enum_text(phase);
+}
+v1::Phase phase_of_column(const std::string& text) {
+  return wire::enum_from_text<v1::Phase>(text).value_or(v1::PHASE_UNSPECIFIED);
+}
+
 constexpr const char* kJobColumns =
     "jobs.id, jobs.sweep_id, jobs.job_index, jobs.parameters, jobs.state, jobs.attempts, "
     "jobs.scene_hash, jobs.worker, jobs.last_error, jobs.discharged_fraction, jobs.phase, "
@@ -238,7 +254,7 @@ Job job_from_row(const sqlite::Statement& row) {
   job.set_worker(row.text(7));
   job.set_last_error(row.text(8));
   job.set_discharged_fraction(row.real(9));
-  job.set_phase(row.text(10));
+  job.set_phase(phase_of_column(row.text(10)));
   job.set_created_at(row.real(11));
   job.set_updated_at(row.real(12));
   job.set_cancel_requested(row.integer(13) != 0);
@@ -472,6 +488,76 @@ struct JobStore::Impl {
     db.execute("DROP TABLE jobs_without_values");
   }
 
+  // Rewrites what schema 10 stored as text at the fields the enums replaced (RunSummary 1 and 2,
+  // MetricSample 1, CheckpointInfo 2), which a message now parses as unknown fields, into the
+  // enums, and drops migration 10 -> 11's marker.
+  void convert_text_enums() {
+    sqlite::Statement& marked = db.prepare(
+        "SELECT COUNT(*) FROM sqlite_schema WHERE type = 'table' AND name = 'enums_as_text'");
+    marked.bind();
+    marked.step();
+    const bool pending = marked.integer(0) != 0;
+    marked.reset();
+    if (!pending) return;
+    // The text of an unknown length-delimited field, removed from the message.
+    const auto take_text = [](google::protobuf::Message& message, int number) {
+      google::protobuf::UnknownFieldSet* unknown =
+          message.GetReflection()->MutableUnknownFields(&message);
+      std::string text;
+      for (int i = 0; i < unknown->field_count(); ++i) {
+        const google::protobuf::UnknownField& field = unknown->field(i);
+        if (field.number() == number &&
+            field.type() == google::protobuf::UnknownField::TYPE_LENGTH_DELIMITED) {
+          text = field.length_delimited();
+        }
+      }
+      unknown->DeleteByNumber(number);
+      return text;
+    };
+    const auto rewrite = [&](const char* select, const char* update, auto convert) {
+      std::vector<std::pair<std::int64_t, std::string>> rewritten;
+      sqlite::Statement& rows = db.prepare(select);
+      rows.bind();
+      while (rows.step()) {
+        if (auto bytes = convert(rows.text(1))) rewritten.emplace_back(rows.integer(0), *bytes);
+      }
+      rows.reset();
+      for (const auto& [key, bytes] : rewritten) {
+        db.prepare(update).bind(sqlite::Blob{bytes}, key).run();
+      }
+    };
+    rewrite(
+        "SELECT job_id, summary FROM results", "UPDATE results SET summary = ? WHERE job_id = ?",
+        [&](const std::string& bytes) -> std::optional<std::string> {
+          v1::RunSummary summary;
+          summary.ParseFromString(bytes);
+          const std::string status = take_text(summary, 1);
+          const std::string end_reason = take_text(summary, 2);
+          if (status.empty() && end_reason.empty()) return std::nullopt;
+          summary.set_status(
+              wire::enum_from_text<v1::RunStatus>(status).value_or(v1::RUN_STATUS_UNSPECIFIED));
+          summary.set_end_reason(
+              wire::enum_from_text<v1::EndReason>(end_reason).value_or(v1::END_REASON_UNSPECIFIED));
+          return deterministic_bytes(summary);
+        });
+    rewrite("SELECT cursor, payload FROM events", "UPDATE events SET payload = ? WHERE cursor = ?",
+            [&](const std::string& bytes) -> std::optional<std::string> {
+              v1::Event event;
+              event.ParseFromString(bytes);
+              if (event.has_sample()) {
+                v1::MetricSample& sample = *event.mutable_sample();
+                sample.set_phase(phase_of_column(take_text(sample, 1)));
+              } else if (event.has_checkpoint() && event.checkpoint().has_checkpoint()) {
+                v1::CheckpointInfo& info = *event.mutable_checkpoint()->mutable_checkpoint();
+                info.set_phase(phase_of_column(take_text(info, 2)));
+              } else {
+                return std::nullopt;
+              }
+              return event.SerializeAsString();
+            });
+    db.execute("DROP TABLE enums_as_text");
+  }
+
   // The source's run read over the job's own steady window: the source's summary with the rate
   // read again from the stored discharge events, under the job's scene hash.
   void read_result(std::int64_t job_id, std::int64_t source_job_id) {
@@ -662,7 +748,7 @@ struct JobStore::Impl {
           v1::RunSummary summary;
           summary.ParseFromString(seeds.text(5));
           // The fits leave jammed runs out by default (fit.proto); so does the interval.
-          if (summary.status() == "completed" && summary.has_discharge_rate_kg_s()) {
+          if (summary.status() == v1::RUN_STATUS_COMPLETED && summary.has_discharge_rate_kg_s()) {
             rates.push_back(summary.discharge_rate_kg_s());
           }
         }
@@ -775,7 +861,7 @@ struct JobStore::Impl {
     if (row.step()) {
       info.emplace();
       info->set_size_bytes(row.integer(0));
-      info->set_phase(row.text(1));
+      info->set_phase(phase_of_column(row.text(1)));
       info->set_time_s(row.real(2));
       info->set_step(row.integer(3));
       info->set_attempt(static_cast<int>(row.integer(4)));
@@ -969,6 +1055,7 @@ JobStore::JobStore(const StoreOptions& options)
   const std::size_t version = check_version();  // again, under the write lock
   for (std::size_t v = version; v < all.size(); ++v) db.execute(all[v]);
   impl_->fill_scene_values();
+  impl_->convert_text_enums();
   db.execute("PRAGMA user_version = " + std::to_string(all.size()));
   transaction.commit();
 }
@@ -1337,7 +1424,7 @@ HeartbeatOutcome JobStore::heartbeat(const v1::Lease& lease, const v1::MetricSam
           "UPDATE jobs SET lease_expires_at = ?, phase = ?, discharged_fraction = ?, updated_at = "
           "? "
           "WHERE id = ?")
-        .bind(now + impl_->options.lease_duration_s, progress.phase(), fraction, now,
+        .bind(now + impl_->options.lease_duration_s, phase_column(progress.phase()), fraction, now,
               lease.job_id())
         .run();
     return {job.cancel_requested};
@@ -1383,10 +1470,10 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
     const LeasedJob job = impl_->check_lease(lease);
     JobState to = v1::SUCCEEDED;
     std::string error;
-    if (summary.status() == "diverged") {
+    if (summary.status() == v1::RUN_STATUS_DIVERGED) {
       to = v1::FAILED;
       error = "diverged: " + summary.message();
-    } else if (summary.status() == "cancelled") {
+    } else if (summary.status() == v1::RUN_STATUS_CANCELLED) {
       to = v1::CANCELLED;
       error = "cancelled by a client";
     }
@@ -1480,7 +1567,7 @@ void JobStore::put_checkpoint(const v1::Lease& lease, v1::CheckpointInfo info,
     db.prepare(
           "INSERT OR REPLACE INTO checkpoints(job_id, attempt, phase, time_s, step, state, "
           "stored_at) VALUES (?, ?, ?, ?, ?, ?, ?)")
-        .bind(lease.job_id(), job.attempts, info.phase(), info.time_s(), info.step(),
+        .bind(lease.job_id(), job.attempts, phase_column(info.phase()), info.time_s(), info.step(),
               sqlite::Blob{state}, now)
         .run();
     impl_->append_checkpoint_event(job, lease.job_id(), v1::CheckpointEvent::STORED, info, "", now);

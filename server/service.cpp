@@ -15,6 +15,7 @@
 #include "sqlite.hpp"
 #include "text/number_text.hpp"
 #include "wire/clock.hpp"
+#include "wire/enum_text.hpp"
 #include "wire/fit_codec.hpp"
 #include "wire/rpc.hpp"
 
@@ -175,16 +176,28 @@ Status check_numbers(const google::protobuf::Message& message, const std::string
   return Status::OK;
 }
 
+// A named value of the enum, other than the unspecified one unless `may_be_unspecified`: protobuf
+// keeps a number the enum does not name (a newer or a broken peer), so it is checked here.
+template <class Enum>
+Status check_enum(Enum value, const std::string& field, bool may_be_unspecified = false) {
+  const google::protobuf::EnumDescriptor* type = google::protobuf::GetEnumDescriptor<Enum>();
+  if (type->FindValueByNumber(value) != nullptr && (may_be_unspecified || value != 0)) {
+    return Status::OK;
+  }
+  std::string allowed;
+  for (int i = 1; i < type->value_count(); ++i) {
+    allowed += (i > 1 ? ", " : "") + wire::enum_text(static_cast<Enum>(type->value(i)->number()));
+  }
+  return invalid(field + ": " + std::to_string(static_cast<int>(value)) + "; allowed " + allowed +
+                 " (" + type->full_name() + ")");
+}
+
 // A progress sample as the store keeps it: a phase, and finite quantities that are not negative,
 // the discharged mass not above the filled one. A heartbeat sent before the run's first progress
 // carries an empty phase.
 Status check_sample(const v1::MetricSample& sample, const std::string& field, bool may_be_empty) {
   if (Status s = check_numbers(sample, field, true); !s.ok()) return s;
-  if (!(sample.phase() == "fill" || sample.phase() == "discharge" ||
-        (may_be_empty && sample.phase().empty()))) {
-    return invalid(field + ".phase: " + dem::quoted_for_message(sample.phase()) +
-                   "; allowed fill or discharge");
-  }
+  if (Status s = check_enum(sample.phase(), field + ".phase", may_be_empty); !s.ok()) return s;
   // Summed in another order than the fill's mass, a whole discharge may exceed it by rounding.
   constexpr double kRounding = 1e-9;
   if (sample.filled_mass_kg() > 0 &&
@@ -211,10 +224,7 @@ Status check_checkpoint_info(const v1::CheckpointInfo& info, std::int64_t max_by
                              " (the server's --max-checkpoint-bytes)"};
     return refusal;
   }
-  if (info.phase() != "fill" && info.phase() != "discharge") {
-    return invalid("checkpoint.phase: " + dem::quoted_for_message(info.phase()) +
-                   "; allowed fill or discharge");
-  }
+  if (Status s = check_enum(info.phase(), "checkpoint.phase"); !s.ok()) return s;
   if (!std::isfinite(info.time_s()) || info.time_s() < 0) {
     return invalid("checkpoint.time_s: " + text::significant(info.time_s(), 6) +
                    " s; allowed: finite, at least 0");
@@ -572,18 +582,14 @@ class Services::Worker final : public v1::WorkerService::Service {
                      v1::JobStateResponse* response) override {
     if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
     if (Status c = check_lease(request->lease()); !c.ok()) return c;
-    static const std::set<std::string> kStatuses = {"completed", "jammed", "diverged", "cancelled"};
-    if (!kStatuses.count(request->summary().status())) {
-      return invalid("summary.status: '" + request->summary().status() +
-                     "' is not completed, jammed, diverged or cancelled");
-    }
     const v1::RunSummary& summary = request->summary();
+    if (Status c = check_enum(summary.status(), "summary.status"); !c.ok()) return c;
+    if (Status c = check_enum(summary.end_reason(), "summary.end_reason"); !c.ok()) return c;
     if (Status c = check_text(summary.message(), "summary.message", 0, kMaxTextLength); !c.ok()) {
       return c;
     }
     for (const auto& [text, field] :
-         {std::pair{&summary.end_reason(), "summary.end_reason"},
-          std::pair{&summary.fidelity(), "summary.fidelity"},
+         {std::pair{&summary.fidelity(), "summary.fidelity"},
           std::pair{&summary.time_step_fraction_from(), "summary.time_step_fraction_from"},
           std::pair{&request->worker_host(), "worker_host"}}) {
       if (Status c = check_text(*text, field, 0, kMaxNameLength); !c.ok()) return c;

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "wire/rpc.hpp"
+#include "wire/run_enums.hpp"
 
 namespace worker {
 namespace {
@@ -171,7 +172,7 @@ void LeaseClient::send_samples(std::vector<v1::MetricSample> samples) {
 void LeaseClient::store_checkpoint(const dem::Checkpoint& checkpoint) {
   v1::CheckpointInfo info;
   info.set_size_bytes(static_cast<std::int64_t>(checkpoint.bytes.size()));
-  info.set_phase(dem::to_string(checkpoint.phase));
+  info.set_phase(wire::to_proto(checkpoint.phase));
   info.set_time_s(checkpoint.time_s);
   info.set_step(checkpoint.step);
   grpc::ClientContext context;
@@ -194,12 +195,12 @@ void LeaseClient::store_checkpoint(const dem::Checkpoint& checkpoint) {
   const grpc::Status status = writer->Finish();
   if (status.ok()) {
     spdlog::info("job {}: checkpoint stored at {} t = {:.4g} s ({} bytes)", lease_.job_id(),
-                 info.phase(), info.time_s(), info.size_bytes());
+                 wire::enum_text(info.phase()), info.time_s(), info.size_bytes());
   } else if (lease_lost(status)) {
     lose(status);
   } else {
     spdlog::warn("job {}: checkpoint at {} t = {:.4g} s not stored: {}", lease_.job_id(),
-                 info.phase(), info.time_s(), status.error_message());
+                 wire::enum_text(info.phase()), info.time_s(), status.error_message());
   }
 }
 

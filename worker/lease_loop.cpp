@@ -11,6 +11,7 @@
 #include "dem/simulation.hpp"
 #include "lease_client.hpp"
 #include "wire/clock.hpp"
+#include "wire/run_enums.hpp"
 #include "wire/run_summary.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/steady_rate.hpp"
@@ -29,7 +30,7 @@ constexpr std::size_t kMaxDischargeEventBytes = 4u << 20;
 
 v1::MetricSample to_sample(const dem::Progress& p) {
   v1::MetricSample s;
-  s.set_phase(dem::to_string(p.phase));
+  s.set_phase(wire::to_proto(p.phase));
   s.set_time_s(p.time_s);
   s.set_step(p.step);
   s.set_discharged_mass_kg(p.discharged_mass_kg);
@@ -214,10 +215,10 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
       spdlog::warn(
           "job {}: not resuming from the checkpoint at {} t = {:.4g} s: {}; starting at "
           "t = 0",
-          job_id, info.phase(), info.time_s(), *refusal);
+          job_id, wire::enum_text(info.phase()), info.time_s(), *refusal);
     } else {
       spdlog::info("job {}: resuming from the checkpoint at {} t = {:.4g} s (step {})", job_id,
-                   info.phase(), info.time_s(), info.step());
+                   wire::enum_text(info.phase()), info.time_s(), info.step());
     }
     client.report_resume(refusal, options_.report_give_up_s);
     if (job.lease_flags.lost) return;
@@ -286,8 +287,9 @@ void Worker::run_job(const v1::LeaseJobResponse& granted) {
     status = client.complete(request, response, options_.report_give_up_s);
   }
   if (status.ok()) {
-    spdlog::info("job {}: reported {} ({}), job now {}", job_id, request.summary().status(),
-                 request.summary().end_reason(), v1::JobState_Name(response.state()));
+    spdlog::info(
+        "job {}: reported {} ({}), job now {}", job_id, wire::enum_text(request.summary().status()),
+        wire::enum_text(request.summary().end_reason()), v1::JobState_Name(response.state()));
   } else if (status.error_code() == grpc::StatusCode::INVALID_ARGUMENT || too_large(status)) {
     // The same scene would give the same result: another attempt would be refused as well.
     client.fail("the server refused the result: " + status.error_message(), false,

@@ -190,11 +190,11 @@ SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
     }
     const v1::SceneValues& v = r.job().values();
     const auto& summary = r.result().summary();
-    out.runs.push_back(
-        {v.bond_number(), v.outlet_width_m(), v.half_angle_deg(), summary.discharge_rate_kg_s(),
-         summary.bulk_density_kg_m3(), v.particle_diameter_m(), v.slot_thickness_m(),
-         v.gravity_m_s2(), v.liquid_content(), v.seed(),
-         summary.status() == dem::to_string(dem::RunStatus::jammed), condition_of(r.job())});
+    out.runs.push_back({v.bond_number(), v.outlet_width_m(), v.half_angle_deg(),
+                        summary.discharge_rate_kg_s(), summary.bulk_density_kg_m3(),
+                        v.particle_diameter_m(), v.slot_thickness_m(), v.gravity_m_s2(),
+                        v.liquid_content(), v.seed(), summary.status() == v1::RUN_STATUS_JAMMED,
+                        condition_of(r.job())});
   }
   return out;
 }

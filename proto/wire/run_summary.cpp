@@ -1,6 +1,7 @@
 #include "wire/run_summary.hpp"
 
 #include "dem/version.hpp"
+#include "wire/run_enums.hpp"
 #include "wire/scene_hash.hpp"
 #include "wire/steady_rate.hpp"
 
@@ -13,8 +14,8 @@ hopper::v1::RunSummary run_summary(const dem::Scene& scene, const dem::RunResult
   s.set_scene_hash(scene_hash(scene));
   s.set_solver_version(dem::solver_version());
   s.set_source_revision(dem::source_revision());
-  s.set_status(dem::to_string(r.status));
-  s.set_end_reason(dem::to_string(r.end_reason));
+  s.set_status(to_proto(r.status));
+  s.set_end_reason(to_proto(r.end_reason));
   s.set_message(r.message);
   s.set_particles(r.particles);
   s.set_fidelity(dem::to_string(scene.fidelity));

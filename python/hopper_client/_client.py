@@ -67,6 +67,9 @@ def _parameter_value(key: str, value: float):
 
 _STATE_NAMES = {value: name.lower() for name, value in service_pb2.JobState.items()}
 _OUTCOME_NAMES = {value: name.lower() for name, value in service_pb2.ReplicatesOutcome.items()}
+# A run's status as text: its name without the enum's prefix, lower case (wire/enum_text.hpp).
+_RUN_STATUS_NAMES = {value: name.removeprefix("RUN_STATUS_").lower()
+                     for name, value in service_pb2.RunStatus.items()}
 
 
 class Client:
@@ -169,7 +172,7 @@ class Client:
             row.update({p.key: _parameter_value(p.key, p.value) for p in job.parameters})
             row.update({
                 "state": _STATE_NAMES[job.state],
-                "status": summary.status if has else None,
+                "status": _RUN_STATUS_NAMES[summary.status] if has else None,
                 "discharge_rate_kg_s":
                     summary.discharge_rate_kg_s if has and summary.HasField("discharge_rate_kg_s")
                     else float("nan"),
@@ -183,7 +186,8 @@ class Client:
                 "discharged_fraction":
                     summary.discharged_mass_kg / summary.filled_mass_kg
                     if has and summary.filled_mass_kg > 0 else float("nan"),
-                "bond_number": summary.bond_number if has else float("nan"),
+                "bond_number":
+                    job.values.bond_number if job.HasField("values") else float("nan"),
                 "wall_s": summary.wall_s if has else float("nan"),
                 "attempts": job.attempts,
                 "from_cache": job.from_cache,

@@ -46,7 +46,8 @@ def test_a_sweep_runs_and_its_results_curves_and_fit_come_back_as_data(service):
         assert curve["particles_left"].is_monotonic_decreasing
         job = client.job(job_id)
         assert job["job"]["job_id"] == str(job_id)  # int64 travels as a JSON string
-        assert job["result"]["summary"]["status"] == "completed"
+        assert job["result"]["summary"]["status"] == "RUN_STATUS_COMPLETED"  # the enum's name
+        assert set(results["status"]) == {"completed"}
 
         fit = client.fit(sweep_id)
         assert fit["runs"] == 6

@@ -28,6 +28,12 @@ function element(tag, text, className) {
   return e;
 }
 
+// A run status, end reason or phase as text: the enum value's name without its prefix, in lower
+// case ("RUN_STATUS_JAMMED": "jammed"), as the CLI writes it (wire/enum_text.hpp).
+function enumText(name) {
+  return String(name || "").replace(/^(RUN_STATUS|END_REASON|PHASE)_/, "").toLowerCase();
+}
+
 function significant(value, digits = 4) {
   if (value === undefined || value === null || value === "") return "";
   const number = Number(value);
@@ -238,9 +244,9 @@ async function drawSweep(generation) {
     const summary = entry.result ? entry.result.summary : null;
     const progress = element("td");
     if (job.state === "RUNNING") {
-      progress.textContent = `${job.phase} ${significant(100 * job.discharged_fraction, 3)}%`;
+      progress.textContent = `${enumText(job.phase)} ${significant(100 * job.discharged_fraction, 3)}%`;
     } else if (summary) {
-      progress.textContent = summary.status + (summary.end_reason ? ` (${summary.end_reason})` : "");
+      progress.textContent = enumText(summary.status) + (summary.end_reason ? ` (${enumText(summary.end_reason)})` : "");
     }
     const links = element("td");
     const json = element("a", "json");
@@ -319,7 +325,7 @@ async function drawJob(generation) {
   if (job.worker) facts.push(`worker ${job.worker}`);
   if (job.last_error) facts.push(`last error: ${job.last_error}`);
   if (summary) {
-    facts.push(`${summary.status}`, `rate ${significant(summary.discharge_rate_kg_s)} kg/s`,
+    facts.push(enumText(summary.status), `rate ${significant(summary.discharge_rate_kg_s)} kg/s`,
       `${summary.particles} particles`, `solver ${summary.solver_version} (${summary.source_revision})`);
   }
   document.getElementById("job-facts").textContent = facts.join(" · ");
@@ -336,7 +342,7 @@ async function drawJob(generation) {
         view.jobCursor = e.cursor;
         // A new attempt starts the run again (or from its checkpoint): its samples alone.
         if (e.transition && e.transition.to === "RUNNING") view.jobEvents = [];
-        if (e.sample && e.sample.phase === "discharge") view.jobEvents.push([e.sample.time_s, e.sample.discharged_mass_kg]);
+        if (e.sample && e.sample.phase === "PHASE_DISCHARGE") view.jobEvents.push([e.sample.time_s, e.sample.discharged_mass_kg]);
       }
       if (events.length < 5000) break;
     }

@@ -37,8 +37,8 @@ class Checkpoints : public ServiceFixture {
     return eventually(
         [&] {
           for (const v1::CheckpointEvent& e : checkpoint_events(sweep_id)) {
-            if (e.kind() == v1::CheckpointEvent::STORED && e.checkpoint().phase() == "discharge" &&
-                e.checkpoint().time_s() > 0.1) {
+            if (e.kind() == v1::CheckpointEvent::STORED &&
+                e.checkpoint().phase() == v1::PHASE_DISCHARGE && e.checkpoint().time_s() > 0.1) {
               return true;
             }
           }
@@ -97,7 +97,7 @@ TEST_F(Checkpoints, AWorkerKilledMidDischargeIsResumedToTheBitByTheNext) {
   ASSERT_NE(resumed, events.end());
   EXPECT_EQ(resumed->attempt(), 2);
   EXPECT_EQ(resumed->checkpoint().attempt(), 1);
-  EXPECT_EQ(resumed->checkpoint().phase(), "discharge");
+  EXPECT_EQ(resumed->checkpoint().phase(), v1::PHASE_DISCHARGE);
 
   const std::vector<double> exits = stored_exit_times(all[0].job().job_id());
   ASSERT_GT(exits.size(), 100u);

@@ -112,7 +112,7 @@ TEST_F(HopperCli, JsonSummaryIsTheOnlyStdoutAndHasTheDocumentedFields) {
         "bulk_density_kg_m3", "discharge_rate_kg_s", "discharge_rate_standard_error_kg_s"}) {
     EXPECT_TRUE(summary.contains(key)) << key;
   }
-  EXPECT_EQ(summary["status"], "completed");
+  EXPECT_EQ(summary["status"], "RUN_STATUS_COMPLETED");  // the enum value's name
   EXPECT_EQ(summary["particles"], "150");  // int64: a string in protobuf's JSON mapping
   EXPECT_GT(summary["discharge_rate_kg_s"].get<double>(), 0);
 

@@ -175,7 +175,7 @@ TEST_F(DashboardFixture, AnswersAreTheServicesAndTheFiguresAndFilesTheClientsOwn
   EXPECT_EQ(rows[0]["job"]["index"], 1);
   EXPECT_EQ(rows[1]["job"]["index"], 2);
   EXPECT_EQ(rows[0]["result"]["summary"]["curve"].size(), 0u);
-  EXPECT_EQ(rows[0]["result"]["summary"]["status"], "completed");
+  EXPECT_EQ(rows[0]["result"]["summary"]["status"], "RUN_STATUS_COMPLETED");
 
   const CliOutcome plotted =
       hopper_cli(dir_, "plot " + id + " --out " + (dir_ / "plots").string() + connection());

@@ -88,7 +88,7 @@ TEST_F(ServiceInput, AHeartbeatWithNanOrImpossibleProgressIsRefusedNamingTheFiel
     return worker_stub_->Heartbeat(call(kWorkerToken).get(), request, &response);
   };
   v1::MetricSample progress;
-  progress.set_phase("discharge");
+  progress.set_phase(v1::PHASE_DISCHARGE);
   progress.set_filled_mass_kg(0.01);
   progress.set_discharged_mass_kg(0.004);
   EXPECT_TRUE(heartbeat(progress).ok());
@@ -112,9 +112,10 @@ TEST_F(ServiceInput, AHeartbeatWithNanOrImpossibleProgressIsRefusedNamingTheFiel
               HasSubstr("progress.particles_left: -5; allowed: at least 0"));
 
   v1::MetricSample unknown_phase = progress;
-  unknown_phase.set_phase("settle");
+  unknown_phase.set_phase(static_cast<v1::Phase>(7));  // a number the enum does not name
   status = heartbeat(unknown_phase);
-  EXPECT_THAT(status.error_message(), HasSubstr("progress.phase: 'settle'"));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("progress.phase: 7; allowed fill, discharge (hopper.v1.Phase)"));
 
   // The job still holds its lease, and the last good progress stands.
   EXPECT_TRUE(heartbeat(progress).ok());
@@ -126,7 +127,8 @@ TEST_F(ServiceInput, AResultWithNanOrAMegabyteHostNameIsRefusedNamingTheField) {
   const v1::LeaseJobResponse granted = lease_by_hand(*worker_stub_);
   v1::CompleteJobRequest request;
   *request.mutable_lease() = granted.lease();
-  request.mutable_summary()->set_status("completed");
+  request.mutable_summary()->set_status(v1::RUN_STATUS_COMPLETED);
+  request.mutable_summary()->set_end_reason(v1::END_REASON_MASS_FRACTION);
   request.mutable_summary()->set_discharge_rate_kg_s(std::nan(""));
   v1::JobStateResponse response;
   grpc::Status status = worker_stub_->CompleteJob(call(kWorkerToken).get(), request, &response);

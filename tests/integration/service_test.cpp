@@ -45,7 +45,7 @@ TEST_F(ServiceFixture, SweepOnTwoWorkersSucceedsWithOneResultPerJobStreamedInOrd
   for (const auto& r : all) {
     EXPECT_EQ(r.job().state(), v1::SUCCEEDED) << r.job().last_error();
     ASSERT_TRUE(r.has_result());
-    EXPECT_EQ(r.result().summary().status(), "completed");
+    EXPECT_EQ(r.result().summary().status(), v1::RUN_STATUS_COMPLETED);
     EXPECT_GT(r.result().summary().discharge_rate_kg_s(), 0);
     EXPECT_FALSE(r.result().summary().curve().empty());
     EXPECT_EQ(r.result().attempt(), 1);
@@ -179,7 +179,8 @@ TEST_F(ServiceFixture, EveryRefusalHasItsStatusAndNothingIsStored) {
   v1::CompleteJobRequest complete;
   complete.mutable_lease()->set_job_id(1);
   complete.mutable_lease()->set_lease_id("lease");
-  complete.mutable_summary()->set_status("completed");
+  complete.mutable_summary()->set_status(v1::RUN_STATUS_COMPLETED);
+  complete.mutable_summary()->set_end_reason(v1::END_REASON_MASS_FRACTION);
   complete.mutable_summary()->set_discharged_particles(2);
   complete.mutable_discharge_events()->add_exit_times_s(0.1);
   complete.mutable_discharge_events()->add_exit_masses_kg(0.001);
@@ -427,7 +428,7 @@ void expect_points_judged_from_their_runs(const v1::GetResultsResponse& response
       ++ended;
       highest_ended_seed = std::max(highest_ended_seed, seed);
       const v1::RunSummary& summary = r.result().summary();
-      if (summary.status() == "completed" && summary.has_discharge_rate_kg_s()) {
+      if (summary.status() == v1::RUN_STATUS_COMPLETED && summary.has_discharge_rate_kg_s()) {
         rates.push_back(summary.discharge_rate_kg_s());
       }
     }
@@ -875,7 +876,8 @@ TEST_F(ServiceFixture, PredictGivesTheLawsRateAtAWidthTheSweepDidNotRunAndInvert
     ASSERT_TRUE(granted.granted());
     v1::CompleteJobRequest done;
     *done.mutable_lease() = granted.lease();
-    done.mutable_summary()->set_status("completed");
+    done.mutable_summary()->set_status(v1::RUN_STATUS_COMPLETED);
+    done.mutable_summary()->set_end_reason(v1::END_REASON_MASS_FRACTION);
     const double scatter = granted.scene().seed() == 1 ? 1.01 : 0.99;
     done.mutable_summary()->set_discharge_rate_kg_s(
         law_kg_s(granted.scene().hopper().outlet_width_m()) * scatter);

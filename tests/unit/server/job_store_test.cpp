@@ -25,6 +25,7 @@
 #include "hopper/v1/service.pb.h"
 #include "minimal_scene.hpp"
 #include "solver_result_rules.hpp"
+#include "wire/enum_text.hpp"
 #include "wire/scene_codec.hpp"
 #include "wire/steady_rate.hpp"
 #include "wire/sweep_expansion.hpp"
@@ -79,8 +80,10 @@ std::vector<wire::NewJob> expand(const v1::SweepSpec& spec) {
 
 v1::RunSummary summary(const std::string& status = "completed") {
   v1::RunSummary s;
-  s.set_status(status);
-  s.set_end_reason(status == "completed" ? "mass_fraction" : "");
+  s.set_status(wire::enum_from_text<v1::RunStatus>(status).value());
+  s.set_end_reason(
+      wire::enum_from_text<v1::EndReason>(status == "completed" ? "mass_fraction" : status)
+          .value());
   s.set_message(status == "diverged" ? "step 12: particle 3 velocity" : "");
   s.set_particles(100);
   s.set_steps(123456);
@@ -93,7 +96,7 @@ v1::RunSummary summary(const std::string& status = "completed") {
 
 v1::MetricSample progress(const std::string& phase, double wall_s) {
   v1::MetricSample sample;
-  sample.set_phase(phase);
+  sample.set_phase(wire::enum_from_text<v1::Phase>(phase).value());
   sample.set_wall_s(wall_s);
   sample.set_discharged_mass_kg(0.5);
   sample.set_filled_mass_kg(2);
@@ -162,6 +165,17 @@ class RawDb {
  private:
   sqlite3* db_ = nullptr;
 };
+
+// Bytes as an SQL blob literal's digits (X'...').
+std::string hex(const std::string& bytes) {
+  static constexpr char kDigits[] = "0123456789ABCDEF";
+  std::string digits;
+  for (unsigned char c : bytes) {
+    digits += kDigits[c >> 4];
+    digits += kDigits[c & 15];
+  }
+  return digits;
+}
 
 class JobStoreTest : public ::testing::Test {
  protected:
@@ -406,7 +420,7 @@ TEST_F(JobStoreTest, LeaseHeartbeatCompleteStoresOneResult) {
       store().heartbeat(granted->lease, progress("discharge", 5), kT0 + 20);
   EXPECT_FALSE(beat.cancel_requested);
   running = store().get_job(queued.job_id());
-  EXPECT_EQ(running.phase(), "discharge");
+  EXPECT_EQ(running.phase(), v1::PHASE_DISCHARGE);
   EXPECT_EQ(running.discharged_fraction(), 0.25);  // 0.5 kg of 2 kg
   EXPECT_EQ(running.updated_at(), kT0 + 20);
 
@@ -537,7 +551,7 @@ TEST_F(JobStoreTest, ExpiredLeaseIsRequeuedAndTheStaleLeaseIsRefused) {
   ASSERT_THAT(results, SizeIs(1));
   EXPECT_EQ(results[0].result().worker_host(), "host-w2");
   EXPECT_EQ(results[0].result().attempt(), 2);
-  EXPECT_EQ(results[0].result().summary().status(), "completed");
+  EXPECT_EQ(results[0].result().summary().status(), v1::RUN_STATUS_COMPLETED);
 }
 
 // A heartbeat renews the lease for lease_duration_s from the heartbeat.
@@ -1452,13 +1466,7 @@ TEST_F(JobStoreTest, JobsKeepTheirSceneValuesAndAVersionNineFileGetsThem) {
     for (const v1::Job& job : submitted) {
       v1::Job parameters_only;
       *parameters_only.mutable_parameters() = job.parameters();
-      std::string hex;
-      for (unsigned char c : parameters_only.SerializeAsString()) {
-        static constexpr char kDigits[] = "0123456789ABCDEF";
-        hex += kDigits[c >> 4];
-        hex += kDigits[c & 15];
-      }
-      strip += "UPDATE jobs SET parameters = X'" + hex +
+      strip += "UPDATE jobs SET parameters = X'" + hex(parameters_only.SerializeAsString()) +
                "' WHERE id = " + std::to_string(job.job_id()) + ";";
     }
     ASSERT_EQ(raw.exec(strip + "PRAGMA user_version = 9"), "");
@@ -1474,6 +1482,62 @@ TEST_F(JobStoreTest, JobsKeepTheirSceneValuesAndAVersionNineFileGetsThem) {
   RawDb raw(path_);
   EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'jobs_without_values'"),
             "0");
+}
+
+// Schema 10 kept a run's status and end reason, and a sample's or checkpoint's phase, as text at
+// the fields the enums replaced. A version-10 file's summaries and events become the enums.
+TEST_F(JobStoreTest, AVersionTenFilesTextStatusesAndPhasesBecomeTheEnums) {
+  const auto outcome = submit("req-1", sweep_spec(1));
+  const auto granted = lease("w1", kT0);
+  ASSERT_TRUE(granted);
+  const std::int64_t job_id = granted->lease.job_id();
+  ASSERT_EQ(store().complete(granted->lease, summary("jammed"), "host-w1", kT0, kT0 + 3),
+            v1::SUCCEEDED);
+  store_.reset();
+  {
+    const auto with_text = [](google::protobuf::Message& message, int field,
+                              const std::string& text) {
+      message.GetReflection()->MutableUnknownFields(&message)->AddLengthDelimited(field, text);
+    };
+    v1::RunSummary old_summary = summary("jammed");
+    old_summary.clear_status();
+    old_summary.clear_end_reason();
+    with_text(old_summary, 1, "jammed");
+    with_text(old_summary, 2, "flow_stopped");
+    v1::Event sample_event;
+    sample_event.mutable_sample()->set_time_s(42);
+    with_text(*sample_event.mutable_sample(), 1, "discharge");
+    v1::Event checkpoint_event;
+    checkpoint_event.mutable_checkpoint()->set_kind(v1::CheckpointEvent::STORED);
+    checkpoint_event.mutable_checkpoint()->mutable_checkpoint()->set_time_s(43);
+    with_text(*checkpoint_event.mutable_checkpoint()->mutable_checkpoint(), 2, "fill");
+    const std::string row =
+        "(" + std::to_string(outcome.sweep_id) + ", " + std::to_string(job_id) + ", X'";
+    RawDb raw(path_);
+    ASSERT_EQ(raw.exec("UPDATE results SET summary = X'" + hex(old_summary.SerializeAsString()) +
+                       "'; INSERT INTO events(sweep_id, job_id, payload) VALUES " + row +
+                       hex(sample_event.SerializeAsString()) + "'), " + row +
+                       hex(checkpoint_event.SerializeAsString()) + "'); PRAGMA user_version = 10"),
+              "");
+  }
+  open();
+  const v1::RunSummary migrated = store().results(outcome.sweep_id)[0].result().summary();
+  EXPECT_EQ(migrated.status(), v1::RUN_STATUS_JAMMED);
+  EXPECT_EQ(migrated.end_reason(), v1::END_REASON_FLOW_STOPPED);
+  EXPECT_TRUE(migrated.GetReflection()->GetUnknownFields(migrated).empty());
+  EXPECT_EQ(migrated.steps(), summary().steps());  // the rest as it was
+  int converted = 0;
+  for (const v1::Event& e : store().events_after(outcome.sweep_id, 0, 1000)) {
+    if (e.has_sample() && e.sample().time_s() == 42) {
+      EXPECT_EQ(e.sample().phase(), v1::PHASE_DISCHARGE);
+      ++converted;
+    }
+    if (e.has_checkpoint() && e.checkpoint().checkpoint().time_s() == 43) {
+      EXPECT_EQ(e.checkpoint().checkpoint().phase(), v1::PHASE_FILL);
+      ++converted;
+    }
+  }
+  EXPECT_EQ(converted, 2);
 }
 
 // The rules of the solver and the fits are required: a store without them would fail only when a
@@ -1885,7 +1949,7 @@ namespace checkpoints {
 
 v1::CheckpointInfo discharge_at(double time_s, std::int64_t step) {
   v1::CheckpointInfo info;
-  info.set_phase("discharge");
+  info.set_phase(v1::PHASE_DISCHARGE);
   info.set_time_s(time_s);
   info.set_step(step);
   return info;

@@ -111,7 +111,7 @@ TEST(WireSweepRuns, AJammedRunIsMarkedAndItsCountsReachTheWire) {
     results.mutable_results(static_cast<int>(job - 1))
         ->mutable_result()
         ->mutable_summary()
-        ->set_status(job == 2 ? "jammed" : "completed");
+        ->set_status(job == 2 ? v1::RUN_STATUS_JAMMED : v1::RUN_STATUS_COMPLETED);
   }
   const wire::SweepRuns out = wire::sweep_runs(results);
   ASSERT_EQ(out.runs.size(), 3u);
