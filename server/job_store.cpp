@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <string_view>
 #include <tuple>
 #include <type_traits>
 
@@ -236,29 +238,49 @@ v1::Phase phase_of_column(const std::string& text) {
   return wire::enum_from_text<v1::Phase>(text).value_or(v1::PHASE_UNSPECIFIED);
 }
 
-constexpr const char* kJobColumns =
-    "jobs.id, jobs.sweep_id, jobs.job_index, jobs.parameters, jobs.state, jobs.attempts, "
-    "jobs.scene_hash, jobs.worker, jobs.last_error, jobs.discharged_fraction, jobs.phase, "
-    "jobs.created_at, jobs.updated_at, jobs.cancel_requested, jobs.from_cache";
+// A SELECT list and its readers from one list of names: a reader asks for a column by its name
+// (kJobColumns["jobs.state"]), found when the code compiles, so a list changed without its
+// readers does not compile.
+template <std::size_t N>
+struct SelectList {
+  std::array<std::string_view, N> names;
+  consteval int operator[](std::string_view name) const {
+    for (std::size_t i = 0; i < N; ++i) {
+      if (names[i] == name) return static_cast<int>(i);
+    }
+    throw "a column the SELECT list does not name";
+  }
+  std::string sql() const {
+    std::string list;
+    for (std::string_view name : names) list += (list.empty() ? "" : ", ") + std::string(name);
+    return list;
+  }
+};
+
+constexpr SelectList<15> kJobColumns{
+    {"jobs.id", "jobs.sweep_id", "jobs.job_index", "jobs.parameters", "jobs.state", "jobs.attempts",
+     "jobs.scene_hash", "jobs.worker", "jobs.last_error", "jobs.discharged_fraction", "jobs.phase",
+     "jobs.created_at", "jobs.updated_at", "jobs.cancel_requested", "jobs.from_cache"}};
 
 Job job_from_row(const sqlite::Statement& row) {
+  constexpr const auto& c = kJobColumns;
   Job job;
   // The job's own values (parameters and scene values), stored as a Job holding only them.
-  job.ParseFromString(row.text(3));
-  job.set_job_id(row.integer(0));
-  job.set_sweep_id(row.integer(1));
-  job.set_index(static_cast<int>(row.integer(2)));
-  job.set_state(state_from_name(row.text(4)));
-  job.set_attempts(static_cast<int>(row.integer(5)));
-  job.set_scene_hash(row.text(6));
-  job.set_worker(row.text(7));
-  job.set_last_error(row.text(8));
-  job.set_discharged_fraction(row.real(9));
-  job.set_phase(phase_of_column(row.text(10)));
-  job.set_created_at(row.real(11));
-  job.set_updated_at(row.real(12));
-  job.set_cancel_requested(row.integer(13) != 0);
-  job.set_from_cache(row.integer(14) != 0);
+  job.ParseFromString(row.text(c["jobs.parameters"]));
+  job.set_job_id(row.integer(c["jobs.id"]));
+  job.set_sweep_id(row.integer(c["jobs.sweep_id"]));
+  job.set_index(static_cast<int>(row.integer(c["jobs.job_index"])));
+  job.set_state(state_from_name(row.text(c["jobs.state"])));
+  job.set_attempts(static_cast<int>(row.integer(c["jobs.attempts"])));
+  job.set_scene_hash(row.text(c["jobs.scene_hash"]));
+  job.set_worker(row.text(c["jobs.worker"]));
+  job.set_last_error(row.text(c["jobs.last_error"]));
+  job.set_discharged_fraction(row.real(c["jobs.discharged_fraction"]));
+  job.set_phase(phase_of_column(row.text(c["jobs.phase"])));
+  job.set_created_at(row.real(c["jobs.created_at"]));
+  job.set_updated_at(row.real(c["jobs.updated_at"]));
+  job.set_cancel_requested(row.integer(c["jobs.cancel_requested"]) != 0);
+  job.set_from_cache(row.integer(c["jobs.from_cache"]) != 0);
   return job;
 }
 
@@ -618,8 +640,13 @@ struct JobStore::Impl {
                           const Reuse& reuse, double now) {
     take_result(job_id, reuse);
     db.prepare("UPDATE jobs SET from_cache = 1 WHERE id = ?").bind(job_id).run();
-    move(job_id, sweep_id, v1::QUEUED, v1::SUCCEEDED, attempts, "", reused_result_note(reuse), now,
-         std::nullopt, /*error_is_note=*/true);
+    move({.job_id = job_id,
+          .sweep_id = sweep_id,
+          .from = v1::QUEUED,
+          .to = v1::SUCCEEDED,
+          .attempt = attempts,
+          .note = reused_result_note(reuse)},
+         now);
   }
 
   // The one place a job changes state (the trigger checks the transition), with its event. A
@@ -628,38 +655,46 @@ struct JobStore::Impl {
     std::string id;
     double expires_at;
   };
-  // `error` is also the job's last_error, unless it is only the event's note (`error_is_note`).
-  void move(std::int64_t job_id, std::int64_t sweep_id, JobState from, JobState to, int attempt,
-            const std::string& worker, const std::string& error, double now,
-            const std::optional<NewLease>& lease = std::nullopt, bool error_is_note = false) {
-    const std::string last_error = error_is_note ? std::string() : error;
+  struct Move {
+    std::int64_t job_id = 0;
+    std::int64_t sweep_id = 0;
+    JobState from = v1::JOB_STATE_UNSPECIFIED;
+    JobState to = v1::JOB_STATE_UNSPECIFIED;
+    int attempt = 0;
+    std::string worker = {};
+    std::string error = {};  // why, kept as the job's last_error too
+    std::string note = {};   // said by the event alone (a reuse, a release); last_error is kept
+    std::optional<NewLease> lease = std::nullopt;  // granted by a move to running
+  };
+  void move(const Move& m, double now) {
     sqlite::Statement& update = db.prepare(
         "UPDATE jobs SET state = ?, last_error = CASE WHEN ? = '' THEN last_error ELSE ? END, "
         "lease_id = ?, lease_expires_at = ?, updated_at = ? WHERE id = ? AND state = ?");
-    if (lease) {
-      update.bind(job_state_name(to), last_error, last_error, lease->id, lease->expires_at, now,
-                  job_id, job_state_name(from));
+    if (m.lease) {
+      update.bind(job_state_name(m.to), m.error, m.error, m.lease->id, m.lease->expires_at, now,
+                  m.job_id, job_state_name(m.from));
     } else {
-      update.bind(job_state_name(to), last_error, last_error, std::nullopt, std::nullopt, now,
-                  job_id, job_state_name(from));
+      update.bind(job_state_name(m.to), m.error, m.error, std::nullopt, std::nullopt, now, m.job_id,
+                  job_state_name(m.from));
     }
     update.run();
     if (db.changes() != 1) {
       throw StoreError(StoreError::Code::internal,
-                       "job " + std::to_string(job_id) + " was not " + job_state_name(from));
+                       "job " + std::to_string(m.job_id) + " was not " + job_state_name(m.from));
     }
+    const std::string& said = m.error.empty() ? m.note : m.error;
     Event event;
     auto* transition = event.mutable_transition();
-    transition->set_from(from);
-    transition->set_to(to);
-    transition->set_attempt(attempt);
-    transition->set_worker(worker);
-    transition->set_error(error);
-    append_event(sweep_id, job_id, std::move(event), now);
-    uncommitted.push_back({job_id, sweep_id, from, to, attempt, worker, error});
-    if (is_terminal(to)) {
-      db.prepare("DELETE FROM checkpoints WHERE job_id = ?").bind(job_id).run();
-      if (from != v1::HELD) judge_replicates_after(job_id, sweep_id, now);
+    transition->set_from(m.from);
+    transition->set_to(m.to);
+    transition->set_attempt(m.attempt);
+    transition->set_worker(m.worker);
+    transition->set_error(said);
+    append_event(m.sweep_id, m.job_id, std::move(event), now);
+    uncommitted.push_back({m.job_id, m.sweep_id, m.from, m.to, m.attempt, m.worker, said});
+    if (is_terminal(m.to)) {
+      db.prepare("DELETE FROM checkpoints WHERE job_id = ?").bind(m.job_id).run();
+      if (m.from != v1::HELD) judge_replicates_after(m.job_id, m.sweep_id, now);
     }
   }
 
@@ -783,11 +818,19 @@ struct JobStore::Impl {
     const std::string why = replicates_note(judged_point, asked.until_relative_ci95());
     for (std::size_t i = 0; i < held.size(); ++i) {
       if (i < released) {
-        move(held[i].id, at.sweep_id, v1::HELD, v1::QUEUED, 0, "", "needed: " + why, now,
-             std::nullopt, /*error_is_note=*/true);
+        move({.job_id = held[i].id,
+              .sweep_id = at.sweep_id,
+              .from = v1::HELD,
+              .to = v1::QUEUED,
+              .note = "needed: " + why},
+             now);
       } else if (outcome != v1::PENDING) {
-        move(held[i].id, at.sweep_id, v1::HELD, v1::SKIPPED, 0, "", "not needed: " + why, now,
-             std::nullopt, /*error_is_note=*/true);
+        move({.job_id = held[i].id,
+              .sweep_id = at.sweep_id,
+              .from = v1::HELD,
+              .to = v1::SKIPPED,
+              .note = "not needed: " + why},
+             now);
       }
     }
     // A released seed whose scene already ran elsewhere takes that result now, as a queued job
@@ -930,7 +973,14 @@ struct JobStore::Impl {
       } else if (job.attempts >= options.max_attempts) {
         to = v1::DEAD;
       }
-      move(job.id, job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error, now);
+      move({.job_id = job.id,
+            .sweep_id = job.sweep_id,
+            .from = v1::RUNNING,
+            .to = to,
+            .attempt = job.attempts,
+            .worker = job.worker,
+            .error = error},
+           now);
     }
     return static_cast<int>(expired.size());
   }
@@ -992,8 +1042,7 @@ struct JobStore::Impl {
   }
 
   Job job(std::int64_t job_id) {
-    sqlite::Statement& row =
-        db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
+    sqlite::Statement& row = db.prepare("SELECT " + kJobColumns.sql() + " FROM jobs WHERE id = ?");
     row.bind(job_id);
     if (!row.step()) {
       throw StoreError(StoreError::Code::not_found, "no job " + std::to_string(job_id));
@@ -1006,7 +1055,13 @@ struct JobStore::Impl {
   void cancel_queued_or_flag(std::int64_t job_id, std::int64_t sweep_id, JobState state,
                              int attempts, double now) {
     if (state == v1::QUEUED || state == v1::HELD) {
-      move(job_id, sweep_id, state, v1::CANCELLED, attempts, "", "cancelled by a client", now);
+      move({.job_id = job_id,
+            .sweep_id = sweep_id,
+            .from = state,
+            .to = v1::CANCELLED,
+            .attempt = attempts,
+            .error = "cancelled by a client"},
+           now);
     } else if (state == v1::RUNNING) {
       db.prepare("UPDATE jobs SET cancel_requested = 1, updated_at = ? WHERE id = ?")
           .bind(now, job_id)
@@ -1182,7 +1237,7 @@ std::vector<Job> JobStore::list_jobs(std::int64_t sweep_id) {
   return impl_->transact([&]() -> std::vector<Job> {
     impl_->sweep(sweep_id);  // not_found
     std::vector<Job> jobs;
-    sqlite::Statement& rows = db.prepare(std::string("SELECT ") + kJobColumns +
+    sqlite::Statement& rows = db.prepare("SELECT " + kJobColumns.sql() +
                                          " FROM jobs WHERE sweep_id = ? ORDER BY job_index");
     rows.bind(sweep_id);
     while (rows.step()) jobs.push_back(job_from_row(rows));
@@ -1200,26 +1255,33 @@ Job JobStore::get_job(std::int64_t job_id) {
 namespace {
 
 // A job joined with its result and its scene, as results() and job_result() read it.
-constexpr const char* kJobResultColumns =
-    ", r.source_job_id, r.scene_hash, r.solver_version, r.worker_host, r.attempt, "
-    "r.started_at, r.finished_at, r.summary, r.job_id IS NOT NULL, jobs.scene "
-    "FROM jobs LEFT JOIN results r ON r.job_id = jobs.id ";
+// A job joined with its result and its scene, as results() and job_result() read it: the job's
+// columns, then these.
+constexpr SelectList<10> kResultColumns{
+    {"r.source_job_id", "r.scene_hash", "r.solver_version", "r.worker_host", "r.attempt",
+     "r.started_at", "r.finished_at", "r.summary", "r.job_id IS NOT NULL", "jobs.scene"}};
+std::string job_result_select() {
+  return "SELECT " + kJobColumns.sql() + ", " + kResultColumns.sql() +
+         " FROM jobs LEFT JOIN results r ON r.job_id = jobs.id ";
+}
 
 v1::JobResult job_result_from_row(const sqlite::Statement& row) {
+  constexpr int after = static_cast<int>(kJobColumns.names.size());
+  constexpr const auto& c = kResultColumns;
   v1::JobResult entry;
   *entry.mutable_job() = job_from_row(row);
-  entry.mutable_scene()->ParseFromString(row.text(24));
-  if (row.integer(23) != 0) {
+  entry.mutable_scene()->ParseFromString(row.text(after + c["jobs.scene"]));
+  if (row.integer(after + c["r.job_id IS NOT NULL"]) != 0) {
     v1::Result* result = entry.mutable_result();
     result->set_job_id(entry.job().job_id());
-    result->set_source_job_id(row.integer(15));
-    result->set_scene_hash(row.text(16));
-    result->set_solver_version(row.text(17));
-    result->set_worker_host(row.text(18));
-    result->set_attempt(static_cast<int>(row.integer(19)));
-    result->set_started_at(row.real(20));
-    result->set_finished_at(row.real(21));
-    result->mutable_summary()->ParseFromString(row.text(22));
+    result->set_source_job_id(row.integer(after + c["r.source_job_id"]));
+    result->set_scene_hash(row.text(after + c["r.scene_hash"]));
+    result->set_solver_version(row.text(after + c["r.solver_version"]));
+    result->set_worker_host(row.text(after + c["r.worker_host"]));
+    result->set_attempt(static_cast<int>(row.integer(after + c["r.attempt"])));
+    result->set_started_at(row.real(after + c["r.started_at"]));
+    result->set_finished_at(row.real(after + c["r.finished_at"]));
+    result->mutable_summary()->ParseFromString(row.text(after + c["r.summary"]));
   }
   return entry;
 }
@@ -1231,9 +1293,8 @@ std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id, int offset, 
   return impl_->transact([&]() -> std::vector<v1::JobResult> {
     impl_->sweep(sweep_id);  // not_found
     std::vector<v1::JobResult> out;
-    sqlite::Statement& rows =
-        db.prepare(std::string("SELECT ") + kJobColumns + kJobResultColumns +
-                   "WHERE jobs.sweep_id = ? ORDER BY job_index LIMIT ? OFFSET ?");
+    sqlite::Statement& rows = db.prepare(
+        job_result_select() + "WHERE jobs.sweep_id = ? ORDER BY job_index LIMIT ? OFFSET ?");
     rows.bind(sweep_id, limit > 0 ? limit : -1, offset);
     while (rows.step()) out.push_back(job_result_from_row(rows));
     return out;
@@ -1243,8 +1304,7 @@ std::vector<v1::JobResult> JobStore::results(std::int64_t sweep_id, int offset, 
 v1::JobResult JobStore::job_result(std::int64_t job_id) {
   auto& db = impl_->db;
   return impl_->transact([&]() -> v1::JobResult {
-    sqlite::Statement& row =
-        db.prepare(std::string("SELECT ") + kJobColumns + kJobResultColumns + "WHERE jobs.id = ?");
+    sqlite::Statement& row = db.prepare(job_result_select() + "WHERE jobs.id = ?");
     row.bind(job_id);
     if (!row.step()) {
       throw StoreError(StoreError::Code::not_found, "no job " + std::to_string(job_id));
@@ -1405,8 +1465,15 @@ std::optional<GrantedLease> JobStore::lease_job(const std::string& worker_id,
           "WHERE id = ?")
         .bind(granted.attempt, worker_id, host, solver_version, job_id)
         .run();
-    impl_->move(job_id, sweep_id, v1::QUEUED, v1::RUNNING, granted.attempt, worker_id, "", now,
-                Impl::NewLease{granted.lease.lease_id(), now + impl_->options.lease_duration_s});
+    impl_->move(
+        {.job_id = job_id,
+         .sweep_id = sweep_id,
+         .from = v1::QUEUED,
+         .to = v1::RUNNING,
+         .attempt = granted.attempt,
+         .worker = worker_id,
+         .lease = Impl::NewLease{granted.lease.lease_id(), now + impl_->options.lease_duration_s}},
+        now);
     if (auto stored = impl_->checkpoint_info(job_id)) granted.checkpoint = *stored;
     return granted;
   });
@@ -1502,7 +1569,13 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
                 sqlite::Blob{summary.SerializeAsString()}, event_blob)
           .run();
     }
-    impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error,
+    impl_->move({.job_id = lease.job_id(),
+                 .sweep_id = job.sweep_id,
+                 .from = v1::RUNNING,
+                 .to = to,
+                 .attempt = job.attempts,
+                 .worker = job.worker,
+                 .error = error},
                 now);
     if (to == v1::SUCCEEDED && solver_version == impl_->options.solver_version) {
       // The jobs that waited for this scene take its result now, so their sweeps finish with it
@@ -1537,7 +1610,13 @@ JobState JobStore::fail(const v1::Lease& lease, const std::string& error, bool r
     } else if (retryable) {
       to = job.attempts >= impl_->options.max_attempts ? v1::DEAD : v1::QUEUED;
     }
-    impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker, error,
+    impl_->move({.job_id = lease.job_id(),
+                 .sweep_id = job.sweep_id,
+                 .from = v1::RUNNING,
+                 .to = to,
+                 .attempt = job.attempts,
+                 .worker = job.worker,
+                 .error = error},
                 now);
     return to;
   });
@@ -1548,8 +1627,14 @@ JobState JobStore::release(const v1::Lease& lease, double now) {
   return impl_->transact([&]() -> JobState {
     const LeasedJob job = impl_->check_lease(lease);
     const JobState to = job.cancel_requested ? v1::CANCELLED : v1::QUEUED;
-    impl_->move(lease.job_id(), job.sweep_id, v1::RUNNING, to, job.attempts, job.worker,
-                "handed back by worker " + job.worker, now);
+    impl_->move({.job_id = lease.job_id(),
+                 .sweep_id = job.sweep_id,
+                 .from = v1::RUNNING,
+                 .to = to,
+                 .attempt = job.attempts,
+                 .worker = job.worker,
+                 .error = "handed back by worker " + job.worker},
+                now);
     if (to == v1::QUEUED) {
       db.prepare("UPDATE jobs SET attempts = attempts - 1 WHERE id = ?").bind(lease.job_id()).run();
     }
