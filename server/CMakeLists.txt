@@ -1,5 +1,5 @@
 # The store links neither the solver nor the fits: their rules come in through ResultRules.
-add_library(hopper_store sqlite.cpp job_store.cpp)
+add_library(hopper_store sqlite.cpp store_migrations.cpp job_store.cpp)
 target_include_directories(hopper_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopper_store PUBLIC hopper_wire_core SQLite::SQLite3 PRIVATE hopper_text)
 

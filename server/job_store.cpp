@@ -19,6 +19,7 @@
 #include <type_traits>
 
 #include "sqlite.hpp"
+#include "store_migrations.hpp"
 #include "text/number_text.hpp"
 #include "wire/enum_text.hpp"
 #include "wire/rpc.hpp"
@@ -30,187 +31,6 @@ using hopper::v1::Event;
 using hopper::v1::Job;
 using hopper::v1::Sweep;
 namespace v1 = hopper::v1;
-
-// Forward-only migrations: entry i takes the schema from version i to i + 1. A released entry is
-// never edited; a change of schema is a new entry. The transitions are therefore written out
-// here, not generated from kJobTransitions (a test checks that the migrated table equals it).
-std::vector<std::string> migrations() {
-  const std::string transitions =
-      "INSERT INTO job_transitions VALUES ('queued', 'running'), ('queued', 'cancelled'), "
-      "('running', 'queued'), ('running', 'succeeded'), ('running', 'failed'), "
-      "('running', 'cancelled'), ('running', 'dead');\n";
-  std::string states;
-  for (JobState s : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED, v1::DEAD}) {
-    states += "INSERT INTO job_states VALUES ('" + std::string(job_state_name(s)) + "');\n";
-  }
-  return {
-      R"sql(
-CREATE TABLE job_states(name TEXT PRIMARY KEY) WITHOUT ROWID;
-CREATE TABLE job_transitions(
-  from_state TEXT NOT NULL REFERENCES job_states(name),
-  to_state TEXT NOT NULL REFERENCES job_states(name),
-  PRIMARY KEY (from_state, to_state)) WITHOUT ROWID;
-CREATE TABLE sweeps(
-  id INTEGER PRIMARY KEY,
-  request_id TEXT NOT NULL UNIQUE,
-  spec_hash TEXT NOT NULL,
-  name TEXT NOT NULL,
-  spec BLOB NOT NULL,
-  job_count INTEGER NOT NULL CHECK (job_count > 0),
-  created_at REAL NOT NULL,
-  cancel_requested INTEGER NOT NULL DEFAULT 0 CHECK (cancel_requested IN (0, 1)));
-CREATE TABLE jobs(
-  id INTEGER PRIMARY KEY,
-  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
-  job_index INTEGER NOT NULL,
-  parameters BLOB NOT NULL,
-  scene BLOB NOT NULL,
-  scene_hash TEXT NOT NULL,
-  state TEXT NOT NULL REFERENCES job_states(name),
-  attempts INTEGER NOT NULL DEFAULT 0 CHECK (attempts >= 0),
-  lease_id TEXT,
-  lease_expires_at REAL,
-  worker TEXT NOT NULL DEFAULT '',
-  worker_host TEXT NOT NULL DEFAULT '',
-  solver_version TEXT NOT NULL DEFAULT '',
-  cancel_requested INTEGER NOT NULL DEFAULT 0 CHECK (cancel_requested IN (0, 1)),
-  last_error TEXT NOT NULL DEFAULT '',
-  phase TEXT NOT NULL DEFAULT '',
-  discharged_fraction REAL NOT NULL DEFAULT 0,
-  last_sample_wall_s REAL,
-  samples_stored INTEGER NOT NULL DEFAULT 0,
-  from_cache INTEGER NOT NULL DEFAULT 0,
-  created_at REAL NOT NULL,
-  updated_at REAL NOT NULL,
-  UNIQUE (sweep_id, job_index),
-  CHECK ((state = 'running') = (lease_id IS NOT NULL AND lease_expires_at IS NOT NULL)));
-CREATE INDEX jobs_queue ON jobs(state, sweep_id, job_index);
-CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
-CREATE TABLE results(
-  job_id INTEGER PRIMARY KEY REFERENCES jobs(id),
-  source_job_id INTEGER NOT NULL REFERENCES jobs(id),
-  scene_hash TEXT NOT NULL,
-  solver_version TEXT NOT NULL,
-  worker_host TEXT NOT NULL,
-  attempt INTEGER NOT NULL,
-  started_at REAL NOT NULL,
-  finished_at REAL NOT NULL,
-  summary BLOB NOT NULL);
-CREATE INDEX results_by_scene ON results(scene_hash, solver_version);
-CREATE TABLE events(
-  cursor INTEGER PRIMARY KEY AUTOINCREMENT,
-  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
-  job_id INTEGER NOT NULL REFERENCES jobs(id),
-  payload BLOB NOT NULL);
-CREATE INDEX events_by_sweep ON events(sweep_id, cursor);
-CREATE TRIGGER jobs_state_machine BEFORE UPDATE OF state ON jobs
-  WHEN OLD.state <> NEW.state AND NOT EXISTS (
-    SELECT 1 FROM job_transitions WHERE from_state = OLD.state AND to_state = NEW.state)
-  BEGIN SELECT RAISE(ABORT, 'illegal job state transition'); END;
-CREATE TRIGGER jobs_inserted_queued_or_cached BEFORE INSERT ON jobs
-  WHEN NEW.state NOT IN ('queued', 'succeeded')
-  BEGIN SELECT RAISE(ABORT, 'a new job is queued or reuses a result'); END;
-)sql" + states +
-          transitions,
-      // 1 -> 2: a queued job reuses a result that appeared while it waited, unless forced.
-      R"sql(
-INSERT INTO job_transitions VALUES ('queued', 'succeeded');
-ALTER TABLE jobs ADD COLUMN forced INTEGER NOT NULL DEFAULT 0 CHECK (forced IN (0, 1));
-)sql",
-      // 2 -> 3: the lease's and the completion's lookups of queued and running jobs by scene.
-      R"sql(
-CREATE INDEX jobs_by_scene ON jobs(state, scene_hash);
-)sql",
-      // 3 -> 4: scenes that differ only in their steady window share a run (wire::run_hash), and
-      // a result keeps its run's discharge events to be read over another window. Rows written
-      // before have neither (NULL): they are never read again, only copied as before.
-      R"sql(
-ALTER TABLE jobs ADD COLUMN run_hash TEXT;
-CREATE INDEX jobs_by_run ON jobs(state, run_hash);
-ALTER TABLE results ADD COLUMN run_hash TEXT;
-ALTER TABLE results ADD COLUMN discharge_events BLOB;
-CREATE INDEX results_by_run ON results(run_hash, solver_version);
-)sql",
-      // 4 -> 5: one row the server rewrites every second to learn that the database still takes
-      // writes (server/store_health.hpp).
-      R"sql(
-CREATE TABLE write_probe(id INTEGER PRIMARY KEY CHECK (id = 1), written_at REAL NOT NULL);
-)sql",
-      // 5 -> 6: replicates by precision. A point's seeds beyond its minimum wait held until its
-      // interval says whether they are needed (released to the queue) or not (skipped); each
-      // point's judgement is a row of replicate_points.
-      R"sql(
-INSERT INTO job_states VALUES ('held'), ('skipped');
-INSERT INTO job_transitions VALUES ('held', 'queued'), ('held', 'skipped'), ('held', 'cancelled');
-DROP TRIGGER jobs_inserted_queued_or_cached;
-CREATE TRIGGER jobs_inserted_queued_held_or_cached BEFORE INSERT ON jobs
-  WHEN NEW.state NOT IN ('queued', 'held', 'succeeded')
-  BEGIN SELECT RAISE(ABORT, 'a new job is queued, held or reuses a result'); END;
-ALTER TABLE jobs ADD COLUMN replicate_point INTEGER;
-CREATE INDEX jobs_by_point ON jobs(sweep_id, replicate_point, job_index);
-CREATE TABLE replicate_points(
-  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
-  point INTEGER NOT NULL CHECK (point >= 0),
-  parameters BLOB NOT NULL,
-  outcome TEXT NOT NULL CHECK (outcome IN ('pending', 'reached', 'max_reached', 'stopped')),
-  seeds_ended INTEGER NOT NULL DEFAULT 0,
-  rates INTEGER NOT NULL DEFAULT 0,
-  mean_rate_kg_s REAL,
-  relative_ci95 REAL,
-  PRIMARY KEY (sweep_id, point)) WITHOUT ROWID;
-)sql",
-      // 6 -> 7: the latest checkpoint of each job that is not over (docs/service.md,
-      // "Checkpoints"), from which its next attempt continues.
-      R"sql(
-CREATE TABLE checkpoints(
-  job_id INTEGER PRIMARY KEY REFERENCES jobs(id),
-  attempt INTEGER NOT NULL CHECK (attempt >= 1),
-  phase TEXT NOT NULL CHECK (phase IN ('fill', 'discharge')),
-  time_s REAL NOT NULL CHECK (time_s >= 0),
-  step INTEGER NOT NULL CHECK (step > 0),
-  state BLOB NOT NULL,
-  stored_at REAL NOT NULL);
-)sql",
-      // 7 -> 8: a point whose minimum of seeds all ended without a rate is done ('no_rate').
-      // SQLite cannot change a CHECK in place: the table is copied into one with the new rule.
-      R"sql(
-CREATE TABLE replicate_points_8(
-  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
-  point INTEGER NOT NULL CHECK (point >= 0),
-  parameters BLOB NOT NULL,
-  outcome TEXT NOT NULL
-    CHECK (outcome IN ('pending', 'reached', 'max_reached', 'stopped', 'no_rate')),
-  seeds_ended INTEGER NOT NULL DEFAULT 0,
-  rates INTEGER NOT NULL DEFAULT 0,
-  mean_rate_kg_s REAL,
-  relative_ci95 REAL,
-  PRIMARY KEY (sweep_id, point)) WITHOUT ROWID;
-INSERT INTO replicate_points_8 SELECT sweep_id, point, parameters, outcome, seeds_ended, rates,
-  mean_rate_kg_s, relative_ci95 FROM replicate_points;
-DROP TABLE replicate_points;
-ALTER TABLE replicate_points_8 RENAME TO replicate_points;
-)sql",
-      // 8 -> 9: one job's events (the dashboard's live M(t)) without reading its whole sweep's.
-      R"sql(
-CREATE INDEX events_by_job ON events(job_id, cursor);
-)sql",
-      // 9 -> 10: each job keeps its scene's values (SceneValues) beside its parameters, in the
-      // Job message of the parameters column. The jobs stored before are listed here and given
-      // theirs from their scenes by the store's constructor (fill_scene_values), in the same
-      // transaction.
-      R"sql(
-CREATE TABLE jobs_without_values(id INTEGER PRIMARY KEY);
-INSERT INTO jobs_without_values SELECT id FROM jobs;
-)sql",
-      // 10 -> 11: the run status, end reason and phase became enums (RunStatus, EndReason,
-      // Phase) at new field numbers. The store's constructor rewrites the stored summaries and
-      // events that still hold them as text (convert_text_enums), in the same transaction.
-      R"sql(
-CREATE TABLE enums_as_text(id INTEGER PRIMARY KEY CHECK (id = 1));
-INSERT INTO enums_as_text VALUES (1);
-)sql",
-  };
-}
 
 std::string deterministic_bytes(const google::protobuf::Message& message) {
   std::string bytes;
@@ -290,8 +110,8 @@ struct LeasedJob {
   int attempts = 0;
   bool cancel_requested = false;
   std::string worker;
-  std::string scene_hash;
-  std::string run_hash;
+  std::string scene_hash = {};
+  std::string run_hash = {};
 };
 
 // A result a job can take without running: a run of its own scene (copied), or a run that
@@ -329,7 +149,7 @@ const StoreOptions& require_writable_location(const StoreOptions& options) {
 }  // namespace
 
 int job_store_schema_version() {
-  return static_cast<int>(migrations().size());
+  return static_cast<int>(store_migrations().size());
 }
 
 struct JobStore::Impl {
@@ -475,38 +295,53 @@ struct JobStore::Impl {
     same_run.reset();
     return reuse;
   }
+  bool has_table(const char* name) {
+    sqlite::Statement& tables =
+        db.prepare("SELECT COUNT(*) FROM sqlite_schema WHERE type = 'table' AND name = ?");
+    tables.bind(std::string(name));
+    tables.step();
+    const bool found = tables.integer(0) != 0;
+    tables.reset();
+    return found;
+  }
+  // Rewrites a blob column row by row, for the migrations' data steps: `select` reads each row's
+  // key first; `convert` gives the row's new bytes, or nothing to leave it; `update` binds the
+  // bytes, then the key.
+  template <class Convert>
+  void rewrite_rows(const char* select, const char* update, Convert convert) {
+    std::vector<std::pair<std::int64_t, std::string>> rewritten;
+    sqlite::Statement& rows = db.prepare(select);
+    rows.bind();
+    while (rows.step()) {
+      if (std::optional<std::string> bytes = convert(rows)) {
+        rewritten.emplace_back(rows.integer(0), std::move(*bytes));
+      }
+    }
+    rows.reset();
+    for (const auto& [key, bytes] : rewritten) {
+      db.prepare(update).bind(sqlite::Blob{bytes}, key).run();
+    }
+  }
+
   // Gives the jobs that migration 9 -> 10 listed their scene values (SceneValues), from their
   // stored scenes, and drops the list. A scene that no longer parses leaves its job without them:
   // the fits then name the job instead of guessing its values.
   void fill_scene_values() {
-    sqlite::Statement& listed = db.prepare(
-        "SELECT COUNT(*) FROM sqlite_schema WHERE type = 'table' AND name = 'jobs_without_values'");
-    listed.bind();
-    listed.step();
-    const bool pending = listed.integer(0) != 0;
-    listed.reset();
-    if (!pending) return;
-    std::vector<std::pair<std::int64_t, std::string>> filled;  // id, its new parameters column
-    sqlite::Statement& rows = db.prepare(
+    if (!has_table("jobs_without_values")) return;
+    rewrite_rows(
         "SELECT jobs.id, jobs.parameters, jobs.scene FROM jobs JOIN jobs_without_values w "
-        "ON w.id = jobs.id");
-    rows.bind();
-    while (rows.step()) {
-      v1::Scene scene;
-      scene.ParseFromString(rows.text(2));
-      const std::optional<v1::SceneValues> values = options.rules->scene_values(scene);
-      if (!values) continue;
-      Job own_values;
-      own_values.ParseFromString(rows.text(1));
-      *own_values.mutable_values() = *values;
-      filled.emplace_back(rows.integer(0), own_values.SerializeAsString());
-    }
-    rows.reset();
-    for (const auto& [id, own_values] : filled) {
-      db.prepare("UPDATE jobs SET parameters = ? WHERE id = ?")
-          .bind(sqlite::Blob{own_values}, id)
-          .run();
-    }
+        "ON w.id = jobs.id",
+        "UPDATE jobs SET parameters = ? WHERE id = ?",
+        [&](const sqlite::Statement& row) -> std::optional<std::string> {
+          v1::Scene scene;
+          scene.ParseFromString(row.text(2));
+          const std::optional<v1::SceneValues> values = options.rules->scene_values(scene);
+          if (!values) return std::nullopt;
+          Job own_values;
+          own_values.ParseFromString(row.text(1));
+          *own_values.mutable_values() = *values;
+          return own_values.SerializeAsString();
+        });
     db.execute("DROP TABLE jobs_without_values");
   }
 
@@ -514,13 +349,7 @@ struct JobStore::Impl {
   // MetricSample 1, CheckpointInfo 2), which a message now parses as unknown fields, into the
   // enums, and drops migration 10 -> 11's marker.
   void convert_text_enums() {
-    sqlite::Statement& marked = db.prepare(
-        "SELECT COUNT(*) FROM sqlite_schema WHERE type = 'table' AND name = 'enums_as_text'");
-    marked.bind();
-    marked.step();
-    const bool pending = marked.integer(0) != 0;
-    marked.reset();
-    if (!pending) return;
+    if (!has_table("enums_as_text")) return;
     // The text of an unknown length-delimited field, removed from the message.
     const auto take_text = [](google::protobuf::Message& message, int number) {
       google::protobuf::UnknownFieldSet* unknown =
@@ -536,23 +365,11 @@ struct JobStore::Impl {
       unknown->DeleteByNumber(number);
       return text;
     };
-    const auto rewrite = [&](const char* select, const char* update, auto convert) {
-      std::vector<std::pair<std::int64_t, std::string>> rewritten;
-      sqlite::Statement& rows = db.prepare(select);
-      rows.bind();
-      while (rows.step()) {
-        if (auto bytes = convert(rows.text(1))) rewritten.emplace_back(rows.integer(0), *bytes);
-      }
-      rows.reset();
-      for (const auto& [key, bytes] : rewritten) {
-        db.prepare(update).bind(sqlite::Blob{bytes}, key).run();
-      }
-    };
-    rewrite(
+    rewrite_rows(
         "SELECT job_id, summary FROM results", "UPDATE results SET summary = ? WHERE job_id = ?",
-        [&](const std::string& bytes) -> std::optional<std::string> {
+        [&](const sqlite::Statement& row) -> std::optional<std::string> {
           v1::RunSummary summary;
-          summary.ParseFromString(bytes);
+          summary.ParseFromString(row.text(1));
           const std::string status = take_text(summary, 1);
           const std::string end_reason = take_text(summary, 2);
           if (status.empty() && end_reason.empty()) return std::nullopt;
@@ -562,21 +379,22 @@ struct JobStore::Impl {
               wire::enum_from_text<v1::EndReason>(end_reason).value_or(v1::END_REASON_UNSPECIFIED));
           return deterministic_bytes(summary);
         });
-    rewrite("SELECT cursor, payload FROM events", "UPDATE events SET payload = ? WHERE cursor = ?",
-            [&](const std::string& bytes) -> std::optional<std::string> {
-              v1::Event event;
-              event.ParseFromString(bytes);
-              if (event.has_sample()) {
-                v1::MetricSample& sample = *event.mutable_sample();
-                sample.set_phase(phase_of_column(take_text(sample, 1)));
-              } else if (event.has_checkpoint() && event.checkpoint().has_checkpoint()) {
-                v1::CheckpointInfo& info = *event.mutable_checkpoint()->mutable_checkpoint();
-                info.set_phase(phase_of_column(take_text(info, 2)));
-              } else {
-                return std::nullopt;
-              }
-              return event.SerializeAsString();
-            });
+    rewrite_rows("SELECT cursor, payload FROM events",
+                 "UPDATE events SET payload = ? WHERE cursor = ?",
+                 [&](const sqlite::Statement& row) -> std::optional<std::string> {
+                   v1::Event event;
+                   event.ParseFromString(row.text(1));
+                   if (event.has_sample()) {
+                     v1::MetricSample& sample = *event.mutable_sample();
+                     sample.set_phase(phase_of_column(take_text(sample, 1)));
+                   } else if (event.has_checkpoint() && event.checkpoint().has_checkpoint()) {
+                     v1::CheckpointInfo& info = *event.mutable_checkpoint()->mutable_checkpoint();
+                     info.set_phase(phase_of_column(take_text(info, 2)));
+                   } else {
+                     return std::nullopt;
+                   }
+                   return event.SerializeAsString();
+                 });
     db.execute("DROP TABLE enums_as_text");
   }
 
@@ -696,6 +514,19 @@ struct JobStore::Impl {
       db.prepare("DELETE FROM checkpoints WHERE job_id = ?").bind(m.job_id).run();
       if (m.from != v1::HELD) judge_replicates_after(m.job_id, m.sweep_id, now);
     }
+  }
+
+  // A leased job's attempt ends: the job moves from running to `to`, and its lease goes.
+  void end_lease(std::int64_t job_id, const LeasedJob& job, JobState to, const std::string& error,
+                 double now) {
+    move({.job_id = job_id,
+          .sweep_id = job.sweep_id,
+          .from = v1::RUNNING,
+          .to = to,
+          .attempt = job.attempts,
+          .worker = job.worker,
+          .error = error},
+         now);
   }
 
   // Replicates by precision. A point is judged when none of its seeds is queued or running any
@@ -949,38 +780,28 @@ struct JobStore::Impl {
   }
 
   int expire(double now) {
-    struct Expired {
-      std::int64_t id, sweep_id;
-      int attempts;
-      bool cancel;
-      std::string worker;
-    };
-    std::vector<Expired> expired;
+    std::vector<std::pair<std::int64_t, LeasedJob>> expired;  // job id, what its lease held
     sqlite::Statement& rows = db.prepare(
         "SELECT id, sweep_id, attempts, cancel_requested, worker FROM jobs "
         "WHERE state = 'running' AND lease_expires_at < ?");
     rows.bind(now);
     while (rows.step()) {
-      expired.push_back({rows.integer(0), rows.integer(1), static_cast<int>(rows.integer(2)),
-                         rows.integer(3) != 0, rows.text(4)});
+      expired.emplace_back(rows.integer(0), LeasedJob{.sweep_id = rows.integer(1),
+                                                      .attempts = static_cast<int>(rows.integer(2)),
+                                                      .cancel_requested = rows.integer(3) != 0,
+                                                      .worker = rows.text(4)});
     }
-    for (const Expired& job : expired) {
-      const std::string error = "the lease of worker " + job.worker + " expired (attempt " +
-                                std::to_string(job.attempts) + ")";
+    for (const auto& [job_id, job] : expired) {
       JobState to = v1::QUEUED;
-      if (job.cancel) {
+      if (job.cancel_requested) {
         to = v1::CANCELLED;
       } else if (job.attempts >= options.max_attempts) {
         to = v1::DEAD;
       }
-      move({.job_id = job.id,
-            .sweep_id = job.sweep_id,
-            .from = v1::RUNNING,
-            .to = to,
-            .attempt = job.attempts,
-            .worker = job.worker,
-            .error = error},
-           now);
+      end_lease(job_id, job, to,
+                "the lease of worker " + job.worker + " expired (attempt " +
+                    std::to_string(job.attempts) + ")",
+                now);
     }
     return static_cast<int>(expired.size());
   }
@@ -1074,7 +895,7 @@ JobStore::JobStore(const StoreOptions& options)
     : impl_(std::make_unique<Impl>(require_rules(require_writable_location(options)))) {
   auto& db = impl_->db;
   db.execute("PRAGMA busy_timeout = " + std::to_string(options.busy_timeout_ms));
-  const auto all = migrations();
+  const std::vector<std::string>& all = store_migrations();
   // Checked before anything is written, so that a refused file is left exactly as it was (the
   // journal mode below is stored in the file).
   const auto check_version = [&] {
@@ -1569,14 +1390,7 @@ JobState JobStore::complete(const v1::Lease& lease, const v1::RunSummary& summar
                 sqlite::Blob{summary.SerializeAsString()}, event_blob)
           .run();
     }
-    impl_->move({.job_id = lease.job_id(),
-                 .sweep_id = job.sweep_id,
-                 .from = v1::RUNNING,
-                 .to = to,
-                 .attempt = job.attempts,
-                 .worker = job.worker,
-                 .error = error},
-                now);
+    impl_->end_lease(lease.job_id(), job, to, error, now);
     if (to == v1::SUCCEEDED && solver_version == impl_->options.solver_version) {
       // The jobs that waited for this scene take its result now, so their sweeps finish with it
       // (a result of another solver version is never reused), and so do those that waited for its
@@ -1610,14 +1424,7 @@ JobState JobStore::fail(const v1::Lease& lease, const std::string& error, bool r
     } else if (retryable) {
       to = job.attempts >= impl_->options.max_attempts ? v1::DEAD : v1::QUEUED;
     }
-    impl_->move({.job_id = lease.job_id(),
-                 .sweep_id = job.sweep_id,
-                 .from = v1::RUNNING,
-                 .to = to,
-                 .attempt = job.attempts,
-                 .worker = job.worker,
-                 .error = error},
-                now);
+    impl_->end_lease(lease.job_id(), job, to, error, now);
     return to;
   });
 }
@@ -1627,14 +1434,7 @@ JobState JobStore::release(const v1::Lease& lease, double now) {
   return impl_->transact([&]() -> JobState {
     const LeasedJob job = impl_->check_lease(lease);
     const JobState to = job.cancel_requested ? v1::CANCELLED : v1::QUEUED;
-    impl_->move({.job_id = lease.job_id(),
-                 .sweep_id = job.sweep_id,
-                 .from = v1::RUNNING,
-                 .to = to,
-                 .attempt = job.attempts,
-                 .worker = job.worker,
-                 .error = "handed back by worker " + job.worker},
-                now);
+    impl_->end_lease(lease.job_id(), job, to, "handed back by worker " + job.worker, now);
     if (to == v1::QUEUED) {
       db.prepare("UPDATE jobs SET attempts = attempts - 1 WHERE id = ?").bind(lease.job_id()).run();
     }
