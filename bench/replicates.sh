@@ -14,7 +14,7 @@ for seed in $(seq 1 "$count"); do
   build/release/client/hopper run "$tmp/scene.yaml" --quiet --json | python3 -c "
 import json, sys
 j = json.load(sys.stdin)
-print(','.join(str(x) for x in ['$label', $seed, j['status'], j['dt_s'], j.get('discharge_rate_kg_s'),
+print(','.join(str(x) for x in ['$label', $seed, j['status'].removeprefix('RUN_STATUS_').lower(), j['dt_s'], j.get('discharge_rate_kg_s'),
       j['bulk_density_kg_m3'], j['settled_mean_overlap_fraction'], j['max_overlap_fraction'],
       j['wall_s'], j['particle_steps_per_s']]))"
 done

@@ -32,7 +32,7 @@ target_link_libraries(hopper_proto_generated PUBLIC protobuf::libprotobuf gRPC::
 
 # The wire's pieces that know nothing of the solver or the fits (RPC helpers, job states, health),
 # for the job store; hopper_proto adds the codecs of scenes, sweeps and fits.
-add_library(hopper_wire_core wire/rpc.cpp wire/health.cpp)
+add_library(hopper_wire_core wire/rpc.cpp wire/health.cpp wire/text_enums.cpp)
 target_include_directories(hopper_wire_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopper_wire_core PUBLIC hopper_proto_generated PRIVATE OpenSSL::Crypto)
 

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -23,6 +24,7 @@
 #include "text/number_text.hpp"
 #include "wire/enum_text.hpp"
 #include "wire/rpc.hpp"
+#include "wire/text_enums.hpp"
 
 namespace server {
 namespace {
@@ -304,22 +306,29 @@ struct JobStore::Impl {
     tables.reset();
     return found;
   }
-  // Rewrites a blob column row by row, for the migrations' data steps: `select` reads each row's
-  // key first; `convert` gives the row's new bytes, or nothing to leave it; `update` binds the
-  // bytes, then the key.
+  // Rewrites a blob column row by row, for the migrations' data steps, a batch at a time so that
+  // a large file is not held in memory: `select` reads rows whose key (its first column) is above
+  // its one parameter, in key order, at most kBatch of them; `convert` gives a row's new bytes, or
+  // nothing to leave it; `update` binds the bytes, then the key.
   template <class Convert>
   void rewrite_rows(const char* select, const char* update, Convert convert) {
-    std::vector<std::pair<std::int64_t, std::string>> rewritten;
-    sqlite::Statement& rows = db.prepare(select);
-    rows.bind();
-    while (rows.step()) {
-      if (std::optional<std::string> bytes = convert(rows)) {
-        rewritten.emplace_back(rows.integer(0), std::move(*bytes));
+    static constexpr int kBatch = 1000;
+    std::int64_t after = std::numeric_limits<std::int64_t>::min();
+    for (int read = kBatch; read == kBatch;) {
+      std::vector<std::pair<std::int64_t, std::string>> rewritten;
+      sqlite::Statement& rows =
+          db.prepare(std::string(select) + " LIMIT " + std::to_string(kBatch));
+      rows.bind(after);
+      for (read = 0; rows.step(); ++read) {
+        after = rows.integer(0);
+        if (std::optional<std::string> bytes = convert(rows)) {
+          rewritten.emplace_back(after, std::move(*bytes));
+        }
       }
-    }
-    rows.reset();
-    for (const auto& [key, bytes] : rewritten) {
-      db.prepare(update).bind(sqlite::Blob{bytes}, key).run();
+      rows.reset();
+      for (const auto& [key, bytes] : rewritten) {
+        db.prepare(update).bind(sqlite::Blob{bytes}, key).run();
+      }
     }
   }
 
@@ -330,7 +339,7 @@ struct JobStore::Impl {
     if (!has_table("jobs_without_values")) return;
     rewrite_rows(
         "SELECT jobs.id, jobs.parameters, jobs.scene FROM jobs JOIN jobs_without_values w "
-        "ON w.id = jobs.id",
+        "ON w.id = jobs.id WHERE jobs.id > ? ORDER BY jobs.id",
         "UPDATE jobs SET parameters = ? WHERE id = ?",
         [&](const sqlite::Statement& row) -> std::optional<std::string> {
           v1::Scene scene;
@@ -345,56 +354,31 @@ struct JobStore::Impl {
     db.execute("DROP TABLE jobs_without_values");
   }
 
-  // Rewrites what schema 10 stored as text at the fields the enums replaced (RunSummary 1 and 2,
-  // MetricSample 1, CheckpointInfo 2), which a message now parses as unknown fields, into the
-  // enums, and drops migration 10 -> 11's marker.
+  // Rewrites the summaries and events schema 10 stored with text where the enums now stand
+  // (wire/text_enums.hpp), and drops migration 10 -> 11's marker.
   void convert_text_enums() {
     if (!has_table("enums_as_text")) return;
-    // The text of an unknown length-delimited field, removed from the message.
-    const auto take_text = [](google::protobuf::Message& message, int number) {
-      google::protobuf::UnknownFieldSet* unknown =
-          message.GetReflection()->MutableUnknownFields(&message);
-      std::string text;
-      for (int i = 0; i < unknown->field_count(); ++i) {
-        const google::protobuf::UnknownField& field = unknown->field(i);
-        if (field.number() == number &&
-            field.type() == google::protobuf::UnknownField::TYPE_LENGTH_DELIMITED) {
-          text = field.length_delimited();
-        }
-      }
-      unknown->DeleteByNumber(number);
-      return text;
-    };
-    rewrite_rows(
-        "SELECT job_id, summary FROM results", "UPDATE results SET summary = ? WHERE job_id = ?",
-        [&](const sqlite::Statement& row) -> std::optional<std::string> {
-          v1::RunSummary summary;
-          summary.ParseFromString(row.text(1));
-          const std::string status = take_text(summary, 1);
-          const std::string end_reason = take_text(summary, 2);
-          if (status.empty() && end_reason.empty()) return std::nullopt;
-          summary.set_status(
-              wire::enum_from_text<v1::RunStatus>(status).value_or(v1::RUN_STATUS_UNSPECIFIED));
-          summary.set_end_reason(
-              wire::enum_from_text<v1::EndReason>(end_reason).value_or(v1::END_REASON_UNSPECIFIED));
-          return deterministic_bytes(summary);
-        });
-    rewrite_rows("SELECT cursor, payload FROM events",
-                 "UPDATE events SET payload = ? WHERE cursor = ?",
-                 [&](const sqlite::Statement& row) -> std::optional<std::string> {
-                   v1::Event event;
-                   event.ParseFromString(row.text(1));
-                   if (event.has_sample()) {
-                     v1::MetricSample& sample = *event.mutable_sample();
-                     sample.set_phase(phase_of_column(take_text(sample, 1)));
-                   } else if (event.has_checkpoint() && event.checkpoint().has_checkpoint()) {
-                     v1::CheckpointInfo& info = *event.mutable_checkpoint()->mutable_checkpoint();
-                     info.set_phase(phase_of_column(take_text(info, 2)));
-                   } else {
-                     return std::nullopt;
-                   }
-                   return event.SerializeAsString();
+    rewrite_rows("SELECT job_id, summary FROM results WHERE job_id > ? ORDER BY job_id",
+                 "UPDATE results SET summary = ? WHERE job_id = ?",
+                 [](const sqlite::Statement& row) -> std::optional<std::string> {
+                   v1::RunSummary summary;
+                   summary.ParseFromString(row.text(1));
+                   if (!wire::upgrade_text_enums(summary)) return std::nullopt;
+                   return deterministic_bytes(summary);
                  });
+    rewrite_rows(
+        "SELECT cursor, payload FROM events WHERE cursor > ? ORDER BY cursor",
+        "UPDATE events SET payload = ? WHERE cursor = ?",
+        [](const sqlite::Statement& row) -> std::optional<std::string> {
+          v1::Event event;
+          event.ParseFromString(row.text(1));
+          const bool upgraded =
+              (event.has_sample() && wire::upgrade_text_enums(*event.mutable_sample())) ||
+              (event.has_checkpoint() && event.checkpoint().has_checkpoint() &&
+               wire::upgrade_text_enums(*event.mutable_checkpoint()->mutable_checkpoint()));
+          if (!upgraded) return std::nullopt;
+          return event.SerializeAsString();
+        });
     db.execute("DROP TABLE enums_as_text");
   }
 
@@ -481,7 +465,7 @@ struct JobStore::Impl {
     int attempt = 0;
     std::string worker = {};
     std::string error = {};  // why, kept as the job's last_error too
-    std::string note = {};   // said by the event alone (a reuse, a release); last_error is kept
+    std::string note = {};   // said by the event alone (a reuse; a held seed released or skipped)
     std::optional<NewLease> lease = std::nullopt;  // granted by a move to running
   };
   void move(const Move& m, double now) {

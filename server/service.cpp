@@ -18,6 +18,7 @@
 #include "wire/enum_text.hpp"
 #include "wire/fit_codec.hpp"
 #include "wire/rpc.hpp"
+#include "wire/text_enums.hpp"
 
 namespace server {
 namespace {
@@ -546,10 +547,12 @@ class Services::Worker final : public v1::WorkerService::Service {
                    v1::HeartbeatResponse* response) override {
     if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
     if (Status c = check_lease(request->lease()); !c.ok()) return c;
-    if (Status c = check_sample(request->progress(), "progress", true); !c.ok()) return c;
+    v1::MetricSample progress = request->progress();
+    wire::upgrade_text_enums(progress);  // from a worker of the release before
+    if (Status c = check_sample(progress, "progress", true); !c.ok()) return c;
     return guarded("Heartbeat", [&] {
       const HeartbeatOutcome outcome =
-          s_.store.heartbeat(request->lease(), request->progress(), wire::now_s());
+          s_.store.heartbeat(request->lease(), progress, wire::now_s());
       response->set_cancel_requested(outcome.cancel_requested);
       response->set_lease_duration_s(s_.store.options().lease_duration_s);
       return Status::OK;
@@ -565,13 +568,13 @@ class Services::Worker final : public v1::WorkerService::Service {
               "samples: " + std::to_string(request->samples_size()) + "; at most " +
                   std::to_string(kMaxSamplesPerReport) + " per report"};
     }
-    for (int i = 0; i < request->samples_size(); ++i) {
+    std::vector<v1::MetricSample> samples(request->samples().begin(), request->samples().end());
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      wire::upgrade_text_enums(samples[i]);
       const std::string field = "samples[" + std::to_string(i) + "]";
-      if (Status c = check_sample(request->samples(i), field, false); !c.ok()) return c;
+      if (Status c = check_sample(samples[i], field, false); !c.ok()) return c;
     }
     return guarded("ReportMetrics", [&] {
-      const std::vector<v1::MetricSample> samples(request->samples().begin(),
-                                                  request->samples().end());
       response->set_stored(s_.store.store_samples(request->lease(), samples, wire::now_s()));
       if (response->stored() > 0) s_.changes.notify();
       return Status::OK;
@@ -582,14 +585,16 @@ class Services::Worker final : public v1::WorkerService::Service {
                      v1::JobStateResponse* response) override {
     if (Status a = s_.tokens.authorize(*context, Role::worker); !a.ok()) return a;
     if (Status c = check_lease(request->lease()); !c.ok()) return c;
-    const v1::RunSummary& summary = request->summary();
+    v1::RunSummary summary = request->summary();
+    wire::upgrade_text_enums(summary);  // from a worker of the release before
     if (Status c = check_enum(summary.status(), "summary.status"); !c.ok()) return c;
-    if (Status c = check_enum(summary.end_reason(), "summary.end_reason"); !c.ok()) return c;
     if (Status c = check_text(summary.message(), "summary.message", 0, kMaxTextLength); !c.ok()) {
       return c;
     }
+    if (Status c = check_enum(summary.end_reason(), "summary.end_reason"); !c.ok()) return c;
     for (const auto& [text, field] :
-         {std::pair{&summary.fidelity(), "summary.fidelity"},
+         {std::pair{&summary.scene(), "summary.scene"},
+          std::pair{&summary.fidelity(), "summary.fidelity"},
           std::pair{&summary.time_step_fraction_from(), "summary.time_step_fraction_from"},
           std::pair{&request->worker_host(), "worker_host"}}) {
       if (Status c = check_text(*text, field, 0, kMaxNameLength); !c.ok()) return c;
@@ -599,14 +604,13 @@ class Services::Worker final : public v1::WorkerService::Service {
       return invalid("started_at: " + text::significant(request->started_at(), 6) +
                      "; allowed: finite");
     }
-    if (Status e = check_discharge_events(request->discharge_events(), request->summary());
-        !e.ok()) {
+    if (Status e = check_discharge_events(request->discharge_events(), summary); !e.ok()) {
       return e;
     }
     return guarded("CompleteJob", [&] {
-      response->set_state(s_.store.complete(request->lease(), request->summary(),
-                                            request->worker_host(), request->started_at(),
-                                            wire::now_s(), request->discharge_events()));
+      response->set_state(s_.store.complete(request->lease(), summary, request->worker_host(),
+                                            request->started_at(), wire::now_s(),
+                                            request->discharge_events()));
       s_.changes.notify();
       return Status::OK;
     });
@@ -632,7 +636,8 @@ class Services::Worker final : public v1::WorkerService::Service {
     if (!reader->Read(&chunk)) return invalid("the checkpoint stream holds no chunk");
     const v1::Lease lease = chunk.lease();
     if (Status c = check_lease(lease); !c.ok()) return c;
-    const v1::CheckpointInfo info = chunk.checkpoint();
+    v1::CheckpointInfo info = chunk.checkpoint();
+    wire::upgrade_text_enums(info);  // from a worker of the release before
     if (Status c = check_checkpoint_info(info, s_.limits.max_checkpoint_bytes); !c.ok()) return c;
     std::string state;
     state.reserve(static_cast<std::size_t>(info.size_bytes()));

@@ -184,8 +184,8 @@ SweepRuns sweep_runs(const v1::GetResultsResponse& results) {
     if (!r.job().has_values()) {
       out.runs.clear();
       out.error = "job " + std::to_string(r.job().job_id()) +
-                  " carries no scene values: its server predates them, or its stored scene no "
-                  "longer parses";
+                  " carries no scene values: the server is older than this client (upgrade the "
+                  "server), or the job's stored scene no longer parses";
       return out;
     }
     const v1::SceneValues& v = r.job().values();

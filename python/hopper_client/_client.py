@@ -172,7 +172,7 @@ class Client:
             row.update({p.key: _parameter_value(p.key, p.value) for p in job.parameters})
             row.update({
                 "state": _STATE_NAMES[job.state],
-                "status": _RUN_STATUS_NAMES[summary.status] if has else None,
+                "status": _RUN_STATUS_NAMES.get(summary.status, "unknown") if has else None,
                 "discharge_rate_kg_s":
                     summary.discharge_rate_kg_s if has and summary.HasField("discharge_rate_kg_s")
                     else float("nan"),

@@ -244,7 +244,8 @@ async function drawSweep(generation) {
     const summary = entry.result ? entry.result.summary : null;
     const progress = element("td");
     if (job.state === "RUNNING") {
-      progress.textContent = `${enumText(job.phase)} ${significant(100 * job.discharged_fraction, 3)}%`;
+      const phase = job.phase && job.phase !== "PHASE_UNSPECIFIED" ? enumText(job.phase) : "starting";
+      progress.textContent = `${phase} ${significant(100 * job.discharged_fraction, 3)}%`;
     } else if (summary) {
       progress.textContent = enumText(summary.status) + (summary.end_reason ? ` (${enumText(summary.end_reason)})` : "");
     }

@@ -142,6 +142,50 @@ TEST_F(ServiceInput, AResultWithNanOrAMegabyteHostNameIsRefusedNamingTheField) {
   EXPECT_THAT(status.error_message(), HasSubstr("worker_host: 1048576 bytes; allowed 0 to 200"));
 }
 
+// A worker of the release before sends the run status, end reason and phase as text at the field
+// numbers the enums replaced: the server reads them into the enums (docs/service.md, Upgrades).
+TEST_F(ServiceInput, AWorkerOfTheReleaseBeforeIsUnderstood) {
+  start_server();
+  const auto submitted = submit(seed_sweep(1), "older worker");
+  const v1::LeaseJobResponse granted = lease_by_hand(*worker_stub_);
+  const auto as_text = [](google::protobuf::Message& message, int field, const std::string& text) {
+    message.GetReflection()->MutableUnknownFields(&message)->AddLengthDelimited(field, text);
+  };
+  v1::HeartbeatRequest beat;
+  *beat.mutable_lease() = granted.lease();
+  as_text(*beat.mutable_progress(), 1, "discharge");
+  v1::HeartbeatResponse beat_response;
+  ASSERT_TRUE(worker_stub_->Heartbeat(call(kWorkerToken).get(), beat, &beat_response).ok());
+  const std::optional<v1::Job> running = job_at(*client_, submitted.sweep_id(), 0);
+  ASSERT_TRUE(running);
+  EXPECT_EQ(running->phase(), v1::PHASE_DISCHARGE);
+
+  // Text the enum does not name stays unspecified, and is refused as such.
+  v1::CompleteJobRequest misspelt;
+  *misspelt.mutable_lease() = granted.lease();
+  as_text(*misspelt.mutable_summary(), 1, "jamed");
+  as_text(*misspelt.mutable_summary(), 2, "jammed");
+  v1::JobStateResponse response;
+  grpc::Status status = worker_stub_->CompleteJob(call(kWorkerToken).get(), misspelt, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+  EXPECT_THAT(status.error_message(), HasSubstr("summary.status: 0; allowed completed, jammed"));
+
+  v1::CompleteJobRequest request;
+  *request.mutable_lease() = granted.lease();
+  as_text(*request.mutable_summary(), 1, "jammed");
+  as_text(*request.mutable_summary(), 2, "jammed");
+  status = worker_stub_->CompleteJob(call(kWorkerToken).get(), request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(response.state(), v1::SUCCEEDED);
+  v1::GetResultsRequest results_request;
+  results_request.set_sweep_id(submitted.sweep_id());
+  v1::GetResultsResponse results;
+  ASSERT_TRUE(client_->GetResults(call().get(), results_request, &results).ok());
+  ASSERT_EQ(results.results_size(), 1);
+  EXPECT_EQ(results.results(0).result().summary().status(), v1::RUN_STATUS_JAMMED);
+  EXPECT_EQ(results.results(0).result().summary().end_reason(), v1::END_REASON_JAMMED);
+}
+
 TEST_F(ServiceInput, WatchStreamsPastTheLimitAreRefusedAndASlotFreesWhenAWatcherLeaves) {
   start_server({"--max-watch-streams", "2"});
   const auto submitted = submit(seed_sweep(1), "watched");  // no worker: it stays open

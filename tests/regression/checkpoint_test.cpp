@@ -139,7 +139,7 @@ TEST_F(CheckpointRefusal, AContactFlagOtherThanZeroOrOneIsCorrupt) {
   std::optional<std::size_t> flags;
   for (std::size_t at = 0; !flags && at + 16 <= state.size(); ++at) {
     const std::uint64_t pairs = length_at(at);
-    if (pairs < 100 || pairs > state.size() - at - 16) continue;
+    if (pairs < 100 || pairs > (state.size() - at - 16) / 2) continue;  // both vectors fit
     if (length_at(at + 8 + pairs) == pairs && all_flags(at + 8, pairs) &&
         all_flags(at + 16 + pairs, pairs)) {
       flags = at + 8;
