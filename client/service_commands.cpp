@@ -433,9 +433,8 @@ int jobs_command(const Connection& connection, std::int64_t sweep_id) {
     std::cout << j.job_id() << "  [" << job_parameters_text(j) << "]  "
               << wire::job_state_name(j.state()) << "  attempts " << j.attempts();
     if (j.state() == v1::RUNNING) {
-      std::cout << "  " << j.worker() << " "
-                << (j.phase() == v1::PHASE_UNSPECIFIED ? "starting" : wire::enum_text(j.phase()))
-                << " " << text::significant(100 * j.discharged_fraction(), 3) << "%";
+      std::cout << "  " << j.worker() << " " << phase_text(j.phase()) << " "
+                << text::significant(100 * j.discharged_fraction(), 3) << "%";
     }
     if (!j.last_error().empty()) std::cout << "  " << j.last_error();
     std::cout << '\n';

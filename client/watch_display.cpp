@@ -8,6 +8,10 @@
 #include "wire/job_state.hpp"
 
 namespace hopper {
+
+std::string phase_text(v1::Phase phase) {
+  return phase == v1::PHASE_UNSPECIFIED ? "starting" : wire::enum_text(phase);
+}
 namespace {
 
 namespace v1 = hopper::v1;
@@ -210,9 +214,7 @@ void WatchDisplay::redraw(bool force) {
   drawn_lines_ = 0;
   for (const auto& [id, live] : live_) {
     if (live.state != v1::RUNNING) continue;
-    out_ << "  " << label(id) << "  " << live.worker << "  "
-         << (live.sample.phase() == v1::PHASE_UNSPECIFIED ? "starting"
-                                                          : wire::enum_text(live.sample.phase()))
+    out_ << "  " << label(id) << "  " << live.worker << "  " << phase_text(live.sample.phase())
          << "  " << text::significant(100 * discharged_fraction(live.sample), 3) << "%  "
          << text::significant(live.sample.particle_steps_per_s(), 3) << " p-s/s\n";
     ++drawn_lines_;

@@ -14,6 +14,10 @@
 
 namespace hopper {
 
+// A running job's phase as the progress lines write it: "fill", "discharge", or "starting" before
+// its first step.
+std::string phase_text(hopper::v1::Phase phase);
+
 class WatchDisplay {
  public:
   WatchDisplay(std::map<std::int64_t, hopper::v1::Job> jobs, bool terminal, std::ostream& out);

@@ -332,26 +332,24 @@ struct JobStore::Impl {
     }
   }
 
-  // Gives the jobs that migration 9 -> 10 listed their scene values (SceneValues), from their
-  // stored scenes, and drops the list. A scene that no longer parses leaves its job without them:
-  // the fits then name the job instead of guessing its values.
+  // Gives the jobs stored before schema 10 their scene values (SceneValues), from their stored
+  // scenes, and drops migration 9 -> 10's marker. A scene that no longer parses leaves its job
+  // without them: the fits then name the job instead of guessing its values.
   void fill_scene_values() {
-    if (!has_table("jobs_without_values")) return;
-    rewrite_rows(
-        "SELECT jobs.id, jobs.parameters, jobs.scene FROM jobs JOIN jobs_without_values w "
-        "ON w.id = jobs.id WHERE jobs.id > ? ORDER BY jobs.id",
-        "UPDATE jobs SET parameters = ? WHERE id = ?",
-        [&](const sqlite::Statement& row) -> std::optional<std::string> {
-          v1::Scene scene;
-          scene.ParseFromString(row.text(2));
-          const std::optional<v1::SceneValues> values = options.rules->scene_values(scene);
-          if (!values) return std::nullopt;
-          Job own_values;
-          own_values.ParseFromString(row.text(1));
-          *own_values.mutable_values() = *values;
-          return own_values.SerializeAsString();
-        });
-    db.execute("DROP TABLE jobs_without_values");
+    if (!has_table("scene_values_missing")) return;
+    rewrite_rows("SELECT id, parameters, scene FROM jobs WHERE id > ? ORDER BY id",
+                 "UPDATE jobs SET parameters = ? WHERE id = ?",
+                 [&](const sqlite::Statement& row) -> std::optional<std::string> {
+                   v1::Scene scene;
+                   scene.ParseFromString(row.text(2));
+                   const std::optional<v1::SceneValues> values = options.rules->scene_values(scene);
+                   if (!values) return std::nullopt;
+                   Job own_values;
+                   own_values.ParseFromString(row.text(1));
+                   *own_values.mutable_values() = *values;
+                   return own_values.SerializeAsString();
+                 });
+    db.execute("DROP TABLE scene_values_missing");
   }
 
   // Rewrites the summaries and events schema 10 stored with text where the enums now stand

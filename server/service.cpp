@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
-#include <set>
 
 #include "dem/scene.hpp"
 #include "sqlite.hpp"

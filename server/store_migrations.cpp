@@ -171,12 +171,12 @@ ALTER TABLE replicate_points_8 RENAME TO replicate_points;
 CREATE INDEX events_by_job ON events(job_id, cursor);
 )sql",
       // 9 -> 10: each job keeps its scene's values (SceneValues) beside its parameters, in the
-      // Job message of the parameters column. The jobs stored before are listed here and given
-      // theirs from their scenes by the store's constructor (fill_scene_values), in the same
-      // transaction.
+      // Job message of the parameters column. The store's constructor gives the jobs stored
+      // before theirs from their scenes (fill_scene_values), in the same transaction, and drops
+      // this marker.
       R"sql(
-CREATE TABLE jobs_without_values(id INTEGER PRIMARY KEY);
-INSERT INTO jobs_without_values SELECT id FROM jobs;
+CREATE TABLE scene_values_missing(id INTEGER PRIMARY KEY CHECK (id = 1));
+INSERT INTO scene_values_missing VALUES (1);
 )sql",
       // 10 -> 11: the run status, end reason and phase became enums (RunStatus, EndReason,
       // Phase) at new field numbers. The store's constructor rewrites the stored summaries and

@@ -2,7 +2,6 @@
 
 #include <set>
 
-#include "dem/simulation.hpp"
 #include "wire/sweep_expansion.hpp"
 
 namespace wire {

@@ -1480,7 +1480,7 @@ TEST_F(JobStoreTest, JobsKeepTheirSceneValuesAndAVersionNineFileGetsThem) {
   }
   store_.reset();
   RawDb raw(path_);
-  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'jobs_without_values'"),
+  EXPECT_EQ(raw.scalar("SELECT COUNT(*) FROM sqlite_schema WHERE name = 'scene_values_missing'"),
             "0");
 }
 
